@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.22)
+project(Relief VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(RELIEF_BUILD_TESTS "Build the test suite" ON)
+option(RELIEF_BUILD_ASSET_GENERATOR "Build relief-gen-assets (regenerates assets/textures)" ON)
+
+# Every dependency comes from Debian's packages; nothing is vendored or downloaded.
+set(OpenGL_GL_PREFERENCE GLVND)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+find_package(glm CONFIG REQUIRED)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+find_package(Threads REQUIRED)          # glslang's targets reference Threads::Threads
+find_package(glslang CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+# OpenImageIO through pkg-config: Debian's CMake package for it checks for its command-line tools
+# (openimageio-tools) and lists a missing /usr/include/opencv4, neither of which Relief needs.
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
+endif()
+
+add_subdirectory(runtime)
+if(RELIEF_BUILD_ASSET_GENERATOR)
+  add_subdirectory(assets/generate)
+endif()
+
+if(RELIEF_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

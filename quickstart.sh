@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Relief's quick start. On a fresh Debian 12 machine, as root (or with sudo):
+#   ./quickstart.sh        install what is missing, build, render the default material and export its shaders
+#   ./quickstart.sh test   install what is missing, build, run the whole test suite through ctest
+# Both are idempotent: a second run installs nothing and rebuilds only what changed.
+set -euo pipefail
+cd "$(dirname "$0")"
+mode="${1:-main}"
+case "$mode" in main|test) ;; *) echo "usage: $0 [test]" >&2; exit 2 ;; esac
+
+packages=(build-essential cmake pkg-config
+  libglfw3-dev libglm-dev libopenimageio-dev glslang-dev glslang-tools libimgui-dev nlohmann-json3-dev
+  libegl-dev libgl-dev libgtest-dev xvfb libegl-mesa0 libgl1-mesa-dri)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  echo "quickstart: installing ${missing[*]}"
+  sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+jobs="$(nproc 2>/dev/null || echo 2)"
+[ -f build/CMakeCache.txt ] || cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+cmake --build build -j"$jobs" 2>&1 | grep -vE '^\[ *[0-9]+%\]|^-- ' || true
+[ "${PIPESTATUS[0]}" -eq 0 ] || { echo "quickstart: build failed" >&2; exit 1; }
+
+if [ "$mode" = test ]; then
+  exec ctest --test-dir build --output-on-failure -j"$jobs"
+fi
+
+mkdir -p out
+./build/runtime/relief render -o out/default.png
+./build/runtime/relief export -o out/default-shaders --target all | sed 's/^/  /'
+echo "quickstart: the render is out/default.png; the shaders and manifests are in out/default-shaders/"

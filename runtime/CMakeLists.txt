@@ -1,0 +1,51 @@
+# The core: material model, registry, validation, code generation, glslang checks, meshes.
+# No GL, no windowing, no image files: testable as text, and small enough for the GPU machine.
+add_library(relief_core STATIC
+  core/types.cpp
+  core/registry.cpp
+  core/nodes.cpp
+  core/graph.cpp
+  core/material_io.cpp
+  core/validate.cpp
+  core/codegen.cpp
+  core/glsl_check.cpp
+  core/export.cpp
+  core/paths.cpp
+  core/mesh.cpp
+  core/atomic_file.cpp
+)
+target_include_directories(relief_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(relief_core
+  PUBLIC glm::glm nlohmann_json::nlohmann_json
+  PRIVATE glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits Threads::Threads)
+target_compile_definitions(relief_core PRIVATE RELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The default material is embedded in the binary, from the same file that ships in assets/.
+set(RELIEF_DEFAULT_MATERIAL ${PROJECT_SOURCE_DIR}/assets/materials/default.json)
+set(RELIEF_EMBED_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/relief_embedded_default.hpp)
+add_custom_command(OUTPUT ${RELIEF_EMBED_HEADER}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${RELIEF_DEFAULT_MATERIAL} -DOUTPUT=${RELIEF_EMBED_HEADER}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
+  DEPENDS ${RELIEF_DEFAULT_MATERIAL} ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
+  COMMENT "Embedding the default material")
+add_custom_target(relief_embed DEPENDS ${RELIEF_EMBED_HEADER})
+add_dependencies(relief_core relief_embed)
+
+# GL: RAII objects, headless EGL context, renderer. Links only the core, EGL and OpenGL.
+add_library(relief_gl STATIC
+  gl/gl.cpp
+  gl/context.cpp
+  gl/renderer.cpp
+)
+target_include_directories(relief_gl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(relief_gl PUBLIC GL_GLEXT_PROTOTYPES)
+target_link_libraries(relief_gl PUBLIC relief_core OpenGL::OpenGL OpenGL::EGL)
+
+# Image files through OpenImageIO, kept beside the core so that the core and GL stay small.
+add_library(relief_io STATIC io/image_io.cpp)
+target_include_directories(relief_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(relief_io PUBLIC relief_core PRIVATE PkgConfig::OIIO)
+
+# The command-line tool: a thin front end over the libraries.
+add_executable(relief cli/main.cpp cli/commands.cpp)
+target_link_libraries(relief PRIVATE relief_gl relief_io)

@@ -1,0 +1,38 @@
+// The `relief` command line: argument parsing and subcommands over the runtime libraries.
+#pragma once
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace relief::cli {
+
+// Documented exit codes (relief --help, docs/CLI.md).
+enum Exit : int {
+  kOk = 0,
+  kInvalidMaterial = 1,  // the material file is malformed or fails validation
+  kUsage = 2,            // bad command-line arguments
+  kIoError = 3,          // a file could not be read or written (textures, outputs)
+  kNoGpuContext = 4,     // no headless OpenGL context could be created
+  kShaderError = 5,      // glslang or the driver rejected a generated shader
+};
+
+struct Args {
+  std::vector<std::string> positional;
+  std::map<std::string, std::vector<std::string>> options;  // "--size" -> values (repeatable)
+  std::vector<std::string> flags;
+  bool has(const std::string& f) const;
+  std::optional<std::string> get(const std::string& o) const;
+};
+
+// Parses argv against the options that take a value; anything else starting with '-' is a flag.
+// Returns false and sets *error for a missing value.
+bool parse_args(const std::vector<std::string>& argv, const std::vector<std::string>& valued, Args* out, std::string* error);
+
+int cmd_render(const std::vector<std::string>& argv);
+int cmd_validate(const std::vector<std::string>& argv);
+int cmd_export(const std::vector<std::string>& argv);
+int cmd_graph(const std::vector<std::string>& argv);
+int cmd_methods(const std::vector<std::string>& argv);
+
+}  // namespace relief::cli

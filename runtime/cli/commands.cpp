@@ -1,0 +1,449 @@
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+#include "cli/cli.hpp"
+#include "core/codegen.hpp"
+#include "core/export.hpp"
+#include "core/glsl_check.hpp"
+#include "core/material_io.hpp"
+#include "core/registry.hpp"
+#include "core/validate.hpp"
+#include "gl/context.hpp"
+#include "gl/renderer.hpp"
+#include "io/image_io.hpp"
+
+namespace relief::cli {
+
+namespace fs = std::filesystem;
+
+bool Args::has(const std::string& f) const {
+  for (const auto& x : flags)
+    if (x == f) return true;
+  return false;
+}
+
+std::optional<std::string> Args::get(const std::string& o) const {
+  auto it = options.find(o);
+  if (it == options.end() || it->second.empty()) return std::nullopt;
+  return it->second.back();
+}
+
+bool parse_args(const std::vector<std::string>& argv, const std::vector<std::string>& valued, Args* out,
+                std::string* error) {
+  for (size_t i = 0; i < argv.size(); ++i) {
+    const std::string& a = argv[i];
+    if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'))) {
+      std::string name = a, value;
+      bool inline_value = false;
+      if (auto eq = a.find('='); eq != std::string::npos && a.rfind("--", 0) == 0) {
+        name = a.substr(0, eq);
+        value = a.substr(eq + 1);
+        inline_value = true;
+      }
+      bool takes = std::find(valued.begin(), valued.end(), name) != valued.end();
+      if (takes) {
+        if (!inline_value) {
+          if (i + 1 >= argv.size()) {
+            *error = name + " needs a value";
+            return false;
+          }
+          value = argv[++i];
+        }
+        out->options[name].push_back(value);
+      } else {
+        out->flags.push_back(a);
+      }
+    } else {
+      out->positional.push_back(a);
+    }
+  }
+  return true;
+}
+
+namespace {
+
+bool known_flags(const Args& a, const std::vector<std::string>& allowed, const char* cmd) {
+  for (const auto& f : a.flags)
+    if (std::find(allowed.begin(), allowed.end(), f) == allowed.end()) {
+      std::fprintf(stderr, "relief %s: unknown option '%s' (relief %s --help)\n", cmd, f.c_str(), cmd);
+      return false;
+    }
+  return true;
+}
+
+bool to_double(const std::string& s, double* v) {
+  try {
+    size_t n = 0;
+    *v = std::stod(s, &n);
+    return n == s.size() && std::isfinite(*v);
+  } catch (...) {
+    return false;
+  }
+}
+
+void print_diagnostics(const Diagnostics& ds) {
+  for (const auto& d : ds) std::fprintf(stderr, "%s\n", format(d).c_str());
+}
+
+// Loads MATERIAL, or the embedded default when `path` is empty. Prints problems; returns the exit code.
+int load_graph(const std::optional<std::string>& path, Graph* g, std::string* label) {
+  LoadResult r = path ? load_material(*path) : load_default_material();
+  *label = path ? *path : "<embedded default>";
+  print_diagnostics(r.diagnostics);
+  if (!r.graph || has_errors(r.diagnostics)) {
+    if (path && !fs::exists(*path)) return kIoError;
+    return kInvalidMaterial;
+  }
+  *g = std::move(*r.graph);
+  return kOk;
+}
+
+// Replaces the material's parallax stage with another parallax stage type (--method).
+bool override_method(Graph& g, const std::string& id, std::string* error) {
+  const Registry& reg = Registry::instance();
+  const NodeType* t = reg.find(id);
+  if (!t || t->category != "parallax") {
+    std::string list;
+    for (const auto& nt : reg.types())
+      if (nt->category == "parallax") list += (list.empty() ? "" : ", ") + nt->id;
+    *error = "--method " + id + ": not a parallax stage (one of: " + list + ")";
+    return false;
+  }
+  bool found = false;
+  for (Node& n : g.nodes) {
+    const NodeType* cur = reg.find(n.type);
+    if (!cur || cur->category != "parallax") continue;
+    found = true;
+    n.type = id;
+    // Keep the parameters both stages share (depth, steps); drop the others.
+    for (auto it = n.params.begin(); it != n.params.end();) it = t->param(it->first) ? std::next(it) : n.params.erase(it);
+  }
+  if (!found) *error = "--method " + id + ": the material has no parallax stage to replace";
+  return found;
+}
+
+const char* kRenderHelp = R"(Usage: relief render [MATERIAL] [-o OUT.png] [options]
+
+Renders MATERIAL (the embedded default when none is given) headlessly through EGL to a PNG.
+
+Options:
+  -o, --output FILE     PNG to write (default: render.png)
+  --size WxH            image size in pixels (default 1024x768)
+  --mesh KIND           plane, sphere, cube or torus (default plane)
+  --view-angle DEG      camera angle from the surface normal (+z), 0..179 (default 60)
+  --azimuth DEG         camera azimuth from +u toward +v (default -90: looking along +v)
+  --distance D          camera distance from the centre (default 2.3)
+  --method ID           replace the material's parallax stage with stage ID (relief methods lists them)
+  --samples N           MSAA samples, 1..16 (default 4)
+)";
+
+}  // namespace
+
+int cmd_render(const std::vector<std::string>& argv) {
+  Args a;
+  std::string err;
+  if (!parse_args(argv, {"-o", "--output", "--size", "--mesh", "--view-angle", "--azimuth", "--distance", "--method", "--samples"}, &a, &err)) {
+    std::fprintf(stderr, "relief render: %s\n", err.c_str());
+    return kUsage;
+  }
+  if (a.has("-h") || a.has("--help")) {
+    std::fputs(kRenderHelp, stdout);
+    return kOk;
+  }
+  if (!known_flags(a, {}, "render") || a.positional.size() > 1) {
+    if (a.positional.size() > 1) std::fprintf(stderr, "relief render: one material at most\n");
+    return kUsage;
+  }
+  gl::RenderOptions opt;
+  std::string out = a.get("-o").value_or(a.get("--output").value_or("render.png"));
+  if (auto s = a.get("--size")) {
+    int w = 0, h = 0;
+    char x = 0;
+    std::istringstream in(*s);
+    if (!(in >> w >> x >> h) || x != 'x' || w < 1 || h < 1 || w > 16384 || h > 16384 || !in.eof()) {
+      std::fprintf(stderr, "relief render: --size %s: expected WxH with 1..16384, e.g. 1280x720\n", s->c_str());
+      return kUsage;
+    }
+    opt.width = w;
+    opt.height = h;
+  }
+  if (auto m = a.get("--mesh")) {
+    auto k = mesh_kind_from_string(*m);
+    if (!k) {
+      std::fprintf(stderr, "relief render: --mesh %s: expected plane, sphere, cube or torus\n", m->c_str());
+      return kUsage;
+    }
+    opt.mesh = *k;
+  }
+  struct NumOpt { const char* name; float* dst; double lo, hi; };
+  double samples = opt.samples;
+  float samples_f = 0;
+  NumOpt nums[] = {{"--view-angle", &opt.camera.view_angle_deg, 0, 179},
+                   {"--azimuth", &opt.camera.azimuth_deg, -360, 360},
+                   {"--distance", &opt.camera.distance, 0.1, 100},
+                   {"--samples", &samples_f, 1, 16}};
+  for (const auto& n : nums) {
+    if (auto v = a.get(n.name)) {
+      double d = 0;
+      if (!to_double(*v, &d) || d < n.lo || d > n.hi) {
+        std::fprintf(stderr, "relief render: %s %s: expected a number in [%g, %g]\n", n.name, v->c_str(), n.lo, n.hi);
+        return kUsage;
+      }
+      *n.dst = static_cast<float>(d);
+    }
+  }
+  if (a.get("--samples")) samples = samples_f;
+  opt.samples = static_cast<int>(samples);
+
+  Graph g;
+  std::string label;
+  std::optional<std::string> path;
+  if (!a.positional.empty()) path = a.positional[0];
+  if (int rc = load_graph(path, &g, &label)) return rc;
+  if (auto m = a.get("--method")) {
+    if (!override_method(g, *m, &err)) {
+      std::fprintf(stderr, "relief render: %s\n", err.c_str());
+      return kUsage;
+    }
+  }
+  auto ctx = gl::HeadlessContext::create(&err);
+  if (!ctx) {
+    std::fprintf(stderr, "relief render: %s\n", err.c_str());
+    return kNoGpuContext;
+  }
+  gl::Renderer renderer([](const fs::path& p, std::string* e) { return load_image(p, e); });
+  if (!renderer.set_material(g, label, &err)) {
+    std::fprintf(stderr, "%s\n", err.c_str());
+    return err.find("node") != std::string::npos && err.find("texture") != std::string::npos ? kIoError : kShaderError;
+  }
+  Image img;
+  if (!renderer.render(opt, &img, &err)) {
+    std::fprintf(stderr, "relief render: %s\n", err.c_str());
+    return kShaderError;
+  }
+  gl::composite_over(img, opt.background);
+  if (!save_png(out, img, &err)) {
+    std::fprintf(stderr, "relief render: %s\n", err.c_str());
+    return kIoError;
+  }
+  std::printf("rendered %s -> %s (%dx%d, %s, view %.0f deg, azimuth %.0f deg) on %s\n", label.c_str(),
+              fs::absolute(out).lexically_normal().c_str(), opt.width, opt.height, std::string(to_string(opt.mesh)).c_str(),
+              opt.camera.view_angle_deg, opt.camera.azimuth_deg, ctx->renderer().c_str());
+  return kOk;
+}
+
+int cmd_validate(const std::vector<std::string>& argv) {
+  Args a;
+  std::string err;
+  if (!parse_args(argv, {}, &a, &err)) return kUsage;
+  if (a.has("-h") || a.has("--help")) {
+    std::puts("Usage: relief validate MATERIAL\n\n"
+              "Checks the material file, its graph and the shaders it generates (glslang, every target).\n"
+              "Prints `file: node N (type) port P: message` for each problem; exits 0 when valid, 1 when not.");
+    return kOk;
+  }
+  if (!known_flags(a, {}, "validate") || a.positional.size() != 1) {
+    std::fprintf(stderr, "Usage: relief validate MATERIAL\n");
+    return kUsage;
+  }
+  Graph g;
+  std::string label;
+  if (int rc = load_graph(a.positional[0], &g, &label)) return rc;
+  Diagnostics ds = validate(g, label);
+  print_diagnostics(ds);
+  if (has_errors(ds)) return kInvalidMaterial;
+  int rc = kOk;
+  for (Target t : {Target::GLSL450, Target::GLES300, Target::Vulkan}) {
+    CodegenResult gen = generate(g, t, label);
+    if (!gen.shader) {
+      print_diagnostics(gen.diagnostics);
+      return kInvalidMaterial;
+    }
+    ShaderCheck check = check_shader(*gen.shader);
+    for (const auto& d : check.diagnostics)
+      std::fprintf(stderr, "%s: %s: %s", label.c_str(), std::string(to_string(t)).c_str(),
+                   format_with_context(d, *gen.shader).c_str());
+    if (!check.ok) rc = kShaderError;
+  }
+  if (rc == kOk)
+    std::printf("%s: valid (%zu nodes, %zu generate code; glsl450, gles300 and spirv pass glslang)\n", label.c_str(),
+                g.nodes.size(), reachable_post_order(g).size());
+  return rc;
+}
+
+int cmd_export(const std::vector<std::string>& argv) {
+  Args a;
+  std::string err;
+  if (!parse_args(argv, {"-o", "--output", "--target", "--name"}, &a, &err)) {
+    std::fprintf(stderr, "relief export: %s\n", err.c_str());
+    return kUsage;
+  }
+  if (a.has("-h") || a.has("--help")) {
+    std::puts("Usage: relief export [MATERIAL] -o DIR [--target glsl450|gles300|spirv|all] [--name BASE]\n\n"
+              "Writes validated shaders: BASE.vert and BASE.frag (GLSL targets), BASE.vert.spv and BASE.frag.spv\n"
+              "(spirv, with the Vulkan GLSL beside them), and BASE.json, the manifest of uniforms, samplers and\n"
+              "attributes. --target all (the default) writes one folder per target under DIR. BASE defaults to\n"
+              "\"material\". With no MATERIAL, exports the embedded default.");
+    return kOk;
+  }
+  auto dir = a.get("-o") ? a.get("-o") : a.get("--output");
+  if (!known_flags(a, {}, "export") || a.positional.size() > 1 || !dir) {
+    std::fprintf(stderr, "Usage: relief export [MATERIAL] -o DIR [--target glsl450|gles300|spirv|all]\n");
+    return kUsage;
+  }
+  std::string target = a.get("--target").value_or("all");
+  std::vector<Target> targets;
+  if (target == "all") targets = {Target::GLSL450, Target::GLES300, Target::Vulkan};
+  else if (auto t = target_from_string(target)) targets = {*t};
+  else {
+    std::fprintf(stderr, "relief export: --target %s: expected glsl450, gles300, spirv or all\n", target.c_str());
+    return kUsage;
+  }
+  std::string base = a.get("--name").value_or("material");
+  for (char c : base)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.') {
+      std::fprintf(stderr, "relief export: --name %s: use letters, digits, '_', '-' and '.'\n", base.c_str());
+      return kUsage;
+    }
+  Graph g;
+  std::string label;
+  std::optional<std::string> path;
+  if (!a.positional.empty()) path = a.positional[0];
+  if (int rc = load_graph(path, &g, &label)) return rc;
+  for (Target t : targets) {
+    fs::path out = targets.size() > 1 ? fs::path(*dir) / std::string(to_string(t)) : fs::path(*dir);
+    ExportResult r = export_material(g, label, t, out, base);
+    print_diagnostics(r.diagnostics);
+    for (const auto& e : r.errors) std::fprintf(stderr, "%s: %s\n", label.c_str(), e.c_str());
+    if (!r.ok) {
+      if (has_errors(r.diagnostics)) return kInvalidMaterial;
+      return r.files.empty() && !r.errors.empty() && r.errors[0].find("cannot") != std::string::npos ? kIoError : kShaderError;
+    }
+    for (const auto& f : r.files) std::printf("%s: wrote %s\n", std::string(to_string(t)).c_str(), f.c_str());
+  }
+  return kOk;
+}
+
+namespace {
+std::string value_text(const Value& v) {
+  switch (v.kind) {
+    case ParamKind::Enum: return v.str;
+    case ParamKind::Texture: return "\"" + v.str + "\"";
+    case ParamKind::Bool: return v.num[0] != 0 ? "true" : "false";
+    case ParamKind::Int: return std::to_string(static_cast<long long>(v.num[0]));
+    default: {
+      std::string s;
+      int n = component_count(v.kind);
+      char buf[32];
+      for (int i = 0; i < n; ++i) {
+        std::snprintf(buf, sizeof buf, "%g", v.num[i]);
+        s += (i ? ", " : "") + std::string(buf);
+      }
+      return n > 1 ? "(" + s + ")" : s;
+    }
+  }
+}
+
+std::string dot_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (c == '\n') {
+      o += "\\n";
+      continue;
+    }
+    o += c;
+  }
+  return o;
+}
+}  // namespace
+
+int cmd_graph(const std::vector<std::string>& argv) {
+  Args a;
+  std::string err;
+  if (!parse_args(argv, {}, &a, &err)) return kUsage;
+  if (a.has("-h") || a.has("--help")) {
+    std::puts("Usage: relief graph MATERIAL [--dot]\n\nPrints the nodes (reachable ones marked *), their parameters "
+              "and links; --dot prints Graphviz dot.");
+    return kOk;
+  }
+  if (!known_flags(a, {"--dot"}, "graph") || a.positional.size() != 1) {
+    std::fprintf(stderr, "Usage: relief graph MATERIAL [--dot]\n");
+    return kUsage;
+  }
+  Graph g;
+  std::string label;
+  if (int rc = load_graph(a.positional[0], &g, &label)) return rc;
+  std::vector<int> order = reachable_post_order(g);
+  auto reachable = [&](int id) { return std::find(order.begin(), order.end(), id) != order.end(); };
+  const Registry& reg = Registry::instance();
+  if (a.has("--dot")) {
+    std::printf("digraph material {\n  rankdir=LR;\n  node [shape=record, fontname=\"Helvetica\"];\n");
+    for (const Node& n : g.nodes) {
+      std::string params;
+      if (const NodeType* t = reg.find(n.type))
+        for (const auto& p : t->params)
+          if (const Value* v = g.param(n, p.name)) params += "\\l" + dot_escape(p.name + " = " + value_text(*v));
+      std::printf("  n%d [label=\"{%d: %s%s%s\\l}\"%s];\n", n.id, n.id, dot_escape(n.type).c_str(),
+                  n.label.empty() ? "" : (" (" + dot_escape(n.label) + ")").c_str(), params.c_str(),
+                  reachable(n.id) ? "" : ", style=dashed");
+    }
+    for (const Link& l : g.links)
+      std::printf("  n%d -> n%d [label=\"%s -> %s\"];\n", l.from.node, l.to.node, dot_escape(l.from.port).c_str(),
+                  dot_escape(l.to.port).c_str());
+    std::printf("}\n");
+    return kOk;
+  }
+  std::printf("%s: %s (%zu nodes, %zu links; * = generates code)\n", label.c_str(), g.name.c_str(), g.nodes.size(),
+              g.links.size());
+  for (const Node& n : g.nodes) {
+    std::printf("%s %3d %-20s%s\n", reachable(n.id) ? "*" : " ", n.id, n.type.c_str(),
+                n.label.empty() ? "" : ("  \"" + n.label + "\"").c_str());
+    if (const NodeType* t = reg.find(n.type))
+      for (const auto& p : t->params)
+        if (const Value* v = g.param(n, p.name))
+          std::printf("        %-12s = %s%s\n", p.name.c_str(), value_text(*v).c_str(), n.params.count(p.name) ? "" : "  (default)");
+  }
+  for (const Link& l : g.links)
+    std::printf("  %d.%s -> %d.%s\n", l.from.node, l.from.port.c_str(), l.to.node, l.to.port.c_str());
+  return kOk;
+}
+
+int cmd_methods(const std::vector<std::string>& argv) {
+  Args a;
+  std::string err;
+  if (!parse_args(argv, {}, &a, &err)) return kUsage;
+  if (a.has("-h") || a.has("--help")) {
+    std::puts("Usage: relief methods\n\nLists every node type from the registry: ports, parameters (kind, default, "
+              "range, live or structural), cost model and known failure mode.");
+    return kOk;
+  }
+  if (!known_flags(a, {}, "methods")) return kUsage;
+  for (const auto& t : Registry::instance().types()) {
+    std::printf("%s  [%s]  %s\n  %s\n", t->id.c_str(), t->category.c_str(), t->title.c_str(), t->doc.c_str());
+    for (const auto& p : t->inputs)
+      std::printf("  in  %-10s %-11s %s%s\n", p.name.c_str(), std::string(to_string(p.type)).c_str(),
+                  p.required ? "(required) " : "", p.doc.c_str());
+    for (const auto& p : t->outputs)
+      std::printf("  out %-10s %-11s %s\n", p.name.c_str(), std::string(to_string(p.type)).c_str(), p.doc.c_str());
+    for (const auto& p : t->params) {
+      std::string range;
+      if (p.kind == ParamKind::Enum) {
+        for (const auto& c : p.choices) range += (range.empty() ? "" : "|") + c;
+      } else if (component_count(p.kind) > 0 && p.kind != ParamKind::Bool) {
+        char buf[64];
+        std::snprintf(buf, sizeof buf, "[%g, %g]", p.min, p.max);
+        range = buf;
+      }
+      std::printf("  param %-10s %-7s default %-14s %-16s %-10s %s\n", p.name.c_str(), std::string(to_string(p.kind)).c_str(),
+                  value_text(p.def).c_str(), range.c_str(), p.live ? "live" : "structural", p.doc.c_str());
+    }
+    std::printf("  cost: %s\n  fails: %s\n\n", t->cost.c_str(), t->failure_mode.c_str());
+  }
+  return kOk;
+}
+
+}  // namespace relief::cli

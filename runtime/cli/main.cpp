@@ -1,0 +1,68 @@
+// relief: the command-line front end. Each subcommand lives in commands.cpp; this file only dispatches.
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "cli/cli.hpp"
+#include "core/paths.hpp"
+
+namespace {
+
+const char* kHelp = R"(relief - per-pixel displacement materials: generate, validate, export and render.
+
+Usage: relief [--shaders DIR] [--assets DIR] COMMAND [ARGS...]
+
+Commands:
+  render [MATERIAL] -o OUT.png   render a material headlessly (the embedded default when none is given)
+  validate MATERIAL              check a material; prints one line per problem
+  export [MATERIAL] -o DIR       write validated shaders and a manifest for glsl450, gles300 or spirv
+  graph MATERIAL [--dot]         print the graph (as text, or Graphviz dot)
+  methods                        list every node type with its parameters, cost and failure mode
+
+Global options:
+  --shaders DIR   use this copy of shaders/ (default: found beside the executable or the source tree;
+                  also RELIEF_SHADERS)
+  --assets DIR    use this copy of assets/ (also RELIEF_ASSETS)
+  -h, --help      this text; `relief COMMAND --help` documents each command
+
+Exit codes:
+  0  success
+  1  the material is malformed or invalid (messages name the file, node and port)
+  2  bad command-line arguments
+  3  a file could not be read or written
+  4  no headless OpenGL context (install libegl-mesa0 libgl1-mesa-dri, or a GPU driver)
+  5  a generated shader was rejected by glslang or the driver
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  // Global options may come before or after the command.
+  for (size_t i = 0; i < args.size();) {
+    if ((args[i] == "--shaders" || args[i] == "--assets") && i + 1 < args.size()) {
+      if (args[i] == "--shaders") relief::set_shader_dir(args[i + 1]);
+      else relief::set_asset_dir(args[i + 1]);
+      args.erase(args.begin() + i, args.begin() + i + 2);
+    } else if (args[i] == "--shaders" || args[i] == "--assets") {
+      std::fprintf(stderr, "relief: %s needs a folder\n", args[i].c_str());
+      return relief::cli::kUsage;
+    } else {
+      ++i;
+    }
+  }
+  if (args.empty() || args[0] == "-h" || args[0] == "--help" || args[0] == "help") {
+    std::fputs(kHelp, args.empty() ? stderr : stdout);
+    return args.empty() ? relief::cli::kUsage : relief::cli::kOk;
+  }
+  std::string cmd = args[0];
+  std::vector<std::string> rest(args.begin() + 1, args.end());
+  if (cmd == "render") return relief::cli::cmd_render(rest);
+  if (cmd == "validate") return relief::cli::cmd_validate(rest);
+  if (cmd == "export") return relief::cli::cmd_export(rest);
+  if (cmd == "graph") return relief::cli::cmd_graph(rest);
+  if (cmd == "methods") return relief::cli::cmd_methods(rest);
+  std::fprintf(stderr, "relief: unknown command '%s' (relief --help lists them)\n", cmd.c_str());
+  return relief::cli::kUsage;
+}

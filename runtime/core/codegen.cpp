@@ -1,0 +1,489 @@
+#include "core/codegen.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "core/paths.hpp"
+#include "core/validate.hpp"
+
+namespace relief {
+
+std::string_view to_string(Target t) {
+  switch (t) {
+    case Target::GLSL450: return "glsl450";
+    case Target::GLES300: return "gles300";
+    case Target::Vulkan: return "spirv";
+  }
+  return "?";
+}
+
+std::optional<Target> target_from_string(std::string_view s) {
+  if (s == "glsl450") return Target::GLSL450;
+  if (s == "gles300") return Target::GLES300;
+  if (s == "spirv" || s == "vulkan") return Target::Vulkan;
+  return std::nullopt;
+}
+
+namespace {
+
+// Text with a per-line origin.
+struct Writer {
+  StageCode code;
+  void line(const std::string& s, LineOrigin o = {}) {
+    // Multi-line strings keep one origin per line.
+    std::istringstream in(s);
+    std::string l;
+    bool any = false;
+    while (std::getline(in, l)) {
+      code.text += l;
+      code.text += '\n';
+      code.lines.push_back(o);
+      any = true;
+    }
+    if (!any) {
+      code.text += '\n';
+      code.lines.push_back(o);
+    }
+  }
+  void append(const Writer& w) {
+    code.text += w.code.text;
+    code.lines.insert(code.lines.end(), w.code.lines.begin(), w.code.lines.end());
+  }
+};
+
+std::string param_glsl_type(ParamKind k) {
+  switch (k) {
+    case ParamKind::Float: return "float";
+    case ParamKind::Int: return "int";
+    case ParamKind::Bool: return "bool";
+    case ParamKind::Vec2: return "vec2";
+    case ParamKind::Vec3: return "vec3";
+    case ParamKind::Vec4: return "vec4";
+    default: return "";
+  }
+}
+
+// Requirement closure: what each need implies.
+unsigned close_needs(unsigned n) {
+  if (n & kNeedViewTS) n |= kNeedTangent | kNeedViewWS;
+  if (n & kNeedViewWS) n |= kNeedPosition | kNeedNormal;
+  if (n & kNeedTangent) n |= kNeedNormal;
+  if (n & kNeedUVDerivs) n |= kNeedUV;
+  return n;
+}
+
+class Generator;
+
+// The one naming rule for node outputs: value ports are variables, height fields are functions,
+// samplers are uniforms. Built from the node id and registry port names only.
+std::string output_name(int node, const PortDesc& p) {
+  std::string id = std::to_string(node);
+  if (p.type == PortType::HeightField) return "relief_height_n" + id;
+  if (p.type == PortType::Sampler2D || p.type == PortType::Sampler3D) return "t_n" + id;
+  return "n" + id + "_" + p.name;
+}
+
+class NodeEmitter final : public EmitContext {
+ public:
+  NodeEmitter(Generator& gen, const Node& node, const NodeType& type) : gen_(gen), node_(node), type_(type) {}
+  int node_id() const override { return node_.id; }
+  std::string in(const std::string& port) override;
+  bool connected(const std::string& port) const override;
+  std::string out(const std::string& port) override;
+  bool used(const std::string& port) const override;
+  std::string param(const std::string& name) override;
+  const Value& value(const std::string& name) const override;
+  std::string sampler(PortType type, const std::string& texture_param) override;
+  void include_once(const std::string& file) override;
+  void include_instance(const std::string& file, const std::map<std::string, std::string>& renames) override;
+  std::string local(const std::string& base) const override { return base + "_n" + std::to_string(node_.id); }
+  void line(const std::string& code) override;
+  void global(const std::string& code) override;
+  void frag_output(const std::string& expr) override;
+  void require(unsigned needs) override;
+
+ private:
+  Generator& gen_;
+  const Node& node_;
+  const NodeType& type_;
+};
+
+class Generator {
+ public:
+  Generator(const Graph& g, Target t, std::string file) : g_(g), target_(t), file_(std::move(file)) {}
+
+  CodegenResult run() {
+    CodegenResult r;
+    r.diagnostics = validate(g_, file_);
+    if (has_errors(r.diagnostics)) return r;
+    order_ = reachable_post_order(g_);
+    reachable_.insert(order_.begin(), order_.end());
+    const Registry& reg = Registry::instance();
+    for (int id : order_) {
+      const Node* n = g_.find(id);
+      const NodeType* t = reg.find(n->type);
+      needs_ |= t->needs;
+      LineOrigin marker{id, {}, 0};
+      body_.line("    // node " + std::to_string(id) + ": " + t->id, marker);
+      current_node_ = id;
+      NodeEmitter e(*this, *n, *t);
+      t->emit(e);
+    }
+    current_node_ = -1;
+    for (auto& d : diags_) r.diagnostics.push_back(d);
+    if (has_errors(diags_)) return r;
+    needs_ = close_needs(needs_);
+    GeneratedShader s;
+    s.target = target_;
+    s.needs = needs_;
+    s.nodes = order_;
+    s.writes_depth = writes_depth_;
+    size_t before = diags_.size();
+    emit_vertex(s);
+    emit_fragment(s);
+    if (diags_.size() > before) {  // a shaders/ file went missing during assembly
+      r.diagnostics.insert(r.diagnostics.end(), diags_.begin() + before, diags_.end());
+      return r;
+    }
+    s.uniforms = scene_uniforms();
+    s.uniforms.insert(s.uniforms.end(), uniforms_.begin(), uniforms_.end());
+    s.samplers = samplers_;
+    s.included_files = included_;
+    r.shader = std::move(s);
+    return r;
+  }
+
+  // --- used by NodeEmitter ---
+  const Graph& graph() const { return g_; }
+  Target target() const { return target_; }
+  bool reachable(int id) const { return reachable_.count(id) > 0; }
+
+  void error(const Node& n, const std::string& port, const std::string& msg) {
+    Diagnostic d;
+    d.code = "codegen";
+    d.file = file_;
+    d.node = n.id;
+    d.node_type = n.type;
+    d.port = port;
+    d.message = msg;
+    diags_.push_back(d);
+  }
+
+  std::string uniform(const Node& n, const ParamDesc& p, const Value& v) {
+    std::string name = "u_n" + std::to_string(n.id) + "_" + p.name;
+    for (const auto& u : uniforms_)
+      if (u.name == name) return name;
+    UniformInfo u;
+    u.name = name;
+    u.glsl_type = param_glsl_type(p.kind);
+    u.node = n.id;
+    u.param = p.name;
+    u.value = v;
+    u.def = p.def;
+    u.min = p.min;
+    u.max = p.max;
+    uniforms_.push_back(u);
+    return name;
+  }
+
+  std::string sampler(const Node& n, PortType type, const ParamDesc& p, const Value& v) {
+    std::string name = "t_n" + std::to_string(n.id);  // output_name() of a sampler port
+    for (const auto& s : samplers_)
+      if (s.name == name) return name;
+    SamplerInfo s;
+    s.name = name;
+    s.type = type;
+    s.node = n.id;
+    s.param = p.name;
+    s.texture = v.str;
+    s.resolved = g_.resolve(v.str);
+    if (const Value* w = g_.param(n, "wrap")) s.wrap = w->str;
+    s.binding = static_cast<int>(samplers_.size());
+    samplers_.push_back(s);
+    return name;
+  }
+
+  bool load_file(const std::string& rel, const Node& n, std::vector<std::string>* lines) {
+    auto path = resource_dirs().shaders / rel;
+    std::ifstream in(path);
+    if (!in) {
+      error(n, "", "shader file " + path.string() + " not found (is --shaders pointing at Relief's shaders/?)");
+      return false;
+    }
+    std::string l;
+    while (std::getline(in, l)) lines->push_back(l);
+    if (std::find(included_.begin(), included_.end(), rel) == included_.end()) included_.push_back(rel);
+    return true;
+  }
+
+  void include_once(const std::string& rel, const Node& n) {
+    for (const auto& [f, id] : shared_files_)
+      if (f == rel) return;
+    shared_files_.push_back({rel, n.id});
+  }
+
+  void include_instance(const std::string& rel, const std::map<std::string, std::string>& renames, const Node& n) {
+    std::vector<std::string> lines;
+    if (!load_file(rel, n, &lines)) return;
+    LineOrigin o{n.id, {}, 0};
+    globals_.line("// node " + std::to_string(n.id) + ": " + n.type + " (" + rel + ")", o);
+    for (const auto& [k, v] : renames) globals_.line("#define " + k + " " + v, o);
+    int no = 0;
+    for (const auto& l : lines) globals_.line(l, {n.id, rel, ++no});
+    for (const auto& [k, v] : renames) globals_.line("#undef " + k, o);
+  }
+
+  void body(const std::string& code) { body_.line("    " + code, {current_node_, {}, 0}); }
+  void global(const std::string& code) { globals_.line(code, {current_node_, {}, 0}); }
+  void frag_output(const std::string& expr) { body("o_color = " + expr + ";"); }
+  void require(unsigned n) { needs_ |= n; }
+
+ private:
+  bool vulkan() const { return target_ == Target::Vulkan; }
+  bool es() const { return target_ == Target::GLES300; }
+
+  void version(Writer& w) const {
+    if (es()) {
+      w.line("#version 300 es");
+      w.line("precision highp float;");
+      w.line("precision highp int;");
+      w.line("precision highp sampler2D;");
+      w.line("precision highp sampler3D;");
+    } else if (vulkan()) {
+      w.line("#version 450");
+    } else {
+      w.line("#version 450 core");
+    }
+    w.line("// Generated by Relief (target " + std::string(to_string(target_)) + "). Do not edit: regenerate.");
+  }
+
+  std::vector<UniformInfo> scene_uniforms() const {
+    std::vector<UniformInfo> u;
+    auto add = [&](const char* name, const char* type) {
+      UniformInfo i;
+      i.name = name;
+      i.glsl_type = type;
+      i.scene = true;
+      u.push_back(i);
+    };
+    add("u_model", "mat4");
+    add("u_view_proj", "mat4");
+    if (needs_ & kNeedNormal) add("u_normal_matrix", "mat3");
+    if (needs_ & kNeedViewWS) add("u_camera_pos", "vec3");
+    if (needs_ & kNeedLight) add("u_light_dir", "vec3");
+    return u;
+  }
+
+  // Uniform declarations: plain uniforms for GL targets, std140 blocks for Vulkan.
+  void declare_uniforms(Writer& w, const std::vector<UniformInfo>& list, int set, const char* block) const {
+    if (list.empty()) return;
+    if (vulkan()) {
+      w.line("layout(set = " + std::to_string(set) + ", binding = 0, std140) uniform " + block + " {");
+      for (const auto& u : list) w.line("    " + u.glsl_type + " " + u.name + ";");
+      w.line("};");
+    } else {
+      for (const auto& u : list) w.line("uniform " + u.glsl_type + " " + u.name + ";");
+    }
+  }
+
+  struct Varying { const char* name; const char* type; unsigned need; };
+  std::vector<Varying> varyings() const {
+    std::vector<Varying> v;
+    if (needs_ & kNeedPosition) v.push_back({"v_pos_ws", "vec3", kNeedPosition});
+    if (needs_ & kNeedNormal) v.push_back({"v_normal_ws", "vec3", kNeedNormal});
+    if (needs_ & kNeedUV) v.push_back({"v_uv", "vec2", kNeedUV});
+    if (needs_ & kNeedTangent) v.push_back({"v_tangent_ws", "vec4", kNeedTangent});
+    return v;
+  }
+
+  void declare_varyings(Writer& w, const char* dir) const {
+    int loc = 0;
+    for (const auto& v : varyings()) {
+      std::string layout = es() ? "" : "layout(location = " + std::to_string(loc) + ") ";
+      w.line(layout + dir + " " + v.type + " " + v.name + ";");
+      ++loc;
+    }
+  }
+
+  void emit_vertex(GeneratedShader& s) {
+    Writer w;
+    version(w);
+    auto attr = [&](const char* name, const char* type, int loc) {
+      w.line("layout(location = " + std::to_string(loc) + ") in " + type + " " + name + ";");
+      s.attributes.push_back({name, type, loc});
+    };
+    attr("a_position", "vec3", kAttribPosition);
+    if (needs_ & kNeedNormal) attr("a_normal", "vec3", kAttribNormal);
+    if (needs_ & kNeedUV) attr("a_uv", "vec2", kAttribUV);
+    if (needs_ & kNeedTangent) attr("a_tangent", "vec4", kAttribTangent);
+    declare_uniforms(w, scene_uniforms(), 0, "ReliefScene");
+    declare_varyings(w, "out");
+    w.line("void main() {");
+    w.line("    vec4 pos_ws = u_model * vec4(a_position, 1.0);");
+    if (needs_ & kNeedPosition) w.line("    v_pos_ws = pos_ws.xyz;");
+    if (needs_ & kNeedNormal) w.line("    v_normal_ws = u_normal_matrix * a_normal;");
+    if (needs_ & kNeedUV) w.line("    v_uv = a_uv;");
+    if (needs_ & kNeedTangent) w.line("    v_tangent_ws = vec4(mat3(u_model) * a_tangent.xyz, a_tangent.w);");
+    w.line("    gl_Position = u_view_proj * pos_ws;");
+    w.line("}");
+    s.vertex = std::move(w.code);
+  }
+
+  void emit_fragment(GeneratedShader& s) {
+    Writer w;
+    version(w);
+    declare_varyings(w, "in");
+    declare_uniforms(w, scene_uniforms(), 0, "ReliefScene");
+    declare_uniforms(w, uniforms_, 1, "ReliefMaterial");
+    for (const auto& smp : samplers_) {
+      std::string layout;
+      if (vulkan()) layout = "layout(set = 1, binding = " + std::to_string(smp.binding + 1) + ") ";
+      else if (!es()) layout = "layout(binding = " + std::to_string(smp.binding) + ") ";
+      w.line(layout + "uniform " + std::string(glsl_type(smp.type)) + " " + smp.name + ";");
+    }
+    w.line("layout(location = 0) out vec4 o_color;");
+    // Shared helpers: the math and tangent-frame files first (others build on them), then what stages asked for.
+    std::vector<std::pair<std::string, int>> files;
+    auto want = [&](const std::string& f, bool needed) {
+      bool asked = false;
+      for (const auto& [name, id] : shared_files_) asked |= name == f;
+      if (needed || asked) files.push_back({f, -1});
+    };
+    want("common/math.glsl", (needs_ & kNeedNormal) != 0);
+    want("common/frame.glsl", (needs_ & kNeedTangent) != 0);
+    for (const auto& entry : shared_files_)
+      if (entry.first != "common/math.glsl" && entry.first != "common/frame.glsl") files.push_back(entry);
+    for (const auto& [rel, id] : files) {
+      std::vector<std::string> lines;
+      Node owner;
+      owner.id = id;
+      if (const Node* n = g_.find(id)) owner = *n;
+      if (!load_file(rel, owner, &lines)) continue;
+      int no = 0;
+      for (const auto& l : lines) w.line(l, {-1, rel, ++no});
+    }
+    w.append(globals_);
+    w.line("void main() {");
+    if (needs_ & kNeedUV) w.line("    vec2 relief_uv = v_uv;");
+    if (needs_ & kNeedNormal) w.line("    vec3 relief_N = relief_safe_normalize(v_normal_ws, vec3(0.0, 0.0, 1.0));");
+    if (needs_ & kNeedTangent) w.line("    mat3 relief_TBN = relief_tangent_frame(relief_N, v_tangent_ws);");
+    if (needs_ & kNeedViewWS) w.line("    vec3 relief_V_ws = relief_safe_normalize(u_camera_pos - v_pos_ws, relief_N);");
+    if (needs_ & kNeedViewTS) w.line("    vec3 relief_V_ts = relief_V_ws * relief_TBN;  // transpose(TBN) * V");
+    if (needs_ & kNeedLight) w.line("    vec3 relief_L = relief_safe_normalize(u_light_dir, relief_N);");
+    w.append(body_);
+    w.line("}");
+    s.fragment = std::move(w.code);
+  }
+
+  const Graph& g_;
+  Target target_;
+  std::string file_;
+  std::vector<int> order_;
+  std::unordered_set<int> reachable_;
+  unsigned needs_ = 0;
+  bool writes_depth_ = false;
+  int current_node_ = -1;
+  Writer globals_, body_;
+  std::vector<std::pair<std::string, int>> shared_files_;  // file, node that asked first
+  std::vector<std::string> included_;
+  std::vector<UniformInfo> uniforms_;
+  std::vector<SamplerInfo> samplers_;
+  Diagnostics diags_;
+};
+
+// --- NodeEmitter ---
+
+std::string NodeEmitter::in(const std::string& port) {
+  const PortDesc* p = type_.input(port);
+  if (!p) {
+    gen_.error(node_, port, "internal: emitter asked for unknown input (registry entry is wrong)");
+    return "0.0";
+  }
+  const Graph& g = gen_.graph();
+  if (const Link* l = g.link_into({node_.id, port})) {
+    const Node* src = g.find(l->from.node);
+    const NodeType* st = Registry::instance().find(src->type);
+    const PortDesc* op = st->output(l->from.port);
+    return convert_expr(output_name(src->id, *op), op->type, p->type);
+  }
+  if (!p->fallback.empty() && p->fallback[0] == '@') {
+    for (const Builtin& b : builtins())
+      if (p->fallback == b.name) {
+        gen_.require(b.needs);
+        return b.expr;
+      }
+    gen_.error(node_, port, "internal: unknown builtin " + p->fallback);
+    return "0.0";
+  }
+  if (p->fallback.empty()) {
+    gen_.error(node_, port, "input is not connected and has no default");
+    return "0.0";
+  }
+  return p->fallback;
+}
+
+bool NodeEmitter::connected(const std::string& port) const {
+  return gen_.graph().link_into({node_.id, port}) != nullptr;
+}
+
+std::string NodeEmitter::out(const std::string& port) {
+  const PortDesc* p = type_.output(port);
+  if (!p) {
+    gen_.error(node_, port, "internal: emitter named an unknown output");
+    return "relief_invalid";
+  }
+  return output_name(node_.id, *p);
+}
+
+bool NodeEmitter::used(const std::string& port) const {
+  for (const Link& l : gen_.graph().links)
+    if (l.from.node == node_.id && l.from.port == port && gen_.reachable(l.to.node)) return true;
+  return false;
+}
+
+std::string NodeEmitter::param(const std::string& name) {
+  const ParamDesc* p = type_.param(name);
+  if (!p) {
+    gen_.error(node_, "", "internal: emitter asked for unknown parameter " + name);
+    return "0.0";
+  }
+  const Value& v = value(name);
+  if (p->live) return gen_.uniform(node_, *p, v);
+  return glsl_literal(v);
+}
+
+const Value& NodeEmitter::value(const std::string& name) const {
+  static const Value kZero;
+  const Value* v = gen_.graph().param(node_, name);
+  return v ? *v : kZero;
+}
+
+std::string NodeEmitter::sampler(PortType type, const std::string& texture_param) {
+  const ParamDesc* p = type_.param(texture_param);
+  if (!p || p->kind != ParamKind::Texture) {
+    gen_.error(node_, "", "internal: " + texture_param + " is not a texture parameter");
+    return "t_invalid";
+  }
+  return gen_.sampler(node_, type, *p, value(texture_param));
+}
+
+void NodeEmitter::include_once(const std::string& file) { gen_.include_once(file, node_); }
+void NodeEmitter::include_instance(const std::string& file, const std::map<std::string, std::string>& renames) {
+  gen_.include_instance(file, renames, node_);
+}
+void NodeEmitter::line(const std::string& code) { gen_.body(code); }
+void NodeEmitter::global(const std::string& code) { gen_.global(code); }
+void NodeEmitter::frag_output(const std::string& expr) { gen_.frag_output(expr); }
+void NodeEmitter::require(unsigned needs) { gen_.require(needs); }
+
+}  // namespace
+
+CodegenResult generate(const Graph& g, Target target, const std::string& file) {
+  return Generator(g, target, file).run();
+}
+
+}  // namespace relief

@@ -1,0 +1,85 @@
+// Code generation: a graph becomes a vertex and a fragment shader for one target, plus the manifest of
+// what the shader expects (uniforms, samplers, attributes) and a map from generated lines to nodes.
+#pragma once
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/diagnostics.hpp"
+#include "core/graph.hpp"
+#include "core/registry.hpp"
+
+namespace relief {
+
+enum class Target { GLSL450, GLES300, Vulkan };  // Vulkan: GLSL 4.50 for SPIR-V (uniform blocks, sets)
+std::string_view to_string(Target t);
+std::optional<Target> target_from_string(std::string_view s);  // glsl450, gles300, spirv
+
+struct UniformInfo {
+  std::string name;       // GLSL name
+  std::string glsl_type;
+  bool scene = false;     // set by the renderer (camera, light) rather than by the material
+  int node = -1;          // material uniforms: the node and parameter they come from
+  std::string param;
+  Value value;            // the material's current value
+  Value def;
+  double min = 0, max = 0;
+};
+
+struct SamplerInfo {
+  std::string name;
+  PortType type = PortType::Sampler2D;
+  int node = -1;
+  std::string param;
+  std::string texture;              // as written in the material
+  std::filesystem::path resolved;   // absolute path
+  std::string wrap = "repeat";
+  int binding = 0;                  // texture unit (GL) / binding in set 1 (Vulkan: binding + 1)
+};
+
+struct AttributeInfo {
+  std::string name;
+  std::string glsl_type;
+  int location = 0;
+};
+
+// Where a generated line came from: a node (and the shaders/ file and line, for included code).
+struct LineOrigin {
+  int node = -1;
+  std::string file;   // relative to shaders/, empty for generator-written lines
+  int file_line = 0;
+};
+
+struct StageCode {
+  std::string text;
+  std::vector<LineOrigin> lines;  // lines[i] is line i + 1
+  const LineOrigin* origin(int line) const {
+    return line >= 1 && line <= static_cast<int>(lines.size()) ? &lines[line - 1] : nullptr;
+  }
+};
+
+struct GeneratedShader {
+  Target target = Target::GLSL450;
+  StageCode vertex, fragment;
+  std::vector<UniformInfo> uniforms;
+  std::vector<SamplerInfo> samplers;
+  std::vector<AttributeInfo> attributes;
+  std::vector<std::string> included_files;  // relative to shaders/, for hot reload
+  std::vector<int> nodes;                   // nodes that emitted code, in walk order
+  unsigned needs = 0;
+  bool writes_depth = false;
+};
+
+struct CodegenResult {
+  std::optional<GeneratedShader> shader;
+  Diagnostics diagnostics;
+};
+
+// Validates first (structural errors stop generation), then walks the reachable nodes in post-order.
+CodegenResult generate(const Graph& g, Target target, const std::string& file);
+
+// Vertex attribute locations, fixed for every material so meshes bind the same way everywhere.
+inline constexpr int kAttribPosition = 0, kAttribNormal = 1, kAttribUV = 2, kAttribTangent = 3;
+
+}  // namespace relief

@@ -1,0 +1,27 @@
+// Export: validated shaders for a target, written with the usual stage extensions beside a manifest.
+#pragma once
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/codegen.hpp"
+#include "core/glsl_check.hpp"
+
+namespace relief {
+
+struct ExportResult {
+  bool ok = false;
+  std::vector<std::filesystem::path> files;  // written files, manifest last
+  Diagnostics diagnostics;                   // graph problems
+  std::vector<std::string> errors;           // shader and file errors, formatted with context
+};
+
+// The manifest: every uniform (name, type, default, range), sampler (with its texture), attribute.
+std::string manifest_json(const GeneratedShader& s, const std::string& basename);
+
+// Generates, checks with glslang and writes `<dir>/<basename>.vert|.frag` (and `.vert.spv|.frag.spv` for
+// SPIR-V) plus `<basename>.json`. Every file is written atomically; nothing is written if a check fails.
+ExportResult export_material(const Graph& g, const std::string& file, Target target,
+                             const std::filesystem::path& dir, const std::string& basename);
+
+}  // namespace relief

@@ -1,0 +1,337 @@
+#include "core/material_io.hpp"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "core/atomic_file.hpp"
+#include "core/paths.hpp"
+#include "core/registry.hpp"
+#include "relief_embedded_default.hpp"
+
+namespace relief {
+
+using json = nlohmann::ordered_json;
+
+namespace {
+
+struct Reader {
+  std::string file;
+  Diagnostics* out;
+  void error(const std::string& field, const std::string& msg, int node = -1, const std::string& type = {}) {
+    Diagnostic d;
+    d.code = "bad-file";
+    d.file = file;
+    d.node = node;
+    d.node_type = type;
+    d.field = field;
+    d.message = msg;
+    out->push_back(std::move(d));
+  }
+};
+
+std::string json_kind(const json& j) {
+  return std::string(j.type_name());
+}
+
+// Reads a parameter value from JSON, guided by the registry's kind when the node type is known.
+std::optional<Value> read_value(const json& j, const ParamDesc* desc, std::string* why) {
+  auto numbers = [&](int n, ParamKind kind) -> std::optional<Value> {
+    if (!j.is_array() || static_cast<int>(j.size()) != n) {
+      *why = "expected an array of " + std::to_string(n) + " numbers, got " + json_kind(j);
+      return std::nullopt;
+    }
+    Value v;
+    v.kind = kind;
+    for (int i = 0; i < n; ++i) {
+      if (!j[i].is_number()) {
+        *why = "expected a number at index " + std::to_string(i) + ", got " + json_kind(j[i]);
+        return std::nullopt;
+      }
+      v.num[i] = j[i].get<double>();
+    }
+    return v;
+  };
+  if (!desc) {  // unknown node type: keep what is there, validation reports the type
+    if (j.is_boolean()) return Value::b(j.get<bool>());
+    if (j.is_number_integer()) return Value::i(j.get<int>());
+    if (j.is_number()) return Value::f(j.get<double>());
+    if (j.is_string()) return Value::e(j.get<std::string>());
+    if (j.is_array() && j.size() >= 2 && j.size() <= 4)
+      return numbers(static_cast<int>(j.size()), ParamKind(int(ParamKind::Vec2) + int(j.size()) - 2));
+    *why = "unsupported value of type " + json_kind(j);
+    return std::nullopt;
+  }
+  switch (desc->kind) {
+    case ParamKind::Float:
+      if (!j.is_number()) break;
+      return Value::f(j.get<double>());
+    case ParamKind::Int:
+      if (!j.is_number()) break;
+      {
+        double x = j.get<double>();
+        if (!std::isfinite(x) || x != std::floor(x) || std::fabs(x) > 1e9) {
+          *why = "expected a whole number";
+          return std::nullopt;
+        }
+        return Value::i(static_cast<int>(x));
+      }
+    case ParamKind::Bool:
+      if (!j.is_boolean()) break;
+      return Value::b(j.get<bool>());
+    case ParamKind::Vec2: return numbers(2, desc->kind);
+    case ParamKind::Vec3: return numbers(3, desc->kind);
+    case ParamKind::Vec4: return numbers(4, desc->kind);
+    case ParamKind::Enum:
+      if (!j.is_string()) break;
+      return Value::e(j.get<std::string>());
+    case ParamKind::Texture:
+      if (!j.is_string()) break;
+      return Value::tex(j.get<std::string>());
+  }
+  *why = "expected " + std::string(to_string(desc->kind)) + ", got " + json_kind(j);
+  return std::nullopt;
+}
+
+json write_value(const Value& v) {
+  switch (v.kind) {
+    case ParamKind::Float: return v.num[0];
+    case ParamKind::Int: return static_cast<long long>(std::llround(v.num[0]));
+    case ParamKind::Bool: return v.num[0] != 0.0;
+    case ParamKind::Vec2: case ParamKind::Vec3: case ParamKind::Vec4: {
+      json a = json::array();
+      for (int i = 0; i < component_count(v.kind); ++i) a.push_back(v.num[i]);
+      return a;
+    }
+    case ParamKind::Enum: case ParamKind::Texture: return v.str;
+  }
+  return nullptr;
+}
+
+// Format 1 (the draft layout) wrote links as [from_node, "from_port", to_node, "to_port"] and node
+// positions as {"x": .., "y": ..}. Upgrading rewrites them in place to the format 2 shapes.
+void upgrade_1_to_2(json& doc) {
+  if (doc.contains("links") && doc["links"].is_array()) {
+    for (auto& l : doc["links"]) {
+      if (l.is_array() && l.size() == 4)
+        l = json{{"from", json::array({l[0], l[1]})}, {"to", json::array({l[2], l[3]})}};
+    }
+  }
+  if (doc.contains("nodes") && doc["nodes"].is_array()) {
+    for (auto& n : doc["nodes"]) {
+      if (n.is_object() && n.contains("position") && n["position"].is_object()) {
+        const json& p = n["position"];
+        json pos = json::array({p.value("x", 0.0), p.value("y", 0.0)});
+        json upgraded = json::object();
+        for (auto it = n.begin(); it != n.end(); ++it) {
+          if (it.key() == "position") upgraded["pos"] = pos;
+          else upgraded[it.key()] = it.value();
+        }
+        n = upgraded;
+      }
+    }
+  }
+  doc["format"] = 2;
+}
+
+std::optional<Endpoint> read_endpoint(const json& j) {
+  if (!j.is_array() || j.size() != 2 || !j[0].is_number_integer() || !j[1].is_string()) return std::nullopt;
+  return Endpoint{j[0].get<int>(), j[1].get<std::string>()};
+}
+
+}  // namespace
+
+LoadResult parse_material(const std::string& text, const std::string& file_label,
+                          const std::filesystem::path& base_dir) {
+  LoadResult result;
+  Reader r{file_label, &result.diagnostics};
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    r.error("", std::string("malformed JSON: ") + e.what());
+    return result;
+  }
+  if (!doc.is_object()) {
+    r.error("", "expected a JSON object at the top level, got " + json_kind(doc));
+    return result;
+  }
+  if (!doc.contains("format") || !doc["format"].is_number_integer()) {
+    r.error("format", "missing or non-integer \"format\" version (this build writes " +
+                          std::to_string(kMaterialFormat) + ")");
+    return result;
+  }
+  int format = doc["format"].get<int>();
+  if (format > kMaterialFormat) {
+    r.error("format", "format " + std::to_string(format) + " is newer than this build of Relief supports (" +
+                          std::to_string(kMaterialFormat) + "); update Relief to open it");
+    return result;
+  }
+  if (format < 1) {
+    r.error("format", "format " + std::to_string(format) + " is not a Relief material format");
+    return result;
+  }
+  if (format == 1) upgrade_1_to_2(doc);
+
+  static const char* kTopFields[] = {"format", "name", "nodes", "links"};
+  for (auto it = doc.begin(); it != doc.end(); ++it) {
+    bool known = false;
+    for (const char* f : kTopFields) known |= it.key() == f;
+    if (!known) r.error(it.key(), "unknown field \"" + it.key() + "\"");
+  }
+
+  Graph g;
+  g.base_dir = base_dir;
+  if (doc.contains("name")) {
+    if (doc["name"].is_string()) g.name = doc["name"].get<std::string>();
+    else r.error("name", "expected a string, got " + json_kind(doc["name"]));
+  }
+  if (!doc.contains("nodes") || !doc["nodes"].is_array()) {
+    r.error("nodes", "missing \"nodes\" array");
+    return result;
+  }
+  const Registry& reg = Registry::instance();
+  size_t index = 0;
+  for (const json& jn : doc["nodes"]) {
+    std::string where = "nodes[" + std::to_string(index++) + "]";
+    if (!jn.is_object()) {
+      r.error(where, "expected an object, got " + json_kind(jn));
+      continue;
+    }
+    Node n;
+    if (!jn.contains("id") || !jn["id"].is_number_integer()) {
+      r.error(where + ".id", "missing or non-integer node id");
+      continue;
+    }
+    long long id = jn["id"].get<long long>();
+    if (id < 1 || id > 1000000000) {
+      r.error(where + ".id", "node id " + std::to_string(id) + " out of range [1, 1000000000]");
+      continue;
+    }
+    n.id = static_cast<int>(id);
+    if (!jn.contains("type") || !jn["type"].is_string()) {
+      r.error(where + ".type", "missing or non-string node type", n.id);
+      continue;
+    }
+    n.type = jn["type"].get<std::string>();
+    for (auto it = jn.begin(); it != jn.end(); ++it) {
+      const std::string& k = it.key();
+      if (k == "id" || k == "type") continue;
+      if (k == "label") {
+        if (it->is_string()) n.label = it->get<std::string>();
+        else r.error(where + ".label", "expected a string, got " + json_kind(*it), n.id, n.type);
+      } else if (k == "pos") {
+        if (it->is_array() && it->size() == 2 && (*it)[0].is_number() && (*it)[1].is_number()) {
+          n.x = (*it)[0].get<double>();
+          n.y = (*it)[1].get<double>();
+        } else {
+          r.error(where + ".pos", "expected [x, y], got " + it->dump(), n.id, n.type);
+        }
+      } else if (k == "params") {
+        if (!it->is_object()) {
+          r.error(where + ".params", "expected an object, got " + json_kind(*it), n.id, n.type);
+          continue;
+        }
+        const NodeType* type = reg.find(n.type);
+        for (auto p = it->begin(); p != it->end(); ++p) {
+          const ParamDesc* desc = type ? type->param(p.key()) : nullptr;
+          if (type && !desc) {
+            r.error(where + ".params." + p.key(), "node type \"" + n.type + "\" has no parameter \"" + p.key() + "\"",
+                    n.id, n.type);
+            continue;
+          }
+          std::string why;
+          auto v = read_value(*p, desc, &why);
+          if (!v) r.error(where + ".params." + p.key(), "parameter \"" + p.key() + "\": " + why, n.id, n.type);
+          else n.params[p.key()] = *v;
+        }
+      } else {
+        r.error(where + "." + k, "unknown field \"" + k + "\"", n.id, n.type);
+      }
+    }
+    g.nodes.push_back(std::move(n));
+  }
+  if (doc.contains("links")) {
+    if (!doc["links"].is_array()) {
+      r.error("links", "expected an array, got " + json_kind(doc["links"]));
+    } else {
+      index = 0;
+      for (const json& jl : doc["links"]) {
+        std::string where = "links[" + std::to_string(index++) + "]";
+        std::optional<Endpoint> from, to;
+        if (jl.is_object() && jl.size() == 2 && jl.contains("from") && jl.contains("to")) {
+          from = read_endpoint(jl["from"]);
+          to = read_endpoint(jl["to"]);
+        }
+        if (!from || !to) {
+          r.error(where, "expected {\"from\": [node, \"port\"], \"to\": [node, \"port\"]}, got " + jl.dump());
+          continue;
+        }
+        g.links.push_back({*from, *to});
+      }
+    }
+  }
+  result.graph = std::move(g);
+  return result;
+}
+
+LoadResult load_material(const std::filesystem::path& path) {
+  std::string text, error;
+  if (!read_file(path, &text, &error)) {
+    LoadResult r;
+    Diagnostic d;
+    d.code = "bad-file";
+    d.file = path.string();
+    d.message = "cannot read the material file";
+    r.diagnostics.push_back(d);
+    return r;
+  }
+  std::filesystem::path base = path.parent_path();
+  if (base.empty()) base = ".";
+  return parse_material(text, path.string(), std::filesystem::absolute(base).lexically_normal());
+}
+
+LoadResult load_default_material() {
+  std::filesystem::path base = resource_dirs().assets / "materials";
+  return parse_material(kEmbeddedDefaultMaterial, "<embedded default>", base);
+}
+
+std::string serialize_material(const Graph& g) {
+  json doc = json::object();
+  doc["format"] = kMaterialFormat;
+  if (!g.name.empty()) doc["name"] = g.name;
+  json nodes = json::array();
+  const Registry& reg = Registry::instance();
+  for (const Node& n : g.nodes) {
+    json jn = json::object();
+    jn["id"] = n.id;
+    jn["type"] = n.type;
+    if (!n.label.empty()) jn["label"] = n.label;
+    jn["pos"] = json::array({n.x, n.y});
+    if (!n.params.empty()) {
+      json params = json::object();
+      // Registry order first (stable and readable), then anything else in name order.
+      const NodeType* t = reg.find(n.type);
+      if (t)
+        for (const ParamDesc& p : t->params) {
+          auto it = n.params.find(p.name);
+          if (it != n.params.end()) params[p.name] = write_value(it->second);
+        }
+      for (const auto& [name, v] : n.params)
+        if (!t || !t->param(name)) params[name] = write_value(v);
+      jn["params"] = params;
+    }
+    nodes.push_back(jn);
+  }
+  doc["nodes"] = nodes;
+  json links = json::array();
+  for (const Link& l : g.links)
+    links.push_back(json{{"from", json::array({l.from.node, l.from.port})}, {"to", json::array({l.to.node, l.to.port})}});
+  doc["links"] = links;
+  return doc.dump(2) + "\n";
+}
+
+bool save_material(const Graph& g, const std::filesystem::path& path, std::string* error) {
+  return write_file_atomic(path, serialize_material(g), error);
+}
+
+}  // namespace relief

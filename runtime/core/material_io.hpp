@@ -1,0 +1,30 @@
+// The material file: JSON with a top-level "format" version. See docs/MATERIAL_FORMAT.md.
+#pragma once
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include "core/diagnostics.hpp"
+#include "core/graph.hpp"
+
+namespace relief {
+
+inline constexpr int kMaterialFormat = 2;  // what this build writes; older versions are upgraded on load
+
+struct LoadResult {
+  std::optional<Graph> graph;  // set when the file could be read as a material (it may still be invalid)
+  Diagnostics diagnostics;
+};
+
+// `file_label` names the source in messages; `base_dir` is what texture paths are relative to.
+LoadResult parse_material(const std::string& text, const std::string& file_label,
+                          const std::filesystem::path& base_dir);
+LoadResult load_material(const std::filesystem::path& path);
+// The embedded default material, with textures resolved against the assets folder.
+LoadResult load_default_material();
+
+// Canonical text of a graph: fixed key order, two-space indent, trailing newline.
+std::string serialize_material(const Graph& g);
+bool save_material(const Graph& g, const std::filesystem::path& path, std::string* error);
+
+}  // namespace relief

@@ -1,0 +1,306 @@
+// Every built-in node type, in one place: ports, parameters (type, default, range, live or structural),
+// requirements, cost model, failure mode and the GLSL each emits (most of it in shaders/stages/).
+#include <string>
+
+#include "core/registry.hpp"
+
+namespace relief {
+
+namespace {
+
+PortDesc port(std::string name, PortType type, bool required, std::string fallback, std::string doc) {
+  return {std::move(name), type, required, std::move(fallback), std::move(doc)};
+}
+
+ParamDesc fparam(std::string name, double def, double lo, double hi, std::string doc, bool live = true) {
+  ParamDesc p;
+  p.name = std::move(name);
+  p.kind = ParamKind::Float;
+  p.def = Value::f(def);
+  p.min = lo;
+  p.max = hi;
+  p.live = live;
+  p.doc = std::move(doc);
+  return p;
+}
+
+ParamDesc iparam(std::string name, int def, int lo, int hi, std::string doc, bool live = true) {
+  ParamDesc p = fparam(std::move(name), def, lo, hi, std::move(doc), live);
+  p.kind = ParamKind::Int;
+  p.def = Value::i(def);
+  return p;
+}
+
+ParamDesc vparam(std::string name, Value def, double lo, double hi, std::string doc) {
+  ParamDesc p;
+  p.name = std::move(name);
+  p.kind = def.kind;
+  p.def = std::move(def);
+  p.min = lo;
+  p.max = hi;
+  p.doc = std::move(doc);
+  return p;
+}
+
+ParamDesc bparam(std::string name, bool def, std::string doc) {
+  ParamDesc p;
+  p.name = std::move(name);
+  p.kind = ParamKind::Bool;
+  p.def = Value::b(def);
+  p.live = false;
+  p.doc = std::move(doc);
+  return p;
+}
+
+ParamDesc eparam(std::string name, std::vector<std::string> choices, std::string doc) {
+  ParamDesc p;
+  p.name = std::move(name);
+  p.kind = ParamKind::Enum;
+  p.def = Value::e(choices.front());
+  p.choices = std::move(choices);
+  p.live = false;
+  p.doc = std::move(doc);
+  return p;
+}
+
+ParamDesc tparam(std::string name, std::string doc) {
+  ParamDesc p;
+  p.name = std::move(name);
+  p.kind = ParamKind::Texture;
+  p.def = Value::tex("");
+  p.live = false;
+  p.doc = std::move(doc);
+  return p;
+}
+
+int choice_index(const EmitContext& e, const std::string& param, const std::vector<std::string>& choices) {
+  const Value& v = e.value(param);
+  for (size_t i = 0; i < choices.size(); ++i)
+    if (choices[i] == v.str) return static_cast<int>(i);
+  return 0;
+}
+
+void add_sources(Registry& r) {
+  NodeType t;
+  t.id = "texture";
+  t.category = "source";
+  t.title = "Texture";
+  t.doc = "A 2D image file, loaded as a float texture with mipmaps; the path is relative to the material file.";
+  t.outputs = {port("tex", PortType::Sampler2D, false, "", "the texture")};
+  t.params = {tparam("file", "image file (PNG, TIFF, EXR), relative to the material"),
+              eparam("wrap", {"repeat", "clamp", "mirror"}, "wrap mode")};
+  t.cost = "0 (the fetch is counted by the stage that samples it)";
+  t.failure_mode = "a missing or unreadable file is a validation error naming the node";
+  t.emit = [](EmitContext& e) { e.sampler(PortType::Sampler2D, "file"); };
+  r.add(std::move(t));
+
+  t = {};
+  t.id = "texcoord";
+  t.category = "source";
+  t.title = "Texture coordinates";
+  t.doc = "The mesh's UV, tiled and offset: uv * tiling + offset.";
+  t.outputs = {port("uv", PortType::Vec2, false, "", "transformed uv")};
+  t.params = {vparam("tiling", Value::v2(1, 1), -1000, 1000, "repetitions per mesh UV unit"),
+              vparam("offset", Value::v2(0, 0), -1000, 1000, "uv offset")};
+  t.needs = kNeedUV;
+  t.cost = "0 fetches";
+  t.failure_mode = "none";
+  t.emit = [](EmitContext& e) {
+    e.line("vec2 " + e.out("uv") + " = relief_uv * " + e.param("tiling") + " + " + e.param("offset") + ";");
+  };
+  r.add(std::move(t));
+
+  t = {};
+  t.id = "sample";
+  t.category = "source";
+  t.title = "Sample texture";
+  t.doc = "Samples a texture at a uv (for colour maps at the displaced uv).";
+  t.inputs = {port("map", PortType::Sampler2D, true, "", "texture"),
+              port("uv", PortType::Vec2, false, "@uv", "where to sample")};
+  t.outputs = {port("rgba", PortType::Vec4, false, "", "the texel"), port("rgb", PortType::Vec3, false, "", "colour"),
+               port("r", PortType::Float, false, "", "first channel")};
+  t.cost = "1 fetch";
+  t.failure_mode = "implicit derivatives at a displaced uv blur at depth discontinuities";
+  t.emit = [](EmitContext& e) {
+    std::string v = e.local("texel");
+    e.line("vec4 " + v + " = texture(" + e.in("map") + ", " + e.in("uv") + ");");
+    if (e.used("rgba")) e.line("vec4 " + e.out("rgba") + " = " + v + ";");
+    if (e.used("rgb")) e.line("vec3 " + e.out("rgb") + " = " + v + ".rgb;");
+    if (e.used("r")) e.line("float " + e.out("r") + " = " + v + ".r;");
+  };
+  r.add(std::move(t));
+}
+
+void add_height(Registry& r) {
+  static const std::vector<std::string> kChannels = {"r", "g", "b", "a"};
+  NodeType t;
+  t.id = "height";
+  t.category = "height";
+  t.title = "Height fetch";
+  t.doc = "Turns a texture channel into a height field h(uv) in [0,1] (1 = top): h * scale + bias, optionally "
+          "inverted, with its own tiling and offset. Stages that march through it fetch with textureGrad.";
+  t.inputs = {port("map", PortType::Sampler2D, true, "", "height texture"),
+              port("uv", PortType::Vec2, false, "@uv", "where the `height` output samples")};
+  t.outputs = {port("field", PortType::HeightField, false, "", "the height field, for parallax and normal stages"),
+               port("height", PortType::Float, false, "", "h at `uv`")};
+  t.params = {eparam("channel", kChannels, "texture channel holding the height"),
+              bparam("invert", false, "use 1 - h (for depth maps, where white is deep)"),
+              fparam("scale", 1.0, -16.0, 16.0, "HEIGHT_SCALE: h * scale + bias"),
+              fparam("bias", 0.0, -16.0, 16.0, "HEIGHT_BIAS: h * scale + bias"),
+              vparam("tiling", Value::v2(1, 1), -1000, 1000, "extra tiling of the height texture"),
+              vparam("offset", Value::v2(0, 0), -1000, 1000, "extra offset of the height texture")};
+  t.cost = "1 fetch per evaluation (callers count their evaluations)";
+  t.failure_mode = "NaN texels or values outside [0,1] after scale/bias: sanitized to [0,1], NaN -> 0";
+  t.emit = [](EmitContext& e) {
+    e.include_once("common/math.glsl");
+    std::string fn = e.out("field");
+    std::string tex = e.in("map");
+    e.include_instance("stages/height.glsl",
+                       {{"RELIEF_HEIGHT_FN", fn},
+                        {"RELIEF_HEIGHT_TEXEL_FN", fn + "_texel"},
+                        {"RELIEF_HEIGHT_TEX", tex},
+                        {"RELIEF_HEIGHT_CHANNEL", std::to_string(choice_index(e, "channel", kChannels))},
+                        {"RELIEF_HEIGHT_INVERT", e.value("invert").num[0] != 0 ? "1" : "0"},
+                        {"RELIEF_HEIGHT_SCALE", e.param("scale")},
+                        {"RELIEF_HEIGHT_BIAS", e.param("bias")},
+                        {"RELIEF_HEIGHT_TILING", e.param("tiling")},
+                        {"RELIEF_HEIGHT_OFFSET", e.param("offset")}});
+    if (e.used("height")) {
+      std::string uv = e.in("uv");
+      e.line("float " + e.out("height") + " = " + fn + "(" + uv + ", dFdx(" + uv + "), dFdy(" + uv + "));");
+    }
+  };
+  r.add(std::move(t));
+}
+
+// Parameters every search-based parallax stage shares (names users know from engines).
+std::vector<ParamDesc> search_params(int min_steps, int max_steps) {
+  return {fparam("depth", 0.05, 0.0, 10.0, "depth of the deepest point (h = 0) below the surface, in uv units"),
+          iparam("min_steps", min_steps, 1, 256, "steps when looking straight at the surface"),
+          iparam("max_steps", max_steps, 1, 256, "steps at grazing angles")};
+}
+
+void add_parallax(Registry& r) {
+  NodeType t;
+  t.id = "pom";
+  t.category = "parallax";
+  t.title = "Parallax occlusion mapping";
+  t.doc = "Tatarchuk 2006: linear search with a step count interpolated between max_steps (grazing) and "
+          "min_steps (head-on) by V.z, then the intersection of the last segment.";
+  t.inputs = {port("field", PortType::HeightField, true, "", "height field"),
+              port("uv", PortType::Vec2, false, "@uv", "entry uv"),
+              port("view", PortType::Vec3, false, "@view_ts", "tangent-space view vector (toward the eye)")};
+  t.outputs = {port("uv", PortType::Vec2, false, "", "displaced uv (the hit)"),
+               port("depth", PortType::Float, false, "", "hit depth fraction d in [0,1]")};
+  t.params = search_params(8, 32);
+  t.needs = kNeedViewTS;
+  t.cost = "n + 1 fetches, n = round(mix(max_steps, min_steps, V.z))";
+  t.failure_mode = "misses features thinner than a step (stair-stepping at grazing angles); LOD pops";
+  t.emit = [](EmitContext& e) {
+    e.include_once("common/math.glsl");
+    std::string fn = e.local("relief_pom");
+    e.include_instance("stages/pom.glsl", {{"RELIEF_HEIGHT", e.in("field")}, {"relief_pom", fn}});
+    std::string d = e.out("depth");
+    e.line("float " + d + ";");
+    e.line("vec2 " + e.out("uv") + " = " + fn + "(" + e.in("uv") + ", " + e.in("view") + ", " + e.param("depth") + ", " +
+           e.param("min_steps") + ", " + e.param("max_steps") + ", " + d + ");");
+  };
+  r.add(std::move(t));
+}
+
+void add_normals(Registry& r) {
+  NodeType t;
+  t.id = "normal_map";
+  t.category = "normal";
+  t.title = "Normal map";
+  t.doc = "Tangent-space normal map: N' = TBN * (2 * tex - 1); OpenGL (+Y up) or DirectX (-Y) green channel.";
+  t.inputs = {port("map", PortType::Sampler2D, true, "", "normal texture"),
+              port("uv", PortType::Vec2, false, "@uv", "where to sample (the displaced uv)")};
+  t.outputs = {port("normal", PortType::Vec3, false, "", "world-space normal")};
+  t.params = {fparam("strength", 1.0, 0.0, 8.0, "scales the tangent-space xy"),
+              eparam("convention", {"opengl", "directx"}, "green channel convention")};
+  t.needs = kNeedTangent;
+  t.cost = "1 fetch";
+  t.failure_mode = "wrong tangent handedness or green convention flips the lighting";
+  t.emit = [](EmitContext& e) {
+    e.include_once("common/math.glsl");
+    e.include_once("stages/normal_map.glsl");
+    e.line("vec3 " + e.out("normal") + " = relief_normal_map(" + e.in("map") + ", " + e.in("uv") + ", relief_TBN, " +
+           e.param("strength") + ", " + (e.value("convention").str == "directx" ? "true" : "false") + ");");
+  };
+  r.add(std::move(t));
+
+  t = {};
+  t.id = "normal_from_height";
+  t.category = "normal";
+  t.title = "Normal from height";
+  t.doc = "Normal from central differences of the height field, one texel apart, at level 0.";
+  t.inputs = {port("field", PortType::HeightField, true, "", "height field"),
+              port("uv", PortType::Vec2, false, "@uv", "where to evaluate (the displaced uv)")};
+  t.outputs = {port("normal", PortType::Vec3, false, "", "world-space normal")};
+  t.params = {fparam("depth", 0.05, 0.0, 10.0, "height range in uv units (match the parallax depth)"),
+              fparam("strength", 1.0, 0.0, 8.0, "scales the slope")};
+  t.needs = kNeedTangent;
+  t.cost = "4 fetches";
+  t.failure_mode = "aliasing on high-frequency maps (level 0, no filtering of the differences)";
+  t.emit = [](EmitContext& e) {
+    e.include_once("common/math.glsl");
+    std::string fn = e.local("relief_normal_from_height");
+    std::string field = e.in("field");
+    e.include_instance("stages/normal_from_height.glsl",
+                       {{"RELIEF_HEIGHT", field}, {"RELIEF_HEIGHT_TEXEL", field + "_texel"}, {"relief_normal_from_height", fn}});
+    e.line("vec3 " + e.out("normal") + " = " + fn + "(" + e.in("uv") + ", relief_TBN, " + e.param("depth") + ", " +
+           e.param("strength") + ");");
+  };
+  r.add(std::move(t));
+}
+
+void add_shading(Registry& r) {
+  NodeType t;
+  t.id = "shade";
+  t.category = "shading";
+  t.title = "Blinn-Phong shading";
+  t.doc = "Lights the (perturbed) normal with the scene's directional light.";
+  t.inputs = {port("albedo", PortType::Vec3, false, "", "surface colour (base_color when unconnected)"),
+              port("normal", PortType::Vec3, false, "@normal", "world-space normal"),
+              port("occlusion", PortType::Float, false, "1.0", "ambient occlusion factor")};
+  t.outputs = {port("color", PortType::Vec4, false, "", "shaded colour")};
+  t.params = {vparam("base_color", Value::v3(0.8, 0.8, 0.8), 0.0, 1.0, "colour when albedo is unconnected"),
+              fparam("ambient", 0.15, 0.0, 1.0, "ambient light"),
+              fparam("specular", 0.25, 0.0, 4.0, "specular intensity"),
+              fparam("shininess", 32.0, 1.0, 1024.0, "Blinn-Phong exponent")};
+  t.needs = kNeedLight | kNeedViewWS | kNeedNormal;
+  t.cost = "0 fetches";
+  t.failure_mode = "none";
+  t.emit = [](EmitContext& e) {
+    e.include_once("common/math.glsl");
+    e.include_once("stages/shade.glsl");
+    std::string albedo = e.connected("albedo") ? e.in("albedo") : e.param("base_color");
+    e.line("vec4 " + e.out("color") + " = relief_shade(" + albedo + ", " + e.in("normal") + ", relief_L, relief_V_ws, " +
+           e.param("ambient") + ", " + e.param("specular") + ", " + e.param("shininess") + ", " + e.in("occlusion") + ");");
+  };
+  r.add(std::move(t));
+
+  t = {};
+  t.id = "output";
+  t.category = "output";
+  t.title = "Material output";
+  t.doc = "The fragment colour. Code generation walks the graph from here.";
+  t.inputs = {port("color", PortType::Vec4, true, "", "final colour")};
+  t.cost = "0 fetches";
+  t.failure_mode = "none";
+  t.emit = [](EmitContext& e) { e.frag_output(e.in("color")); };
+  r.add(std::move(t));
+}
+
+}  // namespace
+
+void register_builtin_nodes(Registry& r) {
+  add_sources(r);
+  add_height(r);
+  add_parallax(r);
+  add_normals(r);
+  add_shading(r);
+}
+
+}  // namespace relief

@@ -1,0 +1,123 @@
+// The node-type registry: every stage declares its ports, parameters, requirements and the GLSL it emits,
+// in one place (nodes.cpp). A node type never walks the graph; codegen hands it expressions for its inputs.
+#pragma once
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/types.hpp"
+
+namespace relief {
+
+// Things a stage needs from the geometry or the scene. Codegen declares attributes, varyings and
+// uniforms only for the union of what the reachable nodes ask for.
+enum Requirement : unsigned {
+  kNeedUV = 1u << 0,          // a_uv / v_uv
+  kNeedNormal = 1u << 1,      // a_normal / v_normal_ws, geometric normal
+  kNeedTangent = 1u << 2,     // a_tangent (xyz + handedness w) / tangent frame
+  kNeedPosition = 1u << 3,    // world-space position varying
+  kNeedViewWS = 1u << 4,      // world-space view vector (needs camera position)
+  kNeedViewTS = 1u << 5,      // tangent-space view vector (needs the tangent frame)
+  kNeedLight = 1u << 6,       // scene light direction (world space)
+  kNeedUVDerivs = 1u << 7,    // dFdx/dFdy of the base uv, taken outside any loop
+};
+
+// Builtin expressions an unconnected input can default to.
+struct Builtin {
+  const char* name;   // as written in PortDesc::fallback, e.g. "@uv"
+  const char* expr;   // GLSL expression in main()
+  unsigned needs;
+};
+const std::vector<Builtin>& builtins();
+
+struct PortDesc {
+  std::string name;
+  PortType type;
+  bool required = false;
+  // For an unconnected optional input: a builtin ("@uv", "@normal") or a GLSL literal ("1.0").
+  // Empty: the emitter checks `connected` itself (an optional sampler, say).
+  std::string fallback;
+  std::string doc;
+};
+
+struct ParamDesc {
+  std::string name;
+  ParamKind kind = ParamKind::Float;
+  Value def;
+  double min = 0.0, max = 1.0;   // numeric kinds: inclusive range, checked by validation
+  bool live = true;              // true: a uniform, changes need no recompile; false: structural
+  std::vector<std::string> choices;  // Enum kind
+  std::string doc;
+};
+
+struct NodeType;
+
+// What a node's emitter sees: expressions for its inputs, names for its outputs and parameters,
+// and places to put helper code. Implemented by codegen.
+class EmitContext {
+ public:
+  virtual ~EmitContext() = default;
+  virtual int node_id() const = 0;
+  // Expression for input port `port`, converted to the port's type; its fallback when unconnected.
+  virtual std::string in(const std::string& port) = 0;
+  virtual bool connected(const std::string& port) const = 0;
+  // Name of the variable (value ports) or function/sampler (heightfield, sampler ports) for an output.
+  virtual std::string out(const std::string& port) = 0;
+  // Whether an output port is linked to a node that generates code (emit only what is used).
+  virtual bool used(const std::string& port) const = 0;
+  // A parameter's expression: the uniform's name for live parameters, a literal for structural ones.
+  virtual std::string param(const std::string& name) = 0;
+  // A parameter's value, for structural decisions (which code to emit).
+  virtual const Value& value(const std::string& name) const = 0;
+  // Declares a sampler uniform bound to this node's texture parameter; returns its name.
+  virtual std::string sampler(PortType type, const std::string& texture_param) = 0;
+  // Includes a file from shaders/ once per shader (shared helpers).
+  virtual void include_once(const std::string& file) = 0;
+  // Includes a file from shaders/ for this node, with macro renames (name -> replacement) around it,
+  // so one stage file serves every instance ("relief_pom" -> "relief_pom_n3").
+  virtual void include_instance(const std::string& file, const std::map<std::string, std::string>& renames) = 0;
+  // A per-node name for a helper: "<base>_n<id>".
+  virtual std::string local(const std::string& base) const = 0;
+  // Code in main(), in walk order.
+  virtual void line(const std::string& code) = 0;
+  // Code at global scope, after includes (per-node helper functions).
+  virtual void global(const std::string& code) = 0;
+  // Writes the fragment colour (output node only).
+  virtual void frag_output(const std::string& expr) = 0;
+  virtual void require(unsigned needs) = 0;
+};
+
+struct NodeType {
+  std::string id;        // stable id used in materials, the CLI, docs and benchmarks
+  std::string category;  // "source", "height", "parallax", "normal", "shading", "output"
+  std::string title;
+  std::string doc;
+  std::vector<PortDesc> inputs;
+  std::vector<PortDesc> outputs;
+  std::vector<ParamDesc> params;
+  unsigned needs = 0;
+  std::string cost;          // fetches per pixel as a function of its parameters
+  std::string failure_mode;  // known failure mode and the guard against it
+  std::function<void(EmitContext&)> emit;
+
+  const PortDesc* input(const std::string& name) const;
+  const PortDesc* output(const std::string& name) const;
+  const ParamDesc* param(const std::string& name) const;
+};
+
+class Registry {
+ public:
+  static const Registry& instance();  // every built-in node type, registered in nodes.cpp
+  const NodeType* find(const std::string& id) const;
+  const std::vector<std::unique_ptr<NodeType>>& types() const { return types_; }
+  void add(NodeType t);
+
+ private:
+  std::vector<std::unique_ptr<NodeType>> types_;
+};
+
+void register_builtin_nodes(Registry& r);  // nodes.cpp
+
+}  // namespace relief

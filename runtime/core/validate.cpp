@@ -1,0 +1,259 @@
+#include "core/validate.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "core/registry.hpp"
+
+namespace relief {
+
+std::string format(const Diagnostic& d) {
+  std::string s = d.file.empty() ? "<material>" : d.file;
+  s += ": ";
+  if (d.severity == Diagnostic::Severity::Warning) s += "warning: ";
+  if (d.node >= 0) {
+    s += "node " + std::to_string(d.node);
+    if (!d.node_type.empty()) s += " (" + d.node_type + ")";
+    if (!d.port.empty()) s += " port " + d.port;
+    s += ": ";
+  } else if (!d.port.empty()) {
+    s += "port " + d.port + ": ";
+  }
+  if (!d.field.empty() && d.node < 0) s += d.field + ": ";
+  return s + d.message;
+}
+
+bool has_errors(const Diagnostics& ds) {
+  for (const auto& d : ds)
+    if (d.severity == Diagnostic::Severity::Error) return true;
+  return false;
+}
+
+std::vector<int> reachable_post_order(const Graph& g) {
+  std::vector<int> order;
+  const Node* out = g.output();
+  if (!out) return order;
+  // Inputs of each node, in port order (as the registry lists them), so the walk is deterministic.
+  const Registry& reg = Registry::instance();
+  auto inputs_of = [&](int id) {
+    std::vector<int> deps;
+    const Node* n = g.find(id);
+    const NodeType* t = n ? reg.find(n->type) : nullptr;
+    if (!t) return deps;
+    for (const PortDesc& p : t->inputs)
+      if (const Link* l = g.link_into({id, p.name}); l && g.find(l->from.node)) deps.push_back(l->from.node);
+    return deps;
+  };
+  enum class Mark { None, Open, Done };
+  std::unordered_map<int, Mark> mark;
+  struct Frame { int id; std::vector<int> deps; size_t next; };
+  std::vector<Frame> stack;
+  stack.push_back({out->id, inputs_of(out->id), 0});
+  mark[out->id] = Mark::Open;
+  while (!stack.empty()) {
+    Frame& f = stack.back();
+    if (f.next < f.deps.size()) {
+      int dep = f.deps[f.next++];
+      if (mark[dep] == Mark::None) {
+        mark[dep] = Mark::Open;
+        stack.push_back({dep, inputs_of(dep), 0});  // invalidates f; not used after this
+      }
+      continue;
+    }
+    mark[f.id] = Mark::Done;
+    order.push_back(f.id);
+    stack.pop_back();
+  }
+  return order;
+}
+
+namespace {
+
+struct Checker {
+  const Graph& g;
+  std::string file;
+  Diagnostics out;
+
+  void add(const std::string& code, const Node* n, const std::string& port, const std::string& msg,
+           Diagnostic::Severity sev = Diagnostic::Severity::Error, const std::string& field = {}) {
+    Diagnostic d;
+    d.severity = sev;
+    d.code = code;
+    d.file = file;
+    if (n) {
+      d.node = n->id;
+      d.node_type = n->type;
+    }
+    d.port = port;
+    d.field = field;
+    d.message = msg;
+    out.push_back(std::move(d));
+  }
+};
+
+std::string range_text(const ParamDesc& p) {
+  auto num = [&](double x) {
+    if (p.kind == ParamKind::Int) return std::to_string(static_cast<long long>(x));
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", x);
+    return std::string(buf);
+  };
+  return "[" + num(p.min) + ", " + num(p.max) + "]";
+}
+
+}  // namespace
+
+Diagnostics validate(const Graph& g, const std::string& file, const ValidateOptions& opt) {
+  Checker c{g, file, {}};
+  const Registry& reg = Registry::instance();
+
+  std::unordered_map<int, int> count;
+  for (const Node& n : g.nodes)
+    if (++count[n.id] == 2)
+      c.add("duplicate-id", &n, "", "duplicate node id " + std::to_string(n.id) + "; every node needs its own id");
+
+  int outputs = 0;
+  for (const Node& n : g.nodes) {
+    const NodeType* t = reg.find(n.type);
+    if (!t) {
+      c.add("unknown-node-type", &n, "", "unknown node type \"" + n.type + "\" (relief methods lists the types)");
+      continue;
+    }
+    if (t->id == "output" && ++outputs == 2) c.add("duplicate-output", &n, "", "a material has one output node");
+    for (const auto& [name, v] : n.params) {
+      const ParamDesc* p = t->param(name);
+      if (!p) {
+        c.add("unknown-parameter", &n, "", "no parameter \"" + name + "\"", Diagnostic::Severity::Error, name);
+        continue;
+      }
+      if (v.kind != p->kind) {
+        c.add("parameter-type", &n, "", "parameter " + name + ": expected " + std::string(to_string(p->kind)) +
+                                            ", got " + std::string(to_string(v.kind)),
+              Diagnostic::Severity::Error, name);
+        continue;
+      }
+      if (p->kind == ParamKind::Enum) {
+        bool ok = false;
+        std::string list;
+        for (const auto& ch : p->choices) {
+          ok |= ch == v.str;
+          list += (list.empty() ? "" : ", ") + ch;
+        }
+        if (!ok)
+          c.add("out-of-range", &n, "", "parameter " + name + ": \"" + v.str + "\" is not one of " + list,
+                Diagnostic::Severity::Error, name);
+        continue;
+      }
+      for (int i = 0; i < component_count(p->kind); ++i) {
+        double x = v.num[i];
+        if (!std::isfinite(x)) {
+          c.add("out-of-range", &n, "", "parameter " + name + ": value is not a finite number",
+                Diagnostic::Severity::Error, name);
+          break;
+        }
+        if (p->kind != ParamKind::Bool && (x < p->min || x > p->max)) {
+          char buf[48];
+          std::snprintf(buf, sizeof buf, "%g", x);
+          c.add("out-of-range", &n, "", "parameter " + name + ": " + buf + " is outside " + range_text(*p),
+                Diagnostic::Severity::Error, name);
+          break;
+        }
+      }
+    }
+  }
+  if (!g.output()) c.add("no-output", nullptr, "", "the material has no output node");
+
+  // Links: both ends must exist, go output -> input, and carry convertible types; one link per input.
+  std::set<std::pair<int, std::string>> fed;
+  for (const Link& l : g.links) {
+    const Node* from = g.find(l.from.node);
+    const Node* to = g.find(l.to.node);
+    std::string desc = std::to_string(l.from.node) + "." + l.from.port + " -> " + std::to_string(l.to.node) + "." + l.to.port;
+    if (!from || !to) {
+      c.add("dangling-link", to ? to : from, to ? l.to.port : l.from.port,
+            "link " + desc + " refers to node " + std::to_string(from ? l.to.node : l.from.node) + ", which does not exist");
+      continue;
+    }
+    const NodeType* ft = reg.find(from->type);
+    const NodeType* tt = reg.find(to->type);
+    if (!ft || !tt) continue;  // reported as unknown type
+    const PortDesc* op = ft->output(l.from.port);
+    const PortDesc* ip = tt->input(l.to.port);
+    if (!op) {
+      c.add("dangling-link", from, l.from.port, "link " + desc + ": " + from->type + " has no output port \"" + l.from.port + "\"");
+      continue;
+    }
+    if (!ip) {
+      c.add("dangling-link", to, l.to.port, "link " + desc + ": " + to->type + " has no input port \"" + l.to.port + "\"");
+      continue;
+    }
+    if (!convertible(op->type, ip->type))
+      c.add("type-mismatch", to, l.to.port,
+            "expected " + std::string(to_string(ip->type)) + ", but node " + std::to_string(from->id) + " (" + from->type +
+                ") port " + l.from.port + " gives " + std::string(to_string(op->type)));
+    if (!fed.insert({l.to.node, l.to.port}).second)
+      c.add("multiple-links", to, l.to.port, "input has more than one link; an input takes one");
+  }
+
+  // Cycles: iterative three-colour DFS over every node, so a cycle off the output path is found too.
+  {
+    std::unordered_map<int, std::vector<int>> deps;
+    for (const Link& l : g.links)
+      if (g.find(l.from.node) && g.find(l.to.node)) deps[l.to.node].push_back(l.from.node);
+    std::unordered_map<int, int> colour;  // 0 white, 1 grey, 2 black
+    std::set<int> reported;
+    for (const Node& start : g.nodes) {
+      if (colour[start.id]) continue;
+      std::vector<std::pair<int, size_t>> stack{{start.id, 0}};
+      colour[start.id] = 1;
+      while (!stack.empty()) {
+        auto& [id, next] = stack.back();
+        auto& ds = deps[id];
+        if (next < ds.size()) {
+          int d = ds[next++];
+          if (colour[d] == 1) {
+            if (reported.insert(d).second)
+              c.add("cycle", g.find(d), "", "node is part of a cycle (through node " + std::to_string(id) + "); links must not loop");
+          } else if (colour[d] == 0) {
+            colour[d] = 1;
+            stack.push_back({d, 0});
+          }
+          continue;
+        }
+        colour[id] = 2;
+        stack.pop_back();
+      }
+    }
+  }
+
+  // Required inputs and textures: errors on the nodes that generate code, warnings elsewhere.
+  std::unordered_set<int> reachable;
+  for (int id : reachable_post_order(g)) reachable.insert(id);
+  for (const Node& n : g.nodes) {
+    const NodeType* t = reg.find(n.type);
+    if (!t) continue;
+    auto sev = reachable.count(n.id) ? Diagnostic::Severity::Error : Diagnostic::Severity::Warning;
+    for (const PortDesc& p : t->inputs)
+      if (p.required && !g.link_into({n.id, p.name}))
+        c.add("missing-input", &n, p.name, "required input is not connected (expects " + std::string(to_string(p.type)) + ")", sev);
+    if (!opt.check_textures) continue;
+    for (const ParamDesc& p : t->params) {
+      if (p.kind != ParamKind::Texture) continue;
+      const Value* v = g.param(n, p.name);
+      if (!v || v->str.empty()) {
+        c.add("missing-texture", &n, "", "parameter " + p.name + ": no texture file given", sev, p.name);
+        continue;
+      }
+      std::error_code ec;
+      auto path = g.resolve(v->str);
+      if (!std::filesystem::is_regular_file(path, ec))
+        c.add("missing-texture", &n, "", "parameter " + p.name + ": texture file " + path.string() + " not found", sev, p.name);
+    }
+  }
+  return c.out;
+}
+
+}  // namespace relief

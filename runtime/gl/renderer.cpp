@@ -1,0 +1,270 @@
+#include "gl/renderer.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include "core/glsl_check.hpp"
+
+namespace relief::gl {
+
+glm::vec3 Camera::eye() const {
+  float t = glm::radians(view_angle_deg), p = glm::radians(azimuth_deg);
+  return distance * glm::vec3(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t));
+}
+
+glm::mat4 Camera::view() const {
+  glm::vec3 e = eye();
+  glm::vec3 dir = glm::normalize(-e);
+  // +z up, except looking (almost) straight down the z axis, where "up" is the direction away from the
+  // eye's azimuth, so the image turns smoothly as the view angle goes to 0.
+  glm::vec3 up(0, 0, 1);
+  if (std::fabs(glm::dot(dir, up)) > 0.999f) {
+    float p = glm::radians(azimuth_deg);
+    up = -glm::vec3(std::cos(p), std::sin(p), 0.0f);
+  }
+  return glm::lookAt(e, glm::vec3(0.0f), up);
+}
+
+glm::mat4 Camera::projection(float aspect) const {
+  return glm::perspective(glm::radians(fov_deg), aspect, 0.05f, 50.0f);
+}
+
+GpuMesh GpuMesh::upload(const Mesh& m) {
+  GpuMesh g;
+  g.vao_ = make_vertex_array();
+  g.vbo_ = make_buffer();
+  g.ibo_ = make_buffer();
+  glNamedBufferStorage(g.vbo_.id(), m.vertices.size() * sizeof(Vertex), m.vertices.data(), 0);
+  glNamedBufferStorage(g.ibo_.id(), m.indices.size() * sizeof(uint32_t), m.indices.data(), 0);
+  GLuint vao = g.vao_.id();
+  glVertexArrayVertexBuffer(vao, 0, g.vbo_.id(), 0, sizeof(Vertex));
+  glVertexArrayElementBuffer(vao, g.ibo_.id());
+  auto attr = [&](GLuint loc, GLint n, size_t offset) {
+    glEnableVertexArrayAttrib(vao, loc);
+    glVertexArrayAttribFormat(vao, loc, n, GL_FLOAT, GL_FALSE, static_cast<GLuint>(offset));
+    glVertexArrayAttribBinding(vao, loc, 0);
+  };
+  attr(kAttribPosition, 3, offsetof(Vertex, position));
+  attr(kAttribNormal, 3, offsetof(Vertex, normal));
+  attr(kAttribUV, 2, offsetof(Vertex, uv));
+  attr(kAttribTangent, 4, offsetof(Vertex, tangent));
+  g.count_ = static_cast<GLsizei>(m.indices.size());
+  return g;
+}
+
+void GpuMesh::draw() const {
+  glBindVertexArray(vao_.id());
+  glDrawElements(GL_TRIANGLES, count_, GL_UNSIGNED_INT, nullptr);
+  glBindVertexArray(0);
+}
+
+Texture upload_texture(const Image& img, const std::string& wrap) {
+  static const GLenum kInternal[] = {GL_R32F, GL_RG32F, GL_RGB32F, GL_RGBA32F};
+  static const GLenum kFormat[] = {GL_RED, GL_RG, GL_RGB, GL_RGBA};
+  int c = std::clamp(img.channels, 1, 4);
+  Texture t = make_texture(GL_TEXTURE_2D);
+  int levels = 1;
+  for (int s = std::max(img.width, img.height); s > 1; s >>= 1) ++levels;
+  glTextureStorage2D(t.id(), levels, kInternal[c - 1], img.width, img.height);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTextureSubImage2D(t.id(), 0, 0, 0, img.width, img.height, kFormat[c - 1], GL_FLOAT, img.pixels.data());
+  glGenerateTextureMipmap(t.id());
+  GLenum w = wrap == "clamp" ? GL_CLAMP_TO_EDGE : wrap == "mirror" ? GL_MIRRORED_REPEAT : GL_REPEAT;
+  glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, w);
+  glTextureParameteri(t.id(), GL_TEXTURE_WRAP_T, w);
+  glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  if (c == 1) {
+    const GLint swizzle[] = {GL_RED, GL_RED, GL_RED, GL_ONE};
+    glTextureParameteriv(t.id(), GL_TEXTURE_SWIZZLE_RGBA, swizzle);
+  }
+  return t;
+}
+
+struct Renderer::State {
+  ImageLoader loader;
+  std::optional<GeneratedShader> shader;
+  Program program;
+  std::map<std::string, GLint> locations;
+  std::map<std::string, Texture> textures;  // key: resolved path + "|" + wrap
+  std::vector<std::pair<int, GLuint>> bindings;  // unit, texture id
+  std::map<MeshKind, GpuMesh> meshes;
+};
+
+Renderer::Renderer(ImageLoader loader) : s_(std::make_unique<State>()) { s_->loader = std::move(loader); }
+Renderer::~Renderer() = default;
+
+const GeneratedShader* Renderer::shader() const { return s_->shader ? &*s_->shader : nullptr; }
+
+namespace {
+void set_uniform(GLuint prog, GLint loc, const Value& v) {
+  if (loc < 0) return;
+  switch (v.kind) {
+    case ParamKind::Float: glProgramUniform1f(prog, loc, float(v.num[0])); break;
+    case ParamKind::Int: case ParamKind::Bool: glProgramUniform1i(prog, loc, int(std::lround(v.num[0]))); break;
+    case ParamKind::Vec2: glProgramUniform2f(prog, loc, float(v.num[0]), float(v.num[1])); break;
+    case ParamKind::Vec3: glProgramUniform3f(prog, loc, float(v.num[0]), float(v.num[1]), float(v.num[2])); break;
+    case ParamKind::Vec4:
+      glProgramUniform4f(prog, loc, float(v.num[0]), float(v.num[1]), float(v.num[2]), float(v.num[3]));
+      break;
+    default: break;
+  }
+}
+}  // namespace
+
+bool Renderer::set_material(const Graph& g, const std::string& file, std::string* error) {
+  CodegenResult gen = generate(g, Target::GLSL450, file);
+  if (!gen.shader) {
+    std::string msg;
+    for (const auto& d : gen.diagnostics)
+      if (d.severity == Diagnostic::Severity::Error) msg += format(d) + "\n";
+    if (error) *error = msg.empty() ? "code generation failed" : msg;
+    return false;
+  }
+  ShaderCheck check = check_shader(*gen.shader);
+  if (!check.ok) {
+    std::string msg;
+    for (const auto& d : check.diagnostics)
+      if (d.severity == "error") msg += file + ": " + format_with_context(d, *gen.shader);
+    if (error) *error = msg;
+    return false;
+  }
+  std::string log;
+  auto vs = compile_shader(GL_VERTEX_SHADER, gen.shader->vertex.text, &log);
+  if (!vs) {
+    if (error) *error = file + ": the driver rejected the vertex shader:\n" + log;
+    return false;
+  }
+  auto fs = compile_shader(GL_FRAGMENT_SHADER, gen.shader->fragment.text, &log);
+  if (!fs) {
+    if (error) *error = file + ": the driver rejected the fragment shader:\n" + log;
+    return false;
+  }
+  auto prog = link_program(*vs, *fs, &log);
+  if (!prog) {
+    if (error) *error = file + ": the driver could not link the program:\n" + log;
+    return false;
+  }
+  // Textures: load what is not cached yet; keep the old material if any fails.
+  std::map<std::string, Texture> textures;
+  std::vector<std::pair<int, GLuint>> bindings;
+  for (const auto& smp : gen.shader->samplers) {
+    std::string key = smp.resolved.string() + "|" + smp.wrap;
+    auto it = s_->textures.find(key);
+    if (it != s_->textures.end()) {
+      textures[key] = std::move(it->second);
+      s_->textures.erase(it);
+    } else if (!textures.count(key)) {
+      std::string err;
+      auto img = s_->loader ? s_->loader(smp.resolved, &err) : std::nullopt;
+      if (!img) {
+        if (error) *error = file + ": node " + std::to_string(smp.node) + " (texture): " + err;
+        for (auto& [k, t] : textures) s_->textures[k] = std::move(t);
+        return false;
+      }
+      textures[key] = upload_texture(*img, smp.wrap);
+    }
+    bindings.push_back({smp.binding, textures[key].id()});
+  }
+  s_->textures = std::move(textures);
+  s_->bindings = std::move(bindings);
+  s_->program = std::move(*prog);
+  s_->shader = std::move(*gen.shader);
+  s_->locations.clear();
+  for (const auto& u : s_->shader->uniforms) {
+    GLint loc = glGetUniformLocation(s_->program.id(), u.name.c_str());
+    s_->locations[u.name] = loc;
+    if (!u.scene) set_uniform(s_->program.id(), loc, u.value);
+  }
+  return true;
+}
+
+void Renderer::set_param(int node, const std::string& param, const Value& v) {
+  if (!s_->shader) return;
+  for (auto& u : s_->shader->uniforms)
+    if (!u.scene && u.node == node && u.param == param) {
+      u.value = v;
+      set_uniform(s_->program.id(), s_->locations[u.name], v);
+    }
+}
+
+bool Renderer::render(const RenderOptions& opt, Image* out, std::string* error) {
+  if (!s_->shader) {
+    if (error) *error = "no material is set";
+    return false;
+  }
+  int w = std::max(1, opt.width), h = std::max(1, opt.height);
+  int samples = std::max(1, opt.samples);
+  Framebuffer msfbo = make_framebuffer(), fbo = make_framebuffer();
+  Renderbuffer color = make_renderbuffer(), depth = make_renderbuffer(), resolved = make_renderbuffer();
+  glNamedRenderbufferStorageMultisample(color.id(), samples, GL_RGBA32F, w, h);
+  glNamedRenderbufferStorageMultisample(depth.id(), samples, GL_DEPTH_COMPONENT24, w, h);
+  glNamedRenderbufferStorage(resolved.id(), GL_RGBA32F, w, h);
+  glNamedFramebufferRenderbuffer(msfbo.id(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color.id());
+  glNamedFramebufferRenderbuffer(msfbo.id(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth.id());
+  glNamedFramebufferRenderbuffer(fbo.id(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolved.id());
+  if (glCheckNamedFramebufferStatus(msfbo.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE ||
+      glCheckNamedFramebufferStatus(fbo.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    if (error) *error = "the offscreen framebuffer is incomplete (" + std::to_string(w) + "x" + std::to_string(h) + ")";
+    return false;
+  }
+  auto mit = s_->meshes.find(opt.mesh);
+  if (mit == s_->meshes.end()) mit = s_->meshes.emplace(opt.mesh, GpuMesh::upload(make_mesh(opt.mesh))).first;
+
+  glBindFramebuffer(GL_FRAMEBUFFER, msfbo.id());
+  glViewport(0, 0, w, h);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glEnable(GL_CULL_FACE);
+  glCullFace(GL_BACK);
+  glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+  glClearDepth(1.0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+
+  GLuint prog = s_->program.id();
+  glUseProgram(prog);
+  glm::mat4 model(1.0f);
+  glm::mat4 vp = opt.camera.projection(float(w) / float(h)) * opt.camera.view();
+  glm::mat3 nmat = glm::transpose(glm::inverse(glm::mat3(model)));
+  glm::vec3 eye = opt.camera.eye();
+  glm::vec3 light = glm::normalize(opt.light_dir);
+  auto loc = [&](const char* n) {
+    auto it = s_->locations.find(n);
+    return it == s_->locations.end() ? -1 : it->second;
+  };
+  if (GLint l = loc("u_model"); l >= 0) glProgramUniformMatrix4fv(prog, l, 1, GL_FALSE, glm::value_ptr(model));
+  if (GLint l = loc("u_view_proj"); l >= 0) glProgramUniformMatrix4fv(prog, l, 1, GL_FALSE, glm::value_ptr(vp));
+  if (GLint l = loc("u_normal_matrix"); l >= 0) glProgramUniformMatrix3fv(prog, l, 1, GL_FALSE, glm::value_ptr(nmat));
+  if (GLint l = loc("u_camera_pos"); l >= 0) glProgramUniform3fv(prog, l, 1, glm::value_ptr(eye));
+  if (GLint l = loc("u_light_dir"); l >= 0) glProgramUniform3fv(prog, l, 1, glm::value_ptr(light));
+  for (const auto& [unit, tex] : s_->bindings) glBindTextureUnit(unit, tex);
+  mit->second.draw();
+  glUseProgram(0);
+
+  glBlitNamedFramebuffer(msfbo.id(), fbo.id(), 0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo.id());
+  Image img(w, h, 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, img.pixels.data());
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  std::string err = errors();
+  if (!err.empty()) {
+    if (error) *error = "OpenGL reported errors while rendering: " + err;
+    return false;
+  }
+  *out = std::move(img);
+  return true;
+}
+
+void composite_over(Image& rgba, const glm::vec3& background) {
+  for (int y = 0; y < rgba.height; ++y)
+    for (int x = 0; x < rgba.width; ++x) {
+      float a = std::clamp(rgba.at(x, y, 3), 0.0f, 1.0f);
+      for (int c = 0; c < 3; ++c) rgba.at(x, y, c) += background[c] * (1.0f - a);
+      rgba.at(x, y, 3) = 1.0f;
+    }
+}
+
+}  // namespace relief::gl

@@ -1,0 +1,81 @@
+// Draws a material on a mesh into an offscreen framebuffer: the preview path shared by `relief render`,
+// the tests, the benchmarks and (later) the editor. Images arrive through a loader callback, so this
+// layer needs no image library.
+#pragma once
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <glm/glm.hpp>
+
+#include "core/codegen.hpp"
+#include "core/image.hpp"
+#include "core/mesh.hpp"
+#include "gl/gl.hpp"
+
+namespace relief::gl {
+
+using ImageLoader = std::function<std::optional<Image>(const std::filesystem::path&, std::string* error)>;
+
+// Orbit camera around the origin. The eye sits in direction (sin t cos p, sin t sin p, cos t) for view
+// angle t from +z (the plane's normal) and azimuth p from +x toward +y: for the plane, exactly the
+// tangent-space view vector V of METHODS.md.
+struct Camera {
+  float view_angle_deg = 60.0f;
+  float azimuth_deg = -90.0f;  // looking along +v, so textures read upright
+  float distance = 2.3f;
+  float fov_deg = 45.0f;
+  glm::vec3 eye() const;
+  glm::mat4 view() const;
+  glm::mat4 projection(float aspect) const;
+};
+
+struct RenderOptions {
+  int width = 1024, height = 768;
+  MeshKind mesh = MeshKind::Plane;
+  Camera camera;
+  glm::vec3 light_dir = glm::normalize(glm::vec3(-0.55f, -0.45f, 0.7f));  // toward the light, world space
+  int samples = 4;                                                       // MSAA
+  glm::vec3 background{0.09f, 0.09f, 0.11f};  // composited by composite_over(); the render itself clears to 0
+};
+
+class GpuMesh {
+ public:
+  static GpuMesh upload(const Mesh& m);
+  void draw() const;
+
+ private:
+  VertexArray vao_;
+  Buffer vbo_, ibo_;
+  GLsizei count_ = 0;
+};
+
+// A float texture with mipmaps; 1-channel images read as grey (swizzle r -> rgb).
+Texture upload_texture(const Image& img, const std::string& wrap);
+
+class Renderer {
+ public:
+  explicit Renderer(ImageLoader loader);
+  ~Renderer();
+  // Generates GLSL 4.50, checks it with glslang, compiles and links it, loads its textures. On failure
+  // the previous material stays and *error says why (with the node, for shader errors).
+  bool set_material(const Graph& g, const std::string& file, std::string* error);
+  // Updates one live parameter's uniform, without regenerating code.
+  void set_param(int node, const std::string& param, const Value& v);
+  // Renders into an RGBA float image, premultiplied, alpha 0 where the mesh does not cover.
+  bool render(const RenderOptions& opt, Image* out, std::string* error);
+  const GeneratedShader* shader() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> s_;
+};
+
+// The render is premultiplied over a transparent black clear (alpha 0 where the mesh does not cover);
+// this puts it over an opaque background.
+void composite_over(Image& rgba, const glm::vec3& background);
+
+}  // namespace relief::gl

@@ -1,0 +1,28 @@
+// Image files through OpenImageIO: PNG (8/16-bit), TIFF, EXR (half/float) and whatever else it reads,
+// 1-4 channels, converted to float. Rows are flipped into GL order (see core/image.hpp).
+#pragma once
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/image.hpp"
+
+namespace relief {
+
+struct ImageLimits {
+  long long max_pixels = 8192LL * 8192LL;  // larger images are refused with a message
+  int max_side = 16384;
+};
+
+// On failure returns nothing and sets *error to a message that names the file.
+std::optional<Image> load_image(const std::filesystem::path& path, std::string* error, const ImageLimits& limits = {});
+
+// Writers go through a temporary file and a rename, so a failure leaves an existing file intact.
+// PNG: 8 or 16 bits, values clamped to [0, 1]. EXR: float (or half) channels with the given names.
+bool save_png(const std::filesystem::path& path, const Image& img, std::string* error, int bits = 8);
+bool save_exr(const std::filesystem::path& path, const Image& img, const std::vector<std::string>& channel_names,
+              std::string* error, bool half = false);
+bool save_tiff(const std::filesystem::path& path, const Image& img, std::string* error, int bits = 16);
+
+}  // namespace relief

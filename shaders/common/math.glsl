@@ -1,0 +1,18 @@
+// Shared helpers and limits for every stage. Included once per shader, only when something uses it.
+
+// Hard cap on every loop in Relief's stages: step counts from the UI are clamped to [1, RELIEF_STEP_CAP],
+// and loops run to this constant bound with an early break, so no input can make a loop unbounded.
+#define RELIEF_STEP_CAP 256
+// Smallest V.z used to project the view ray (grazing and back-facing views): HDRP clamps N.V to 1e-4.
+#define RELIEF_MIN_VZ 1e-4
+
+// Normalizes v, or returns `fallback` when v is zero, denormal or NaN (comparisons with NaN are false).
+vec3 relief_safe_normalize(vec3 v, vec3 fallback) {
+    float len2 = dot(v, v);
+    return (len2 > 1e-20) ? v * inversesqrt(len2) : fallback;
+}
+
+// A height value forced into [0, 1]; NaN becomes 0 (the deepest point), so no NaN leaves a fetch.
+float relief_sanitize_height(float h) {
+    return (h >= 0.0) ? min(h, 1.0) : 0.0;
+}
