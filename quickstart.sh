@@ -25,8 +25,11 @@ fi
 
 jobs="$(nproc 2>/dev/null || echo 2)"
 [ -f build/CMakeCache.txt ] || cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build build -j"$jobs" 2>&1 | grep -vE '^\[ *[0-9]+%\]|^-- ' || true
-[ "${PIPESTATUS[0]}" -eq 0 ] || { echo "quickstart: build failed" >&2; exit 1; }
+if ! cmake --build build -j"$jobs" >build/build.log 2>&1; then
+  cat build/build.log >&2
+  echo "quickstart: build failed (log above, also in build/build.log)" >&2
+  exit 1
+fi
 
 if [ "$mode" = test ]; then
   exec ctest --test-dir build --output-on-failure -j"$jobs"

@@ -3,8 +3,23 @@ include(GoogleTest)
 
 # Tests that need no GL context: the material model, codegen, glslang, meshes, images.
 add_executable(relief_tests_core
-  test_graph.cpp
+  test_material.cpp
+  test_validate.cpp
+  test_codegen.cpp
+  test_mesh.cpp
+  test_image.cpp
 )
 target_link_libraries(relief_tests_core PRIVATE relief_core relief_io GTest::gtest_main)
 target_compile_definitions(relief_tests_core PRIVATE RELIEF_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 gtest_discover_tests(relief_tests_core DISCOVERY_TIMEOUT 60)
+
+# Tests on a real headless GL context (Mesa's llvmpipe where there is no GPU).
+add_executable(relief_tests_gl test_gl.cpp)
+target_link_libraries(relief_tests_gl PRIVATE relief_gl relief_io GTest::gtest_main)
+target_compile_definitions(relief_tests_gl PRIVATE RELIEF_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+gtest_discover_tests(relief_tests_gl DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
+
+# The command line, as a user runs it: exit codes, messages, exports accepted by glslangValidator.
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:relief> ${GLSLANG_VALIDATOR}
+         ${PROJECT_SOURCE_DIR})

@@ -136,6 +136,7 @@ Options:
   --view-angle DEG      camera angle from the surface normal (+z), 0..179 (default 60)
   --azimuth DEG         camera azimuth from +u toward +v (default -90: looking along +v)
   --distance D          camera distance from the centre (default 2.3)
+  --fov DEG             vertical field of view, 1..150 (default 45)
   --method ID           replace the material's parallax stage with stage ID (relief methods lists them)
   --samples N           MSAA samples, 1..16 (default 4)
 )";
@@ -145,7 +146,7 @@ Options:
 int cmd_render(const std::vector<std::string>& argv) {
   Args a;
   std::string err;
-  if (!parse_args(argv, {"-o", "--output", "--size", "--mesh", "--view-angle", "--azimuth", "--distance", "--method", "--samples"}, &a, &err)) {
+  if (!parse_args(argv, {"-o", "--output", "--size", "--mesh", "--view-angle", "--azimuth", "--distance", "--fov", "--method", "--samples"}, &a, &err)) {
     std::fprintf(stderr, "relief render: %s\n", err.c_str());
     return kUsage;
   }
@@ -184,6 +185,7 @@ int cmd_render(const std::vector<std::string>& argv) {
   NumOpt nums[] = {{"--view-angle", &opt.camera.view_angle_deg, 0, 179},
                    {"--azimuth", &opt.camera.azimuth_deg, -360, 360},
                    {"--distance", &opt.camera.distance, 0.1, 100},
+                   {"--fov", &opt.camera.fov_deg, 1, 150},
                    {"--samples", &samples_f, 1, 16}};
   for (const auto& n : nums) {
     if (auto v = a.get(n.name)) {

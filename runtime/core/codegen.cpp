@@ -137,6 +137,17 @@ class Generator {
     for (auto& d : diags_) r.diagnostics.push_back(d);
     if (has_errors(diags_)) return r;
     needs_ = close_needs(needs_);
+    // Declaration order must not depend on the order emitters asked (C++ leaves argument evaluation
+    // order open): walk order of the nodes, then the registry's order of their parameters.
+    auto rank = [&](const UniformInfo& u) {
+      size_t node_pos = std::find(order_.begin(), order_.end(), u.node) - order_.begin();
+      const NodeType* t = reg.find(g_.find(u.node)->type);
+      size_t param_pos = 0;
+      while (param_pos < t->params.size() && t->params[param_pos].name != u.param) ++param_pos;
+      return std::make_pair(node_pos, param_pos);
+    };
+    std::stable_sort(uniforms_.begin(), uniforms_.end(),
+                     [&](const UniformInfo& a, const UniformInfo& b) { return rank(a) < rank(b); });
     GeneratedShader s;
     s.target = target_;
     s.needs = needs_;

@@ -37,6 +37,7 @@ bool write_image(const std::filesystem::path& path, const Image& img, OIIO::Type
   }
   OIIO::ImageSpec spec(img.width, img.height, img.channels, format);
   if (!names.empty()) spec.channelnames = names;
+  spec.attribute("oiio:UnassociatedAlpha", 1);  // write channels as given, never divided by alpha
   // Files store rows top-down; our rows are bottom-up.
   std::vector<float> rows(img.pixels.size());
   size_t stride = size_t(img.width) * img.channels;
@@ -72,7 +73,10 @@ std::optional<Image> load_image(const std::filesystem::path& path, std::string* 
   if (!std::filesystem::exists(path, ec)) return fail("file not found");
   if (!std::filesystem::is_regular_file(path, ec)) return fail("not a regular file");
   if (std::filesystem::file_size(path, ec) == 0) return fail("empty file");
-  auto in = OIIO::ImageInput::open(path.string());
+  // Channels are data (heights, normals, masks), not colour with alpha: read them unpremultiplied.
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = OIIO::ImageInput::open(path.string(), &config);
   if (!in) return fail("not a readable image (corrupt or unsupported format): " + oiio_error(OIIO::geterror()));
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.depth != 1)

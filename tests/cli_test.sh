@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# The relief command line as a user runs it: exit codes and messages, and exported shaders that the
+# standalone glslangValidator accepts. Usage: cli_test.sh RELIEF GLSLANG_VALIDATOR SOURCE_DIR
+set -u
+relief="$1"; validator="$2"; src="$3"
+work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
+fails=0; passes=0
+check() {  # check NAME EXPECTED_RC PATTERN -- command...
+  local name="$1" want="$2" pattern="$3"; shift 4
+  local out rc
+  out="$("$@" 2>&1)"; rc=$?
+  if [ "$rc" -ne "$want" ]; then
+    echo "FAIL $name: exit $rc, expected $want"; echo "$out" | head -20; fails=$((fails+1)); return
+  fi
+  if [ -n "$pattern" ] && ! grep -qE -- "$pattern" <<<"$out"; then
+    echo "FAIL $name: output lacks /$pattern/"; echo "$out" | head -20; fails=$((fails+1)); return
+  fi
+  passes=$((passes+1))
+}
+
+check help 0 "Exit codes" -- "$relief" --help
+check render-help 0 "--view-angle" -- "$relief" render --help
+check unknown-command 2 "unknown command" -- "$relief" frobnicate
+check bad-size 2 "expected WxH" -- "$relief" render --size 12 -o "$work/x.png"
+check bad-mesh 2 "plane, sphere" -- "$relief" render --mesh teapot -o "$work/x.png"
+check render-default 0 "rendered" -- "$relief" render --size 160x120 -o "$work/default.png"
+[ -s "$work/default.png" ] || { echo "FAIL render-default: no PNG"; fails=$((fails+1)); }
+check render-sphere 0 "sphere" -- "$relief" render --size 96x96 --mesh sphere --view-angle 30 -o "$work/s.png"
+check render-method 0 "rendered" -- "$relief" render --size 96x96 --method pom -o "$work/m.png"
+check render-bad-method 2 "not a parallax stage" -- "$relief" render --method texture -o "$work/m.png"
+
+# Every shipped material validates, exports for all three targets, and glslangValidator accepts the files.
+for m in "$src"/assets/materials/*.json; do
+  name="$(basename "$m" .json)"
+  check "validate-$name" 0 "valid" -- "$relief" validate "$m"
+  check "export-$name" 0 "wrote" -- "$relief" export "$m" -o "$work/export-$name" --target all
+  for t in glsl450 gles300; do
+    for f in "$work/export-$name/$t"/material.vert "$work/export-$name/$t"/material.frag; do
+      check "glslangValidator-$name-$t-$(basename "$f")" 0 "" -- "$validator" "$f"
+    done
+  done
+  for f in "$work/export-$name/spirv"/material.vert "$work/export-$name/spirv"/material.frag; do
+    check "glslangValidator-$name-spirv-$(basename "$f")" 0 "" -- "$validator" -V "$f" -o "$work/check.spv"
+  done
+  for f in "$work/export-$name/spirv"/material.vert.spv "$work/export-$name/spirv"/material.frag.spv \
+           "$work/export-$name/glsl450/material.json"; do
+    [ -s "$f" ] || { echo "FAIL export-$name: $f missing"; fails=$((fails+1)); }
+  done
+done
+
+# Invalid materials: exit 1 with `file: node N (type) port P: message`.
+cat > "$work/bad.json" <<'JSON'
+{"format": 2, "nodes": [
+  {"id": 1, "type": "output"},
+  {"id": 2, "type": "shade"},
+  {"id": 3, "type": "pom"}],
+ "links": [{"from": [2, "color"], "to": [1, "color"]}, {"from": [3, "uv"], "to": [2, "normal"]}]}
+JSON
+check invalid-material 1 "bad.json: node 3 \(pom\) port field: required input is not connected" -- "$relief" validate "$work/bad.json"
+echo '{"format": 2, "nodes": [' > "$work/broken.json"
+check malformed-json 1 "broken.json: malformed JSON" -- "$relief" validate "$work/broken.json"
+check missing-material 3 "missing.json" -- "$relief" validate "$work/missing.json"
+check graph-text 0 "pom" -- "$relief" graph "$src/assets/materials/default.json"
+check graph-dot 0 "digraph" -- "$relief" graph "$src/assets/materials/default.json" --dot
+check methods 0 "cost:" -- "$relief" methods
+# The tools find shaders/ from any working directory, and --shaders points at another copy.
+check other-cwd 0 "valid" -- bash -c "cd / && '$relief' validate '$src/assets/materials/default.json'"
+mkdir -p "$work/shaders-copy" && cp -r "$src/shaders/." "$work/shaders-copy/"
+sed -i 's/float step_d = 1.0 \/ float(n);/float step_d = 1.0 \/ float(n) + broken_on_purpose;/' "$work/shaders-copy/stages/pom.glsl"
+check shaders-override 5 "node 6 \(stages/pom.glsl:[0-9]+\).*broken_on_purpose" -- \
+  "$relief" --shaders "$work/shaders-copy" validate "$src/assets/materials/default.json"
+
+echo "$passes passed, $fails failed"
+[ "$fails" -eq 0 ]

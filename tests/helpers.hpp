@@ -1,0 +1,75 @@
+// Helpers shared by the tests: building graphs in code, finding the source tree.
+#pragma once
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include "core/graph.hpp"
+
+namespace relief::test {
+
+inline std::filesystem::path source_dir() { return std::filesystem::path(RELIEF_TEST_DIR).parent_path(); }
+inline std::filesystem::path assets_dir() { return source_dir() / "assets"; }
+inline std::filesystem::path texture(const std::string& name) { return assets_dir() / "textures" / name; }
+
+struct Builder {
+  Graph g;
+  Builder() { g.base_dir = assets_dir() / "materials"; }
+  int node(const std::string& type, std::map<std::string, Value> params = {}) {
+    Node n;
+    n.id = g.next_id();
+    n.type = type;
+    n.params = std::move(params);
+    g.nodes.push_back(n);
+    return n.id;
+  }
+  Builder& link(int from, const std::string& fp, int to, const std::string& tp) {
+    g.links.push_back({{from, fp}, {to, tp}});
+    return *this;
+  }
+};
+
+// The stage families a material can combine.
+enum class Parallax { None, Pom };
+enum class Normals { None, NormalMap, FromHeight };
+
+// texture -> height -> [parallax] -> [normal stage] -> shade -> output, with a colour map at the hit uv.
+inline Graph make_material(Parallax px, Normals nm, const std::string& height = "stones_height.png") {
+  Builder b;
+  int out = b.node("output");
+  int shade = b.node("shade");
+  b.link(shade, "color", out, "color");
+  int htex = b.node("texture", {{"file", Value::tex("../textures/" + height)}});
+  int h = b.node("height");
+  b.link(htex, "tex", h, "map");
+  std::string uv_node_port;
+  int uv_node = -1;
+  if (px == Parallax::Pom) {
+    uv_node = b.node("pom", {{"depth", Value::f(0.06)}});
+    uv_node_port = "uv";
+    b.link(h, "field", uv_node, "field");
+  }
+  auto uv_into = [&](int n) {
+    if (uv_node >= 0) b.link(uv_node, uv_node_port, n, "uv");
+  };
+  if (nm == Normals::NormalMap) {
+    int ntex = b.node("texture", {{"file", Value::tex("../textures/stones_normal.png")}});
+    int n = b.node("normal_map");
+    b.link(ntex, "tex", n, "map");
+    uv_into(n);
+    b.link(n, "normal", shade, "normal");
+  } else if (nm == Normals::FromHeight) {
+    int n = b.node("normal_from_height", {{"depth", Value::f(0.06)}});
+    b.link(h, "field", n, "field");
+    uv_into(n);
+    b.link(n, "normal", shade, "normal");
+  }
+  int ctex = b.node("texture", {{"file", Value::tex("../textures/stones_albedo.png")}});
+  int smp = b.node("sample");
+  b.link(ctex, "tex", smp, "map");
+  uv_into(smp);
+  b.link(smp, "rgb", shade, "albedo");
+  return b.g;
+}
+
+}  // namespace relief::test

@@ -1,0 +1,290 @@
+// Code generation: golden files, glslang on every pairing and target, pruning, the line map, no user
+// text in GLSL, shaders/ edits reaching the output, and the manifest.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <set>
+
+#include "core/atomic_file.hpp"
+#include "core/codegen.hpp"
+#include "core/export.hpp"
+#include "core/glsl_check.hpp"
+#include "core/material_io.hpp"
+#include "core/paths.hpp"
+#include "core/registry.hpp"
+#include "helpers.hpp"
+
+using namespace relief;
+using test::Normals;
+using test::Parallax;
+namespace fs = std::filesystem;
+
+namespace {
+
+const Target kTargets[] = {Target::GLSL450, Target::GLES300, Target::Vulkan};
+
+GeneratedShader gen(const Graph& g, Target t = Target::GLSL450) {
+  CodegenResult r = generate(g, t, "test");
+  if (!r.shader) {
+    std::string msg;
+    for (const auto& d : r.diagnostics) msg += format(d) + "\n";
+    ADD_FAILURE() << "generation failed:\n" << msg;
+    return {};
+  }
+  return *r.shader;
+}
+
+struct Named { std::string name; Graph graph; };
+
+std::vector<Named> pairings() {
+  std::vector<Named> out;
+  const std::pair<Parallax, const char*> px[] = {{Parallax::None, "flat"}, {Parallax::Pom, "pom"}};
+  const std::pair<Normals, const char*> nm[] = {
+      {Normals::None, "geometric"}, {Normals::NormalMap, "normal_map"}, {Normals::FromHeight, "normal_from_height"}};
+  for (auto [p, pn] : px)
+    for (auto [n, nn] : nm) out.push_back({std::string(pn) + "+" + nn, test::make_material(p, n)});
+  LoadResult def = load_default_material();
+  out.push_back({"default", *def.graph});
+  return out;
+}
+
+std::string read(const fs::path& p) {
+  std::string s, e;
+  return read_file(p, &s, &e) ? s : std::string();
+}
+
+void copy_tree(const fs::path& from, const fs::path& to) {
+  fs::remove_all(to);
+  fs::create_directories(to);
+  fs::copy(from, to, fs::copy_options::recursive);
+}
+
+// Points the generator at a private copy of shaders/ for one test.
+struct ShaderCopy {
+  fs::path dir;
+  ShaderCopy() {
+    dir = fs::temp_directory_path() / ("relief-shaders-" + std::to_string(::getpid()));
+    copy_tree(test::source_dir() / "shaders", dir);
+    set_shader_dir(dir);
+  }
+  ~ShaderCopy() {
+    set_shader_dir(test::source_dir() / "shaders");
+    fs::remove_all(dir);
+  }
+  void append(const std::string& rel, const std::string& text) {
+    std::ofstream(dir / rel, std::ios::app) << text;
+  }
+  void replace(const std::string& rel, const std::string& from, const std::string& to) {
+    std::string s = read(dir / rel);
+    auto pos = s.find(from);
+    ASSERT_NE(pos, std::string::npos) << from;
+    s.replace(pos, from.size(), to);
+    std::ofstream(dir / rel, std::ios::trunc) << s;
+  }
+};
+
+}  // namespace
+
+TEST(Codegen, GoldenFiles) {
+  const bool update = std::getenv("RELIEF_UPDATE_GOLDEN") != nullptr;
+  fs::path dir = test::source_dir() / "tests" / "golden";
+  for (const auto& [name, graph] : pairings())
+    for (Target t : kTargets) {
+      GeneratedShader s = gen(graph, t);
+      std::string base = name + "." + std::string(to_string(t));
+      std::pair<std::string, const std::string*> files[] = {{base + ".vert", &s.vertex.text},
+                                                            {base + ".frag", &s.fragment.text},
+                                                            {base + ".json", nullptr}};
+      std::string manifest = manifest_json(s, "material");
+      for (auto& [file, text] : files) {
+        const std::string& actual = text ? *text : manifest;
+        if (update) {
+          std::string err;
+          ASSERT_TRUE(write_file_atomic(dir / file, actual, &err)) << err;
+          continue;
+        }
+        EXPECT_EQ(read(dir / file), actual) << "golden file " << file
+                                            << " differs; rerun with RELIEF_UPDATE_GOLDEN=1 if the change is intended";
+      }
+    }
+}
+
+TEST(Codegen, EveryPairingPassesGlslangOnEveryTarget) {
+  for (const auto& [name, graph] : pairings())
+    for (Target t : kTargets) {
+      GeneratedShader s = gen(graph, t);
+      ShaderCheck c = check_shader(s);
+      std::string msg;
+      for (const auto& d : c.diagnostics) msg += format_with_context(d, s);
+      EXPECT_TRUE(c.ok) << name << " / " << to_string(t) << ":\n" << msg;
+      if (t == Target::Vulkan) {
+        ASSERT_GE(c.spirv_vertex.size(), 5u);
+        EXPECT_EQ(c.spirv_vertex[0], 0x07230203u);  // SPIR-V magic number
+        EXPECT_EQ(c.spirv_fragment[0], 0x07230203u);
+      }
+    }
+}
+
+TEST(Codegen, EveryNodeTypeIsCoveredByTheCompiledGraphs) {
+  std::set<std::string> seen;
+  for (const auto& [name, graph] : pairings())
+    for (int id : gen(graph).nodes) seen.insert(graph.find(id)->type);
+  for (const auto& t : Registry::instance().types()) EXPECT_TRUE(seen.count(t->id)) << t->id << " is never compiled";
+}
+
+TEST(Codegen, IsDeterministic) {
+  for (const auto& [name, graph] : pairings()) {
+    EXPECT_EQ(gen(graph).fragment.text, gen(graph).fragment.text) << name;
+    Graph shuffled = graph;
+    std::reverse(shuffled.nodes.begin(), shuffled.nodes.end());
+    std::reverse(shuffled.links.begin(), shuffled.links.end());
+    EXPECT_EQ(gen(graph).fragment.text, gen(shuffled).fragment.text) << name << ": order of the file matters";
+  }
+}
+
+TEST(Codegen, UnconnectedNodeLeavesCodeUnchanged) {
+  for (Target t : kTargets) {
+    Graph g = test::make_material(Parallax::Pom, Normals::NormalMap);
+    GeneratedShader before = gen(g, t);
+    test::Builder b;
+    b.g = g;
+    int extra_tex = b.node("texture", {{"file", Value::tex("../textures/spikes_height.png")}});
+    int extra_h = b.node("height");
+    int extra_nm = b.node("normal_from_height");
+    b.link(extra_tex, "tex", extra_h, "map").link(extra_h, "field", extra_nm, "field");
+    GeneratedShader after = gen(b.g, t);
+    EXPECT_EQ(before.vertex.text, after.vertex.text);
+    EXPECT_EQ(before.fragment.text, after.fragment.text);
+    EXPECT_EQ(manifest_json(before, "m"), manifest_json(after, "m"));
+  }
+}
+
+TEST(Codegen, OnlyWhatTheGraphUsesIsDeclared) {
+  GeneratedShader flat = gen(test::make_material(Parallax::None, Normals::None));
+  GeneratedShader nmap = gen(test::make_material(Parallax::None, Normals::NormalMap));
+  GeneratedShader pom = gen(test::make_material(Parallax::Pom, Normals::NormalMap));
+  // Removing the normal-perturbation stage removes the tangent attribute and the frame code.
+  EXPECT_NE(nmap.vertex.text.find("a_tangent"), std::string::npos);
+  EXPECT_EQ(flat.vertex.text.find("a_tangent"), std::string::npos);
+  EXPECT_EQ(flat.fragment.text.find("relief_tangent_frame"), std::string::npos);
+  EXPECT_EQ(flat.fragment.text.find("v_tangent_ws"), std::string::npos);
+  for (const auto& a : flat.attributes) EXPECT_NE(a.name, "a_tangent");
+  // No parallax stage: no POM code, no height sampler (the height node is unreachable), no camera-in-tangent-space.
+  EXPECT_EQ(nmap.fragment.text.find("relief_pom"), std::string::npos);
+  EXPECT_EQ(nmap.fragment.text.find("relief_V_ts"), std::string::npos);
+  EXPECT_EQ(nmap.fragment.text.find("relief_height_n"), std::string::npos);
+  EXPECT_EQ(nmap.samplers.size(), 2u);  // normal and colour maps only
+  EXPECT_NE(pom.fragment.text.find("relief_pom_n"), std::string::npos);
+  EXPECT_EQ(pom.samplers.size(), 3u);
+  // Live parameters become uniforms; structural ones are literals.
+  bool depth_uniform = false;
+  for (const auto& u : pom.uniforms) depth_uniform |= u.param == "depth" && !u.scene;
+  EXPECT_TRUE(depth_uniform);
+  EXPECT_EQ(pom.fragment.text.find("u_n") == std::string::npos, false);
+  EXPECT_EQ(pom.fragment.text.find("_convention"), std::string::npos);
+}
+
+TEST(Codegen, EachNodeBlockOpensWithAMarker) {
+  for (const auto& [name, graph] : pairings()) {
+    GeneratedShader s = gen(graph);
+    for (int id : s.nodes) {
+      std::string marker = "// node " + std::to_string(id) + ": " + graph.find(id)->type;
+      EXPECT_NE(s.fragment.text.find(marker), std::string::npos) << name << ": " << marker;
+    }
+  }
+}
+
+TEST(Codegen, NoUserTextReachesTheShader) {
+  Graph g = test::make_material(Parallax::Pom, Normals::NormalMap);
+  const std::string evil = "EVIL*/ #error injected\n";
+  g.name = evil;
+  for (auto& n : g.nodes) n.label = evil + std::to_string(n.id);
+  // A texture path with GLSL in it: the path is data for the loader, never code.
+  test::Builder b;
+  b.g = g;
+  fs::path odd = fs::temp_directory_path() / ("relief #error x;" + std::to_string(::getpid()) + ".png");
+  fs::copy_file(test::texture("stones_albedo.png"), odd, fs::copy_options::overwrite_existing);
+  for (auto& n : b.g.nodes)
+    if (n.type == "texture" && n.params["file"].str.find("albedo") != std::string::npos) n.params["file"] = Value::tex(odd.string());
+  for (Target t : kTargets) {
+    GeneratedShader s = gen(b.g, t);
+    for (const std::string* text : {&s.vertex.text, &s.fragment.text}) {
+      EXPECT_EQ(text->find("EVIL"), std::string::npos);
+      EXPECT_EQ(text->find("#error"), std::string::npos);
+      EXPECT_EQ(text->find("relief #"), std::string::npos);
+    }
+    EXPECT_TRUE(check_shader(s).ok);
+  }
+  fs::remove(odd);
+}
+
+TEST(Codegen, EditingAShaderFileChangesTheGeneratedCode) {
+  Graph g = test::make_material(Parallax::Pom, Normals::NormalMap);
+  std::string before = gen(g).fragment.text;
+  ShaderCopy copy;
+  copy.append("stages/pom.glsl", "// edited by the test\n");
+  GeneratedShader after = gen(g);
+  EXPECT_NE(after.fragment.text, before);
+  EXPECT_NE(after.fragment.text.find("// edited by the test"), std::string::npos);
+  EXPECT_NE(std::find(after.included_files.begin(), after.included_files.end(), "stages/pom.glsl"),
+            after.included_files.end());
+}
+
+TEST(Codegen, CompilerErrorsMapBackToTheNode) {
+  Graph g = test::make_material(Parallax::Pom, Normals::NormalMap);
+  int pom = -1;
+  for (const auto& n : g.nodes)
+    if (n.type == "pom") pom = n.id;
+  ShaderCopy copy;
+  copy.replace("stages/pom.glsl", "float step_d = 1.0 / float(n);", "float step_d = 1.0 / float(n) + undeclared_thing;");
+  for (Target t : kTargets) {
+    GeneratedShader s = gen(g, t);
+    ShaderCheck c = check_shader(s);
+    ASSERT_FALSE(c.ok);
+    bool mapped = false;
+    for (const auto& d : c.diagnostics) {
+      if (d.severity != "error" || d.message.find("undeclared_thing") == std::string::npos) continue;
+      mapped = true;
+      EXPECT_EQ(d.stage, "fragment");
+      EXPECT_EQ(d.node, pom);
+      EXPECT_EQ(d.file, "stages/pom.glsl");
+      std::string text = format_with_context(d, s);
+      EXPECT_NE(text.find("node " + std::to_string(pom)), std::string::npos) << text;
+      EXPECT_NE(text.find(" > "), std::string::npos) << "no context marker:\n" << text;
+      EXPECT_NE(text.find("undeclared_thing"), std::string::npos);
+    }
+    EXPECT_TRUE(mapped) << to_string(t);
+  }
+}
+
+TEST(Codegen, MissingShaderFileIsAClearError) {
+  ShaderCopy copy;
+  fs::remove(copy.dir / "stages" / "pom.glsl");
+  CodegenResult r = generate(test::make_material(Parallax::Pom, Normals::None), Target::GLSL450, "m.json");
+  EXPECT_FALSE(r.shader);
+  bool found = false;
+  for (const auto& d : r.diagnostics) found |= format(d).find("pom.glsl") != std::string::npos && d.node >= 0;
+  EXPECT_TRUE(found);
+}
+
+TEST(Codegen, ManifestListsUniformsSamplersAttributes) {
+  GeneratedShader s = gen(test::make_material(Parallax::Pom, Normals::NormalMap), Target::Vulkan);
+  std::string m = manifest_json(s, "material");
+  for (const char* key : {"\"uniforms\"", "\"samplers\"", "\"attributes\"", "\"a_tangent\"", "\"range\"", "\"default\"",
+                          "stones_height.png", "\"binding\"", "material.frag.spv"})
+    EXPECT_NE(m.find(key), std::string::npos) << key << " missing from\n" << m;
+}
+
+TEST(Glslang, ParsesInfoLogLines) {
+  auto ds = parse_glslang_log("ERROR: fragment:12: 'foo' : undeclared identifier\n"
+                              "WARNING: fragment:3: something\n"
+                              "ERROR: 1 compilation errors.  No code generated.\n",
+                              "fragment");
+  ASSERT_EQ(ds.size(), 2u);
+  EXPECT_EQ(ds[0].line, 12);
+  EXPECT_EQ(ds[0].severity, "error");
+  EXPECT_EQ(ds[0].message, "'foo' : undeclared identifier");
+  EXPECT_EQ(ds[1].severity, "warning");
+}

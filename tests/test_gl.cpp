@@ -1,0 +1,221 @@
+// Tests on a real headless GL context (Mesa's llvmpipe in CI): the RAII layer, compile/link logs,
+// timer queries, and renders checked for real properties of the picture.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <type_traits>
+
+#include "core/material_io.hpp"
+#include "gl/context.hpp"
+#include "gl/gl.hpp"
+#include "gl/renderer.hpp"
+#include "helpers.hpp"
+#include "io/image_io.hpp"
+
+using namespace relief;
+namespace fs = std::filesystem;
+
+static_assert(!std::is_copy_constructible_v<gl::Texture> && !std::is_copy_assignable_v<gl::Texture>);
+static_assert(!std::is_copy_constructible_v<gl::Program> && !std::is_copy_assignable_v<gl::Program>);
+static_assert(std::is_nothrow_move_constructible_v<gl::Buffer> && std::is_nothrow_move_assignable_v<gl::Buffer>);
+static_assert(std::is_nothrow_move_constructible_v<gl::Framebuffer> && std::is_nothrow_move_assignable_v<gl::Query>);
+
+namespace {
+
+class GL : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::string err;
+    ctx_ = gl::HeadlessContext::create(&err).release();
+    ASSERT_NE(ctx_, nullptr) << err;
+  }
+  static void TearDownTestSuite() {
+    delete ctx_;
+    ctx_ = nullptr;
+  }
+  void SetUp() override { ASSERT_NE(ctx_, nullptr); }
+  static gl::HeadlessContext* ctx_;
+};
+gl::HeadlessContext* GL::ctx_ = nullptr;
+
+gl::Renderer make_renderer() {
+  return gl::Renderer([](const fs::path& p, std::string* e) { return load_image(p, e); });
+}
+
+Image render(gl::Renderer& r, const Graph& g, const gl::RenderOptions& opt) {
+  std::string err;
+  EXPECT_TRUE(r.set_material(g, "test", &err)) << err;
+  Image img;
+  EXPECT_TRUE(r.render(opt, &img, &err)) << err;
+  return img;
+}
+
+// Mean absolute RGB difference over the pixels in [x0, x1) x [y0, y1) that both images cover.
+double mean_diff(const Image& a, const Image& b, int x0, int x1, int y0, int y1, int* count = nullptr) {
+  double sum = 0;
+  int n = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      if (a.at(x, y, 3) < 0.999f || b.at(x, y, 3) < 0.999f) continue;
+      for (int c = 0; c < 3; ++c) sum += std::fabs(a.at(x, y, c) - b.at(x, y, c));
+      ++n;
+    }
+  if (count) *count = n;
+  return n ? sum / (3.0 * n) : 0.0;
+}
+
+fs::path write_temp(const std::string& name, const Image& img) {
+  fs::path p = fs::temp_directory_path() / ("relief-gl-" + std::to_string(::getpid()) + "-" + name);
+  std::string err;
+  EXPECT_TRUE(save_png(p, img, &err, 16)) << err;
+  return p;
+}
+
+}  // namespace
+
+TEST_F(GL, ContextIsOpenGL45Core) {
+  GLint major = 0, minor = 0, profile = 0;
+  glGetIntegerv(GL_MAJOR_VERSION, &major);
+  glGetIntegerv(GL_MINOR_VERSION, &minor);
+  glGetIntegerv(GL_CONTEXT_PROFILE_MASK, &profile);
+  EXPECT_GE(major * 10 + minor, 45) << ctx_->version();
+  EXPECT_TRUE(profile & GL_CONTEXT_CORE_PROFILE_BIT);
+}
+
+TEST_F(GL, ObjectsAreMoveOnlyAndFreeTheirNames) {
+  gl::Texture a = gl::make_texture(GL_TEXTURE_2D);
+  GLuint id = a.id();
+  ASSERT_NE(id, 0u);
+  EXPECT_TRUE(glIsTexture(id));
+  gl::Texture b = std::move(a);
+  EXPECT_EQ(a.id(), 0u);  // moved-from equals the "no object" state
+  EXPECT_FALSE(a);
+  EXPECT_EQ(b.id(), id);
+  gl::Texture c;
+  c = std::move(b);
+  EXPECT_EQ(c.id(), id);
+  c.reset();
+  EXPECT_FALSE(glIsTexture(id));
+  gl::Buffer buf = gl::make_buffer();
+  GLuint bid = buf.id();
+  { gl::Buffer gone = std::move(buf); }
+  EXPECT_FALSE(glIsBuffer(bid));
+}
+
+TEST_F(GL, CompileAndLinkErrorsCarryTheDriversLog) {
+  std::string log;
+  auto bad = gl::compile_shader(GL_FRAGMENT_SHADER, "#version 450 core\nvoid main() { undeclared_name = 1.0; }\n", &log);
+  EXPECT_FALSE(bad);
+  EXPECT_NE(log.find("undeclared_name"), std::string::npos) << log;
+  auto vs = gl::compile_shader(GL_VERTEX_SHADER, "#version 450 core\nout vec3 v_x;\nvoid main() { v_x = vec3(1); gl_Position = vec4(0); }\n", &log);
+  auto fs = gl::compile_shader(GL_FRAGMENT_SHADER, "#version 450 core\nin vec4 v_x;\nout vec4 o;\nvoid main() { o = v_x; }\n", &log);
+  ASSERT_TRUE(vs && fs) << log;
+  auto prog = gl::link_program(*vs, *fs, &log);
+  EXPECT_FALSE(prog);
+  EXPECT_FALSE(log.empty());
+}
+
+TEST_F(GL, TimerQueryMeasuresSomething) {
+  gl::TimerQuery q;
+  q.begin();
+  glClear(GL_COLOR_BUFFER_BIT);
+  q.end();
+  double ms = q.milliseconds();
+  EXPECT_GE(ms, 0.0);
+  EXPECT_LT(ms, 10000.0);
+}
+
+TEST_F(GL, DefaultMaterialRendersFiniteAndCovered) {
+  gl::Renderer r = make_renderer();
+  LoadResult def = load_default_material();
+  ASSERT_TRUE(def.graph);
+  gl::RenderOptions opt;
+  opt.width = 320;
+  opt.height = 240;
+  for (MeshKind mesh : {MeshKind::Plane, MeshKind::Sphere, MeshKind::Cube, MeshKind::Torus}) {
+    opt.mesh = mesh;
+    Image img = render(r, *def.graph, opt);
+    ASSERT_EQ(img.width, 320);
+    int covered = 0, black = 0, nonfinite = 0;
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) {
+        float a = img.at(x, y, 3);
+        bool bad = false;
+        for (int c = 0; c < 4; ++c) bad |= !std::isfinite(img.at(x, y, c));
+        nonfinite += bad;
+        if (a < 0.999f) continue;
+        ++covered;
+        if (img.at(x, y, 0) + img.at(x, y, 1) + img.at(x, y, 2) < 0.02f) ++black;
+      }
+    EXPECT_EQ(nonfinite, 0) << to_string(mesh);
+    EXPECT_GT(covered, img.width * img.height / 10) << to_string(mesh);
+    EXPECT_EQ(black, 0) << to_string(mesh) << ": black pixels where the mesh covers the image";
+  }
+}
+
+TEST_F(GL, DisplacementAppearsWhereTheHeightMapSaysAndByTheRightAmount) {
+  // Height 1 (the top surface: no displacement) for u < 0.5, 0.2 for u >= 0.5. The colour map is a ramp
+  // colour = v, shown unlit, so displaced minus flat colour is the uv shift along v that POM applied.
+  // Looking along +v from view angle t, POM's shift on a flat floor is (1 - h) * depth * tan(t).
+  const int n = 128;
+  Image height(n, n, 1), ramp(n, n, 3);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      height.at(x, y, 0) = x < n / 2 ? 1.0f : 0.2f;
+      for (int k = 0; k < 3; ++k) ramp.at(x, y, k) = (y + 0.5f) / n;
+    }
+  fs::path hp = write_temp("half_height.png", height), cp = write_temp("ramp.png", ramp);
+  const double depth = 0.1;
+  auto material = [&](double d) {
+    test::Builder b;
+    int out = b.node("output");
+    int ht = b.node("texture", {{"file", Value::tex(hp.string())}, {"wrap", Value::e("clamp")}});
+    int ct = b.node("texture", {{"file", Value::tex(cp.string())}, {"wrap", Value::e("clamp")}});
+    int h = b.node("height"), pom = b.node("pom", {{"depth", Value::f(d)}, {"min_steps", Value::i(32)}}), s = b.node("sample");
+    b.link(ht, "tex", h, "map").link(h, "field", pom, "field").link(ct, "tex", s, "map").link(pom, "uv", s, "uv");
+    b.link(s, "rgba", out, "color");
+    return b.g;
+  };
+  gl::Renderer r = make_renderer();
+  gl::RenderOptions opt;
+  opt.width = 256;
+  opt.height = 192;
+  opt.samples = 1;
+  opt.camera.distance = 9.0f;  // nearly orthographic: every pixel sees about the same V
+  opt.camera.fov_deg = 10.0f;
+  for (float angle : {0.0f, 50.0f}) {
+    opt.camera.view_angle_deg = angle;
+    Image displaced = render(r, material(depth), opt);
+    Image flat = render(r, material(0.0), opt);
+    int nl = 0, nr = 0;
+    int y0 = opt.height / 4, y1 = opt.height * 3 / 4;
+    double left = mean_diff(displaced, flat, 0, opt.width * 2 / 5, y0, y1, &nl);
+    double right = mean_diff(displaced, flat, opt.width * 3 / 5, opt.width, y0, y1, &nr);
+    ASSERT_GT(nl, 500);
+    ASSERT_GT(nr, 500);
+    EXPECT_LT(left, 1e-3) << "height 1 must not move (view " << angle << ")";
+    double expected = (1.0 - 0.2) * depth * std::tan(angle * M_PI / 180.0);
+    // The camera's 10-degree field of view spreads the view angle by about +-5 degrees across the image.
+    EXPECT_NEAR(right, expected, 0.2 * expected + 0.006) << "view " << angle;
+  }
+  fs::remove(hp);
+  fs::remove(cp);
+}
+
+TEST_F(GL, BrokenMaterialKeepsThePreviousOneAndNamesTheNode) {
+  gl::Renderer r = make_renderer();
+  std::string err;
+  Graph good = test::make_material(test::Parallax::Pom, test::Normals::NormalMap);
+  ASSERT_TRUE(r.set_material(good, "good.json", &err)) << err;
+  const std::string before = r.shader()->fragment.text;
+  Graph bad = good;
+  for (auto& n : bad.nodes)
+    if (n.type == "texture") n.params["file"] = Value::tex("../textures/nope.png");
+  EXPECT_FALSE(r.set_material(bad, "bad.json", &err));
+  EXPECT_NE(err.find("bad.json"), std::string::npos) << err;
+  EXPECT_NE(err.find("nope.png"), std::string::npos) << err;
+  EXPECT_EQ(r.shader()->fragment.text, before);
+  Image img;
+  EXPECT_TRUE(r.render({}, &img, &err)) << err;
+}
