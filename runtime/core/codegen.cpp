@@ -69,6 +69,7 @@ std::string param_glsl_type(ParamKind k) {
 
 // Requirement closure: what each need implies.
 unsigned close_needs(unsigned n) {
+  if (n & kNeedLightTS) n |= kNeedLight | kNeedTangent;
   if (n & kNeedViewTS) n |= kNeedTangent | kNeedViewWS;
   if (n & kNeedViewWS) n |= kNeedPosition | kNeedNormal;
   if (n & kNeedTangent) n |= kNeedNormal;
@@ -104,6 +105,7 @@ class NodeEmitter final : public EmitContext {
   void line(const std::string& code) override;
   void global(const std::string& code) override;
   void frag_output(const std::string& expr) override;
+  void frag_depth(const std::string& expr) override;
   void require(unsigned needs) override;
 
  private:
@@ -251,6 +253,10 @@ class Generator {
   void body(const std::string& code) { body_.line("    " + code, {current_node_, {}, 0}); }
   void global(const std::string& code) { globals_.line(code, {current_node_, {}, 0}); }
   void frag_output(const std::string& expr) { body("o_color = " + expr + ";"); }
+  void frag_depth(const std::string& expr) {
+    body("gl_FragDepth = " + expr + ";");
+    writes_depth_ = true;
+  }
   void require(unsigned n) { needs_ |= n; }
 
  private:
@@ -385,6 +391,7 @@ class Generator {
     if (needs_ & kNeedViewWS) w.line("    vec3 relief_V_ws = relief_safe_normalize(u_camera_pos - v_pos_ws, relief_N);");
     if (needs_ & kNeedViewTS) w.line("    vec3 relief_V_ts = relief_V_ws * relief_TBN;  // transpose(TBN) * V");
     if (needs_ & kNeedLight) w.line("    vec3 relief_L = relief_safe_normalize(u_light_dir, relief_N);");
+    if (needs_ & kNeedLightTS) w.line("    vec3 relief_L_ts = relief_L * relief_TBN;");
     w.append(body_);
     w.line("}");
     s.fragment = std::move(w.code);
@@ -489,6 +496,7 @@ void NodeEmitter::include_instance(const std::string& file, const std::map<std::
 void NodeEmitter::line(const std::string& code) { gen_.body(code); }
 void NodeEmitter::global(const std::string& code) { gen_.global(code); }
 void NodeEmitter::frag_output(const std::string& expr) { gen_.frag_output(expr); }
+void NodeEmitter::frag_depth(const std::string& expr) { gen_.frag_depth(expr); }
 void NodeEmitter::require(unsigned needs) { gen_.require(needs); }
 
 }  // namespace

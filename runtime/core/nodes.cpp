@@ -1,5 +1,7 @@
 // Every built-in node type, in one place: ports, parameters (type, default, range, live or structural),
 // requirements, cost model, failure mode and the GLSL each emits (most of it in shaders/stages/).
+#include <functional>
+#include <map>
 #include <string>
 
 #include "core/registry.hpp"
@@ -173,39 +175,198 @@ void add_height(Registry& r) {
   r.add(std::move(t));
 }
 
-// Parameters every search-based parallax stage shares (names users know from engines).
-std::vector<ParamDesc> search_params(int min_steps, int max_steps) {
-  return {fparam("depth", 0.05, 0.0, 10.0, "depth of the deepest point (h = 0) below the surface, in uv units"),
-          iparam("min_steps", min_steps, 1, 256, "steps when looking straight at the surface"),
-          iparam("max_steps", max_steps, 1, 256, "steps at grazing angles")};
-}
+// Functions the parallax stage files define; renamed per node so that several stages can coexist.
+const char* const kTraceFunctions[] = {
+    "relief_trace_setup", "relief_self_shadow", "relief_hit_depth", "relief_parallax",
+    "relief_parallax_offset_limited", "relief_slope_normal", "relief_slope_step", "relief_parallax_slope",
+    "relief_parallax_iterative", "relief_step_count", "relief_linear_search", "relief_linear", "relief_binary",
+    "relief_secant_refine", "relief_secant", "relief_relief", "relief_pom"};
 
-void add_parallax(Registry& r) {
+// One parallax stage: what differs between them. Everything else (ports, the trace frame, the options
+// around the trace, guards) is shared by add_parallax_stage.
+struct ParallaxSpec {
+  std::string id, title, doc, cost, failure;
+  std::vector<std::string> files;          // shaders/stages/..., in include order
+  std::vector<ParamDesc> params;           // stage-specific parameters
+  bool slope_normal = false;               // takes an optional normal map (slope-based stages)
+  // The call, given the per-node function name and the setup variables' prefix.
+  std::function<std::string(EmitContext&, const std::string& fn, const std::string& p)> call;
+};
+
+ParamDesc steps_param(const char* name, int def, const char* doc) { return iparam(name, def, 1, 256, doc); }
+
+void add_parallax_stage(Registry& r, ParallaxSpec spec) {
+  static const std::vector<std::string> kShadow = {"off", "hard", "soft"};
   NodeType t;
-  t.id = "pom";
+  t.id = spec.id;
   t.category = "parallax";
-  t.title = "Parallax occlusion mapping";
-  t.doc = "Tatarchuk 2006: linear search with a step count interpolated between max_steps (grazing) and "
-          "min_steps (head-on) by V.z, then the intersection of the last segment.";
+  t.title = spec.title;
+  t.doc = spec.doc;
   t.inputs = {port("field", PortType::HeightField, true, "", "height field"),
               port("uv", PortType::Vec2, false, "@uv", "entry uv"),
               port("view", PortType::Vec3, false, "@view_ts", "tangent-space view vector (toward the eye)")};
+  if (spec.slope_normal)
+    t.inputs.push_back(port("normal_map", PortType::Sampler2D, false, "",
+                            "tangent-space normal map (OpenGL green); unconnected: normals from the height field"));
   t.outputs = {port("uv", PortType::Vec2, false, "", "displaced uv (the hit)"),
-               port("depth", PortType::Float, false, "", "hit depth fraction d in [0,1]")};
-  t.params = search_params(8, 32);
+               port("depth", PortType::Float, false, "", "hit depth fraction d in [0,1] (0 = top surface)"),
+               port("shadow", PortType::Float, false, "", "1 lit, 0 in shadow (self_shadow on; else 1)")};
+  t.params = {fparam("depth", 0.05, 0.0, 10.0, "depth of the deepest point (h = 0) below the top, in uv units"),
+              fparam("reference_plane", 1.0, 0.0, 1.0,
+                     "height of the polygon: 1 = top surface (all relief below), 0.5 = mid; HEIGHT_BIAS = -reference * depth")};
+  for (auto& p : spec.params) t.params.push_back(p);
+  t.params.push_back(eparam("self_shadow", kShadow, "self-shadowing toward the light: off, hard, soft (Tatarchuk)"));
+  t.params.push_back(steps_param("shadow_steps", 16, "samples along the light ray"));
+  t.params.push_back(fparam("shadow_softness", 8.0, 0.0, 64.0, "soft shadows: penumbra sharpness"));
+  t.params.push_back(bparam("depth_offset", false, "write gl_FragDepth from the hit (pixel depth offset)"));
+  t.params.push_back(bparam("silhouette_clip", false, "discard pixels whose hit leaves [0,1]^2 (non-tiling meshes)"));
+  t.params.push_back(bparam("lod_fade", false, "fade the displacement out beyond a mip level"));
+  t.params.push_back(fparam("fade_start", 5.0, 0.0, 16.0, "mip level where the fade starts (HDRP: 5)"));
+  t.params.push_back(fparam("fade_range", 1.0, 0.01, 8.0, "mip levels over which it fades out"));
   t.needs = kNeedViewTS;
-  t.cost = "n + 1 fetches, n = round(mix(max_steps, min_steps, V.z))";
-  t.failure_mode = "misses features thinner than a step (stair-stepping at grazing angles); LOD pops";
-  t.emit = [](EmitContext& e) {
+  t.cost = spec.cost + "; + shadow_steps with self_shadow";
+  t.failure_mode = spec.failure;
+  t.emit = [spec](EmitContext& e) {
     e.include_once("common/math.glsl");
-    std::string fn = e.local("relief_pom");
-    e.include_instance("stages/pom.glsl", {{"RELIEF_HEIGHT", e.in("field")}, {"relief_pom", fn}});
-    std::string d = e.out("depth");
-    e.line("float " + d + ";");
-    e.line("vec2 " + e.out("uv") + " = " + fn + "(" + e.in("uv") + ", " + e.in("view") + ", " + e.param("depth") + ", " +
-           e.param("min_steps") + ", " + e.param("max_steps") + ", " + d + ");");
+    std::string field = e.in("field");
+    int shadow = choice_index(e, "self_shadow", {"off", "hard", "soft"});
+    bool lod_fade = e.value("lod_fade").num[0] != 0, depth_offset = e.value("depth_offset").num[0] != 0;
+    std::map<std::string, std::string> renames = {{"RELIEF_HEIGHT", field},
+                                                  {"RELIEF_HEIGHT_TEXEL", field + "_texel"},
+                                                  {"RELIEF_LOD_FADE", lod_fade ? "1" : "0"},
+                                                  {"RELIEF_SELF_SHADOW", std::to_string(shadow)},
+                                                  {"RELIEF_DEPTH_OFFSET", depth_offset ? "1" : "0"}};
+    if (spec.slope_normal) {
+      bool from_map = e.connected("normal_map");
+      renames["RELIEF_SLOPE_FROM_MAP"] = from_map ? "1" : "0";
+      renames["RELIEF_SLOPE_MAP"] = from_map ? e.in("normal_map") : "0";
+      renames["RELIEF_SLOPE_DEPTH"] = e.param("depth");
+    }
+    for (const char* f : kTraceFunctions) renames[f] = e.local(f);
+    e.include_instance("stages/trace.glsl", renames);
+    for (const auto& f : spec.files) e.include_instance(f, renames);
+
+    std::string p = "n" + std::to_string(e.node_id()) + "_";
+    std::string uv = e.in("uv"), view = e.in("view"), depth = e.param("depth"), ref = e.param("reference_plane");
+    e.line("vec2 " + p + "start, " + p + "delta, " + p + "dx, " + p + "dy;");
+    e.line(e.local("relief_trace_setup") + "(" + uv + ", " + view + ", " + depth + ", " + ref + ", " +
+           (lod_fade ? e.param("fade_start") : "0.0") + ", " + (lod_fade ? e.param("fade_range") : "1.0") + ", " + p +
+           "start, " + p + "delta, " + p + "dx, " + p + "dy);");
+    e.line("float " + e.out("depth") + ";");
+    e.line("vec2 " + e.out("uv") + " = " + spec.call(e, e.local("relief_" + spec.id), p) + ";");
+    if (depth_offset) {
+      e.require(kNeedPosition | kNeedViewWS);
+      // Taken before any discard: derivatives after a discard are undefined.
+      e.line("float " + p + "world_per_uv = length(dFdx(v_pos_ws)) / max(length(" + p + "dx), 1e-20);");
+    }
+    if (e.value("silhouette_clip").num[0] != 0)
+      e.line("if (any(lessThan(" + e.out("uv") + ", vec2(0.0))) || any(greaterThan(" + e.out("uv") + ", vec2(1.0)))) discard;");
+    if (depth_offset)
+      e.frag_depth(e.local("relief_hit_depth") + "(v_pos_ws, relief_V_ws, " + view + ".z, " + e.out("depth") + ", " + depth +
+                   ", " + ref + ", " + p + "world_per_uv, u_view_proj)");
+    if (shadow) {
+      e.require(kNeedLightTS);
+      e.line("float " + e.out("shadow") + " = " + e.local("relief_self_shadow") + "(" + e.out("uv") + ", " + e.out("depth") +
+             ", relief_L_ts, " + depth + ", " + e.param("shadow_steps") + ", " + e.param("shadow_softness") + ", " + p +
+             "dx, " + p + "dy);");
+    } else if (e.used("shadow")) {
+      e.line("float " + e.out("shadow") + " = 1.0;");
+    }
   };
   r.add(std::move(t));
+}
+
+void add_parallax(Registry& r) {
+  auto setup_args = [](const std::string& p) { return p + "start, " + p + "delta"; };
+  auto grads = [](const std::string& p) { return p + "dx, " + p + "dy"; };
+  auto search_steps = [] {
+    return std::vector<ParamDesc>{steps_param("min_steps", 8, "linear steps looking straight at the surface"),
+                                  steps_param("max_steps", 32, "linear steps at grazing angles")};
+  };
+  add_parallax_stage(r, {"parallax", "Parallax mapping (Kaneko)",
+                         "Kaneko 2001: one height sample, uv' = uv + (h - reference) * depth * V.xy / V.z.", "1 fetch",
+                         "1/V.z blows up at grazing angles (texture swims); no occlusion. Guard: V.z clamped to 1e-4",
+                         {"stages/parallax.glsl"}, {}, false,
+                         [=](EmitContext& e, const std::string& fn, const std::string& p) {
+                           return fn + "(" + e.in("uv") + ", " + setup_args(p) + ", " + grads(p) + ", " + e.out("depth") + ")";
+                         }});
+  add_parallax_stage(r, {"parallax_offset_limited", "Parallax mapping with offset limiting (Welsh)",
+                         "Welsh 2004: uv' = uv + (h - reference) * depth * V.xy, the shift bounded by depth.", "1 fetch",
+                         "less apparent depth at steep views; no occlusion", {"stages/parallax_offset_limited.glsl"}, {}, false,
+                         [=](EmitContext& e, const std::string& fn, const std::string& p) {
+                           return fn + "(" + e.in("uv") + ", " + e.in("view") + ", " + e.param("depth") + ", " +
+                                  e.param("reference_plane") + ", " + grads(p) + ", " + e.out("depth") + ")";
+                         }});
+  add_parallax_stage(r, {"parallax_slope", "Parallax with slope (tangent plane)",
+                         "Intersects the view ray with the tangent plane at the entry point: uv' = uv + z * N.z / dot(N, V) * V.xy.",
+                         "2 fetches with a normal map, 5 without",
+                         "dot(N, V) -> 0 at silhouettes of the relief (guard: clamped); one plane only",
+                         {"stages/parallax_slope.glsl"}, {}, true,
+                         [=](EmitContext& e, const std::string& fn, const std::string& p) {
+                           return fn + "(" + e.in("uv") + ", " + e.in("view") + ", " + e.param("depth") + ", " +
+                                  e.param("reference_plane") + ", " + grads(p) + ", " + e.out("depth") + ")";
+                         }});
+  add_parallax_stage(r, {"parallax_iterative", "Iterative parallax (Premecz)",
+                         "Repeats the slope step k times from the uv the last one reached.",
+                         "2 * iterations fetches with a normal map, 5 * iterations without",
+                         "can converge to a wrong layer on steep or thin features; bounded k",
+                         {"stages/parallax_slope.glsl", "stages/parallax_iterative.glsl"},
+                         {iparam("iterations", 4, 1, 32, "slope steps")}, true,
+                         [=](EmitContext& e, const std::string& fn, const std::string& p) {
+                           return fn + "(" + e.in("uv") + ", " + e.in("view") + ", " + e.param("depth") + ", " +
+                                  e.param("reference_plane") + ", " + e.param("iterations") + ", " + grads(p) + ", " +
+                                  e.out("depth") + ")";
+                         }});
+  add_parallax_stage(r, {"linear", "Linear search (steep parallax)",
+                         "McGuire & McGuire 2005: fixed steps in d until below the surface; the first sample below is the hit.",
+                         "n + 1 fetches, n = round(mix(max_steps, min_steps, V.z))",
+                         "stair-stepping; misses features thinner than a step", {"stages/linear.glsl"}, search_steps(), false,
+                         [=](EmitContext& e, const std::string& fn, const std::string& p) {
+                           return fn + "(" + setup_args(p) + ", " + e.in("view") + ".z, " + e.param("min_steps") + ", " +
+                                  e.param("max_steps") + ", " + grads(p) + ", " + e.out("depth") + ")";
+                         }});
+  add_parallax_stage(r, {"binary", "Binary search", "Bisects d in [0, 1] for refine_steps halvings, with no linear bracket.",
+                         "refine_steps + 1 fetches",
+                         "converges to a non-first (hidden) intersection where the ray crosses the surface several times",
+                         {"stages/binary.glsl"}, {iparam("refine_steps", 8, 1, 32, "halvings")}, false,
+                         [=](EmitContext& e, const std::string& fn, const std::string& p) {
+                           return fn + "(" + setup_args(p) + ", " + e.param("refine_steps") + ", " + grads(p) + ", " +
+                                  e.out("depth") + ")";
+                         }});
+  add_parallax_stage(r, {"secant", "Secant search",
+                         "Regula falsi on [0, 1]: the zero of the line through the bracket's ends, iterated until the step "
+                         "is below tolerance.",
+                         "refine_steps + 2 fetches at most",
+                         "like binary search: a non-first intersection without a linear bracket",
+                         {"stages/secant.glsl"},
+                         {iparam("refine_steps", 5, 1, 32, "secant iterations"),
+                          fparam("tolerance", 0.01, 0.0, 1.0, "stop when the step in d is below this (HDRP: 0.01)")},
+                         false,
+                         [=](EmitContext& e, const std::string& fn, const std::string& p) {
+                           return fn + "(" + setup_args(p) + ", " + e.param("refine_steps") + ", " + e.param("tolerance") +
+                                  ", " + grads(p) + ", " + e.out("depth") + ")";
+                         }});
+  auto relief_params = search_steps();
+  relief_params.push_back(iparam("refine_steps", 6, 0, 32, "binary halvings after the linear search"));
+  add_parallax_stage(r, {"relief", "Relief mapping (linear + binary)",
+                         "Policarpo, Oliveira & Comba 2005: a linear search brackets the first crossing, a binary search refines it.",
+                         "n + 1 + refine_steps fetches", "features thinner than a linear step are still missed",
+                         {"stages/linear.glsl", "stages/relief.glsl"}, relief_params, false,
+                         [=](EmitContext& e, const std::string& fn, const std::string& p) {
+                           return fn + "(" + setup_args(p) + ", " + e.in("view") + ".z, " + e.param("min_steps") + ", " +
+                                  e.param("max_steps") + ", " + e.param("refine_steps") + ", " + grads(p) + ", " +
+                                  e.out("depth") + ")";
+                         }});
+  add_parallax_stage(r, {"pom", "Parallax occlusion mapping",
+                         "Tatarchuk 2006: linear search with a step count interpolated between max_steps (grazing) and "
+                         "min_steps (head-on) by V.z, then the intersection of the last segment.",
+                         "n + 1 fetches, n = round(mix(max_steps, min_steps, V.z))",
+                         "misses features thinner than a step (stair-stepping at grazing angles); LOD pops",
+                         {"stages/linear.glsl", "stages/pom.glsl"}, search_steps(), false,
+                         [=](EmitContext& e, const std::string& fn, const std::string& p) {
+                           return fn + "(" + setup_args(p) + ", " + e.in("view") + ".z, " + e.param("min_steps") + ", " +
+                                  e.param("max_steps") + ", " + grads(p) + ", " + e.out("depth") + ")";
+                         }});
 }
 
 void add_normals(Registry& r) {
@@ -263,7 +424,8 @@ void add_shading(Registry& r) {
   t.doc = "Lights the (perturbed) normal with the scene's directional light.";
   t.inputs = {port("albedo", PortType::Vec3, false, "", "surface colour (base_color when unconnected)"),
               port("normal", PortType::Vec3, false, "@normal", "world-space normal"),
-              port("occlusion", PortType::Float, false, "1.0", "ambient occlusion factor")};
+              port("occlusion", PortType::Float, false, "1.0", "ambient occlusion factor"),
+              port("shadow", PortType::Float, false, "1.0", "direct-light factor (a parallax stage's self-shadowing)")};
   t.outputs = {port("color", PortType::Vec4, false, "", "shaded colour")};
   t.params = {vparam("base_color", Value::v3(0.8, 0.8, 0.8), 0.0, 1.0, "colour when albedo is unconnected"),
               fparam("ambient", 0.15, 0.0, 1.0, "ambient light"),
@@ -277,7 +439,7 @@ void add_shading(Registry& r) {
     e.include_once("stages/shade.glsl");
     std::string albedo = e.connected("albedo") ? e.in("albedo") : e.param("base_color");
     e.line("vec4 " + e.out("color") + " = relief_shade(" + albedo + ", " + e.in("normal") + ", relief_L, relief_V_ws, " +
-           e.param("ambient") + ", " + e.param("specular") + ", " + e.param("shininess") + ", " + e.in("occlusion") + ");");
+           e.param("ambient") + ", " + e.param("specular") + ", " + e.param("shininess") + ", " + e.in("occlusion") + ", " + e.in("shadow") + ");");
   };
   r.add(std::move(t));
 

@@ -22,6 +22,7 @@ enum Requirement : unsigned {
   kNeedViewTS = 1u << 5,      // tangent-space view vector (needs the tangent frame)
   kNeedLight = 1u << 6,       // scene light direction (world space)
   kNeedUVDerivs = 1u << 7,    // dFdx/dFdy of the base uv, taken outside any loop
+  kNeedLightTS = 1u << 8,     // the light direction in tangent space (self-shadowing)
 };
 
 // Builtin expressions an unconnected input can default to.
@@ -86,6 +87,8 @@ class EmitContext {
   virtual void global(const std::string& code) = 0;
   // Writes the fragment colour (output node only).
   virtual void frag_output(const std::string& expr) = 0;
+  // Writes gl_FragDepth (a stage's depth-offset option).
+  virtual void frag_depth(const std::string& expr) = 0;
   virtual void require(unsigned needs) = 0;
 };
 

@@ -16,3 +16,16 @@ vec3 relief_safe_normalize(vec3 v, vec3 fallback) {
 float relief_sanitize_height(float h) {
     return (h >= 0.0) ? min(h, 1.0) : 0.0;
 }
+
+// Gradients of the entry uv for textureGrad inside loops, taken once in uniform control flow. In trace mode
+// (relief trace, the stability tests) there are no neighbouring pixels to difference: fetch level 0.
+#ifdef RELIEF_TRACE_MODE
+vec2 relief_uv_dx(vec2 uv) { return vec2(0.0); }
+vec2 relief_uv_dy(vec2 uv) { return vec2(0.0); }
+int relief_fetch_count = 0;
+#define RELIEF_COUNT_FETCH() (relief_fetch_count++)
+#else
+vec2 relief_uv_dx(vec2 uv) { return dFdx(uv); }
+vec2 relief_uv_dy(vec2 uv) { return dFdy(uv); }
+#define RELIEF_COUNT_FETCH()
+#endif

@@ -8,6 +8,7 @@
 //   RELIEF_HEIGHT_SCALE, RELIEF_HEIGHT_BIAS, RELIEF_HEIGHT_TILING, RELIEF_HEIGHT_OFFSET
 float RELIEF_HEIGHT_FN(vec2 uv, vec2 dx, vec2 dy) {
     vec2 tiling = RELIEF_HEIGHT_TILING;
+    RELIEF_COUNT_FETCH();
     float h = textureGrad(RELIEF_HEIGHT_TEX, uv * tiling + RELIEF_HEIGHT_OFFSET, dx * tiling, dy * tiling)[RELIEF_HEIGHT_CHANNEL];
 #if RELIEF_HEIGHT_INVERT
     h = 1.0 - h;

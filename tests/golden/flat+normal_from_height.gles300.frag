@@ -43,6 +43,19 @@ vec3 relief_safe_normalize(vec3 v, vec3 fallback) {
 float relief_sanitize_height(float h) {
     return (h >= 0.0) ? min(h, 1.0) : 0.0;
 }
+
+// Gradients of the entry uv for textureGrad inside loops, taken once in uniform control flow. In trace mode
+// (relief trace, the stability tests) there are no neighbouring pixels to difference: fetch level 0.
+#ifdef RELIEF_TRACE_MODE
+vec2 relief_uv_dx(vec2 uv) { return vec2(0.0); }
+vec2 relief_uv_dy(vec2 uv) { return vec2(0.0); }
+int relief_fetch_count = 0;
+#define RELIEF_COUNT_FETCH() (relief_fetch_count++)
+#else
+vec2 relief_uv_dx(vec2 uv) { return dFdx(uv); }
+vec2 relief_uv_dy(vec2 uv) { return dFdy(uv); }
+#define RELIEF_COUNT_FETCH()
+#endif
 // Tangent frame per fragment (METHODS.md conventions): T from the interpolated tangent, orthogonalized
 // against N; B = w * (N x T) with the handedness sign w in tangent.w (mirrored UVs flip it).
 // A degenerate tangent (zero, NaN, parallel to N) falls back to an arbitrary orthonormal frame around N.
@@ -58,9 +71,11 @@ mat3 relief_tangent_frame(vec3 N, vec4 tangent) {
     float w = tangent.w < 0.0 ? -1.0 : 1.0;
     return mat3(T, w * cross(N, T), N);
 }
-// Blinn-Phong shading of the perturbed normal in world space, with an ambient term scaled by occlusion.
-vec4 relief_shade(vec3 albedo, vec3 N, vec3 L, vec3 V, float ambient, float specular, float shininess, float occlusion) {
-    float ndl = max(dot(N, L), 0.0);
+// Blinn-Phong shading of the perturbed normal in world space, with an ambient term scaled by occlusion and
+// the direct light scaled by `shadow` (a parallax stage's self-shadowing).
+vec4 relief_shade(vec3 albedo, vec3 N, vec3 L, vec3 V, float ambient, float specular, float shininess, float occlusion,
+                  float shadow) {
+    float ndl = max(dot(N, L), 0.0) * clamp(shadow, 0.0, 1.0);
     vec3 H = relief_safe_normalize(L + V, N);
     float spec = ndl > 0.0 ? specular * pow(max(dot(N, H), 0.0), shininess) : 0.0;
     vec3 c = albedo * (ambient * occlusion + ndl) + vec3(spec);
@@ -86,6 +101,7 @@ vec4 relief_shade(vec3 albedo, vec3 N, vec3 L, vec3 V, float ambient, float spec
 //   RELIEF_HEIGHT_SCALE, RELIEF_HEIGHT_BIAS, RELIEF_HEIGHT_TILING, RELIEF_HEIGHT_OFFSET
 float RELIEF_HEIGHT_FN(vec2 uv, vec2 dx, vec2 dy) {
     vec2 tiling = RELIEF_HEIGHT_TILING;
+    RELIEF_COUNT_FETCH();
     float h = textureGrad(RELIEF_HEIGHT_TEX, uv * tiling + RELIEF_HEIGHT_OFFSET, dx * tiling, dy * tiling)[RELIEF_HEIGHT_CHANNEL];
 #if RELIEF_HEIGHT_INVERT
     h = 1.0 - h;
@@ -144,7 +160,7 @@ void main() {
     // node 5: normal_from_height
     vec3 n5_normal = relief_normal_from_height_n5(relief_uv, relief_TBN, u_n5_depth, u_n5_strength);
     // node 2: shade
-    vec4 n2_color = relief_shade(n7_rgb, n5_normal, relief_L, relief_V_ws, u_n2_ambient, u_n2_specular, u_n2_shininess, 1.0);
+    vec4 n2_color = relief_shade(n7_rgb, n5_normal, relief_L, relief_V_ws, u_n2_ambient, u_n2_specular, u_n2_shininess, 1.0, 1.0);
     // node 1: output
     o_color = n2_color;
 }

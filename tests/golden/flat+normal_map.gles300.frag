@@ -38,6 +38,19 @@ vec3 relief_safe_normalize(vec3 v, vec3 fallback) {
 float relief_sanitize_height(float h) {
     return (h >= 0.0) ? min(h, 1.0) : 0.0;
 }
+
+// Gradients of the entry uv for textureGrad inside loops, taken once in uniform control flow. In trace mode
+// (relief trace, the stability tests) there are no neighbouring pixels to difference: fetch level 0.
+#ifdef RELIEF_TRACE_MODE
+vec2 relief_uv_dx(vec2 uv) { return vec2(0.0); }
+vec2 relief_uv_dy(vec2 uv) { return vec2(0.0); }
+int relief_fetch_count = 0;
+#define RELIEF_COUNT_FETCH() (relief_fetch_count++)
+#else
+vec2 relief_uv_dx(vec2 uv) { return dFdx(uv); }
+vec2 relief_uv_dy(vec2 uv) { return dFdy(uv); }
+#define RELIEF_COUNT_FETCH()
+#endif
 // Tangent frame per fragment (METHODS.md conventions): T from the interpolated tangent, orthogonalized
 // against N; B = w * (N x T) with the handedness sign w in tangent.w (mirrored UVs flip it).
 // A degenerate tangent (zero, NaN, parallel to N) falls back to an arbitrary orthonormal frame around N.
@@ -61,9 +74,11 @@ vec3 relief_normal_map(sampler2D tex, vec2 uv, mat3 TBN, float strength, bool di
     n.xy *= strength;
     return relief_safe_normalize(TBN * n, TBN[2]);
 }
-// Blinn-Phong shading of the perturbed normal in world space, with an ambient term scaled by occlusion.
-vec4 relief_shade(vec3 albedo, vec3 N, vec3 L, vec3 V, float ambient, float specular, float shininess, float occlusion) {
-    float ndl = max(dot(N, L), 0.0);
+// Blinn-Phong shading of the perturbed normal in world space, with an ambient term scaled by occlusion and
+// the direct light scaled by `shadow` (a parallax stage's self-shadowing).
+vec4 relief_shade(vec3 albedo, vec3 N, vec3 L, vec3 V, float ambient, float specular, float shininess, float occlusion,
+                  float shadow) {
+    float ndl = max(dot(N, L), 0.0) * clamp(shadow, 0.0, 1.0);
     vec3 H = relief_safe_normalize(L + V, N);
     float spec = ndl > 0.0 ? specular * pow(max(dot(N, H), 0.0), shininess) : 0.0;
     vec3 c = albedo * (ambient * occlusion + ndl) + vec3(spec);
@@ -83,7 +98,7 @@ void main() {
     // node 6: normal_map
     vec3 n6_normal = relief_normal_map(t_n5, relief_uv, relief_TBN, u_n6_strength, false);
     // node 2: shade
-    vec4 n2_color = relief_shade(n8_rgb, n6_normal, relief_L, relief_V_ws, u_n2_ambient, u_n2_specular, u_n2_shininess, 1.0);
+    vec4 n2_color = relief_shade(n8_rgb, n6_normal, relief_L, relief_V_ws, u_n2_ambient, u_n2_specular, u_n2_shininess, 1.0, 1.0);
     // node 1: output
     o_color = n2_color;
 }

@@ -17,6 +17,7 @@ layout(set = 1, binding = 0, std140) uniform ReliefMaterial {
     vec2 u_n4_tiling;
     vec2 u_n4_offset;
     float u_n5_depth;
+    float u_n5_reference_plane;
     int u_n5_min_steps;
     int u_n5_max_steps;
     float u_n7_strength;
@@ -46,6 +47,19 @@ vec3 relief_safe_normalize(vec3 v, vec3 fallback) {
 float relief_sanitize_height(float h) {
     return (h >= 0.0) ? min(h, 1.0) : 0.0;
 }
+
+// Gradients of the entry uv for textureGrad inside loops, taken once in uniform control flow. In trace mode
+// (relief trace, the stability tests) there are no neighbouring pixels to difference: fetch level 0.
+#ifdef RELIEF_TRACE_MODE
+vec2 relief_uv_dx(vec2 uv) { return vec2(0.0); }
+vec2 relief_uv_dy(vec2 uv) { return vec2(0.0); }
+int relief_fetch_count = 0;
+#define RELIEF_COUNT_FETCH() (relief_fetch_count++)
+#else
+vec2 relief_uv_dx(vec2 uv) { return dFdx(uv); }
+vec2 relief_uv_dy(vec2 uv) { return dFdy(uv); }
+#define RELIEF_COUNT_FETCH()
+#endif
 // Tangent frame per fragment (METHODS.md conventions): T from the interpolated tangent, orthogonalized
 // against N; B = w * (N x T) with the handedness sign w in tangent.w (mirrored UVs flip it).
 // A degenerate tangent (zero, NaN, parallel to N) falls back to an arbitrary orthonormal frame around N.
@@ -69,9 +83,11 @@ vec3 relief_normal_map(sampler2D tex, vec2 uv, mat3 TBN, float strength, bool di
     n.xy *= strength;
     return relief_safe_normalize(TBN * n, TBN[2]);
 }
-// Blinn-Phong shading of the perturbed normal in world space, with an ambient term scaled by occlusion.
-vec4 relief_shade(vec3 albedo, vec3 N, vec3 L, vec3 V, float ambient, float specular, float shininess, float occlusion) {
-    float ndl = max(dot(N, L), 0.0);
+// Blinn-Phong shading of the perturbed normal in world space, with an ambient term scaled by occlusion and
+// the direct light scaled by `shadow` (a parallax stage's self-shadowing).
+vec4 relief_shade(vec3 albedo, vec3 N, vec3 L, vec3 V, float ambient, float specular, float shininess, float occlusion,
+                  float shadow) {
+    float ndl = max(dot(N, L), 0.0) * clamp(shadow, 0.0, 1.0);
     vec3 H = relief_safe_normalize(L + V, N);
     float spec = ndl > 0.0 ? specular * pow(max(dot(N, H), 0.0), shininess) : 0.0;
     vec3 c = albedo * (ambient * occlusion + ndl) + vec3(spec);
@@ -97,6 +113,7 @@ vec4 relief_shade(vec3 albedo, vec3 N, vec3 L, vec3 V, float ambient, float spec
 //   RELIEF_HEIGHT_SCALE, RELIEF_HEIGHT_BIAS, RELIEF_HEIGHT_TILING, RELIEF_HEIGHT_OFFSET
 float RELIEF_HEIGHT_FN(vec2 uv, vec2 dx, vec2 dy) {
     vec2 tiling = RELIEF_HEIGHT_TILING;
+    RELIEF_COUNT_FETCH();
     float h = textureGrad(RELIEF_HEIGHT_TEX, uv * tiling + RELIEF_HEIGHT_OFFSET, dx * tiling, dy * tiling)[RELIEF_HEIGHT_CHANNEL];
 #if RELIEF_HEIGHT_INVERT
     h = 1.0 - h;
@@ -119,51 +136,254 @@ vec2 RELIEF_HEIGHT_TEXEL_FN() {
 #undef RELIEF_HEIGHT_TEX
 #undef RELIEF_HEIGHT_TEXEL_FN
 #undef RELIEF_HEIGHT_TILING
-// node 5: pom (stages/pom.glsl)
+// node 5: pom (stages/trace.glsl)
+#define RELIEF_DEPTH_OFFSET 0
 #define RELIEF_HEIGHT relief_height_n4
+#define RELIEF_HEIGHT_TEXEL relief_height_n4_texel
+#define RELIEF_LOD_FADE 0
+#define RELIEF_SELF_SHADOW 0
+#define relief_binary relief_binary_n5
+#define relief_hit_depth relief_hit_depth_n5
+#define relief_linear relief_linear_n5
+#define relief_linear_search relief_linear_search_n5
+#define relief_parallax relief_parallax_n5
+#define relief_parallax_iterative relief_parallax_iterative_n5
+#define relief_parallax_offset_limited relief_parallax_offset_limited_n5
+#define relief_parallax_slope relief_parallax_slope_n5
 #define relief_pom relief_pom_n5
-// Parallax occlusion mapping (Tatarchuk 2006).
-// Ray (METHODS.md): uv(d) = uv0 - d * depth * V.xy / V.z for d in [0, 1]; the hit is the first d with
-// d >= 1 - h(uv(d)). A linear search whose step count goes from max_steps (grazing) to min_steps (head-on)
-// with V.z, then the intersection of the segment between the last two samples.
-// Cost: n + 1 height fetches, n = round(mix(max_steps, min_steps, V.z)).
-// Guards: V.z clamped to RELIEF_MIN_VZ (grazing and back-facing views); n clamped to [1, RELIEF_STEP_CAP]
-// with a constant loop bound; the final interpolation's denominator checked; at d = 1 the test always
-// succeeds (h >= 0), so every ray ends with a hit.
-// Instance macros: RELIEF_HEIGHT (the height-field function), relief_pom (renamed per node).
-vec2 relief_pom(vec2 uv0, vec3 V, float depth, int min_steps, int max_steps, out float hit_d) {
-    vec2 dx = dFdx(uv0);
-    vec2 dy = dFdy(uv0);
-    vec2 delta = depth * V.xy / max(V.z, RELIEF_MIN_VZ);
+#define relief_relief relief_relief_n5
+#define relief_secant relief_secant_n5
+#define relief_secant_refine relief_secant_refine_n5
+#define relief_self_shadow relief_self_shadow_n5
+#define relief_slope_normal relief_slope_normal_n5
+#define relief_slope_step relief_slope_step_n5
+#define relief_step_count relief_step_count_n5
+#define relief_trace_setup relief_trace_setup_n5
+// The frame around every parallax stage (METHODS.md conventions), included per node:
+//   setup: where the ray enters the top surface (h = 1) for a polygon at `reference` (h units; 1 = the polygon
+//          is the top surface, as the search methods assume), the uv shift `delta` per unit of depth fraction
+//          d, so that uv(d) = start - d * delta, and the uv gradients for fetches inside loops.
+//   options, each compiled in only when on: fading to no displacement beyond a mip level (RELIEF_LOD_FADE),
+//          self-shadowing toward the light (RELIEF_SELF_SHADOW 1 hard, 2 soft), the hit's depth for
+//          gl_FragDepth (RELIEF_DEPTH_OFFSET).
+// Guards: V.z clamped to RELIEF_MIN_VZ (grazing and back-facing views), loops bounded by RELIEF_STEP_CAP.
+// Macros: RELIEF_HEIGHT, RELIEF_HEIGHT_TEXEL (the height field), and the renamed function names.
+void relief_trace_setup(vec2 uv0, vec3 V, float depth, float reference, float fade_start, float fade_range,
+                        out vec2 start, out vec2 delta, out vec2 dx, out vec2 dy) {
+    dx = relief_uv_dx(uv0);
+    dy = relief_uv_dy(uv0);
+#if RELIEF_LOD_FADE
+    vec2 size = 1.0 / RELIEF_HEIGHT_TEXEL();
+    float lod = 0.5 * log2(max(max(dot(dx * size, dx * size), dot(dy * size, dy * size)), 1e-20));
+    depth *= clamp(1.0 - (lod - fade_start) / max(fade_range, 1e-3), 0.0, 1.0);
+#endif
+    delta = depth * V.xy / max(V.z, RELIEF_MIN_VZ);
+    start = uv0 + (1.0 - reference) * delta;
+}
+
+#if RELIEF_SELF_SHADOW
+// March from the hit (height 1 - d at uv) toward the light L (tangent space) up to the top surface.
+// Hard: 0 at the first sample under the surface. Soft (Tatarchuk 2006): the largest penetration,
+// weighted toward the hit, scaled by `softness`. Cost: `steps` fetches.
+float relief_self_shadow(vec2 uv, float d, vec3 L, float depth, int steps, float softness, vec2 dx, vec2 dy) {
+    if (!(L.z > 0.0)) return 0.0;  // light below the surface (or NaN)
+    float h0 = 1.0 - d;
+    vec2 dir = depth * L.xy / max(L.z, RELIEF_MIN_VZ);  // uv shift per unit of height gained
+    int n = clamp(steps, 1, RELIEF_STEP_CAP);
+    float lit = 1.0;
+    for (int i = 1; i <= RELIEF_STEP_CAP; ++i) {
+        if (i > n) break;
+        float t = float(i) / float(n);
+        float h_ray = h0 + t * (1.0 - h0);
+        float h = RELIEF_HEIGHT(uv + (h_ray - h0) * dir, dx, dy);
+#if RELIEF_SELF_SHADOW == 1
+        if (h > h_ray + 1e-4) { lit = 0.0; break; }
+#else
+        lit = min(lit, 1.0 - clamp((h - h_ray) * softness * (1.0 - t), 0.0, 1.0));
+#endif
+    }
+    return lit;
+}
+#endif
+
+#if RELIEF_DEPTH_OFFSET
+// Window depth of the hit: the hit lies (d - (1 - reference)) * depth / V.z uv units behind the polygon
+// along the view ray; world units per uv unit come from the screen-space derivatives (taken in main).
+float relief_hit_depth(vec3 pos_ws, vec3 V_ws, float V_z, float d, float depth, float reference,
+                       float world_per_uv, mat4 view_proj) {
+    float s = (d - (1.0 - reference)) * depth / max(V_z, RELIEF_MIN_VZ) * world_per_uv;
+    vec4 clip = view_proj * vec4(pos_ws - V_ws * s, 1.0);
+    float ndc_z = clip.z / (abs(clip.w) > 1e-20 ? clip.w : 1e-20);
+    return clamp(ndc_z * 0.5 + 0.5, 0.0, 1.0);
+}
+#endif
+#undef RELIEF_DEPTH_OFFSET
+#undef RELIEF_HEIGHT
+#undef RELIEF_HEIGHT_TEXEL
+#undef RELIEF_LOD_FADE
+#undef RELIEF_SELF_SHADOW
+#undef relief_binary
+#undef relief_hit_depth
+#undef relief_linear
+#undef relief_linear_search
+#undef relief_parallax
+#undef relief_parallax_iterative
+#undef relief_parallax_offset_limited
+#undef relief_parallax_slope
+#undef relief_pom
+#undef relief_relief
+#undef relief_secant
+#undef relief_secant_refine
+#undef relief_self_shadow
+#undef relief_slope_normal
+#undef relief_slope_step
+#undef relief_step_count
+#undef relief_trace_setup
+// node 5: pom (stages/linear.glsl)
+#define RELIEF_DEPTH_OFFSET 0
+#define RELIEF_HEIGHT relief_height_n4
+#define RELIEF_HEIGHT_TEXEL relief_height_n4_texel
+#define RELIEF_LOD_FADE 0
+#define RELIEF_SELF_SHADOW 0
+#define relief_binary relief_binary_n5
+#define relief_hit_depth relief_hit_depth_n5
+#define relief_linear relief_linear_n5
+#define relief_linear_search relief_linear_search_n5
+#define relief_parallax relief_parallax_n5
+#define relief_parallax_iterative relief_parallax_iterative_n5
+#define relief_parallax_offset_limited relief_parallax_offset_limited_n5
+#define relief_parallax_slope relief_parallax_slope_n5
+#define relief_pom relief_pom_n5
+#define relief_relief relief_relief_n5
+#define relief_secant relief_secant_n5
+#define relief_secant_refine relief_secant_refine_n5
+#define relief_self_shadow relief_self_shadow_n5
+#define relief_slope_normal relief_slope_normal_n5
+#define relief_slope_step relief_slope_step_n5
+#define relief_step_count relief_step_count_n5
+#define relief_trace_setup relief_trace_setup_n5
+// Linear search / steep parallax mapping (McGuire & McGuire 2005): march d in n equal steps from the top
+// surface and return the first sample on or below it, with no refinement. n goes from max_steps (grazing)
+// to min_steps (head-on) with V.z. Cost: n + 1 fetches. Fails: stair-stepping; misses features thinner
+// than a step. Guards: n clamped to [1, RELIEF_STEP_CAP], constant loop bound; d = 1 always hits (h >= 0).
+int relief_step_count(float V_z, int min_steps, int max_steps) {
     int lo = clamp(min_steps, 1, RELIEF_STEP_CAP);
     int hi = clamp(max_steps, lo, RELIEF_STEP_CAP);
-    int n = int(mix(float(hi), float(lo), clamp(V.z, 0.0, 1.0)) + 0.5);
-    float step_d = 1.0 / float(n);
-
-    // f(d) = d - (1 - h(uv(d))): negative above the surface, >= 0 on or below it.
-    float d_prev = 0.0;
-    float f_prev = -(1.0 - RELIEF_HEIGHT(uv0, dx, dy));
-    hit_d = 0.0;
-    if (f_prev < 0.0) {
-        hit_d = 1.0;
-        for (int i = 1; i <= RELIEF_STEP_CAP; ++i) {
-            if (i > n) break;
-            float d = float(i) * step_d;
-            float f = d - (1.0 - RELIEF_HEIGHT(uv0 - d * delta, dx, dy));
-            if (f >= 0.0) {
-                float denom = f - f_prev;  // > 0 because f_prev < 0 <= f; guarded all the same
-                float s = denom > 1e-7 ? -f_prev / denom : 1.0;
-                hit_d = mix(d_prev, d, clamp(s, 0.0, 1.0));
-                break;
-            }
-            d_prev = d;
-            f_prev = f;
-        }
-    }
-    return uv0 - hit_d * delta;
+    return int(mix(float(hi), float(lo), clamp(V_z, 0.0, 1.0)) + 0.5);
 }
+
+// The linear search itself: on return, [d_above, d_below] brackets the first crossing found, with
+// f = d - (1 - h) at both ends (f_above < 0 <= f_below), unless the entry point is already on the surface.
+void relief_linear_search(vec2 start, vec2 delta, int n, vec2 dx, vec2 dy,
+                          out float d_above, out float f_above, out float d_below, out float f_below) {
+    d_above = 0.0;
+    f_above = -(1.0 - RELIEF_HEIGHT(start, dx, dy));
+    d_below = 0.0;
+    f_below = f_above;
+    if (f_above >= 0.0) return;
+    float step_d = 1.0 / float(n);
+    d_below = 1.0;
+    f_below = 0.0;
+    for (int i = 1; i <= RELIEF_STEP_CAP; ++i) {
+        if (i > n) break;
+        float d = float(i) * step_d;
+        float f = d - (1.0 - RELIEF_HEIGHT(start - d * delta, dx, dy));
+        if (f >= 0.0) {
+            d_below = d;
+            f_below = f;
+            break;
+        }
+        d_above = d;
+        f_above = f;
+    }
+}
+
+vec2 relief_linear(vec2 start, vec2 delta, float V_z, int min_steps, int max_steps, vec2 dx, vec2 dy, out float hit_d) {
+    float da, fa, db, fb;
+    relief_linear_search(start, delta, relief_step_count(V_z, min_steps, max_steps), dx, dy, da, fa, db, fb);
+    hit_d = db;
+    return start - hit_d * delta;
+}
+#undef RELIEF_DEPTH_OFFSET
 #undef RELIEF_HEIGHT
+#undef RELIEF_HEIGHT_TEXEL
+#undef RELIEF_LOD_FADE
+#undef RELIEF_SELF_SHADOW
+#undef relief_binary
+#undef relief_hit_depth
+#undef relief_linear
+#undef relief_linear_search
+#undef relief_parallax
+#undef relief_parallax_iterative
+#undef relief_parallax_offset_limited
+#undef relief_parallax_slope
 #undef relief_pom
+#undef relief_relief
+#undef relief_secant
+#undef relief_secant_refine
+#undef relief_self_shadow
+#undef relief_slope_normal
+#undef relief_slope_step
+#undef relief_step_count
+#undef relief_trace_setup
+// node 5: pom (stages/pom.glsl)
+#define RELIEF_DEPTH_OFFSET 0
+#define RELIEF_HEIGHT relief_height_n4
+#define RELIEF_HEIGHT_TEXEL relief_height_n4_texel
+#define RELIEF_LOD_FADE 0
+#define RELIEF_SELF_SHADOW 0
+#define relief_binary relief_binary_n5
+#define relief_hit_depth relief_hit_depth_n5
+#define relief_linear relief_linear_n5
+#define relief_linear_search relief_linear_search_n5
+#define relief_parallax relief_parallax_n5
+#define relief_parallax_iterative relief_parallax_iterative_n5
+#define relief_parallax_offset_limited relief_parallax_offset_limited_n5
+#define relief_parallax_slope relief_parallax_slope_n5
+#define relief_pom relief_pom_n5
+#define relief_relief relief_relief_n5
+#define relief_secant relief_secant_n5
+#define relief_secant_refine relief_secant_refine_n5
+#define relief_self_shadow relief_self_shadow_n5
+#define relief_slope_normal relief_slope_normal_n5
+#define relief_slope_step relief_slope_step_n5
+#define relief_step_count relief_step_count_n5
+#define relief_trace_setup relief_trace_setup_n5
+// Parallax occlusion mapping (Tatarchuk 2006): the linear search with a step count interpolated between
+// max_steps (grazing) and min_steps (head-on) by V.z, then the intersection of the segment between the last
+// two samples. Cost: n + 1 fetches. Fails: misses features thinner than a step; LOD pops. Guards: the final
+// interpolation's denominator is checked (f_above < 0 <= f_below makes it positive; guarded all the same).
+// Needs relief_linear_search and relief_step_count (linear.glsl).
+vec2 relief_pom(vec2 start, vec2 delta, float V_z, int min_steps, int max_steps, vec2 dx, vec2 dy, out float hit_d) {
+    float da, fa, db, fb;
+    relief_linear_search(start, delta, relief_step_count(V_z, min_steps, max_steps), dx, dy, da, fa, db, fb);
+    float denom = fb - fa;
+    float s = denom > 1e-7 ? -fa / denom : 1.0;
+    hit_d = db > da ? mix(da, db, clamp(s, 0.0, 1.0)) : db;
+    return start - hit_d * delta;
+}
+#undef RELIEF_DEPTH_OFFSET
+#undef RELIEF_HEIGHT
+#undef RELIEF_HEIGHT_TEXEL
+#undef RELIEF_LOD_FADE
+#undef RELIEF_SELF_SHADOW
+#undef relief_binary
+#undef relief_hit_depth
+#undef relief_linear
+#undef relief_linear_search
+#undef relief_parallax
+#undef relief_parallax_iterative
+#undef relief_parallax_offset_limited
+#undef relief_parallax_slope
+#undef relief_pom
+#undef relief_relief
+#undef relief_secant
+#undef relief_secant_refine
+#undef relief_self_shadow
+#undef relief_slope_normal
+#undef relief_slope_step
+#undef relief_step_count
+#undef relief_trace_setup
 void main() {
     vec2 relief_uv = v_uv;
     vec3 relief_N = relief_safe_normalize(v_normal_ws, vec3(0.0, 0.0, 1.0));
@@ -175,8 +395,10 @@ void main() {
     // node 3: texture
     // node 4: height
     // node 5: pom
+    vec2 n5_start, n5_delta, n5_dx, n5_dy;
+    relief_trace_setup_n5(relief_uv, relief_V_ts, u_n5_depth, u_n5_reference_plane, 0.0, 1.0, n5_start, n5_delta, n5_dx, n5_dy);
     float n5_depth;
-    vec2 n5_uv = relief_pom_n5(relief_uv, relief_V_ts, u_n5_depth, u_n5_min_steps, u_n5_max_steps, n5_depth);
+    vec2 n5_uv = relief_pom_n5(n5_start, n5_delta, relief_V_ts.z, u_n5_min_steps, u_n5_max_steps, n5_dx, n5_dy, n5_depth);
     // node 9: sample
     vec4 texel_n9 = texture(t_n8, n5_uv);
     vec3 n9_rgb = texel_n9.rgb;
@@ -184,7 +406,7 @@ void main() {
     // node 7: normal_map
     vec3 n7_normal = relief_normal_map(t_n6, n5_uv, relief_TBN, u_n7_strength, false);
     // node 2: shade
-    vec4 n2_color = relief_shade(n9_rgb, n7_normal, relief_L, relief_V_ws, u_n2_ambient, u_n2_specular, u_n2_shininess, 1.0);
+    vec4 n2_color = relief_shade(n9_rgb, n7_normal, relief_L, relief_V_ws, u_n2_ambient, u_n2_specular, u_n2_shininess, 1.0, 1.0);
     // node 1: output
     o_color = n2_color;
 }
