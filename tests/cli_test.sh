@@ -66,8 +66,8 @@ check methods 0 "cost:" -- "$relief" methods
 # The tools find shaders/ from any working directory, and --shaders points at another copy.
 check other-cwd 0 "valid" -- bash -c "cd / && '$relief' validate '$src/assets/materials/default.json'"
 mkdir -p "$work/shaders-copy" && cp -r "$src/shaders/." "$work/shaders-copy/"
-sed -i 's/float step_d = 1.0 \/ float(n);/float step_d = 1.0 \/ float(n) + broken_on_purpose;/' "$work/shaders-copy/stages/pom.glsl"
-check shaders-override 5 "node 6 \(stages/pom.glsl:[0-9]+\).*broken_on_purpose" -- \
+sed -i 's/float step_d = 1.0 \/ float(n);/float step_d = 1.0 \/ float(n) + broken_on_purpose;/' "$work/shaders-copy/stages/linear.glsl"
+check shaders-override 5 "node 6 \(stages/linear.glsl:[0-9]+\).*broken_on_purpose" -- \
   "$relief" --shaders "$work/shaders-copy" validate "$src/assets/materials/default.json"
 
 echo "$passes passed, $fails failed"

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "core/graph.hpp"
 
@@ -29,12 +30,14 @@ struct Builder {
   }
 };
 
-// The stage families a material can combine.
-enum class Parallax { None, Pom };
+// The stage families a material can combine: a parallax stage id ("" for none) and a normal stage.
 enum class Normals { None, NormalMap, FromHeight };
+inline const std::vector<std::string> kParallaxStages = {
+    "parallax", "parallax_offset_limited", "parallax_slope", "parallax_iterative", "linear", "binary", "secant", "relief", "pom"};
 
 // texture -> height -> [parallax] -> [normal stage] -> shade -> output, with a colour map at the hit uv.
-inline Graph make_material(Parallax px, Normals nm, const std::string& height = "stones_height.png") {
+inline Graph make_material(const std::string& px, Normals nm, const std::string& height = "stones_height.png",
+                           std::map<std::string, Value> stage_params = {}) {
   Builder b;
   int out = b.node("output");
   int shade = b.node("shade");
@@ -44,8 +47,9 @@ inline Graph make_material(Parallax px, Normals nm, const std::string& height = 
   b.link(htex, "tex", h, "map");
   std::string uv_node_port;
   int uv_node = -1;
-  if (px == Parallax::Pom) {
-    uv_node = b.node("pom", {{"depth", Value::f(0.06)}});
+  if (!px.empty()) {
+    stage_params.emplace("depth", Value::f(0.06));
+    uv_node = b.node(px, stage_params);
     uv_node_port = "uv";
     b.link(h, "field", uv_node, "field");
   }

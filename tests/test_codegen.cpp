@@ -18,7 +18,6 @@
 
 using namespace relief;
 using test::Normals;
-using test::Parallax;
 namespace fs = std::filesystem;
 
 namespace {
@@ -40,7 +39,7 @@ struct Named { std::string name; Graph graph; };
 
 std::vector<Named> pairings() {
   std::vector<Named> out;
-  const std::pair<Parallax, const char*> px[] = {{Parallax::None, "flat"}, {Parallax::Pom, "pom"}};
+  const std::pair<std::string, const char*> px[] = {{"", "flat"}, {"pom", "pom"}};
   const std::pair<Normals, const char*> nm[] = {
       {Normals::None, "geometric"}, {Normals::NormalMap, "normal_map"}, {Normals::FromHeight, "normal_from_height"}};
   for (auto [p, pn] : px)
@@ -111,8 +110,39 @@ TEST(Codegen, GoldenFiles) {
     }
 }
 
+// Every parallax stage alone and chained with every normal stage, with its options off, each on, and all on.
+std::vector<Named> all_stage_graphs() {
+  std::vector<Named> out = pairings();
+  const std::pair<Normals, const char*> nm[] = {
+      {Normals::None, "geometric"}, {Normals::NormalMap, "normal_map"}, {Normals::FromHeight, "normal_from_height"}};
+  const std::vector<std::pair<std::string, std::map<std::string, Value>>> options = {
+      {"", {}},
+      {"+hard_shadow", {{"self_shadow", Value::e("hard")}}},
+      {"+soft_shadow", {{"self_shadow", Value::e("soft")}}},
+      {"+depth_offset", {{"depth_offset", Value::b(true)}}},
+      {"+clip", {{"silhouette_clip", Value::b(true)}}},
+      {"+lod_fade", {{"lod_fade", Value::b(true)}}},
+      {"+all", {{"self_shadow", Value::e("soft")}, {"depth_offset", Value::b(true)}, {"silhouette_clip", Value::b(true)},
+                {"lod_fade", Value::b(true)}, {"reference_plane", Value::f(0.5)}}}};
+  for (const auto& stage : test::kParallaxStages)
+    for (auto [n, nn] : nm)
+      for (const auto& [oname, params] : options) {
+        Graph g = test::make_material(stage, n, "stones_height.png", params);
+        if (!oname.empty()) {  // feed the shadow into the shading so that it generates code
+          int st = -1, shade = -1;
+          for (const auto& node : g.nodes) {
+            if (node.type == stage) st = node.id;
+            if (node.type == "shade") shade = node.id;
+          }
+          g.links.push_back({{st, "shadow"}, {shade, "shadow"}});
+        }
+        out.push_back({stage + "+" + nn + oname, g});
+      }
+  return out;
+}
+
 TEST(Codegen, EveryPairingPassesGlslangOnEveryTarget) {
-  for (const auto& [name, graph] : pairings())
+  for (const auto& [name, graph] : all_stage_graphs())
     for (Target t : kTargets) {
       GeneratedShader s = gen(graph, t);
       ShaderCheck c = check_shader(s);
@@ -129,7 +159,7 @@ TEST(Codegen, EveryPairingPassesGlslangOnEveryTarget) {
 
 TEST(Codegen, EveryNodeTypeIsCoveredByTheCompiledGraphs) {
   std::set<std::string> seen;
-  for (const auto& [name, graph] : pairings())
+  for (const auto& [name, graph] : all_stage_graphs())
     for (int id : gen(graph).nodes) seen.insert(graph.find(id)->type);
   for (const auto& t : Registry::instance().types()) EXPECT_TRUE(seen.count(t->id)) << t->id << " is never compiled";
 }
@@ -146,7 +176,7 @@ TEST(Codegen, IsDeterministic) {
 
 TEST(Codegen, UnconnectedNodeLeavesCodeUnchanged) {
   for (Target t : kTargets) {
-    Graph g = test::make_material(Parallax::Pom, Normals::NormalMap);
+    Graph g = test::make_material("pom", Normals::NormalMap);
     GeneratedShader before = gen(g, t);
     test::Builder b;
     b.g = g;
@@ -162,9 +192,9 @@ TEST(Codegen, UnconnectedNodeLeavesCodeUnchanged) {
 }
 
 TEST(Codegen, OnlyWhatTheGraphUsesIsDeclared) {
-  GeneratedShader flat = gen(test::make_material(Parallax::None, Normals::None));
-  GeneratedShader nmap = gen(test::make_material(Parallax::None, Normals::NormalMap));
-  GeneratedShader pom = gen(test::make_material(Parallax::Pom, Normals::NormalMap));
+  GeneratedShader flat = gen(test::make_material("", Normals::None));
+  GeneratedShader nmap = gen(test::make_material("", Normals::NormalMap));
+  GeneratedShader pom = gen(test::make_material("pom", Normals::NormalMap));
   // Removing the normal-perturbation stage removes the tangent attribute and the frame code.
   EXPECT_NE(nmap.vertex.text.find("a_tangent"), std::string::npos);
   EXPECT_EQ(flat.vertex.text.find("a_tangent"), std::string::npos);
@@ -186,8 +216,21 @@ TEST(Codegen, OnlyWhatTheGraphUsesIsDeclared) {
   EXPECT_EQ(pom.fragment.text.find("_convention"), std::string::npos);
 }
 
+TEST(Codegen, OptionsAreCompiledInOnlyWhenOn) {
+  GeneratedShader off = gen(test::make_material("pom", Normals::NormalMap));
+  for (const char* absent : {"relief_self_shadow_n", "gl_FragDepth", "discard", "log2", "relief_L_ts", "u_n4_shadow_steps"})
+    EXPECT_EQ(off.fragment.text.find(absent), std::string::npos) << absent;
+  GeneratedShader on = gen(test::make_material("pom", Normals::NormalMap, "stones_height.png",
+                                               {{"self_shadow", Value::e("hard")}, {"depth_offset", Value::b(true)},
+                                                {"silhouette_clip", Value::b(true)}, {"lod_fade", Value::b(true)}}));
+  for (const char* present : {"gl_FragDepth = ", "discard;", "relief_lod_fade_n", "#define RELIEF_SELF_SHADOW 1"})
+    EXPECT_NE(on.fragment.text.find(present), std::string::npos) << present;
+  EXPECT_TRUE(on.writes_depth);
+  EXPECT_FALSE(off.writes_depth);
+}
+
 TEST(Codegen, EachNodeBlockOpensWithAMarker) {
-  for (const auto& [name, graph] : pairings()) {
+  for (const auto& [name, graph] : all_stage_graphs()) {
     GeneratedShader s = gen(graph);
     for (int id : s.nodes) {
       std::string marker = "// node " + std::to_string(id) + ": " + graph.find(id)->type;
@@ -197,7 +240,7 @@ TEST(Codegen, EachNodeBlockOpensWithAMarker) {
 }
 
 TEST(Codegen, NoUserTextReachesTheShader) {
-  Graph g = test::make_material(Parallax::Pom, Normals::NormalMap);
+  Graph g = test::make_material("pom", Normals::NormalMap);
   const std::string evil = "EVIL*/ #error injected\n";
   g.name = evil;
   for (auto& n : g.nodes) n.label = evil + std::to_string(n.id);
@@ -221,7 +264,7 @@ TEST(Codegen, NoUserTextReachesTheShader) {
 }
 
 TEST(Codegen, EditingAShaderFileChangesTheGeneratedCode) {
-  Graph g = test::make_material(Parallax::Pom, Normals::NormalMap);
+  Graph g = test::make_material("pom", Normals::NormalMap);
   std::string before = gen(g).fragment.text;
   ShaderCopy copy;
   copy.append("stages/pom.glsl", "// edited by the test\n");
@@ -233,12 +276,12 @@ TEST(Codegen, EditingAShaderFileChangesTheGeneratedCode) {
 }
 
 TEST(Codegen, CompilerErrorsMapBackToTheNode) {
-  Graph g = test::make_material(Parallax::Pom, Normals::NormalMap);
+  Graph g = test::make_material("pom", Normals::NormalMap);
   int pom = -1;
   for (const auto& n : g.nodes)
     if (n.type == "pom") pom = n.id;
   ShaderCopy copy;
-  copy.replace("stages/pom.glsl", "float step_d = 1.0 / float(n);", "float step_d = 1.0 / float(n) + undeclared_thing;");
+  copy.replace("stages/linear.glsl", "float step_d = 1.0 / float(n);", "float step_d = 1.0 / float(n) + undeclared_thing;");
   for (Target t : kTargets) {
     GeneratedShader s = gen(g, t);
     ShaderCheck c = check_shader(s);
@@ -249,7 +292,7 @@ TEST(Codegen, CompilerErrorsMapBackToTheNode) {
       mapped = true;
       EXPECT_EQ(d.stage, "fragment");
       EXPECT_EQ(d.node, pom);
-      EXPECT_EQ(d.file, "stages/pom.glsl");
+      EXPECT_EQ(d.file, "stages/linear.glsl");
       std::string text = format_with_context(d, s);
       EXPECT_NE(text.find("node " + std::to_string(pom)), std::string::npos) << text;
       EXPECT_NE(text.find(" > "), std::string::npos) << "no context marker:\n" << text;
@@ -262,7 +305,7 @@ TEST(Codegen, CompilerErrorsMapBackToTheNode) {
 TEST(Codegen, MissingShaderFileIsAClearError) {
   ShaderCopy copy;
   fs::remove(copy.dir / "stages" / "pom.glsl");
-  CodegenResult r = generate(test::make_material(Parallax::Pom, Normals::None), Target::GLSL450, "m.json");
+  CodegenResult r = generate(test::make_material("pom", Normals::None), Target::GLSL450, "m.json");
   EXPECT_FALSE(r.shader);
   bool found = false;
   for (const auto& d : r.diagnostics) found |= format(d).find("pom.glsl") != std::string::npos && d.node >= 0;
@@ -270,7 +313,7 @@ TEST(Codegen, MissingShaderFileIsAClearError) {
 }
 
 TEST(Codegen, ManifestListsUniformsSamplersAttributes) {
-  GeneratedShader s = gen(test::make_material(Parallax::Pom, Normals::NormalMap), Target::Vulkan);
+  GeneratedShader s = gen(test::make_material("pom", Normals::NormalMap), Target::Vulkan);
   std::string m = manifest_json(s, "material");
   for (const char* key : {"\"uniforms\"", "\"samplers\"", "\"attributes\"", "\"a_tangent\"", "\"range\"", "\"default\"",
                           "stones_height.png", "\"binding\"", "material.frag.spv"})

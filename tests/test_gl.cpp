@@ -206,7 +206,7 @@ TEST_F(GL, DisplacementAppearsWhereTheHeightMapSaysAndByTheRightAmount) {
 TEST_F(GL, BrokenMaterialKeepsThePreviousOneAndNamesTheNode) {
   gl::Renderer r = make_renderer();
   std::string err;
-  Graph good = test::make_material(test::Parallax::Pom, test::Normals::NormalMap);
+  Graph good = test::make_material("pom", test::Normals::NormalMap);
   ASSERT_TRUE(r.set_material(good, "good.json", &err)) << err;
   const std::string before = r.shader()->fragment.text;
   Graph bad = good;

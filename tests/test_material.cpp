@@ -46,7 +46,7 @@ TEST(Material, EveryShippedMaterialRoundTripsByteIdentical) {
 }
 
 TEST(Material, SaveLoadSaveIsStable) {
-  Graph g = test::make_material(test::Parallax::Pom, test::Normals::NormalMap);
+  Graph g = test::make_material("pom", test::Normals::NormalMap);
   g.name = "round trip \"quoted\" \u00e9";
   g.nodes[1].label = "a label with\nnewline";
   g.nodes[2].x = 0.1;

@@ -10,7 +10,7 @@
 using namespace relief;
 
 namespace {
-Graph valid() { return test::make_material(test::Parallax::Pom, test::Normals::NormalMap); }
+Graph valid() { return test::make_material("pom", test::Normals::NormalMap); }
 
 // Expects exactly the class `code` among the errors, on `node` (and `port`); returns the message.
 std::string expect_error(const Graph& g, const std::string& code, int node, const std::string& port = "") {

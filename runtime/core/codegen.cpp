@@ -1,6 +1,7 @@
 #include "core/codegen.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -243,11 +244,25 @@ class Generator {
     std::vector<std::string> lines;
     if (!load_file(rel, n, &lines)) return;
     LineOrigin o{n.id, {}, 0};
+    // Define only the names this file uses, so that the shader holds no trace of unused options.
+    std::vector<std::pair<std::string, std::string>> used;
+    for (const auto& [k, v] : renames) {
+      bool found = false;
+      for (const auto& l : lines) {
+        for (size_t pos = l.find(k); pos != std::string::npos && !found; pos = l.find(k, pos + 1)) {
+          auto ident = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+          bool before = pos > 0 && ident(l[pos - 1]), after = pos + k.size() < l.size() && ident(l[pos + k.size()]);
+          found = !before && !after;
+        }
+        if (found) break;
+      }
+      if (found) used.push_back({k, v});
+    }
     globals_.line("// node " + std::to_string(n.id) + ": " + n.type + " (" + rel + ")", o);
-    for (const auto& [k, v] : renames) globals_.line("#define " + k + " " + v, o);
+    for (const auto& [k, v] : used) globals_.line("#define " + k + " " + v, o);
     int no = 0;
     for (const auto& l : lines) globals_.line(l, {n.id, rel, ++no});
-    for (const auto& [k, v] : renames) globals_.line("#undef " + k, o);
+    for (const auto& [k, v] : used) globals_.line("#undef " + k, o);
   }
 
   void body(const std::string& code) { body_.line("    " + code, {current_node_, {}, 0}); }

@@ -177,7 +177,7 @@ void add_height(Registry& r) {
 
 // Functions the parallax stage files define; renamed per node so that several stages can coexist.
 const char* const kTraceFunctions[] = {
-    "relief_trace_setup", "relief_self_shadow", "relief_hit_depth", "relief_parallax",
+    "relief_trace_setup", "relief_lod_fade", "relief_self_shadow", "relief_hit_depth", "relief_parallax",
     "relief_parallax_offset_limited", "relief_slope_normal", "relief_slope_step", "relief_parallax_slope",
     "relief_parallax_iterative", "relief_step_count", "relief_linear_search", "relief_linear", "relief_binary",
     "relief_secant_refine", "relief_secant", "relief_relief", "relief_pom"};
@@ -233,25 +233,33 @@ void add_parallax_stage(Registry& r, ParallaxSpec spec) {
     bool lod_fade = e.value("lod_fade").num[0] != 0, depth_offset = e.value("depth_offset").num[0] != 0;
     std::map<std::string, std::string> renames = {{"RELIEF_HEIGHT", field},
                                                   {"RELIEF_HEIGHT_TEXEL", field + "_texel"},
-                                                  {"RELIEF_LOD_FADE", lod_fade ? "1" : "0"},
-                                                  {"RELIEF_SELF_SHADOW", std::to_string(shadow)},
-                                                  {"RELIEF_DEPTH_OFFSET", depth_offset ? "1" : "0"}};
+                                                  {"RELIEF_SELF_SHADOW", std::to_string(shadow)}};
     if (spec.slope_normal) {
       bool from_map = e.connected("normal_map");
       renames["RELIEF_SLOPE_FROM_MAP"] = from_map ? "1" : "0";
-      renames["RELIEF_SLOPE_MAP"] = from_map ? e.in("normal_map") : "0";
+      if (from_map) renames["RELIEF_SLOPE_MAP"] = e.in("normal_map");
       renames["RELIEF_SLOPE_DEPTH"] = e.param("depth");
     }
     for (const char* f : kTraceFunctions) renames[f] = e.local(f);
+    // Options are separate files, included only when on (include_instance defines only the names a file uses).
     e.include_instance("stages/trace.glsl", renames);
+    if (lod_fade) e.include_instance("stages/trace_lod_fade.glsl", renames);
+    if (shadow) e.include_instance("stages/trace_shadow.glsl", renames);
+    if (depth_offset) e.include_instance("stages/trace_depth_offset.glsl", renames);
     for (const auto& f : spec.files) e.include_instance(f, renames);
 
     std::string p = "n" + std::to_string(e.node_id()) + "_";
     std::string uv = e.in("uv"), view = e.in("view"), depth = e.param("depth"), ref = e.param("reference_plane");
     e.line("vec2 " + p + "start, " + p + "delta, " + p + "dx, " + p + "dy;");
-    e.line(e.local("relief_trace_setup") + "(" + uv + ", " + view + ", " + depth + ", " + ref + ", " +
-           (lod_fade ? e.param("fade_start") : "0.0") + ", " + (lod_fade ? e.param("fade_range") : "1.0") + ", " + p +
-           "start, " + p + "delta, " + p + "dx, " + p + "dy);");
+    std::string depth_expr = depth;
+    if (lod_fade) {
+      // The fade needs the gradients the setup takes; take them here too (uniform control flow).
+      depth_expr = p + "faded_depth";
+      e.line("float " + depth_expr + " = " + depth + " * " + e.local("relief_lod_fade") + "(relief_uv_dx(" + uv +
+             "), relief_uv_dy(" + uv + "), " + e.param("fade_start") + ", " + e.param("fade_range") + ");");
+    }
+    e.line(e.local("relief_trace_setup") + "(" + uv + ", " + view + ", " + depth_expr + ", " + ref + ", " + p + "start, " +
+           p + "delta, " + p + "dx, " + p + "dy);");
     e.line("float " + e.out("depth") + ";");
     e.line("vec2 " + e.out("uv") + " = " + spec.call(e, e.local("relief_" + spec.id), p) + ";");
     if (depth_offset) {

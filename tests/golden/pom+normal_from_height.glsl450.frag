@@ -125,131 +125,27 @@ vec2 RELIEF_HEIGHT_TEXEL_FN() {
 #undef RELIEF_HEIGHT_TEXEL_FN
 #undef RELIEF_HEIGHT_TILING
 // node 5: pom (stages/trace.glsl)
-#define RELIEF_DEPTH_OFFSET 0
-#define RELIEF_HEIGHT relief_height_n4
-#define RELIEF_HEIGHT_TEXEL relief_height_n4_texel
-#define RELIEF_LOD_FADE 0
-#define RELIEF_SELF_SHADOW 0
-#define relief_binary relief_binary_n5
-#define relief_hit_depth relief_hit_depth_n5
-#define relief_linear relief_linear_n5
-#define relief_linear_search relief_linear_search_n5
-#define relief_parallax relief_parallax_n5
-#define relief_parallax_iterative relief_parallax_iterative_n5
-#define relief_parallax_offset_limited relief_parallax_offset_limited_n5
-#define relief_parallax_slope relief_parallax_slope_n5
-#define relief_pom relief_pom_n5
-#define relief_relief relief_relief_n5
-#define relief_secant relief_secant_n5
-#define relief_secant_refine relief_secant_refine_n5
-#define relief_self_shadow relief_self_shadow_n5
-#define relief_slope_normal relief_slope_normal_n5
-#define relief_slope_step relief_slope_step_n5
-#define relief_step_count relief_step_count_n5
 #define relief_trace_setup relief_trace_setup_n5
-// The frame around every parallax stage (METHODS.md conventions), included per node:
+// The frame around every parallax stage (METHODS.md conventions), included per node.
 //   setup: where the ray enters the top surface (h = 1) for a polygon at `reference` (h units; 1 = the polygon
 //          is the top surface, as the search methods assume), the uv shift `delta` per unit of depth fraction
 //          d, so that uv(d) = start - d * delta, and the uv gradients for fetches inside loops.
-//   options, each compiled in only when on: fading to no displacement beyond a mip level (RELIEF_LOD_FADE),
-//          self-shadowing toward the light (RELIEF_SELF_SHADOW 1 hard, 2 soft), the hit's depth for
-//          gl_FragDepth (RELIEF_DEPTH_OFFSET).
-// Guards: V.z clamped to RELIEF_MIN_VZ (grazing and back-facing views), loops bounded by RELIEF_STEP_CAP.
-// Macros: RELIEF_HEIGHT, RELIEF_HEIGHT_TEXEL (the height field), and the renamed function names.
-void relief_trace_setup(vec2 uv0, vec3 V, float depth, float reference, float fade_start, float fade_range,
-                        out vec2 start, out vec2 delta, out vec2 dx, out vec2 dy) {
+// The options around the trace live in their own files, included only when switched on
+// (trace_lod_fade.glsl, trace_shadow.glsl, trace_depth_offset.glsl).
+// Guard: V.z clamped to RELIEF_MIN_VZ (grazing and back-facing views).
+void relief_trace_setup(vec2 uv0, vec3 V, float depth, float reference, out vec2 start, out vec2 delta,
+                        out vec2 dx, out vec2 dy) {
     dx = relief_uv_dx(uv0);
     dy = relief_uv_dy(uv0);
-#if RELIEF_LOD_FADE
-    vec2 size = 1.0 / RELIEF_HEIGHT_TEXEL();
-    float lod = 0.5 * log2(max(max(dot(dx * size, dx * size), dot(dy * size, dy * size)), 1e-20));
-    depth *= clamp(1.0 - (lod - fade_start) / max(fade_range, 1e-3), 0.0, 1.0);
-#endif
     delta = depth * V.xy / max(V.z, RELIEF_MIN_VZ);
     start = uv0 + (1.0 - reference) * delta;
 }
-
-#if RELIEF_SELF_SHADOW
-// March from the hit (height 1 - d at uv) toward the light L (tangent space) up to the top surface.
-// Hard: 0 at the first sample under the surface. Soft (Tatarchuk 2006): the largest penetration,
-// weighted toward the hit, scaled by `softness`. Cost: `steps` fetches.
-float relief_self_shadow(vec2 uv, float d, vec3 L, float depth, int steps, float softness, vec2 dx, vec2 dy) {
-    if (!(L.z > 0.0)) return 0.0;  // light below the surface (or NaN)
-    float h0 = 1.0 - d;
-    vec2 dir = depth * L.xy / max(L.z, RELIEF_MIN_VZ);  // uv shift per unit of height gained
-    int n = clamp(steps, 1, RELIEF_STEP_CAP);
-    float lit = 1.0;
-    for (int i = 1; i <= RELIEF_STEP_CAP; ++i) {
-        if (i > n) break;
-        float t = float(i) / float(n);
-        float h_ray = h0 + t * (1.0 - h0);
-        float h = RELIEF_HEIGHT(uv + (h_ray - h0) * dir, dx, dy);
-#if RELIEF_SELF_SHADOW == 1
-        if (h > h_ray + 1e-4) { lit = 0.0; break; }
-#else
-        lit = min(lit, 1.0 - clamp((h - h_ray) * softness * (1.0 - t), 0.0, 1.0));
-#endif
-    }
-    return lit;
-}
-#endif
-
-#if RELIEF_DEPTH_OFFSET
-// Window depth of the hit: the hit lies (d - (1 - reference)) * depth / V.z uv units behind the polygon
-// along the view ray; world units per uv unit come from the screen-space derivatives (taken in main).
-float relief_hit_depth(vec3 pos_ws, vec3 V_ws, float V_z, float d, float depth, float reference,
-                       float world_per_uv, mat4 view_proj) {
-    float s = (d - (1.0 - reference)) * depth / max(V_z, RELIEF_MIN_VZ) * world_per_uv;
-    vec4 clip = view_proj * vec4(pos_ws - V_ws * s, 1.0);
-    float ndc_z = clip.z / (abs(clip.w) > 1e-20 ? clip.w : 1e-20);
-    return clamp(ndc_z * 0.5 + 0.5, 0.0, 1.0);
-}
-#endif
-#undef RELIEF_DEPTH_OFFSET
-#undef RELIEF_HEIGHT
-#undef RELIEF_HEIGHT_TEXEL
-#undef RELIEF_LOD_FADE
-#undef RELIEF_SELF_SHADOW
-#undef relief_binary
-#undef relief_hit_depth
-#undef relief_linear
-#undef relief_linear_search
-#undef relief_parallax
-#undef relief_parallax_iterative
-#undef relief_parallax_offset_limited
-#undef relief_parallax_slope
-#undef relief_pom
-#undef relief_relief
-#undef relief_secant
-#undef relief_secant_refine
-#undef relief_self_shadow
-#undef relief_slope_normal
-#undef relief_slope_step
-#undef relief_step_count
 #undef relief_trace_setup
 // node 5: pom (stages/linear.glsl)
-#define RELIEF_DEPTH_OFFSET 0
 #define RELIEF_HEIGHT relief_height_n4
-#define RELIEF_HEIGHT_TEXEL relief_height_n4_texel
-#define RELIEF_LOD_FADE 0
-#define RELIEF_SELF_SHADOW 0
-#define relief_binary relief_binary_n5
-#define relief_hit_depth relief_hit_depth_n5
 #define relief_linear relief_linear_n5
 #define relief_linear_search relief_linear_search_n5
-#define relief_parallax relief_parallax_n5
-#define relief_parallax_iterative relief_parallax_iterative_n5
-#define relief_parallax_offset_limited relief_parallax_offset_limited_n5
-#define relief_parallax_slope relief_parallax_slope_n5
-#define relief_pom relief_pom_n5
-#define relief_relief relief_relief_n5
-#define relief_secant relief_secant_n5
-#define relief_secant_refine relief_secant_refine_n5
-#define relief_self_shadow relief_self_shadow_n5
-#define relief_slope_normal relief_slope_normal_n5
-#define relief_slope_step relief_slope_step_n5
 #define relief_step_count relief_step_count_n5
-#define relief_trace_setup relief_trace_setup_n5
 // Linear search / steep parallax mapping (McGuire & McGuire 2005): march d in n equal steps from the top
 // surface and return the first sample on or below it, with no refinement. n goes from max_steps (grazing)
 // to min_steps (head-on) with V.z. Cost: n + 1 fetches. Fails: stair-stepping; misses features thinner
@@ -292,51 +188,14 @@ vec2 relief_linear(vec2 start, vec2 delta, float V_z, int min_steps, int max_ste
     hit_d = db;
     return start - hit_d * delta;
 }
-#undef RELIEF_DEPTH_OFFSET
 #undef RELIEF_HEIGHT
-#undef RELIEF_HEIGHT_TEXEL
-#undef RELIEF_LOD_FADE
-#undef RELIEF_SELF_SHADOW
-#undef relief_binary
-#undef relief_hit_depth
 #undef relief_linear
 #undef relief_linear_search
-#undef relief_parallax
-#undef relief_parallax_iterative
-#undef relief_parallax_offset_limited
-#undef relief_parallax_slope
-#undef relief_pom
-#undef relief_relief
-#undef relief_secant
-#undef relief_secant_refine
-#undef relief_self_shadow
-#undef relief_slope_normal
-#undef relief_slope_step
 #undef relief_step_count
-#undef relief_trace_setup
 // node 5: pom (stages/pom.glsl)
-#define RELIEF_DEPTH_OFFSET 0
-#define RELIEF_HEIGHT relief_height_n4
-#define RELIEF_HEIGHT_TEXEL relief_height_n4_texel
-#define RELIEF_LOD_FADE 0
-#define RELIEF_SELF_SHADOW 0
-#define relief_binary relief_binary_n5
-#define relief_hit_depth relief_hit_depth_n5
-#define relief_linear relief_linear_n5
 #define relief_linear_search relief_linear_search_n5
-#define relief_parallax relief_parallax_n5
-#define relief_parallax_iterative relief_parallax_iterative_n5
-#define relief_parallax_offset_limited relief_parallax_offset_limited_n5
-#define relief_parallax_slope relief_parallax_slope_n5
 #define relief_pom relief_pom_n5
-#define relief_relief relief_relief_n5
-#define relief_secant relief_secant_n5
-#define relief_secant_refine relief_secant_refine_n5
-#define relief_self_shadow relief_self_shadow_n5
-#define relief_slope_normal relief_slope_normal_n5
-#define relief_slope_step relief_slope_step_n5
 #define relief_step_count relief_step_count_n5
-#define relief_trace_setup relief_trace_setup_n5
 // Parallax occlusion mapping (Tatarchuk 2006): the linear search with a step count interpolated between
 // max_steps (grazing) and min_steps (head-on) by V.z, then the intersection of the segment between the last
 // two samples. Cost: n + 1 fetches. Fails: misses features thinner than a step; LOD pops. Guards: the final
@@ -350,28 +209,9 @@ vec2 relief_pom(vec2 start, vec2 delta, float V_z, int min_steps, int max_steps,
     hit_d = db > da ? mix(da, db, clamp(s, 0.0, 1.0)) : db;
     return start - hit_d * delta;
 }
-#undef RELIEF_DEPTH_OFFSET
-#undef RELIEF_HEIGHT
-#undef RELIEF_HEIGHT_TEXEL
-#undef RELIEF_LOD_FADE
-#undef RELIEF_SELF_SHADOW
-#undef relief_binary
-#undef relief_hit_depth
-#undef relief_linear
 #undef relief_linear_search
-#undef relief_parallax
-#undef relief_parallax_iterative
-#undef relief_parallax_offset_limited
-#undef relief_parallax_slope
 #undef relief_pom
-#undef relief_relief
-#undef relief_secant
-#undef relief_secant_refine
-#undef relief_self_shadow
-#undef relief_slope_normal
-#undef relief_slope_step
 #undef relief_step_count
-#undef relief_trace_setup
 // node 6: normal_from_height (stages/normal_from_height.glsl)
 #define RELIEF_HEIGHT relief_height_n4
 #define RELIEF_HEIGHT_TEXEL relief_height_n4_texel
@@ -405,7 +245,7 @@ void main() {
     // node 4: height
     // node 5: pom
     vec2 n5_start, n5_delta, n5_dx, n5_dy;
-    relief_trace_setup_n5(relief_uv, relief_V_ts, u_n5_depth, u_n5_reference_plane, 0.0, 1.0, n5_start, n5_delta, n5_dx, n5_dy);
+    relief_trace_setup_n5(relief_uv, relief_V_ts, u_n5_depth, u_n5_reference_plane, n5_start, n5_delta, n5_dx, n5_dy);
     float n5_depth;
     vec2 n5_uv = relief_pom_n5(n5_start, n5_delta, relief_V_ts.z, u_n5_min_steps, u_n5_max_steps, n5_dx, n5_dy, n5_depth);
     // node 8: sample
