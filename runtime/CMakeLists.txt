@@ -13,6 +13,7 @@ add_library(relief_core STATIC
   core/paths.cpp
   core/mesh.cpp
   core/atomic_file.cpp
+  core/reference.cpp
 )
 target_include_directories(relief_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(relief_core

@@ -31,7 +31,7 @@ struct Builder {
 };
 
 // The stage families a material can combine: a parallax stage id ("" for none) and a normal stage.
-enum class Normals { None, NormalMap, FromHeight };
+enum class Normals { None, NormalMap, FromHeight, BumpScreen, BumpDifferences };
 inline const std::vector<std::string> kParallaxStages = {
     "parallax", "parallax_offset_limited", "parallax_slope", "parallax_iterative", "linear", "binary", "secant", "relief", "pom"};
 
@@ -60,6 +60,11 @@ inline Graph make_material(const std::string& px, Normals nm, const std::string&
     int ntex = b.node("texture", {{"file", Value::tex("../textures/stones_normal.png")}});
     int n = b.node("normal_map");
     b.link(ntex, "tex", n, "map");
+    uv_into(n);
+    b.link(n, "normal", shade, "normal");
+  } else if (nm == Normals::BumpScreen || nm == Normals::BumpDifferences) {
+    int n = b.node("bump", {{"gradient", Value::e(nm == Normals::BumpScreen ? "screen_space" : "finite_difference")}});
+    b.link(h, "field", n, "field");
     uv_into(n);
     b.link(n, "normal", shade, "normal");
   } else if (nm == Normals::FromHeight) {

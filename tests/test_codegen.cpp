@@ -114,7 +114,8 @@ TEST(Codegen, GoldenFiles) {
 std::vector<Named> all_stage_graphs() {
   std::vector<Named> out = pairings();
   const std::pair<Normals, const char*> nm[] = {
-      {Normals::None, "geometric"}, {Normals::NormalMap, "normal_map"}, {Normals::FromHeight, "normal_from_height"}};
+      {Normals::None, "geometric"}, {Normals::NormalMap, "normal_map"}, {Normals::FromHeight, "normal_from_height"},
+      {Normals::BumpScreen, "bump_screen"}, {Normals::BumpDifferences, "bump_differences"}};
   const std::vector<std::pair<std::string, std::map<std::string, Value>>> options = {
       {"", {}},
       {"+hard_shadow", {{"self_shadow", Value::e("hard")}}},

@@ -76,8 +76,16 @@ struct CodegenResult {
   Diagnostics diagnostics;
 };
 
+struct CodegenOptions {
+  // Trace mode (relief trace, the stability tests): walk from this parallax node instead of the output;
+  // a fullscreen pass whose pixel (i, j) enters at uv ((i + 0.5) / N, (j + 0.5) / N) + u_trace_uv_offset with
+  // the view vector u_trace_view (tangent space, the plane's frame), fetching level 0, and writing
+  // (hit u, hit v, hit d, height fetches) to o_color.
+  int trace_node = -1;
+};
+
 // Validates first (structural errors stop generation), then walks the reachable nodes in post-order.
-CodegenResult generate(const Graph& g, Target target, const std::string& file);
+CodegenResult generate(const Graph& g, Target target, const std::string& file, const CodegenOptions& options = {});
 
 // Vertex attribute locations, fixed for every material so meshes bind the same way everywhere.
 inline constexpr int kAttribPosition = 0, kAttribNormal = 1, kAttribUV = 2, kAttribTangent = 3;

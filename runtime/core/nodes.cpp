@@ -424,6 +424,35 @@ void add_normals(Registry& r) {
   r.add(std::move(t));
 }
 
+void add_bump(Registry& r) {
+  NodeType t;
+  t.id = "bump";
+  t.category = "normal";
+  t.title = "Bump mapping";
+  t.doc = "Blinn 1978: N' = N - d_u T - d_v B from the height's gradient, by screen-space derivatives or by "
+          "forward differences one texel apart.";
+  t.inputs = {port("field", PortType::HeightField, true, "", "height field"),
+              port("uv", PortType::Vec2, false, "@uv", "where to evaluate (the displaced uv)")};
+  t.outputs = {port("normal", PortType::Vec3, false, "", "world-space normal")};
+  t.params = {fparam("depth", 0.05, 0.0, 10.0, "height range in uv units"),
+              fparam("strength", 1.0, 0.0, 8.0, "scales the gradient"),
+              eparam("gradient", {"screen_space", "finite_difference"}, "how the height gradient is taken")};
+  t.needs = kNeedTangent;
+  t.cost = "1 fetch + derivatives (screen_space) or 3 fetches (finite_difference)";
+  t.failure_mode = "screen-space derivatives are blocky at 2x2-quad granularity; no parallax";
+  t.emit = [](EmitContext& e) {
+    e.include_once("common/math.glsl");
+    std::string fn = e.local("relief_bump"), field = e.in("field");
+    e.include_instance("stages/bump.glsl", {{"RELIEF_HEIGHT", field},
+                                             {"RELIEF_HEIGHT_TEXEL", field + "_texel"},
+                                             {"RELIEF_BUMP_SCREEN", e.value("gradient").str == "screen_space" ? "1" : "0"},
+                                             {"relief_bump", fn}});
+    e.line("vec3 " + e.out("normal") + " = " + fn + "(" + e.in("uv") + ", relief_TBN, " + e.param("depth") + ", " +
+           e.param("strength") + ");");
+  };
+  r.add(std::move(t));
+}
+
 void add_shading(Registry& r) {
   NodeType t;
   t.id = "shade";
@@ -470,6 +499,7 @@ void register_builtin_nodes(Registry& r) {
   add_height(r);
   add_parallax(r);
   add_normals(r);
+  add_bump(r);
   add_shading(r);
 }
 

@@ -32,9 +32,9 @@ bool has_errors(const Diagnostics& ds) {
   return false;
 }
 
-std::vector<int> reachable_post_order(const Graph& g) {
+std::vector<int> reachable_post_order(const Graph& g, int root) {
   std::vector<int> order;
-  const Node* out = g.output();
+  const Node* out = root >= 0 ? g.find(root) : g.output();
   if (!out) return order;
   // Inputs of each node, in port order (as the registry lists them), so the walk is deterministic.
   const Registry& reg = Registry::instance();

@@ -16,6 +16,6 @@ Diagnostics validate(const Graph& g, const std::string& file, const ValidateOpti
 
 // Ids of the nodes reachable from the output node by walking links backwards, in post-order
 // (inputs before the node that uses them). Iterative; stops at cycles (validation reports them).
-std::vector<int> reachable_post_order(const Graph& g);
+std::vector<int> reachable_post_order(const Graph& g, int root = -1);  // root -1: the output node
 
 }  // namespace relief

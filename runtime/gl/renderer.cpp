@@ -83,21 +83,6 @@ Texture upload_texture(const Image& img, const std::string& wrap) {
   return t;
 }
 
-struct Renderer::State {
-  ImageLoader loader;
-  std::optional<GeneratedShader> shader;
-  Program program;
-  std::map<std::string, GLint> locations;
-  std::map<std::string, Texture> textures;  // key: resolved path + "|" + wrap
-  std::vector<std::pair<int, GLuint>> bindings;  // unit, texture id
-  std::map<MeshKind, GpuMesh> meshes;
-};
-
-Renderer::Renderer(ImageLoader loader) : s_(std::make_unique<State>()) { s_->loader = std::move(loader); }
-Renderer::~Renderer() = default;
-
-const GeneratedShader* Renderer::shader() const { return s_->shader ? &*s_->shader : nullptr; }
-
 namespace {
 void set_uniform(GLuint prog, GLint loc, const Value& v) {
   if (loc < 0) return;
@@ -114,8 +99,21 @@ void set_uniform(GLuint prog, GLint loc, const Value& v) {
 }
 }  // namespace
 
-bool Renderer::set_material(const Graph& g, const std::string& file, std::string* error) {
-  CodegenResult gen = generate(g, Target::GLSL450, file);
+void BuiltMaterial::set_param(int node, const std::string& param, const Value& v) {
+  for (auto& u : shader.uniforms)
+    if (!u.scene && u.node == node && u.param == param) {
+      u.value = v;
+      set_uniform(program.id(), locations[u.name], v);
+    }
+}
+
+void BuiltMaterial::bind_textures() const {
+  for (const auto& [unit, tex] : bindings) glBindTextureUnit(unit, tex);
+}
+
+bool build_material(const Graph& g, const std::string& file, const CodegenOptions& options, const ImageLoader& loader,
+                    TextureCache& cache, BuiltMaterial* out, std::string* error) {
+  CodegenResult gen = generate(g, Target::GLSL450, file, options);
   if (!gen.shader) {
     std::string msg;
     for (const auto& d : gen.diagnostics)
@@ -147,54 +145,74 @@ bool Renderer::set_material(const Graph& g, const std::string& file, std::string
     if (error) *error = file + ": the driver could not link the program:\n" + log;
     return false;
   }
-  // Textures: load what is not cached yet; keep the old material if any fails.
-  std::map<std::string, Texture> textures;
+  // Textures: reuse what the cache holds, load the rest; keep everything as it was if any fails.
+  TextureCache textures;
   std::vector<std::pair<int, GLuint>> bindings;
+  auto restore = [&] {
+    for (auto& [k, t] : textures) cache[k] = std::move(t);
+  };
   for (const auto& smp : gen.shader->samplers) {
     std::string key = smp.resolved.string() + "|" + smp.wrap;
-    auto it = s_->textures.find(key);
-    if (it != s_->textures.end()) {
-      textures[key] = std::move(it->second);
-      s_->textures.erase(it);
-    } else if (!textures.count(key)) {
-      std::string err;
-      auto img = s_->loader ? s_->loader(smp.resolved, &err) : std::nullopt;
-      if (!img) {
-        if (error) *error = file + ": node " + std::to_string(smp.node) + " (texture): " + err;
-        for (auto& [k, t] : textures) s_->textures[k] = std::move(t);
-        return false;
+    if (!textures.count(key)) {
+      auto it = cache.find(key);
+      if (it != cache.end()) {
+        textures[key] = std::move(it->second);
+        cache.erase(it);
+      } else {
+        std::string err;
+        auto img = loader ? loader(smp.resolved, &err) : std::nullopt;
+        if (!img) {
+          if (error) *error = file + ": node " + std::to_string(smp.node) + " (texture): " + err;
+          restore();
+          return false;
+        }
+        textures[key] = upload_texture(*img, smp.wrap);
       }
-      textures[key] = upload_texture(*img, smp.wrap);
     }
     bindings.push_back({smp.binding, textures[key].id()});
   }
-  s_->textures = std::move(textures);
-  s_->bindings = std::move(bindings);
-  s_->program = std::move(*prog);
-  s_->shader = std::move(*gen.shader);
-  s_->locations.clear();
-  for (const auto& u : s_->shader->uniforms) {
-    GLint loc = glGetUniformLocation(s_->program.id(), u.name.c_str());
-    s_->locations[u.name] = loc;
-    if (!u.scene) set_uniform(s_->program.id(), loc, u.value);
+  cache = std::move(textures);
+  out->bindings = std::move(bindings);
+  out->program = std::move(*prog);
+  out->shader = std::move(*gen.shader);
+  out->locations.clear();
+  for (const auto& u : out->shader.uniforms) {
+    GLint loc = glGetUniformLocation(out->program.id(), u.name.c_str());
+    out->locations[u.name] = loc;
+    if (!u.scene) set_uniform(out->program.id(), loc, u.value);
   }
   return true;
 }
 
+struct Renderer::State {
+  ImageLoader loader;
+  TextureCache textures;
+  std::optional<BuiltMaterial> material;
+  std::map<MeshKind, GpuMesh> meshes;
+};
+
+Renderer::Renderer(ImageLoader loader) : s_(std::make_unique<State>()) { s_->loader = std::move(loader); }
+Renderer::~Renderer() = default;
+
+const GeneratedShader* Renderer::shader() const { return s_->material ? &s_->material->shader : nullptr; }
+
+bool Renderer::set_material(const Graph& g, const std::string& file, std::string* error) {
+  BuiltMaterial built;
+  if (!build_material(g, file, {}, s_->loader, s_->textures, &built, error)) return false;
+  s_->material = std::move(built);
+  return true;
+}
+
 void Renderer::set_param(int node, const std::string& param, const Value& v) {
-  if (!s_->shader) return;
-  for (auto& u : s_->shader->uniforms)
-    if (!u.scene && u.node == node && u.param == param) {
-      u.value = v;
-      set_uniform(s_->program.id(), s_->locations[u.name], v);
-    }
+  if (s_->material) s_->material->set_param(node, param, v);
 }
 
 bool Renderer::render(const RenderOptions& opt, Image* out, std::string* error) {
-  if (!s_->shader) {
+  if (!s_->material) {
     if (error) *error = "no material is set";
     return false;
   }
+  BuiltMaterial& mat = *s_->material;
   int w = std::max(1, opt.width), h = std::max(1, opt.height);
   int samples = std::max(1, opt.samples);
   Framebuffer msfbo = make_framebuffer(), fbo = make_framebuffer();
@@ -210,8 +228,11 @@ bool Renderer::render(const RenderOptions& opt, Image* out, std::string* error) 
     if (error) *error = "the offscreen framebuffer is incomplete (" + std::to_string(w) + "x" + std::to_string(h) + ")";
     return false;
   }
+  std::optional<GpuMesh> custom;
+  if (opt.custom_mesh) custom = GpuMesh::upload(*opt.custom_mesh);
   auto mit = s_->meshes.find(opt.mesh);
-  if (mit == s_->meshes.end()) mit = s_->meshes.emplace(opt.mesh, GpuMesh::upload(make_mesh(opt.mesh))).first;
+  if (!custom && mit == s_->meshes.end()) mit = s_->meshes.emplace(opt.mesh, GpuMesh::upload(make_mesh(opt.mesh))).first;
+  const GpuMesh& mesh = custom ? *custom : mit->second;
 
   glBindFramebuffer(GL_FRAMEBUFFER, msfbo.id());
   glViewport(0, 0, w, h);
@@ -223,7 +244,7 @@ bool Renderer::render(const RenderOptions& opt, Image* out, std::string* error) 
   glClearDepth(1.0);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 
-  GLuint prog = s_->program.id();
+  GLuint prog = mat.program.id();
   glUseProgram(prog);
   glm::mat4 model(1.0f);
   glm::mat4 vp = opt.camera.projection(float(w) / float(h)) * opt.camera.view();
@@ -231,16 +252,16 @@ bool Renderer::render(const RenderOptions& opt, Image* out, std::string* error) 
   glm::vec3 eye = opt.camera.eye();
   glm::vec3 light = glm::normalize(opt.light_dir);
   auto loc = [&](const char* n) {
-    auto it = s_->locations.find(n);
-    return it == s_->locations.end() ? -1 : it->second;
+    auto it = mat.locations.find(n);
+    return it == mat.locations.end() ? -1 : it->second;
   };
   if (GLint l = loc("u_model"); l >= 0) glProgramUniformMatrix4fv(prog, l, 1, GL_FALSE, glm::value_ptr(model));
   if (GLint l = loc("u_view_proj"); l >= 0) glProgramUniformMatrix4fv(prog, l, 1, GL_FALSE, glm::value_ptr(vp));
   if (GLint l = loc("u_normal_matrix"); l >= 0) glProgramUniformMatrix3fv(prog, l, 1, GL_FALSE, glm::value_ptr(nmat));
   if (GLint l = loc("u_camera_pos"); l >= 0) glProgramUniform3fv(prog, l, 1, glm::value_ptr(eye));
   if (GLint l = loc("u_light_dir"); l >= 0) glProgramUniform3fv(prog, l, 1, glm::value_ptr(light));
-  for (const auto& [unit, tex] : s_->bindings) glBindTextureUnit(unit, tex);
-  mit->second.draw();
+  mat.bind_textures();
+  mesh.draw();
   glUseProgram(0);
 
   glBlitNamedFramebuffer(msfbo.id(), fbo.id(), 0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
@@ -252,6 +273,62 @@ bool Renderer::render(const RenderOptions& opt, Image* out, std::string* error) 
   std::string err = errors();
   if (!err.empty()) {
     if (error) *error = "OpenGL reported errors while rendering: " + err;
+    return false;
+  }
+  *out = std::move(img);
+  return true;
+}
+
+Tracer::Tracer(ImageLoader loader) : loader_(std::move(loader)) {}
+
+bool Tracer::set_stage(const Graph& g, int node, const std::string& file, std::string* error) {
+  Graph copy = g;
+  if (Node* n = copy.find(node)) {
+    n->params["depth_offset"] = Value::b(false);
+    n->params["silhouette_clip"] = Value::b(false);
+    n->params["self_shadow"] = Value::e("off");
+  }
+  CodegenOptions opt;
+  opt.trace_node = node;
+  BuiltMaterial built;
+  if (!build_material(copy, file, opt, loader_, cache_, &built, error)) return false;
+  built_ = std::move(built);
+  ready_ = true;
+  return true;
+}
+
+bool Tracer::run(int n, const glm::vec3& view, Image* out, std::string* error, glm::vec2 uv_offset) {
+  if (!ready_) {
+    if (error) *error = "no stage is set";
+    return false;
+  }
+  n = std::clamp(n, 1, 8192);
+  Framebuffer fbo = make_framebuffer();
+  Renderbuffer color = make_renderbuffer();
+  glNamedRenderbufferStorage(color.id(), GL_RGBA32F, n, n);
+  glNamedFramebufferRenderbuffer(fbo.id(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color.id());
+  VertexArray vao = make_vertex_array();
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo.id());
+  glViewport(0, 0, n, n);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  GLuint prog = built_.program.id();
+  glUseProgram(prog);
+  glProgramUniform2f(prog, built_.locations["u_trace_size"], float(n), float(n));
+  glProgramUniform2f(prog, built_.locations["u_trace_uv_offset"], uv_offset.x, uv_offset.y);
+  glProgramUniform3f(prog, built_.locations["u_trace_view"], view.x, view.y, view.z);
+  built_.bind_textures();
+  glBindVertexArray(vao.id());
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glBindVertexArray(0);
+  glUseProgram(0);
+  Image img(n, n, 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, n, n, GL_RGBA, GL_FLOAT, img.pixels.data());
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  std::string err = errors();
+  if (!err.empty()) {
+    if (error) *error = "OpenGL reported errors while tracing: " + err;
     return false;
   }
   *out = std::move(img);

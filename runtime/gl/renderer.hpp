@@ -36,6 +36,7 @@ struct Camera {
 struct RenderOptions {
   int width = 1024, height = 768;
   MeshKind mesh = MeshKind::Plane;
+  const Mesh* custom_mesh = nullptr;  // drawn instead of `mesh` when set (tests of degenerate frames)
   Camera camera;
   glm::vec3 light_dir = glm::normalize(glm::vec3(-0.55f, -0.45f, 0.7f));  // toward the light, world space
   int samples = 4;                                                       // MSAA
@@ -56,6 +57,23 @@ class GpuMesh {
 // A float texture with mipmaps; 1-channel images read as grey (swizzle r -> rgb).
 Texture upload_texture(const Image& img, const std::string& wrap);
 
+// A material ready to draw: generated code, the linked program, uniform locations, texture bindings.
+struct BuiltMaterial {
+  GeneratedShader shader;
+  Program program;
+  std::map<std::string, GLint> locations;
+  std::vector<std::pair<int, GLuint>> bindings;  // texture unit, texture
+  void set_param(int node, const std::string& param, const Value& v);
+  void bind_textures() const;
+};
+using TextureCache = std::map<std::string, Texture>;  // key: resolved path + "|" + wrap
+
+// Generates GLSL 4.50 (with `options`), checks it with glslang, compiles and links it and loads its
+// textures through `cache` (textures no longer used are dropped from it). On failure *error names the
+// file and node and nothing changes.
+bool build_material(const Graph& g, const std::string& file, const CodegenOptions& options, const ImageLoader& loader,
+                    TextureCache& cache, BuiltMaterial* out, std::string* error);
+
 class Renderer {
  public:
   explicit Renderer(ImageLoader loader);
@@ -72,6 +90,26 @@ class Renderer {
  private:
   struct State;
   std::unique_ptr<State> s_;
+};
+
+// Runs one parallax stage of a material in trace mode (see CodegenOptions::trace_node): for an N x N grid of
+// entry points and one tangent-space view vector, the hit uv, depth fraction d and the height fetches.
+// The options that need a mesh and a camera (depth offset, silhouette clip, self-shadowing) are switched
+// off for the trace.
+class Tracer {
+ public:
+  explicit Tracer(ImageLoader loader);
+  bool set_stage(const Graph& g, int node, const std::string& file, std::string* error);
+  void set_param(int node, const std::string& param, const Value& v) { built_.set_param(node, param, v); }
+  // out: N x N x 4 floats (u, v, d, fetches).
+  bool run(int n, const glm::vec3& view, Image* out, std::string* error, glm::vec2 uv_offset = glm::vec2(0.0f));
+  const GeneratedShader& shader() const { return built_.shader; }
+
+ private:
+  ImageLoader loader_;
+  TextureCache cache_;
+  BuiltMaterial built_;
+  bool ready_ = false;
 };
 
 // The render is premultiplied over a transparent black clear (alpha 0 where the mesh does not cover);

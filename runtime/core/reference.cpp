@@ -1,0 +1,207 @@
+#include "core/reference.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/registry.hpp"
+
+namespace relief {
+
+namespace {
+constexpr int kStepCap = 256;     // RELIEF_STEP_CAP in shaders/common/math.glsl
+constexpr float kMinVz = 1e-4f;   // RELIEF_MIN_VZ
+
+int wrap_index(int i, int n, const std::string& wrap) {
+  if (wrap == "clamp") return std::clamp(i, 0, n - 1);
+  if (wrap == "mirror") {
+    int m = ((i % (2 * n)) + 2 * n) % (2 * n);
+    return m < n ? m : 2 * n - 1 - m;
+  }
+  return ((i % n) + n) % n;
+}
+
+float sanitize(float h) { return (h >= 0.0f) ? std::min(h, 1.0f) : 0.0f; }
+float mixf(float a, float b, float t) { return a + (b - a) * t; }
+}  // namespace
+
+float HeightSampler::texel(int i, int j) const {
+  int x = wrap_index(i, image->width, wrap), y = wrap_index(j, image->height, wrap);
+  return image->at(x, y, std::min(channel, image->channels - 1));
+}
+
+float HeightSampler::raw(glm::vec2 st) const {
+  // Wrap the coordinate first (as GL does for repeat), so far-from-origin uvs keep their precision.
+  float x = st.x * image->width - 0.5f, y = st.y * image->height - 0.5f;
+  float fx = std::floor(x), fy = std::floor(y);
+  int i = int(fx), j = int(fy);
+  float tx = x - fx, ty = y - fy;
+  float a = texel(i, j), b = texel(i + 1, j), c = texel(i, j + 1), d = texel(i + 1, j + 1);
+  return mixf(mixf(a, b, tx), mixf(c, d, tx), ty);
+}
+
+float HeightSampler::operator()(glm::vec2 uv) const {
+  ++fetches;
+  float h = raw(uv * tiling + offset);
+  if (invert) h = 1.0f - h;
+  return sanitize(h * scale + bias);
+}
+
+glm::vec2 HeightSampler::texel_size() const {
+  glm::vec2 size(std::max(image->width, 1), std::max(image->height, 1));
+  return 1.0f / (size * glm::max(glm::abs(tiling), glm::vec2(1e-6f)));
+}
+
+HeightSampler HeightSampler::from_graph(const Graph& g, int height_node, const Image* image) {
+  HeightSampler s;
+  s.image = image;
+  const Node* n = g.find(height_node);
+  if (!n) return s;
+  auto P = [&](const char* name) { return *g.param(*n, name); };
+  static const char* kChannels[] = {"r", "g", "b", "a"};
+  for (int c = 0; c < 4; ++c)
+    if (P("channel").str == kChannels[c]) s.channel = c;
+  s.invert = P("invert").num[0] != 0;
+  s.scale = float(P("scale").num[0]);
+  s.bias = float(P("bias").num[0]);
+  s.tiling = {float(P("tiling").num[0]), float(P("tiling").num[1])};
+  s.offset = {float(P("offset").num[0]), float(P("offset").num[1])};
+  if (const Link* l = g.link_into({height_node, "map"}))
+    if (const Node* tex = g.find(l->from.node)) s.wrap = g.param(*tex, "wrap")->str;
+  return s;
+}
+
+CpuHit cpu_stage(const Graph& g, int stage, const HeightSampler& H, glm::vec2 uv0, glm::vec3 V) {
+  const Node* n = g.find(stage);
+  auto P = [&](const char* name) { return g.param(*n, name)->num[0]; };
+  const std::string& type = n->type;
+  H.fetches = 0;
+  float depth = float(P("depth")), reference = float(P("reference_plane"));
+  float vz = std::max(V.z, kMinVz);
+  glm::vec2 delta = depth * glm::vec2(V) / vz;
+  glm::vec2 start = uv0 + (1.0f - reference) * delta;
+  auto f = [&](float d) { return d - (1.0f - H(start - d * delta)); };
+  auto steps = [&] {
+    int lo = std::clamp(int(P("min_steps")), 1, kStepCap), hi = std::clamp(int(P("max_steps")), lo, kStepCap);
+    return int(mixf(float(hi), float(lo), std::clamp(V.z, 0.0f, 1.0f)) + 0.5f);
+  };
+  // linear.glsl's relief_linear_search.
+  auto linear_search = [&](int count, float& da, float& fa, float& db, float& fb) {
+    da = 0.0f;
+    fa = -(1.0f - H(start));
+    db = 0.0f;
+    fb = fa;
+    if (fa >= 0.0f) return;
+    float step_d = 1.0f / float(count);
+    db = 1.0f;
+    fb = 0.0f;
+    for (int i = 1; i <= count; ++i) {
+      float d = float(i) * step_d;
+      float fd = f(d);
+      if (fd >= 0.0f) {
+        db = d;
+        fb = fd;
+        return;
+      }
+      da = d;
+      fa = fd;
+    }
+  };
+  // parallax_slope.glsl's relief_slope_step with the normal from the height field.
+  auto slope_step = [&](float t) {
+    glm::vec2 uv = uv0 - t * glm::vec2(V);
+    float z = (H(uv) - reference) * depth;
+    glm::vec2 e = H.texel_size();
+    float hl = H(uv - glm::vec2(e.x, 0)), hr = H(uv + glm::vec2(e.x, 0));
+    float hd = H(uv - glm::vec2(0, e.y)), hu = H(uv + glm::vec2(0, e.y));
+    glm::vec3 N(-(hr - hl) / (2.0f * e.x) * depth, -(hu - hd) / (2.0f * e.y) * depth, 1.0f);
+    N = glm::normalize(N);
+    float t_new = glm::dot(N, glm::vec3(uv0 - uv, -z)) / std::max(glm::dot(N, V), kMinVz);
+    return std::clamp(t_new, -(1.0f - reference) * depth / vz, reference * depth / vz);
+  };
+  auto from_t = [&](float t) {
+    CpuHit hit;
+    hit.d = depth > 0.0f ? std::clamp((1.0f - reference) + t * vz / depth, 0.0f, 1.0f) : 0.0f;
+    hit.uv = uv0 - t * glm::vec2(V);
+    return hit;
+  };
+  CpuHit hit;
+  if (type == "parallax") {
+    hit.d = 1.0f - H(uv0);
+    hit.uv = start - hit.d * delta;
+  } else if (type == "parallax_offset_limited") {
+    float h = H(uv0);
+    hit.d = 1.0f - h;
+    hit.uv = uv0 + (h - reference) * depth * glm::vec2(V);
+  } else if (type == "parallax_slope") {
+    hit = from_t(slope_step(0.0f));
+  } else if (type == "parallax_iterative") {
+    int k = std::clamp(int(P("iterations")), 1, kStepCap);
+    float t = 0.0f;
+    for (int i = 0; i < k; ++i) t = slope_step(t);
+    hit = from_t(t);
+  } else if (type == "linear" || type == "pom" || type == "relief") {
+    float da, fa, db, fb;
+    linear_search(steps(), da, fa, db, fb);
+    hit.d = db;
+    if (type == "pom") {
+      float denom = fb - fa;
+      float s = denom > 1e-7f ? -fa / denom : 1.0f;
+      hit.d = db > da ? mixf(da, db, std::clamp(s, 0.0f, 1.0f)) : db;
+    } else if (type == "relief" && fb >= 0.0f && db > da) {
+      int m = std::clamp(int(P("refine_steps")), 0, 32);
+      float lo = da, hi = db;
+      for (int i = 0; i < m; ++i) {
+        float mid = 0.5f * (lo + hi);
+        if (f(mid) >= 0.0f) hi = mid;
+        else lo = mid;
+      }
+      hit.d = hi;
+    }
+    hit.uv = start - hit.d * delta;
+  } else if (type == "binary") {
+    float lo = 0.0f, hi = 1.0f;
+    if (H(start) >= 1.0f) {
+      hi = 0.0f;
+    } else {
+      int m = std::clamp(int(P("refine_steps")), 1, 32);
+      for (int i = 0; i < m; ++i) {
+        float mid = 0.5f * (lo + hi);
+        if (f(mid) >= 0.0f) hi = mid;
+        else lo = mid;
+      }
+    }
+    hit.d = hi;
+    hit.uv = start - hit.d * delta;
+  } else if (type == "secant") {
+    float f0 = -(1.0f - H(start)), f1 = H(start - delta);
+    float a = 0.0f, fa = f0, b = 1.0f, fb = f1;
+    if (f0 >= 0.0f) {
+      b = 0.0f;
+    } else {
+      int m = std::clamp(int(P("refine_steps")), 1, 32);
+      float tol = float(P("tolerance")), d = b;
+      for (int i = 0; i < m; ++i) {
+        float denom = fb - fa;
+        float x = denom > 1e-7f ? a - fa * (b - a) / denom : 0.5f * (a + b);
+        x = std::clamp(x, a, b);
+        float fx = f(x);
+        float moved = std::fabs(x - d);
+        d = x;
+        if (fx >= 0.0f) {
+          b = x;
+          fb = fx;
+        } else {
+          a = x;
+          fa = fx;
+        }
+        if (moved <= tol) break;
+      }
+    }
+    hit.d = b;
+    hit.uv = start - hit.d * delta;
+  }
+  hit.fetches = H.fetches;
+  return hit;
+}
+
+}  // namespace relief

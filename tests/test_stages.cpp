@@ -1,0 +1,222 @@
+// Every parallax stage on the GPU (trace mode: the generated GLSL a material uses) against the CPU
+// reference of the same formula, and at the numerical extremes of METHODS.md: always finite, always done.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "core/reference.hpp"
+#include "gl/context.hpp"
+#include "gl/renderer.hpp"
+#include "helpers.hpp"
+#include "io/image_io.hpp"
+
+using namespace relief;
+namespace fs = std::filesystem;
+
+namespace {
+
+class Stages : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::string err;
+    ctx_ = gl::HeadlessContext::create(&err).release();
+    ASSERT_NE(ctx_, nullptr) << err;
+  }
+  static void TearDownTestSuite() {
+    delete ctx_;
+    ctx_ = nullptr;
+  }
+  void SetUp() override { ASSERT_NE(ctx_, nullptr); }
+  static gl::HeadlessContext* ctx_;
+};
+gl::HeadlessContext* Stages::ctx_ = nullptr;
+
+std::optional<Image> load(const fs::path& p, std::string* e) { return load_image(p, e); }
+
+struct StageGraph {
+  Graph g;
+  int height = -1, stage = -1;
+};
+
+// texture -> height -> stage, plus an output so the material is complete.
+StageGraph stage_graph(const std::string& stage, const fs::path& height_file, std::map<std::string, Value> params,
+                       const std::string& wrap = "repeat") {
+  test::Builder b;
+  StageGraph s;
+  int out = b.node("output"), shade = b.node("shade");
+  b.link(shade, "color", out, "color");
+  int tex = b.node("texture", {{"file", Value::tex(height_file.string())}, {"wrap", Value::e(wrap)}});
+  s.height = b.node("height");
+  s.stage = b.node(stage, std::move(params));
+  b.link(tex, "tex", s.height, "map").link(s.height, "field", s.stage, "field");
+  s.g = b.g;
+  return s;
+}
+
+glm::vec3 view_vector(float theta_deg, float phi_deg) {
+  float t = glm::radians(theta_deg), p = glm::radians(phi_deg);
+  return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
+}
+
+fs::path temp_exr(const std::string& name, const Image& img) {
+  fs::path p = fs::temp_directory_path() / ("relief-stage-" + std::to_string(::getpid()) + "-" + name + ".exr");
+  std::string err;
+  EXPECT_TRUE(save_exr(p, img, {}, &err)) << err;
+  return p;
+}
+
+Image constant(int w, int h, float v) {
+  Image img(w, h, 1);
+  std::fill(img.pixels.begin(), img.pixels.end(), v);
+  return img;
+}
+
+}  // namespace
+
+TEST_F(Stages, GpuMatchesTheCpuReferenceOfTheSameFormula) {
+  // Tolerance: hit uv within 0.05 texel of the CPU reference for 97% of entry points. The rest are where a
+  // search decision flips on a float rounding difference between the GPU's filtering and the CPU's, which
+  // moves the hit by up to a search step; the fetch counts agree on the same fraction.
+  const int n = 48;
+  for (const char* map : {"smooth_height.png", "stones_height.png", "steps_height.png"}) {
+    std::string err;
+    auto img = load_image(test::texture(map), &err);
+    ASSERT_TRUE(img) << err;
+    for (const auto& id : test::kParallaxStages) {
+      StageGraph sg = stage_graph(id, test::texture(map), {{"depth", Value::f(0.05)}});
+      gl::Tracer tracer(load);
+      ASSERT_TRUE(tracer.set_stage(sg.g, sg.stage, "test", &err)) << id << ": " << err;
+      HeightSampler H = HeightSampler::from_graph(sg.g, sg.height, &*img);
+      for (float theta : {0.0f, 45.0f, 70.0f}) {
+        glm::vec3 V = view_vector(theta, 30.0f);
+        Image gpu;
+        ASSERT_TRUE(tracer.run(n, V, &gpu, &err)) << err;
+        int close = 0, same_fetches = 0;
+        float worst = 0;
+        for (int j = 0; j < n; ++j)
+          for (int i = 0; i < n; ++i) {
+            glm::vec2 uv0((i + 0.5f) / n, (j + 0.5f) / n);
+            CpuHit cpu = cpu_stage(sg.g, sg.stage, H, uv0, V);
+            glm::vec2 g(gpu.at(i, j, 0), gpu.at(i, j, 1));
+            ASSERT_TRUE(std::isfinite(g.x) && std::isfinite(g.y) && std::isfinite(gpu.at(i, j, 2)));
+            float texels = glm::length((g - cpu.uv) * glm::vec2(img->width, img->height));
+            worst = std::max(worst, texels);
+            close += texels <= 0.05f;
+            same_fetches += int(gpu.at(i, j, 3)) == cpu.fetches;
+          }
+        EXPECT_GE(close, int(0.97 * n * n)) << id << " on " << map << " at " << theta << " deg; worst " << worst << " texels";
+        EXPECT_GE(same_fetches, int(0.97 * n * n)) << id << " on " << map << " at " << theta << " deg (fetch counts)";
+      }
+    }
+  }
+}
+
+TEST_F(Stages, FetchCountsFollowTheCostModel) {
+  // POM on a height map that is 0 everywhere: the ray reaches d = 1, so it takes n + 1 fetches with
+  // n = round(mix(max_steps, min_steps, V.z)).
+  fs::path p = temp_exr("zero", constant(16, 16, 0.0f));
+  StageGraph sg = stage_graph("pom", p, {{"min_steps", Value::i(8)}, {"max_steps", Value::i(32)}});
+  gl::Tracer tracer(load);
+  std::string err;
+  ASSERT_TRUE(tracer.set_stage(sg.g, sg.stage, "test", &err)) << err;
+  for (float theta : {0.0f, 60.0f, 85.0f}) {
+    glm::vec3 V = view_vector(theta, 0.0f);
+    Image out;
+    ASSERT_TRUE(tracer.run(4, V, &out, &err));
+    int expect = int(32 + (8 - 32) * V.z + 0.5f) + 1;
+    EXPECT_EQ(int(out.at(1, 1, 3)), expect) << theta;
+    EXPECT_NEAR(out.at(1, 1, 2), 1.0f, 1e-5f);
+  }
+  fs::remove(p);
+}
+
+TEST_F(Stages, ExtremesStayFiniteAndBounded) {
+  struct Map { const char* name; Image img; };
+  Image nan_map = constant(8, 8, 0.5f);
+  for (int i = 0; i < 8; ++i) nan_map.at(i, i, 0) = std::nanf("");
+  Image npot(317, 193, 1);
+  for (int y = 0; y < 193; ++y)
+    for (int x = 0; x < 317; ++x) npot.at(x, y, 0) = 0.5f + 0.5f * std::sin(x * 0.3f) * std::cos(y * 0.2f);
+  Map maps[] = {{"all0", constant(16, 16, 0.0f)}, {"all1", constant(16, 16, 1.0f)}, {"nan", nan_map},
+                {"1x1", constant(1, 1, 0.3f)}, {"317x193", npot}};
+  const glm::vec3 views[] = {view_vector(89.0f, 20.0f), view_vector(89.9f, 200.0f), {1.0f, 0.0f, 0.0f},
+                             glm::normalize(glm::vec3(0.6f, 0.3f, -0.5f)), {0.0f, 0.0f, 1.0f}};
+  // Zero, negative and huge counts, as a slider could send them: set straight on the uniforms.
+  const int counts[] = {0, -5, 100000};
+  for (const auto& m : maps) {
+    fs::path p = temp_exr(m.name, m.img);
+    for (const auto& id : test::kParallaxStages)
+      for (double depth : {0.0, 0.2, 10.0}) {
+        StageGraph sg = stage_graph(id, p, {{"depth", Value::f(depth)}});
+        gl::Tracer tracer(load);
+        std::string err;
+        ASSERT_TRUE(tracer.set_stage(sg.g, sg.stage, "test", &err)) << id << ": " << err;
+        for (int c : counts) {
+          for (const char* param : {"min_steps", "max_steps", "refine_steps", "iterations"})
+            tracer.set_param(sg.stage, param, Value::i(c));
+          for (const glm::vec3& V : views)
+            for (glm::vec2 offset : {glm::vec2(0.0f), glm::vec2(1000.25f, -2000.5f)}) {
+              Image out;
+              ASSERT_TRUE(tracer.run(8, V, &out, &err)) << err;
+              for (float v : out.pixels)
+                ASSERT_TRUE(std::isfinite(v)) << id << " map " << m.name << " depth " << depth << " count " << c
+                                              << " V (" << V.x << ", " << V.y << ", " << V.z << ")";
+              for (int k = 0; k < 8 * 8; ++k) {
+                float d = out.pixels[k * 4 + 2], fetches = out.pixels[k * 4 + 3];
+                ASSERT_GE(d, 0.0f) << id;
+                ASSERT_LE(d, 1.0f) << id;
+                ASSERT_LE(fetches, 5.0f * 257.0f) << id << ": more fetches than the loop caps allow";
+              }
+            }
+        }
+      }
+    fs::remove(p);
+  }
+}
+
+TEST_F(Stages, GrazingRendersOfEveryStageAreFinite) {
+  // The acceptance case: an 89 degree view with depth 0.2, through the real preview path, on a
+  // mesh with mirrored and degenerate tangent frames as well as the plane.
+  Mesh odd = make_plane(8);
+  for (size_t i = 0; i < odd.vertices.size(); ++i) {
+    if (i % 3 == 0) odd.vertices[i].tangent = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);    // degenerate
+    if (i % 3 == 1) odd.vertices[i].tangent = glm::vec4(0.0f, 0.0f, 1.0f, -1.0f);   // parallel to N, mirrored
+  }
+  gl::Renderer r(load);
+  for (const auto& id : test::kParallaxStages)
+    for (int variant = 0; variant < 6; ++variant) {
+      // Variants 0-4: each normal stage with the options off; 5: the normal map with every option on.
+      bool options = variant == 5;
+      const test::Normals normals[] = {test::Normals::None, test::Normals::NormalMap, test::Normals::FromHeight,
+                                       test::Normals::BumpScreen, test::Normals::BumpDifferences, test::Normals::NormalMap};
+      std::map<std::string, Value> params = {{"depth", Value::f(0.2)}};
+      if (options) {
+        params["self_shadow"] = Value::e("soft");
+        params["depth_offset"] = Value::b(true);
+        params["lod_fade"] = Value::b(true);
+      }
+      Graph g = test::make_material(id, normals[variant], "stones_height.png", params);
+      std::string err;
+      ASSERT_TRUE(r.set_material(g, "test", &err)) << id << ": " << err;
+      for (const Mesh* mesh : {static_cast<const Mesh*>(nullptr), static_cast<const Mesh*>(&odd)}) {
+        gl::RenderOptions opt;
+        opt.width = 96;
+        opt.height = 64;
+        opt.camera.view_angle_deg = 89.0f;
+        opt.camera.distance = 1.2f;
+        opt.custom_mesh = mesh;
+        Image img;
+        ASSERT_TRUE(r.render(opt, &img, &err)) << err;
+        int covered = 0;
+        for (int k = 0; k < img.width * img.height; ++k) {
+          for (int c = 0; c < 4; ++c) ASSERT_TRUE(std::isfinite(img.pixels[k * 4 + c])) << id;
+          covered += img.pixels[k * 4 + 3] > 0.5f;
+        }
+        EXPECT_GT(covered, 0) << id;
+      }
+    }
+}
