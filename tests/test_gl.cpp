@@ -10,6 +10,7 @@
 #include "gl/context.hpp"
 #include "gl/gl.hpp"
 #include "gl/renderer.hpp"
+#include "gl_fixture.hpp"
 #include "helpers.hpp"
 #include "io/image_io.hpp"
 
@@ -23,21 +24,7 @@ static_assert(std::is_nothrow_move_constructible_v<gl::Framebuffer> && std::is_n
 
 namespace {
 
-class GL : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    std::string err;
-    ctx_ = gl::HeadlessContext::create(&err).release();
-    ASSERT_NE(ctx_, nullptr) << err;
-  }
-  static void TearDownTestSuite() {
-    delete ctx_;
-    ctx_ = nullptr;
-  }
-  void SetUp() override { ASSERT_NE(ctx_, nullptr); }
-  static gl::HeadlessContext* ctx_;
-};
-gl::HeadlessContext* GL::ctx_ = nullptr;
+class GL : public test::GLTest {};
 
 gl::Renderer make_renderer() {
   return gl::Renderer([](const fs::path& p, std::string* e) { return load_image(p, e); });

@@ -11,6 +11,7 @@
 #include "core/reference.hpp"
 #include "gl/context.hpp"
 #include "gl/renderer.hpp"
+#include "gl_fixture.hpp"
 #include "helpers.hpp"
 #include "io/image_io.hpp"
 
@@ -19,21 +20,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-class Stages : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    std::string err;
-    ctx_ = gl::HeadlessContext::create(&err).release();
-    ASSERT_NE(ctx_, nullptr) << err;
-  }
-  static void TearDownTestSuite() {
-    delete ctx_;
-    ctx_ = nullptr;
-  }
-  void SetUp() override { ASSERT_NE(ctx_, nullptr); }
-  static gl::HeadlessContext* ctx_;
-};
-gl::HeadlessContext* Stages::ctx_ = nullptr;
+class Stages : public test::GLTest {};
 
 std::optional<Image> load(const fs::path& p, std::string* e) { return load_image(p, e); }
 

@@ -56,17 +56,8 @@ struct Writer {
   }
 };
 
-std::string param_glsl_type(ParamKind k) {
-  switch (k) {
-    case ParamKind::Float: return "float";
-    case ParamKind::Int: return "int";
-    case ParamKind::Bool: return "bool";
-    case ParamKind::Vec2: return "vec2";
-    case ParamKind::Vec3: return "vec3";
-    case ParamKind::Vec4: return "vec4";
-    default: return "";
-  }
-}
+// GLSL type of a parameter's uniform: the kind's name for the numeric kinds ("float", "vec3", ...).
+std::string param_glsl_type(ParamKind k) { return component_count(k) > 0 ? std::string(to_string(k)) : ""; }
 
 // Requirement closure: what each need implies.
 unsigned close_needs(unsigned n) {
@@ -441,11 +432,16 @@ class Generator {
       if (needs_ & kNeedNormal) w.line("    vec3 relief_N = vec3(0.0, 0.0, 1.0);");
       if (needs_ & kNeedTangent) w.line("    mat3 relief_TBN = mat3(1.0);");
       if (needs_ & kNeedViewTS) w.line("    vec3 relief_V_ts = u_trace_view;");
-      w.append(body_);
-      w.line("}");
-      s.fragment = std::move(w.code);
-      return;
+    } else {
+      emit_prologue(w);
     }
+    w.append(body_);
+    w.line("}");
+    s.fragment = std::move(w.code);
+  }
+
+  // The builtins of main() in the preview path, each only when some stage needs it.
+  void emit_prologue(Writer& w) const {
     if (needs_ & kNeedUV) w.line("    vec2 relief_uv = v_uv;");
     if (needs_ & kNeedNormal) w.line("    vec3 relief_N = relief_safe_normalize(v_normal_ws, vec3(0.0, 0.0, 1.0));");
     if (needs_ & kNeedTangent) w.line("    mat3 relief_TBN = relief_tangent_frame(relief_N, v_tangent_ws);");
@@ -453,9 +449,6 @@ class Generator {
     if (needs_ & kNeedViewTS) w.line("    vec3 relief_V_ts = relief_V_ws * relief_TBN;  // transpose(TBN) * V");
     if (needs_ & kNeedLight) w.line("    vec3 relief_L = relief_safe_normalize(u_light_dir, relief_N);");
     if (needs_ & kNeedLightTS) w.line("    vec3 relief_L_ts = relief_L * relief_TBN;");
-    w.append(body_);
-    w.line("}");
-    s.fragment = std::move(w.code);
   }
 
   const Graph& g_;

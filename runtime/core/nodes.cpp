@@ -180,7 +180,7 @@ const char* const kTraceFunctions[] = {
     "relief_trace_setup", "relief_lod_fade", "relief_self_shadow", "relief_hit_depth", "relief_parallax",
     "relief_parallax_offset_limited", "relief_slope_normal", "relief_slope_step", "relief_parallax_slope",
     "relief_parallax_iterative", "relief_step_count", "relief_linear_search", "relief_linear", "relief_binary",
-    "relief_secant_refine", "relief_secant", "relief_relief", "relief_pom"};
+    "relief_bisect", "relief_secant_refine", "relief_secant", "relief_relief", "relief_pom"};
 
 // One parallax stage: what differs between them. Everything else (ports, the trace frame, the options
 // around the trace, guards) is shared by add_parallax_stage.
@@ -359,7 +359,7 @@ void add_parallax(Registry& r) {
   add_parallax_stage(r, {"relief", "Relief mapping (linear + binary)",
                          "Policarpo, Oliveira & Comba 2005: a linear search brackets the first crossing, a binary search refines it.",
                          "n + 1 + refine_steps fetches", "features thinner than a linear step are still missed",
-                         {"stages/linear.glsl", "stages/relief.glsl"}, relief_params, false,
+                         {"stages/linear.glsl", "stages/binary.glsl", "stages/relief.glsl"}, relief_params, false,
                          [=](EmitContext& e, const std::string& fn, const std::string& p) {
                            return fn + "(" + setup_args(p) + ", " + e.in("view") + ".z, " + e.param("min_steps") + ", " +
                                   e.param("max_steps") + ", " + e.param("refine_steps") + ", " + grads(p) + ", " +

@@ -118,6 +118,16 @@ CpuHit cpu_stage(const Graph& g, int stage, const HeightSampler& H, glm::vec2 uv
     float t_new = glm::dot(N, glm::vec3(uv0 - uv, -z)) / std::max(glm::dot(N, V), kMinVz);
     return std::clamp(t_new, -(1.0f - reference) * depth / vz, reference * depth / vz);
   };
+  // binary.glsl's relief_bisect.
+  auto bisect = [&](float lo, float hi, int m) {
+    m = std::clamp(m, 0, 32);
+    for (int i = 0; i < m; ++i) {
+      float mid = 0.5f * (lo + hi);
+      if (f(mid) >= 0.0f) hi = mid;
+      else lo = mid;
+    }
+    return hi;
+  };
   auto from_t = [&](float t) {
     CpuHit hit;
     hit.d = depth > 0.0f ? std::clamp((1.0f - reference) + t * vz / depth, 0.0f, 1.0f) : 0.0f;
@@ -148,29 +158,11 @@ CpuHit cpu_stage(const Graph& g, int stage, const HeightSampler& H, glm::vec2 uv
       float s = denom > 1e-7f ? -fa / denom : 1.0f;
       hit.d = db > da ? mixf(da, db, std::clamp(s, 0.0f, 1.0f)) : db;
     } else if (type == "relief" && fb >= 0.0f && db > da) {
-      int m = std::clamp(int(P("refine_steps")), 0, 32);
-      float lo = da, hi = db;
-      for (int i = 0; i < m; ++i) {
-        float mid = 0.5f * (lo + hi);
-        if (f(mid) >= 0.0f) hi = mid;
-        else lo = mid;
-      }
-      hit.d = hi;
+      hit.d = bisect(da, db, int(P("refine_steps")));
     }
     hit.uv = start - hit.d * delta;
   } else if (type == "binary") {
-    float lo = 0.0f, hi = 1.0f;
-    if (H(start) >= 1.0f) {
-      hi = 0.0f;
-    } else {
-      int m = std::clamp(int(P("refine_steps")), 1, 32);
-      for (int i = 0; i < m; ++i) {
-        float mid = 0.5f * (lo + hi);
-        if (f(mid) >= 0.0f) hi = mid;
-        else lo = mid;
-      }
-    }
-    hit.d = hi;
+    hit.d = H(start) >= 1.0f ? 0.0f : bisect(0.0f, 1.0f, std::max(int(P("refine_steps")), 1));
     hit.uv = start - hit.d * delta;
   } else if (type == "secant") {
     float f0 = -(1.0f - H(start)), f1 = H(start - delta);

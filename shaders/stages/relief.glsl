@@ -1,19 +1,10 @@
 // Relief mapping (Policarpo, Oliveira & Comba 2005): the linear search brackets the first crossing, then a
 // binary search refines inside that one step (public code: 15 + 6). Cost: n + 1 + refine_steps fetches.
-// Fails: features thinner than a linear step are still missed. Needs relief_linear_search (linear.glsl).
+// Fails: features thinner than a linear step are still missed. Needs relief_linear_search (linear.glsl) and relief_bisect (binary.glsl).
 vec2 relief_relief(vec2 start, vec2 delta, float V_z, int min_steps, int max_steps, int refine_steps, vec2 dx, vec2 dy,
                    out float hit_d) {
     float lo, flo, hi, fhi;
     relief_linear_search(start, delta, relief_step_count(V_z, min_steps, max_steps), dx, dy, lo, flo, hi, fhi);
-    if (fhi >= 0.0 && hi > lo) {
-        int m = clamp(refine_steps, 0, 32);
-        for (int i = 0; i < 32; ++i) {
-            if (i >= m) break;
-            float mid = 0.5 * (lo + hi);
-            if (mid - (1.0 - RELIEF_HEIGHT(start - mid * delta, dx, dy)) >= 0.0) hi = mid;
-            else lo = mid;
-        }
-    }
-    hit_d = hi;
+    hit_d = (fhi >= 0.0 && hi > lo) ? relief_bisect(start, delta, lo, hi, refine_steps, dx, dy) : hi;
     return start - hit_d * delta;
 }

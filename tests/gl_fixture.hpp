@@ -1,0 +1,26 @@
+// A real headless GL context for a test suite (Mesa's llvmpipe in CI): created once per suite.
+#pragma once
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "gl/context.hpp"
+
+namespace relief::test {
+
+class GLTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    std::string err;
+    ctx_ = gl::HeadlessContext::create(&err).release();
+    ASSERT_NE(ctx_, nullptr) << err;
+  }
+  static void TearDownTestSuite() {
+    delete ctx_;
+    ctx_ = nullptr;
+  }
+  void SetUp() override { ASSERT_NE(ctx_, nullptr); }
+  static inline gl::HeadlessContext* ctx_ = nullptr;
+};
+
+}  // namespace relief::test
