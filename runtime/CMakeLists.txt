@@ -14,6 +14,7 @@ add_library(relief_core STATIC
   core/mesh.cpp
   core/atomic_file.cpp
   core/reference.cpp
+  core/ground_truth.cpp
 )
 target_include_directories(relief_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(relief_core
