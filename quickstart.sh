@@ -10,7 +10,7 @@ case "$mode" in main|test) ;; *) echo "usage: $0 [test]" >&2; exit 2 ;; esac
 
 packages=(build-essential cmake pkg-config
   libglfw3-dev libglm-dev libopenimageio-dev glslang-dev glslang-tools libimgui-dev nlohmann-json3-dev
-  libegl-dev libgl-dev libgtest-dev xvfb libegl-mesa0 libgl1-mesa-dri)
+  libegl-dev libgl-dev libgtest-dev xvfb libegl-mesa0 libgl1-mesa-dri gnuplot-nox)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -15,6 +15,7 @@ add_library(relief_core STATIC
   core/atomic_file.cpp
   core/reference.cpp
   core/ground_truth.cpp
+  core/raw_image.cpp
 )
 target_include_directories(relief_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(relief_core
@@ -43,11 +44,22 @@ target_include_directories(relief_gl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(relief_gl PUBLIC GL_GLEXT_PROTOTYPES)
 target_link_libraries(relief_gl PUBLIC relief_core OpenGL::OpenGL OpenGL::EGL)
 
+# Benchmarks: ground truth comparisons and frame timings. Core and GL only, so the GPU machine can run it.
+add_library(relief_bench STATIC bench/bench.cpp)
+target_include_directories(relief_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(relief_bench PUBLIC relief_gl)
+
 # Image files through OpenImageIO, kept beside the core so that the core and GL stay small.
 add_library(relief_io STATIC io/image_io.cpp)
 target_include_directories(relief_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(relief_io PUBLIC relief_core PRIVATE PkgConfig::OIIO)
 
 # The command-line tool: a thin front end over the libraries.
-add_executable(relief cli/main.cpp cli/commands.cpp)
-target_link_libraries(relief PRIVATE relief_gl relief_io)
+add_executable(relief cli/main.cpp cli/commands.cpp cli/trace_bench.cpp)
+target_link_libraries(relief PRIVATE relief_gl relief_io relief_bench)
+
+# The benchmark for the GPU machine: core, GL and the benchmark, no image library; statically linked C++
+# runtime so that it runs on the GPU machine's newer distribution as built here.
+add_executable(relief-gpu-bench cli/gpu_bench_main.cpp)
+target_link_libraries(relief-gpu-bench PRIVATE relief_bench)
+target_link_options(relief-gpu-bench PRIVATE -static-libstdc++ -static-libgcc)

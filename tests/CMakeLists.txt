@@ -15,8 +15,8 @@ target_compile_definitions(relief_tests_core PRIVATE RELIEF_TEST_DIR="${CMAKE_CU
 gtest_discover_tests(relief_tests_core DISCOVERY_TIMEOUT 60)
 
 # Tests on a real headless GL context (Mesa's llvmpipe where there is no GPU).
-add_executable(relief_tests_gl test_gl.cpp test_stages.cpp)
-target_link_libraries(relief_tests_gl PRIVATE relief_gl relief_io GTest::gtest_main)
+add_executable(relief_tests_gl test_gl.cpp test_stages.cpp test_bench.cpp)
+target_link_libraries(relief_tests_gl PRIVATE relief_gl relief_io relief_bench GTest::gtest_main)
 target_compile_definitions(relief_tests_gl PRIVATE RELIEF_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 gtest_discover_tests(relief_tests_gl DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
 
@@ -24,3 +24,6 @@ gtest_discover_tests(relief_tests_gl DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL 
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:relief> ${GLSLANG_VALIDATOR}
          ${PROJECT_SOURCE_DIR})
+
+# relief bench --quick as a user runs it: every output file, a plot, the Pareto names.
+add_test(NAME bench_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_test.sh $<TARGET_FILE:relief>)

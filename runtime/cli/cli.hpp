@@ -34,5 +34,7 @@ int cmd_validate(const std::vector<std::string>& argv);
 int cmd_export(const std::vector<std::string>& argv);
 int cmd_graph(const std::vector<std::string>& argv);
 int cmd_methods(const std::vector<std::string>& argv);
+int cmd_trace(const std::vector<std::string>& argv);
+int cmd_bench(const std::vector<std::string>& argv);
 
 }  // namespace relief::cli

@@ -19,6 +19,9 @@ Commands:
   export [MATERIAL] -o DIR       write validated shaders and a manifest for glsl450, gles300 or spirv
   graph MATERIAL [--dot]         print the graph (as text, or Graphviz dot)
   methods                        list every node type with its parameters, cost and failure mode
+  trace --height IMG --method ID -o hits.exr
+                                 run one stage (or the exact ground truth) for a grid of entry points
+  bench [--quick] [--out DIR]    sweep methods x parameters x height maps x view angles: error and cost
 
 Global options:
   --shaders DIR   use this copy of shaders/ (default: found beside the executable or the source tree;
@@ -63,6 +66,8 @@ int main(int argc, char** argv) {
   if (cmd == "export") return relief::cli::cmd_export(rest);
   if (cmd == "graph") return relief::cli::cmd_graph(rest);
   if (cmd == "methods") return relief::cli::cmd_methods(rest);
+  if (cmd == "trace") return relief::cli::cmd_trace(rest);
+  if (cmd == "bench") return relief::cli::cmd_bench(rest);
   std::fprintf(stderr, "relief: unknown command '%s' (relief --help lists them)\n", cmd.c_str());
   return relief::cli::kUsage;
 }

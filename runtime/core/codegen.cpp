@@ -114,7 +114,9 @@ class Generator {
 
   CodegenResult run() {
     CodegenResult r;
-    r.diagnostics = validate(g_, file_);
+    ValidateOptions vo;
+    vo.check_textures = opt_.check_textures;
+    r.diagnostics = validate(g_, file_, vo);
     if (has_errors(r.diagnostics)) return r;
     const Registry& reg = Registry::instance();
     if (trace()) {

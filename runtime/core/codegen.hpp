@@ -82,6 +82,8 @@ struct CodegenOptions {
   // the view vector u_trace_view (tangent space, the plane's frame), fetching level 0, and writing
   // (hit u, hit v, hit d, height fetches) to o_color.
   int trace_node = -1;
+  // Whether validation checks that texture files exist (off when textures come from memory).
+  bool check_textures = true;
 };
 
 // Validates first (structural errors stop generation), then walks the reachable nodes in post-order.

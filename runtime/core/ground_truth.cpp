@@ -150,6 +150,26 @@ ExactHit dense_hit(const HeightSampler& s, glm::dvec2 uv0, glm::dvec3 V, double 
   return hit;
 }
 
+bool rises_above(const HeightSampler& s, glm::dvec2 uv0, glm::dvec3 V, double depth, double d_from, double d_to,
+                 int per_texel) {
+  if (!(d_to > d_from)) return false;
+  glm::dvec2 delta = depth * glm::dvec2(V.x, V.y) / std::max(V.z, kMinVz);
+  glm::dvec2 size(s.image->width, s.image->height);
+  double texels = glm::length(delta * glm::dvec2(s.tiling) * size) * (d_to - d_from);
+  long n = std::clamp<long>(long(std::ceil(texels * per_texel)), 8, 1 << 20);
+  for (long k = 1; k < n; ++k) {
+    double d = d_from + (d_to - d_from) * double(k) / n;
+    glm::dvec2 p = ((uv0 - d * delta) * glm::dvec2(s.tiling) + glm::dvec2(s.offset)) * size - 0.5;
+    double fx = std::floor(p.x), fy = std::floor(p.y);
+    int i = int(fx), j = int(fy);
+    double tx = p.x - fx, ty = p.y - fy;
+    double h = (mapped_texel(s, i, j) * (1 - tx) + mapped_texel(s, i + 1, j) * tx) * (1 - ty) +
+               (mapped_texel(s, i, j + 1) * (1 - tx) + mapped_texel(s, i + 1, j + 1) * tx) * ty;
+    if (h + d - 1.0 < -1e-3) return true;  // the ray is clearly above the surface again
+  }
+  return false;
+}
+
 std::vector<ExactHit> exact_grid(const HeightSampler& s, int n, glm::dvec3 V, double depth, int threads) {
   std::vector<ExactHit> out(size_t(n) * n);
   int t = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());

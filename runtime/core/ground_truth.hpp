@@ -25,6 +25,11 @@ ExactHit exact_hit(const HeightSampler& h, glm::dvec2 uv0, glm::dvec3 V, double 
 // independent cross-check of exact_hit.
 ExactHit dense_hit(const HeightSampler& h, glm::dvec2 uv0, glm::dvec3 V, double depth, int per_texel = 8);
 
+// Whether the ray rises above the surface somewhere in (d_from, d_to): a hit at d_to then lies on a later,
+// hidden surface rather than on the first one. Sampled at `per_texel` points per texel crossed.
+bool rises_above(const HeightSampler& h, glm::dvec2 uv0, glm::dvec3 V, double depth, double d_from, double d_to,
+                 int per_texel = 4);
+
 // exact_hit for the grid uv0 = ((i + 0.5) / n, (j + 0.5) / n), row-major, on `threads` threads (0: all cores).
 std::vector<ExactHit> exact_grid(const HeightSampler& h, int n, glm::dvec3 V, double depth, int threads = 0);
 

@@ -1,5 +1,7 @@
 #include "gl/renderer.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <glm/gtc/matrix_transform.hpp>
@@ -196,9 +198,9 @@ Renderer::~Renderer() = default;
 
 const GeneratedShader* Renderer::shader() const { return s_->material ? &s_->material->shader : nullptr; }
 
-bool Renderer::set_material(const Graph& g, const std::string& file, std::string* error) {
+bool Renderer::set_material(const Graph& g, const std::string& file, std::string* error, const CodegenOptions& options) {
   BuiltMaterial built;
-  if (!build_material(g, file, {}, s_->loader, s_->textures, &built, error)) return false;
+  if (!build_material(g, file, options, s_->loader, s_->textures, &built, error)) return false;
   s_->material = std::move(built);
   return true;
 }
@@ -207,34 +209,49 @@ void Renderer::set_param(int node, const std::string& param, const Value& v) {
   if (s_->material) s_->material->set_param(node, param, v);
 }
 
-bool Renderer::render(const RenderOptions& opt, Image* out, std::string* error) {
+namespace {
+struct Target {
+  Framebuffer msfbo, fbo;
+  Renderbuffer color, depth, resolved;
+  int w = 0, h = 0;
+  bool make(int width, int height, int samples, std::string* error) {
+    w = std::max(1, width);
+    h = std::max(1, height);
+    msfbo = make_framebuffer();
+    fbo = make_framebuffer();
+    color = make_renderbuffer();
+    depth = make_renderbuffer();
+    resolved = make_renderbuffer();
+    glNamedRenderbufferStorageMultisample(color.id(), samples, GL_RGBA32F, w, h);
+    glNamedRenderbufferStorageMultisample(depth.id(), samples, GL_DEPTH_COMPONENT24, w, h);
+    glNamedRenderbufferStorage(resolved.id(), GL_RGBA32F, w, h);
+    glNamedFramebufferRenderbuffer(msfbo.id(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color.id());
+    glNamedFramebufferRenderbuffer(msfbo.id(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth.id());
+    glNamedFramebufferRenderbuffer(fbo.id(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolved.id());
+    if (glCheckNamedFramebufferStatus(msfbo.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE ||
+        glCheckNamedFramebufferStatus(fbo.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      if (error) *error = "the offscreen framebuffer is incomplete (" + std::to_string(w) + "x" + std::to_string(h) + ")";
+      return false;
+    }
+    return true;
+  }
+};
+}  // namespace
+
+// Draws one frame of the current material into the bound framebuffer.
+bool Renderer::draw(const RenderOptions& opt, std::string* error) {
   if (!s_->material) {
     if (error) *error = "no material is set";
     return false;
   }
   BuiltMaterial& mat = *s_->material;
   int w = std::max(1, opt.width), h = std::max(1, opt.height);
-  int samples = std::max(1, opt.samples);
-  Framebuffer msfbo = make_framebuffer(), fbo = make_framebuffer();
-  Renderbuffer color = make_renderbuffer(), depth = make_renderbuffer(), resolved = make_renderbuffer();
-  glNamedRenderbufferStorageMultisample(color.id(), samples, GL_RGBA32F, w, h);
-  glNamedRenderbufferStorageMultisample(depth.id(), samples, GL_DEPTH_COMPONENT24, w, h);
-  glNamedRenderbufferStorage(resolved.id(), GL_RGBA32F, w, h);
-  glNamedFramebufferRenderbuffer(msfbo.id(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color.id());
-  glNamedFramebufferRenderbuffer(msfbo.id(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth.id());
-  glNamedFramebufferRenderbuffer(fbo.id(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolved.id());
-  if (glCheckNamedFramebufferStatus(msfbo.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE ||
-      glCheckNamedFramebufferStatus(fbo.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-    if (error) *error = "the offscreen framebuffer is incomplete (" + std::to_string(w) + "x" + std::to_string(h) + ")";
-    return false;
-  }
   std::optional<GpuMesh> custom;
   if (opt.custom_mesh) custom = GpuMesh::upload(*opt.custom_mesh);
   auto mit = s_->meshes.find(opt.mesh);
   if (!custom && mit == s_->meshes.end()) mit = s_->meshes.emplace(opt.mesh, GpuMesh::upload(make_mesh(opt.mesh))).first;
   const GpuMesh& mesh = custom ? *custom : mit->second;
 
-  glBindFramebuffer(GL_FRAMEBUFFER, msfbo.id());
   glViewport(0, 0, w, h);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
@@ -247,9 +264,9 @@ bool Renderer::render(const RenderOptions& opt, Image* out, std::string* error) 
   GLuint prog = mat.program.id();
   glUseProgram(prog);
   glm::mat4 model(1.0f);
-  glm::mat4 vp = opt.camera.projection(float(w) / float(h)) * opt.camera.view();
+  glm::mat4 vp = opt.view_proj ? *opt.view_proj : opt.camera.projection(float(w) / float(h)) * opt.camera.view();
   glm::mat3 nmat = glm::transpose(glm::inverse(glm::mat3(model)));
-  glm::vec3 eye = opt.camera.eye();
+  glm::vec3 eye = opt.eye ? *opt.eye : opt.camera.eye();
   glm::vec3 light = glm::normalize(opt.light_dir);
   auto loc = [&](const char* n) {
     auto it = mat.locations.find(n);
@@ -263,12 +280,22 @@ bool Renderer::render(const RenderOptions& opt, Image* out, std::string* error) 
   mat.bind_textures();
   mesh.draw();
   glUseProgram(0);
+  return true;
+}
 
-  glBlitNamedFramebuffer(msfbo.id(), fbo.id(), 0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo.id());
-  Image img(w, h, 4);
+bool Renderer::render(const RenderOptions& opt, Image* out, std::string* error) {
+  Target t;
+  if (!t.make(opt.width, opt.height, std::max(1, opt.samples), error)) return false;
+  glBindFramebuffer(GL_FRAMEBUFFER, t.msfbo.id());
+  if (!draw(opt, error)) {
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    return false;
+  }
+  glBlitNamedFramebuffer(t.msfbo.id(), t.fbo.id(), 0, 0, t.w, t.h, 0, 0, t.w, t.h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, t.fbo.id());
+  Image img(t.w, t.h, 4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, img.pixels.data());
+  glReadPixels(0, 0, t.w, t.h, GL_RGBA, GL_FLOAT, img.pixels.data());
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   std::string err = errors();
   if (!err.empty()) {
@@ -279,9 +306,43 @@ bool Renderer::render(const RenderOptions& opt, Image* out, std::string* error) 
   return true;
 }
 
+bool Renderer::time_frames(const RenderOptions& opt, int warmup, int frames, bool software, double* median_ms,
+                           std::string* error) {
+  Target t;
+  if (!t.make(opt.width, opt.height, std::max(1, opt.samples), error)) return false;
+  glBindFramebuffer(GL_FRAMEBUFFER, t.msfbo.id());
+  std::vector<double> times;
+  TimerQuery q;
+  for (int i = 0; i < warmup + std::max(1, frames); ++i) {
+    double ms = 0;
+    if (software) {
+      glFinish();
+      auto t0 = std::chrono::steady_clock::now();
+      if (!draw(opt, error)) return false;
+      glFinish();
+      ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    } else {
+      q.begin();
+      if (!draw(opt, error)) return false;
+      q.end();
+      ms = q.milliseconds();
+    }
+    if (i >= warmup) times.push_back(ms);
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  std::sort(times.begin(), times.end());
+  *median_ms = times[times.size() / 2];
+  std::string err = errors();
+  if (!err.empty()) {
+    if (error) *error = "OpenGL reported errors while timing: " + err;
+    return false;
+  }
+  return true;
+}
+
 Tracer::Tracer(ImageLoader loader) : loader_(std::move(loader)) {}
 
-bool Tracer::set_stage(const Graph& g, int node, const std::string& file, std::string* error) {
+bool Tracer::set_stage(const Graph& g, int node, const std::string& file, std::string* error, bool check_textures) {
   Graph copy = g;
   if (Node* n = copy.find(node)) {
     n->params["depth_offset"] = Value::b(false);
@@ -290,6 +351,7 @@ bool Tracer::set_stage(const Graph& g, int node, const std::string& file, std::s
   }
   CodegenOptions opt;
   opt.trace_node = node;
+  opt.check_textures = check_textures;
   BuiltMaterial built;
   if (!build_material(copy, file, opt, loader_, cache_, &built, error)) return false;
   built_ = std::move(built);

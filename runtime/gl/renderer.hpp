@@ -37,6 +37,8 @@ struct RenderOptions {
   int width = 1024, height = 768;
   MeshKind mesh = MeshKind::Plane;
   const Mesh* custom_mesh = nullptr;  // drawn instead of `mesh` when set (tests of degenerate frames)
+  std::optional<glm::mat4> view_proj;  // replaces the camera's (the benchmark's screen-filling plane)
+  std::optional<glm::vec3> eye;        // replaces the camera's position
   Camera camera;
   glm::vec3 light_dir = glm::normalize(glm::vec3(-0.55f, -0.45f, 0.7f));  // toward the light, world space
   int samples = 4;                                                       // MSAA
@@ -80,14 +82,19 @@ class Renderer {
   ~Renderer();
   // Generates GLSL 4.50, checks it with glslang, compiles and links it, loads its textures. On failure
   // the previous material stays and *error says why (with the node, for shader errors).
-  bool set_material(const Graph& g, const std::string& file, std::string* error);
+  bool set_material(const Graph& g, const std::string& file, std::string* error, const CodegenOptions& options = {});
   // Updates one live parameter's uniform, without regenerating code.
   void set_param(int node, const std::string& param, const Value& v);
   // Renders into an RGBA float image, premultiplied, alpha 0 where the mesh does not cover.
   bool render(const RenderOptions& opt, Image* out, std::string* error);
   const GeneratedShader* shader() const;
+  // Draws `frames` frames after `warmup` into one offscreen target and returns the median GPU time per
+  // frame in ms: timer queries on real GPUs, glFinish and a steady clock on software renderers (whose timer
+  // queries are not trustworthy).
+  bool time_frames(const RenderOptions& opt, int warmup, int frames, bool software, double* median_ms, std::string* error);
 
  private:
+  bool draw(const RenderOptions& opt, std::string* error);
   struct State;
   std::unique_ptr<State> s_;
 };
@@ -99,7 +106,7 @@ class Renderer {
 class Tracer {
  public:
   explicit Tracer(ImageLoader loader);
-  bool set_stage(const Graph& g, int node, const std::string& file, std::string* error);
+  bool set_stage(const Graph& g, int node, const std::string& file, std::string* error, bool check_textures = true);
   void set_param(int node, const std::string& param, const Value& v) { built_.set_param(node, param, v); }
   // out: N x N x 4 floats (u, v, d, fetches).
   bool run(int n, const glm::vec3& view, Image* out, std::string* error, glm::vec2 uv_offset = glm::vec2(0.0f));

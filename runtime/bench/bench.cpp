@@ -1,0 +1,421 @@
+#include "bench/bench.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "core/atomic_file.hpp"
+#include "core/registry.hpp"
+#include "gl/renderer.hpp"
+
+namespace relief::bench {
+
+namespace fs = std::filesystem;
+
+std::string Setting::label() const {
+  std::string s = method;
+  for (const auto& [k, v] : params) {
+    char buf[64];
+    if (v.kind == ParamKind::Int) std::snprintf(buf, sizeof buf, " %s=%d", k.c_str(), int(v.num[0]));
+    else if (v.kind == ParamKind::Enum) std::snprintf(buf, sizeof buf, " %s=%s", k.c_str(), v.str.c_str());
+    else std::snprintf(buf, sizeof buf, " %s=%g", k.c_str(), v.num[0]);
+    s += buf;
+  }
+  return s;
+}
+
+Options quick_options() {
+  Options o;
+  o.quick = true;
+  o.grid = 48;
+  o.width = 320;
+  o.height = 180;
+  o.warmup = 2;
+  o.frames = 5;
+  return o;
+}
+
+std::vector<Setting> default_settings(bool quick) {
+  auto steps = [](const char* m, int lo, int hi) {
+    return Setting{m, {{"min_steps", Value::i(lo)}, {"max_steps", Value::i(hi)}}};
+  };
+  std::vector<Setting> s = {{"parallax", {}}, {"parallax_offset_limited", {}}, {"parallax_slope", {}}};
+  if (quick) {
+    s.push_back({"parallax_iterative", {{"iterations", Value::i(4)}}});
+    for (const char* m : {"linear", "pom"}) {
+      s.push_back(steps(m, 8, 32));
+      s.push_back(steps(m, 32, 128));
+    }
+    s.push_back({"relief", {{"min_steps", Value::i(8)}, {"max_steps", Value::i(32)}, {"refine_steps", Value::i(6)}}});
+    s.push_back({"binary", {{"refine_steps", Value::i(8)}}});
+    s.push_back({"secant", {{"refine_steps", Value::i(5)}}});
+    return s;
+  }
+  for (int k : {2, 4, 8}) s.push_back({"parallax_iterative", {{"iterations", Value::i(k)}}});
+  for (const char* m : {"linear", "pom"})
+    for (auto [lo, hi] : {std::pair{4, 8}, {8, 32}, {16, 64}, {32, 128}}) s.push_back(steps(m, lo, hi));
+  for (auto [lo, hi] : {std::pair{8, 32}, {16, 64}})
+    s.push_back({"relief", {{"min_steps", Value::i(lo)}, {"max_steps", Value::i(hi)}, {"refine_steps", Value::i(6)}}});
+  for (int k : {8, 16}) s.push_back({"binary", {{"refine_steps", Value::i(k)}}});
+  for (int k : {5, 10}) s.push_back({"secant", {{"refine_steps", Value::i(k)}}});
+  return s;
+}
+
+std::string angle_band(double angle) {
+  if (angle <= 30) return "0-30 deg";
+  if (angle <= 60) return "60 deg";
+  return "80-89 deg";
+}
+
+namespace {
+
+double percentile(std::vector<double>& v, double p) {
+  if (v.empty()) return 0;
+  size_t k = std::min(v.size() - 1, size_t(std::ceil(p * v.size())) - (p > 0 ? 1 : 0));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+glm::dvec3 view_vector(double theta, double phi) {
+  double t = theta * M_PI / 180, p = phi * M_PI / 180;
+  return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
+}
+
+// texture -> height -> stage -> normal from height -> shade -> output; ids are fixed so traces can name them.
+constexpr int kHeightNode = 2, kStageNode = 3;
+Graph bench_graph(const Setting& s, const std::string& map, double depth) {
+  Graph g;
+  auto node = [&](int id, const std::string& type, std::map<std::string, Value> params = {}) {
+    Node n;
+    n.id = id;
+    n.type = type;
+    n.params = std::move(params);
+    g.nodes.push_back(n);
+  };
+  node(1, "texture", {{"file", Value::tex("mem-" + map)}});
+  node(kHeightNode, "height");
+  std::map<std::string, Value> p = s.params;
+  p["depth"] = Value::f(depth);
+  node(kStageNode, s.method, p);
+  node(4, "normal_from_height", {{"depth", Value::f(depth)}});
+  node(5, "shade");
+  node(6, "output");
+  g.links = {{{1, "tex"}, {kHeightNode, "map"}}, {{kHeightNode, "field"}, {kStageNode, "field"}},
+             {{kHeightNode, "field"}, {4, "field"}}, {{kStageNode, "uv"}, {4, "uv"}},
+             {{4, "normal"}, {5, "normal"}}, {{5, "color"}, {6, "color"}}};
+  return g;
+}
+
+Graph floor_graph() {
+  Graph g;
+  Node shade, out;
+  shade.id = 1;
+  shade.type = "shade";
+  out.id = 2;
+  out.type = "output";
+  g.nodes = {shade, out};
+  g.links = {{{1, "color"}, {2, "color"}}};
+  return g;
+}
+
+// A plane that fills the frame: positions span clip space, uv density one texel per pixel, the eye far
+// along V so that every pixel sees the same tangent-space view vector.
+Mesh screen_plane(int width, int height, const Image& tex) {
+  Mesh m;
+  float su = float(width) / std::max(1, tex.width), sv = float(height) / std::max(1, tex.height);
+  const glm::vec2 corners[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  for (auto c : corners) {
+    Vertex v;
+    v.position = {c.x * 2 - 1, c.y * 2 - 1, 0};
+    v.normal = {0, 0, 1};
+    v.uv = {c.x * su, c.y * sv};
+    v.tangent = {1, 0, 0, 1};
+    m.vertices.push_back(v);
+  }
+  m.indices = {0, 1, 2, 0, 2, 3};
+  return m;
+}
+
+}  // namespace
+
+Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const HeightSampler& h, glm::dvec3 V, double depth) {
+  Metrics m;
+  int n = gpu.width;
+  std::vector<double> err;
+  err.reserve(size_t(n) * n);
+  double fetches = 0;
+  int wrong = 0, miss = 0, bad = 0;
+  glm::dvec2 size(h.image->width, h.image->height);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const ExactHit& e = exact[size_t(j) * n + i];
+      glm::dvec2 uv(gpu.at(i, j, 0), gpu.at(i, j, 1));
+      double d = gpu.at(i, j, 2);
+      fetches += gpu.at(i, j, 3);
+      if (!std::isfinite(uv.x) || !std::isfinite(uv.y) || !std::isfinite(d)) {
+        ++bad;
+        continue;
+      }
+      double texels = glm::length((uv - e.uv) * size);
+      err.push_back(texels);
+      glm::dvec2 uv0((i + 0.5) / n, (j + 0.5) / n);
+      if (d >= 1.0 - 1e-6 && e.d < 1.0 - 1e-3 && texels > 1.0) ++miss;
+      else if (d > e.d && texels > 1.0 && rises_above(h, uv0, V, depth, e.d, d)) ++wrong;
+    }
+  double total = double(n) * n;
+  m.non_finite = bad / total;
+  m.wrong_surface = wrong / total;
+  m.no_hit = miss / total;
+  m.fetches = fetches / total;
+  if (!err.empty()) {
+    double sum = 0;
+    for (double x : err) sum += x;
+    m.mean = sum / err.size();
+    m.max = *std::max_element(err.begin(), err.end());
+    m.p95 = percentile(err, 0.95);
+    m.p99 = percentile(err, 0.99);
+  }
+  return m;
+}
+
+bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vector<Setting>& settings,
+         std::vector<Case>* out, std::string* error, const std::function<void(const std::string&)>& progress) {
+  auto loader = [&](const fs::path& p, std::string* err) -> std::optional<Image> {
+    std::string name = p.filename().string();
+    for (const auto& m : maps)
+      if (name == "mem-" + m.name) return m.image;
+    if (err) *err = "no such height map in the benchmark: " + name;
+    return std::nullopt;
+  };
+  CodegenOptions no_files;
+  no_files.check_textures = false;
+  gl::Renderer renderer(loader);
+  gl::Tracer tracer(loader);
+  for (const auto& map : maps) {
+    Mesh plane = screen_plane(opt.width, opt.height, map.image);
+    // Exact hits per angle, shared by every setting on this map.
+    std::map<double, std::vector<ExactHit>> exact;
+    HeightSampler h;
+    h.image = &map.image;
+    for (double a : opt.angles) exact[a] = exact_grid(h, opt.grid, view_vector(a, opt.azimuth), opt.depth);
+    // The floor pass for each angle, timed in this run.
+    std::map<double, double> floor_ms;
+    if (!renderer.set_material(floor_graph(), "floor", error, no_files)) return false;
+    for (double a : opt.angles) {
+      gl::RenderOptions ro;
+      ro.width = opt.width;
+      ro.height = opt.height;
+      ro.samples = 1;
+      ro.custom_mesh = &plane;
+      ro.view_proj = glm::mat4(1.0f);
+      ro.eye = glm::vec3(view_vector(a, opt.azimuth) * 1e4);
+      if (!renderer.time_frames(ro, opt.warmup, opt.frames, opt.software, &floor_ms[a], error)) return false;
+    }
+    for (const auto& s : settings) {
+      Graph g = bench_graph(s, map.name, opt.depth);
+      std::string file = "bench:" + s.label();
+      if (!renderer.set_material(g, file, error, no_files)) return false;
+      if (!tracer.set_stage(g, kStageNode, file, error, false)) return false;
+      for (double a : opt.angles) {
+        glm::dvec3 V = view_vector(a, opt.azimuth);
+        Image hits;
+        if (!tracer.run(opt.grid, glm::vec3(V), &hits, error)) return false;
+        Case c;
+        c.setting = s;
+        c.map = map.name;
+        c.angle = a;
+        c.metrics = compare(hits, exact[a], h, V, opt.depth);
+        gl::RenderOptions ro;
+        ro.width = opt.width;
+        ro.height = opt.height;
+        ro.samples = 1;
+        ro.custom_mesh = &plane;
+        ro.view_proj = glm::mat4(1.0f);
+        ro.eye = glm::vec3(V * 1e4);
+        if (!renderer.time_frames(ro, opt.warmup, opt.frames, opt.software, &c.ms, error)) return false;
+        c.floor_ms = floor_ms[a];
+        if (progress) {
+          char line[256];
+          std::snprintf(line, sizeof line, "%-44s %-8s %4.0f deg: p95 %8.3f texels, %5.1f fetches, %6.3f ms (%.2fx floor)",
+                        s.label().c_str(), map.name.c_str(), a, c.metrics.p95, c.metrics.fetches, c.ms, c.cost());
+          progress(line);
+        }
+        out->push_back(c);
+      }
+    }
+  }
+  return true;
+}
+
+std::vector<Summary> summarize(const std::vector<Case>& cases) {
+  std::vector<Summary> out;
+  std::map<std::pair<std::string, std::string>, std::vector<const Case*>> groups;
+  std::vector<std::string> order;
+  for (const auto& c : cases) {
+    auto key = std::make_pair(angle_band(c.angle), c.setting.label());
+    if (!groups.count(key)) order.push_back(key.first + "\n" + key.second);
+    groups[key].push_back(&c);
+  }
+  for (const auto& [key, list] : groups) {
+    Summary s;
+    s.band = key.first;
+    s.setting = list.front()->setting;
+    for (const Case* c : list) {
+      s.cost += c->cost();
+      s.p95 += c->metrics.p95;
+      s.mean += c->metrics.mean;
+      s.wrong_surface += c->metrics.wrong_surface;
+      s.fetches += c->metrics.fetches;
+    }
+    double n = double(list.size());
+    s.cost /= n;
+    s.p95 /= n;
+    s.mean /= n;
+    s.wrong_surface /= n;
+    s.fetches /= n;
+    out.push_back(s);
+  }
+  for (auto& a : out) {
+    a.pareto = true;
+    for (const auto& b : out)
+      if (&a != &b && b.band == a.band && b.cost <= a.cost && b.p95 <= a.p95 && (b.cost < a.cost || b.p95 < a.p95))
+        a.pareto = false;
+  }
+  std::sort(out.begin(), out.end(), [](const Summary& a, const Summary& b) {
+    return a.band != b.band ? a.band < b.band : a.cost < b.cost;
+  });
+  return out;
+}
+
+bool write_results(const fs::path& dir, const std::vector<Case>& cases, const Provenance& p, std::string* error) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  std::ostringstream csv;
+  csv << "method,setting,map,angle,band,mean,p95,p99,max,wrong_surface,no_hit,non_finite,fetches,ms,floor_ms,cost\n";
+  nlohmann::ordered_json js = {{"command", p.command}, {"device", p.device}, {"date", p.date}};
+  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+  for (const auto& c : cases) {
+    const Metrics& m = c.metrics;
+    char line[512];
+    std::snprintf(line, sizeof line, "%s,\"%s\",%s,%g,%s,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.5g,%.4g,%.5g,%.5g,%.4g\n",
+                  c.setting.method.c_str(), c.setting.label().c_str(), c.map.c_str(), c.angle, angle_band(c.angle).c_str(),
+                  m.mean, m.p95, m.p99, m.max, m.wrong_surface, m.no_hit, m.non_finite, m.fetches, c.ms, c.floor_ms, c.cost());
+    csv << line;
+    rows.push_back({{"method", c.setting.method}, {"setting", c.setting.label()}, {"map", c.map}, {"angle", c.angle},
+                    {"mean", m.mean}, {"p95", m.p95}, {"p99", m.p99}, {"max", m.max}, {"wrong_surface", m.wrong_surface},
+                    {"no_hit", m.no_hit}, {"non_finite", m.non_finite}, {"fetches", m.fetches}, {"ms", c.ms},
+                    {"floor_ms", c.floor_ms}, {"cost", c.cost()}});
+  }
+  js["cases"] = rows;
+  std::vector<Summary> sum = summarize(cases);
+  nlohmann::ordered_json pareto = nlohmann::ordered_json::array();
+  std::ostringstream md;
+  md << "Command: `" << p.command << "`  \nDevice: " << p.device << "  \nDate: " << p.date << "\n\n";
+  md << "Cost is the frame time of the material's full shader on a plane filling the frame, divided by a floor pass "
+        "(shading only) timed in the same run; error is the hit-uv distance to the exact intersection, in texels.\n\n";
+  std::string band;
+  for (const auto& s : sum) {
+    if (s.band != band) {
+      band = s.band;
+      md << "\n### " << band << " (mean over maps and angles)\n\n| setting | cost (x floor) | fetches | mean err | p95 err | "
+            "hidden surface | Pareto |\n|---|---|---|---|---|---|---|\n";
+    }
+    char line[512];
+    std::snprintf(line, sizeof line, "| %s | %.2f | %.1f | %.3f | %.3f | %.1f%% | %s |\n", s.setting.label().c_str(), s.cost,
+                  s.fetches, s.mean, s.p95, 100 * s.wrong_surface, s.pareto ? "**yes**" : "");
+    md << line;
+    if (s.pareto) pareto.push_back({{"band", s.band}, {"setting", s.setting.label()}, {"cost", s.cost}, {"p95", s.p95}});
+  }
+  js["pareto"] = pareto;
+  md << "\n### Every case\n\n| setting | map | angle | mean | p95 | p99 | max | hidden | no hit | non-finite | fetches | ms | floor ms | cost |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& c : cases) {
+    const Metrics& m = c.metrics;
+    char line[512];
+    std::snprintf(line, sizeof line, "| %s | %s | %g | %.3f | %.3f | %.3f | %.3f | %.1f%% | %.1f%% | %.1f%% | %.1f | %.3f | %.3f | %.2f |\n",
+                  c.setting.label().c_str(), c.map.c_str(), c.angle, m.mean, m.p95, m.p99, m.max, 100 * m.wrong_surface,
+                  100 * m.no_hit, 100 * m.non_finite, m.fetches, c.ms, c.floor_ms, c.cost());
+    md << line;
+  }
+  return write_file_atomic(dir / "results.csv", csv.str(), error) &&
+         write_file_atomic(dir / "results.json", js.dump(2) + "\n", error) &&
+         write_file_atomic(dir / "results.md", md.str(), error);
+}
+
+bool plot(const fs::path& dir, std::string* error) {
+  // Summaries per band from the CSV (so a plot can be made from results copied off another machine).
+  std::ifstream in(dir / "results.csv");
+  if (!in) {
+    if (error) *error = (dir / "results.csv").string() + ": cannot read";
+    return false;
+  }
+  std::vector<Case> cases;
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    // method,"setting",map,angle,band,mean,p95,p99,max,wrong,no_hit,non_finite,fetches,ms,floor_ms,cost
+    auto q1 = line.find('"'), q2 = line.find('"', q1 + 1);
+    if (q1 == std::string::npos || q2 == std::string::npos) continue;
+    Case c;
+    c.setting.method = line.substr(0, line.find(','));
+    std::string label = line.substr(q1 + 1, q2 - q1 - 1);
+    std::istringstream rest(line.substr(q2 + 2));
+    std::vector<std::string> f;
+    for (std::string x; std::getline(rest, x, ',');) f.push_back(x);
+    if (f.size() < 14) continue;
+    c.map = f[0];
+    c.angle = std::atof(f[1].c_str());
+    c.metrics.mean = std::atof(f[3].c_str());
+    c.metrics.p95 = std::atof(f[4].c_str());
+    c.metrics.wrong_surface = std::atof(f[7].c_str());
+    c.metrics.fetches = std::atof(f[10].c_str());
+    c.ms = std::atof(f[11].c_str());
+    c.floor_ms = std::atof(f[12].c_str());
+    // The label carries the parameters; keep it as the identity of the setting.
+    c.setting.params.clear();
+    c.setting.method = label;
+    cases.push_back(c);
+  }
+  std::vector<Summary> sum = summarize(cases);
+  std::vector<std::string> bands = {"0-30 deg", "60 deg", "80-89 deg"};
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size 1800,640 font ',10'\nset output '" << (dir / "pareto.png").string() << "'\n"
+     << "set multiplot layout 1,3 title 'Relief: error vs cost per angle band (Pareto front in red)'\n"
+     << "set logscale y\nset xlabel 'cost (frame time / floor pass)'\nset ylabel 'p95 hit error (texels)'\n"
+     << "set grid\nset key off\n";
+  for (size_t b = 0; b < bands.size(); ++b) {
+    std::string all = (dir / ("band" + std::to_string(b) + ".dat")).string();
+    std::string front = (dir / ("band" + std::to_string(b) + "_front.dat")).string();
+    std::ofstream fa(all), ff(front);
+    int count = 0;
+    for (const auto& s : sum) {
+      if (s.band != bands[b]) continue;
+      std::string name = s.setting.method;
+      std::replace(name.begin(), name.end(), ' ', '_');
+      fa << s.cost << " " << std::max(s.p95, 1e-3) << " " << name << "\n";
+      if (s.pareto) ff << s.cost << " " << std::max(s.p95, 1e-3) << " " << name << "\n";
+      ++count;
+    }
+    if (!count) fa << "1 1 none\n";
+    gp << "set title '" << bands[b] << "'\nplot '" << all << "' using 1:2 with points pt 7 ps 1 lc rgb '#4060a0', '"
+       << front << "' using 1:2 with linespoints pt 7 ps 1.3 lw 2 lc rgb '#c03030', '" << front
+       << "' using 1:2:3 with labels offset 0,1 font ',8' noenhanced\n";
+  }
+  gp << "unset multiplot\n";
+  std::string script = (dir / "pareto.gnuplot").string();
+  std::ofstream(script) << gp.str();
+  std::string cmd = "gnuplot '" + script + "' 2>&1";
+  int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    if (error) *error = "gnuplot failed (exit " + std::to_string(rc) + "); is gnuplot installed (apt-get install gnuplot-nox)?";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace relief::bench

@@ -1,0 +1,85 @@
+// Measuring the speed/accuracy trade: every method's error against the exact ground truth and its cost,
+// per (method, parameters, height map, view angle). Links the core and GL only (no image files), so the
+// same code runs here and on the GPU machine.
+#pragma once
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/ground_truth.hpp"
+#include "core/image.hpp"
+#include "core/types.hpp"
+
+namespace relief::bench {
+
+struct Metrics {
+  double mean = 0, p95 = 0, p99 = 0, max = 0;  // hit-uv error in texels
+  double wrong_surface = 0;  // fraction of entry points whose hit lies on a hidden (non-first) surface
+  double no_hit = 0;         // fraction that ran to the floor without finding the first surface
+  double non_finite = 0;     // fraction with a NaN or Inf in the result
+  double fetches = 0;        // mean height fetches per pixel, counted by the shader
+};
+
+// gpu: N x N x 4 (u, v, d, fetches) from the Tracer; exact: exact_grid for the same rays.
+Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const HeightSampler& h, glm::dvec3 V, double depth);
+
+struct Setting {
+  std::string method;
+  std::map<std::string, Value> params;
+  std::string label() const;  // "pom min_steps=8 max_steps=32"
+};
+
+struct HeightMap {
+  std::string name;
+  Image image;
+};
+
+struct Options {
+  bool quick = false;
+  int grid = 128;                    // entry points per side for the error
+  int width = 1920, height = 1080;   // the cost frame
+  int warmup = 10, frames = 50;
+  std::vector<double> angles = {0, 30, 60, 80, 85, 89};
+  double azimuth = 30;
+  double depth = 0.05;
+  bool software = false;             // time with glFinish + clock (llvmpipe)
+};
+Options quick_options();
+
+struct Case {
+  Setting setting;
+  std::string map;
+  double angle = 0;
+  Metrics metrics;
+  double ms = 0, floor_ms = 0;  // frame time of the material, and of the floor pass in the same run
+  double cost() const { return floor_ms > 0 ? ms / floor_ms : 0; }
+};
+
+std::vector<Setting> default_settings(bool quick);
+
+// Runs the sweep on the current GL context. `progress` gets one line per case.
+bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vector<Setting>& settings,
+         std::vector<Case>* out, std::string* error, const std::function<void(const std::string&)>& progress = {});
+
+// Angle bands for the Pareto fronts.
+std::string angle_band(double angle);
+// Pareto-optimal cases (lowest p95 error for their cost) per angle band, on cases averaged over the maps.
+struct Summary {
+  std::string band;
+  Setting setting;
+  double cost = 0, p95 = 0, mean = 0, wrong_surface = 0, fetches = 0;
+  bool pareto = false;
+};
+std::vector<Summary> summarize(const std::vector<Case>& cases);
+
+struct Provenance {
+  std::string command, device, date;
+};
+bool write_results(const std::filesystem::path& dir, const std::vector<Case>& cases, const Provenance& p,
+                   std::string* error);  // results.csv, results.json, results.md
+// Runs gnuplot on dir/results.csv to make dir/pareto.png (one panel per angle band). False if gnuplot fails.
+bool plot(const std::filesystem::path& dir, std::string* error);
+
+}  // namespace relief::bench
