@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "core/ground_truth.hpp"
 #include "core/reference.hpp"
 #include "gl/context.hpp"
 #include "gl/renderer.hpp"
@@ -206,4 +207,71 @@ TEST_F(Stages, GrazingRendersOfEveryStageAreFinite) {
         EXPECT_GT(covered, 0) << id;
       }
     }
+}
+
+TEST_F(Stages, ErrorsStayWithinEachMethodsDocumentedBound) {
+  // The bounds of docs/STAGES.md, against the exact intersection:
+  //  - on flat maps (all 0, all 1, constant, 1x1): parallax, slope, iterative, pom and secant are exact
+  //    (0.05 texel); linear is within one step, relief within a step / 2^refine, binary within the ray's
+  //    length / 2^refine; offset-limited is off by exactly (1 - h) depth |V.xy| (1/V.z - 1);
+  //  - on a non-flat 317x193 map, linear, pom and relief stay within one linear step along the ray (in
+  //    texels) plus 0.05 wherever they did not land on a hidden surface.
+  Image npot(317, 193, 1);
+  for (int y = 0; y < 193; ++y)
+    for (int x = 0; x < 317; ++x) npot.at(x, y, 0) = 0.5f + 0.4f * std::sin(x * 0.05f) * std::cos(y * 0.07f);
+  struct Map { const char* name; Image img; bool flat; };
+  Map maps[] = {{"all0", constant(16, 16, 0.0f), true}, {"all1", constant(16, 16, 1.0f), true},
+                {"half", constant(24, 9, 0.5f), true}, {"1x1", constant(1, 1, 0.3f), true}, {"317x193", npot, false}};
+  const int n = 24;
+  for (const auto& m : maps) {
+    fs::path p = temp_exr(std::string("bound-") + m.name, m.img);
+    HeightSampler H;
+    H.image = &m.img;
+    for (const auto& id : test::kParallaxStages) {
+      bool searched = id == "linear" || id == "pom" || id == "relief";
+      if (!m.flat && !searched) continue;
+      for (double depth : {0.05, 0.2}) {
+        StageGraph sg = stage_graph(id, p, {{"depth", Value::f(depth)}});
+        gl::Tracer tracer(load);
+        std::string err;
+        ASSERT_TRUE(tracer.set_stage(sg.g, sg.stage, "test", &err)) << err;
+        for (float theta : {0.0f, 45.0f, 80.0f, 89.0f, 89.9f}) {
+          glm::vec3 V = view_vector(theta, 35.0f);
+          Image out;
+          ASSERT_TRUE(tracer.run(n, V, &out, &err));
+          auto exact = exact_grid(H, n, glm::dvec3(V), depth);
+          float vz = std::max(V.z, 1e-4f);
+          int steps = int(32 + (8 - 32) * std::clamp(V.z, 0.0f, 1.0f) + 0.5f);  // the default min/max steps
+          double step_texels = glm::length(glm::dvec2(V.x, V.y) * depth / double(vz) / double(steps) *
+                                           glm::dvec2(m.img.width, m.img.height));
+          for (int k = 0; k < n * n; ++k) {
+            glm::dvec2 uv(out.pixels[k * 4], out.pixels[k * 4 + 1]);
+            const ExactHit& e = exact[k];
+            double texels = glm::length((uv - e.uv) * glm::dvec2(m.img.width, m.img.height));
+            glm::dvec2 uv0((k % n + 0.5) / n, (k / n + 0.5) / n);
+            if (m.flat) {
+              // Precision of float uvs far along a grazing ray: relative 1e-5 of the distance travelled.
+              double slack = 1e-5 * glm::length((uv0 - e.uv) * glm::dvec2(m.img.width, m.img.height));
+              double ray_texels = step_texels * steps;
+              double bound = 0.05 + slack;
+              if (id == "linear") bound += step_texels;             // the first sample below: one step
+              if (id == "relief") bound += step_texels / 64.0;      // one step halved 6 times
+              if (id == "binary") bound += ray_texels / 256.0;      // the whole ray halved 8 times
+              if (id == "parallax_offset_limited") {
+                // By design it drops the 1/V.z: its error on a flat floor at height h is exactly
+                // (1 - h) * depth * |V.xy| * (1/V.z - 1).
+                double h = m.img.pixels[0];
+                bound += (1 - h) * depth * glm::length(glm::dvec2(V.x, V.y) * glm::dvec2(m.img.width, m.img.height)) *
+                         (1.0 / vz - 1.0);
+              }
+              ASSERT_LE(texels, bound) << id << " on " << m.name << " at " << theta << " depth " << depth;
+            } else if (!rises_above(H, uv0, glm::dvec3(V), depth, e.d, out.pixels[k * 4 + 2])) {
+              ASSERT_LE(texels, step_texels + 0.05) << id << " at " << theta << " depth " << depth;
+            }
+          }
+        }
+      }
+    }
+    fs::remove(p);
+  }
 }
