@@ -34,6 +34,11 @@ add_custom_command(OUTPUT ${RELIEF_EMBED_HEADER}
 add_custom_target(relief_embed DEPENDS ${RELIEF_EMBED_HEADER})
 add_dependencies(relief_core relief_embed)
 
+# Bakers (max pyramid, ...) and their on-disk cache: core and threads.
+add_library(relief_bake STATIC bake/bake.cpp)
+target_include_directories(relief_bake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(relief_bake PUBLIC relief_core Threads::Threads)
+
 # GL: RAII objects, headless EGL context, renderer. Links only the core, EGL and OpenGL.
 add_library(relief_gl STATIC
   gl/gl.cpp
@@ -42,7 +47,7 @@ add_library(relief_gl STATIC
 )
 target_include_directories(relief_gl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(relief_gl PUBLIC GL_GLEXT_PROTOTYPES)
-target_link_libraries(relief_gl PUBLIC relief_core OpenGL::OpenGL OpenGL::EGL)
+target_link_libraries(relief_gl PUBLIC relief_core relief_bake OpenGL::OpenGL OpenGL::EGL)
 
 # Benchmarks: ground truth comparisons and frame timings. Core and GL only, so the GPU machine can run it.
 add_library(relief_bench STATIC bench/bench.cpp)
@@ -55,7 +60,7 @@ target_include_directories(relief_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(relief_io PUBLIC relief_core PRIVATE PkgConfig::OIIO)
 
 # The command-line tool: a thin front end over the libraries.
-add_executable(relief cli/main.cpp cli/commands.cpp cli/trace_bench.cpp)
+add_executable(relief cli/main.cpp cli/commands.cpp cli/trace_bench.cpp cli/bake_cmd.cpp)
 target_link_libraries(relief PRIVATE relief_gl relief_io relief_bench)
 
 # The benchmark for the GPU machine: core, GL and the benchmark, no image library; statically linked C++

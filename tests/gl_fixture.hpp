@@ -2,6 +2,10 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include "gl/context.hpp"
@@ -11,6 +15,9 @@ namespace relief::test {
 class GLTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
+    // Bakes go to a private cache, so tests neither read nor fill the user's.
+    static const std::string cache = (std::filesystem::temp_directory_path() / ("relief-test-cache-" + std::to_string(::getpid()))).string();
+    ::setenv("RELIEF_CACHE_DIR", cache.c_str(), 1);
     std::string err;
     ctx_ = gl::HeadlessContext::create(&err).release();
     ASSERT_NE(ctx_, nullptr) << err;

@@ -75,6 +75,7 @@ TEST_F(Stages, GpuMatchesTheCpuReferenceOfTheSameFormula) {
     auto img = load_image(test::texture(map), &err);
     ASSERT_TRUE(img) << err;
     for (const auto& id : test::kParallaxStages) {
+      if (!test::has_cpu_twin(id)) continue;
       StageGraph sg = stage_graph(id, test::texture(map), {{"depth", Value::f(0.05)}});
       gl::Tracer tracer(load);
       ASSERT_TRUE(tracer.set_stage(sg.g, sg.stage, "test", &err)) << id << ": " << err;
@@ -144,7 +145,7 @@ TEST_F(Stages, ExtremesStayFiniteAndBounded) {
         std::string err;
         ASSERT_TRUE(tracer.set_stage(sg.g, sg.stage, "test", &err)) << id << ": " << err;
         for (int c : counts) {
-          for (const char* param : {"min_steps", "max_steps", "refine_steps", "iterations"})
+          for (const char* param : {"min_steps", "max_steps", "refine_steps", "iterations", "max_iterations"})
             tracer.set_param(sg.stage, param, Value::i(c));
           for (const glm::vec3& V : views)
             for (glm::vec2 offset : {glm::vec2(0.0f), glm::vec2(1000.25f, -2000.5f)}) {
@@ -157,7 +158,8 @@ TEST_F(Stages, ExtremesStayFiniteAndBounded) {
                 float d = out.pixels[k * 4 + 2], fetches = out.pixels[k * 4 + 3];
                 ASSERT_GE(d, 0.0f) << id;
                 ASSERT_LE(d, 1.0f) << id;
-                ASSERT_LE(fetches, 5.0f * 257.0f) << id << ": more fetches than the loop caps allow";
+                // The loop caps: 256 steps (5 fetches each at most), 8192 pyramid visits (4 fetches each).
+                ASSERT_LE(fetches, id == "pyramidal" ? 4.0f * 8192.0f + 16.0f : 5.0f * 257.0f) << id;
               }
             }
         }
@@ -228,7 +230,7 @@ TEST_F(Stages, ErrorsStayWithinEachMethodsDocumentedBound) {
     HeightSampler H;
     H.image = &m.img;
     for (const auto& id : test::kParallaxStages) {
-      bool searched = id == "linear" || id == "pom" || id == "relief";
+      bool searched = id == "linear" || id == "pom" || id == "relief" || id == "pyramidal";
       if (!m.flat && !searched) continue;
       for (double depth : {0.05, 0.2}) {
         StageGraph sg = stage_graph(id, p, {{"depth", Value::f(depth)}});
@@ -273,5 +275,39 @@ TEST_F(Stages, ErrorsStayWithinEachMethodsDocumentedBound) {
       }
     }
     fs::remove(p);
+  }
+}
+
+TEST_F(Stages, PyramidalMatchesTheExactIntersection) {
+  // Issue 5's bar: within 0.05 texel of the exact intersection of the bilinear height field for 99% of
+  // entry points, none on a hidden surface, on every shipped height map at 0, 45, 80 and 89 degrees, for
+  // repeat and clamp.
+  const int n = 64;
+  for (const char* map : {"stones_height.png", "smooth_height.png", "spikes_height.png", "steps_height.png",
+                          "noise_height.png", "npot_height.png"}) {
+    std::string err;
+    auto img = load_image(test::texture(map), &err);
+    ASSERT_TRUE(img) << err;
+    for (const char* wrap : {"repeat", "clamp"}) {
+      StageGraph sg = stage_graph("pyramidal", test::texture(map), {{"depth", Value::f(0.05)}}, wrap);
+      gl::Tracer tracer(load);
+      ASSERT_TRUE(tracer.set_stage(sg.g, sg.stage, "test", &err)) << err;
+      HeightSampler H = HeightSampler::from_graph(sg.g, sg.height, &*img);
+      for (float theta : {0.0f, 45.0f, 80.0f, 89.0f}) {
+        glm::vec3 V = view_vector(theta, 30.0f);
+        Image out;
+        ASSERT_TRUE(tracer.run(n, V, &out, &err)) << err;
+        auto exact = exact_grid(H, n, glm::dvec3(V), 0.05);
+        int close = 0, hidden = 0;
+        for (int k = 0; k < n * n; ++k) {
+          glm::dvec2 uv(out.pixels[k * 4], out.pixels[k * 4 + 1]), uv0((k % n + 0.5) / n, (k / n + 0.5) / n);
+          double texels = glm::length((uv - exact[k].uv) * glm::dvec2(img->width, img->height));
+          close += texels <= 0.05;
+          hidden += out.pixels[k * 4 + 2] > exact[k].d && rises_above(H, uv0, glm::dvec3(V), 0.05, exact[k].d, out.pixels[k * 4 + 2]);
+        }
+        EXPECT_GE(close, int(0.99 * n * n)) << map << " " << wrap << " " << theta;
+        EXPECT_EQ(hidden, 0) << map << " " << wrap << " " << theta;
+      }
+    }
   }
 }

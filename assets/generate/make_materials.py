@@ -26,6 +26,10 @@ CATALOGUE = [
     ("steps_pom", "Sharp steps: parallax occlusion mapping with hard self-shadowing and depth offset", "steps", "pom",
      {"depth": 0.08, "min_steps": 16, "max_steps": 64, "self_shadow": "hard", "depth_offset": True},
      "normal_from_height", None),
+    ("spikes_pyramidal", "Thin spikes: pyramidal tracing over a max pyramid, exact against the bilinear surface",
+     "spikes", "pyramidal", {"depth": 0.08, "self_shadow": "soft"}, "normal_from_height", None),
+    ("steps_pyramidal", "Sharp steps: pyramidal tracing, exact, with hard self-shadowing", "steps", "pyramidal",
+     {"depth": 0.08, "self_shadow": "hard"}, "normal_from_height", None),
     ("noise_slope", "Fractal noise: parallax with slope information", "noise", "parallax_slope", {"depth": 0.05},
      "normal_map", None),
 ]
@@ -81,6 +85,7 @@ def material(name, height, stage, params, normal, colour):
 
 # Parameter order must follow the registry's (the canonical form): depth, reference_plane, stage params, options.
 ORDER = ["file", "wrap", "depth", "reference_plane", "iterations", "min_steps", "max_steps", "refine_steps",
+         "max_iterations",
          "tolerance", "self_shadow", "shadow_steps", "shadow_softness", "depth_offset", "silhouette_clip",
          "lod_fade", "base_color", "ambient", "specular", "shininess"]
 

@@ -54,6 +54,7 @@ std::vector<Setting> default_settings(bool quick) {
     s.push_back({"relief", {{"min_steps", Value::i(8)}, {"max_steps", Value::i(32)}, {"refine_steps", Value::i(6)}}});
     s.push_back({"binary", {{"refine_steps", Value::i(8)}}});
     s.push_back({"secant", {{"refine_steps", Value::i(5)}}});
+    s.push_back({"pyramidal", {}});
     return s;
   }
   for (int k : {2, 4, 8}) s.push_back({"parallax_iterative", {{"iterations", Value::i(k)}}});
@@ -63,6 +64,7 @@ std::vector<Setting> default_settings(bool quick) {
     s.push_back({"relief", {{"min_steps", Value::i(lo)}, {"max_steps", Value::i(hi)}, {"refine_steps", Value::i(6)}}});
   for (int k : {8, 16}) s.push_back({"binary", {{"refine_steps", Value::i(k)}}});
   for (int k : {5, 10}) s.push_back({"secant", {{"refine_steps", Value::i(k)}}});
+  s.push_back({"pyramidal", {}});
   return s;
 }
 

@@ -36,5 +36,6 @@ int cmd_graph(const std::vector<std::string>& argv);
 int cmd_methods(const std::vector<std::string>& argv);
 int cmd_trace(const std::vector<std::string>& argv);
 int cmd_bench(const std::vector<std::string>& argv);
+int cmd_bake(const std::vector<std::string>& argv);
 
 }  // namespace relief::cli

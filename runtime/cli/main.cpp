@@ -22,6 +22,7 @@ Commands:
   trace --height IMG --method ID -o hits.exr
                                  run one stage (or the exact ground truth) for a grid of entry points
   bench [--quick] [--out DIR]    sweep methods x parameters x height maps x view angles: error and cost
+  bake MATERIAL                  run every bake the material's stages need; print time, memory, cache path
 
 Global options:
   --shaders DIR   use this copy of shaders/ (default: found beside the executable or the source tree;
@@ -68,6 +69,7 @@ int main(int argc, char** argv) {
   if (cmd == "methods") return relief::cli::cmd_methods(rest);
   if (cmd == "trace") return relief::cli::cmd_trace(rest);
   if (cmd == "bench") return relief::cli::cmd_bench(rest);
+  if (cmd == "bake") return relief::cli::cmd_bake(rest);
   std::fprintf(stderr, "relief: unknown command '%s' (relief --help lists them)\n", cmd.c_str());
   return relief::cli::kUsage;
 }

@@ -91,6 +91,7 @@ class NodeEmitter final : public EmitContext {
   std::string param(const std::string& name) override;
   const Value& value(const std::string& name) const override;
   std::string sampler(PortType type, const std::string& texture_param) override;
+  BakeRef bake(const std::string& kind, const std::string& field_port) override;
   void include_once(const std::string& file) override;
   void include_instance(const std::string& file, const std::map<std::string, std::string>& renames) override;
   std::string local(const std::string& base) const override { return base + "_n" + std::to_string(node_.id); }
@@ -179,6 +180,7 @@ class Generator {
     s.uniforms = scene_uniforms();
     s.uniforms.insert(s.uniforms.end(), uniforms_.begin(), uniforms_.end());
     s.samplers = samplers_;
+    s.bakes = bakes_;
     s.included_files = included_;
     r.shader = std::move(s);
     return r;
@@ -232,6 +234,44 @@ class Generator {
     s.binding = static_cast<int>(samplers_.size());
     samplers_.push_back(s);
     return name;
+  }
+
+  EmitContext::BakeRef bake(const Node& n, const std::string& kind, const std::string& field_port) {
+    // Follow field_port -> height node -> its map -> texture node (the generator walks; stages do not).
+    const Link* l = g_.link_into({n.id, field_port});
+    const Node* h = l ? g_.find(l->from.node) : nullptr;
+    const Link* tl = h && h->type == "height" ? g_.link_into({h->id, "map"}) : nullptr;
+    const Node* tex = tl ? g_.find(tl->from.node) : nullptr;
+    if (!tex || tex->type != "texture") {
+      error(n, field_port, "a baked " + kind + " needs this input linked from a height node fed by a texture node");
+      return {"t_invalid", "repeat", "vec2(1.0)", "vec2(0.0)"};
+    }
+    std::string name = "b_n" + std::to_string(n.id) + "_" + kind;
+    // The height node emitted its uniforms already (post-order): its tiling and offset.
+    std::string hid = std::to_string(h->id);
+    EmitContext::BakeRef ref{name, g_.param(*tex, "wrap")->str, "u_n" + hid + "_tiling", "u_n" + hid + "_offset"};
+    for (const auto& s : samplers_)
+      if (s.name == name) return ref;
+    BakeInfo b;
+    b.kind = kind;
+    b.stage = n.id;
+    b.height_node = h->id;
+    b.texture_node = tex->id;
+    b.sampler = name;
+    b.wrap = ref.wrap;
+    SamplerInfo si;
+    si.name = name;
+    si.type = PortType::Sampler2D;
+    si.node = n.id;
+    si.param = kind;
+    si.texture = g_.param(*tex, "file")->str;
+    si.resolved = g_.resolve(si.texture);
+    si.wrap = b.wrap;
+    si.binding = static_cast<int>(samplers_.size());
+    si.bake = static_cast<int>(bakes_.size());
+    samplers_.push_back(si);
+    bakes_.push_back(b);
+    return ref;
   }
 
   bool load_file(const std::string& rel, const Node& n, std::vector<std::string>* lines) {
@@ -467,6 +507,7 @@ class Generator {
   std::vector<std::string> included_;
   std::vector<UniformInfo> uniforms_;
   std::vector<SamplerInfo> samplers_;
+  std::vector<BakeInfo> bakes_;
   Diagnostics diags_;
 };
 
@@ -546,6 +587,9 @@ std::string NodeEmitter::sampler(PortType type, const std::string& texture_param
   return gen_.sampler(node_, type, *p, value(texture_param));
 }
 
+EmitContext::BakeRef NodeEmitter::bake(const std::string& kind, const std::string& field_port) {
+  return gen_.bake(node_, kind, field_port);
+}
 void NodeEmitter::include_once(const std::string& file) { gen_.include_once(file, node_); }
 void NodeEmitter::include_instance(const std::string& file, const std::map<std::string, std::string>& renames) {
   gen_.include_instance(file, renames, node_);

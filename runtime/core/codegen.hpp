@@ -36,6 +36,17 @@ struct SamplerInfo {
   std::filesystem::path resolved;   // absolute path
   std::string wrap = "repeat";
   int binding = 0;                  // texture unit (GL) / binding in set 1 (Vulkan: binding + 1)
+  int bake = -1;                    // index into GeneratedShader::bakes for baked structures
+};
+
+// A structure a reachable stage needs baked from a height map (the renderer, `relief bake`).
+struct BakeInfo {
+  std::string kind;         // "maxpyramid"
+  int stage = -1;           // the stage that samples it
+  int height_node = -1;     // the height node whose mapping (channel, invert, scale, bias) it bakes
+  int texture_node = -1;    // the texture node holding the height map
+  std::string sampler;      // the sampler's name
+  std::string wrap;
 };
 
 struct AttributeInfo {
@@ -65,6 +76,7 @@ struct GeneratedShader {
   std::vector<UniformInfo> uniforms;
   std::vector<SamplerInfo> samplers;
   std::vector<AttributeInfo> attributes;
+  std::vector<BakeInfo> bakes;  // empty unless a reachable stage needs a baked structure
   std::vector<std::string> included_files;  // relative to shaders/, for hot reload
   std::vector<int> nodes;                   // nodes that emitted code, in walk order
   unsigned needs = 0;

@@ -61,6 +61,7 @@ std::string manifest_json(const GeneratedShader& s, const std::string& basename)
   for (const auto& smp : s.samplers) {
     json j = {{"name", smp.name}, {"type", std::string(glsl_type(smp.type))}, {"node", smp.node},
               {"texture", smp.texture}, {"wrap", smp.wrap}};
+    if (smp.bake >= 0) j["baked"] = s.bakes[smp.bake].kind;  // bake it from `texture` (relief bake)
     if (s.target == Target::Vulkan) {
       j["set"] = 1;
       j["binding"] = smp.binding + 1;

@@ -180,7 +180,8 @@ const char* const kTraceFunctions[] = {
     "relief_trace_setup", "relief_lod_fade", "relief_self_shadow", "relief_hit_depth", "relief_parallax",
     "relief_parallax_offset_limited", "relief_slope_normal", "relief_slope_step", "relief_parallax_slope",
     "relief_parallax_iterative", "relief_step_count", "relief_linear_search", "relief_linear", "relief_binary",
-    "relief_bisect", "relief_secant_refine", "relief_secant", "relief_relief", "relief_pom"};
+    "relief_bisect", "relief_secant_refine", "relief_secant", "relief_relief", "relief_pom", "relief_pyr_wrap",
+    "relief_pyr_texel", "relief_pyramidal"};
 
 // One parallax stage: what differs between them. Everything else (ports, the trace frame, the options
 // around the trace, guards) is shared by add_parallax_stage.
@@ -191,6 +192,8 @@ struct ParallaxSpec {
   bool slope_normal = false;               // takes an optional normal map (slope-based stages)
   // The call, given the per-node function name and the setup variables' prefix.
   std::function<std::string(EmitContext&, const std::string& fn, const std::string& p)> call;
+  // Stages that trace a baked structure declare it here and add its macros to the renames.
+  std::function<void(EmitContext&, std::map<std::string, std::string>& renames)> prepare = {};
 };
 
 ParamDesc steps_param(const char* name, int def, const char* doc) { return iparam(name, def, 1, 256, doc); }
@@ -241,6 +244,7 @@ void add_parallax_stage(Registry& r, ParallaxSpec spec) {
       renames["RELIEF_SLOPE_DEPTH"] = e.param("depth");
     }
     for (const char* f : kTraceFunctions) renames[f] = e.local(f);
+    if (spec.prepare) spec.prepare(e, renames);
     // Options are separate files, included only when on (include_instance defines only the names a file uses).
     e.include_instance("stages/trace.glsl", renames);
     if (lod_fade) e.include_instance("stages/trace_lod_fade.glsl", renames);
@@ -365,6 +369,25 @@ void add_parallax(Registry& r) {
                                   e.param("max_steps") + ", " + e.param("refine_steps") + ", " + grads(p) + ", " +
                                   e.out("depth") + ")";
                          }});
+  ParallaxSpec pyramidal{"pyramidal", "Pyramidal displacement tracing (maximum pyramid)",
+                         "Oh 2006 / Tevs 2008 / Drobot 2009: descend a max pyramid of the bilinear cells, skipping "
+                         "nodes the ray passes over, and intersect the bilinear patch exactly at the finest level.",
+                         "O(log N) node fetches in open space, + 4 per finest cell visited; bake: max pyramid, O(N^2)",
+                         "rays skimming the surface at grazing angles visit many cells (slow); stops short at "
+                         "max_iterations", {"stages/pyramidal.glsl"},
+                         {iparam("max_iterations", 2048, 16, 8192, "bound on node visits per pixel")}, false,
+                         [=](EmitContext& e, const std::string& fn, const std::string& p) {
+                           return fn + "(" + setup_args(p) + ", " + p + "tiling, " + p + "offset, " +
+                                  e.param("max_iterations") + ", " + e.out("depth") + ")";
+                         }};
+  pyramidal.prepare = [](EmitContext& e, std::map<std::string, std::string>& renames) {
+    EmitContext::BakeRef b = e.bake("maxpyramid", "field");
+    renames["RELIEF_PYRAMID"] = b.sampler;
+    renames["RELIEF_PYR_WRAP"] = b.wrap == "clamp" ? "1" : b.wrap == "mirror" ? "2" : "0";
+    std::string p = "n" + std::to_string(e.node_id()) + "_";
+    e.line("vec2 " + p + "tiling = " + b.tiling + ", " + p + "offset = " + b.offset + ";");
+  };
+  add_parallax_stage(r, pyramidal);
   add_parallax_stage(r, {"pom", "Parallax occlusion mapping",
                          "Tatarchuk 2006: linear search with a step count interpolated between max_steps (grazing) and "
                          "min_steps (head-on) by V.z, then the intersection of the last segment.",

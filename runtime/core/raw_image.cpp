@@ -1,7 +1,7 @@
 #include "core/raw_image.hpp"
 
 #include <cstring>
-#include <sstream>
+#include <cstdio>
 
 #include "core/atomic_file.hpp"
 
@@ -15,21 +15,25 @@ bool save_raw(const std::filesystem::path& path, const Image& img, std::string* 
 }
 
 std::optional<Image> load_raw(const std::filesystem::path& path, std::string* error) {
-  std::string text;
-  if (!read_file(path, &text, error)) return std::nullopt;
-  std::istringstream in(text);
-  std::string magic, version;
-  int w = 0, h = 0, c = 0;
-  in >> magic >> version >> w >> h >> c;
-  in.get();
-  size_t header = size_t(in.tellg());
-  if (!in || magic != "RELIEFRAW" || version != "1" || w < 1 || h < 1 || c < 1 || c > 4 || w > 16384 || h > 16384 ||
-      text.size() - header != size_t(w) * h * c * sizeof(float)) {
-    if (error) *error = path.string() + ": not a Relief raw image (or truncated)";
+  auto fail = [&](const std::string& why) -> std::optional<Image> {
+    if (error) *error = path.string() + ": " + why;
     return std::nullopt;
+  };
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return fail("cannot open");
+  char header[64] = {0};
+  int w = 0, h = 0, c = 0, consumed = 0;
+  bool ok = std::fgets(header, sizeof header, f) && std::strcmp(header, "RELIEFRAW 1\n") == 0 &&
+            std::fgets(header, sizeof header, f) && std::sscanf(header, "%d %d %d%n", &w, &h, &c, &consumed) == 3;
+  if (!ok || w < 1 || h < 1 || c < 1 || c > 4 || w > 16384 || h > 16384) {
+    std::fclose(f);
+    return fail("not a Relief raw image");
   }
   Image img(w, h, c);
-  std::memcpy(img.pixels.data(), text.data() + header, img.pixels.size() * sizeof(float));
+  size_t n = std::fread(img.pixels.data(), sizeof(float), img.pixels.size(), f);
+  bool trailing = std::fgetc(f) != EOF;
+  std::fclose(f);
+  if (n != img.pixels.size() || trailing) return fail("truncated or oversized raw image");
   return img;
 }
 

@@ -74,6 +74,14 @@ class EmitContext {
   virtual const Value& value(const std::string& name) const = 0;
   // Declares a sampler uniform bound to this node's texture parameter; returns its name.
   virtual std::string sampler(PortType type, const std::string& texture_param) = 0;
+  // Declares a sampler for a structure baked from the height map behind input `field_port` (a heightfield
+  // linked from a height node): "maxpyramid". Only stages that call this make the renderer bake anything.
+  struct BakeRef {
+    std::string sampler;      // the baked texture's sampler
+    std::string wrap;         // the height texture's wrap mode
+    std::string tiling, offset;  // expressions of the height node's tiling and offset
+  };
+  virtual BakeRef bake(const std::string& kind, const std::string& field_port) = 0;
   // Includes a file from shaders/ once per shader (shared helpers).
   virtual void include_once(const std::string& file) = 0;
   // Includes a file from shaders/ for this node, with macro renames (name -> replacement) around it,

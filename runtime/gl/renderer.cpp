@@ -7,6 +7,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
+#include "bake/bake.hpp"
 #include "core/glsl_check.hpp"
 
 namespace relief::gl {
@@ -154,6 +155,38 @@ bool build_material(const Graph& g, const std::string& file, const CodegenOption
     for (auto& [k, t] : textures) cache[k] = std::move(t);
   };
   for (const auto& smp : gen.shader->samplers) {
+    if (smp.bake >= 0) {
+      // A baked structure: from the height map through the bake cache; keyed by the bake's file so that
+      // an unchanged map reuses the uploaded texture.
+      const BakeInfo& bi = gen.shader->bakes[smp.bake];
+      std::string err;
+      auto img = loader ? loader(smp.resolved, &err) : std::nullopt;
+      if (!img) {
+        if (error) *error = file + ": node " + std::to_string(bi.texture_node) + " (texture): " + err;
+        restore();
+        return false;
+      }
+      HeightSampler hs = HeightSampler::from_graph(g, bi.height_node, &*img);
+      BakeResult br;
+      if (!relief::bake(bi, hs, &br, &err)) {
+        if (error) *error = file + ": node " + std::to_string(bi.stage) + ": bake failed: " + err;
+        restore();
+        return false;
+      }
+      std::string key = "bake|" + br.cache_path.string() + "|" + std::to_string(br.image.width) + "x" +
+                        std::to_string(br.image.height);
+      if (!textures.count(key)) {
+        auto it = cache.find(key);
+        if (it != cache.end() && !br.cache_path.empty()) {
+          textures[key] = std::move(it->second);
+          cache.erase(it);
+        } else {
+          textures[key] = upload_data_texture(br.image);
+        }
+      }
+      bindings.push_back({smp.binding, textures[key].id()});
+      continue;
+    }
     std::string key = smp.resolved.string() + "|" + smp.wrap;
     if (!textures.count(key)) {
       auto it = cache.find(key);
@@ -184,6 +217,21 @@ bool build_material(const Graph& g, const std::string& file, const CodegenOption
     if (!u.scene) set_uniform(out->program.id(), loc, u.value);
   }
   return true;
+}
+
+Texture upload_data_texture(const Image& img) {
+  static const GLenum kInternal[] = {GL_R32F, GL_RG32F, GL_RGB32F, GL_RGBA32F};
+  static const GLenum kFormat[] = {GL_RED, GL_RG, GL_RGB, GL_RGBA};
+  int c = std::clamp(img.channels, 1, 4);
+  Texture t = make_texture(GL_TEXTURE_2D);
+  glTextureStorage2D(t.id(), 1, kInternal[c - 1], img.width, img.height);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTextureSubImage2D(t.id(), 0, 0, 0, img.width, img.height, kFormat[c - 1], GL_FLOAT, img.pixels.data());
+  glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(t.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  return t;
 }
 
 struct Renderer::State {

@@ -58,6 +58,8 @@ class GpuMesh {
 
 // A float texture with mipmaps; 1-channel images read as grey (swizzle r -> rgb).
 Texture upload_texture(const Image& img, const std::string& wrap);
+// A float texture of data read with texelFetch: one level, nearest, clamped (baked structures).
+Texture upload_data_texture(const Image& img);
 
 // A material ready to draw: generated code, the linked program, uniform locations, texture bindings.
 struct BuiltMaterial {

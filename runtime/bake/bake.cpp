@@ -1,0 +1,145 @@
+#include "bake/bake.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <thread>
+
+#include "core/raw_image.hpp"
+
+namespace relief {
+
+namespace fs = std::filesystem;
+
+fs::path bake_cache_dir() {
+  if (const char* e = std::getenv("RELIEF_CACHE_DIR"); e && *e) return e;
+  if (const char* e = std::getenv("XDG_CACHE_HOME"); e && *e) return fs::path(e) / "relief";
+  if (const char* e = std::getenv("HOME"); e && *e) return fs::path(e) / ".cache" / "relief";
+  return fs::temp_directory_path() / "relief-cache";
+}
+
+namespace {
+
+constexpr const char* kBakeVersion = "maxpyramid-1";  // bump when a baker's output changes
+
+struct Hash {
+  uint64_t h = 1469598103934665603ull;  // FNV-1a 64
+  void add(const void* p, size_t n) {
+    const unsigned char* b = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  }
+  void add(const std::string& s) { add(s.data(), s.size() + 1); }
+  template <typename T> void value(T v) { add(&v, sizeof v); }
+};
+
+float mapped(const HeightSampler& s, int i, int j) {
+  float t = s.texel(i, j);
+  if (s.invert) t = 1.0f - t;
+  t = t * s.scale + s.bias;
+  return (t >= 0.0f) ? std::min(t, 1.0f) : 0.0f;  // NaN -> 0, as the shaders sanitize
+}
+
+void parallel_rows(int rows, int threads, const std::function<void(int)>& f) {
+  int t = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
+  t = std::min(t, std::max(1, rows));
+  std::vector<std::thread> pool;
+  for (int w = 0; w < t; ++w)
+    pool.emplace_back([&, w] {
+      for (int r = w; r < rows; r += t) f(r);
+    });
+  for (auto& th : pool) th.join();
+}
+
+}  // namespace
+
+Image bake_max_pyramid(const HeightSampler& s, int threads) {
+  const int W = s.image->width, H = s.image->height;
+  std::vector<int> lw{W}, lh{H};
+  while (lw.back() > 1 || lh.back() > 1) {
+    lw.push_back((lw.back() + 1) / 2);
+    lh.push_back((lh.back() + 1) / 2);
+  }
+  int levels = int(lw.size());
+  int rows = 1 + H;
+  for (int l = 0; l < levels; ++l) rows += lh[l];
+  Image out(std::max(W, 4), rows, 1);
+  out.at(0, 0, 0) = float(W);
+  out.at(1, 0, 0) = float(H);
+  out.at(2, 0, 0) = float(levels);
+  parallel_rows(H, threads, [&](int j) {
+    for (int i = 0; i < W; ++i) out.at(i, 1 + j, 0) = mapped(s, i, j);
+  });
+  // Level 0: cell (i, j) between texel centres i..i+1, j..j+1 (wrapped): the max of its four corners,
+  // which bounds the bilinear patch (a bilinear function takes its extremes at the corners).
+  int off = 1 + H;
+  parallel_rows(H, threads, [&](int j) {
+    for (int i = 0; i < W; ++i)
+      out.at(i, off + j, 0) =
+          std::max({mapped(s, i, j), mapped(s, i + 1, j), mapped(s, i, j + 1), mapped(s, i + 1, j + 1)});
+  });
+  for (int l = 1; l < levels; ++l) {
+    int prev = off;
+    off += lh[l - 1];
+    for (int j = 0; j < lh[l]; ++j)
+      for (int i = 0; i < lw[l]; ++i) {
+        float m = 0.0f;
+        for (int dj = 0; dj < 2; ++dj)
+          for (int di = 0; di < 2; ++di) {
+            int ci = 2 * i + di, cj = 2 * j + dj;
+            if (ci < lw[l - 1] && cj < lh[l - 1]) m = std::max(m, out.at(ci, prev + cj, 0));
+          }
+        out.at(i, off + j, 0) = m;
+      }
+  }
+  return out;
+}
+
+bool bake(const BakeInfo& info, const HeightSampler& h, BakeResult* out, std::string* error, bool use_cache) {
+  auto t0 = std::chrono::steady_clock::now();
+  if (info.kind != "maxpyramid") {
+    if (error) *error = "unknown bake kind " + info.kind;
+    return false;
+  }
+  Hash k;
+  k.add(kBakeVersion);
+  k.add(info.kind);
+  k.add(h.wrap);
+  k.value(h.image->width);
+  k.value(h.image->height);
+  k.value(h.image->channels);
+  k.value(h.channel);
+  k.value(h.invert);
+  k.value(h.scale);
+  k.value(h.bias);
+  k.add(h.image->pixels.data(), h.image->pixels.size() * sizeof(float));
+  char name[64];
+  std::snprintf(name, sizeof name, "%s-%016llx.raw", info.kind.c_str(), static_cast<unsigned long long>(k.h));
+  out->cache_path = bake_cache_dir() / name;
+  std::error_code ec;
+  if (use_cache && fs::exists(out->cache_path, ec)) {
+    std::string err;
+    if (auto img = load_raw(out->cache_path, &err)) {
+      out->image = std::move(*img);
+      out->from_cache = true;
+      out->milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      return true;
+    }
+    // A damaged cache entry is rebuilt, not trusted.
+  }
+  out->image = bake_max_pyramid(h);
+  out->from_cache = false;
+  out->milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (!use_cache) {
+    out->cache_path.clear();
+  } else {
+    fs::create_directories(out->cache_path.parent_path(), ec);
+    std::string err;
+    if (!save_raw(out->cache_path, out->image, &err)) out->cache_path.clear();  // caching is best effort
+  }
+  return true;
+}
+
+}  // namespace relief

@@ -1,0 +1,33 @@
+// Bakers for the structures that precomputed-information stages trace through, with an on-disk cache
+// keyed by the height map's content and every parameter that changes the result. Only the bakes that a
+// reachable stage asks for (GeneratedShader::bakes) are ever made.
+#pragma once
+#include <filesystem>
+#include <string>
+
+#include "core/codegen.hpp"
+#include "core/image.hpp"
+#include "core/reference.hpp"
+
+namespace relief {
+
+struct BakeResult {
+  Image image;                    // the texture to upload (R32F)
+  double milliseconds = 0;        // time spent: baking, or reading the cache
+  bool from_cache = false;
+  std::filesystem::path cache_path;
+  size_t bytes() const { return image.pixels.size() * sizeof(float); }
+};
+
+// Where bakes are cached: $RELIEF_CACHE_DIR, else $XDG_CACHE_HOME/relief, else ~/.cache/relief.
+std::filesystem::path bake_cache_dir();
+
+// The max pyramid (see shaders/stages/pyramidal.glsl for the layout): row 0 a header (width, height,
+// levels), rows 1..H the mapped texel heights, then level L of ceil(W / 2^L) x ceil(H / 2^L) nodes, each
+// the maximum of the bilinear cells (between texel centres, wrapped as `wrap`) it covers. O(W H).
+Image bake_max_pyramid(const HeightSampler& h, int threads = 0);
+
+// Bakes `info` from the height node's mapping over `source` (the texture's image), through the cache.
+bool bake(const BakeInfo& info, const HeightSampler& h, BakeResult* out, std::string* error, bool use_cache = true);
+
+}  // namespace relief

@@ -1,0 +1,134 @@
+// Pyramidal displacement tracing over a maximum pyramid (Oh et al. 2006; Tevs et al. 2008 "maximum
+// mipmaps"; Drobot 2009 quadtree displacement mapping), exact against the bilinear surface the sampler
+// returns: at the finest level the ray is intersected with the bilinear patch of the cell in closed form.
+//
+// RELIEF_PYRAMID (R32F, read with texelFetch; baked by runtime/bake): row 0 = (W, H, levels); rows 1..H
+// the mapped texel heights; then level L: ceil(W / 2^L) x ceil(H / 2^L) nodes, each the maximum of the
+// bilinear cells it covers (cell (i, j) spans the texel centres i..i+1, j..j+1). Levels halve with ceil,
+// so a node never straddles the map's edge: non-power-of-two sizes need no padding.
+// Coordinates: p = st * size - 0.5 (texel centres at integers), st = uv * tiling + offset.
+// The walk carries integer cell coordinates and steps them (never re-derives the cell of a position on a
+// boundary); repeat maps wrap the origin by whole periods, clamp and mirror maps walk cell by cell outside
+// the map. Cost: O(log N) node visits in open space, more for rays skimming the surface; the loop stops at
+// max_iterations (constant bound RELIEF_PYR_ITER_CAP) and then returns the depth reached, which is never
+// past the first intersection.
+// Macros: RELIEF_PYRAMID, RELIEF_PYR_WRAP (0 repeat, 1 clamp, 2 mirror), the renamed functions.
+#define RELIEF_PYR_MAX_LEVELS 16
+#define RELIEF_PYR_ITER_CAP 8192
+
+int relief_pyr_wrap(int i, int n) {
+#if RELIEF_PYR_WRAP == 0
+    return ((i % n) + n) % n;
+#elif RELIEF_PYR_WRAP == 1
+    return clamp(i, 0, n - 1);
+#else
+    int m = ((i % (2 * n)) + 2 * n) % (2 * n);
+    return m < n ? m : 2 * n - 1 - m;
+#endif
+}
+
+float relief_pyr_texel(ivec2 t, ivec2 size) {
+    RELIEF_COUNT_FETCH();
+    return texelFetch(RELIEF_PYRAMID, ivec2(relief_pyr_wrap(t.x, size.x), 1 + relief_pyr_wrap(t.y, size.y)), 0).r;
+}
+
+vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_iterations, out float hit_d) {
+    ivec2 size = max(ivec2(int(texelFetch(RELIEF_PYRAMID, ivec2(0, 0), 0).r), int(texelFetch(RELIEF_PYRAMID, ivec2(1, 0), 0).r)), ivec2(1));
+    int levels = clamp(int(texelFetch(RELIEF_PYRAMID, ivec2(2, 0), 0).r), 1, RELIEF_PYR_MAX_LEVELS);
+    int row[RELIEF_PYR_MAX_LEVELS];
+    int r = 1 + size.y, rows_l = size.y;
+    for (int l = 0; l < RELIEF_PYR_MAX_LEVELS; ++l) {
+        row[l] = r;
+        r += rows_l;
+        rows_l = (rows_l + 1) / 2;
+    }
+    vec2 fsize = vec2(size);
+    vec2 p0 = (start * tiling + offset) * fsize - 0.5;
+    vec2 dp = -(delta * tiling) * fsize;
+#if RELIEF_PYR_WRAP == 0
+    p0 -= floor(p0 / fsize) * fsize;  // the period holding the entry point
+#endif
+    ivec2 cell = ivec2(floor(p0));
+    int L = levels - 1;
+    float d = 0.0;
+    hit_d = 1.0;
+    int cap = clamp(max_iterations, 1, RELIEF_PYR_ITER_CAP);
+    for (int it = 0; it < RELIEF_PYR_ITER_CAP; ++it) {
+        if (it >= cap) { hit_d = d; break; }  // the bound: stop short, never past the first hit
+        bool inside = all(greaterThanEqual(cell, ivec2(0))) && all(lessThan(cell, size));
+        if (!inside) L = 0;
+        ivec2 node = cell >> L;
+        ivec2 lo = node << L;
+        ivec2 hi = inside ? min((node + 1) << L, size) : cell + 1;
+        // Where the ray leaves [lo, hi) (texel-centre coordinates), as a depth fraction.
+        float tx = dp.x > 0.0 ? (float(hi.x) - p0.x) / dp.x : (dp.x < 0.0 ? (float(lo.x) - p0.x) / dp.x : 1e30);
+        float ty = dp.y > 0.0 ? (float(hi.y) - p0.y) / dp.y : (dp.y < 0.0 ? (float(lo.y) - p0.y) / dp.y : 1e30);
+        float d_exit = clamp(min(tx, ty), d, 1.0);
+        bool advance;
+        if (inside && L > 0) {
+            RELIEF_COUNT_FETCH();
+            float bound = texelFetch(RELIEF_PYRAMID, ivec2(node.x, row[L] + node.y), 0).r;
+            float d_b = 1.0 - bound;  // the ray is at the node's maximum height here
+            if (d_b >= d_exit && d_exit < 1.0) {
+                advance = true;
+            } else {
+                // Descend to the child holding p(d). If the ray is already below the bound where it entered,
+                // the carried cell is the right one (re-deriving it from a boundary point could pick the cell
+                // just left and stall); otherwise move down to where the ray meets the bound.
+                if (d_b > d) {
+                    d = d_b;
+                    cell = clamp(ivec2(floor(p0 + d * dp)), lo, hi - 1);
+                }
+                L -= 1;
+                continue;
+            }
+        } else {
+            // The bilinear patch of `cell`, in local coordinates q at d: h = c0 + c1 x + c2 y + c3 x y.
+            float h00 = relief_pyr_texel(cell, size), h10 = relief_pyr_texel(cell + ivec2(1, 0), size);
+            float h01 = relief_pyr_texel(cell + ivec2(0, 1), size), h11 = relief_pyr_texel(cell + ivec2(1, 1), size);
+            float c1 = h10 - h00, c2 = h01 - h00, c3 = h00 - h10 - h01 + h11;
+            vec2 q = p0 + d * dp - vec2(cell);
+            // g(s) = h(q + s dp) + (d + s) - 1 = A s^2 + B s + C for s in [0, d_exit - d].
+            float A = c3 * dp.x * dp.y;
+            float B = c1 * dp.x + c2 * dp.y + c3 * (q.x * dp.y + q.y * dp.x) + 1.0;
+            float C = h00 + c1 * q.x + c2 * q.y + c3 * q.x * q.y + d - 1.0;
+            float span = d_exit - d;
+            if (C >= 0.0) { hit_d = d; break; }
+            float s = -1.0;
+            if (abs(A) < 1e-12 * max(abs(B), 1e-30)) {
+                if (B > 0.0) s = -C / B;
+            } else {
+                float disc = B * B - 4.0 * A * C;
+                if (disc >= 0.0) {
+                    float sq = sqrt(disc);
+                    float qq = -0.5 * (B + (B >= 0.0 ? sq : -sq));
+                    float r1 = qq / A, r2 = qq != 0.0 ? C / qq : -1.0;
+                    float rmin = min(r1, r2), rmax = max(r1, r2);
+                    s = rmin >= 0.0 ? rmin : rmax;
+                }
+            }
+            if (s >= 0.0 && s <= span) { hit_d = d + s; break; }
+            if (d_exit >= 1.0) { hit_d = 1.0; break; }
+            advance = true;
+        }
+        if (advance) {
+            // Step to the neighbouring node across the exit face, then look one level up.
+            d = d_exit;
+            if (tx <= ty) {
+                cell.x = dp.x > 0.0 ? hi.x : lo.x - 1;
+                cell.y = clamp(int(floor(p0.y + d * dp.y)), lo.y, hi.y - 1);
+            } else {
+                cell.y = dp.y > 0.0 ? hi.y : lo.y - 1;
+                cell.x = clamp(int(floor(p0.x + d * dp.x)), lo.x, hi.x - 1);
+            }
+#if RELIEF_PYR_WRAP == 0
+            if (cell.x >= size.x) { cell.x -= size.x; p0.x -= fsize.x; }
+            if (cell.x < 0) { cell.x += size.x; p0.x += fsize.x; }
+            if (cell.y >= size.y) { cell.y -= size.y; p0.y -= fsize.y; }
+            if (cell.y < 0) { cell.y += size.y; p0.y += fsize.y; }
+#endif
+            L = min(L + 1, levels - 1);
+        }
+    }
+    return start - hit_d * delta;
+}

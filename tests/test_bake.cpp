@@ -1,0 +1,127 @@
+// Bakes: the max pyramid's invariants, the cache (a second load bakes nothing), and bakes only for
+// materials whose reachable stages need them.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "bake/bake.hpp"
+#include "core/codegen.hpp"
+#include "core/material_io.hpp"
+#include "helpers.hpp"
+
+using namespace relief;
+namespace fs = std::filesystem;
+
+namespace {
+struct CacheDir {
+  fs::path dir = fs::temp_directory_path() / ("relief-bake-test-" + std::to_string(::getpid()));
+  CacheDir() {
+    fs::remove_all(dir);
+    ::setenv("RELIEF_CACHE_DIR", dir.c_str(), 1);
+  }
+  ~CacheDir() { fs::remove_all(dir); }
+};
+Image noise(int w, int h) {
+  Image img(w, h, 1);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) img.at(x, y, 0) = float((x * 7919 + y * 104729) % 1000) / 1000.0f;
+  return img;
+}
+}  // namespace
+
+TEST(Bake, MaxPyramidBoundsEveryBilinearCell) {
+  for (auto [w, h] : {std::pair{1, 1}, {2, 2}, {317, 193}, {64, 5}}) {
+    for (const char* wrap : {"repeat", "clamp"}) {
+      Image img = noise(w, h);
+      HeightSampler s;
+      s.image = &img;
+      s.wrap = wrap;
+      Image p = bake_max_pyramid(s, 2);
+      ASSERT_EQ(int(p.at(0, 0, 0)), w);
+      ASSERT_EQ(int(p.at(1, 0, 0)), h);
+      int levels = int(p.at(2, 0, 0));
+      std::vector<int> lw{w}, lh{h}, row{1 + h};
+      for (int l = 1; l < levels; ++l) {
+        row.push_back(row.back() + lh.back());
+        lw.push_back((lw.back() + 1) / 2);
+        lh.push_back((lh.back() + 1) / 2);
+      }
+      EXPECT_EQ(lw.back(), 1);
+      EXPECT_EQ(lh.back(), 1);
+      // Level 0: the max of each cell's four (wrapped) corners; texel rows hold the heights themselves.
+      for (int j = 0; j < h; ++j)
+        for (int i = 0; i < w; ++i) {
+          EXPECT_EQ(p.at(i, 1 + j, 0), img.at(i, j, 0));
+          float m = std::max({s.texel(i, j), s.texel(i + 1, j), s.texel(i, j + 1), s.texel(i + 1, j + 1)});
+          ASSERT_EQ(p.at(i, row[0] + j, 0), m) << w << "x" << h << " " << wrap;
+        }
+      // Every node is the max of its children; the top holds the global max.
+      for (int l = 1; l < levels; ++l)
+        for (int j = 0; j < lh[l]; ++j)
+          for (int i = 0; i < lw[l]; ++i) {
+            float m = 0;
+            for (int dj = 0; dj < 2; ++dj)
+              for (int di = 0; di < 2; ++di)
+                if (2 * i + di < lw[l - 1] && 2 * j + dj < lh[l - 1]) m = std::max(m, p.at(2 * i + di, row[l - 1] + 2 * j + dj, 0));
+            ASSERT_EQ(p.at(i, row[l] + j, 0), m);
+          }
+    }
+  }
+}
+
+TEST(Bake, SecondLoadComesFromTheCacheAndChangesInvalidateIt) {
+  CacheDir cache;
+  Image img = noise(128, 128);
+  HeightSampler s;
+  s.image = &img;
+  BakeInfo info;
+  info.kind = "maxpyramid";
+  BakeResult first, second, scaled;
+  std::string err;
+  ASSERT_TRUE(bake(info, s, &first, &err)) << err;
+  EXPECT_FALSE(first.from_cache);
+  ASSERT_TRUE(fs::exists(first.cache_path));
+  ASSERT_TRUE(bake(info, s, &second, &err)) << err;
+  EXPECT_TRUE(second.from_cache);
+  EXPECT_EQ(second.image.pixels, first.image.pixels);
+  s.scale = 0.5f;  // a different mapping is a different bake
+  ASSERT_TRUE(bake(info, s, &scaled, &err)) << err;
+  EXPECT_FALSE(scaled.from_cache);
+  EXPECT_NE(scaled.cache_path, first.cache_path);
+  img.at(3, 3, 0) = 0.999f;  // so is different content
+  s.scale = 1.0f;
+  BakeResult edited;
+  ASSERT_TRUE(bake(info, s, &edited, &err));
+  EXPECT_FALSE(edited.from_cache);
+  // A damaged cache file is rebuilt, not trusted.
+  std::ofstream(first.cache_path, std::ios::trunc) << "garbage";
+  img.at(3, 3, 0) = noise(128, 128).at(3, 3, 0);
+  BakeResult rebuilt;
+  ASSERT_TRUE(bake(info, s, &rebuilt, &err));
+  EXPECT_FALSE(rebuilt.from_cache);
+  EXPECT_EQ(rebuilt.image.pixels, first.image.pixels);
+}
+
+TEST(Bake, OnlyMaterialsThatNeedABakeAskForOne) {
+  // Every shipped material: a bake exactly when a reachable stage traces a baked structure.
+  for (const auto& e : fs::directory_iterator(test::assets_dir() / "materials")) {
+    LoadResult r = load_material(e.path());
+    ASSERT_TRUE(r.graph);
+    CodegenResult g = generate(*r.graph, Target::GLSL450, e.path().string());
+    ASSERT_TRUE(g.shader) << e.path();
+    bool pyramidal = false;
+    for (int id : g.shader->nodes) pyramidal |= r.graph->find(id)->type == "pyramidal";
+    EXPECT_EQ(g.shader->bakes.size(), pyramidal ? 1u : 0u) << e.path();
+  }
+  // An unconnected pyramidal node bakes nothing.
+  test::Builder b;
+  b.g = test::make_material("pom", test::Normals::NormalMap);
+  int tex = b.node("texture", {{"file", Value::tex("../textures/steps_height.png")}});
+  int h = b.node("height"), p = b.node("pyramidal");
+  b.link(tex, "tex", h, "map").link(h, "field", p, "field");
+  CodegenResult g = generate(b.g, Target::GLSL450, "m");
+  ASSERT_TRUE(g.shader);
+  EXPECT_TRUE(g.shader->bakes.empty());
+}
