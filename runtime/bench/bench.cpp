@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -385,14 +386,18 @@ bool plot(const fs::path& dir, std::string* error) {
   }
   std::vector<Summary> sum = summarize(cases);
   std::vector<std::string> bands = {"0-30 deg", "60 deg", "80-89 deg"};
+  // gnuplot's inputs go to a scratch folder; only the picture lands in `dir`.
+  fs::path scratch = fs::temp_directory_path() / ("relief-plot-" + std::to_string(::getpid()));
+  std::error_code ec;
+  fs::create_directories(scratch, ec);
   std::ostringstream gp;
   gp << "set terminal pngcairo size 1800,640 font ',10'\nset output '" << (dir / "pareto.png").string() << "'\n"
      << "set multiplot layout 1,3 title 'Relief: error vs cost per angle band (Pareto front in red)'\n"
      << "set logscale y\nset xlabel 'cost (frame time / floor pass)'\nset ylabel 'p95 hit error (texels)'\n"
      << "set grid\nset key off\n";
   for (size_t b = 0; b < bands.size(); ++b) {
-    std::string all = (dir / ("band" + std::to_string(b) + ".dat")).string();
-    std::string front = (dir / ("band" + std::to_string(b) + "_front.dat")).string();
+    std::string all = (scratch / ("band" + std::to_string(b) + ".dat")).string();
+    std::string front = (scratch / ("band" + std::to_string(b) + "_front.dat")).string();
     std::ofstream fa(all), ff(front);
     int count = 0;
     for (const auto& s : sum) {
@@ -409,10 +414,11 @@ bool plot(const fs::path& dir, std::string* error) {
        << "' using 1:2:3 with labels offset 0,1 font ',8' noenhanced\n";
   }
   gp << "unset multiplot\n";
-  std::string script = (dir / "pareto.gnuplot").string();
+  std::string script = (scratch / "pareto.gnuplot").string();
   std::ofstream(script) << gp.str();
   std::string cmd = "gnuplot '" + script + "' 2>&1";
   int rc = std::system(cmd.c_str());
+  fs::remove_all(scratch, ec);
   if (rc != 0) {
     if (error) *error = "gnuplot failed (exit " + std::to_string(rc) + "); is gnuplot installed (apt-get install gnuplot-nox)?";
     return false;

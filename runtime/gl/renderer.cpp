@@ -262,7 +262,7 @@ struct Target {
   Framebuffer msfbo, fbo;
   Renderbuffer color, depth, resolved;
   int w = 0, h = 0;
-  bool make(int width, int height, int samples, std::string* error) {
+  bool make(int width, int height, int samples, std::string* error, GLenum color_format = GL_RGBA32F) {
     w = std::max(1, width);
     h = std::max(1, height);
     msfbo = make_framebuffer();
@@ -270,9 +270,9 @@ struct Target {
     color = make_renderbuffer();
     depth = make_renderbuffer();
     resolved = make_renderbuffer();
-    glNamedRenderbufferStorageMultisample(color.id(), samples, GL_RGBA32F, w, h);
+    glNamedRenderbufferStorageMultisample(color.id(), samples, color_format, w, h);
     glNamedRenderbufferStorageMultisample(depth.id(), samples, GL_DEPTH_COMPONENT24, w, h);
-    glNamedRenderbufferStorage(resolved.id(), GL_RGBA32F, w, h);
+    glNamedRenderbufferStorage(resolved.id(), color_format, w, h);
     glNamedFramebufferRenderbuffer(msfbo.id(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color.id());
     glNamedFramebufferRenderbuffer(msfbo.id(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth.id());
     glNamedFramebufferRenderbuffer(fbo.id(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolved.id());
@@ -286,16 +286,14 @@ struct Target {
 };
 }  // namespace
 
-// Draws one frame of the current material into the bound framebuffer.
-bool Renderer::draw(const RenderOptions& opt, std::string* error) {
+// Draws one frame of the current material into the bound framebuffer (`custom`: the uploaded custom mesh).
+bool Renderer::draw(const RenderOptions& opt, const GpuMesh* custom, std::string* error) {
   if (!s_->material) {
     if (error) *error = "no material is set";
     return false;
   }
   BuiltMaterial& mat = *s_->material;
   int w = std::max(1, opt.width), h = std::max(1, opt.height);
-  std::optional<GpuMesh> custom;
-  if (opt.custom_mesh) custom = GpuMesh::upload(*opt.custom_mesh);
   auto mit = s_->meshes.find(opt.mesh);
   if (!custom && mit == s_->meshes.end()) mit = s_->meshes.emplace(opt.mesh, GpuMesh::upload(make_mesh(opt.mesh))).first;
   const GpuMesh& mesh = custom ? *custom : mit->second;
@@ -335,7 +333,9 @@ bool Renderer::render(const RenderOptions& opt, Image* out, std::string* error) 
   Target t;
   if (!t.make(opt.width, opt.height, std::max(1, opt.samples), error)) return false;
   glBindFramebuffer(GL_FRAMEBUFFER, t.msfbo.id());
-  if (!draw(opt, error)) {
+  std::optional<GpuMesh> custom;
+  if (opt.custom_mesh) custom = GpuMesh::upload(*opt.custom_mesh);
+  if (!draw(opt, custom ? &*custom : nullptr, error)) {
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
     return false;
   }
@@ -356,9 +356,13 @@ bool Renderer::render(const RenderOptions& opt, Image* out, std::string* error) 
 
 bool Renderer::time_frames(const RenderOptions& opt, int warmup, int frames, bool software, double* median_ms,
                            std::string* error) {
+  // An 8-bit target: the frame's format is not what is measured, and float targets make the cost of
+  // writing pixels (ROP-bound on compute GPUs) drown the shader's.
   Target t;
-  if (!t.make(opt.width, opt.height, std::max(1, opt.samples), error)) return false;
+  if (!t.make(opt.width, opt.height, std::max(1, opt.samples), error, GL_RGBA8)) return false;
   glBindFramebuffer(GL_FRAMEBUFFER, t.msfbo.id());
+  std::optional<GpuMesh> custom;
+  if (opt.custom_mesh) custom = GpuMesh::upload(*opt.custom_mesh);
   std::vector<double> times;
   TimerQuery q;
   for (int i = 0; i < warmup + std::max(1, frames); ++i) {
@@ -366,12 +370,12 @@ bool Renderer::time_frames(const RenderOptions& opt, int warmup, int frames, boo
     if (software) {
       glFinish();
       auto t0 = std::chrono::steady_clock::now();
-      if (!draw(opt, error)) return false;
+      if (!draw(opt, custom ? &*custom : nullptr, error)) return false;
       glFinish();
       ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     } else {
       q.begin();
-      if (!draw(opt, error)) return false;
+      if (!draw(opt, custom ? &*custom : nullptr, error)) return false;
       q.end();
       ms = q.milliseconds();
     }

@@ -96,7 +96,7 @@ class Renderer {
   bool time_frames(const RenderOptions& opt, int warmup, int frames, bool software, double* median_ms, std::string* error);
 
  private:
-  bool draw(const RenderOptions& opt, std::string* error);
+  bool draw(const RenderOptions& opt, const GpuMesh* custom, std::string* error);
   struct State;
   std::unique_ptr<State> s_;
 };
