@@ -144,6 +144,18 @@ Mesh screen_plane(int width, int height, const Image& tex) {
   return m;
 }
 
+// The cost frame: the screen-filling plane seen along V.
+gl::RenderOptions frame_options(const Options& opt, const Mesh& plane, glm::dvec3 V) {
+  gl::RenderOptions ro;
+  ro.width = opt.width;
+  ro.height = opt.height;
+  ro.samples = 1;
+  ro.custom_mesh = &plane;
+  ro.view_proj = glm::mat4(1.0f);
+  ro.eye = glm::vec3(V * 1e4);
+  return ro;
+}
+
 }  // namespace
 
 Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const HeightSampler& h, glm::dvec3 V, double depth) {
@@ -209,16 +221,10 @@ bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vect
     // The floor pass for each angle, timed in this run.
     std::map<double, double> floor_ms;
     if (!renderer.set_material(floor_graph(), "floor", error, no_files)) return false;
-    for (double a : opt.angles) {
-      gl::RenderOptions ro;
-      ro.width = opt.width;
-      ro.height = opt.height;
-      ro.samples = 1;
-      ro.custom_mesh = &plane;
-      ro.view_proj = glm::mat4(1.0f);
-      ro.eye = glm::vec3(view_vector(a, opt.azimuth) * 1e4);
-      if (!renderer.time_frames(ro, opt.warmup, opt.frames, opt.software, &floor_ms[a], error)) return false;
-    }
+    for (double a : opt.angles)
+      if (!renderer.time_frames(frame_options(opt, plane, view_vector(a, opt.azimuth)), opt.warmup, opt.frames,
+                                opt.software, &floor_ms[a], error))
+        return false;
     for (const auto& s : settings) {
       Graph g = bench_graph(s, map.name, opt.depth);
       std::string file = "bench:" + s.label();
@@ -233,14 +239,8 @@ bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vect
         c.map = map.name;
         c.angle = a;
         c.metrics = compare(hits, exact[a], h, V, opt.depth);
-        gl::RenderOptions ro;
-        ro.width = opt.width;
-        ro.height = opt.height;
-        ro.samples = 1;
-        ro.custom_mesh = &plane;
-        ro.view_proj = glm::mat4(1.0f);
-        ro.eye = glm::vec3(V * 1e4);
-        if (!renderer.time_frames(ro, opt.warmup, opt.frames, opt.software, &c.ms, error)) return false;
+        if (!renderer.time_frames(frame_options(opt, plane, V), opt.warmup, opt.frames, opt.software, &c.ms, error))
+          return false;
         c.floor_ms = floor_ms[a];
         if (progress) {
           char line[256];

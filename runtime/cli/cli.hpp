@@ -29,6 +29,9 @@ struct Args {
 // Returns false and sets *error for a missing value.
 bool parse_args(const std::vector<std::string>& argv, const std::vector<std::string>& valued, Args* out, std::string* error);
 
+// A whole, finite number ("1.5", "-3"); false for anything else.
+bool parse_number(const std::string& s, double* v);
+
 int cmd_render(const std::vector<std::string>& argv);
 int cmd_validate(const std::vector<std::string>& argv);
 int cmd_export(const std::vector<std::string>& argv);

@@ -63,6 +63,16 @@ bool parse_args(const std::vector<std::string>& argv, const std::vector<std::str
   return true;
 }
 
+bool parse_number(const std::string& s, double* v) {
+  try {
+    size_t n = 0;
+    *v = std::stod(s, &n);
+    return n == s.size() && std::isfinite(*v);
+  } catch (...) {
+    return false;
+  }
+}
+
 namespace {
 
 bool known_flags(const Args& a, const std::vector<std::string>& allowed, const char* cmd) {
@@ -72,16 +82,6 @@ bool known_flags(const Args& a, const std::vector<std::string>& allowed, const c
       return false;
     }
   return true;
-}
-
-bool to_double(const std::string& s, double* v) {
-  try {
-    size_t n = 0;
-    *v = std::stod(s, &n);
-    return n == s.size() && std::isfinite(*v);
-  } catch (...) {
-    return false;
-  }
 }
 
 void print_diagnostics(const Diagnostics& ds) {
@@ -190,7 +190,7 @@ int cmd_render(const std::vector<std::string>& argv) {
   for (const auto& n : nums) {
     if (auto v = a.get(n.name)) {
       double d = 0;
-      if (!to_double(*v, &d) || d < n.lo || d > n.hi) {
+      if (!parse_number(*v, &d) || d < n.lo || d > n.hi) {
         std::fprintf(stderr, "relief render: %s %s: expected a number in [%g, %g]\n", n.name, v->c_str(), n.lo, n.hi);
         return kUsage;
       }

@@ -36,16 +36,6 @@ Options: --set NAME=VALUE sets a stage parameter (repeatable), e.g. --set max_st
 Defaults: --depth 0.05, --view-angle 60, --azimuth 0, --size 256, --wrap repeat.
 )";
 
-bool number(const std::string& s, double* v) {
-  try {
-    size_t n = 0;
-    *v = std::stod(s, &n);
-    return n == s.size() && std::isfinite(*v);
-  } catch (...) {
-    return false;
-  }
-}
-
 }  // namespace
 
 int cmd_trace(const std::vector<std::string>& argv) {
@@ -71,7 +61,7 @@ int cmd_trace(const std::vector<std::string>& argv) {
       {"--depth", &depth, 0, 10}, {"--view-angle", &angle, 0, 90}, {"--azimuth", &azimuth, -360, 360}, {"--size", &size, 1, 4096}};
   for (auto& n : nums)
     if (auto v = a.get(n.name)) {
-      if (!number(*v, n.v) || *n.v < n.lo || *n.v > n.hi) {
+      if (!parse_number(*v, n.v) || *n.v < n.lo || *n.v > n.hi) {
         std::fprintf(stderr, "relief trace: %s %s: expected a number in [%g, %g]\n", n.name, v->c_str(), n.lo, n.hi);
         return kUsage;
       }
@@ -124,8 +114,8 @@ int cmd_trace(const std::vector<std::string>& argv) {
         std::string val = kv.substr(eq + 1);
         if (p->kind == ParamKind::Enum) params[p->name] = Value::e(val);
         else if (p->kind == ParamKind::Bool) params[p->name] = Value::b(val == "true" || val == "1");
-        else if (number(val, &v) && p->kind == ParamKind::Int) params[p->name] = Value::i(int(v));
-        else if (number(val, &v) && p->kind == ParamKind::Float) params[p->name] = Value::f(v);
+        else if (parse_number(val, &v) && p->kind == ParamKind::Int) params[p->name] = Value::i(int(v));
+        else if (parse_number(val, &v) && p->kind == ParamKind::Float) params[p->name] = Value::f(v);
         else {
           std::fprintf(stderr, "relief trace: --set %s: expected a %s\n", kv.c_str(), std::string(to_string(p->kind)).c_str());
           return kUsage;
