@@ -71,6 +71,40 @@ TEST(Bake, MaxPyramidBoundsEveryBilinearCell) {
   }
 }
 
+TEST(Bake, DistanceVolumeIsTheChebyshevDistanceToTheRelief) {
+  for (const char* wrap : {"repeat", "clamp"}) {
+    Image img = noise(12, 9);
+    HeightSampler s;
+    s.image = &img;
+    s.wrap = wrap;
+    const int S = 6;
+    Image v = bake_distance_volume(s, S, 2);
+    ASSERT_EQ(v.width, 12);
+    ASSERT_EQ(v.height, 9 * (S + 1));
+    auto solid = [&](int i, int j, int k) {
+      float m = std::max({s.texel(i, j), s.texel(i + 1, j), s.texel(i, j + 1), s.texel(i + 1, j + 1)});
+      return m >= float(k) / S;
+    };
+    auto wrapi = [&](int i, int n) { return std::string(wrap) == "clamp" ? std::clamp(i, 0, n - 1) : ((i % n) + n) % n; };
+    for (int k = 0; k < S; ++k)
+      for (int j = 0; j < 9; ++j)
+        for (int i = 0; i < 12; ++i) {
+          int best = kMaxDistance;
+          for (int dk = -S; dk <= S; ++dk)
+            for (int dj = -12; dj <= 12; ++dj)
+              for (int di = -12; di <= 12; ++di) {
+                int kk = k + dk;
+                if (kk < 0 || kk >= S) continue;
+                if (solid(wrapi(i + di, 12), wrapi(j + dj, 9), kk))
+                  best = std::min(best, std::max({std::abs(di), std::abs(dj), std::abs(dk)}));
+              }
+          ASSERT_EQ(int(v.pixels[(size_t(k) * 9 + j) * 12 + i]), best) << wrap << " voxel " << i << "," << j << "," << k;
+        }
+    for (int j = 0; j < 9; ++j)
+      for (int i = 0; i < 12; ++i) EXPECT_EQ(v.pixels[(size_t(S) * 9 + j) * 12 + i], img.at(i, j, 0));
+  }
+}
+
 TEST(Bake, SecondLoadComesFromTheCacheAndChangesInvalidateIt) {
   CacheDir cache;
   Image img = noise(128, 128);
@@ -111,9 +145,9 @@ TEST(Bake, OnlyMaterialsThatNeedABakeAskForOne) {
     ASSERT_TRUE(r.graph);
     CodegenResult g = generate(*r.graph, Target::GLSL450, e.path().string());
     ASSERT_TRUE(g.shader) << e.path();
-    bool pyramidal = false;
-    for (int id : g.shader->nodes) pyramidal |= r.graph->find(id)->type == "pyramidal";
-    EXPECT_EQ(g.shader->bakes.size(), pyramidal ? 1u : 0u) << e.path();
+    size_t baked = 0;
+    for (int id : g.shader->nodes) baked += r.graph->find(id)->type == "pyramidal" || r.graph->find(id)->type == "sphere";
+    EXPECT_EQ(g.shader->bakes.size(), baked) << e.path();
   }
   // An unconnected pyramidal node bakes nothing.
   test::Builder b;

@@ -159,7 +159,7 @@ TEST_F(Stages, ExtremesStayFiniteAndBounded) {
                 ASSERT_GE(d, 0.0f) << id;
                 ASSERT_LE(d, 1.0f) << id;
                 // The loop caps: 256 steps (5 fetches each at most), 8192 pyramid visits (4 fetches each).
-                ASSERT_LE(fetches, id == "pyramidal" ? 4.0f * 8192.0f + 16.0f : 5.0f * 257.0f) << id;
+                ASSERT_LE(fetches, (id == "pyramidal" || id == "sphere") ? 5.0f * 8192.0f + 16.0f : 5.0f * 257.0f) << id;
               }
             }
         }
@@ -230,7 +230,7 @@ TEST_F(Stages, ErrorsStayWithinEachMethodsDocumentedBound) {
     HeightSampler H;
     H.image = &m.img;
     for (const auto& id : test::kParallaxStages) {
-      bool searched = id == "linear" || id == "pom" || id == "relief" || id == "pyramidal";
+      bool searched = id == "linear" || id == "pom" || id == "relief" || id == "pyramidal" || id == "sphere";
       if (!m.flat && !searched) continue;
       for (double depth : {0.05, 0.2}) {
         StageGraph sg = stage_graph(id, p, {{"depth", Value::f(depth)}});
@@ -278,18 +278,19 @@ TEST_F(Stages, ErrorsStayWithinEachMethodsDocumentedBound) {
   }
 }
 
-TEST_F(Stages, PyramidalMatchesTheExactIntersection) {
+TEST_F(Stages, PyramidalAndSphereMatchTheExactIntersection) {
   // Issue 5's bar: within 0.05 texel of the exact intersection of the bilinear height field for 99% of
-  // entry points, none on a hidden surface, on every shipped height map at 0, 45, 80 and 89 degrees, for
-  // repeat and clamp.
+  // entry points, none on a hidden surface (never past the first intersection), on every shipped height
+  // map at 0, 45, 80 and 89 degrees, for every wrap mode.
   const int n = 64;
   for (const char* map : {"stones_height.png", "smooth_height.png", "spikes_height.png", "steps_height.png",
                           "noise_height.png", "npot_height.png"}) {
     std::string err;
     auto img = load_image(test::texture(map), &err);
     ASSERT_TRUE(img) << err;
-    for (const char* wrap : {"repeat", "clamp"}) {
-      StageGraph sg = stage_graph("pyramidal", test::texture(map), {{"depth", Value::f(0.05)}}, wrap);
+    for (const char* stage : {"pyramidal", "sphere"})
+    for (const char* wrap : {"repeat", "clamp", "mirror"}) {
+      StageGraph sg = stage_graph(stage, test::texture(map), {{"depth", Value::f(0.05)}}, wrap);
       gl::Tracer tracer(load);
       ASSERT_TRUE(tracer.set_stage(sg.g, sg.stage, "test", &err)) << err;
       HeightSampler H = HeightSampler::from_graph(sg.g, sg.height, &*img);
@@ -305,8 +306,8 @@ TEST_F(Stages, PyramidalMatchesTheExactIntersection) {
           close += texels <= 0.05;
           hidden += out.pixels[k * 4 + 2] > exact[k].d && rises_above(H, uv0, glm::dvec3(V), 0.05, exact[k].d, out.pixels[k * 4 + 2]);
         }
-        EXPECT_GE(close, int(0.99 * n * n)) << map << " " << wrap << " " << theta;
-        EXPECT_EQ(hidden, 0) << map << " " << wrap << " " << theta;
+        EXPECT_GE(close, int(0.99 * n * n)) << stage << " " << map << " " << wrap << " " << theta;
+        EXPECT_EQ(hidden, 0) << stage << " " << map << " " << wrap << " " << theta;
       }
     }
   }

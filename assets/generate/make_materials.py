@@ -30,6 +30,8 @@ CATALOGUE = [
      "spikes", "pyramidal", {"depth": 0.08, "self_shadow": "soft"}, "normal_from_height", None),
     ("steps_pyramidal", "Sharp steps: pyramidal tracing, exact, with hard self-shadowing", "steps", "pyramidal",
      {"depth": 0.08, "self_shadow": "hard"}, "normal_from_height", None),
+    ("stones_sphere", "Cobblestones: sphere tracing through a 3D distance texture (32 slices)", "stones", "sphere",
+     {"depth": 0.06, "slices": 32}, "normal_map", "stones_albedo"),
     ("noise_slope", "Fractal noise: parallax with slope information", "noise", "parallax_slope", {"depth": 0.05},
      "normal_map", None),
 ]
@@ -85,7 +87,7 @@ def material(name, height, stage, params, normal, colour):
 
 # Parameter order must follow the registry's (the canonical form): depth, reference_plane, stage params, options.
 ORDER = ["file", "wrap", "depth", "reference_plane", "iterations", "min_steps", "max_steps", "refine_steps",
-         "max_iterations",
+         "slices", "max_iterations",
          "tolerance", "self_shadow", "shadow_steps", "shadow_softness", "depth_offset", "silhouette_clip",
          "lod_fade", "base_color", "ambient", "specular", "shininess"]
 

@@ -23,7 +23,7 @@ fs::path bake_cache_dir() {
 
 namespace {
 
-constexpr const char* kBakeVersion = "maxpyramid-1";  // bump when a baker's output changes
+constexpr const char* kBakeVersion = "bakes-2";  // bump when a baker's output changes
 
 struct Hash {
   uint64_t h = 1469598103934665603ull;  // FNV-1a 64
@@ -97,15 +97,80 @@ Image bake_max_pyramid(const HeightSampler& s, int threads) {
   return out;
 }
 
+Image bake_distance_volume(const HeightSampler& s, int slices, int threads) {
+  const int W = s.image->width, H = s.image->height, S = std::clamp(slices, 1, 256);
+  const size_t layer = size_t(W) * H;
+  auto wrap = [&](int i, int n) {
+    if (s.wrap == "clamp") return std::clamp(i, 0, n - 1);
+    if (s.wrap == "mirror") {
+      int m = ((i % (2 * n)) + 2 * n) % (2 * n);
+      return m < n ? m : 2 * n - 1 - m;
+    }
+    return ((i % n) + n) % n;
+  };
+  // Cell maxima (the bilinear patch between texel centres takes its maximum at a corner).
+  std::vector<float> cmax(layer);
+  parallel_rows(H, threads, [&](int j) {
+    for (int i = 0; i < W; ++i)
+      cmax[size_t(j) * W + i] =
+          std::max({mapped(s, i, j), mapped(s, i + 1, j), mapped(s, i, j + 1), mapped(s, i + 1, j + 1)});
+  });
+  // Distance by repeated 3x3x3 dilation (exact for the Chebyshev metric): 0 where the relief reaches in.
+  std::vector<uint8_t> dist(layer * S, uint8_t(kMaxDistance));
+  std::vector<uint8_t> cur(layer * S, 0), next(layer * S, 0);
+  for (int k = 0; k < S; ++k)
+    for (size_t c = 0; c < layer; ++c)
+      if (cmax[c] >= float(k) / S) {
+        cur[size_t(k) * layer + c] = 1;
+        dist[size_t(k) * layer + c] = 0;
+      }
+  for (int step = 1; step < kMaxDistance; ++step) {
+    // Separable dilation: x, then y, then z (wrapped like the texture in x and y).
+    auto pass = [&](const std::vector<uint8_t>& in, std::vector<uint8_t>& out, int axis) {
+      parallel_rows(S * H, threads, [&](int row) {
+        int k = row / H, j = row % H;
+        for (int i = 0; i < W; ++i) {
+          uint8_t m = in[size_t(k) * layer + size_t(j) * W + i];
+          for (int o = -1; o <= 1 && !m; o += 2) {
+            if (axis == 0) m = in[size_t(k) * layer + size_t(j) * W + wrap(i + o, W)];
+            else if (axis == 1) m = in[size_t(k) * layer + size_t(wrap(j + o, H)) * W + i];
+            else if (k + o >= 0 && k + o < S) m = in[size_t(k + o) * layer + size_t(j) * W + i];
+          }
+          out[size_t(k) * layer + size_t(j) * W + i] = m;
+        }
+      });
+    };
+    pass(cur, next, 0);
+    pass(next, cur, 1);
+    pass(cur, next, 2);
+    cur.swap(next);
+    bool grew = false;
+    for (size_t v = 0; v < cur.size(); ++v)
+      if (cur[v] && dist[v] == kMaxDistance) {
+        dist[v] = uint8_t(step);
+        grew = true;
+      }
+    if (!grew) break;
+  }
+  Image out(W, H * (S + 1), 1);
+  for (size_t v = 0; v < layer * S; ++v) out.pixels[v] = float(dist[v]);
+  parallel_rows(H, threads, [&](int j) {
+    for (int i = 0; i < W; ++i) out.pixels[layer * S + size_t(j) * W + i] = mapped(s, i, j);
+  });
+  return out;
+}
+
 bool bake(const BakeInfo& info, const HeightSampler& h, BakeResult* out, std::string* error, bool use_cache) {
   auto t0 = std::chrono::steady_clock::now();
-  if (info.kind != "maxpyramid") {
+  if (info.kind != "maxpyramid" && info.kind != "distance3d") {
     if (error) *error = "unknown bake kind " + info.kind;
     return false;
   }
+  out->depth = info.kind == "distance3d" ? std::clamp(info.slices, 1, 256) + 1 : 1;
   Hash k;
   k.add(kBakeVersion);
   k.add(info.kind);
+  k.value(out->depth);
   k.add(h.wrap);
   k.value(h.image->width);
   k.value(h.image->height);
@@ -129,7 +194,7 @@ bool bake(const BakeInfo& info, const HeightSampler& h, BakeResult* out, std::st
     }
     // A damaged cache entry is rebuilt, not trusted.
   }
-  out->image = bake_max_pyramid(h);
+  out->image = info.kind == "distance3d" ? bake_distance_volume(h, info.slices) : bake_max_pyramid(h);
   out->from_cache = false;
   out->milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (!use_cache) {

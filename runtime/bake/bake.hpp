@@ -12,7 +12,8 @@
 namespace relief {
 
 struct BakeResult {
-  Image image;                    // the texture to upload (R32F)
+  Image image;                    // the texture to upload (R32F); 3D ones stack `depth` layers of height/depth rows
+  int depth = 1;
   double milliseconds = 0;        // time spent: baking, or reading the cache
   bool from_cache = false;
   std::filesystem::path cache_path;
@@ -26,6 +27,13 @@ std::filesystem::path bake_cache_dir();
 // levels), rows 1..H the mapped texel heights, then level L of ceil(W / 2^L) x ceil(H / 2^L) nodes, each
 // the maximum of the bilinear cells (between texel centres, wrapped as `wrap`) it covers. O(W H).
 Image bake_max_pyramid(const HeightSampler& h, int threads = 0);
+
+// The distance volume of `sphere`: W x H cells x `slices` height slices, each voxel the Chebyshev distance
+// (in voxel indices, capped at kMaxDistance) to the nearest voxel the relief reaches into (a cell whose
+// bilinear maximum is at or above the slice's bottom); then one more layer with the mapped texel heights.
+// Returned as an Image of W x H * (slices + 1) (layers stacked). O(W H slices kMaxDistance).
+inline constexpr int kMaxDistance = 16;
+Image bake_distance_volume(const HeightSampler& h, int slices, int threads = 0);
 
 // Bakes `info` from the height node's mapping over `source` (the texture's image), through the cache.
 bool bake(const BakeInfo& info, const HeightSampler& h, BakeResult* out, std::string* error, bool use_cache = true);

@@ -56,6 +56,7 @@ std::vector<Setting> default_settings(bool quick) {
     s.push_back({"binary", {{"refine_steps", Value::i(8)}}});
     s.push_back({"secant", {{"refine_steps", Value::i(5)}}});
     s.push_back({"pyramidal", {}});
+    s.push_back({"sphere", {}});
     return s;
   }
   for (int k : {2, 4, 8}) s.push_back({"parallax_iterative", {{"iterations", Value::i(k)}}});
@@ -66,6 +67,7 @@ std::vector<Setting> default_settings(bool quick) {
   for (int k : {8, 16}) s.push_back({"binary", {{"refine_steps", Value::i(k)}}});
   for (int k : {5, 10}) s.push_back({"secant", {{"refine_steps", Value::i(k)}}});
   s.push_back({"pyramidal", {}});
+  for (int k : {16, 64}) s.push_back({"sphere", {{"slices", Value::i(k)}}});
   return s;
 }
 

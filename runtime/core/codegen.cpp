@@ -91,7 +91,7 @@ class NodeEmitter final : public EmitContext {
   std::string param(const std::string& name) override;
   const Value& value(const std::string& name) const override;
   std::string sampler(PortType type, const std::string& texture_param) override;
-  BakeRef bake(const std::string& kind, const std::string& field_port) override;
+  BakeRef bake(const std::string& kind, const std::string& field_port, int slices) override;
   void include_once(const std::string& file) override;
   void include_instance(const std::string& file, const std::map<std::string, std::string>& renames) override;
   std::string local(const std::string& base) const override { return base + "_n" + std::to_string(node_.id); }
@@ -236,7 +236,7 @@ class Generator {
     return name;
   }
 
-  EmitContext::BakeRef bake(const Node& n, const std::string& kind, const std::string& field_port) {
+  EmitContext::BakeRef bake(const Node& n, const std::string& kind, const std::string& field_port, int slices) {
     // Follow field_port -> height node -> its map -> texture node (the generator walks; stages do not).
     const Link* l = g_.link_into({n.id, field_port});
     const Node* h = l ? g_.find(l->from.node) : nullptr;
@@ -259,9 +259,10 @@ class Generator {
     b.texture_node = tex->id;
     b.sampler = name;
     b.wrap = ref.wrap;
+    b.slices = slices;
     SamplerInfo si;
     si.name = name;
-    si.type = PortType::Sampler2D;
+    si.type = kind == "distance3d" ? PortType::Sampler3D : PortType::Sampler2D;
     si.node = n.id;
     si.param = kind;
     si.texture = g_.param(*tex, "file")->str;
@@ -587,8 +588,8 @@ std::string NodeEmitter::sampler(PortType type, const std::string& texture_param
   return gen_.sampler(node_, type, *p, value(texture_param));
 }
 
-EmitContext::BakeRef NodeEmitter::bake(const std::string& kind, const std::string& field_port) {
-  return gen_.bake(node_, kind, field_port);
+EmitContext::BakeRef NodeEmitter::bake(const std::string& kind, const std::string& field_port, int slices) {
+  return gen_.bake(node_, kind, field_port, slices);
 }
 void NodeEmitter::include_once(const std::string& file) { gen_.include_once(file, node_); }
 void NodeEmitter::include_instance(const std::string& file, const std::map<std::string, std::string>& renames) {

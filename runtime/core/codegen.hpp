@@ -41,12 +41,13 @@ struct SamplerInfo {
 
 // A structure a reachable stage needs baked from a height map (the renderer, `relief bake`).
 struct BakeInfo {
-  std::string kind;         // "maxpyramid"
+  std::string kind;         // "maxpyramid" or "distance3d"
   int stage = -1;           // the stage that samples it
   int height_node = -1;     // the height node whose mapping (channel, invert, scale, bias) it bakes
   int texture_node = -1;    // the texture node holding the height map
   std::string sampler;      // the sampler's name
   std::string wrap;
+  int slices = 0;           // distance3d: height slices
 };
 
 struct AttributeInfo {

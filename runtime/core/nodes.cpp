@@ -181,7 +181,7 @@ const char* const kTraceFunctions[] = {
     "relief_parallax_offset_limited", "relief_slope_normal", "relief_slope_step", "relief_parallax_slope",
     "relief_parallax_iterative", "relief_step_count", "relief_linear_search", "relief_linear", "relief_binary",
     "relief_bisect", "relief_secant_refine", "relief_secant", "relief_relief", "relief_pom", "relief_pyr_wrap",
-    "relief_pyr_texel", "relief_pyramidal"};
+    "relief_pyr_texel", "relief_pyramidal", "relief_sph_wrap", "relief_sph_texel", "relief_sphere"};
 
 // One parallax stage: what differs between them. Everything else (ports, the trace frame, the options
 // around the trace, guards) is shared by add_parallax_stage.
@@ -388,6 +388,28 @@ void add_parallax(Registry& r) {
     e.line("vec2 " + p + "tiling = " + b.tiling + ", " + p + "offset = " + b.offset + ";");
   };
   add_parallax_stage(r, pyramidal);
+  ParallaxSpec sphere{"sphere", "Sphere tracing (3D distance texture)",
+                      "Donnelly 2005: jump through empty space by the distance stored in a 3D texture of cells x "
+                      "height slices (Chebyshev distance in voxels, so the texture space's anisotropy is the "
+                      "metric), intersecting the bilinear patch exactly in voxels the relief reaches into.",
+                      "1 3D fetch per jump + 4 per voxel the relief reaches into; bake: W x H x slices voxels",
+                      "memory W*H*slices; many small jumps where the ray skims the surface; stops short at "
+                      "max_iterations", {"stages/sphere.glsl"},
+                      {iparam("slices", 32, 4, 256, "height slices of the distance texture (its depth resolution)", false),
+                       iparam("max_iterations", 2048, 16, 8192, "bound on jumps per pixel")},
+                      false,
+                      [=](EmitContext& e, const std::string& fn, const std::string& p) {
+                        return fn + "(" + setup_args(p) + ", " + p + "tiling, " + p + "offset, " +
+                               e.param("max_iterations") + ", " + e.out("depth") + ")";
+                      }};
+  sphere.prepare = [](EmitContext& e, std::map<std::string, std::string>& renames) {
+    EmitContext::BakeRef b = e.bake("distance3d", "field", int(e.value("slices").num[0]));
+    renames["RELIEF_DISTANCE"] = b.sampler;
+    renames["RELIEF_SPH_WRAP"] = b.wrap == "clamp" ? "1" : b.wrap == "mirror" ? "2" : "0";
+    std::string p = "n" + std::to_string(e.node_id()) + "_";
+    e.line("vec2 " + p + "tiling = " + b.tiling + ", " + p + "offset = " + b.offset + ";");
+  };
+  add_parallax_stage(r, sphere);
   add_parallax_stage(r, {"pom", "Parallax occlusion mapping",
                          "Tatarchuk 2006: linear search with a step count interpolated between max_steps (grazing) and "
                          "min_steps (head-on) by V.z, then the intersection of the last segment.",

@@ -75,13 +75,14 @@ class EmitContext {
   // Declares a sampler uniform bound to this node's texture parameter; returns its name.
   virtual std::string sampler(PortType type, const std::string& texture_param) = 0;
   // Declares a sampler for a structure baked from the height map behind input `field_port` (a heightfield
-  // linked from a height node): "maxpyramid". Only stages that call this make the renderer bake anything.
+  // linked from a height node): "maxpyramid", or "distance3d" with `slices` height slices. Only stages that
+  // call this make the renderer bake anything.
   struct BakeRef {
     std::string sampler;      // the baked texture's sampler
     std::string wrap;         // the height texture's wrap mode
     std::string tiling, offset;  // expressions of the height node's tiling and offset
   };
-  virtual BakeRef bake(const std::string& kind, const std::string& field_port) = 0;
+  virtual BakeRef bake(const std::string& kind, const std::string& field_port, int slices = 0) = 0;
   // Includes a file from shaders/ once per shader (shared helpers).
   virtual void include_once(const std::string& file) = 0;
   // Includes a file from shaders/ for this node, with macro renames (name -> replacement) around it,

@@ -181,7 +181,7 @@ bool build_material(const Graph& g, const std::string& file, const CodegenOption
           textures[key] = std::move(it->second);
           cache.erase(it);
         } else {
-          textures[key] = upload_data_texture(br.image);
+          textures[key] = upload_data_texture(br.image, br.depth);
         }
       }
       bindings.push_back({smp.binding, textures[key].id()});
@@ -219,14 +219,23 @@ bool build_material(const Graph& g, const std::string& file, const CodegenOption
   return true;
 }
 
-Texture upload_data_texture(const Image& img) {
+Texture upload_data_texture(const Image& img, int depth) {
   static const GLenum kInternal[] = {GL_R32F, GL_RG32F, GL_RGB32F, GL_RGBA32F};
   static const GLenum kFormat[] = {GL_RED, GL_RG, GL_RGB, GL_RGBA};
   int c = std::clamp(img.channels, 1, 4);
-  Texture t = make_texture(GL_TEXTURE_2D);
-  glTextureStorage2D(t.id(), 1, kInternal[c - 1], img.width, img.height);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTextureSubImage2D(t.id(), 0, 0, 0, img.width, img.height, kFormat[c - 1], GL_FLOAT, img.pixels.data());
+  Texture t;
+  if (depth > 1) {  // layers stacked in the image's rows
+    t = make_texture(GL_TEXTURE_3D);
+    int h = img.height / depth;
+    glTextureStorage3D(t.id(), 1, kInternal[c - 1], img.width, h, depth);
+    glTextureSubImage3D(t.id(), 0, 0, 0, 0, img.width, h, depth, kFormat[c - 1], GL_FLOAT, img.pixels.data());
+    glTextureParameteri(t.id(), GL_TEXTURE_WRAP_R, GL_CLAMP_TO_EDGE);
+  } else {
+    t = make_texture(GL_TEXTURE_2D);
+    glTextureStorage2D(t.id(), 1, kInternal[c - 1], img.width, img.height);
+    glTextureSubImage2D(t.id(), 0, 0, 0, img.width, img.height, kFormat[c - 1], GL_FLOAT, img.pixels.data());
+  }
   glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);

@@ -58,8 +58,9 @@ class GpuMesh {
 
 // A float texture with mipmaps; 1-channel images read as grey (swizzle r -> rgb).
 Texture upload_texture(const Image& img, const std::string& wrap);
-// A float texture of data read with texelFetch: one level, nearest, clamped (baked structures).
-Texture upload_data_texture(const Image& img);
+// A float texture of data read with texelFetch: one level, nearest, clamped (baked structures); a 3D
+// texture of `depth` layers (stacked in the image's rows) when depth > 1.
+Texture upload_data_texture(const Image& img, int depth = 1);
 
 // A material ready to draw: generated code, the linked program, uniform locations, texture bindings.
 struct BuiltMaterial {

@@ -16,13 +16,14 @@
 #define RELIEF_PYR_MAX_LEVELS 16
 #define RELIEF_PYR_ITER_CAP 8192
 
+// GLSL leaves the remainder of a negative operand undefined: fold negative indices first.
 int relief_pyr_wrap(int i, int n) {
 #if RELIEF_PYR_WRAP == 0
-    return ((i % n) + n) % n;
+    return i >= 0 ? i % n : (n - 1) - ((-1 - i) % n);
 #elif RELIEF_PYR_WRAP == 1
     return clamp(i, 0, n - 1);
 #else
-    int m = ((i % (2 * n)) + 2 * n) % (2 * n);
+    int m = (i >= 0 ? i : -1 - i) % (2 * n);  // mirrored repeat is symmetric about -0.5
     return m < n ? m : 2 * n - 1 - m;
 #endif
 }

@@ -1,0 +1,101 @@
+// Sphere tracing through a 3D distance texture (Donnelly, GPU Gems 2 ch. 8), safe against the bilinear
+// surface. RELIEF_DISTANCE (sampler3D, read with texelFetch; baked by runtime/bake) holds, for each voxel of
+// W x H cells (between texel centres) x S height slices, the distance in voxels to the nearest voxel that the
+// relief reaches into (a cell whose bilinear maximum is at or above the slice's bottom): Chebyshev distance
+// in voxel indices, so the texture space's anisotropy (texels across, slices up) is part of the metric.
+// From a free voxel at distance D the ray may cross the box of voxels within D - 1 of it; in a voxel the
+// relief reaches into, the ray is intersected exactly with the cell's bilinear patch and, if it misses, moves
+// one voxel on. So the trace never passes the first intersection; it stops short only at max_iterations.
+// Macros: RELIEF_DISTANCE, RELIEF_SPH_WRAP (0 repeat, 1 clamp, 2 mirror), RELIEF_HEIGHT_TEX_FETCH, renamed functions.
+#define RELIEF_SPH_ITER_CAP 8192
+
+// GLSL leaves the remainder of a negative operand undefined: fold negative indices first.
+int relief_sph_wrap(int i, int n) {
+#if RELIEF_SPH_WRAP == 0
+    return i >= 0 ? i % n : (n - 1) - ((-1 - i) % n);
+#elif RELIEF_SPH_WRAP == 1
+    return clamp(i, 0, n - 1);
+#else
+    int m = (i >= 0 ? i : -1 - i) % (2 * n);  // mirrored repeat is symmetric about -0.5
+    return m < n ? m : 2 * n - 1 - m;
+#endif
+}
+
+// Mapped height of texel t (wrapped), from the distance texture's texel layer (slice index S).
+float relief_sph_texel(ivec2 t, ivec3 size) {
+    RELIEF_COUNT_FETCH();
+    return texelFetch(RELIEF_DISTANCE, ivec3(relief_sph_wrap(t.x, size.x), relief_sph_wrap(t.y, size.y), size.z), 0).r;
+}
+
+vec2 relief_sphere(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_iterations, out float hit_d) {
+    ivec3 tex = textureSize(RELIEF_DISTANCE, 0);
+    ivec3 size = ivec3(tex.xy, max(tex.z - 1, 1));  // the last layer holds the texel heights
+    vec2 fsize = vec2(size.xy);
+    float S = float(size.z);
+    vec2 p0 = (start * tiling + offset) * fsize - 0.5;
+    vec2 dp = -(delta * tiling) * fsize;
+#if RELIEF_SPH_WRAP == 0
+    p0 -= floor(p0 / fsize) * fsize;
+#endif
+    // Voxel coordinates: (x, y) = p, z = (1 - d) * S; the ray goes down in z as d grows.
+    ivec3 v = ivec3(ivec2(floor(p0)), size.z - 1);
+    float d = 0.0;
+    hit_d = 1.0;
+    int cap = clamp(max_iterations, 1, RELIEF_SPH_ITER_CAP);
+    for (int it = 0; it < RELIEF_SPH_ITER_CAP; ++it) {
+        if (it >= cap) { hit_d = d; break; }
+        bool inside = all(greaterThanEqual(v.xy, ivec2(0))) && all(lessThan(v.xy, size.xy));
+        int D = 0;  // outside the map (clamp, mirror): test every voxel's patch, one voxel at a time
+        if (inside) {
+            RELIEF_COUNT_FETCH();
+            D = int(texelFetch(RELIEF_DISTANCE, ivec3(v.xy, clamp(v.z, 0, size.z - 1)), 0).r + 0.5);
+        }
+        int r = max(D, 1) - 1;  // the free box: voxels within r of v
+        ivec3 lo = v - ivec3(r), hi = v + ivec3(r + 1);
+        float tx = dp.x > 0.0 ? (float(hi.x) - p0.x) / dp.x : (dp.x < 0.0 ? (float(lo.x) - p0.x) / dp.x : 1e30);
+        float ty = dp.y > 0.0 ? (float(hi.y) - p0.y) / dp.y : (dp.y < 0.0 ? (float(lo.y) - p0.y) / dp.y : 1e30);
+        float tz = 1.0 - float(lo.z) / S;  // z(d) = (1 - d) S reaches the box's floor
+        float d_exit = clamp(min(min(tx, ty), tz), d, 1.0);
+        if (D == 0) {
+            // The relief reaches into this voxel: intersect the cell's bilinear patch inside it.
+            float h00 = relief_sph_texel(v.xy, size), h10 = relief_sph_texel(v.xy + ivec2(1, 0), size);
+            float h01 = relief_sph_texel(v.xy + ivec2(0, 1), size), h11 = relief_sph_texel(v.xy + ivec2(1, 1), size);
+            float c1 = h10 - h00, c2 = h01 - h00, c3 = h00 - h10 - h01 + h11;
+            vec2 q = p0 + d * dp - vec2(v.xy);
+            float A = c3 * dp.x * dp.y;
+            float B = c1 * dp.x + c2 * dp.y + c3 * (q.x * dp.y + q.y * dp.x) + 1.0;
+            float C = h00 + c1 * q.x + c2 * q.y + c3 * q.x * q.y + d - 1.0;
+            if (C >= 0.0) { hit_d = d; break; }
+            float s = -1.0;
+            if (abs(A) < 1e-12 * max(abs(B), 1e-30)) {
+                if (B > 0.0) s = -C / B;
+            } else {
+                float disc = B * B - 4.0 * A * C;
+                if (disc >= 0.0) {
+                    float sq = sqrt(disc);
+                    float qq = -0.5 * (B + (B >= 0.0 ? sq : -sq));
+                    float r1 = qq / A, r2 = qq != 0.0 ? C / qq : -1.0;
+                    s = min(r1, r2) >= 0.0 ? min(r1, r2) : max(r1, r2);
+                }
+            }
+            if (s >= 0.0 && s <= d_exit - d) { hit_d = d + s; break; }
+        }
+        if (d_exit >= 1.0) { hit_d = 1.0; break; }
+        // Leave the box across its exit face; the other coordinates come from the position, kept in the box.
+        d = d_exit;
+        vec3 P = vec3(p0 + d * dp, (1.0 - d) * S);
+        ivec3 nv = clamp(ivec3(floor(P)), lo, hi - 1);
+        if (tz <= tx && tz <= ty) nv.z = lo.z - 1;
+        else if (tx <= ty) nv.x = dp.x > 0.0 ? hi.x : lo.x - 1;
+        else nv.y = dp.y > 0.0 ? hi.y : lo.y - 1;
+        v = nv;
+        if (v.z < 0) { hit_d = 1.0; break; }  // below the floor: h >= 0 everywhere, so d = 1 is the hit
+#if RELIEF_SPH_WRAP == 0
+        if (v.x >= size.x) { v.x -= size.x; p0.x -= fsize.x; }
+        if (v.x < 0) { v.x += size.x; p0.x += fsize.x; }
+        if (v.y >= size.y) { v.y -= size.y; p0.y -= fsize.y; }
+        if (v.y < 0) { v.y += size.y; p0.y += fsize.y; }
+#endif
+    }
+    return start - hit_d * delta;
+}
