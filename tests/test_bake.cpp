@@ -105,6 +105,31 @@ TEST(Bake, DistanceVolumeIsTheChebyshevDistanceToTheRelief) {
   }
 }
 
+TEST(Bake, ConesHoldNoPointOfTheBilinearSurface) {
+  // Every cone, checked against a dense sampling of the bilinear surface around its apex.
+  for (const char* wrap : {"repeat", "clamp", "mirror"}) {
+    Image img = noise(24, 17);
+    HeightSampler s;
+    s.image = &img;
+    s.wrap = wrap;
+    Image cones = bake_cone_map(s, 2);
+    for (int j = 0; j < 17; ++j)
+      for (int i = 0; i < 24; ++i) {
+        float ht = cones.at(i, j, 0), r = cones.at(i, j, 1);
+        ASSERT_GT(r, 0.0f);
+        for (float dy = -30; dy <= 30; dy += 0.5f)
+          for (float dx = -30; dx <= 30; dx += 0.5f) {
+            float px = i + dx, py = j + dy, fx = std::floor(px), fy = std::floor(py);
+            int ci = int(fx), cj = int(fy);
+            float tx = px - fx, ty = py - fy;
+            float h = (s.texel(ci, cj) * (1 - tx) + s.texel(ci + 1, cj) * tx) * (1 - ty) +
+                      (s.texel(ci, cj + 1) * (1 - tx) + s.texel(ci + 1, cj + 1) * tx) * ty;
+            ASSERT_LE((h - ht) * r, std::sqrt(dx * dx + dy * dy) + 1e-3f) << wrap << " texel " << i << "," << j;
+          }
+      }
+  }
+}
+
 TEST(Bake, SecondLoadComesFromTheCacheAndChangesInvalidateIt) {
   CacheDir cache;
   Image img = noise(128, 128);
@@ -146,7 +171,10 @@ TEST(Bake, OnlyMaterialsThatNeedABakeAskForOne) {
     CodegenResult g = generate(*r.graph, Target::GLSL450, e.path().string());
     ASSERT_TRUE(g.shader) << e.path();
     size_t baked = 0;
-    for (int id : g.shader->nodes) baked += r.graph->find(id)->type == "pyramidal" || r.graph->find(id)->type == "sphere";
+    for (int id : g.shader->nodes) {
+      const std::string& t = r.graph->find(id)->type;
+      baked += t == "pyramidal" || t == "sphere" || t == "cone";
+    }
     EXPECT_EQ(g.shader->bakes.size(), baked) << e.path();
   }
   // An unconnected pyramidal node bakes nothing.

@@ -159,7 +159,7 @@ TEST_F(Stages, ExtremesStayFiniteAndBounded) {
                 ASSERT_GE(d, 0.0f) << id;
                 ASSERT_LE(d, 1.0f) << id;
                 // The loop caps: 256 steps (5 fetches each at most), 8192 pyramid visits (4 fetches each).
-                ASSERT_LE(fetches, (id == "pyramidal" || id == "sphere") ? 5.0f * 8192.0f + 16.0f : 5.0f * 257.0f) << id;
+                ASSERT_LE(fetches, !test::has_cpu_twin(id) ? 5.0f * 8192.0f + 16.0f : 5.0f * 257.0f) << id;
               }
             }
         }
@@ -230,7 +230,7 @@ TEST_F(Stages, ErrorsStayWithinEachMethodsDocumentedBound) {
     HeightSampler H;
     H.image = &m.img;
     for (const auto& id : test::kParallaxStages) {
-      bool searched = id == "linear" || id == "pom" || id == "relief" || id == "pyramidal" || id == "sphere";
+      bool searched = id == "linear" || id == "pom" || id == "relief" || !test::has_cpu_twin(id);
       if (!m.flat && !searched) continue;
       for (double depth : {0.05, 0.2}) {
         StageGraph sg = stage_graph(id, p, {{"depth", Value::f(depth)}});
@@ -278,7 +278,7 @@ TEST_F(Stages, ErrorsStayWithinEachMethodsDocumentedBound) {
   }
 }
 
-TEST_F(Stages, PyramidalAndSphereMatchTheExactIntersection) {
+TEST_F(Stages, PrecomputedStagesMatchTheExactIntersection) {
   // Issue 5's bar: within 0.05 texel of the exact intersection of the bilinear height field for 99% of
   // entry points, none on a hidden surface (never past the first intersection), on every shipped height
   // map at 0, 45, 80 and 89 degrees, for every wrap mode.
@@ -288,7 +288,7 @@ TEST_F(Stages, PyramidalAndSphereMatchTheExactIntersection) {
     std::string err;
     auto img = load_image(test::texture(map), &err);
     ASSERT_TRUE(img) << err;
-    for (const char* stage : {"pyramidal", "sphere"})
+    for (const char* stage : {"pyramidal", "sphere", "cone"})
     for (const char* wrap : {"repeat", "clamp", "mirror"}) {
       StageGraph sg = stage_graph(stage, test::texture(map), {{"depth", Value::f(0.05)}}, wrap);
       gl::Tracer tracer(load);

@@ -32,6 +32,8 @@ CATALOGUE = [
      {"depth": 0.08, "self_shadow": "hard"}, "normal_from_height", None),
     ("stones_sphere", "Cobblestones: sphere tracing through a 3D distance texture (32 slices)", "stones", "sphere",
      {"depth": 0.06, "slices": 32}, "normal_map", "stones_albedo"),
+    ("noise_cone", "Fractal noise: cone step mapping with cones baked against the bilinear surface", "noise", "cone",
+     {"depth": 0.06, "self_shadow": "soft"}, "normal_map", None),
     ("noise_slope", "Fractal noise: parallax with slope information", "noise", "parallax_slope", {"depth": 0.05},
      "normal_map", None),
 ]

@@ -23,7 +23,7 @@ fs::path bake_cache_dir() {
 
 namespace {
 
-constexpr const char* kBakeVersion = "bakes-2";  // bump when a baker's output changes
+constexpr const char* kBakeVersion = "bakes-3";  // bump when a baker's output changes
 
 struct Hash {
   uint64_t h = 1469598103934665603ull;  // FNV-1a 64
@@ -160,9 +160,95 @@ Image bake_distance_volume(const HeightSampler& s, int slices, int threads) {
   return out;
 }
 
+Image bake_cone_map(const HeightSampler& s, int threads) {
+  const int W = s.image->width, H = s.image->height;
+  Image pyr = bake_max_pyramid(s, threads);
+  int levels = int(pyr.at(2, 0, 0));
+  std::vector<int> lw{W}, lh{H}, row{1 + H};
+  for (int l = 1; l < levels; ++l) {
+    row.push_back(row.back() + lh.back());
+    lw.push_back((lw.back() + 1) / 2);
+    lh.push_back((lh.back() + 1) / 2);
+  }
+  const bool repeat = s.wrap != "clamp" && s.wrap != "mirror";
+  Image out(W, H, 2);
+  parallel_rows(H, threads, [&](int j) {
+    struct Item { float bound; int level, x, y; };
+    std::vector<Item> stack;
+    for (int i = 0; i < W; ++i) {
+      float ht = mapped(s, i, j);
+      float best = kMaxCone;
+      // The four cells touching texel t = (i, j): cells (i-1..i, j-1..j) in cell coordinates.
+      for (int cj = j - 1; cj <= j; ++cj)
+        for (int ci = i - 1; ci <= i; ++ci) {
+          float h00 = mapped(s, ci, cj), h10 = mapped(s, ci + 1, cj), h01 = mapped(s, ci, cj + 1), h11 = mapped(s, ci + 1, cj + 1);
+          // Local frame with t at the origin and the cell in the positive quadrant.
+          bool fx = ci < i, fy = cj < j;  // t is the cell's right / top corner: mirror the axes
+          float a00 = fx ? (fy ? h11 : h10) : (fy ? h01 : h00);
+          float a10 = fx ? (fy ? h01 : h00) : (fy ? h11 : h10);
+          float a01 = fx ? (fy ? h10 : h11) : (fy ? h00 : h01);
+          float a11 = fx ? (fy ? h00 : h01) : (fy ? h10 : h11);
+          float a = a10 - a00, b = a01 - a00, c = a00 - a10 - a01 + a11;
+          float slope = std::sqrt(a * a + b * b) + std::max(c, 0.0f) * 0.70710678f;
+          if (slope > 1e-9f) best = std::min(best, 1.0f / slope);
+        }
+      // Every other cell, through the pyramid: a node whose best case cannot beat `best` is skipped.
+      auto node_bound = [&](int level, int x, int y, int period_x, int period_y) {
+        // Node rectangle in texel-centre coordinates: cells [x0, x1) span [x0, x1] (centre i is at i).
+        float x0 = float((x << level) + period_x * W), x1 = float(std::min((x + 1) << level, W) + period_x * W);
+        float y0 = float((y << level) + period_y * H), y1 = float(std::min((y + 1) << level, H) + period_y * H);
+        float dx = std::max({x0 - i, 0.0f, i - x1}), dy = std::max({y0 - j, 0.0f, j - y1});
+        float dist = std::sqrt(dx * dx + dy * dy);
+        float rise = pyr.at(x, row[level] + y, 0) - ht;
+        if (rise <= 0.0f) return kMaxCone;
+        return dist / rise;
+      };
+      // Periods to consider: the map and, when it repeats, its 8 neighbours (cones capped at kMaxCone).
+      int reach = repeat ? 1 : 0;
+      for (int py = -reach; py <= reach; ++py)
+        for (int px = -reach; px <= reach; ++px) {
+          stack.clear();
+          stack.push_back({0.0f, levels - 1, 0, 0});
+          while (!stack.empty()) {
+            Item it = stack.back();
+            stack.pop_back();
+            float bnd = node_bound(it.level, it.x, it.y, px, py);
+            if (bnd >= best) continue;
+            if (it.level == 0) {
+              // A single cell: skip the four touching t (handled by their slopes above).
+              int cx = it.x + px * W, cy = it.y + py * H;
+              if ((cx == i - 1 || cx == i) && (cy == j - 1 || cy == j)) continue;
+              best = bnd;
+              continue;
+            }
+            for (int dy = 0; dy < 2; ++dy)
+              for (int dx = 0; dx < 2; ++dx) {
+                int x = 2 * it.x + dx, y = 2 * it.y + dy;
+                if (x < lw[it.level - 1] && y < lh[it.level - 1]) stack.push_back({0.0f, it.level - 1, x, y});
+              }
+          }
+        }
+      // Outside a clamped map the edge heights extend: their cells are bounded like the edge cells, so the
+      // nearest edge cell's bound holds; nothing more to add for clamp. Mirror maps repeat mirrored copies:
+      // treat them like repeat's neighbours, conservatively, by capping at the distance to the map's edge.
+      if (s.wrap == "mirror") {
+        float edge = std::min({float(i) + 0.5f, float(W) - 0.5f - i, float(j) + 0.5f, float(H) - 0.5f - j});
+        float top = pyr.at(0, row[levels - 1], 0) - ht;
+        if (top > 0.0f) best = std::min(best, std::max(edge, 0.0f) / top);
+      }
+      // Beyond the 3 x 3 periods of a repeating map every point is a period or more away and at most 1 - h_t
+      // higher: no cone may be wider than the period.
+      if (repeat) best = std::min(best, float(std::min(W, H)));
+      out.at(i, j, 0) = ht;
+      out.at(i, j, 1) = best;
+    }
+  });
+  return out;
+}
+
 bool bake(const BakeInfo& info, const HeightSampler& h, BakeResult* out, std::string* error, bool use_cache) {
   auto t0 = std::chrono::steady_clock::now();
-  if (info.kind != "maxpyramid" && info.kind != "distance3d") {
+  if (info.kind != "maxpyramid" && info.kind != "distance3d" && info.kind != "conemap") {
     if (error) *error = "unknown bake kind " + info.kind;
     return false;
   }
@@ -194,7 +280,9 @@ bool bake(const BakeInfo& info, const HeightSampler& h, BakeResult* out, std::st
     }
     // A damaged cache entry is rebuilt, not trusted.
   }
-  out->image = info.kind == "distance3d" ? bake_distance_volume(h, info.slices) : bake_max_pyramid(h);
+  out->image = info.kind == "distance3d" ? bake_distance_volume(h, info.slices)
+               : info.kind == "conemap" ? bake_cone_map(h)
+                                        : bake_max_pyramid(h);
   out->from_cache = false;
   out->milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (!use_cache) {

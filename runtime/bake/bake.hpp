@@ -35,6 +35,15 @@ Image bake_max_pyramid(const HeightSampler& h, int threads = 0);
 inline constexpr int kMaxDistance = 16;
 Image bake_distance_volume(const HeightSampler& h, int slices, int threads = 0);
 
+// The cone map of `cone`: for each texel t (its centre at height h_t on the surface), the cone ratio r_t
+// (horizontal texels per unit of height) of the widest upward cone with its apex there that holds no point of
+// the bilinear surface. Bounds per cell: for the four cells touching t, from the patch's slope at t
+// (h - h_t <= rho (|grad| + max(c, 0) / sqrt 2) for a point rho texels away); for the others, their distance
+// from t over their maximum height above h_t. Found by branch and bound over the max pyramid: Theta(N^2 log N)
+// in practice. Returned as W x H x 2 (h_t, r_t), capped at kMaxCone.
+inline constexpr float kMaxCone = 64.0f;
+Image bake_cone_map(const HeightSampler& h, int threads = 0);
+
 // Bakes `info` from the height node's mapping over `source` (the texture's image), through the cache.
 bool bake(const BakeInfo& info, const HeightSampler& h, BakeResult* out, std::string* error, bool use_cache = true);
 

@@ -57,6 +57,7 @@ std::vector<Setting> default_settings(bool quick) {
     s.push_back({"secant", {{"refine_steps", Value::i(5)}}});
     s.push_back({"pyramidal", {}});
     s.push_back({"sphere", {}});
+    s.push_back({"cone", {}});
     return s;
   }
   for (int k : {2, 4, 8}) s.push_back({"parallax_iterative", {{"iterations", Value::i(k)}}});
@@ -68,6 +69,7 @@ std::vector<Setting> default_settings(bool quick) {
   for (int k : {5, 10}) s.push_back({"secant", {{"refine_steps", Value::i(k)}}});
   s.push_back({"pyramidal", {}});
   for (int k : {16, 64}) s.push_back({"sphere", {{"slices", Value::i(k)}}});
+  s.push_back({"cone", {}});
   return s;
 }
 

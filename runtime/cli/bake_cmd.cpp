@@ -17,8 +17,8 @@ const char* kBakeHelp = R"(Usage: relief bake MATERIAL [--no-cache]
 Runs every bake that the stages reachable from the material's output need (the max pyramid of
 `pyramidal`, ...), through the cache ($RELIEF_CACHE_DIR, else ~/.cache/relief), and prints what it made, how
 long it took, its memory and the cache file. A material with no such stage bakes nothing.
---no-cache bakes again without reading or writing the cache. --timing bakes a synthetic N x N height map
-of each size (no cache) and prints the times, for docs/BAKING.md.
+--no-cache bakes again without reading or writing the cache. --timing bakes every kind (distance volume with 32
+slices) for a synthetic N x N height map of each size (no cache) and prints the times, for docs/BAKING.md.
 )";
 
 void print_result(const BakeInfo& b, const BakeResult& r) {
@@ -52,15 +52,19 @@ int cmd_bake(const std::vector<std::string>& argv) {
         for (int x = 0; x < n; ++x) img.at(x, y, 0) = 0.5f + 0.5f * std::sin(x * 0.07f) * std::cos(y * 0.05f);
       HeightSampler h;
       h.image = &img;
-      BakeInfo info;
-      info.kind = "maxpyramid";
-      BakeResult r;
-      if (!bake(info, h, &r, &err, false)) {
-        std::fprintf(stderr, "relief bake: %s\n", err.c_str());
-        return kIoError;
+      for (const char* kind : {"maxpyramid", "conemap", "distance3d"}) {
+        BakeInfo info;
+        info.kind = kind;
+        info.slices = 32;
+        BakeResult r;
+        if (!bake(info, h, &r, &err, false)) {
+          std::fprintf(stderr, "relief bake: %s\n", err.c_str());
+          return kIoError;
+        }
+        std::printf("%dx%d: %-10s %dx%d%s floats, %7.2f MiB, %8.1f ms\n", n, n, kind, r.image.width,
+                    r.image.height / r.depth, r.depth > 1 ? ("x" + std::to_string(r.depth)).c_str() : "",
+                    r.bytes() / 1048576.0, r.milliseconds);
       }
-      std::printf("%dx%d: maxpyramid %dx%d floats, %.2f MiB, %.1f ms\n", n, n, r.image.width, r.image.height,
-                  r.bytes() / 1048576.0, r.milliseconds);
     }
     return kOk;
   }

@@ -181,7 +181,8 @@ const char* const kTraceFunctions[] = {
     "relief_parallax_offset_limited", "relief_slope_normal", "relief_slope_step", "relief_parallax_slope",
     "relief_parallax_iterative", "relief_step_count", "relief_linear_search", "relief_linear", "relief_binary",
     "relief_bisect", "relief_secant_refine", "relief_secant", "relief_relief", "relief_pom", "relief_pyr_wrap",
-    "relief_pyr_texel", "relief_pyramidal", "relief_sph_wrap", "relief_sph_texel", "relief_sphere"};
+    "relief_pyr_texel", "relief_pyramidal", "relief_sph_wrap", "relief_sph_texel", "relief_sphere", "relief_cone_wrap",
+    "relief_cone_texel", "relief_cone"};
 
 // One parallax stage: what differs between them. Everything else (ports, the trace frame, the options
 // around the trace, guards) is shared by add_parallax_stage.
@@ -410,6 +411,24 @@ void add_parallax(Registry& r) {
     e.line("vec2 " + p + "tiling = " + b.tiling + ", " + p + "offset = " + b.offset + ";");
   };
   add_parallax_stage(r, sphere);
+  ParallaxSpec cone{"cone", "Cone step mapping (bilinear-safe cones)",
+                    "Dummer 2006: step to the boundary of an empty cone with its apex on the surface, with cones "
+                    "baked against the bilinear surface (Ban et al. 2024); exact patch intersection near the surface.",
+                    "4 fetches per step; bake: cone map by branch and bound over the max pyramid",
+                    "conservative cones take many small steps near the surface; stops short at max_iterations",
+                    {"stages/cone.glsl"}, {iparam("max_iterations", 2048, 16, 8192, "bound on steps per pixel")}, false,
+                    [=](EmitContext& e, const std::string& fn, const std::string& p) {
+                      return fn + "(" + setup_args(p) + ", " + p + "tiling, " + p + "offset, " +
+                             e.param("max_iterations") + ", " + e.out("depth") + ")";
+                    }};
+  cone.prepare = [](EmitContext& e, std::map<std::string, std::string>& renames) {
+    EmitContext::BakeRef b = e.bake("conemap", "field");
+    renames["RELIEF_CONES"] = b.sampler;
+    renames["RELIEF_CONE_WRAP"] = b.wrap == "clamp" ? "1" : b.wrap == "mirror" ? "2" : "0";
+    std::string p = "n" + std::to_string(e.node_id()) + "_";
+    e.line("vec2 " + p + "tiling = " + b.tiling + ", " + p + "offset = " + b.offset + ";");
+  };
+  add_parallax_stage(r, cone);
   add_parallax_stage(r, {"pom", "Parallax occlusion mapping",
                          "Tatarchuk 2006: linear search with a step count interpolated between max_steps (grazing) and "
                          "min_steps (head-on) by V.z, then the intersection of the last segment.",
