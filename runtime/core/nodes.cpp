@@ -180,9 +180,8 @@ const char* const kTraceFunctions[] = {
     "relief_trace_setup", "relief_lod_fade", "relief_self_shadow", "relief_hit_depth", "relief_parallax",
     "relief_parallax_offset_limited", "relief_slope_normal", "relief_slope_step", "relief_parallax_slope",
     "relief_parallax_iterative", "relief_step_count", "relief_linear_search", "relief_linear", "relief_binary",
-    "relief_bisect", "relief_secant_refine", "relief_secant", "relief_relief", "relief_pom", "relief_pyr_wrap",
-    "relief_pyr_texel", "relief_pyramidal", "relief_sph_wrap", "relief_sph_texel", "relief_sphere", "relief_cone_wrap",
-    "relief_cone_texel", "relief_cone"};
+    "relief_bisect", "relief_secant_refine", "relief_secant", "relief_relief", "relief_pom",
+    "relief_pyr_texel", "relief_pyramidal", "relief_sph_texel", "relief_sphere", "relief_cone_texel", "relief_cone"};
 
 // One parallax stage: what differs between them. Everything else (ports, the trace frame, the options
 // around the trace, guards) is shared by add_parallax_stage.
@@ -289,6 +288,21 @@ void add_parallax_stage(Registry& r, ParallaxSpec spec) {
   r.add(std::move(t));
 }
 
+// Declares the baked structure a precomputed-information stage traces (and its macros), and the height
+// node's tiling and offset, which the trace needs to follow the height field's uv mapping.
+std::function<void(EmitContext&, std::map<std::string, std::string>&)> baked(std::string kind, std::string sampler_macro,
+                                                                                std::string wrap_macro) {
+  return [=](EmitContext& e, std::map<std::string, std::string>& renames) {
+    int slices = e.value("slices").kind == ParamKind::Int ? int(e.value("slices").num[0]) : 0;
+    EmitContext::BakeRef b = e.bake(kind, "field", slices);
+    e.include_once("common/patch.glsl");
+    renames[sampler_macro] = b.sampler;
+    renames[wrap_macro] = b.wrap == "clamp" ? "1" : b.wrap == "mirror" ? "2" : "0";
+    std::string p = "n" + std::to_string(e.node_id()) + "_";
+    e.line("vec2 " + p + "tiling = " + b.tiling + ", " + p + "offset = " + b.offset + ";");
+  };
+}
+
 void add_parallax(Registry& r) {
   auto setup_args = [](const std::string& p) { return p + "start, " + p + "delta"; };
   auto grads = [](const std::string& p) { return p + "dx, " + p + "dy"; };
@@ -381,13 +395,7 @@ void add_parallax(Registry& r) {
                            return fn + "(" + setup_args(p) + ", " + p + "tiling, " + p + "offset, " +
                                   e.param("max_iterations") + ", " + e.out("depth") + ")";
                          }};
-  pyramidal.prepare = [](EmitContext& e, std::map<std::string, std::string>& renames) {
-    EmitContext::BakeRef b = e.bake("maxpyramid", "field");
-    renames["RELIEF_PYRAMID"] = b.sampler;
-    renames["RELIEF_PYR_WRAP"] = b.wrap == "clamp" ? "1" : b.wrap == "mirror" ? "2" : "0";
-    std::string p = "n" + std::to_string(e.node_id()) + "_";
-    e.line("vec2 " + p + "tiling = " + b.tiling + ", " + p + "offset = " + b.offset + ";");
-  };
+  pyramidal.prepare = baked("maxpyramid", "RELIEF_PYRAMID", "RELIEF_PYR_WRAP");
   add_parallax_stage(r, pyramidal);
   ParallaxSpec sphere{"sphere", "Sphere tracing (3D distance texture)",
                       "Donnelly 2005: jump through empty space by the distance stored in a 3D texture of cells x "
@@ -403,13 +411,7 @@ void add_parallax(Registry& r) {
                         return fn + "(" + setup_args(p) + ", " + p + "tiling, " + p + "offset, " +
                                e.param("max_iterations") + ", " + e.out("depth") + ")";
                       }};
-  sphere.prepare = [](EmitContext& e, std::map<std::string, std::string>& renames) {
-    EmitContext::BakeRef b = e.bake("distance3d", "field", int(e.value("slices").num[0]));
-    renames["RELIEF_DISTANCE"] = b.sampler;
-    renames["RELIEF_SPH_WRAP"] = b.wrap == "clamp" ? "1" : b.wrap == "mirror" ? "2" : "0";
-    std::string p = "n" + std::to_string(e.node_id()) + "_";
-    e.line("vec2 " + p + "tiling = " + b.tiling + ", " + p + "offset = " + b.offset + ";");
-  };
+  sphere.prepare = baked("distance3d", "RELIEF_DISTANCE", "RELIEF_SPH_WRAP");
   add_parallax_stage(r, sphere);
   ParallaxSpec cone{"cone", "Cone step mapping (bilinear-safe cones)",
                     "Dummer 2006: step to the boundary of an empty cone with its apex on the surface, with cones "
@@ -421,13 +423,7 @@ void add_parallax(Registry& r) {
                       return fn + "(" + setup_args(p) + ", " + p + "tiling, " + p + "offset, " +
                              e.param("max_iterations") + ", " + e.out("depth") + ")";
                     }};
-  cone.prepare = [](EmitContext& e, std::map<std::string, std::string>& renames) {
-    EmitContext::BakeRef b = e.bake("conemap", "field");
-    renames["RELIEF_CONES"] = b.sampler;
-    renames["RELIEF_CONE_WRAP"] = b.wrap == "clamp" ? "1" : b.wrap == "mirror" ? "2" : "0";
-    std::string p = "n" + std::to_string(e.node_id()) + "_";
-    e.line("vec2 " + p + "tiling = " + b.tiling + ", " + p + "offset = " + b.offset + ";");
-  };
+  cone.prepare = baked("conemap", "RELIEF_CONES", "RELIEF_CONE_WRAP");
   add_parallax_stage(r, cone);
   add_parallax_stage(r, {"pom", "Parallax occlusion mapping",
                          "Tatarchuk 2006: linear search with a step count interpolated between max_steps (grazing) and "

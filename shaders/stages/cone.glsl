@@ -7,24 +7,14 @@
 // in no corner's cone (near the surface) the ray is intersected exactly with the cell's bilinear patch and
 // moves to the next cell. So the trace never passes the first intersection; it stops short only at
 // max_iterations (constant bound RELIEF_CONE_ITER_CAP).
-// Macros: RELIEF_CONES, RELIEF_CONE_WRAP (0 repeat, 1 clamp, 2 mirror), the renamed functions.
+// Macros: RELIEF_CONES, RELIEF_CONE_WRAP (0 repeat, 1 clamp, 2 mirror), the renamed functions. Needs
+// common/patch.glsl.
 #define RELIEF_CONE_ITER_CAP 8192
 
-// GLSL leaves the remainder of a negative operand undefined: fold negative indices first.
-int relief_cone_wrap(int i, int n) {
-#if RELIEF_CONE_WRAP == 0
-    return i >= 0 ? i % n : (n - 1) - ((-1 - i) % n);
-#elif RELIEF_CONE_WRAP == 1
-    return clamp(i, 0, n - 1);
-#else
-    int m = (i >= 0 ? i : -1 - i) % (2 * n);
-    return m < n ? m : 2 * n - 1 - m;
-#endif
-}
 
 vec2 relief_cone_texel(ivec2 t, ivec2 size) {
     RELIEF_COUNT_FETCH();
-    return texelFetch(RELIEF_CONES, ivec2(relief_cone_wrap(t.x, size.x), relief_cone_wrap(t.y, size.y)), 0).rg;
+    return texelFetch(RELIEF_CONES, ivec2(relief_wrap_index(t.x, size.x, RELIEF_CONE_WRAP), relief_wrap_index(t.y, size.y, RELIEF_CONE_WRAP)), 0).rg;
 }
 
 vec2 relief_cone(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_iterations, out float hit_d) {
@@ -79,44 +69,24 @@ vec2 relief_cone(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_itera
             if (d >= 1.0) { hit_d = 1.0; break; }
             cell = ivec2(floor(p0 + d * dp));
 #if RELIEF_CONE_WRAP == 0
-            ivec2 wrapped = ivec2(relief_cone_wrap(cell.x, size.x), relief_cone_wrap(cell.y, size.y));
+            ivec2 wrapped = ivec2(relief_wrap_index(cell.x, size.x, 0), relief_wrap_index(cell.y, size.y, 0));
             p0 += vec2(wrapped - cell);
             cell = wrapped;
 #endif
             continue;
         }
         // No cone holds the point: the cell's bilinear patch, exactly, then the next cell.
-        float h00 = c[0].x, c1 = c[1].x - h00, c2 = c[2].x - h00, c3 = h00 - c[1].x - c[2].x + c[3].x;
-        vec2 q = p - vec2(cell);
         float tx = dp.x > 0.0 ? (float(cell.x + 1) - p0.x) / dp.x : (dp.x < 0.0 ? (float(cell.x) - p0.x) / dp.x : 1e30);
         float ty = dp.y > 0.0 ? (float(cell.y + 1) - p0.y) / dp.y : (dp.y < 0.0 ? (float(cell.y) - p0.y) / dp.y : 1e30);
         float d_exit = clamp(min(tx, ty), d, 1.0);
-        float A = c3 * dp.x * dp.y;
-        float B = c1 * dp.x + c2 * dp.y + c3 * (q.x * dp.y + q.y * dp.x) + 1.0;
-        float C = h00 + c1 * q.x + c2 * q.y + c3 * q.x * q.y + d - 1.0;
-        if (C >= 0.0) { hit_d = d; break; }
-        float s = -1.0;
-        if (abs(A) < 1e-12 * max(abs(B), 1e-30)) {
-            if (B > 0.0) s = -C / B;
-        } else {
-            float disc = B * B - 4.0 * A * C;
-            if (disc >= 0.0) {
-                float sq = sqrt(disc);
-                float qq = -0.5 * (B + (B >= 0.0 ? sq : -sq));
-                float r1 = qq / A, r2 = qq != 0.0 ? C / qq : -1.0;
-                s = min(r1, r2) >= 0.0 ? min(r1, r2) : max(r1, r2);
-            }
-        }
-        if (s >= 0.0 && s <= d_exit - d) { hit_d = d + s; break; }
+        float hit = relief_patch_hit(vec4(c[0].x, c[1].x, c[2].x, c[3].x), cell, p0, dp, d, d_exit);
+        if (hit >= 0.0) { hit_d = hit; break; }
         if (d_exit >= 1.0) { hit_d = 1.0; break; }
         d = d_exit;
         if (tx <= ty) cell.x += dp.x > 0.0 ? 1 : -1;
         else cell.y += dp.y > 0.0 ? 1 : -1;
 #if RELIEF_CONE_WRAP == 0
-        if (cell.x >= size.x) { cell.x -= size.x; p0.x -= fsize.x; }
-        if (cell.x < 0) { cell.x += size.x; p0.x += fsize.x; }
-        if (cell.y >= size.y) { cell.y -= size.y; p0.y -= fsize.y; }
-        if (cell.y < 0) { cell.y += size.y; p0.y += fsize.y; }
+        relief_fold_period(cell, p0, size);
 #endif
     }
     return start - hit_d * delta;

@@ -12,25 +12,15 @@
 // the map. Cost: O(log N) node visits in open space, more for rays skimming the surface; the loop stops at
 // max_iterations (constant bound RELIEF_PYR_ITER_CAP) and then returns the depth reached, which is never
 // past the first intersection.
-// Macros: RELIEF_PYRAMID, RELIEF_PYR_WRAP (0 repeat, 1 clamp, 2 mirror), the renamed functions.
+// Macros: RELIEF_PYRAMID, RELIEF_PYR_WRAP (0 repeat, 1 clamp, 2 mirror), the renamed functions. Needs
+// common/patch.glsl.
 #define RELIEF_PYR_MAX_LEVELS 16
 #define RELIEF_PYR_ITER_CAP 8192
 
-// GLSL leaves the remainder of a negative operand undefined: fold negative indices first.
-int relief_pyr_wrap(int i, int n) {
-#if RELIEF_PYR_WRAP == 0
-    return i >= 0 ? i % n : (n - 1) - ((-1 - i) % n);
-#elif RELIEF_PYR_WRAP == 1
-    return clamp(i, 0, n - 1);
-#else
-    int m = (i >= 0 ? i : -1 - i) % (2 * n);  // mirrored repeat is symmetric about -0.5
-    return m < n ? m : 2 * n - 1 - m;
-#endif
-}
 
 float relief_pyr_texel(ivec2 t, ivec2 size) {
     RELIEF_COUNT_FETCH();
-    return texelFetch(RELIEF_PYRAMID, ivec2(relief_pyr_wrap(t.x, size.x), 1 + relief_pyr_wrap(t.y, size.y)), 0).r;
+    return texelFetch(RELIEF_PYRAMID, ivec2(relief_wrap_index(t.x, size.x, RELIEF_PYR_WRAP), 1 + relief_wrap_index(t.y, size.y, RELIEF_PYR_WRAP)), 0).r;
 }
 
 vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_iterations, out float hit_d) {
@@ -84,31 +74,11 @@ vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_
                 continue;
             }
         } else {
-            // The bilinear patch of `cell`, in local coordinates q at d: h = c0 + c1 x + c2 y + c3 x y.
-            float h00 = relief_pyr_texel(cell, size), h10 = relief_pyr_texel(cell + ivec2(1, 0), size);
-            float h01 = relief_pyr_texel(cell + ivec2(0, 1), size), h11 = relief_pyr_texel(cell + ivec2(1, 1), size);
-            float c1 = h10 - h00, c2 = h01 - h00, c3 = h00 - h10 - h01 + h11;
-            vec2 q = p0 + d * dp - vec2(cell);
-            // g(s) = h(q + s dp) + (d + s) - 1 = A s^2 + B s + C for s in [0, d_exit - d].
-            float A = c3 * dp.x * dp.y;
-            float B = c1 * dp.x + c2 * dp.y + c3 * (q.x * dp.y + q.y * dp.x) + 1.0;
-            float C = h00 + c1 * q.x + c2 * q.y + c3 * q.x * q.y + d - 1.0;
-            float span = d_exit - d;
-            if (C >= 0.0) { hit_d = d; break; }
-            float s = -1.0;
-            if (abs(A) < 1e-12 * max(abs(B), 1e-30)) {
-                if (B > 0.0) s = -C / B;
-            } else {
-                float disc = B * B - 4.0 * A * C;
-                if (disc >= 0.0) {
-                    float sq = sqrt(disc);
-                    float qq = -0.5 * (B + (B >= 0.0 ? sq : -sq));
-                    float r1 = qq / A, r2 = qq != 0.0 ? C / qq : -1.0;
-                    float rmin = min(r1, r2), rmax = max(r1, r2);
-                    s = rmin >= 0.0 ? rmin : rmax;
-                }
-            }
-            if (s >= 0.0 && s <= span) { hit_d = d + s; break; }
+            // The bilinear patch of `cell`, exactly.
+            vec4 h = vec4(relief_pyr_texel(cell, size), relief_pyr_texel(cell + ivec2(1, 0), size),
+                          relief_pyr_texel(cell + ivec2(0, 1), size), relief_pyr_texel(cell + ivec2(1, 1), size));
+            float hit = relief_patch_hit(h, cell, p0, dp, d, d_exit);
+            if (hit >= 0.0) { hit_d = hit; break; }
             if (d_exit >= 1.0) { hit_d = 1.0; break; }
             advance = true;
         }
@@ -123,10 +93,7 @@ vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_
                 cell.x = clamp(int(floor(p0.x + d * dp.x)), lo.x, hi.x - 1);
             }
 #if RELIEF_PYR_WRAP == 0
-            if (cell.x >= size.x) { cell.x -= size.x; p0.x -= fsize.x; }
-            if (cell.x < 0) { cell.x += size.x; p0.x += fsize.x; }
-            if (cell.y >= size.y) { cell.y -= size.y; p0.y -= fsize.y; }
-            if (cell.y < 0) { cell.y += size.y; p0.y += fsize.y; }
+            relief_fold_period(cell, p0, size);
 #endif
             L = min(L + 1, levels - 1);
         }

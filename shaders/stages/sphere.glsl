@@ -6,25 +6,15 @@
 // From a free voxel at distance D the ray may cross the box of voxels within D - 1 of it; in a voxel the
 // relief reaches into, the ray is intersected exactly with the cell's bilinear patch and, if it misses, moves
 // one voxel on. So the trace never passes the first intersection; it stops short only at max_iterations.
-// Macros: RELIEF_DISTANCE, RELIEF_SPH_WRAP (0 repeat, 1 clamp, 2 mirror), RELIEF_HEIGHT_TEX_FETCH, renamed functions.
+// Macros: RELIEF_DISTANCE, RELIEF_SPH_WRAP (0 repeat, 1 clamp, 2 mirror), the renamed functions. Needs
+// common/patch.glsl.
 #define RELIEF_SPH_ITER_CAP 8192
 
-// GLSL leaves the remainder of a negative operand undefined: fold negative indices first.
-int relief_sph_wrap(int i, int n) {
-#if RELIEF_SPH_WRAP == 0
-    return i >= 0 ? i % n : (n - 1) - ((-1 - i) % n);
-#elif RELIEF_SPH_WRAP == 1
-    return clamp(i, 0, n - 1);
-#else
-    int m = (i >= 0 ? i : -1 - i) % (2 * n);  // mirrored repeat is symmetric about -0.5
-    return m < n ? m : 2 * n - 1 - m;
-#endif
-}
 
 // Mapped height of texel t (wrapped), from the distance texture's texel layer (slice index S).
 float relief_sph_texel(ivec2 t, ivec3 size) {
     RELIEF_COUNT_FETCH();
-    return texelFetch(RELIEF_DISTANCE, ivec3(relief_sph_wrap(t.x, size.x), relief_sph_wrap(t.y, size.y), size.z), 0).r;
+    return texelFetch(RELIEF_DISTANCE, ivec3(relief_wrap_index(t.x, size.x, RELIEF_SPH_WRAP), relief_wrap_index(t.y, size.y, RELIEF_SPH_WRAP), size.z), 0).r;
 }
 
 vec2 relief_sphere(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_iterations, out float hit_d) {
@@ -58,27 +48,10 @@ vec2 relief_sphere(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_ite
         float d_exit = clamp(min(min(tx, ty), tz), d, 1.0);
         if (D == 0) {
             // The relief reaches into this voxel: intersect the cell's bilinear patch inside it.
-            float h00 = relief_sph_texel(v.xy, size), h10 = relief_sph_texel(v.xy + ivec2(1, 0), size);
-            float h01 = relief_sph_texel(v.xy + ivec2(0, 1), size), h11 = relief_sph_texel(v.xy + ivec2(1, 1), size);
-            float c1 = h10 - h00, c2 = h01 - h00, c3 = h00 - h10 - h01 + h11;
-            vec2 q = p0 + d * dp - vec2(v.xy);
-            float A = c3 * dp.x * dp.y;
-            float B = c1 * dp.x + c2 * dp.y + c3 * (q.x * dp.y + q.y * dp.x) + 1.0;
-            float C = h00 + c1 * q.x + c2 * q.y + c3 * q.x * q.y + d - 1.0;
-            if (C >= 0.0) { hit_d = d; break; }
-            float s = -1.0;
-            if (abs(A) < 1e-12 * max(abs(B), 1e-30)) {
-                if (B > 0.0) s = -C / B;
-            } else {
-                float disc = B * B - 4.0 * A * C;
-                if (disc >= 0.0) {
-                    float sq = sqrt(disc);
-                    float qq = -0.5 * (B + (B >= 0.0 ? sq : -sq));
-                    float r1 = qq / A, r2 = qq != 0.0 ? C / qq : -1.0;
-                    s = min(r1, r2) >= 0.0 ? min(r1, r2) : max(r1, r2);
-                }
-            }
-            if (s >= 0.0 && s <= d_exit - d) { hit_d = d + s; break; }
+            vec4 h = vec4(relief_sph_texel(v.xy, size), relief_sph_texel(v.xy + ivec2(1, 0), size),
+                          relief_sph_texel(v.xy + ivec2(0, 1), size), relief_sph_texel(v.xy + ivec2(1, 1), size));
+            float hit = relief_patch_hit(h, v.xy, p0, dp, d, d_exit);
+            if (hit >= 0.0) { hit_d = hit; break; }
         }
         if (d_exit >= 1.0) { hit_d = 1.0; break; }
         // Leave the box across its exit face; the other coordinates come from the position, kept in the box.
@@ -91,10 +64,9 @@ vec2 relief_sphere(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_ite
         v = nv;
         if (v.z < 0) { hit_d = 1.0; break; }  // below the floor: h >= 0 everywhere, so d = 1 is the hit
 #if RELIEF_SPH_WRAP == 0
-        if (v.x >= size.x) { v.x -= size.x; p0.x -= fsize.x; }
-        if (v.x < 0) { v.x += size.x; p0.x += fsize.x; }
-        if (v.y >= size.y) { v.y -= size.y; p0.y -= fsize.y; }
-        if (v.y < 0) { v.y += size.y; p0.y += fsize.y; }
+        ivec2 folded = v.xy;
+        relief_fold_period(folded, p0, size.xy);
+        v.xy = folded;
 #endif
     }
     return start - hit_d * delta;
