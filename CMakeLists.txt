@@ -11,6 +11,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(RELIEF_BUILD_TESTS "Build the test suite" ON)
 option(RELIEF_BUILD_ASSET_GENERATOR "Build relief-gen-assets (regenerates assets/textures)" ON)
+option(RELIEF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 # Every dependency comes from Debian's packages; nothing is vendored or downloaded.
 set(OpenGL_GL_PREFERENCE GLVND)
@@ -26,6 +27,12 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
+endif()
+
+if(RELIEF_SANITIZE)
+  # glslang is built without RTTI in Debian: the vptr check cannot see its types.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize=vptr)
 endif()
 
 add_subdirectory(runtime)
