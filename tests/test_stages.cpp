@@ -150,7 +150,7 @@ TEST_F(Stages, ExtremesStayFiniteAndBounded) {
           for (const glm::vec3& V : views)
             for (glm::vec2 offset : {glm::vec2(0.0f), glm::vec2(1000.25f, -2000.5f)}) {
               Image out;
-              ASSERT_TRUE(tracer.run(8, V, &out, &err)) << err;
+              ASSERT_TRUE(tracer.run(8, V, &out, &err, offset)) << err;
               for (float v : out.pixels)
                 ASSERT_TRUE(std::isfinite(v)) << id << " map " << m.name << " depth " << depth << " count " << c
                                               << " V (" << V.x << ", " << V.y << ", " << V.z << ")";
