@@ -100,14 +100,7 @@ Image bake_max_pyramid(const HeightSampler& s, int threads) {
 Image bake_distance_volume(const HeightSampler& s, int slices, int threads) {
   const int W = s.image->width, H = s.image->height, S = std::clamp(slices, 1, 256);
   const size_t layer = size_t(W) * H;
-  auto wrap = [&](int i, int n) {
-    if (s.wrap == "clamp") return std::clamp(i, 0, n - 1);
-    if (s.wrap == "mirror") {
-      int m = ((i % (2 * n)) + 2 * n) % (2 * n);
-      return m < n ? m : 2 * n - 1 - m;
-    }
-    return ((i % n) + n) % n;
-  };
+  auto wrap = [&](int i, int n) { return wrap_index(i, n, s.wrap); };
   // Cell maxima (the bilinear patch between texel centres takes its maximum at a corner).
   std::vector<float> cmax(layer);
   parallel_rows(H, threads, [&](int j) {

@@ -19,6 +19,17 @@ double mapped_texel(const HeightSampler& s, int i, int j) {
   return t * s.scale + s.bias;
 }
 
+// The bilinear height of the mapped texels at the ray's point uv0 - d * delta (tiling and offset applied).
+double field_at(const HeightSampler& s, glm::dvec2 uv0, glm::dvec2 delta, double d) {
+  glm::dvec2 size(s.image->width, s.image->height);
+  glm::dvec2 p = ((uv0 - d * delta) * glm::dvec2(s.tiling) + glm::dvec2(s.offset)) * size - 0.5;
+  double fx = std::floor(p.x), fy = std::floor(p.y);
+  int i = int(fx), j = int(fy);
+  double tx = p.x - fx, ty = p.y - fy;
+  return (mapped_texel(s, i, j) * (1 - tx) + mapped_texel(s, i + 1, j) * tx) * (1 - ty) +
+         (mapped_texel(s, i, j + 1) * (1 - tx) + mapped_texel(s, i + 1, j + 1) * tx) * ty;
+}
+
 // Smallest root of a d^2 + b d + c in [lo, hi], or NaN.
 double first_root(double a, double b, double c, double lo, double hi) {
   double roots[2];
@@ -114,17 +125,7 @@ ExactHit dense_hit(const HeightSampler& s, glm::dvec2 uv0, glm::dvec3 V, double 
   glm::dvec2 size(s.image->width, s.image->height);
   double texels = glm::length(delta * glm::dvec2(s.tiling) * size);
   long n = std::max<long>(64, long(std::ceil(texels * per_texel)));
-  auto h = [&](double d) {
-    glm::dvec2 st = (uv0 - d * delta) * glm::dvec2(s.tiling) + glm::dvec2(s.offset);
-    glm::dvec2 p = st * size - 0.5;
-    double fx = std::floor(p.x), fy = std::floor(p.y);
-    int i = int(fx), j = int(fy);
-    double tx = p.x - fx, ty = p.y - fy;
-    double a = mapped_texel(s, i, j), b = mapped_texel(s, i + 1, j), c = mapped_texel(s, i, j + 1),
-           e = mapped_texel(s, i + 1, j + 1);
-    return (a * (1 - tx) + b * tx) * (1 - ty) + (c * (1 - tx) + e * tx) * ty;
-  };
-  auto g = [&](double d) { return h(d) + d - 1.0; };
+  auto g = [&](double d) { return field_at(s, uv0, delta, d) + d - 1.0; };
   ExactHit hit;
   if (g(0.0) >= 0.0) {
     hit.d = 0.0;
@@ -159,13 +160,7 @@ bool rises_above(const HeightSampler& s, glm::dvec2 uv0, glm::dvec3 V, double de
   long n = std::clamp<long>(long(std::ceil(texels * per_texel)), 8, 1 << 20);
   for (long k = 1; k < n; ++k) {
     double d = d_from + (d_to - d_from) * double(k) / n;
-    glm::dvec2 p = ((uv0 - d * delta) * glm::dvec2(s.tiling) + glm::dvec2(s.offset)) * size - 0.5;
-    double fx = std::floor(p.x), fy = std::floor(p.y);
-    int i = int(fx), j = int(fy);
-    double tx = p.x - fx, ty = p.y - fy;
-    double h = (mapped_texel(s, i, j) * (1 - tx) + mapped_texel(s, i + 1, j) * tx) * (1 - ty) +
-               (mapped_texel(s, i, j + 1) * (1 - tx) + mapped_texel(s, i + 1, j + 1) * tx) * ty;
-    if (h + d - 1.0 < -1e-3) return true;  // the ray is clearly above the surface again
+    if (field_at(s, uv0, delta, d) + d - 1.0 < -1e-3) return true;  // the ray is clearly above the surface again
   }
   return false;
 }

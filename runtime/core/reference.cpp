@@ -11,6 +11,11 @@ namespace {
 constexpr int kStepCap = 256;     // RELIEF_STEP_CAP in shaders/common/math.glsl
 constexpr float kMinVz = 1e-4f;   // RELIEF_MIN_VZ
 
+
+float sanitize(float h) { return (h >= 0.0f) ? std::min(h, 1.0f) : 0.0f; }
+float mixf(float a, float b, float t) { return a + (b - a) * t; }
+}  // namespace
+
 int wrap_index(int i, int n, const std::string& wrap) {
   if (wrap == "clamp") return std::clamp(i, 0, n - 1);
   if (wrap == "mirror") {
@@ -19,10 +24,6 @@ int wrap_index(int i, int n, const std::string& wrap) {
   }
   return ((i % n) + n) % n;
 }
-
-float sanitize(float h) { return (h >= 0.0f) ? std::min(h, 1.0f) : 0.0f; }
-float mixf(float a, float b, float t) { return a + (b - a) * t; }
-}  // namespace
 
 float HeightSampler::texel(int i, int j) const {
   int x = wrap_index(i, image->width, wrap), y = wrap_index(j, image->height, wrap);

@@ -11,6 +11,9 @@
 
 namespace relief {
 
+// Texel index i of a map n texels wide, wrapped as the sampler does: "repeat", "clamp" or "mirror".
+int wrap_index(int i, int n, const std::string& wrap);
+
 struct HeightSampler {
   const Image* image = nullptr;
   int channel = 0;

@@ -63,9 +63,15 @@ void GpuMesh::draw() const {
   glBindVertexArray(0);
 }
 
+namespace {
+// Float textures of 1-4 channels: internal format and pixel format by channel count.
+constexpr GLenum kFloatInternal[] = {GL_R32F, GL_RG32F, GL_RGB32F, GL_RGBA32F};
+constexpr GLenum kFloatFormat[] = {GL_RED, GL_RG, GL_RGB, GL_RGBA};
+}  // namespace
+
 Texture upload_texture(const Image& img, const std::string& wrap) {
-  static const GLenum kInternal[] = {GL_R32F, GL_RG32F, GL_RGB32F, GL_RGBA32F};
-  static const GLenum kFormat[] = {GL_RED, GL_RG, GL_RGB, GL_RGBA};
+  const GLenum* kInternal = kFloatInternal;
+  const GLenum* kFormat = kFloatFormat;
   int c = std::clamp(img.channels, 1, 4);
   Texture t = make_texture(GL_TEXTURE_2D);
   int levels = 1;
@@ -220,8 +226,8 @@ bool build_material(const Graph& g, const std::string& file, const CodegenOption
 }
 
 Texture upload_data_texture(const Image& img, int depth) {
-  static const GLenum kInternal[] = {GL_R32F, GL_RG32F, GL_RGB32F, GL_RGBA32F};
-  static const GLenum kFormat[] = {GL_RED, GL_RG, GL_RGB, GL_RGBA};
+  const GLenum* kInternal = kFloatInternal;
+  const GLenum* kFormat = kFloatFormat;
   int c = std::clamp(img.channels, 1, 4);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   Texture t;
