@@ -36,6 +36,7 @@ if(RELIEF_SANITIZE)
 endif()
 
 add_subdirectory(runtime)
+add_subdirectory(editor)
 if(RELIEF_BUILD_ASSET_GENERATOR)
   add_subdirectory(assets/generate)
 endif()

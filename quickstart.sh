@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Relief's quick start. On a fresh Debian 12 machine, as root (or with sudo):
-#   ./quickstart.sh        install what is missing, build, render the default material and export its shaders
+#   ./quickstart.sh        install what is missing, build, render the default material and export its shaders,
+#                          then open relief-editor on it when a display is present
 #   ./quickstart.sh test   install what is missing, build, run the whole test suite through ctest
 # Both are idempotent: a second run installs nothing and rebuilds only what changed.
 set -euo pipefail
@@ -10,7 +11,7 @@ case "$mode" in main|test) ;; *) echo "usage: $0 [test]" >&2; exit 2 ;; esac
 
 packages=(build-essential cmake pkg-config
   libglfw3-dev libglm-dev libopenimageio-dev glslang-dev glslang-tools libimgui-dev nlohmann-json3-dev
-  libegl-dev libgl-dev libgtest-dev xvfb libegl-mesa0 libgl1-mesa-dri gnuplot-nox)
+  libegl-dev libgl-dev libgtest-dev xvfb libegl-mesa0 libgl1-mesa-dri gnuplot-nox fonts-dejavu-core)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -39,3 +40,8 @@ mkdir -p out
 ./build/runtime/relief render -o out/default.png
 ./build/runtime/relief export -o out/default-shaders --target all | sed 's/^/  /'
 echo "quickstart: the render is out/default.png; the shaders and manifests are in out/default-shaders/"
+# With a display, open the editor on the default material (RELIEF_NO_EDITOR=1 skips it).
+if [ -n "${DISPLAY:-}" ] && [ -z "${RELIEF_NO_EDITOR:-}" ]; then
+  echo "quickstart: opening relief-editor on the default material"
+  exec ./build/editor/relief-editor
+fi

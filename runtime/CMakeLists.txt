@@ -16,6 +16,8 @@ add_library(relief_core STATIC
   core/reference.cpp
   core/ground_truth.cpp
   core/raw_image.cpp
+  core/document.cpp
+  core/watch.cpp
 )
 target_include_directories(relief_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(relief_core

@@ -10,6 +10,7 @@ add_executable(relief_tests_core
   test_image.cpp
   test_ground_truth.cpp
   test_bake.cpp
+  test_document.cpp
 )
 target_link_libraries(relief_tests_core PRIVATE relief_core relief_bake relief_io GTest::gtest_main)
 target_compile_definitions(relief_tests_core PRIVATE RELIEF_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
@@ -28,3 +29,9 @@ add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_
 
 # relief bench --quick as a user runs it: every output file, a plot, the Pareto names.
 add_test(NAME bench_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_test.sh $<TARGET_FILE:relief>)
+
+# The editor under its own Xvfb (Mesa): panels, hot reload, broken edits, compare mode, crash recovery.
+if(TARGET relief-editor)
+  add_test(NAME editor COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editor_test.sh $<TARGET_FILE:relief-editor> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(editor PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+endif()

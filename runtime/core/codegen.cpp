@@ -465,7 +465,8 @@ class Generator {
       if (const Node* n = g_.find(id)) owner = *n;
       if (!load_file(rel, owner, &lines)) continue;
       int no = 0;
-      for (const auto& l : lines) w.line(l, {-1, rel, ++no});
+      // A shared file's lines belong to the node that asked for it first (-1: the generator's own helpers).
+      for (const auto& l : lines) w.line(l, {id, rel, ++no});
     }
     w.append(globals_);
     w.line("void main() {");

@@ -14,12 +14,12 @@ namespace relief::gl {
 
 glm::vec3 Camera::eye() const {
   float t = glm::radians(view_angle_deg), p = glm::radians(azimuth_deg);
-  return distance * glm::vec3(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t));
+  return target + distance * glm::vec3(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t));
 }
 
 glm::mat4 Camera::view() const {
   glm::vec3 e = eye();
-  glm::vec3 dir = glm::normalize(-e);
+  glm::vec3 dir = glm::normalize(target - e);
   // +z up, except looking (almost) straight down the z axis, where "up" is the direction away from the
   // eye's azimuth, so the image turns smoothly as the view angle goes to 0.
   glm::vec3 up(0, 0, 1);
@@ -27,7 +27,7 @@ glm::mat4 Camera::view() const {
     float p = glm::radians(azimuth_deg);
     up = -glm::vec3(std::cos(p), std::sin(p), 0.0f);
   }
-  return glm::lookAt(e, glm::vec3(0.0f), up);
+  return glm::lookAt(e, target, up);
 }
 
 glm::mat4 Camera::projection(float aspect) const {
@@ -121,8 +121,13 @@ void BuiltMaterial::bind_textures() const {
 }
 
 bool build_material(const Graph& g, const std::string& file, const CodegenOptions& options, const ImageLoader& loader,
-                    TextureCache& cache, BuiltMaterial* out, std::string* error) {
+                    TextureCache& cache, BuiltMaterial* out, std::string* error, BuildReport* report) {
   CodegenResult gen = generate(g, Target::GLSL450, file, options);
+  if (report) {
+    *report = BuildReport{};
+    report->graph = gen.diagnostics;
+    report->generated = gen.shader;
+  }
   if (!gen.shader) {
     std::string msg;
     for (const auto& d : gen.diagnostics)
@@ -131,6 +136,7 @@ bool build_material(const Graph& g, const std::string& file, const CodegenOption
     return false;
   }
   ShaderCheck check = check_shader(*gen.shader);
+  if (report) report->shader = check.diagnostics;
   if (!check.ok) {
     std::string msg;
     for (const auto& d : check.diagnostics)
@@ -142,16 +148,19 @@ bool build_material(const Graph& g, const std::string& file, const CodegenOption
   auto vs = compile_shader(GL_VERTEX_SHADER, gen.shader->vertex.text, &log);
   if (!vs) {
     if (error) *error = file + ": the driver rejected the vertex shader:\n" + log;
+    if (report) report->driver_log = log;
     return false;
   }
   auto fs = compile_shader(GL_FRAGMENT_SHADER, gen.shader->fragment.text, &log);
   if (!fs) {
     if (error) *error = file + ": the driver rejected the fragment shader:\n" + log;
+    if (report) report->driver_log = log;
     return false;
   }
   auto prog = link_program(*vs, *fs, &log);
   if (!prog) {
     if (error) *error = file + ": the driver could not link the program:\n" + log;
+    if (report) report->driver_log = log;
     return false;
   }
   // Textures: reuse what the cache holds, load the rest; keep everything as it was if any fails.
@@ -253,7 +262,9 @@ struct Renderer::State {
   ImageLoader loader;
   TextureCache textures;
   std::optional<BuiltMaterial> material;
-  std::map<MeshKind, GpuMesh> meshes;
+  std::map<std::pair<MeshKind, float>, GpuMesh> meshes;  // by kind and uv scale
+  Program wire;                                          // the wireframe overlay
+  GLint wire_vp = -1;
 };
 
 Renderer::Renderer(ImageLoader loader) : s_(std::make_unique<State>()) { s_->loader = std::move(loader); }
@@ -261,11 +272,17 @@ Renderer::~Renderer() = default;
 
 const GeneratedShader* Renderer::shader() const { return s_->material ? &s_->material->shader : nullptr; }
 
-bool Renderer::set_material(const Graph& g, const std::string& file, std::string* error, const CodegenOptions& options) {
+bool Renderer::set_material(const Graph& g, const std::string& file, std::string* error, const CodegenOptions& options,
+                            BuildReport* report) {
   BuiltMaterial built;
-  if (!build_material(g, file, options, s_->loader, s_->textures, &built, error)) return false;
+  if (!build_material(g, file, options, s_->loader, s_->textures, &built, error, report)) return false;
   s_->material = std::move(built);
   return true;
+}
+
+void Renderer::forget_texture(const std::filesystem::path& path) {
+  std::string prefix = path.lexically_normal().string() + "|";
+  std::erase_if(s_->textures, [&](const auto& kv) { return kv.first.rfind(prefix, 0) == 0; });
 }
 
 void Renderer::set_param(int node, const std::string& param, const Value& v) {
@@ -309,18 +326,26 @@ bool Renderer::draw(const RenderOptions& opt, const GpuMesh* custom, std::string
   }
   BuiltMaterial& mat = *s_->material;
   int w = std::max(1, opt.width), h = std::max(1, opt.height);
-  auto mit = s_->meshes.find(opt.mesh);
-  if (!custom && mit == s_->meshes.end()) mit = s_->meshes.emplace(opt.mesh, GpuMesh::upload(make_mesh(opt.mesh))).first;
+  float uv_scale = std::isfinite(opt.uv_scale) && opt.uv_scale > 0.0f ? opt.uv_scale : 1.0f;
+  auto key = std::make_pair(opt.mesh, uv_scale);
+  auto mit = s_->meshes.find(key);
+  if (!custom && mit == s_->meshes.end()) {
+    Mesh m = make_mesh(opt.mesh);
+    for (auto& v : m.vertices) v.uv *= uv_scale;
+    mit = s_->meshes.emplace(key, GpuMesh::upload(m)).first;
+  }
   const GpuMesh& mesh = custom ? *custom : mit->second;
 
-  glViewport(0, 0, w, h);
+  glViewport(x0_, y0_, w, h);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glEnable(GL_CULL_FACE);
   glCullFace(GL_BACK);
-  glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
-  glClearDepth(1.0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  if (opt.clear) {
+    glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
+    glClearDepth(1.0);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  }
 
   GLuint prog = mat.program.id();
   glUseProgram(prog);
@@ -340,8 +365,43 @@ bool Renderer::draw(const RenderOptions& opt, const GpuMesh* custom, std::string
   if (GLint l = loc("u_light_dir"); l >= 0) glProgramUniform3fv(prog, l, 1, glm::value_ptr(light));
   mat.bind_textures();
   mesh.draw();
+  if (opt.wireframe) draw_wire(mesh, vp);
   glUseProgram(0);
   return true;
+}
+
+void Renderer::draw_wire(const GpuMesh& mesh, const glm::mat4& vp) {
+  if (!s_->wire.id()) {
+    const char* vs = "#version 450 core\nlayout(location = 0) in vec3 a_position;\nuniform mat4 u_vp;\n"
+                     "void main() { gl_Position = u_vp * vec4(a_position, 1.0); }\n";
+    const char* fs = "#version 450 core\nout vec4 o_color;\nvoid main() { o_color = vec4(0.95, 0.75, 0.2, 1.0); }\n";
+    std::string log;
+    auto v = compile_shader(GL_VERTEX_SHADER, vs, &log);
+    auto f = compile_shader(GL_FRAGMENT_SHADER, fs, &log);
+    if (!v || !f) return;
+    auto p = link_program(*v, *f, &log);
+    if (!p) return;
+    s_->wire = std::move(*p);
+    s_->wire_vp = glGetUniformLocation(s_->wire.id(), "u_vp");
+  }
+  glUseProgram(s_->wire.id());
+  glProgramUniformMatrix4fv(s_->wire.id(), s_->wire_vp, 1, GL_FALSE, glm::value_ptr(vp));
+  glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);
+  glEnable(GL_POLYGON_OFFSET_LINE);
+  glPolygonOffset(-1.0f, -1.0f);
+  glDepthFunc(GL_LEQUAL);
+  mesh.draw();
+  glDepthFunc(GL_LESS);
+  glDisable(GL_POLYGON_OFFSET_LINE);
+  glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+}
+
+bool Renderer::draw_into(const RenderOptions& opt, int x, int y, std::string* error) {
+  x0_ = x;
+  y0_ = y;
+  bool ok = draw(opt, nullptr, error);
+  x0_ = y0_ = 0;
+  return ok;
 }
 
 bool Renderer::render(const RenderOptions& opt, Image* out, std::string* error) {

@@ -12,6 +12,7 @@
 #include <glm/glm.hpp>
 
 #include "core/codegen.hpp"
+#include "core/glsl_check.hpp"
 #include "core/image.hpp"
 #include "core/mesh.hpp"
 #include "gl/gl.hpp"
@@ -28,6 +29,7 @@ struct Camera {
   float azimuth_deg = -90.0f;  // looking along +v, so textures read upright
   float distance = 2.3f;
   float fov_deg = 45.0f;
+  glm::vec3 target{0.0f};  // the point orbited (the editor pans it)
   glm::vec3 eye() const;
   glm::mat4 view() const;
   glm::mat4 projection(float aspect) const;
@@ -43,6 +45,9 @@ struct RenderOptions {
   glm::vec3 light_dir = glm::normalize(glm::vec3(-0.55f, -0.45f, 0.7f));  // toward the light, world space
   int samples = 4;                                                       // MSAA
   glm::vec3 background{0.09f, 0.09f, 0.11f};  // composited by composite_over(); the render itself clears to 0
+  float uv_scale = 1.0f;   // the mesh's uvs times this (the preview's tiling)
+  bool wireframe = false;  // the mesh's triangles drawn over the material
+  bool clear = true;       // clear colour and depth first (off: draw into a region the caller cleared)
 };
 
 class GpuMesh {
@@ -73,11 +78,20 @@ struct BuiltMaterial {
 };
 using TextureCache = std::map<std::string, Texture>;  // key: resolved path + "|" + wrap
 
+// What a build found, for a user interface to list: validation diagnostics, glslang's (with the node and
+// the shaders/ file they map to) and the driver's log. Filled whether the build succeeds or not.
+struct BuildReport {
+  Diagnostics graph;
+  std::vector<ShaderDiagnostic> shader;
+  std::optional<GeneratedShader> generated;  // the code as generated, also when it failed to compile
+  std::string driver_log;
+};
+
 // Generates GLSL 4.50 (with `options`), checks it with glslang, compiles and links it and loads its
 // textures through `cache` (textures no longer used are dropped from it). On failure *error names the
 // file and node and nothing changes.
 bool build_material(const Graph& g, const std::string& file, const CodegenOptions& options, const ImageLoader& loader,
-                    TextureCache& cache, BuiltMaterial* out, std::string* error);
+                    TextureCache& cache, BuiltMaterial* out, std::string* error, BuildReport* report = nullptr);
 
 class Renderer {
  public:
@@ -85,7 +99,12 @@ class Renderer {
   ~Renderer();
   // Generates GLSL 4.50, checks it with glslang, compiles and links it, loads its textures. On failure
   // the previous material stays and *error says why (with the node, for shader errors).
-  bool set_material(const Graph& g, const std::string& file, std::string* error, const CodegenOptions& options = {});
+  bool set_material(const Graph& g, const std::string& file, std::string* error, const CodegenOptions& options = {},
+                    BuildReport* report = nullptr);
+  // Drops cached textures read from `path` (a hot-reloaded image); the next set_material loads it again.
+  void forget_texture(const std::filesystem::path& path);
+  // Draws one frame into the framebuffer bound now, in the viewport (x, y, width, height) of it.
+  bool draw_into(const RenderOptions& opt, int x, int y, std::string* error);
   // Updates one live parameter's uniform, without regenerating code.
   void set_param(int node, const std::string& param, const Value& v);
   // Renders into an RGBA float image, premultiplied, alpha 0 where the mesh does not cover.
@@ -98,6 +117,8 @@ class Renderer {
 
  private:
   bool draw(const RenderOptions& opt, const GpuMesh* custom, std::string* error);
+  void draw_wire(const GpuMesh& mesh, const glm::mat4& vp);
+  int x0_ = 0, y0_ = 0;  // viewport origin for draw_into
   struct State;
   std::unique_ptr<State> s_;
 };

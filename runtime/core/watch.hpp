@@ -1,0 +1,68 @@
+// Watching files for hot reload: a polling thread compares each file's content (not only its time stamp),
+// so saves by rename-and-replace, truncate-and-write and delete-then-create are all seen, and a change is
+// reported once it has settled for the debounce time. Writes the owner announces (its own saves) are not
+// reported.
+#pragma once
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace relief {
+
+struct FileChange {
+  std::filesystem::path path;
+  bool exists = true;
+  // When the file changed: its modification time when it exists (so latency measured from here includes
+  // the polling and the debounce), else when the deletion was seen.
+  std::chrono::system_clock::time_point changed_at;
+};
+
+class FileWatcher {
+ public:
+  explicit FileWatcher(std::chrono::milliseconds poll = std::chrono::milliseconds(10),
+                       std::chrono::milliseconds debounce = std::chrono::milliseconds(30));
+  ~FileWatcher();
+  FileWatcher(const FileWatcher&) = delete;
+  FileWatcher& operator=(const FileWatcher&) = delete;
+
+  // Replaces the watched set. Files already watched keep their state; new ones start from what is on disk.
+  void watch(const std::vector<std::filesystem::path>& files);
+  // The owner wrote `content` to `path` itself: that content becomes the known state, with no report.
+  void expect(const std::filesystem::path& path, const std::string& content);
+  // Settled changes since the last call.
+  std::vector<FileChange> take();
+  size_t watched() const;
+
+  static uint64_t hash(const std::string& content);
+
+ private:
+  struct State {
+    bool exists = false;
+    uint64_t hash = 0;         // of the last reported (or expected) content
+    uintmax_t size = 0;
+    std::filesystem::file_time_type mtime{};
+    bool pending = false;      // differs from the reported state; waiting to settle
+    uint64_t pending_hash = 0;
+    bool pending_exists = false;
+    std::chrono::steady_clock::time_point last_seen_change;
+    uint64_t generation = 0;   // bumped by expect()
+  };
+  void run();
+  void scan_one(const std::filesystem::path& p, State& s, std::vector<FileChange>& out);
+
+  std::chrono::milliseconds poll_, debounce_;
+  mutable std::mutex mutex_;
+  std::map<std::filesystem::path, State> files_;
+  std::vector<FileChange> ready_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+}  // namespace relief

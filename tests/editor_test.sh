@@ -1,0 +1,191 @@
+#!/usr/bin/env bash
+# relief-editor as a user runs it, under its own Xvfb with Mesa: it opens the default material and shows the
+# graph, preview, inspector and code; hot reload of a shaders/ file (in-place, rename-and-replace,
+# delete-then-create, half-written, bursts) and of the material on disk; a broken edit keeps the last good
+# shader and shows the error on its node; compare mode measures against the exact ground truth; killing
+# the editor mid-edit offers the autosaved graph on the next start; bad input gives a message and an exit code.
+# Usage: editor_test.sh RELIEF_EDITOR SOURCE_DIR
+set -euo pipefail
+editor="$1"
+src="$2"
+work="$(mktemp -d)"
+xvfb_pid=""
+editor_pid=""
+cleanup() {
+  [ -n "$editor_pid" ] && kill -9 "$editor_pid" 2>/dev/null || true
+  [ -n "$xvfb_pid" ] && kill "$xvfb_pid" 2>/dev/null || true
+  if [ -n "${RELIEF_KEEP_EDITOR_TEST:-}" ]; then echo "kept $work"; else rm -rf "$work"; fi
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# A display of our own: the first free number from 90.
+if ! command -v Xvfb >/dev/null; then fail "Xvfb is not installed (apt-get install xvfb)"; fi
+for n in $(seq 90 140); do
+  [ -e "/tmp/.X$n-lock" ] || [ -e "/tmp/.X11-unix/X$n" ] && continue
+  Xvfb ":$n" -screen 0 1600x900x24 -nolisten tcp >"$work/xvfb.log" 2>&1 &
+  xvfb_pid=$!
+  for _ in $(seq 100); do [ -e "/tmp/.X11-unix/X$n" ] && break; sleep 0.05; done
+  if kill -0 "$xvfb_pid" 2>/dev/null && [ -e "/tmp/.X11-unix/X$n" ]; then export DISPLAY=":$n"; break; fi
+  xvfb_pid=""
+done
+[ -n "$xvfb_pid" ] || fail "could not start Xvfb"
+export RELIEF_RECOVERY_DIR="$work/recovery"
+export XDG_STATE_HOME="$work/state"
+export RELIEF_CACHE_DIR="$work/cache"
+
+# A private copy of shaders/ and the default material with its textures: the test edits them.
+cp -r "$src/shaders" "$work/shaders"
+mkdir -p "$work/assets/materials"
+cp -r "$src/assets/textures" "$work/assets/textures"
+cp "$src/assets/materials/default.json" "$work/assets/materials/default.json"
+mat="$work/assets/materials/default.json"
+original_mat="$(cat "$mat")"
+run() { "$editor" --shaders "$work/shaders" "$@"; }
+
+echo "== opens the default material and shows every panel"
+cat >"$work/open.txt" <<EOF
+select 6
+wait 5
+expect_clean
+screenshot $work/open.png
+quit
+EOF
+run --script "$work/open.txt" >"$work/open.log" 2>&1 || { cat "$work/open.log"; fail "the editor did not start"; }
+[ -s "$work/open.png" ] || fail "no screenshot"
+grep -q "build ok" "$work/open.log" || fail "no shader was built"
+
+echo "== hot reload: shader edits in four save styles, a broken edit, the material on disk"
+cat >"$work/reload.txt" <<'EOF'
+wait 3
+capture a
+edit inplace $SHADERS/stages/shade.glsl :: return vec4(c, 1.0); => return vec4(c.bgr, 1.0);
+wait_reload
+capture b
+expect_differ a b
+expect_clean
+edit rename $SHADERS/stages/shade.glsl :: return vec4(c.bgr, 1.0); => return vec4(c.bgr, 1.0) +;
+wait_reload
+capture c
+expect_same b c
+expect_error 9
+edit recreate $SHADERS/stages/shade.glsl :: return vec4(c.bgr, 1.0) +; => return vec4(c, 1.0);
+wait_reload
+capture d
+expect_same a d
+expect_clean
+edit halfwrite $SHADERS/stages/shade.glsl :: return vec4(c, 1.0); => return vec4(c.rrr, 1.0);
+wait_reload
+capture e
+expect_differ a e
+edit inplace $SHADERS/stages/shade.glsl :: return vec4(c.rrr, 1.0); => return vec4(c, 1.0);
+wait_reload
+burst 300 $SHADERS/stages/shade.glsl :: return vec4(c, 1.0); => return vec4(c.gbr, 1.0);
+wait_ms 600
+capture f
+expect_same a f
+expect_clean
+edit rename $MATERIAL :: "depth": 0.06 => "depth": 0.1
+wait_reload
+expect_param 6 depth 0.1
+expect_dirty no
+capture g
+expect_differ a g
+edit inplace $MATERIAL :: "depth": 0.1 => "depth": 0.1,,
+wait_reload
+expect_param 6 depth 0.1
+capture h
+expect_same g h
+edit inplace $MATERIAL :: "depth": 0.1,, => "depth": 0.06
+wait_reload
+wait 2
+capture i
+expect_same a i
+set 9 specular 0.3
+note_reloads
+save
+wait_ms 300
+wait 2
+expect_no_reload
+expect_dirty no
+undo
+save
+wait_ms 300
+expect_no_reload
+quit
+EOF
+run "$mat" --script "$work/reload.txt" >"$work/reload.log" 2>&1 || { cat "$work/reload.log"; fail "the hot-reload script failed"; }
+grep -q "node 9 (stages/shade.glsl" "$work/reload.log" || fail "the broken edit's error did not name node 9 and the file"
+grep -q "the material file on disk cannot be read" "$work/reload.log" || fail "a broken material file on disk was not reported"
+n_latency=$(grep -c "reload latency" "$work/reload.log" || true)
+[ "$n_latency" -ge 7 ] || fail "expected a latency line per reload, got $n_latency"
+grep "reload latency" "$work/reload.log" | sed 's/^/  /'
+cmp -s "$work/shaders/stages/shade.glsl" "$src/shaders/stages/shade.glsl" || fail "the shader file did not end as it began"
+
+echo "== compare mode: two methods, error heatmaps against the exact ground truth"
+cat >"$work/compare.txt" <<'EOF'
+select 6
+compare relief
+wait 3
+wait_ms 1200
+expect_compare
+quit
+EOF
+run --script "$work/compare.txt" >"$work/compare.log" 2>&1 || { cat "$work/compare.log"; fail "compare mode failed"; }
+grep "compare:" "$work/compare.log" | sed 's/^/  /'
+
+echo "== killed mid-edit: the next start offers the autosaved graph"
+cat >"$work/edit.txt" <<'EOF'
+set 6 depth 0.09
+set 9 specular 0.4
+wait_autosave
+log autosaved-now
+hang
+EOF
+run "$mat" --autosave-ms 100 --script "$work/edit.txt" >"$work/crash.log" 2>&1 &
+editor_pid=$!
+for _ in $(seq 600); do grep -q "autosaved-now" "$work/crash.log" && break; sleep 0.05; done
+grep -q "autosaved-now" "$work/crash.log" || { cat "$work/crash.log"; fail "no autosave happened"; }
+kill -9 "$editor_pid"
+wait "$editor_pid" 2>/dev/null || true
+editor_pid=""
+[ "$(cat "$mat")" = "$original_mat" ] || fail "the material file changed although the user never saved"
+cat >"$work/ask.txt" <<EOF
+wait 3
+expect_prompt
+screenshot $work/prompt.png
+quit
+EOF
+run "$mat" --script "$work/ask.txt" >"$work/ask.log" 2>&1 || { cat "$work/ask.log"; fail "no restore prompt"; }
+grep -q "recovery: asking" "$work/ask.log" || fail "the restore prompt was not shown"
+cat >"$work/restore.txt" <<'EOF'
+wait 2
+expect_param 6 depth 0.09
+expect_param 9 specular 0.4
+expect_dirty yes
+undo
+expect_param 6 depth 0.06
+redo
+save
+expect_dirty no
+quit
+EOF
+run "$mat" --restore yes --script "$work/restore.txt" >"$work/restore.log" 2>&1 || { cat "$work/restore.log"; fail "restoring failed"; }
+grep -q '"depth": 0.09' "$mat" || fail "the restored graph was not saved"
+ls "$RELIEF_RECOVERY_DIR"/*.json >/dev/null 2>&1 && fail "the recovery file outlived a clean save"
+
+echo "== bad input: a message naming the file, and an exit code"
+printf '{ "format": 2, "nodes": [ {"id": 1, ' >"$work/bad.json"
+set +e
+out=$(run "$work/bad.json" --frames 2 2>&1); rc=$?
+set -e
+[ "$rc" -eq 1 ] || fail "a malformed material gave exit code $rc"
+echo "$out" | grep -q "bad.json" || fail "the message does not name the file: $out"
+set +e
+"$editor" --frames x >/dev/null 2>&1; rc1=$?
+"$editor" --bogus >/dev/null 2>&1; rc2=$?
+DISPLAY= "$editor" --frames 1 >/dev/null 2>&1; rc3=$?
+set -e
+[ "$rc1" -eq 2 ] && [ "$rc2" -eq 2 ] || fail "bad arguments gave $rc1 and $rc2, expected 2"
+[ "$rc3" -eq 4 ] || fail "no display gave $rc3, expected 4"
+echo "editor test passed"

@@ -1,0 +1,303 @@
+// The editor's model without a window: every graph edit, undo/redo, merging of drags, link refusal,
+// change classification, copy/paste, save/save-as, crash-recovery files, and the file watcher.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <thread>
+
+#include "core/atomic_file.hpp"
+#include "core/document.hpp"
+#include "core/material_io.hpp"
+#include "core/watch.hpp"
+#include "helpers.hpp"
+
+using namespace relief;
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+namespace {
+
+fs::path temp_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("relief-doc-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+Document default_doc() {
+  LoadResult r = load_default_material();
+  EXPECT_TRUE(r.graph);
+  Document d;
+  d.reset(*r.graph, {});
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::string s;
+  read_file(p, &s, nullptr);
+  return s;
+}
+
+// Waits until the watcher reports something (or a timeout).
+std::vector<FileChange> wait_changes(FileWatcher& w, std::chrono::milliseconds timeout = 2000ms) {
+  auto end = std::chrono::steady_clock::now() + timeout;
+  std::vector<FileChange> all;
+  while (std::chrono::steady_clock::now() < end) {
+    auto c = w.take();
+    all.insert(all.end(), c.begin(), c.end());
+    if (!all.empty()) {
+      // Let anything else that is pending settle too.
+      std::this_thread::sleep_for(150ms);
+      auto more = w.take();
+      all.insert(all.end(), more.begin(), more.end());
+      return all;
+    }
+    std::this_thread::sleep_for(5ms);
+  }
+  return all;
+}
+
+}  // namespace
+
+TEST(Document, EveryEditIsOneUndoStepAndUndoRestoresTheGraphExactly) {
+  Document d = default_doc();
+  const std::string original = serialize_material(d.graph());
+  EXPECT_FALSE(d.dirty());
+  int id = d.add_node("pom", 100, 100);
+  ASSERT_GT(id, 0);
+  EXPECT_TRUE(d.dirty());
+  ASSERT_TRUE(d.connect({5, "field"}, {id, "field"}));
+  ASSERT_TRUE(d.set_param(id, "depth", Value::f(0.1)));
+  ASSERT_TRUE(d.move_nodes({id}, 10, 20));
+  ASSERT_TRUE(d.set_label(id, "second pom"));
+  d.end_merge();
+  ASSERT_TRUE(d.remove_nodes({id}));
+  EXPECT_EQ(d.history_size(), 6u);
+  while (d.can_undo()) ASSERT_TRUE(d.undo());
+  EXPECT_EQ(serialize_material(d.graph()), original);
+  EXPECT_FALSE(d.dirty()) << "undoing back to the saved state is clean again";
+  while (d.can_redo()) ASSERT_TRUE(d.redo());
+  EXPECT_EQ(d.graph().find(id), nullptr);
+  EXPECT_TRUE(d.dirty());
+  // A new edit after an undo drops the redo branch.
+  d.undo();
+  ASSERT_TRUE(d.can_redo());
+  d.set_param(6, "depth", Value::f(0.07));
+  EXPECT_FALSE(d.can_redo());
+}
+
+TEST(Document, OneSliderDragIsOneUndoStep) {
+  Document d = default_doc();
+  double before = d.graph().param(*d.graph().find(6), "depth")->num[0];
+  for (int i = 1; i <= 30; ++i) ASSERT_TRUE(d.set_param(6, "depth", Value::f(0.06 + i * 0.001), true));
+  d.end_merge();
+  for (int i = 1; i <= 5; ++i) ASSERT_TRUE(d.set_param(6, "depth", Value::f(0.1 + i * 0.001), true));
+  d.end_merge();
+  EXPECT_EQ(d.history_size(), 2u);
+  d.undo();
+  EXPECT_DOUBLE_EQ(d.graph().param(*d.graph().find(6), "depth")->num[0], 0.09);
+  d.undo();
+  EXPECT_DOUBLE_EQ(d.graph().param(*d.graph().find(6), "depth")->num[0], before);
+  // Dragging two different sliders never merges across them.
+  d.set_param(6, "depth", Value::f(0.08), true);
+  d.set_param(6, "max_steps", Value::i(40), true);
+  EXPECT_EQ(d.history_size(), 2u);
+  EXPECT_EQ(d.undo_label(), "set max_steps of node 6 (pom)");
+}
+
+TEST(Document, BadEditsAreRefusedWithTheReasonAndChangeNothing) {
+  Document d = default_doc();
+  std::string text = serialize_material(d.graph());
+  std::string err;
+  EXPECT_FALSE(d.set_param(6, "depth", Value::f(1e6), false, &err));
+  EXPECT_NE(err.find("outside"), std::string::npos) << err;
+  EXPECT_FALSE(d.set_param(6, "depth", Value::f(std::nan("")), false, &err));
+  EXPECT_NE(err.find("finite"), std::string::npos) << err;
+  EXPECT_FALSE(d.set_param(6, "nope", Value::f(1), false, &err));
+  EXPECT_NE(err.find("node 6 (pom) parameter nope"), std::string::npos) << err;
+  EXPECT_FALSE(d.set_param(6, "self_shadow", Value::e("sometimes"), false, &err));
+  EXPECT_FALSE(d.set_param(6, "max_steps", Value::f(3.5), false, &err));
+  EXPECT_EQ(d.add_node("no_such_stage", 0, 0, &err), -1);
+  EXPECT_NE(err.find("no_such_stage"), std::string::npos);
+  EXPECT_FALSE(d.remove_nodes({999}, &err));
+  EXPECT_FALSE(d.disconnect({6, "view"}, &err));
+  EXPECT_EQ(serialize_material(d.graph()), text);
+  EXPECT_EQ(d.history_size(), 0u);
+}
+
+TEST(Document, LinksOfTheWrongTypeOrClosingACycleAreRefusedWithTheReason) {
+  Document d = default_doc();
+  std::string why;
+  // A vec2 output into a heightfield input.
+  EXPECT_FALSE(d.connect({4, "uv"}, {6, "field"}, &why));
+  EXPECT_NE(why.find("vec2"), std::string::npos) << why;
+  EXPECT_NE(why.find("heightfield"), std::string::npos) << why;
+  // Output to output, input to input, unknown ports, self links.
+  EXPECT_FALSE(can_link(d.graph(), {6, "field"}, {7, "uv"}, &why));
+  EXPECT_NE(why.find("output pin"), std::string::npos) << why;
+  EXPECT_FALSE(can_link(d.graph(), {6, "uv"}, {7, "nope"}, &why));
+  EXPECT_FALSE(can_link(d.graph(), {6, "uv"}, {6, "uv"}, &why));
+  // pom.uv feeds normal_map 7; linking 7's output back into pom closes a cycle (7.normal is vec3; pom.view is vec3).
+  EXPECT_FALSE(d.connect({7, "normal"}, {6, "view"}, &why));
+  EXPECT_NE(why.find("cycle"), std::string::npos) << why;
+  // Replacing a link into an input is fine: the texcoord feeds the normal map directly.
+  EXPECT_TRUE(d.connect({4, "uv"}, {7, "uv"}, &why)) << why;
+  int into = 0;
+  for (const auto& l : d.graph().links) into += l.to == Endpoint{7, "uv"};
+  EXPECT_EQ(into, 1);
+}
+
+TEST(Document, ChangesAreClassifiedSoLiveParametersNeedNoRebuild) {
+  Document d = default_doc();
+  Graph a = d.graph();
+  std::vector<LiveChange> live;
+  d.set_param(6, "depth", Value::f(0.09));
+  EXPECT_EQ(classify_change(a, d.graph(), &live), ChangeKind::Live);
+  ASSERT_EQ(live.size(), 1u);
+  EXPECT_EQ(live[0].node, 6);
+  EXPECT_EQ(live[0].param, "depth");
+  EXPECT_DOUBLE_EQ(live[0].value.num[0], 0.09);
+  Graph b = d.graph();
+  d.set_param(6, "self_shadow", Value::e("soft"));  // structural: another shader
+  EXPECT_EQ(classify_change(b, d.graph()), ChangeKind::Structural);
+  Graph c = d.graph();
+  d.move_nodes({1, 2}, 5, 5);
+  EXPECT_EQ(classify_change(c, d.graph()), ChangeKind::Layout);
+  Graph e = d.graph();
+  d.set_type(6, "relief");
+  EXPECT_EQ(classify_change(e, d.graph()), ChangeKind::Structural);
+  EXPECT_EQ(classify_change(d.graph(), d.graph()), ChangeKind::None);
+}
+
+TEST(Document, SetTypeKeepsLinksAndSharedParameters) {
+  Document d = default_doc();
+  ASSERT_TRUE(d.set_type(6, "parallax"));
+  const Node* n = d.graph().find(6);
+  EXPECT_EQ(n->type, "parallax");
+  EXPECT_DOUBLE_EQ(d.graph().param(*n, "depth")->num[0], 0.06);
+  EXPECT_EQ(n->params.count("min_steps"), 0u) << "parallax has no min_steps";
+  EXPECT_NE(d.graph().link_into({6, "field"}), nullptr);
+  std::string why;
+  EXPECT_FALSE(d.set_type(6, "normal_map", &why)) << "its links would no longer fit";
+  EXPECT_FALSE(why.empty());
+}
+
+TEST(Document, CopyPasteAddsFreshNodesWithTheirInnerLinks) {
+  Document d = default_doc();
+  std::string clip = d.copy({1, 5, 6});
+  size_t nodes = d.graph().nodes.size(), links = d.graph().links.size();
+  auto ids = d.paste(clip, 30, 30);
+  ASSERT_EQ(ids.size(), 3u);
+  EXPECT_EQ(d.graph().nodes.size(), nodes + 3);
+  EXPECT_EQ(d.graph().links.size(), links + 2) << "1->5 and 5->6 come along; links from outside do not";
+  for (int id : ids) EXPECT_GT(id, 10);
+  const Node* copy_of_pom = d.graph().find(ids[2]);
+  ASSERT_NE(copy_of_pom, nullptr);
+  EXPECT_EQ(copy_of_pom->type, "pom");
+  EXPECT_DOUBLE_EQ(copy_of_pom->x, d.graph().find(6)->x + 30);
+  d.undo();
+  EXPECT_EQ(d.graph().nodes.size(), nodes);
+  std::string err;
+  EXPECT_TRUE(d.paste("{ not json", 0, 0, &err).empty());
+  EXPECT_FALSE(err.empty());
+}
+
+TEST(Document, SaveAsRebasesTexturePathsAndAFailedSaveChangesNothing) {
+  fs::path dir = temp_dir("save");
+  Document d = default_doc();
+  fs::create_directories(dir / "sub" / "deeper");
+  fs::path file = dir / "sub" / "deeper" / "mine.json";
+  std::string err;
+  ASSERT_TRUE(d.save_as(file, &err)) << err;
+  EXPECT_FALSE(d.dirty());
+  LoadResult r = load_material(file);
+  ASSERT_TRUE(r.graph);
+  // The texture still resolves to the shipped file.
+  const Value* tex = r.graph->param(*r.graph->find(1), "file");
+  EXPECT_TRUE(fs::exists(r.graph->resolve(tex->str))) << tex->str;
+  EXPECT_EQ(fs::canonical(r.graph->resolve(tex->str)), fs::canonical(test::texture("stones_height.png")));
+  // A save into a folder that cannot be written fails, and the document and the old file stay as they were.
+  std::string before = slurp(file);
+  d.set_param(6, "depth", Value::f(0.09));
+  EXPECT_FALSE(d.save_as(dir / "no" / "such" / "folder" / "x.json", &err));
+  EXPECT_FALSE(err.empty());
+  EXPECT_TRUE(d.dirty());
+  EXPECT_EQ(d.path(), fs::absolute(file).lexically_normal());
+  EXPECT_EQ(slurp(file), before);
+  fs::remove_all(dir);
+}
+
+TEST(Document, RecoveryFileHoldsTheUnsavedGraphAndGoesAwayOnSave) {
+  fs::path dir = temp_dir("recovery");
+  setenv("RELIEF_RECOVERY_DIR", (dir / "rec").c_str(), 1);
+  Document d = default_doc();
+  fs::path file = dir / "m.json";
+  std::string err;
+  ASSERT_TRUE(d.save_as(file, &err)) << err;
+  EXPECT_FALSE(Document::find_recovery(file)) << "nothing unsaved, nothing to recover";
+  d.set_param(6, "depth", Value::f(0.11));
+  ASSERT_TRUE(d.write_recovery(&err)) << err;
+  auto rec = Document::find_recovery(file);
+  ASSERT_TRUE(rec);
+  LoadResult r = parse_material(rec->text, rec->file.string(), dir);
+  ASSERT_TRUE(r.graph);
+  EXPECT_DOUBLE_EQ(r.graph->param(*r.graph->find(6), "depth")->num[0], 0.11);
+  // Another material has its own recovery file.
+  EXPECT_NE(Document::recovery_path(file), Document::recovery_path(dir / "other.json"));
+  ASSERT_TRUE(d.save(&err)) << err;
+  EXPECT_FALSE(fs::exists(Document::recovery_path(file)));
+  EXPECT_FALSE(Document::find_recovery(file));
+  unsetenv("RELIEF_RECOVERY_DIR");
+  fs::remove_all(dir);
+}
+
+TEST(Watcher, SeesEverySaveStyleOnceAndNotItsOwnWrites) {
+  fs::path dir = temp_dir("watch");
+  fs::path f = dir / "a.glsl";
+  { std::ofstream(f) << "one\n"; }
+  FileWatcher w(5ms, 20ms);
+  w.watch({f});
+  // In place, truncating.
+  { std::ofstream(f, std::ios::trunc) << "two\n"; }
+  auto c = wait_changes(w);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_TRUE(c[0].exists);
+  // Rename-and-replace.
+  { std::ofstream(dir / "a.glsl.new") << "three\n"; }
+  fs::rename(dir / "a.glsl.new", f);
+  c = wait_changes(w);
+  EXPECT_EQ(c.size(), 1u);
+  // Delete then create: one change once it has settled, with the new content there.
+  fs::remove(f);
+  std::this_thread::sleep_for(8ms);
+  { std::ofstream(f) << "four\n"; }
+  c = wait_changes(w);
+  ASSERT_GE(c.size(), 1u);
+  EXPECT_TRUE(c.back().exists);
+  // Rewriting the same bytes, or touching, is no change.
+  { std::ofstream(f, std::ios::trunc) << "four\n"; }
+  EXPECT_TRUE(wait_changes(w, 300ms).empty());
+  // A burst of saves is coalesced (a pause longer than the debounce inside the burst, on a loaded machine,
+  // may add a report), and nothing is left pending once the last save has settled.
+  for (int i = 0; i < 200; ++i) {
+    std::ofstream(f, std::ios::trunc) << "burst " << i << "\n";
+  }
+  c = wait_changes(w);
+  ASSERT_GE(c.size(), 1u);
+  EXPECT_LE(c.size(), 10u);
+  EXPECT_TRUE(wait_changes(w, 300ms).empty());
+  EXPECT_EQ(slurp(f), "burst 199\n");
+  // The owner's own write is not reported.
+  w.expect(f, "mine\n");
+  { std::ofstream(f, std::ios::trunc) << "mine\n"; }
+  w.expect(f, "mine\n");
+  EXPECT_TRUE(wait_changes(w, 300ms).empty());
+  // A deleted file that stays deleted is reported as such.
+  fs::remove(f);
+  c = wait_changes(w);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_FALSE(c[0].exists);
+  fs::remove_all(dir);
+}
