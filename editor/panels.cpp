@@ -519,13 +519,15 @@ void App::draw_inspector() {
   const NodeType* t = Registry::instance().find(n.type);
   ImGui::Text("#%d  %s", id, t ? t->title.c_str() : n.type.c_str());
   if (t) {
-    // Same-category types can stand in for each other (a method swap keeps links and shared parameters).
-    if (t->category == "parallax" || t->category == "normal") {
+    // Same-family types can stand in for each other (a method swap keeps links and shared parameters); the
+    // parallax stages and vertex displacement are one family (same ports).
+    auto family = [](const std::string& c) { return c == "displacement" ? std::string("parallax") : c; };
+    if (family(t->category) == "parallax" || t->category == "normal") {
       ImGui::SameLine();
       ImGui::SetNextItemWidth(150);
       if (ImGui::BeginCombo("##type", n.type.c_str())) {
         for (const auto& o : Registry::instance().types())
-          if (o->category == t->category && ImGui::Selectable(o->id.c_str(), o->id == n.type)) {
+          if (family(o->category) == family(t->category) && ImGui::Selectable(o->id.c_str(), o->id == n.type)) {
             std::string err;
             if (!doc_.set_type(id, o->id, &err)) status(err, true);
           }
@@ -755,7 +757,7 @@ int App::measured_stage() const {
   auto is_parallax = [&](int id) {
     const Node* n = g.find(id);
     const NodeType* t = n ? Registry::instance().find(n->type) : nullptr;
-    return t && t->category == "parallax" && g.link_into({id, "field"});
+    return t && (t->category == "parallax" || t->category == "displacement") && g.link_into({id, "field"});
   };
   if (selected_.size() == 1 && is_parallax(*selected_.begin())) return *selected_.begin();
   for (int id : reachable_post_order(g))
@@ -777,6 +779,10 @@ bool App::measure(Measure& m, const Graph& graph, int stage, bool with_error, in
     return false;
   }
   m.method = node->type;
+  if (const NodeType* t = Registry::instance().find(node->type); t && t->category == "displacement") {
+    m.error = "the rasterized reference: real geometry, no per-ray trace to measure";
+    return false;
+  }
   gl::Tracer tracer(loader_);
   std::string err;
   if (!tracer.set_stage(g, stage, doc_.path().string(), &err)) {
@@ -939,7 +945,8 @@ void App::draw_preview() {
     ImGui::SetNextItemWidth(110);
     if (ImGui::BeginCombo("##methodb", method_b_.c_str())) {
       for (const auto& t : Registry::instance().types())
-        if (t->category == "parallax" && ImGui::Selectable(t->id.c_str(), t->id == method_b_)) method_b_ = t->id;
+        if ((t->category == "parallax" || t->category == "displacement") && ImGui::Selectable(t->id.c_str(), t->id == method_b_))
+          method_b_ = t->id;
       ImGui::EndCombo();
     }
   }

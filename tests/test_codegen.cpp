@@ -9,6 +9,7 @@
 
 #include "core/atomic_file.hpp"
 #include "core/codegen.hpp"
+#include "core/document.hpp"
 #include "core/export.hpp"
 #include "core/glsl_check.hpp"
 #include "core/material_io.hpp"
@@ -46,6 +47,10 @@ std::vector<Named> pairings() {
     for (auto [n, nn] : nm) out.push_back({std::string(pn) + "+" + nn, test::make_material(p, n)});
   LoadResult def = load_default_material();
   out.push_back({"default", *def.graph});
+  // Vertex displacement with its uv through a texcoord node (tiling): the vertex shader samples the height.
+  Graph vertex = *def.graph;
+  swap_node_type(vertex, 6, "vertex");
+  out.push_back({"default_vertex", vertex});
   return out;
 }
 

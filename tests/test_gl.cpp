@@ -154,12 +154,16 @@ TEST_F(GL, DisplacementAppearsWhereTheHeightMapSaysAndByTheRightAmount) {
     }
   fs::path hp = write_temp("half_height.png", height), cp = write_temp("ramp.png", ramp);
   const double depth = 0.1;
+  // POM and vertex displacement (the real geometry, on a dense plane) must both show it.
+  std::string stage = "pom";
   auto material = [&](double d) {
     test::Builder b;
     int out = b.node("output");
     int ht = b.node("texture", {{"file", Value::tex(hp.string())}, {"wrap", Value::e("clamp")}});
     int ct = b.node("texture", {{"file", Value::tex(cp.string())}, {"wrap", Value::e("clamp")}});
-    int h = b.node("height"), pom = b.node("pom", {{"depth", Value::f(d)}, {"min_steps", Value::i(32)}}), s = b.node("sample");
+    std::map<std::string, Value> params = {{"depth", Value::f(d)}};
+    if (stage == "pom") params["min_steps"] = Value::i(32);
+    int h = b.node("height"), pom = b.node(stage, params), s = b.node("sample");
     b.link(ht, "tex", h, "map").link(h, "field", pom, "field").link(ct, "tex", s, "map").link(pom, "uv", s, "uv");
     b.link(s, "rgba", out, "color");
     return b.g;
@@ -171,7 +175,9 @@ TEST_F(GL, DisplacementAppearsWhereTheHeightMapSaysAndByTheRightAmount) {
   opt.samples = 1;
   opt.camera.distance = 9.0f;  // nearly orthographic: every pixel sees about the same V
   opt.camera.fov_deg = 10.0f;
+  for (const char* which : {"pom", "vertex"}) {
   for (float angle : {0.0f, 50.0f}) {
+    stage = which;
     opt.camera.view_angle_deg = angle;
     Image displaced = render(r, material(depth), opt);
     Image flat = render(r, material(0.0), opt);
@@ -181,10 +187,12 @@ TEST_F(GL, DisplacementAppearsWhereTheHeightMapSaysAndByTheRightAmount) {
     double right = mean_diff(displaced, flat, opt.width * 3 / 5, opt.width, y0, y1, &nr);
     ASSERT_GT(nl, 500);
     ASSERT_GT(nr, 500);
-    EXPECT_LT(left, 1e-3) << "height 1 must not move (view " << angle << ")";
+    EXPECT_LT(left, 1e-3) << stage << ": height 1 must not move (view " << angle << ")";
     double expected = (1.0 - 0.2) * depth * std::tan(angle * M_PI / 180.0);
     // The camera's 10-degree field of view spreads the view angle by about +-5 degrees across the image.
-    EXPECT_NEAR(right, expected, 0.2 * expected + 0.006) << "view " << angle;
+    EXPECT_NEAR(right, expected, 0.2 * expected + 0.006) << stage << ": view " << angle;
+    std::printf("%s at %g deg: shift %.4f (expected %.4f)\n", stage.c_str(), angle, right, expected);
+  }
   }
   fs::remove(hp);
   fs::remove(cp);
@@ -205,4 +213,64 @@ TEST_F(GL, BrokenMaterialKeepsThePreviousOneAndNamesTheNode) {
   EXPECT_EQ(r.shader()->fragment.text, before);
   Image img;
   EXPECT_TRUE(r.render({}, &img, &err)) << err;
+}
+
+// Vertex displacement is the reference the per-pixel methods are compared against: on the plane it shows
+// what the exact per-pixel tracer shows, and on the sphere it moves the silhouette, which no per-pixel method can.
+TEST_F(GL, VertexDisplacementMatchesTheExactTracerAndMovesTheSilhouette) {
+  LoadResult def = load_default_material();
+  ASSERT_TRUE(def.graph);
+  auto with = [&](const std::string& type) {
+    Graph g = *def.graph;
+    for (auto& n : g.nodes)
+      if (n.type == "pom") {
+        n.type = type;
+        n.params = {{"depth", Value::f(0.06)}};
+      }
+    return g;
+  };
+  gl::Renderer r = make_renderer();
+  gl::RenderOptions opt;
+  opt.width = 320;
+  opt.height = 240;
+  opt.samples = 1;
+  for (float angle : {0.0f, 45.0f, 65.0f}) {
+    opt.camera.view_angle_deg = angle;
+    Image v = render(r, with("vertex"), opt), p = render(r, with("pyramidal"), opt), flat = render(r, with("parallax"), opt);
+    // The middle of the image (away from the plane's edges, where only the geometry moves).
+    int n = 0;
+    double d_exact = mean_diff(v, p, 100, 220, 80, 160, &n);
+    ASSERT_GT(n, 5000);
+    double d_flat = mean_diff(v, flat, 100, 220, 80, 160);
+    std::printf("view %g: vertex vs pyramidal %.4f, vs parallax %.4f\n", angle, d_exact, d_flat);
+    EXPECT_LT(d_exact, 0.03) << "view " << angle;
+    if (angle > 0) {
+      EXPECT_LT(d_exact, 0.5 * d_flat) << "the exact tracer is closer to the geometry than one-step parallax";
+    }
+  }
+  opt.mesh = MeshKind::Sphere;
+  opt.camera.view_angle_deg = 60.0f;
+  auto coverage = [](const Image& img) {
+    int c = 0;
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) c += img.at(x, y, 3) > 0.5f;
+    return c;
+  };
+  int cv = coverage(render(r, with("vertex"), opt)), cp = coverage(render(r, with("pyramidal"), opt));
+  std::printf("sphere coverage: vertex %d, pyramidal %d\n", cv, cp);
+  EXPECT_LT(cv, cp) << "the displaced sphere is smaller: its surface moved inward";
+  EXPECT_GT(cv, cp * 9 / 10);
+  // Extremes: zero and huge depth, the coarsest and a fine grid, at a grazing view, on every mesh: finite.
+  opt.camera.view_angle_deg = 89.0f;
+  for (MeshKind mesh : {MeshKind::Plane, MeshKind::Sphere, MeshKind::Cube, MeshKind::Torus})
+    for (double depth : {0.0, 10.0})
+      for (int res : {8, 512}) {
+        Graph g = with("vertex");
+        g.find(6)->params = {{"depth", Value::f(depth)}, {"resolution", Value::i(res)}};
+        opt.mesh = mesh;
+        Image img = render(r, g, opt);
+        int bad = 0;
+        for (float x : img.pixels) bad += !std::isfinite(x);
+        EXPECT_EQ(bad, 0) << to_string(mesh) << " depth " << depth << " resolution " << res;
+      }
 }

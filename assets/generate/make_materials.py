@@ -36,6 +36,8 @@ CATALOGUE = [
      {"depth": 0.06, "self_shadow": "soft"}, "normal_map", None),
     ("noise_slope", "Fractal noise: parallax with slope information", "noise", "parallax_slope", {"depth": 0.05},
      "normal_map", None),
+    ("stones_vertex", "Cobblestones: vertex displacement of a dense mesh, the silhouette-correct reference", "stones",
+     "vertex", {"depth": 0.06, "resolution": 256}, "normal_map", "stones_albedo"),
 ]
 
 
@@ -89,7 +91,7 @@ def material(name, height, stage, params, normal, colour):
 
 # Parameter order must follow the registry's (the canonical form): depth, reference_plane, stage params, options.
 ORDER = ["file", "wrap", "depth", "reference_plane", "iterations", "min_steps", "max_steps", "refine_steps",
-         "slices", "max_iterations",
+         "slices", "max_iterations", "resolution",
          "tolerance", "self_shadow", "shadow_steps", "shadow_softness", "depth_offset", "silhouette_clip",
          "lod_fade", "base_color", "ambient", "specular", "shininess"]
 

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cli/cli.hpp"
+#include "core/document.hpp"
 #include "core/codegen.hpp"
 #include "core/export.hpp"
 #include "core/glsl_check.hpp"
@@ -101,25 +102,24 @@ int load_graph(const std::optional<std::string>& path, Graph* g, std::string* la
   return kOk;
 }
 
-// Replaces the material's parallax stage with another parallax stage type (--method).
+// Replaces the material's parallax (or displacement) stage with another such stage type (--method).
 bool override_method(Graph& g, const std::string& id, std::string* error) {
   const Registry& reg = Registry::instance();
+  auto swappable = [](const NodeType* t) { return t && (t->category == "parallax" || t->category == "displacement"); };
   const NodeType* t = reg.find(id);
-  if (!t || t->category != "parallax") {
+  if (!swappable(t)) {
     std::string list;
     for (const auto& nt : reg.types())
-      if (nt->category == "parallax") list += (list.empty() ? "" : ", ") + nt->id;
+      if (swappable(nt.get())) list += (list.empty() ? "" : ", ") + nt->id;
     *error = "--method " + id + ": not a parallax stage (one of: " + list + ")";
     return false;
   }
   bool found = false;
   for (Node& n : g.nodes) {
-    const NodeType* cur = reg.find(n.type);
-    if (!cur || cur->category != "parallax") continue;
+    if (!swappable(reg.find(n.type))) continue;
     found = true;
-    n.type = id;
-    // Keep the parameters both stages share (depth, steps); drop the others.
-    for (auto it = n.params.begin(); it != n.params.end();) it = t->param(it->first) ? std::next(it) : n.params.erase(it);
+    // Keeps the parameters both stages share (depth, steps); drops the others.
+    swap_node_type(g, n.id, id);
   }
   if (!found) *error = "--method " + id + ": the material has no parallax stage to replace";
   return found;

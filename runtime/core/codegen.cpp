@@ -92,6 +92,8 @@ class NodeEmitter final : public EmitContext {
   const Value& value(const std::string& name) const override;
   std::string sampler(PortType type, const std::string& texture_param) override;
   BakeRef bake(const std::string& kind, const std::string& field_port, int slices) override;
+  void displace(const std::string& field_port, const std::string& uv_port, const std::string& depth_expr,
+                int resolution) override;
   void include_once(const std::string& file) override;
   void include_instance(const std::string& file, const std::map<std::string, std::string>& renames) override;
   std::string local(const std::string& base) const override { return base + "_n" + std::to_string(node_.id); }
@@ -181,6 +183,7 @@ class Generator {
     s.uniforms.insert(s.uniforms.end(), uniforms_.begin(), uniforms_.end());
     s.samplers = samplers_;
     s.bakes = bakes_;
+    if (displace_.stage >= 0) s.displacement = displace_;
     s.included_files = included_;
     r.shader = std::move(s);
     return r;
@@ -297,6 +300,13 @@ class Generator {
   void include_instance(const std::string& rel, const std::map<std::string, std::string>& renames, const Node& n) {
     std::vector<std::string> lines;
     if (!load_file(rel, n, &lines)) return;
+    instance_includes_[n.id].push_back({rel, renames});
+    write_instance(globals_, rel, lines, renames, n);
+  }
+
+  // A stage file with its macro renames around it: only the names the file uses are defined.
+  void write_instance(Writer& out, const std::string& rel, const std::vector<std::string>& lines,
+                      const std::map<std::string, std::string>& renames, const Node& n) {
     LineOrigin o{n.id, {}, 0};
     // Define only the names this file uses, so that the shader holds no trace of unused options.
     std::vector<std::pair<std::string, std::string>> used;
@@ -312,11 +322,39 @@ class Generator {
       }
       if (found) used.push_back({k, v});
     }
-    globals_.line("// node " + std::to_string(n.id) + ": " + n.type + " (" + rel + ")", o);
-    for (const auto& [k, v] : used) globals_.line("#define " + k + " " + v, o);
+    out.line("// node " + std::to_string(n.id) + ": " + n.type + " (" + rel + ")", o);
+    for (const auto& [k, v] : used) out.line("#define " + k + " " + v, o);
     int no = 0;
-    for (const auto& l : lines) globals_.line(l, {n.id, rel, ++no});
-    for (const auto& [k, v] : used) globals_.line("#undef " + k, o);
+    for (const auto& l : lines) out.line(l, {n.id, rel, ++no});
+    for (const auto& [k, v] : used) out.line("#undef " + k, o);
+  }
+
+  void displace(const Node& n, const std::string& field_port, const std::string& uv_port, const std::string& depth_expr,
+                int resolution) {
+    const Link* l = g_.link_into({n.id, field_port});
+    const Node* h = l ? g_.find(l->from.node) : nullptr;
+    const Link* tl = h && h->type == "height" ? g_.link_into({h->id, "map"}) : nullptr;
+    const Node* tex = tl ? g_.find(tl->from.node) : nullptr;
+    if (!tex || tex->type != "texture") {
+      error(n, field_port, "vertex displacement needs this input linked from a height node fed by a texture node");
+      return;
+    }
+    const Link* ul = g_.link_into({n.id, uv_port});
+    const Node* uvn = ul ? g_.find(ul->from.node) : nullptr;
+    if (ul && (!uvn || uvn->type != "texcoord")) {
+      error(n, uv_port, "vertex displacement takes its uv unconnected or from a texcoord node (the vertex shader "
+                        "evaluates it per vertex)");
+      return;
+    }
+    if (displace_.stage >= 0) {
+      error(n, "", "only one stage per material can displace vertices (node " + std::to_string(displace_.stage) +
+                       " does already)");
+      return;
+    }
+    displace_ = {n.id, h->id, tex->id, resolution};
+    displace_depth_ = depth_expr;
+    displace_uv_node_ = uvn ? uvn->id : -1;
+    needs_ |= kNeedDisplacement | kNeedNormal | kNeedUV;
   }
 
   void body(const std::string& code) { body_.line("    " + code, {current_node_, {}, 0}); }
@@ -368,6 +406,7 @@ class Generator {
     if (needs_ & kNeedNormal) add("u_normal_matrix", "mat3");
     if (needs_ & kNeedViewWS) add("u_camera_pos", "vec3");
     if (needs_ & kNeedLight) add("u_light_dir", "vec3");
+    if (needs_ & kNeedDisplacement) add("u_world_per_uv", "float");
     return u;
   }
 
@@ -402,6 +441,64 @@ class Generator {
     }
   }
 
+  void declare_sampler(Writer& w, const SamplerInfo& smp) const {
+    std::string layout;
+    if (vulkan()) layout = "layout(set = 1, binding = " + std::to_string(smp.binding + 1) + ") ";
+    else if (!es()) layout = "layout(binding = " + std::to_string(smp.binding) + ") ";
+    w.line(layout + "uniform " + std::string(glsl_type(smp.type)) + " " + smp.name + ";");
+  }
+
+  // The vertex shader's part of vertex displacement: the height node's sampler, uniforms and function,
+  // evaluated at the vertex (level 0), and the move along the normal.
+  void emit_displacement_globals(Writer& w) {
+    const DisplaceInfo& d = displace_;
+    LineOrigin o{d.stage, {}, 0};
+    if (vulkan()) {
+      declare_uniforms(w, uniforms_, 1, "ReliefMaterial");  // the same block as the fragment shader's
+    } else {
+      std::vector<UniformInfo> mine;
+      for (const auto& u : uniforms_)
+        if (u.node == d.height_node || u.node == displace_uv_node_ || u.name == displace_depth_) mine.push_back(u);
+      declare_uniforms(w, mine, 1, "ReliefMaterial");
+    }
+    const Node* h = g_.find(d.height_node);
+    auto it = instance_includes_.find(d.height_node);
+    if (!h || it == instance_includes_.end()) return;
+    for (const auto& [rel, renames] : it->second)
+      if (auto tex = renames.find("RELIEF_HEIGHT_TEX"); tex != renames.end())
+        for (const auto& smp : samplers_)
+          if (smp.name == tex->second) declare_sampler(w, smp);
+    w.line("#define RELIEF_VERTEX_STAGE 1", o);
+    std::vector<std::string> lines;
+    if (load_file("common/math.glsl", *h, &lines)) {
+      int no = 0;
+      for (const auto& l : lines) w.line(l, {-1, "common/math.glsl", ++no});
+    }
+    for (const auto& [rel, renames] : it->second) {
+      lines.clear();
+      if (load_file(rel, *h, &lines)) write_instance(w, rel, lines, renames, *h);
+    }
+  }
+
+  void emit_displacement_body(Writer& w) {
+    const DisplaceInfo& d = displace_;
+    LineOrigin o{d.stage, {}, 0};
+    std::string fn;
+    for (const auto& [rel, renames] : instance_includes_[d.height_node])
+      if (auto f = renames.find("RELIEF_HEIGHT_FN"); f != renames.end()) fn = f->second;
+    // depth is in the stage's uv units: through a texcoord node, one of them is 1 / tiling mesh uv units.
+    std::string uv = "a_uv", per_uv = "u_world_per_uv";
+    if (displace_uv_node_ >= 0) {
+      std::string id = std::to_string(displace_uv_node_);
+      uv = "a_uv * u_n" + id + "_tiling + u_n" + id + "_offset";
+      per_uv = "(u_world_per_uv / sqrt(max(abs(u_n" + id + "_tiling.x * u_n" + id + "_tiling.y), 1e-12)))";
+    }
+    w.line("    // node " + std::to_string(d.stage) + ": vertex displacement along the normal by (1 - h) * depth", o);
+    w.line("    float relief_h = " + fn + "(" + uv + ", vec2(0.0), vec2(0.0));", o);
+    w.line("    vec3 relief_n = relief_safe_normalize(u_normal_matrix * a_normal, vec3(0.0, 0.0, 1.0));", o);
+    w.line("    pos_ws.xyz -= relief_n * ((1.0 - relief_h) * " + displace_depth_ + " * " + per_uv + ");", o);
+  }
+
   void emit_vertex(GeneratedShader& s) {
     Writer w;
     version(w);
@@ -423,8 +520,11 @@ class Generator {
     if (needs_ & kNeedTangent) attr("a_tangent", "vec4", kAttribTangent);
     declare_uniforms(w, scene_uniforms(), 0, "ReliefScene");
     declare_varyings(w, "out");
+    bool displaced = displace_.stage >= 0;
+    if (displaced) emit_displacement_globals(w);
     w.line("void main() {");
     w.line("    vec4 pos_ws = u_model * vec4(a_position, 1.0);");
+    if (displaced) emit_displacement_body(w);
     if (needs_ & kNeedPosition) w.line("    v_pos_ws = pos_ws.xyz;");
     if (needs_ & kNeedNormal) w.line("    v_normal_ws = u_normal_matrix * a_normal;");
     if (needs_ & kNeedUV) w.line("    v_uv = a_uv;");
@@ -440,12 +540,7 @@ class Generator {
     if (!trace()) declare_varyings(w, "in");
     declare_uniforms(w, scene_uniforms(), 0, "ReliefScene");
     declare_uniforms(w, uniforms_, 1, "ReliefMaterial");
-    for (const auto& smp : samplers_) {
-      std::string layout;
-      if (vulkan()) layout = "layout(set = 1, binding = " + std::to_string(smp.binding + 1) + ") ";
-      else if (!es()) layout = "layout(binding = " + std::to_string(smp.binding) + ") ";
-      w.line(layout + "uniform " + std::string(glsl_type(smp.type)) + " " + smp.name + ";");
-    }
+    for (const auto& smp : samplers_) declare_sampler(w, smp);
     w.line("layout(location = 0) out vec4 o_color;");
     // Shared helpers: the math and tangent-frame files first (others build on them), then what stages asked for.
     std::vector<std::pair<std::string, int>> files;
@@ -510,6 +605,10 @@ class Generator {
   std::vector<UniformInfo> uniforms_;
   std::vector<SamplerInfo> samplers_;
   std::vector<BakeInfo> bakes_;
+  std::map<int, std::vector<std::pair<std::string, std::map<std::string, std::string>>>> instance_includes_;
+  DisplaceInfo displace_{-1, -1, -1, 0};
+  std::string displace_depth_;
+  int displace_uv_node_ = -1;
   Diagnostics diags_;
 };
 
@@ -591,6 +690,10 @@ std::string NodeEmitter::sampler(PortType type, const std::string& texture_param
 
 EmitContext::BakeRef NodeEmitter::bake(const std::string& kind, const std::string& field_port, int slices) {
   return gen_.bake(node_, kind, field_port, slices);
+}
+void NodeEmitter::displace(const std::string& field_port, const std::string& uv_port, const std::string& depth_expr,
+                           int resolution) {
+  gen_.displace(node_, field_port, uv_port, depth_expr, resolution);
 }
 void NodeEmitter::include_once(const std::string& file) { gen_.include_once(file, node_); }
 void NodeEmitter::include_instance(const std::string& file, const std::map<std::string, std::string>& renames) {

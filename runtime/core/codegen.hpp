@@ -50,6 +50,14 @@ struct BakeInfo {
   int slices = 0;           // distance3d: height slices
 };
 
+// Vertex displacement (the `vertex` stage): the renderer draws a dense version of the mesh.
+struct DisplaceInfo {
+  int stage = -1;
+  int height_node = -1;
+  int texture_node = -1;
+  int resolution = 256;  // cells along each side of the mesh's parameter domain
+};
+
 struct AttributeInfo {
   std::string name;
   std::string glsl_type;
@@ -78,6 +86,7 @@ struct GeneratedShader {
   std::vector<SamplerInfo> samplers;
   std::vector<AttributeInfo> attributes;
   std::vector<BakeInfo> bakes;  // empty unless a reachable stage needs a baked structure
+  std::optional<DisplaceInfo> displacement;  // set when a reachable stage displaces vertices
   std::vector<std::string> included_files;  // relative to shaders/, for hot reload
   std::vector<int> nodes;                   // nodes that emitted code, in walk order
   unsigned needs = 0;

@@ -125,9 +125,10 @@ Mesh make_sphere(int segments, int rings, float radius) {
   return m;
 }
 
-Mesh make_cube(float size) {
+Mesh make_cube(float size, int subdivisions) {
   Mesh m;
   float h = size * 0.5f;
+  int n = std::max(1, subdivisions);
   // Each face: normal, and the directions of +u and +v on it (right-handed: u x v = n).
   const glm::vec3 faces[6][3] = {
       {{0, 0, 1}, {1, 0, 0}, {0, 1, 0}},  {{0, 0, -1}, {-1, 0, 0}, {0, 1, 0}}, {{1, 0, 0}, {0, 0, -1}, {0, 1, 0}},
@@ -135,15 +136,20 @@ Mesh make_cube(float size) {
   };
   for (const auto& f : faces) {
     uint32_t base = static_cast<uint32_t>(m.vertices.size());
-    for (int k = 0; k < 4; ++k) {
-      float u = (k == 1 || k == 2) ? 1.0f : 0.0f, v = (k >= 2) ? 1.0f : 0.0f;
-      Vertex vx;
-      vx.normal = f[0];
-      vx.position = (f[0] + f[1] * (2 * u - 1) + f[2] * (2 * v - 1)) * h;
-      vx.uv = {u, v};
-      m.vertices.push_back(vx);
-    }
-    m.indices.insert(m.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) {
+        float u = float(i) / n, v = float(j) / n;
+        Vertex vx;
+        vx.normal = f[0];
+        vx.position = (f[0] + f[1] * (2 * u - 1) + f[2] * (2 * v - 1)) * h;
+        vx.uv = {u, v};
+        m.vertices.push_back(vx);
+      }
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        uint32_t a = base + uint32_t(j * (n + 1) + i), b = a + 1, c = a + uint32_t(n + 1) + 1, d = a + uint32_t(n + 1);
+        m.indices.insert(m.indices.end(), {a, b, c, a, c, d});
+      }
   }
   compute_tangents(m);
   return m;
@@ -173,6 +179,17 @@ Mesh make_torus(int segments, int sides, float major, float minor) {
     }
   compute_tangents(m);
   return m;
+}
+
+Mesh make_dense_mesh(MeshKind kind, int cells) {
+  cells = std::clamp(cells, 1, 4096);
+  switch (kind) {
+    case MeshKind::Plane: return make_plane(cells);
+    case MeshKind::Sphere: return make_sphere(std::max(3, cells), std::max(2, cells / 2));
+    case MeshKind::Cube: return make_cube(1.6f, cells);
+    case MeshKind::Torus: return make_torus(std::max(3, cells), std::max(3, cells / 3));  // its uv runs 3 x 1
+  }
+  return make_plane(cells);
 }
 
 Mesh make_mesh(MeshKind kind, int detail) {

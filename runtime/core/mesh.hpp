@@ -30,7 +30,9 @@ std::string_view to_string(MeshKind k);
 Mesh make_mesh(MeshKind kind, int detail = 64);
 Mesh make_plane(int subdivisions = 1, float size = 2.0f);
 Mesh make_sphere(int segments = 64, int rings = 32, float radius = 1.0f);
-Mesh make_cube(float size = 1.6f);
+Mesh make_cube(float size = 1.6f, int subdivisions = 1);
+// The mesh with about `cells` cells along each side of its parameter domain (vertex displacement).
+Mesh make_dense_mesh(MeshKind kind, int cells);
 Mesh make_torus(int segments = 96, int sides = 48, float major = 0.9f, float minor = 0.4f);
 
 // Recomputes every vertex tangent from the triangles' UV derivatives. Triangles with zero UV area add

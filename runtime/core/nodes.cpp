@@ -552,12 +552,47 @@ void add_shading(Registry& r) {
   r.add(std::move(t));
 }
 
+// Vertex displacement: the silhouette-correct reference. The vertex shader samples the height field and moves
+// a dense mesh along its normals; the fragment chain then shades the real surface at the undisplaced uv.
+void add_vertex(Registry& r) {
+  NodeType t;
+  t.id = "vertex";
+  t.category = "displacement";
+  t.title = "Vertex displacement (reference)";
+  t.doc = "Moves the vertices of a dense mesh along their normals by (1 - h) * depth, sampling the height field "
+          "(level 0) in the vertex shader: real geometry, with silhouettes, occlusion and depth, that the "
+          "per-pixel methods are compared against. The renderer draws the mesh with `resolution` cells along "
+          "each side.";
+  t.inputs = {port("field", PortType::HeightField, true, "", "height field from a height node (fed by a texture node)"),
+              port("uv", PortType::Vec2, false, "@uv", "texture coordinates: unconnected, or from a texcoord node")};
+  t.outputs = {port("uv", PortType::Vec2, false, "", "the surface uv (no shift: the geometry moved)"),
+               port("depth", PortType::Float, false, "", "depth fraction d = 1 - h at the fragment"),
+               port("shadow", PortType::Float, false, "", "1 (no self-shadowing: a shadow map's job)")};
+  t.params = {fparam("depth", 0.05, 0.0, 10.0, "depth of the deepest point (h = 0) below the mesh, in uv units"),
+              iparam("resolution", 256, 8, 2048, "cells along each side of the dense mesh (structural)", false)};
+  t.needs = kNeedUV | kNeedNormal;
+  t.cost = "1 fetch per vertex, resolution^2 * 2 triangles; 0 fetches per pixel for the displacement";
+  t.failure_mode = "features smaller than a grid cell are lost (raise resolution); hard mesh edges (the cube) open "
+                   "cracks, as each face moves along its own normal";
+  t.emit = [](EmitContext& e) {
+    e.include_once("common/math.glsl");
+    std::string uv = e.in("uv");
+    e.displace("field", "uv", e.param("depth"), int(e.value("resolution").num[0]));
+    if (e.used("uv")) e.line("vec2 " + e.out("uv") + " = " + uv + ";");
+    if (e.used("depth"))
+      e.line("float " + e.out("depth") + " = 1.0 - " + e.in("field") + "(" + uv + ", dFdx(" + uv + "), dFdy(" + uv + "));");
+    if (e.used("shadow")) e.line("float " + e.out("shadow") + " = 1.0;");
+  };
+  r.add(std::move(t));
+}
+
 }  // namespace
 
 void register_builtin_nodes(Registry& r) {
   add_sources(r);
   add_height(r);
   add_parallax(r);
+  add_vertex(r);
   add_normals(r);
   add_bump(r);
   add_shading(r);

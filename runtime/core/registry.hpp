@@ -23,6 +23,7 @@ enum Requirement : unsigned {
   kNeedLight = 1u << 6,       // scene light direction (world space)
   kNeedUVDerivs = 1u << 7,    // dFdx/dFdy of the base uv, taken outside any loop
   kNeedLightTS = 1u << 8,     // the light direction in tangent space (self-shadowing)
+  kNeedDisplacement = 1u << 9,  // the vertex shader moves vertices by the height field (a dense mesh)
 };
 
 // Builtin expressions an unconnected input can default to.
@@ -83,6 +84,12 @@ class EmitContext {
     std::string tiling, offset;  // expressions of the height node's tiling and offset
   };
   virtual BakeRef bake(const std::string& kind, const std::string& field_port, int slices = 0) = 0;
+  // Vertex displacement: the vertex shader samples the height field behind input `field_port` (a heightfield
+  // linked from a height node) at the vertex's uv (input `uv_port`: unconnected, or from a texcoord node) and
+  // moves the vertex along its normal by (1 - h) * depth in uv units (`depth_expr`: a live parameter's
+  // uniform). `resolution`: cells along each side of the dense mesh the renderer draws.
+  virtual void displace(const std::string& field_port, const std::string& uv_port, const std::string& depth_expr,
+                        int resolution) = 0;
   // Includes a file from shaders/ once per shader (shared helpers).
   virtual void include_once(const std::string& file) = 0;
   // Includes a file from shaders/ for this node, with macro renames (name -> replacement) around it,

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <tuple>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
@@ -36,6 +37,14 @@ glm::mat4 Camera::projection(float aspect) const {
 
 GpuMesh GpuMesh::upload(const Mesh& m) {
   GpuMesh g;
+  double world = 0, uv = 0;
+  for (size_t i = 0; i + 2 < m.indices.size(); i += 3) {
+    const Vertex &a = m.vertices[m.indices[i]], &b = m.vertices[m.indices[i + 1]], &c = m.vertices[m.indices[i + 2]];
+    world += glm::length(glm::cross(b.position - a.position, c.position - a.position));
+    glm::vec2 e1 = b.uv - a.uv, e2 = c.uv - a.uv;
+    uv += std::fabs(e1.x * e2.y - e1.y * e2.x);
+  }
+  if (uv > 0 && world > 0 && std::isfinite(world / uv)) g.world_per_uv_ = float(std::sqrt(world / uv));
   g.vao_ = make_vertex_array();
   g.vbo_ = make_buffer();
   g.ibo_ = make_buffer();
@@ -262,7 +271,7 @@ struct Renderer::State {
   ImageLoader loader;
   TextureCache textures;
   std::optional<BuiltMaterial> material;
-  std::map<std::pair<MeshKind, float>, GpuMesh> meshes;  // by kind and uv scale
+  std::map<std::tuple<MeshKind, float, int>, GpuMesh> meshes;  // by kind, uv scale and density (0: the usual)
   Program wire;                                          // the wireframe overlay
   GLint wire_vp = -1;
 };
@@ -327,10 +336,12 @@ bool Renderer::draw(const RenderOptions& opt, const GpuMesh* custom, std::string
   BuiltMaterial& mat = *s_->material;
   int w = std::max(1, opt.width), h = std::max(1, opt.height);
   float uv_scale = std::isfinite(opt.uv_scale) && opt.uv_scale > 0.0f ? opt.uv_scale : 1.0f;
-  auto key = std::make_pair(opt.mesh, uv_scale);
+  // Vertex displacement draws a dense version of the mesh.
+  int detail = mat.shader.displacement ? std::clamp(mat.shader.displacement->resolution, 8, 2048) : 0;
+  auto key = std::make_tuple(opt.mesh, uv_scale, detail);
   auto mit = s_->meshes.find(key);
   if (!custom && mit == s_->meshes.end()) {
-    Mesh m = make_mesh(opt.mesh);
+    Mesh m = detail ? make_dense_mesh(opt.mesh, detail) : make_mesh(opt.mesh);
     for (auto& v : m.vertices) v.uv *= uv_scale;
     mit = s_->meshes.emplace(key, GpuMesh::upload(m)).first;
   }
@@ -363,6 +374,7 @@ bool Renderer::draw(const RenderOptions& opt, const GpuMesh* custom, std::string
   if (GLint l = loc("u_normal_matrix"); l >= 0) glProgramUniformMatrix3fv(prog, l, 1, GL_FALSE, glm::value_ptr(nmat));
   if (GLint l = loc("u_camera_pos"); l >= 0) glProgramUniform3fv(prog, l, 1, glm::value_ptr(eye));
   if (GLint l = loc("u_light_dir"); l >= 0) glProgramUniform3fv(prog, l, 1, glm::value_ptr(light));
+  if (GLint l = loc("u_world_per_uv"); l >= 0) glProgramUniform1f(prog, l, mesh.world_per_uv());
   mat.bind_textures();
   mesh.draw();
   if (opt.wireframe) draw_wire(mesh, vp);

@@ -54,8 +54,10 @@ class GpuMesh {
  public:
   static GpuMesh upload(const Mesh& m);
   void draw() const;
+  float world_per_uv() const { return world_per_uv_; }
 
  private:
+  float world_per_uv_ = 1.0f;  // sqrt(world area / uv area): depth in uv units to world units
   VertexArray vao_;
   Buffer vbo_, ibo_;
   GLsizei count_ = 0;

@@ -40,15 +40,19 @@ float relief_sanitize_height(float h) {
 }
 
 // Gradients of the entry uv for textureGrad inside loops, taken once in uniform control flow. In trace mode
-// (relief trace, the stability tests) there are no neighbouring pixels to difference: fetch level 0.
-#ifdef RELIEF_TRACE_MODE
+// (relief trace, the stability tests) there are no neighbouring pixels to difference, and a vertex shader
+// (vertex displacement) has no derivatives: both fetch level 0.
+#if defined(RELIEF_TRACE_MODE) || defined(RELIEF_VERTEX_STAGE)
 vec2 relief_uv_dx(vec2 uv) { return vec2(0.0); }
 vec2 relief_uv_dy(vec2 uv) { return vec2(0.0); }
-int relief_fetch_count = 0;
-#define RELIEF_COUNT_FETCH() (relief_fetch_count++)
 #else
 vec2 relief_uv_dx(vec2 uv) { return dFdx(uv); }
 vec2 relief_uv_dy(vec2 uv) { return dFdy(uv); }
+#endif
+#ifdef RELIEF_TRACE_MODE
+int relief_fetch_count = 0;
+#define RELIEF_COUNT_FETCH() (relief_fetch_count++)
+#else
 #define RELIEF_COUNT_FETCH()
 #endif
 // Tangent frame per fragment (METHODS.md conventions): T from the interpolated tangent, orthogonalized
