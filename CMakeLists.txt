@@ -12,6 +12,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(RELIEF_BUILD_TESTS "Build the test suite" ON)
 option(RELIEF_BUILD_ASSET_GENERATOR "Build relief-gen-assets (regenerates assets/textures)" ON)
 option(RELIEF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RELIEF_FUZZ "Build the libFuzzer targets (clang) and run each for a bounded time in the tests" OFF)
 
 # Every dependency comes from Debian's packages; nothing is vendored or downloaded.
 set(OpenGL_GL_PREFERENCE GLVND)
@@ -33,6 +34,14 @@ if(RELIEF_SANITIZE)
   # glslang is built without RTTI in Debian: the vptr check cannot see its types.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined -fno-sanitize=vptr)
+endif()
+
+if(RELIEF_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "RELIEF_FUZZ needs clang (configure with CXX=clang++; Debian: clang libclang-rt-14-dev)")
+  endif()
+  # Coverage instrumentation for everything Relief compiles; the fuzz executables link libFuzzer itself.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 add_subdirectory(runtime)

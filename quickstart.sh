@@ -2,7 +2,9 @@
 # Relief's quick start. On a fresh Debian 12 machine, as root (or with sudo):
 #   ./quickstart.sh        install what is missing, build, render the default material and export its shaders,
 #                          then open relief-editor on it when a display is present
-#   ./quickstart.sh test   install what is missing, build, run the whole test suite through ctest
+#   ./quickstart.sh test   install what is missing, build, run the whole test suite through ctest; then build it
+#                          again with clang, AddressSanitizer and UndefinedBehaviorSanitizer and run it there,
+#                          with each fuzzer for RELIEF_FUZZ_SECONDS (default 60). RELIEF_SKIP_SANITIZE=1 skips that.
 # Both are idempotent: a second run installs nothing and rebuilds only what changed.
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -11,7 +13,8 @@ case "$mode" in main|test) ;; *) echo "usage: $0 [test]" >&2; exit 2 ;; esac
 
 packages=(build-essential cmake pkg-config
   libglfw3-dev libglm-dev libopenimageio-dev glslang-dev glslang-tools libimgui-dev nlohmann-json3-dev
-  libegl-dev libgl-dev libgtest-dev xvfb libegl-mesa0 libgl1-mesa-dri gnuplot-nox fonts-dejavu-core)
+  libegl-dev libgl-dev libgtest-dev xvfb libegl-mesa0 libgl1-mesa-dri gnuplot-nox fonts-dejavu-core
+  clang libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -33,7 +36,21 @@ if ! cmake --build build -j"$jobs" >build/build.log 2>&1; then
 fi
 
 if [ "$mode" = test ]; then
-  exec ctest --test-dir build --output-on-failure -j"$jobs"
+  ctest --test-dir build --output-on-failure -j"$jobs"
+  [ -n "${RELIEF_SKIP_SANITIZE:-}" ] && exit 0
+  # The same suite under the sanitizers (clang), plus the fuzzers for a bounded time each (docs/ROBUSTNESS.md).
+  # Leak checking is off for the suite (Mesa keeps allocations until exit) and on for the fuzzers.
+  [ -f build-san/CMakeCache.txt ] || CC=clang CXX=clang++ cmake -S . -B build-san -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DRELIEF_SANITIZE=ON -DRELIEF_FUZZ=ON -DRELIEF_BUILD_ASSET_GENERATOR=OFF \
+    -DRELIEF_FUZZ_SECONDS="${RELIEF_FUZZ_SECONDS:-60}" >/dev/null
+  if ! cmake --build build-san -j"$jobs" >build-san/build.log 2>&1; then
+    cat build-san/build.log >&2
+    echo "quickstart: the sanitizer build failed (log above, also in build-san/build.log)" >&2
+    exit 1
+  fi
+  echo "quickstart: the suite again under AddressSanitizer and UndefinedBehaviorSanitizer, and the fuzzers"
+  ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 exec ctest --test-dir build-san --output-on-failure \
+    -j"$jobs" -E '^bench_quick$'
 fi
 
 mkdir -p out

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <string>
 
+#include "core/material_io.hpp"
 #include "core/paths.hpp"
 #include "editor/app.hpp"
 
@@ -39,6 +40,7 @@ Options:
   --autosave-ms N     autosave interval for unsaved changes (default 2000)
   --shaders DIR       use this copy of shaders/ (also RELIEF_SHADERS)
   --assets DIR        use this copy of assets/ (also RELIEF_ASSETS)
+  --trust-paths       let materials read textures outside their own folder (refused otherwise)
   --quiet             no log on stdout
 
 Exit codes: 0 success, 1 the material cannot be read or a script check failed, 2 bad arguments,
@@ -82,6 +84,7 @@ int main(int argc, char** argv) {
       } else if (a == "--shaders") relief::set_shader_dir(value());
       else if (a == "--assets") relief::set_asset_dir(value());
       else if (a == "--quiet") opt.quiet = true;
+      else if (a == "--trust-paths") relief::set_trust_texture_paths(true);
       else if (!a.empty() && a[0] == '-') {
         std::fprintf(stderr, "relief-editor: unknown option %s (see --help)\n", a.c_str());
         return 2;

@@ -11,6 +11,7 @@ add_executable(relief_tests_core
   test_ground_truth.cpp
   test_bake.cpp
   test_document.cpp
+  test_robustness.cpp
 )
 target_link_libraries(relief_tests_core PRIVATE relief_core relief_bake relief_io GTest::gtest_main)
 target_compile_definitions(relief_tests_core PRIVATE RELIEF_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
@@ -35,3 +36,30 @@ if(TARGET relief-editor)
   add_test(NAME editor COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editor_test.sh $<TARGET_FILE:relief-editor> ${PROJECT_SOURCE_DIR})
   set_tests_properties(editor PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 endif()
+
+# Fuzzing (docs/ROBUSTNESS.md). The targets' bodies replay every seed and saved finding in the ordinary
+# suite; with -DRELIEF_FUZZ=ON (clang) they are also libFuzzer executables, each run for a bounded time.
+add_library(relief_fuzz_targets STATIC fuzz/fuzz_targets.cpp)
+target_link_libraries(relief_fuzz_targets PUBLIC relief_core relief_io)
+add_executable(relief_tests_fuzz_regressions fuzz/test_fuzz_regressions.cpp)
+target_link_libraries(relief_tests_fuzz_regressions PRIVATE relief_fuzz_targets GTest::gtest_main)
+target_compile_definitions(relief_tests_fuzz_regressions PRIVATE RELIEF_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+gtest_discover_tests(relief_tests_fuzz_regressions DISCOVERY_TIMEOUT 60)
+if(RELIEF_FUZZ)
+  set(RELIEF_FUZZ_SECONDS 60 CACHE STRING "Seconds each fuzzer runs in the test suite")
+  foreach(target material codegen image)
+    add_executable(fuzz_${target} fuzz/fuzz_${target}.cpp)
+    target_link_libraries(fuzz_${target} PRIVATE relief_fuzz_targets)
+    target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+    set(seeds ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/material)
+    if(target STREQUAL "image")
+      set(seeds ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/image)
+    endif()
+    add_test(NAME fuzz_${target} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.sh $<TARGET_FILE:fuzz_${target}>
+             ${target} ${seeds} ${RELIEF_FUZZ_SECONDS})
+    set_tests_properties(fuzz_${target} PROPERTIES TIMEOUT 900)
+  endforeach()
+endif()
+
+# The bad-input matrix: every row asserts the exit code and the message (docs/ROBUSTNESS.md).
+add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh $<TARGET_FILE:relief> ${PROJECT_SOURCE_DIR})

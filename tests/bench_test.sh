@@ -10,11 +10,11 @@ for f in results.csv results.json results.md pareto.png; do
   [ -s "$work/b/$f" ] || { echo "FAIL missing $f"; fails=1; }
 done
 rows=$(($(wc -l < "$work/b/results.csv") - 1))
-[ "$rows" -eq 420 ] || { echo "FAIL expected 420 cases, got $rows"; fails=1; }
+[ "$rows" -eq 450 ] || { echo "FAIL expected 450 cases, got $rows"; fails=1; }
 grep -q "Pareto" <<<"$out" || { echo "FAIL no Pareto settings named"; fails=1; }
 head -c 8 "$work/b/pareto.png" | od -An -c | grep -q "P   N   G" || { echo "FAIL pareto.png is not a PNG"; fails=1; }
 # Every method appears, and no case produced a non-finite hit.
-for m in parallax parallax_offset_limited parallax_slope parallax_iterative linear binary secant relief pom pyramidal sphere cone; do
+for m in parallax parallax_offset_limited parallax_slope parallax_iterative linear binary secant relief pom pyramidal sphere cone relaxed_cone; do
   grep -q "^$m," "$work/b/results.csv" || { echo "FAIL $m missing"; fails=1; }
 done
 awk -F'"' 'NR > 1 { split($3, f, ","); if (f[11] + 0 > 0) bad++ } END { exit bad > 0 }' "$work/b/results.csv" \

@@ -41,7 +41,7 @@ cp -r "$src/assets/textures" "$work/assets/textures"
 cp "$src/assets/materials/default.json" "$work/assets/materials/default.json"
 mat="$work/assets/materials/default.json"
 original_mat="$(cat "$mat")"
-run() { "$editor" --shaders "$work/shaders" "$@"; }
+run() { "$editor" --shaders "$work/shaders" --assets "$work/assets" "$@"; }
 
 echo "== opens the default material and shows every panel"
 cat >"$work/open.txt" <<EOF
@@ -84,6 +84,11 @@ burst 300 $SHADERS/stages/shade.glsl :: return vec4(c, 1.0); => return vec4(c.gb
 wait_ms 600
 capture f
 expect_same a f
+expect_clean
+burst 200 $SHADERS/stages/shade.glsl :: return vec4(c, 1.0); => return vec4(c, 1.0) +;
+wait_ms 600
+capture f2
+expect_same a f2
 expect_clean
 edit rename $MATERIAL :: "depth": 0.06 => "depth": 0.1
 wait_reload

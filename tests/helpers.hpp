@@ -34,10 +34,12 @@ struct Builder {
 enum class Normals { None, NormalMap, FromHeight, BumpScreen, BumpDifferences };
 inline const std::vector<std::string> kParallaxStages = {
     "parallax", "parallax_offset_limited", "parallax_slope", "parallax_iterative", "linear", "binary", "secant", "relief", "pom",
-    "pyramidal", "sphere", "cone"};
+    "pyramidal", "sphere", "cone", "relaxed_cone"};
 // Stages whose C++ twin (runtime/core/reference.cpp) mirrors them step for step; the others are checked
 // against the exact intersection directly.
-inline bool has_cpu_twin(const std::string& stage) { return stage != "pyramidal" && stage != "sphere" && stage != "cone"; }
+inline bool has_cpu_twin(const std::string& stage) {
+  return stage != "pyramidal" && stage != "sphere" && stage != "cone" && stage != "relaxed_cone";
+}
 
 // texture -> height -> [parallax] -> [normal stage] -> shade -> output, with a colour map at the hit uv.
 inline Graph make_material(const std::string& px, Normals nm, const std::string& height = "stones_height.png",

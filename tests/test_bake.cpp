@@ -130,6 +130,25 @@ TEST(Bake, ConesHoldNoPointOfTheBilinearSurface) {
   }
 }
 
+TEST(Bake, RelaxedConesAreTheConeMapPlusWiderRatios) {
+  Image img = noise(48, 40);
+  HeightSampler s;
+  s.image = &img;
+  Image cones = bake_cone_map(s, 2), relaxed = bake_relaxed_cone_map(s, 2);
+  ASSERT_EQ(relaxed.channels, 3);
+  int wider = 0;
+  for (int j = 0; j < 40; ++j)
+    for (int i = 0; i < 48; ++i) {
+      EXPECT_EQ(relaxed.at(i, j, 0), cones.at(i, j, 0));
+      EXPECT_EQ(relaxed.at(i, j, 1), cones.at(i, j, 1));
+      EXPECT_GE(relaxed.at(i, j, 2), cones.at(i, j, 1)) << "never narrower than the conservative cone";
+      EXPECT_LE(relaxed.at(i, j, 2), kMaxCone);
+      wider += relaxed.at(i, j, 2) > 1.5f * cones.at(i, j, 1);
+    }
+  // On rolling noise most apex rays enter the surface once: the relaxed cones are much wider.
+  EXPECT_GT(wider, 48 * 40 / 2);
+}
+
 TEST(Bake, SecondLoadComesFromTheCacheAndChangesInvalidateIt) {
   CacheDir cache;
   Image img = noise(128, 128);
@@ -173,7 +192,7 @@ TEST(Bake, OnlyMaterialsThatNeedABakeAskForOne) {
     size_t baked = 0;
     for (int id : g.shader->nodes) {
       const std::string& t = r.graph->find(id)->type;
-      baked += t == "pyramidal" || t == "sphere" || t == "cone";
+      baked += t == "pyramidal" || t == "sphere" || t == "cone" || t == "relaxed_cone";
     }
     EXPECT_EQ(g.shader->bakes.size(), baked) << e.path();
   }

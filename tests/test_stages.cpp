@@ -288,7 +288,7 @@ TEST_F(Stages, PrecomputedStagesMatchTheExactIntersection) {
     std::string err;
     auto img = load_image(test::texture(map), &err);
     ASSERT_TRUE(img) << err;
-    for (const char* stage : {"pyramidal", "sphere", "cone"})
+    for (const char* stage : {"pyramidal", "sphere", "cone", "relaxed_cone"})
     for (const char* wrap : {"repeat", "clamp", "mirror"}) {
       StageGraph sg = stage_graph(stage, test::texture(map), {{"depth", Value::f(0.05)}}, wrap);
       gl::Tracer tracer(load);

@@ -23,7 +23,7 @@ fs::path bake_cache_dir() {
 
 namespace {
 
-constexpr const char* kBakeVersion = "bakes-3";  // bump when a baker's output changes
+constexpr const char* kBakeVersion = "bakes-4";  // bump when a baker's output changes
 
 struct Hash {
   uint64_t h = 1469598103934665603ull;  // FNV-1a 64
@@ -239,9 +239,71 @@ Image bake_cone_map(const HeightSampler& s, int threads) {
   return out;
 }
 
+Image bake_relaxed_cone_map(const HeightSampler& s, int threads) {
+  const int W = s.image->width, H = s.image->height;
+  Image cones = bake_cone_map(s, threads);
+  Image out(W, H, 3);
+  // The bilinear surface in texel-centre coordinates (centre of texel i at i), wrapped as the sampler does,
+  // over the mapped heights computed once.
+  std::vector<float> m(size_t(W) * H);
+  for (int j = 0; j < H; ++j)
+    for (int i = 0; i < W; ++i) m[size_t(j) * W + i] = mapped(s, i, j);
+  auto at = [&](int i, int j) { return m[size_t(wrap_index(j, H, s.wrap)) * W + wrap_index(i, W, s.wrap)]; };
+  const bool fast_repeat = s.wrap != "clamp" && s.wrap != "mirror";
+  auto at_repeat = [&](int i, int j) {
+    i %= W;
+    j %= H;
+    if (i < 0) i += W;
+    if (j < 0) j += H;
+    return m[size_t(j) * W + i];
+  };
+  auto surface = [&](float x, float y) {
+    float fx = std::floor(x), fy = std::floor(y);
+    int i = int(fx), j = int(fy);
+    float u = x - fx, v = y - fy;
+    float a, b, c, d;
+    if (fast_repeat) {
+      a = at_repeat(i, j), b = at_repeat(i + 1, j), c = at_repeat(i, j + 1), d = at_repeat(i + 1, j + 1);
+    } else {
+      a = at(i, j), b = at(i + 1, j), c = at(i, j + 1), d = at(i + 1, j + 1);
+    }
+    return (a * (1 - u) + b * u) * (1 - v) + (c * (1 - u) + d * u) * v;
+  };
+  constexpr int kDirections = 8;
+  constexpr float kStep = 1.0f, kReach = float(kRelaxedReach);
+  // No point of the map is higher than its maximum: g(l) <= (top - h_t) / l bounds how far to look.
+  float top = 0.0f;
+  for (float x : m) top = std::max(top, x);
+  parallel_rows(H, threads, [&](int j) {
+    for (int i = 0; i < W; ++i) {
+      float ht = cones.at(i, j, 0), conservative = cones.at(i, j, 1);
+      // Policarpo and Oliveira's criterion on the bilinear surface: along each apex ray (direction u, rise 1
+      // per r texels) the part below the surface must be one piece starting at the apex. With
+      // g(l) = (h(t + l u) - h_t) / l, a ray of slope 1/r is fine as long as no g(l_b) above 1/r follows a
+      // smaller g(l_a) < 1/r: the relaxed slope in a direction is the largest g(l_b) that follows a smaller g.
+      float worst = 0.0f;  // the largest such slope over all directions
+      for (int k = 0; k < kDirections; ++k) {
+        float ang = 6.2831853f * k / kDirections, ux = std::cos(ang), uy = std::sin(ang);
+        float running_min = 1e30f;
+        for (float l = kStep; l <= kReach; l += kStep) {
+          if ((top - ht) / l <= worst) break;  // no point further away can rise steeper than `worst`
+          float g = (surface(i + l * ux, j + l * uy) - ht) / l;
+          if (g > running_min && g > worst) worst = g;
+          running_min = std::min(running_min, g);
+        }
+      }
+      float relaxed = worst > 1e-9f ? std::min(1.0f / worst, kMaxCone) : kMaxCone;
+      out.at(i, j, 0) = ht;
+      out.at(i, j, 1) = conservative;
+      out.at(i, j, 2) = std::max(relaxed, conservative);
+    }
+  });
+  return out;
+}
+
 bool bake(const BakeInfo& info, const HeightSampler& h, BakeResult* out, std::string* error, bool use_cache) {
   auto t0 = std::chrono::steady_clock::now();
-  if (info.kind != "maxpyramid" && info.kind != "distance3d" && info.kind != "conemap") {
+  if (info.kind != "maxpyramid" && info.kind != "distance3d" && info.kind != "conemap" && info.kind != "relaxedcone") {
     if (error) *error = "unknown bake kind " + info.kind;
     return false;
   }
@@ -275,6 +337,7 @@ bool bake(const BakeInfo& info, const HeightSampler& h, BakeResult* out, std::st
   }
   out->image = info.kind == "distance3d" ? bake_distance_volume(h, info.slices)
                : info.kind == "conemap" ? bake_cone_map(h)
+               : info.kind == "relaxedcone" ? bake_relaxed_cone_map(h)
                                         : bake_max_pyramid(h);
   out->from_cache = false;
   out->milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

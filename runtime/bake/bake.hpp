@@ -44,6 +44,14 @@ Image bake_distance_volume(const HeightSampler& h, int slices, int threads = 0);
 inline constexpr float kMaxCone = 64.0f;
 Image bake_cone_map(const HeightSampler& h, int threads = 0);
 
+// The relaxed cone map of `relaxed_cone`: W x H x 3 (h_t, the conservative r_t above, and the relaxed ratio
+// of Policarpo and Oliveira, on the bilinear surface: the widest cone whose apex rays each enter the surface
+// at most once on their way down to the apex), sampled along 16 directions every half texel up to
+// kRelaxedReach texels; never narrower than the conservative cone. The stage does not rely on it for
+// correctness (see shaders/stages/relaxed_cone.glsl): it only decides how far a step may try to jump.
+// O(W H) with a constant of 8 kRelaxedReach samples at most, plus the cone map.
+inline constexpr int kRelaxedReach = 16;
+Image bake_relaxed_cone_map(const HeightSampler& h, int threads = 0);
 // Bakes `info` from the height node's mapping over `source` (the texture's image), through the cache.
 bool bake(const BakeInfo& info, const HeightSampler& h, BakeResult* out, std::string* error, bool use_cache = true);
 

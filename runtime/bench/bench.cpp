@@ -58,6 +58,7 @@ std::vector<Setting> default_settings(bool quick) {
     s.push_back({"pyramidal", {}});
     s.push_back({"sphere", {}});
     s.push_back({"cone", {}});
+    s.push_back({"relaxed_cone", {}});
     return s;
   }
   for (int k : {2, 4, 8}) s.push_back({"parallax_iterative", {{"iterations", Value::i(k)}}});
@@ -70,6 +71,8 @@ std::vector<Setting> default_settings(bool quick) {
   s.push_back({"pyramidal", {}});
   for (int k : {16, 64}) s.push_back({"sphere", {{"slices", Value::i(k)}}});
   s.push_back({"cone", {}});
+  s.push_back({"relaxed_cone", {}});
+  s.push_back({"relaxed_cone", {{"refine", Value::e("binary")}, {"refine_steps", Value::i(6)}}});
   return s;
 }
 

@@ -52,7 +52,7 @@ int cmd_bake(const std::vector<std::string>& argv) {
         for (int x = 0; x < n; ++x) img.at(x, y, 0) = 0.5f + 0.5f * std::sin(x * 0.07f) * std::cos(y * 0.05f);
       HeightSampler h;
       h.image = &img;
-      for (const char* kind : {"maxpyramid", "conemap", "distance3d"}) {
+      for (const char* kind : {"maxpyramid", "conemap", "relaxedcone", "distance3d"}) {
         BakeInfo info;
         info.kind = kind;
         info.slices = 32;

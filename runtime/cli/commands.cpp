@@ -95,7 +95,7 @@ int load_graph(const std::optional<std::string>& path, Graph* g, std::string* la
   *label = path ? *path : "<embedded default>";
   print_diagnostics(r.diagnostics);
   if (!r.graph || has_errors(r.diagnostics)) {
-    if (path && !fs::exists(*path)) return kIoError;
+    if (path && !fs::is_regular_file(*path)) return kIoError;  // missing, a folder, unreadable
     return kInvalidMaterial;
   }
   *g = std::move(*r.graph);

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cli/cli.hpp"
+#include "core/material_io.hpp"
 #include "core/paths.hpp"
 
 namespace {
@@ -28,6 +29,8 @@ Global options:
   --shaders DIR   use this copy of shaders/ (default: found beside the executable or the source tree;
                   also RELIEF_SHADERS)
   --assets DIR    use this copy of assets/ (also RELIEF_ASSETS)
+  --trust-paths   let materials read textures outside their own folder (absolute paths, '..'); without
+                  it such paths are refused (exit 1), Relief's own assets folder excepted
   -h, --help      this text; `relief COMMAND --help` documents each command
 
 Exit codes:
@@ -44,7 +47,12 @@ Exit codes:
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   // Global options may come before or after the command.
-  for (size_t i = 0; i < args.size();) {
+ for (size_t i = 0; i < args.size();) {
+    if (args[i] == "--trust-paths") {
+      relief::set_trust_texture_paths(true);
+      args.erase(args.begin() + i);
+      continue;
+    }
     if ((args[i] == "--shaders" || args[i] == "--assets") && i + 1 < args.size()) {
       if (args[i] == "--shaders") relief::set_shader_dir(args[i + 1]);
       else relief::set_asset_dir(args[i + 1]);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "core/paths.hpp"
 #include "core/registry.hpp"
 
 namespace relief {
@@ -44,6 +45,33 @@ std::filesystem::path Graph::resolve(const std::string& texture_path) const {
   std::filesystem::path p(texture_path);
   if (p.is_absolute()) return p.lexically_normal();
   return (base_dir / p).lexically_normal();
+}
+
+namespace {
+// p inside dir (both made absolute, symbolic links resolved as far as they exist)?
+bool inside(const std::filesystem::path& p, const std::filesystem::path& dir) {
+  std::error_code ec;
+  auto a = std::filesystem::weakly_canonical(p, ec);
+  if (ec) return false;
+  auto b = std::filesystem::weakly_canonical(dir, ec);
+  if (ec) return false;
+  auto rel = a.lexically_relative(b);
+  return !rel.empty() && *rel.begin() != "..";
+}
+}  // namespace
+
+bool Graph::texture_allowed(const std::string& texture_path, std::string* why) const {
+  if (!texture_root) return true;
+  std::filesystem::path p(texture_path);
+  if (p.is_absolute()) {
+    if (why) *why = "the absolute path " + texture_path + " is refused in a material read from a file (pass --trust-paths to allow)";
+    return false;
+  }
+  std::filesystem::path resolved = resolve(texture_path);
+  if (inside(resolved, *texture_root) || inside(resolved, resource_dirs().assets)) return true;
+  if (why) *why = "the path " + texture_path + " leaves the material's folder " + texture_root->string() +
+                  " (pass --trust-paths to allow)";
+  return false;
 }
 
 }  // namespace relief

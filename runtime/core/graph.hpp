@@ -37,6 +37,10 @@ struct Graph {
   std::vector<Link> links;
   // Folder that texture paths are relative to (the material file's folder). Not saved.
   std::filesystem::path base_dir;
+  // For a material read from a file (untrusted): texture paths must resolve inside this folder or inside
+  // Relief's own assets folder; validation refuses others (docs/ROBUSTNESS.md). Unset: no restriction
+  // (graphs built in code, the embedded default, --trust-paths). Not saved.
+  std::optional<std::filesystem::path> texture_root;
 
   Node* find(int id);
   const Node* find(int id) const;
@@ -48,6 +52,8 @@ struct Graph {
   // The node of type "output" (the first, if several; validation reports duplicates).
   const Node* output() const;
   std::filesystem::path resolve(const std::string& texture_path) const;
+  // Whether a texture path may be read under texture_root; *why says why not.
+  bool texture_allowed(const std::string& texture_path, std::string* why) const;
 };
 
 }  // namespace relief

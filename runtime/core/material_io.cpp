@@ -140,14 +140,50 @@ std::optional<Endpoint> read_endpoint(const json& j) {
 
 }  // namespace
 
+namespace {
+bool g_trust_paths = false;
+
+// The deepest nesting of arrays and objects in JSON text (strings skipped), without parsing it: the parser
+// recurses, so depth is checked first.
+int json_depth(const std::string& text) {
+  int depth = 0, deepest = 0;
+  bool in_string = false, escaped = false;
+  for (char c : text) {
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') in_string = true;
+    else if (c == '[' || c == '{') deepest = std::max(deepest, ++depth);
+    else if (c == ']' || c == '}') --depth;
+  }
+  return deepest;
+}
+}  // namespace
+
+void set_trust_texture_paths(bool trust) { g_trust_paths = trust; }
+bool trust_texture_paths() { return g_trust_paths; }
+
 LoadResult parse_material(const std::string& text, const std::string& file_label,
                           const std::filesystem::path& base_dir) {
   LoadResult result;
   Reader r{file_label, &result.diagnostics};
+  if (text.size() > kMaxMaterialBytes) {
+    r.error("", "the file is " + std::to_string(text.size()) + " bytes; materials are limited to " +
+                    std::to_string(kMaxMaterialBytes) + " bytes");
+    return result;
+  }
+  if (int depth = json_depth(text); depth > kMaxJsonDepth) {
+    r.error("", "JSON nested " + std::to_string(depth) + " levels deep; materials are limited to " +
+                    std::to_string(kMaxJsonDepth));
+    return result;
+  }
   json doc;
   try {
     doc = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // syntax errors, and numbers too large for a double (1e999)
     r.error("", std::string("malformed JSON: ") + e.what());
     return result;
   }
@@ -187,6 +223,14 @@ LoadResult parse_material(const std::string& text, const std::string& file_label
   }
   if (!doc.contains("nodes") || !doc["nodes"].is_array()) {
     r.error("nodes", "missing \"nodes\" array");
+    return result;
+  }
+  if (doc["nodes"].size() > kMaxNodes) {
+    r.error("nodes", std::to_string(doc["nodes"].size()) + " nodes; materials are limited to " + std::to_string(kMaxNodes));
+    return result;
+  }
+  if (doc.contains("links") && doc["links"].is_array() && doc["links"].size() > kMaxLinks) {
+    r.error("links", std::to_string(doc["links"].size()) + " links; materials are limited to " + std::to_string(kMaxLinks));
     return result;
   }
   const Registry& reg = Registry::instance();
@@ -275,19 +319,29 @@ LoadResult parse_material(const std::string& text, const std::string& file_label
 }
 
 LoadResult load_material(const std::filesystem::path& path) {
-  std::string text, error;
-  if (!read_file(path, &text, &error)) {
+  auto refuse = [&](const char* code, const std::string& message) {
     LoadResult r;
     Diagnostic d;
-    d.code = "bad-file";
+    d.code = code;
     d.file = path.string();
-    d.message = "cannot read the material file";
+    d.message = message;
     r.diagnostics.push_back(d);
     return r;
-  }
+  };
+  std::string text, error;
+  std::error_code ec;
+  if (auto size = std::filesystem::file_size(path, ec); !ec && size > kMaxMaterialBytes)
+    return refuse("too-large", "the file is " + std::to_string(size) + " bytes; materials are limited to " +
+                                   std::to_string(kMaxMaterialBytes) + " bytes");
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    return refuse("bad-file", "not a regular file (a folder?)");
+  if (!read_file(path, &text, &error)) return refuse("bad-file", "cannot read the material file");
   std::filesystem::path base = path.parent_path();
   if (base.empty()) base = ".";
-  return parse_material(text, path.string(), std::filesystem::absolute(base).lexically_normal());
+  base = std::filesystem::absolute(base).lexically_normal();
+  LoadResult r = parse_material(text, path.string(), base);
+  if (r.graph && !g_trust_paths) r.graph->texture_root = base;
+  return r;
 }
 
 LoadResult load_default_material() {

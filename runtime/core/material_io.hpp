@@ -20,6 +20,16 @@ struct LoadResult {
 LoadResult parse_material(const std::string& text, const std::string& file_label,
                           const std::filesystem::path& base_dir);
 LoadResult load_material(const std::filesystem::path& path);
+
+// Limits on what a material file may hold, each refused with a message naming the file.
+inline constexpr size_t kMaxMaterialBytes = 16u << 20;  // 16 MiB
+inline constexpr int kMaxJsonDepth = 64;                // nesting of arrays and objects
+inline constexpr size_t kMaxNodes = 10000, kMaxLinks = 100000;
+
+// Materials read from files may name textures only inside their own folder (or Relief's assets) unless
+// this is on (the --trust-paths option of relief and relief-editor).
+void set_trust_texture_paths(bool trust);
+bool trust_texture_paths();
 // The embedded default material, with textures resolved against the assets folder.
 LoadResult load_default_material();
 

@@ -181,7 +181,9 @@ const char* const kTraceFunctions[] = {
     "relief_parallax_offset_limited", "relief_slope_normal", "relief_slope_step", "relief_parallax_slope",
     "relief_parallax_iterative", "relief_step_count", "relief_linear_search", "relief_linear", "relief_binary",
     "relief_bisect", "relief_secant_refine", "relief_secant", "relief_relief", "relief_pom",
-    "relief_pyr_texel", "relief_pyramidal", "relief_sph_texel", "relief_sphere", "relief_cone_texel", "relief_cone"};
+    "relief_pyr_texel", "relief_pyramidal", "relief_sph_texel", "relief_sphere", "relief_cone_texel", "relief_cone",
+    "relief_cone_move", "relief_cone_cell_exit", "relief_cone_walk", "relief_cone_height", "relief_relaxed_cone",
+    "relief_cone_corners", "relief_cone_next_cell", "relief_cone_advance", "relief_cone_start"};
 
 // One parallax stage: what differs between them. Everything else (ports, the trace frame, the options
 // around the trace, guards) is shared by add_parallax_stage.
@@ -418,13 +420,36 @@ void add_parallax(Registry& r) {
                     "baked against the bilinear surface (Ban et al. 2024); exact patch intersection near the surface.",
                     "4 fetches per step; bake: cone map by branch and bound over the max pyramid",
                     "conservative cones take many small steps near the surface; stops short at max_iterations",
-                    {"stages/cone.glsl"}, {iparam("max_iterations", 2048, 16, 8192, "bound on steps per pixel")}, false,
+                    {"stages/cone_step.glsl", "stages/cone.glsl"},
+                    {iparam("max_iterations", 2048, 16, 8192, "bound on steps per pixel")}, false,
                     [=](EmitContext& e, const std::string& fn, const std::string& p) {
                       return fn + "(" + setup_args(p) + ", " + p + "tiling, " + p + "offset, " +
                              e.param("max_iterations") + ", " + e.out("depth") + ")";
                     }};
   cone.prepare = baked("conemap", "RELIEF_CONES", "RELIEF_CONE_WRAP");
   add_parallax_stage(r, cone);
+  ParallaxSpec relaxed = cone;
+  relaxed.id = "relaxed_cone";
+  relaxed.title = "Relaxed cone stepping (exact)";
+  relaxed.doc = "Policarpo and Oliveira 2007: near the surface, jump to the boundary of a relaxed cone (whose apex rays "
+                "enter the surface at most once) and, if the jump crossed the surface, find the first crossing in it "
+                "exactly; otherwise take the conservative cone move. Cones baked against the bilinear surface.";
+  relaxed.cost = "4 fetches per step, 8 when a relaxed jump is tried, 4 per cell of the final jump; bake: cone map "
+                 "plus relaxed ratios (8 directions, a sample per texel, up to 16 texels)";
+  relaxed.failure = "a relaxed jump that lands above the surface is wasted (4 fetches); stops short at max_iterations";
+  relaxed.files = {"stages/cone_step.glsl", "stages/relaxed_cone.glsl"};
+  relaxed.params.push_back(eparam("refine", {"exact", "binary"},
+                                  "the crossing inside a relaxed jump: exact (patch walk, never a later crossing) or "
+                                  "binary (bisections then the patch: cheaper, may settle on a later crossing)"));
+  relaxed.params.push_back(iparam("refine_steps", 6, 1, 32, "bisections when refine = binary"));
+  relaxed.prepare = [base = baked("relaxedcone", "RELIEF_CONES", "RELIEF_CONE_WRAP")](EmitContext& e,
+                                                                                     std::map<std::string, std::string>& renames) {
+    base(e, renames);
+    bool binary = e.value("refine").str == "binary";
+    renames["RELIEF_RCONE_BINARY"] = binary ? "1" : "0";
+    if (binary) renames["RELIEF_RCONE_REFINE_STEPS"] = e.param("refine_steps");
+  };
+  add_parallax_stage(r, relaxed);
   add_parallax_stage(r, {"pom", "Parallax occlusion mapping",
                          "Tatarchuk 2006: linear search with a step count interpolated between max_steps (grazing) and "
                          "min_steps (head-on) by V.z, then the intersection of the last segment.",

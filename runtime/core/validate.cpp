@@ -239,6 +239,15 @@ Diagnostics validate(const Graph& g, const std::string& file, const ValidateOpti
     for (const PortDesc& p : t->inputs)
       if (p.required && !g.link_into({n.id, p.name}))
         c.add("missing-input", &n, p.name, "required input is not connected (expects " + std::string(to_string(p.type)) + ")", sev);
+    // Untrusted materials: a texture path may not leave the material's folder (checked whether or not the
+    // files are looked at, and for every node: nothing outside is opened).
+    for (const ParamDesc& p : t->params) {
+      if (p.kind != ParamKind::Texture) continue;
+      const Value* v = g.param(n, p.name);
+      std::string why;
+      if (v && !v->str.empty() && !g.texture_allowed(v->str, &why))
+        c.add("untrusted-path", &n, "", "parameter " + p.name + ": " + why, Diagnostic::Severity::Error, p.name);
+    }
     if (!opt.check_textures) continue;
     for (const ParamDesc& p : t->params) {
       if (p.kind != ParamKind::Texture) continue;

@@ -4,8 +4,11 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstring>
 #include <cmath>
 #include <system_error>
+#include <vector>
 
 namespace relief {
 
@@ -16,6 +19,76 @@ std::string oiio_error(std::string msg) {
   auto nl = msg.find('\n');
   if (nl != std::string::npos) msg.resize(nl);
   return msg.empty() ? "unknown error" : msg;
+}
+
+// The OpenImageIO format name for a file, from its signature; "" when it is none Relief reads.
+std::string sniff_format(const std::filesystem::path& path) {
+  unsigned char b[16] = {0};
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return {};
+  size_t n = std::fread(b, 1, sizeof b, f);
+  std::fclose(f);
+  auto starts = [&](const char* sig, size_t len) { return n >= len && std::memcmp(b, sig, len) == 0; };
+  if (starts("\x89PNG\r\n\x1a\n", 8)) return "png";
+  if (starts("\x76\x2f\x31\x01", 4)) return "openexr";
+  if (starts("II*\0", 4) || starts("MM\0*", 4) || starts("II+\0", 4) || starts("MM\0+", 4)) return "tiff";
+  if (starts("\xff\xd8\xff", 3)) return "jpeg";
+  if (starts("#?RADIANCE", 10) || starts("#?RGBE", 6)) return "hdr";
+  if (starts("BM", 2)) return "bmp";
+  std::string ext = path.extension().string();
+  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".tga") return "targa";
+  return {};
+}
+
+// Image dimensions read from the header itself, before a decoder allocates anything for them: PNG's IHDR and
+// OpenEXR's dataWindow (whose decoder can spend seconds and gigabytes on a hostile header). True with
+// *w, *h set when found; false with *why set when the header is malformed or of a kind Relief refuses.
+bool header_size(const std::filesystem::path& path, const std::string& format, long long* w, long long* h, std::string* why) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return false;
+  std::vector<unsigned char> head(65536);
+  size_t n = std::fread(head.data(), 1, head.size(), f);
+  std::fclose(f);
+  head.resize(n);
+  auto u32be = [&](size_t at) { return (long long)head[at] << 24 | head[at + 1] << 16 | head[at + 2] << 8 | head[at + 3]; };
+  auto i32le = [&](size_t at) { return (int32_t)(uint32_t(head[at]) | uint32_t(head[at + 1]) << 8 | uint32_t(head[at + 2]) << 16 | uint32_t(head[at + 3]) << 24); };
+  *w = *h = -1;
+  if (format == "png") {
+    if (n < 24 || std::memcmp(&head[12], "IHDR", 4) != 0) return *why = "no PNG header", false;
+    *w = u32be(16);
+    *h = u32be(20);
+    return true;
+  }
+  if (format == "openexr") {
+    if (n < 8) return *why = "truncated OpenEXR header", false;
+    uint32_t version = uint32_t(i32le(4));
+    if (version & 0x800) return *why = "deep OpenEXR data is not an image", false;
+    if (version & 0x1000) return *why = "multi-part OpenEXR files are not read (write a single part)", false;
+    size_t at = 8;
+    while (at < n) {
+      size_t name_end = at;
+      while (name_end < n && head[name_end]) ++name_end;
+      if (name_end >= n) break;
+      std::string name(reinterpret_cast<const char*>(&head[at]), name_end - at);
+      if (name.empty()) break;  // end of the header
+      size_t type_end = name_end + 1;
+      while (type_end < n && head[type_end]) ++type_end;
+      if (type_end + 5 > n) break;
+      int32_t size = i32le(type_end + 1);
+      size_t value = type_end + 5;
+      if (size < 0 || value + size_t(size) > n) break;
+      if (name == "dataWindow" && size == 16) {
+        long long x0 = i32le(value), y0 = i32le(value + 4), x1 = i32le(value + 8), y1 = i32le(value + 12);
+        *w = x1 - x0 + 1;
+        *h = y1 - y0 + 1;
+        return true;
+      }
+      at = value + size_t(size);
+    }
+    return *why = "malformed OpenEXR header (no readable dataWindow in its first 64 KiB)", false;
+  }
+  return true;  // other formats: their decoders report the size, checked after opening
 }
 
 std::filesystem::path temp_beside(const std::filesystem::path& path) {
@@ -73,11 +146,27 @@ std::optional<Image> load_image(const std::filesystem::path& path, std::string* 
   if (!std::filesystem::exists(path, ec)) return fail("file not found");
   if (!std::filesystem::is_regular_file(path, ec)) return fail("not a regular file");
   if (std::filesystem::file_size(path, ec) == 0) return fail("empty file");
+  // Only the formats Relief documents, chosen by the file's first bytes (TGA, which has no signature, by its
+  // extension): OpenImageIO would otherwise try every plugin it has on a file that fails, which widens what
+  // a downloaded texture can reach and is slow on garbage.
+  std::string format = sniff_format(path);
+  if (format.empty())
+    return fail("not a readable image (corrupt or unsupported format): not PNG, OpenEXR, TIFF, JPEG, Radiance HDR, BMP or TGA");
+  long long hw = -1, hh = -1;
+  std::string why;
+  if (!header_size(path, format, &hw, &hh, &why)) return fail("not a readable image (corrupt or unsupported format): " + why);
+  if (hw >= 0 && (hw <= 0 || hh <= 0)) return fail("unsupported image size " + std::to_string(hw) + "x" + std::to_string(hh));
+  if (hw > limits.max_side || hh > limits.max_side || (hw > 0 && hh > 0 && hw * hh > limits.max_pixels))
+    return fail("image is " + std::to_string(hw) + "x" + std::to_string(hh) + ", over the limit of " +
+                std::to_string(limits.max_side) + " per side and " + std::to_string(limits.max_pixels) + " pixels");
   // Channels are data (heights, normals, masks), not colour with alpha: read them unpremultiplied.
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
-  auto in = OIIO::ImageInput::open(path.string(), &config);
-  if (!in) return fail("not a readable image (corrupt or unsupported format): " + oiio_error(OIIO::geterror()));
+  auto in = OIIO::ImageInput::create(format);
+  OIIO::ImageSpec opened;
+  if (!in || !in->open(path.string(), opened, config))
+    return fail("not a readable image (corrupt or unsupported format): " +
+                oiio_error(in ? in->geterror() : OIIO::geterror()));
   const OIIO::ImageSpec& spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.depth != 1)
     return fail("unsupported image size " + std::to_string(spec.width) + "x" + std::to_string(spec.height) +
