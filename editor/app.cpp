@@ -439,6 +439,14 @@ void App::script_step() {
     } else if (cmd == "wait_ms" && words.size() >= 2) {
       script_wait_until_ = now_s() + std::stod(words[1]) / 1000.0;
       return;
+    } else if (cmd == "request" && words.size() >= 2) {
+      request(words[1]);  // new, open, quit: asks first when there are unsaved changes
+    } else if (cmd == "palette") {
+      open_palette_ = true;
+      palette_pos_ = glm::vec2(600.0f, 450.0f);
+      if (words.size() >= 2) palette_prefill_ = words[1];
+    } else if (cmd == "expect_asking") {
+      if (!ask_unsaved_) return (void)script_fail("the unsaved-changes prompt is not shown");
     } else if (cmd == "note_reloads") {
       script_noted_reloads_ = reload_events_;
     } else if (cmd == "expect_no_reload") {

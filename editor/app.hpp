@@ -140,6 +140,7 @@ class App {
   bool open_palette_ = false;
   glm::vec2 palette_pos_{0.0f};
   char palette_filter_[64] = "";
+  std::string palette_prefill_;  // scripted runs: the palette's search text
   bool frame_all_ = true;
   std::string refusal_;
   double refusal_until_ = 0;

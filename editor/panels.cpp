@@ -173,7 +173,8 @@ void App::draw_menu() {
 void App::canvas_palette() {
   if (open_palette_) {
     ImGui::OpenPopup("palette");
-    palette_filter_[0] = 0;
+    std::snprintf(palette_filter_, sizeof palette_filter_, "%s", palette_prefill_.c_str());
+    palette_prefill_.clear();
     open_palette_ = false;
   }
   if (!ImGui::BeginPopup("palette")) return;

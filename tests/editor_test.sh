@@ -49,6 +49,14 @@ select 6
 wait 5
 expect_clean
 screenshot $work/open.png
+palette cone
+wait 2
+set 6 depth 0.08
+request quit
+wait 2
+expect_asking
+undo
+wait 2
 quit
 EOF
 run --script "$work/open.txt" >"$work/open.log" 2>&1 || { cat "$work/open.log"; fail "the editor did not start"; }
