@@ -49,7 +49,7 @@ if [ "$mode" = test ]; then
     exit 1
   fi
   echo "quickstart: the suite again under AddressSanitizer and UndefinedBehaviorSanitizer, and the fuzzers"
-  ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 exec ctest --test-dir build-san --output-on-failure \
+  ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 RELIEF_TEST_LIGHT=1 exec ctest --test-dir build-san --output-on-failure \
     -j"$jobs" -E '^bench_quick$'
 fi
 

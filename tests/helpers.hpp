@@ -1,5 +1,6 @@
 // Helpers shared by the tests: building graphs in code, finding the source tree.
 #pragma once
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -8,6 +9,13 @@
 #include "core/graph.hpp"
 
 namespace relief::test {
+
+// The sanitizer run (./quickstart.sh test, build-san) sets RELIEF_TEST_LIGHT: the heaviest GL sweeps then
+// run a subset of their cases with the same assertions; the ordinary run covers them all.
+inline bool light_run() {
+  const char* e = std::getenv("RELIEF_TEST_LIGHT");
+  return e && *e;
+}
 
 inline std::filesystem::path source_dir() { return std::filesystem::path(RELIEF_TEST_DIR).parent_path(); }
 inline std::filesystem::path assets_dir() { return source_dir() / "assets"; }

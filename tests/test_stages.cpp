@@ -180,6 +180,7 @@ TEST_F(Stages, GrazingRendersOfEveryStageAreFinite) {
   for (const auto& id : test::kParallaxStages)
     for (int variant = 0; variant < 6; ++variant) {
       // Variants 0-4: each normal stage with the options off; 5: the normal map with every option on.
+      if (test::light_run() && variant != 0 && variant != 5) continue;
       bool options = variant == 5;
       const test::Normals normals[] = {test::Normals::None, test::Normals::NormalMap, test::Normals::FromHeight,
                                        test::Normals::BumpScreen, test::Normals::BumpDifferences, test::Normals::NormalMap};
@@ -282,12 +283,13 @@ TEST_F(Stages, PrecomputedStagesMatchTheExactIntersection) {
   // Issue 5's bar: within 0.05 texel of the exact intersection of the bilinear height field for 99% of
   // entry points, none on a hidden surface (never past the first intersection), on every shipped height
   // map at 0, 45, 80 and 89 degrees, for every wrap mode.
-  const int n = 64;
+  const int n = test::light_run() ? 32 : 64;
   for (const char* map : {"stones_height.png", "smooth_height.png", "spikes_height.png", "steps_height.png",
                           "noise_height.png", "npot_height.png"}) {
     std::string err;
     auto img = load_image(test::texture(map), &err);
     ASSERT_TRUE(img) << err;
+    if (test::light_run() && std::string(map) != "stones_height.png" && std::string(map) != "npot_height.png") continue;
     for (const char* stage : {"pyramidal", "sphere", "cone", "relaxed_cone"})
     for (const char* wrap : {"repeat", "clamp", "mirror"}) {
       StageGraph sg = stage_graph(stage, test::texture(map), {{"depth", Value::f(0.05)}}, wrap);
