@@ -903,12 +903,12 @@ void App::render_preview(int w, int h) {
     if (compare_ && stage >= 0 && renderer_b_->shader()) {
       glEnable(GL_SCISSOR_TEST);
       glScissor(0, 0, preview_.w / 2, preview_.h);
-      renderer_->draw_into(view_, 0, 0, &err);
+      renderer_->draw_into(view_, &err);
       glScissor(preview_.w / 2, 0, preview_.w - preview_.w / 2, preview_.h);
-      renderer_b_->draw_into(view_, 0, 0, &err);
+      renderer_b_->draw_into(view_, &err);
       glDisable(GL_SCISSOR_TEST);
     } else {
-      renderer_->draw_into(view_, 0, 0, &err);
+      renderer_->draw_into(view_, &err);
     }
   }
   if (software_) {

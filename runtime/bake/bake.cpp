@@ -53,19 +53,32 @@ void parallel_rows(int rows, int threads, const std::function<void(int)>& f) {
   for (auto& th : pool) th.join();
 }
 
+// The max pyramid's levels for a W x H map: level l is w[l] x h[l] nodes (ceil-halving down to 1 x 1),
+// stored from image row row[l] (after the header row and the H rows of texel heights).
+struct PyramidLayout {
+  std::vector<int> w, h, row;
+  int levels() const { return int(w.size()); }
+  int rows() const { return row.back() + h.back(); }
+};
+
+PyramidLayout pyramid_layout(int W, int H) {
+  PyramidLayout p{{W}, {H}, {1 + H}};
+  while (p.w.back() > 1 || p.h.back() > 1) {
+    p.row.push_back(p.row.back() + p.h.back());
+    p.w.push_back((p.w.back() + 1) / 2);
+    p.h.push_back((p.h.back() + 1) / 2);
+  }
+  return p;
+}
+
 }  // namespace
 
 Image bake_max_pyramid(const HeightSampler& s, int threads) {
   const int W = s.image->width, H = s.image->height;
-  std::vector<int> lw{W}, lh{H};
-  while (lw.back() > 1 || lh.back() > 1) {
-    lw.push_back((lw.back() + 1) / 2);
-    lh.push_back((lh.back() + 1) / 2);
-  }
-  int levels = int(lw.size());
-  int rows = 1 + H;
-  for (int l = 0; l < levels; ++l) rows += lh[l];
-  Image out(std::max(W, 4), rows, 1);
+  const PyramidLayout layout = pyramid_layout(W, H);
+  const std::vector<int>&lw = layout.w, &lh = layout.h;
+  int levels = layout.levels();
+  Image out(std::max(W, 4), layout.rows(), 1);
   out.at(0, 0, 0) = float(W);
   out.at(1, 0, 0) = float(H);
   out.at(2, 0, 0) = float(levels);
@@ -74,15 +87,13 @@ Image bake_max_pyramid(const HeightSampler& s, int threads) {
   });
   // Level 0: cell (i, j) between texel centres i..i+1, j..j+1 (wrapped): the max of its four corners,
   // which bounds the bilinear patch (a bilinear function takes its extremes at the corners).
-  int off = 1 + H;
   parallel_rows(H, threads, [&](int j) {
     for (int i = 0; i < W; ++i)
-      out.at(i, off + j, 0) =
+      out.at(i, layout.row[0] + j, 0) =
           std::max({mapped(s, i, j), mapped(s, i + 1, j), mapped(s, i, j + 1), mapped(s, i + 1, j + 1)});
   });
   for (int l = 1; l < levels; ++l) {
-    int prev = off;
-    off += lh[l - 1];
+    int prev = layout.row[l - 1], off = layout.row[l];
     for (int j = 0; j < lh[l]; ++j)
       for (int i = 0; i < lw[l]; ++i) {
         float m = 0.0f;
@@ -156,13 +167,9 @@ Image bake_distance_volume(const HeightSampler& s, int slices, int threads) {
 Image bake_cone_map(const HeightSampler& s, int threads) {
   const int W = s.image->width, H = s.image->height;
   Image pyr = bake_max_pyramid(s, threads);
-  int levels = int(pyr.at(2, 0, 0));
-  std::vector<int> lw{W}, lh{H}, row{1 + H};
-  for (int l = 1; l < levels; ++l) {
-    row.push_back(row.back() + lh.back());
-    lw.push_back((lw.back() + 1) / 2);
-    lh.push_back((lh.back() + 1) / 2);
-  }
+  const PyramidLayout layout = pyramid_layout(W, H);
+  const std::vector<int>&lw = layout.w, &lh = layout.h, &row = layout.row;
+  int levels = layout.levels();
   const bool repeat = s.wrap != "clamp" && s.wrap != "mirror";
   Image out(W, H, 2);
   parallel_rows(H, threads, [&](int j) {
@@ -248,25 +255,13 @@ Image bake_relaxed_cone_map(const HeightSampler& s, int threads) {
   std::vector<float> m(size_t(W) * H);
   for (int j = 0; j < H; ++j)
     for (int i = 0; i < W; ++i) m[size_t(j) * W + i] = mapped(s, i, j);
-  auto at = [&](int i, int j) { return m[size_t(wrap_index(j, H, s.wrap)) * W + wrap_index(i, W, s.wrap)]; };
-  const bool fast_repeat = s.wrap != "clamp" && s.wrap != "mirror";
-  auto at_repeat = [&](int i, int j) {
-    i %= W;
-    j %= H;
-    if (i < 0) i += W;
-    if (j < 0) j += H;
-    return m[size_t(j) * W + i];
-  };
+  const int mode = wrap_mode(s.wrap);
+  auto at = [&](int i, int j) { return m[size_t(wrap_index(j, H, mode)) * W + wrap_index(i, W, mode)]; };
   auto surface = [&](float x, float y) {
     float fx = std::floor(x), fy = std::floor(y);
     int i = int(fx), j = int(fy);
     float u = x - fx, v = y - fy;
-    float a, b, c, d;
-    if (fast_repeat) {
-      a = at_repeat(i, j), b = at_repeat(i + 1, j), c = at_repeat(i, j + 1), d = at_repeat(i + 1, j + 1);
-    } else {
-      a = at(i, j), b = at(i + 1, j), c = at(i, j + 1), d = at(i + 1, j + 1);
-    }
+    float a = at(i, j), b = at(i + 1, j), c = at(i, j + 1), d = at(i + 1, j + 1);
     return (a * (1 - u) + b * u) * (1 - v) + (c * (1 - u) + d * u) * v;
   };
   constexpr int kDirections = 8;

@@ -300,8 +300,8 @@ class Generator {
   void include_instance(const std::string& rel, const std::map<std::string, std::string>& renames, const Node& n) {
     std::vector<std::string> lines;
     if (!load_file(rel, n, &lines)) return;
-    instance_includes_[n.id].push_back({rel, renames});
     write_instance(globals_, rel, lines, renames, n);
+    instance_includes_[n.id].push_back({rel, renames, std::move(lines)});
   }
 
   // A stage file with its macro renames around it: only the names the file uses are defined.
@@ -464,8 +464,8 @@ class Generator {
     const Node* h = g_.find(d.height_node);
     auto it = instance_includes_.find(d.height_node);
     if (!h || it == instance_includes_.end()) return;
-    for (const auto& [rel, renames] : it->second)
-      if (auto tex = renames.find("RELIEF_HEIGHT_TEX"); tex != renames.end())
+    for (const auto& inc : it->second)
+      if (auto tex = inc.renames.find("RELIEF_HEIGHT_TEX"); tex != inc.renames.end())
         for (const auto& smp : samplers_)
           if (smp.name == tex->second) declare_sampler(w, smp);
     w.line("#define RELIEF_VERTEX_STAGE 1", o);
@@ -474,18 +474,17 @@ class Generator {
       int no = 0;
       for (const auto& l : lines) w.line(l, {-1, "common/math.glsl", ++no});
     }
-    for (const auto& [rel, renames] : it->second) {
-      lines.clear();
-      if (load_file(rel, *h, &lines)) write_instance(w, rel, lines, renames, *h);
-    }
+    // The height node's files as the fragment shader got them (read once: both stages see the same text).
+    for (const auto& inc : it->second) write_instance(w, inc.rel, inc.lines, inc.renames, *h);
   }
 
   void emit_displacement_body(Writer& w) {
     const DisplaceInfo& d = displace_;
     LineOrigin o{d.stage, {}, 0};
     std::string fn;
-    for (const auto& [rel, renames] : instance_includes_[d.height_node])
-      if (auto f = renames.find("RELIEF_HEIGHT_FN"); f != renames.end()) fn = f->second;
+    if (auto it = instance_includes_.find(d.height_node); it != instance_includes_.end())
+      for (const auto& inc : it->second)
+        if (auto f = inc.renames.find("RELIEF_HEIGHT_FN"); f != inc.renames.end()) fn = f->second;
     // depth is in the stage's uv units: through a texcoord node, one of them is 1 / tiling mesh uv units.
     std::string uv = "a_uv", per_uv = "u_world_per_uv";
     if (displace_uv_node_ >= 0) {
@@ -605,7 +604,13 @@ class Generator {
   std::vector<UniformInfo> uniforms_;
   std::vector<SamplerInfo> samplers_;
   std::vector<BakeInfo> bakes_;
-  std::map<int, std::vector<std::pair<std::string, std::map<std::string, std::string>>>> instance_includes_;
+  // Per node, the stage files it included: vertex displacement emits its height node's again.
+  struct InstanceInclude {
+    std::string rel;
+    std::map<std::string, std::string> renames;
+    std::vector<std::string> lines;
+  };
+  std::map<int, std::vector<InstanceInclude>> instance_includes_;
   DisplaceInfo displace_{-1, -1, -1, 0};
   std::string displace_depth_;
   int displace_uv_node_ = -1;

@@ -211,13 +211,11 @@ bool Document::remove_nodes(const std::vector<int>& ids, std::string* error) {
 }
 
 bool Document::connect(const Endpoint& from, const Endpoint& to, std::string* error) {
-  // The cycle check runs on the graph without the link it replaces.
-  Graph probe = graph_;
-  std::erase_if(probe.links, [&](const Link& l) { return l.to == to; });
-  if (!can_link(probe, from, to, error)) return false;
   return apply("link " + std::to_string(from.node) + "." + from.port + " -> " + std::to_string(to.node) + "." + to.port, "",
                [&](Graph& g) {
+                 // The check runs on the graph without the link this one replaces.
                  std::erase_if(g.links, [&](const Link& l) { return l.to == to; });
+                 if (!can_link(g, from, to, error)) return false;
                  g.links.push_back({from, to});
                  return true;
                });
@@ -305,17 +303,15 @@ bool Document::set_type(int node, const std::string& type, std::string* error) {
     if (error) *error = !n ? "no node " + std::to_string(node) : "unknown node type '" + type + "'";
     return false;
   }
-  Graph next = graph_;
-  swap_node_type(next, node, type);
-  for (const auto& l : next.links) {
-    std::string why;
-    if ((l.to.node == node || l.from.node == node) && !can_link(next, l.from, l.to, &why)) {
-      if (error) *error = "cannot change " + node_name(graph_, node) + " to " + type + ": " + why;
-      return false;
-    }
-  }
   return apply("change " + node_name(graph_, node) + " to " + type, "", [&](Graph& g) {
-    g = next;
+    swap_node_type(g, node, type);
+    for (const auto& l : g.links) {
+      std::string why;
+      if ((l.to.node == node || l.from.node == node) && !can_link(g, l.from, l.to, &why)) {
+        if (error) *error = "cannot change " + node_name(graph_, node) + " to " + type + ": " + why;
+        return false;
+      }
+    }
     return true;
   });
 }

@@ -16,14 +16,18 @@ float sanitize(float h) { return (h >= 0.0f) ? std::min(h, 1.0f) : 0.0f; }
 float mixf(float a, float b, float t) { return a + (b - a) * t; }
 }  // namespace
 
-int wrap_index(int i, int n, const std::string& wrap) {
-  if (wrap == "clamp") return std::clamp(i, 0, n - 1);
-  if (wrap == "mirror") {
+int wrap_mode(const std::string& wrap) { return wrap == "clamp" ? 1 : wrap == "mirror" ? 2 : 0; }
+
+int wrap_index(int i, int n, int mode) {
+  if (mode == 1) return std::clamp(i, 0, n - 1);
+  if (mode == 2) {
     int m = ((i % (2 * n)) + 2 * n) % (2 * n);
     return m < n ? m : 2 * n - 1 - m;
   }
   return ((i % n) + n) % n;
 }
+
+int wrap_index(int i, int n, const std::string& wrap) { return wrap_index(i, n, wrap_mode(wrap)); }
 
 float HeightSampler::texel(int i, int j) const {
   int x = wrap_index(i, image->width, wrap), y = wrap_index(j, image->height, wrap);

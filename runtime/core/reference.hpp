@@ -13,6 +13,9 @@ namespace relief {
 
 // Texel index i of a map n texels wide, wrapped as the sampler does: "repeat", "clamp" or "mirror".
 int wrap_index(int i, int n, const std::string& wrap);
+// The same with the mode parsed once (hot loops): 0 repeat, 1 clamp, 2 mirror.
+int wrap_mode(const std::string& wrap);
+int wrap_index(int i, int n, int mode);
 
 struct HeightSampler {
   const Image* image = nullptr;

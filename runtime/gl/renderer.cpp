@@ -347,7 +347,7 @@ bool Renderer::draw(const RenderOptions& opt, const GpuMesh* custom, std::string
   }
   const GpuMesh& mesh = custom ? *custom : mit->second;
 
-  glViewport(x0_, y0_, w, h);
+  glViewport(0, 0, w, h);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   glEnable(GL_CULL_FACE);
@@ -408,13 +408,7 @@ void Renderer::draw_wire(const GpuMesh& mesh, const glm::mat4& vp) {
   glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
 }
 
-bool Renderer::draw_into(const RenderOptions& opt, int x, int y, std::string* error) {
-  x0_ = x;
-  y0_ = y;
-  bool ok = draw(opt, nullptr, error);
-  x0_ = y0_ = 0;
-  return ok;
-}
+bool Renderer::draw_into(const RenderOptions& opt, std::string* error) { return draw(opt, nullptr, error); }
 
 bool Renderer::render(const RenderOptions& opt, Image* out, std::string* error) {
   Target t;

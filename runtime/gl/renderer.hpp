@@ -105,8 +105,9 @@ class Renderer {
                     BuildReport* report = nullptr);
   // Drops cached textures read from `path` (a hot-reloaded image); the next set_material loads it again.
   void forget_texture(const std::filesystem::path& path);
-  // Draws one frame into the framebuffer bound now, in the viewport (x, y, width, height) of it.
-  bool draw_into(const RenderOptions& opt, int x, int y, std::string* error);
+  // Draws one frame into the framebuffer bound now (viewport 0, 0, width, height; a scissor set by the caller
+  // stays in force: compare mode draws two materials into the two halves).
+  bool draw_into(const RenderOptions& opt, std::string* error);
   // Updates one live parameter's uniform, without regenerating code.
   void set_param(int node, const std::string& param, const Value& v);
   // Renders into an RGBA float image, premultiplied, alpha 0 where the mesh does not cover.
@@ -120,7 +121,6 @@ class Renderer {
  private:
   bool draw(const RenderOptions& opt, const GpuMesh* custom, std::string* error);
   void draw_wire(const GpuMesh& mesh, const glm::mat4& vp);
-  int x0_ = 0, y0_ = 0;  // viewport origin for draw_into
   struct State;
   std::unique_ptr<State> s_;
 };

@@ -21,14 +21,21 @@ std::string oiio_error(std::string msg) {
   return msg.empty() ? "unknown error" : msg;
 }
 
-// The OpenImageIO format name for a file, from its signature; "" when it is none Relief reads.
-std::string sniff_format(const std::filesystem::path& path) {
-  unsigned char b[16] = {0};
+// The first 64 KiB of a file (all of it when shorter; empty when it cannot be read): what the format and
+// size checks below look at, read once.
+std::vector<unsigned char> read_head(const std::filesystem::path& path) {
+  std::vector<unsigned char> head(65536);
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) return {};
-  size_t n = std::fread(b, 1, sizeof b, f);
+  head.resize(std::fread(head.data(), 1, head.size(), f));
   std::fclose(f);
-  auto starts = [&](const char* sig, size_t len) { return n >= len && std::memcmp(b, sig, len) == 0; };
+  return head;
+}
+
+// The OpenImageIO format name for a file, from its signature; "" when it is none Relief reads.
+std::string sniff_format(const std::vector<unsigned char>& head, const std::filesystem::path& path) {
+  const size_t n = head.size();
+  auto starts = [&](const char* sig, size_t len) { return n >= len && std::memcmp(head.data(), sig, len) == 0; };
   if (starts("\x89PNG\r\n\x1a\n", 8)) return "png";
   if (starts("\x76\x2f\x31\x01", 4)) return "openexr";
   if (starts("II*\0", 4) || starts("MM\0*", 4) || starts("II+\0", 4) || starts("MM\0+", 4)) return "tiff";
@@ -44,13 +51,9 @@ std::string sniff_format(const std::filesystem::path& path) {
 // Image dimensions read from the header itself, before a decoder allocates anything for them: PNG's IHDR and
 // OpenEXR's dataWindow (whose decoder can spend seconds and gigabytes on a hostile header). True with
 // *w, *h set when found; false with *why set when the header is malformed or of a kind Relief refuses.
-bool header_size(const std::filesystem::path& path, const std::string& format, long long* w, long long* h, std::string* why) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return false;
-  std::vector<unsigned char> head(65536);
-  size_t n = std::fread(head.data(), 1, head.size(), f);
-  std::fclose(f);
-  head.resize(n);
+bool header_size(const std::vector<unsigned char>& head, const std::string& format, long long* w, long long* h,
+                 std::string* why) {
+  const size_t n = head.size();
   auto u32be = [&](size_t at) { return (long long)head[at] << 24 | head[at + 1] << 16 | head[at + 2] << 8 | head[at + 3]; };
   auto i32le = [&](size_t at) { return (int32_t)(uint32_t(head[at]) | uint32_t(head[at + 1]) << 8 | uint32_t(head[at + 2]) << 16 | uint32_t(head[at + 3]) << 24); };
   *w = *h = -1;
@@ -149,12 +152,13 @@ std::optional<Image> load_image(const std::filesystem::path& path, std::string* 
   // Only the formats Relief documents, chosen by the file's first bytes (TGA, which has no signature, by its
   // extension): OpenImageIO would otherwise try every plugin it has on a file that fails, which widens what
   // a downloaded texture can reach and is slow on garbage.
-  std::string format = sniff_format(path);
+  const std::vector<unsigned char> head = read_head(path);
+  std::string format = sniff_format(head, path);
   if (format.empty())
     return fail("not a readable image (corrupt or unsupported format): not PNG, OpenEXR, TIFF, JPEG, Radiance HDR, BMP or TGA");
   long long hw = -1, hh = -1;
   std::string why;
-  if (!header_size(path, format, &hw, &hh, &why)) return fail("not a readable image (corrupt or unsupported format): " + why);
+  if (!header_size(head, format, &hw, &hh, &why)) return fail("not a readable image (corrupt or unsupported format): " + why);
   if (hw >= 0 && (hw <= 0 || hh <= 0)) return fail("unsupported image size " + std::to_string(hw) + "x" + std::to_string(hh));
   if (hw > limits.max_side || hh > limits.max_side || (hw > 0 && hh > 0 && hw * hh > limits.max_pixels))
     return fail("image is " + std::to_string(hw) + "x" + std::to_string(hh) + ", over the limit of " +
