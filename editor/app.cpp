@@ -16,6 +16,7 @@
 #include "core/atomic_file.hpp"
 #include "core/material_io.hpp"
 #include "core/paths.hpp"
+#include "core/stage_decl.hpp"
 #include "core/registry.hpp"
 #include "io/image_io.hpp"
 
@@ -324,6 +325,45 @@ void App::update_watch_list() {
   watcher_.watch(watched_);
 }
 
+std::string App::stage_signature() const {
+  // Names, sizes and modification times of every stage file: cheap to list, and any edit changes it.
+  std::string sig;
+  std::vector<fs::path> dirs = {resource_dirs().shaders / "stages"};
+  for (const auto& d : Registry::user_dirs()) dirs.push_back(d);
+  for (const auto& d : dirs)
+    for (const auto& f : stage_files_in(d)) {
+      std::error_code ec;
+      auto size = fs::file_size(f, ec);
+      auto mtime = fs::last_write_time(f, ec).time_since_epoch().count();
+      sig += f.string() + ":" + std::to_string(size) + ":" + std::to_string(mtime) + "\n";
+    }
+  return sig;
+}
+
+void App::poll_stage_folders() {
+  double now = now_s();
+  if (now - last_stage_poll_ < 0.1) return;
+  last_stage_poll_ = now;
+  std::string sig = stage_signature();
+  if (stage_signature_.empty()) {
+    stage_signature_ = sig;
+    return;
+  }
+  if (sig == stage_signature_) return;
+  stage_signature_ = sig;
+  Diagnostics ds = Registry::reload();
+  ++stage_reloads_;
+  size_t user = 0;
+  for (const auto& t : Registry::instance().types()) user += t->user;
+  log("stage folders changed: registry reloaded (" + std::to_string(Registry::instance().types().size()) + " node types, " +
+      std::to_string(user) + " user stages)");
+  for (const auto& d : ds) log("stage file: " + format(d));
+  if (!ds.empty()) status("a stage file has a problem (left out): " + format(ds.front()), true);
+  else status("stages reloaded: " + std::to_string(user) + " user stage" + (user == 1 ? "" : "s"), false);
+  rebuild("stage folder change");
+  ++reload_events_;
+}
+
 void App::reload_material_from_disk() {
   LoadResult r = load_material(doc_.path());
   if (!r.graph) {
@@ -582,6 +622,32 @@ void App::script_step() {
     } else if (cmd == "compare" && words.size() >= 2) {
       compare_ = words[1] != "off";
       if (compare_) method_b_ = words[1];
+    } else if (cmd == "copy" && words.size() >= 3) {
+      // copy SRC DST: as a user dropping a file into a folder (written beside it, then renamed into place).
+      std::string text;
+      if (!read_file(words[1], &text, nullptr)) return (void)script_fail(words[1] + ": cannot read");
+      std::string tmp = words[2] + ".~new";
+      { std::ofstream out(tmp, std::ios::binary | std::ios::trunc); out << text; }
+      fs::rename(tmp, words[2]);
+    } else if (cmd == "remove" && words.size() >= 2) {
+      fs::remove(words[1]);
+    } else if (cmd == "wait_stage" && words.size() >= 2) {
+      // wait_stage ID [present|absent]: until the registry has (or no longer has) the stage.
+      bool want = words.size() < 3 || words[2] != "absent";
+      if ((Registry::instance().find(words[1]) != nullptr) != want) {
+        --script_pc_;
+        if (++script_stage_frames_ > 600) return (void)script_fail("stage " + words[1] + (want ? " never appeared" : " never went away"));
+        return;
+      }
+      script_stage_frames_ = 0;
+    } else if (cmd == "expect_palette" && words.size() >= 2) {
+      // The palette lists the registry: the stage must be there (and marked as a user stage when it is one).
+      const NodeType* t = Registry::instance().find(words[1]);
+      if (!t) return (void)script_fail("the palette has no " + words[1]);
+      log("script: palette has " + t->id + (t->user ? " [user] from " + t->source.string() : ""));
+    } else if (cmd == "set_type" && words.size() >= 3) {
+      std::string err;
+      if (!doc_.set_type(std::stoi(words[1]), words[2], &err)) return (void)script_fail("set_type: " + err);
     } else if (cmd == "log") {
       log(line.substr(4));
     } else {
@@ -629,6 +695,7 @@ int App::run() {
       request("quit");
     }
     handle_file_changes();
+    poll_stage_folders();
     script_step();
     apply_changes();
     autosave();

@@ -73,6 +73,10 @@ class App {
   void apply_changes();  // the document changed: uniforms only, or a rebuild
   bool rebuild(const std::string& why);
   void update_watch_list();
+  // Stage folders (shaders/stages and the user folders): a file added, changed or removed there reloads the
+  // registry and rebuilds, so a stage dropped in appears in the palette.
+  void poll_stage_folders();
+  std::string stage_signature() const;
   void handle_file_changes();
   void reload_material_from_disk();
 
@@ -90,7 +94,6 @@ class App {
   // Preview, measurement and compare.
   void render_preview(int w, int h);
   int measured_stage() const;  // the parallax node the overlay and compare mode measure
-  void measure_fetches();
   void update_compare();
   glm::vec3 view_vector() const;
 
@@ -119,6 +122,9 @@ class App {
   std::string disk_error_;        // the material file on disk could not be read
 
   FileWatcher watcher_;
+  std::string stage_signature_;
+  double last_stage_poll_ = 0;
+  int stage_reloads_ = 0;
   std::vector<std::filesystem::path> watched_;
   std::filesystem::path watched_material_;
   std::optional<std::chrono::system_clock::time_point> pending_latency_;  // a reload waiting for its frame
@@ -212,6 +218,7 @@ class App {
   int script_wait_reload_ = -1;   // reload_events_ to wait past
   int script_wait_autosave_ = -1;
   int script_timeout_ = 0;
+  int script_stage_frames_ = 0;  // frames waited by wait_stage
   int script_noted_reloads_ = 0;
   bool script_hang_ = false;
   double script_wait_until_ = 0;

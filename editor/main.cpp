@@ -6,10 +6,14 @@
 
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <vector>
 #include <string>
 
 #include "core/material_io.hpp"
 #include "core/paths.hpp"
+#include "core/registry.hpp"
+#include "core/validate.hpp"
 #include "editor/app.hpp"
 
 void ImGui_NewFrame() {
@@ -40,6 +44,8 @@ Options:
   --autosave-ms N     autosave interval for unsaved changes (default 2000)
   --shaders DIR       use this copy of shaders/ (also RELIEF_SHADERS)
   --assets DIR        use this copy of assets/ (also RELIEF_ASSETS)
+  --stages DIR        a folder of user stage files (docs/STAGES.md), watched: a stage dropped in appears in the
+                      palette; repeatable. A `stages/` folder beside the material is searched and watched too
   --trust-paths       let materials read textures outside their own folder (refused otherwise)
   --quiet             no log on stdout
 
@@ -51,6 +57,7 @@ Exit codes: 0 success, 1 the material cannot be read or a script check failed, 2
 
 int main(int argc, char** argv) {
   relief::editor::Options opt;
+  std::vector<std::filesystem::path> stage_dirs;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto value = [&]() -> std::string {
@@ -83,6 +90,15 @@ int main(int argc, char** argv) {
         }
       } else if (a == "--shaders") relief::set_shader_dir(value());
       else if (a == "--assets") relief::set_asset_dir(value());
+      else if (a == "--stages") {
+        std::string d = value();
+        std::error_code ec;
+        if (!std::filesystem::is_directory(d, ec)) {
+          std::fprintf(stderr, "relief-editor: --stages %s: not a folder\n", d.c_str());
+          return 2;
+        }
+        stage_dirs.push_back(d);
+      }
       else if (a == "--quiet") opt.quiet = true;
       else if (a == "--trust-paths") relief::set_trust_texture_paths(true);
       else if (!a.empty() && a[0] == '-') {
@@ -97,6 +113,10 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+
+  // The registry with the user's stage folders; problems in stage files are reported (the editor shows them
+  // again in its status bar) and those files left out.
+  for (const auto& d : relief::Registry::reload(stage_dirs)) std::fprintf(stderr, "relief-editor: %s\n", relief::format(d).c_str());
 
   glfwSetErrorCallback([](int code, const char* msg) { std::fprintf(stderr, "relief-editor: GLFW error %d: %s\n", code, msg); });
   if (!glfwInit()) {

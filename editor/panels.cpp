@@ -40,14 +40,16 @@ ImU32 port_color(PortType t) {
   return IM_COL32_WHITE;
 }
 
-ImU32 category_color(const std::string& c) {
-  if (c == "source") return IM_COL32(70, 80, 100, 255);
-  if (c == "height") return IM_COL32(50, 95, 130, 255);
-  if (c == "parallax") return IM_COL32(40, 110, 90, 255);
-  if (c == "normal") return IM_COL32(110, 90, 50, 255);
-  if (c == "shading") return IM_COL32(110, 60, 60, 255);
-  if (c == "output") return IM_COL32(90, 60, 110, 255);
-  return IM_COL32(80, 80, 80, 255);
+ImU32 family_color(Family f) {
+  switch (f) {
+    case Family::Source: return IM_COL32(70, 80, 100, 255);
+    case Family::Height: return IM_COL32(50, 95, 130, 255);
+    case Family::Parallax: return IM_COL32(40, 110, 90, 255);
+    case Family::Normal: return IM_COL32(110, 90, 50, 255);
+    case Family::Shading: return IM_COL32(110, 60, 60, 255);
+    case Family::Output: return IM_COL32(90, 60, 110, 255);
+    default: return IM_COL32(80, 80, 80, 255);
+  }
 }
 
 bool icontains(const std::string& hay, const std::string& needle) {
@@ -183,14 +185,15 @@ void App::canvas_palette() {
                                         ImGuiInputTextFlags_EnterReturnsTrue);
   std::string filter = palette_filter_;
   std::string chosen;
-  std::string last_category;
+  std::string last_family;
   for (const auto& t : Registry::instance().types()) {
-    if (!filter.empty() && !icontains(t->id, filter) && !icontains(t->title, filter) && !icontains(t->category, filter)) continue;
-    if (t->category != last_category) {
-      ImGui::TextDisabled("%s", t->category.c_str());
-      last_category = t->category;
+    std::string family(to_string(t->family));
+    if (!filter.empty() && !icontains(t->id, filter) && !icontains(t->title, filter) && !icontains(family, filter)) continue;
+    if (family != last_family) {
+      ImGui::TextDisabled("%s", family.c_str());
+      last_family = family;
     }
-    std::string label = "  " + t->title + "  (" + t->id + ")";
+    std::string label = "  " + t->title + "  (" + t->id + ")" + (t->user ? "  [user]" : "");
     if (ImGui::Selectable(label.c_str()) || (enter && chosen.empty())) chosen = t->id;
     if (ImGui::IsItemHovered() && !t->doc.empty()) ImGui::SetTooltip("%s\ncost: %s", t->doc.c_str(), t->cost.c_str());
   }
@@ -430,7 +433,7 @@ void App::draw_canvas() {
       for (const auto& i : it->second) (i.error ? err : warn) = true;
     float rounding = 5.0f * zoom_;
     dl->AddRectFilled(gm.min, gm.max, IM_COL32(48, 48, 56, 240), rounding);
-    dl->AddRectFilled(gm.min, ImVec2(gm.max.x, gm.min.y + gm.header), t ? category_color(t->category) : IM_COL32(120, 40, 40, 255),
+    dl->AddRectFilled(gm.min, ImVec2(gm.max.x, gm.min.y + gm.header), t ? family_color(t->family) : IM_COL32(120, 40, 40, 255),
                       rounding, ImDrawFlags_RoundCornersTop);
     std::string title = (n.label.empty() ? (t ? t->title : n.type) : n.label);
     if (font->CalcTextSizeA(fs, FLT_MAX, 0, title.c_str()).x > gm.max.x - gm.min.x - 24 * zoom_) title = n.label.empty() ? n.type : title;
@@ -522,13 +525,13 @@ void App::draw_inspector() {
   if (t) {
     // Same-family types can stand in for each other (a method swap keeps links and shared parameters); the
     // parallax stages and vertex displacement are one family (same ports).
-    auto family = [](const std::string& c) { return c == "displacement" ? std::string("parallax") : c; };
-    if (family(t->category) == "parallax" || t->category == "normal") {
+    auto family = [](const NodeType* x) { return x->displaces() ? Family::Parallax : x->family; };
+    if (family(t) == Family::Parallax || t->family == Family::Normal) {
       ImGui::SameLine();
       ImGui::SetNextItemWidth(150);
       if (ImGui::BeginCombo("##type", n.type.c_str())) {
         for (const auto& o : Registry::instance().types())
-          if (family(o->category) == family(t->category) && ImGui::Selectable(o->id.c_str(), o->id == n.type)) {
+          if (family(o.get()) == family(t) && ImGui::Selectable(o->id.c_str(), o->id == n.type)) {
             std::string err;
             if (!doc_.set_type(id, o->id, &err)) status(err, true);
           }
@@ -758,7 +761,7 @@ int App::measured_stage() const {
   auto is_parallax = [&](int id) {
     const Node* n = g.find(id);
     const NodeType* t = n ? Registry::instance().find(n->type) : nullptr;
-    return t && (t->category == "parallax" || t->category == "displacement") && g.link_into({id, "field"});
+    return t && t->displaces() && g.link_into({id, "field"});
   };
   if (selected_.size() == 1 && is_parallax(*selected_.begin())) return *selected_.begin();
   for (int id : reachable_post_order(g))
@@ -780,7 +783,7 @@ bool App::measure(Measure& m, const Graph& graph, int stage, bool with_error, in
     return false;
   }
   m.method = node->type;
-  if (const NodeType* t = Registry::instance().find(node->type); t && t->category == "displacement") {
+  if (const NodeType* t = Registry::instance().find(node->type); t && t->family == Family::Displacement) {
     m.error = "the rasterized reference: real geometry, no per-ray trace to measure";
     return false;
   }
@@ -791,27 +794,26 @@ bool App::measure(Measure& m, const Graph& graph, int stage, bool with_error, in
     return false;
   }
   glm::vec3 V = view_vector();
-  Image hits;
-  if (!tracer.run(n, V, &hits, &err)) {
-    m.error = err;
-    return false;
+  if (!with_error) {
+    Image hits;
+    if (!tracer.run(n, V, &hits, &err)) {
+      m.error = err;
+      return false;
+    }
+    double fetches = 0;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) fetches += hits.at(i, j, 3);
+    m.fetches = fetches / (double(n) * n);
+    m.ok = true;
+    return true;
   }
-  double fetches = 0;
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) fetches += hits.at(i, j, 3);
-  m.fetches = fetches / (double(n) * n);
-  m.ok = true;
-  if (!with_error) return true;
-  const Link* hl = g.link_into({stage, "field"});
-  const Node* hn = hl ? g.find(hl->from.node) : nullptr;
-  const Link* tl = hn ? g.link_into({hn->id, "map"}) : nullptr;
-  const Node* tn = tl ? g.find(tl->from.node) : nullptr;
-  const Value* file = tn ? g.param(*tn, "file") : nullptr;
-  if (!file) {
+  int hn = -1;
+  std::string file;
+  if (!bench::height_of_stage(g, stage, &hn, &file)) {
     m.error = "the stage's height field has no texture to compare against";
     return false;
   }
-  fs::path path = g.resolve(file->str);
+  fs::path path = g.resolve(file);
   auto it = height_images_.find(path.string());
   if (it == height_images_.end()) {
     auto img = load_image(path, &err);
@@ -821,18 +823,21 @@ bool App::measure(Measure& m, const Graph& graph, int stage, bool with_error, in
     }
     it = height_images_.emplace(path.string(), std::move(*img)).first;
   }
-  HeightSampler hs = HeightSampler::from_graph(g, hn->id, &it->second);
+  HeightSampler hs = HeightSampler::from_graph(g, hn, &it->second);
   double depth = g.param(*node, "depth") ? g.param(*node, "depth")->num[0] : 0.05;
-  std::vector<ExactHit> exact = exact_grid(hs, n, glm::dvec3(V), depth);
-  m.metrics = bench::compare(hits, exact, hs, glm::dvec3(V), depth);
+  bench::Measurement mm;
+  if (!bench::measure(tracer, hs, n, glm::dvec3(V), depth, &mm, &err)) {
+    m.error = err;
+    return false;
+  }
+  m.metrics = mm.metrics;
+  m.fetches = mm.metrics.fetches;
+  m.ok = true;
   Image heat(n, n, 3);
-  glm::dvec2 size(it->second.width, it->second.height);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
-      glm::dvec2 uv(hits.at(i, j, 0), hits.at(i, j, 1));
-      double e = glm::length((uv - exact[size_t(j) * n + i].uv) * size);
-      if (!std::isfinite(e)) e = 1e3;
-      heat_color(e, &heat.at(i, j, 0));
+      double e = mm.error[size_t(j) * n + i];
+      heat_color(std::isfinite(e) ? e : 1e3, &heat.at(i, j, 0));
     }
   m.heat = gl::upload_texture(heat, "clamp");
   glTextureParameteri(m.heat.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
@@ -946,7 +951,7 @@ void App::draw_preview() {
     ImGui::SetNextItemWidth(110);
     if (ImGui::BeginCombo("##methodb", method_b_.c_str())) {
       for (const auto& t : Registry::instance().types())
-        if ((t->category == "parallax" || t->category == "displacement") && ImGui::Selectable(t->id.c_str(), t->id == method_b_))
+        if (t->displaces() && ImGui::Selectable(t->id.c_str(), t->id == method_b_))
           method_b_ = t->id;
       ImGui::EndCombo();
     }

@@ -147,6 +147,36 @@ EOF
 run --script "$work/compare.txt" >"$work/compare.log" 2>&1 || { cat "$work/compare.log"; fail "compare mode failed"; }
 grep "compare:" "$work/compare.log" | sed 's/^/  /'
 
+echo "== a user stage dropped into a watched stage folder: palette, render, trace and compare against the exact"
+mkdir -p "$work/user-stages"
+cat >"$work/userstage.txt" <<EOF
+select 6
+wait 5
+expect_clean
+capture before
+copy $src/examples/stages/interval.glsl $work/user-stages/interval.glsl
+wait_stage interval
+expect_palette interval
+palette interval
+wait 2
+set_type 6 interval
+wait 5
+expect_clean
+capture after
+expect_differ before after
+compare pom
+wait 3
+wait_ms 1200
+expect_compare
+screenshot $work/userstage.png
+remove $work/user-stages/interval.glsl
+wait_stage interval absent
+wait 3
+quit
+EOF
+run "$mat" --stages "$work/user-stages" --script "$work/userstage.txt" >"$work/userstage.log" 2>&1 || { cat "$work/userstage.log"; fail "the user stage did not work in the editor"; }
+grep -E "stage folders changed|palette has|compare:" "$work/userstage.log" | sed 's/^/  /'
+
 echo "== killed mid-edit: the next start offers the autosaved graph"
 cat >"$work/edit.txt" <<'EOF'
 set 6 depth 0.09

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/graph.hpp"
+#include "core/registry.hpp"
 
 namespace relief::test {
 
@@ -40,13 +41,24 @@ struct Builder {
 
 // The stage families a material can combine: a parallax stage id ("" for none) and a normal stage.
 enum class Normals { None, NormalMap, FromHeight, BumpScreen, BumpDifferences };
-inline const std::vector<std::string> kParallaxStages = {
-    "parallax", "parallax_offset_limited", "parallax_slope", "parallax_iterative", "linear", "binary", "secant", "relief", "pom",
-    "pyramidal", "sphere", "cone", "relaxed_cone"};
+// Every built-in parallax stage, from the registry (the stage files of shaders/stages/).
+inline std::vector<std::string> parallax_stages() {
+  std::vector<std::string> ids;
+  for (const NodeType* t : Registry::instance().of_family(Family::Parallax))
+    if (!t->user) ids.push_back(t->id);
+  return ids;
+}
+inline const std::vector<std::string> kParallaxStages = parallax_stages();
 // Stages whose C++ twin (runtime/core/reference.cpp) mirrors them step for step; the others are checked
 // against the exact intersection directly.
 inline bool has_cpu_twin(const std::string& stage) {
-  return stage != "pyramidal" && stage != "sphere" && stage != "cone" && stage != "relaxed_cone";
+  const NodeType* t = Registry::instance().find(stage);
+  return t && t->cpu_reference;
+}
+// Stages that trace a baked structure (their stage file's @bake).
+inline bool is_baked(const std::string& stage) {
+  const NodeType* t = Registry::instance().find(stage);
+  return t && !t->bake.empty();
 }
 
 // texture -> height -> [parallax] -> [normal stage] -> shade -> output, with a colour map at the hit uv.

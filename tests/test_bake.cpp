@@ -191,8 +191,7 @@ TEST(Bake, OnlyMaterialsThatNeedABakeAskForOne) {
     ASSERT_TRUE(g.shader) << e.path();
     size_t baked = 0;
     for (int id : g.shader->nodes) {
-      const std::string& t = r.graph->find(id)->type;
-      baked += t == "pyramidal" || t == "sphere" || t == "cone" || t == "relaxed_cone";
+      baked += test::is_baked(r.graph->find(id)->type);
     }
     EXPECT_EQ(g.shader->bakes.size(), baked) << e.path();
   }

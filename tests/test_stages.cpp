@@ -1,5 +1,5 @@
 // Every parallax stage on the GPU (trace mode: the generated GLSL a material uses) against the CPU
-// reference of the same formula, and at the numerical extremes of METHODS.md: always finite, always done.
+// reference of the same formula, and at the numerical extremes (docs/CONVENTIONS.md): always finite, always done.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -290,7 +290,8 @@ TEST_F(Stages, PrecomputedStagesMatchTheExactIntersection) {
     auto img = load_image(test::texture(map), &err);
     ASSERT_TRUE(img) << err;
     if (test::light_run() && std::string(map) != "stones_height.png" && std::string(map) != "npot_height.png") continue;
-    for (const char* stage : {"pyramidal", "sphere", "cone", "relaxed_cone"})
+    for (const auto& stage : test::kParallaxStages)
+    if (test::is_baked(stage))
     for (const char* wrap : {"repeat", "clamp", "mirror"}) {
       StageGraph sg = stage_graph(stage, test::texture(map), {{"depth", Value::f(0.05)}}, wrap);
       gl::Tracer tracer(load);

@@ -41,38 +41,15 @@ Options quick_options() {
   return o;
 }
 
+// Every parallax stage of the registry, with the settings its stage file's `@bench` lines declare (its defaults
+// when it declares none): built-in and user stages alike.
 std::vector<Setting> default_settings(bool quick) {
-  auto steps = [](const char* m, int lo, int hi) {
-    return Setting{m, {{"min_steps", Value::i(lo)}, {"max_steps", Value::i(hi)}}};
-  };
-  std::vector<Setting> s = {{"parallax", {}}, {"parallax_offset_limited", {}}, {"parallax_slope", {}}};
-  if (quick) {
-    s.push_back({"parallax_iterative", {{"iterations", Value::i(4)}}});
-    for (const char* m : {"linear", "pom"}) {
-      s.push_back(steps(m, 8, 32));
-      s.push_back(steps(m, 32, 128));
-    }
-    s.push_back({"relief", {{"min_steps", Value::i(8)}, {"max_steps", Value::i(32)}, {"refine_steps", Value::i(6)}}});
-    s.push_back({"binary", {{"refine_steps", Value::i(8)}}});
-    s.push_back({"secant", {{"refine_steps", Value::i(5)}}});
-    s.push_back({"pyramidal", {}});
-    s.push_back({"sphere", {}});
-    s.push_back({"cone", {}});
-    s.push_back({"relaxed_cone", {}});
-    return s;
+  std::vector<Setting> s;
+  for (const NodeType* t : Registry::instance().of_family(Family::Parallax)) {
+    if (t->bench.empty()) s.push_back({t->id, {}});
+    for (const auto& b : t->bench)
+      if (quick ? b.quick : b.full) s.push_back({t->id, b.params});
   }
-  for (int k : {2, 4, 8}) s.push_back({"parallax_iterative", {{"iterations", Value::i(k)}}});
-  for (const char* m : {"linear", "pom"})
-    for (auto [lo, hi] : {std::pair{4, 8}, {8, 32}, {16, 64}, {32, 128}}) s.push_back(steps(m, lo, hi));
-  for (auto [lo, hi] : {std::pair{8, 32}, {16, 64}})
-    s.push_back({"relief", {{"min_steps", Value::i(lo)}, {"max_steps", Value::i(hi)}, {"refine_steps", Value::i(6)}}});
-  for (int k : {8, 16}) s.push_back({"binary", {{"refine_steps", Value::i(k)}}});
-  for (int k : {5, 10}) s.push_back({"secant", {{"refine_steps", Value::i(k)}}});
-  s.push_back({"pyramidal", {}});
-  for (int k : {16, 64}) s.push_back({"sphere", {{"slices", Value::i(k)}}});
-  s.push_back({"cone", {}});
-  s.push_back({"relaxed_cone", {}});
-  s.push_back({"relaxed_cone", {{"refine", Value::e("binary")}, {"refine_steps", Value::i(6)}}});
   return s;
 }
 
@@ -205,6 +182,34 @@ Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const Heig
   return m;
 }
 
+bool measure(gl::Tracer& tracer, const HeightSampler& h, int n, glm::dvec3 V, double depth, Measurement* m,
+             std::string* error, const std::vector<ExactHit>* exact) {
+  if (!tracer.run(n, glm::vec3(V), &m->hits, error)) return false;
+  m->exact = exact ? *exact : exact_grid(h, n, V, depth);
+  m->metrics = compare(m->hits, m->exact, h, V, depth);
+  m->error.assign(size_t(n) * n, 0.0);
+  glm::dvec2 size(h.image->width, h.image->height);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      glm::dvec2 uv(m->hits.at(i, j, 0), m->hits.at(i, j, 1));
+      double e = glm::length((uv - m->exact[size_t(j) * n + i].uv) * size);
+      m->error[size_t(j) * n + i] = std::isfinite(e) ? e : INFINITY;
+    }
+  return true;
+}
+
+bool height_of_stage(const Graph& g, int stage, int* height_node, std::string* texture_file) {
+  const Link* hl = g.link_into({stage, "field"});
+  const Node* hn = hl ? g.find(hl->from.node) : nullptr;
+  const Link* tl = hn ? g.link_into({hn->id, "map"}) : nullptr;
+  const Node* tn = tl ? g.find(tl->from.node) : nullptr;
+  const Value* file = tn ? g.param(*tn, "file") : nullptr;
+  if (!file) return false;
+  *height_node = hn->id;
+  *texture_file = file->str;
+  return true;
+}
+
 bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vector<Setting>& settings,
          std::vector<Case>* out, std::string* error, const std::function<void(const std::string&)>& progress) {
   auto loader = [&](const fs::path& p, std::string* err) -> std::optional<Image> {
@@ -239,13 +244,13 @@ bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vect
       if (!tracer.set_stage(g, kStageNode, file, error, false)) return false;
       for (double a : opt.angles) {
         glm::dvec3 V = view_vector(a, opt.azimuth);
-        Image hits;
-        if (!tracer.run(opt.grid, glm::vec3(V), &hits, error)) return false;
+        Measurement mm;
+        if (!measure(tracer, h, opt.grid, V, opt.depth, &mm, error, &exact[a])) return false;
         Case c;
         c.setting = s;
         c.map = map.name;
         c.angle = a;
-        c.metrics = compare(hits, exact[a], h, V, opt.depth);
+        c.metrics = mm.metrics;
         if (!renderer.time_frames(frame_options(opt, plane, V), opt.warmup, opt.frames, opt.software, &c.ms, error))
           return false;
         c.floor_ms = floor_ms[a];

@@ -12,6 +12,10 @@
 #include "core/image.hpp"
 #include "core/types.hpp"
 
+namespace relief::gl {
+class Tracer;
+}
+
 namespace relief::bench {
 
 struct Metrics {
@@ -24,6 +28,21 @@ struct Metrics {
 
 // gpu: N x N x 4 (u, v, d, fetches) from the Tracer; exact: exact_grid for the same rays.
 Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const HeightSampler& h, glm::dvec3 V, double depth);
+
+// The one measurement pipeline (the editor's compare mode, `relief trace`, the bench): trace the stage the
+// tracer holds for n x n entry points, trace the exact answer for the same rays (or take `exact` when the
+// caller already has it), compare, and keep the per-ray error for heat images.
+struct Measurement {
+  Image hits;                    // n x n x 4: u, v, d, fetches
+  std::vector<ExactHit> exact;   // the ground truth for the same rays
+  Metrics metrics;
+  std::vector<double> error;     // per ray (row-major, j * n + i), texels; +inf where the result is not finite
+};
+bool measure(gl::Tracer& tracer, const HeightSampler& h, int n, glm::dvec3 V, double depth, Measurement* out,
+             std::string* error, const std::vector<ExactHit>* exact = nullptr);
+// A stage's height field as the ground truth reads it: the height node feeding `stage` (its parameters and its
+// texture's wrap) over `image`; false when the stage's field does not come from a height node with a texture.
+bool height_of_stage(const Graph& g, int stage, int* height_node, std::string* texture_file);
 
 struct Setting {
   std::string method;

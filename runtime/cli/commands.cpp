@@ -105,7 +105,7 @@ int load_graph(const std::optional<std::string>& path, Graph* g, std::string* la
 // Replaces the material's parallax (or displacement) stage with another such stage type (--method).
 bool override_method(Graph& g, const std::string& id, std::string* error) {
   const Registry& reg = Registry::instance();
-  auto swappable = [](const NodeType* t) { return t && (t->category == "parallax" || t->category == "displacement"); };
+  auto swappable = [](const NodeType* t) { return t && t->displaces(); };
   const NodeType* t = reg.find(id);
   if (!swappable(t)) {
     std::string list;
@@ -420,12 +420,15 @@ int cmd_methods(const std::vector<std::string>& argv) {
   if (!parse_args(argv, {}, &a, &err)) return kUsage;
   if (a.has("-h") || a.has("--help")) {
     std::puts("Usage: relief methods\n\nLists every node type from the registry: ports, parameters (kind, default, "
-              "range, live or structural), cost model and known failure mode.");
+              "range, live or structural), cost model and known failure mode; for stages declared in a file, the "
+              "file (user stages from --stages DIR are marked `user stage`).");
     return kOk;
   }
   if (!known_flags(a, {}, "methods")) return kUsage;
   for (const auto& t : Registry::instance().types()) {
-    std::printf("%s  [%s]  %s\n  %s\n", t->id.c_str(), t->category.c_str(), t->title.c_str(), t->doc.c_str());
+    std::printf("%s  [%s]  %s\n  %s\n", t->id.c_str(), std::string(to_string(t->family)).c_str(), t->title.c_str(),
+                t->doc.c_str());
+    if (!t->source.empty()) std::printf("  %s: %s\n", t->user ? "user stage" : "stage file", t->source.c_str());
     for (const auto& p : t->inputs)
       std::printf("  in  %-10s %-11s %s%s\n", p.name.c_str(), std::string(to_string(p.type)).c_str(),
                   p.required ? "(required) " : "", p.doc.c_str());

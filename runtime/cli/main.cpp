@@ -1,18 +1,22 @@
 // relief: the command-line front end. Each subcommand lives in commands.cpp; this file only dispatches.
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <vector>
 
 #include "cli/cli.hpp"
 #include "core/material_io.hpp"
 #include "core/paths.hpp"
+#include "core/registry.hpp"
+#include "core/validate.hpp"
 
 namespace {
 
 const char* kHelp = R"(relief - per-pixel displacement materials: generate, validate, export and render.
 
-Usage: relief [--shaders DIR] [--assets DIR] COMMAND [ARGS...]
+Usage: relief [--shaders DIR] [--assets DIR] [--stages DIR] COMMAND [ARGS...]
 
 Commands:
   render [MATERIAL] -o OUT.png   render a material headlessly (the embedded default when none is given)
@@ -29,6 +33,8 @@ Global options:
   --shaders DIR   use this copy of shaders/ (default: found beside the executable or the source tree;
                   also RELIEF_SHADERS)
   --assets DIR    use this copy of assets/ (also RELIEF_ASSETS)
+  --stages DIR    a folder of user stage files (*.glsl with a `// @stage` header, docs/STAGES.md); repeatable.
+                  A `stages/` folder beside a material is searched too. Also RELIEF_STAGES (':'-separated)
   --trust-paths   let materials read textures outside their own folder (absolute paths, '..'); without
                   it such paths are refused (exit 1), Relief's own assets folder excepted
   -h, --help      this text; `relief COMMAND --help` documents each command
@@ -47,23 +53,42 @@ Exit codes:
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   // Global options may come before or after the command.
+  std::vector<std::filesystem::path> stage_dirs;
+  if (const char* e = std::getenv("RELIEF_STAGES"); e && *e) {
+    std::string list = e;
+    for (size_t a = 0, b; a <= list.size(); a = b + 1) {
+      b = list.find(':', a);
+      if (b == std::string::npos) b = list.size();
+      if (b > a) stage_dirs.push_back(list.substr(a, b - a));
+    }
+  }
  for (size_t i = 0; i < args.size();) {
     if (args[i] == "--trust-paths") {
       relief::set_trust_texture_paths(true);
       args.erase(args.begin() + i);
       continue;
     }
-    if ((args[i] == "--shaders" || args[i] == "--assets") && i + 1 < args.size()) {
+    if ((args[i] == "--shaders" || args[i] == "--assets" || args[i] == "--stages") && i + 1 < args.size()) {
       if (args[i] == "--shaders") relief::set_shader_dir(args[i + 1]);
+      else if (args[i] == "--stages") stage_dirs.push_back(args[i + 1]);
       else relief::set_asset_dir(args[i + 1]);
       args.erase(args.begin() + i, args.begin() + i + 2);
-    } else if (args[i] == "--shaders" || args[i] == "--assets") {
+    } else if (args[i] == "--shaders" || args[i] == "--assets" || args[i] == "--stages") {
       std::fprintf(stderr, "relief: %s needs a folder\n", args[i].c_str());
       return relief::cli::kUsage;
     } else {
       ++i;
     }
   }
+  for (const auto& d : stage_dirs) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(d, ec)) {
+      std::fprintf(stderr, "relief: --stages %s: not a folder\n", d.c_str());
+      return relief::cli::kUsage;
+    }
+  }
+  // The registry with the user's stage folders; a stage file with a problem is reported and left out.
+  for (const auto& d : relief::Registry::reload(stage_dirs)) std::fprintf(stderr, "%s\n", relief::format(d).c_str());
   if (args.empty() || args[0] == "-h" || args[0] == "--help" || args[0] == "help") {
     std::fputs(kHelp, args.empty() ? stderr : stdout);
     return args.empty() ? relief::cli::kUsage : relief::cli::kOk;

@@ -93,10 +93,9 @@ int cmd_trace(const std::vector<std::string>& argv) {
   bool exact = *method == "exact";
   if (!exact) {
     const NodeType* t = reg.find(*method);
-    if (!t || t->category != "parallax") {
+    if (!t || t->family != Family::Parallax) {
       std::string list;
-      for (const auto& nt : reg.types())
-        if (nt->category == "parallax") list += " " + nt->id;
+      for (const NodeType* nt : reg.of_family(Family::Parallax)) list += " " + nt->id;
       std::fprintf(stderr, "relief trace: --method %s: expected exact or one of:%s\n", method->c_str(), list.c_str());
       return kUsage;
     }
@@ -139,15 +138,15 @@ int cmd_trace(const std::vector<std::string>& argv) {
   double t = angle * M_PI / 180, p = azimuth * M_PI / 180;
   glm::dvec3 V(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t));
   HeightSampler hs = HeightSampler::from_graph(g, 2, &*img);
-  auto t0 = std::chrono::steady_clock::now();
-  std::vector<ExactHit> truth = exact_grid(hs, n, V, depth);
-  double exact_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   Image result(n, n, 8);
   auto put = [&](int i, int j, double u, double v, double d) {
     double vals[8] = {(i + 0.5) / n, (j + 0.5) / n, V.x, V.y, V.z, u, v, d};
     for (int c = 0; c < 8; ++c) result.at(i, j, c) = float(vals[c]);
   };
   if (exact) {
+    auto t0 = std::chrono::steady_clock::now();
+    std::vector<ExactHit> truth = exact_grid(hs, n, V, depth);
+    double exact_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
         const ExactHit& h = truth[size_t(j) * n + i];
@@ -165,14 +164,15 @@ int cmd_trace(const std::vector<std::string>& argv) {
       std::fprintf(stderr, "%s\n", err.c_str());
       return kShaderError;
     }
-    Image hits;
-    if (!tracer.run(n, glm::vec3(V), &hits, &err)) {
+    bench::Measurement mm;
+    if (!bench::measure(tracer, hs, n, V, depth, &mm, &err)) {
       std::fprintf(stderr, "relief trace: %s\n", err.c_str());
       return kShaderError;
     }
+    const Image& hits = mm.hits;
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) put(i, j, hits.at(i, j, 0), hits.at(i, j, 1), hits.at(i, j, 2));
-    bench::Metrics m = bench::compare(hits, truth, hs, V, depth);
+    const bench::Metrics& m = mm.metrics;
     std::printf("%s vs exact (%dx%d rays, view %g deg, azimuth %g deg, depth %g) on %s:\n"
                 "  hit error in texels: mean %.4f, p95 %.4f, p99 %.4f, max %.4f\n"
                 "  hidden surface %.2f%%, no hit %.2f%%, non-finite %.2f%%, %.2f height fetches per pixel\n",

@@ -9,6 +9,7 @@
 #include <unordered_set>
 
 #include "core/paths.hpp"
+#include "core/stage_decl.hpp"
 #include "core/validate.hpp"
 
 namespace relief {
@@ -125,7 +126,7 @@ class Generator {
     if (trace()) {
       const Node* tn = g_.find(opt_.trace_node);
       const NodeType* tt = tn ? reg.find(tn->type) : nullptr;
-      if (!tt || tt->category != "parallax") {
+      if (!tt || tt->family != Family::Parallax) {
         Diagnostic d;
         d.code = "codegen";
         d.file = file_;
@@ -313,6 +314,7 @@ class Generator {
     for (const auto& [k, v] : renames) {
       bool found = false;
       for (const auto& l : lines) {
+        if (is_header_line(l)) continue;  // a stage file's declaration is not code
         for (size_t pos = l.find(k); pos != std::string::npos && !found; pos = l.find(k, pos + 1)) {
           auto ident = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
           bool before = pos > 0 && ident(l[pos - 1]), after = pos + k.size() < l.size() && ident(l[pos + k.size()]);
@@ -325,7 +327,8 @@ class Generator {
     out.line("// node " + std::to_string(n.id) + ": " + n.type + " (" + rel + ")", o);
     for (const auto& [k, v] : used) out.line("#define " + k + " " + v, o);
     int no = 0;
-    for (const auto& l : lines) out.line(l, {n.id, rel, ++no});
+    for (const auto& l : lines)
+      if (++no, !is_header_line(l)) out.line(l, {n.id, rel, no});
     for (const auto& [k, v] : used) out.line("#undef " + k, o);
   }
 
@@ -472,7 +475,8 @@ class Generator {
     std::vector<std::string> lines;
     if (load_file("common/math.glsl", *h, &lines)) {
       int no = 0;
-      for (const auto& l : lines) w.line(l, {-1, "common/math.glsl", ++no});
+      for (const auto& l : lines)
+        if (++no, !is_header_line(l)) w.line(l, {-1, "common/math.glsl", no});
     }
     // The height node's files as the fragment shader got them (read once: both stages see the same text).
     for (const auto& inc : it->second) write_instance(w, inc.rel, inc.lines, inc.renames, *h);
@@ -560,7 +564,8 @@ class Generator {
       if (!load_file(rel, owner, &lines)) continue;
       int no = 0;
       // A shared file's lines belong to the node that asked for it first (-1: the generator's own helpers).
-      for (const auto& l : lines) w.line(l, {id, rel, ++no});
+      for (const auto& l : lines)
+        if (++no, !is_header_line(l)) w.line(l, {id, rel, no});
     }
     w.append(globals_);
     w.line("void main() {");

@@ -14,12 +14,13 @@ struct Diagnostic {
   std::string node_type;
   std::string port;
   std::string field;      // JSON field or parameter name
+  int line = 0;           // line in `file` (stage files), 0 when not tied to a line
   std::string message;
 };
 
 using Diagnostics = std::vector<Diagnostic>;
 
-// "file: node N (type) port P: message" — the part for an absent node/port/field is left out.
+// "file[:line]: node N (type) port P: message" — the part for an absent node/port/field is left out.
 std::string format(const Diagnostic& d);
 bool has_errors(const Diagnostics& ds);
 

@@ -1,4 +1,4 @@
-// The exact intersection of a view ray with the bilinear height field (METHODS.md "Ground truth"):
+// The exact intersection of a view ray with the bilinear height field (docs/CONVENTIONS.md, "Ground truth"):
 // a 2D DDA over the bilinear patches between texel centres, solving the quadratic of each patch for its
 // first root. Double precision; multi-threaded over a grid of entry points.
 #pragma once

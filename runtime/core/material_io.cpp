@@ -339,7 +339,13 @@ LoadResult load_material(const std::filesystem::path& path) {
   std::filesystem::path base = path.parent_path();
   if (base.empty()) base = ".";
   base = std::filesystem::absolute(base).lexically_normal();
+  // User stages in a `stages/` folder beside the material join the registry before the graph is read.
+  Diagnostics stage_problems = Registry::use_stages_beside(path);
   LoadResult r = parse_material(text, path.string(), base);
+  for (auto& d : stage_problems) {
+    d.severity = Diagnostic::Severity::Warning;  // the material may not use the broken stage
+    r.diagnostics.insert(r.diagnostics.begin(), d);
+  }
   if (r.graph && !g_trust_paths) r.graph->texture_root = base;
   return r;
 }

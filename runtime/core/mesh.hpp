@@ -1,4 +1,4 @@
-// Meshes with position, normal, UV and tangent frame (tangent xyz + handedness sign in w), METHODS.md
+// Meshes with position, normal, UV and tangent frame (tangent xyz + handedness sign in w), docs/CONVENTIONS.md
 // conventions: T = ds/du, B = ds/dv, B = w * (N x T). Pure math: no GL.
 #pragma once
 #include <cstdint>

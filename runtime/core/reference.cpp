@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "core/registry.hpp"
 
@@ -75,22 +76,35 @@ HeightSampler HeightSampler::from_graph(const Graph& g, int height_node, const I
   return s;
 }
 
-CpuHit cpu_stage(const Graph& g, int stage, const HeightSampler& H, glm::vec2 uv0, glm::vec3 V) {
-  const Node* n = g.find(stage);
-  auto P = [&](const char* name) { return g.param(*n, name)->num[0]; };
-  const std::string& type = n->type;
-  H.fetches = 0;
-  float depth = float(P("depth")), reference = float(P("reference_plane"));
-  float vz = std::max(V.z, kMinVz);
-  glm::vec2 delta = depth * glm::vec2(V) / vz;
-  glm::vec2 start = uv0 + (1.0f - reference) * delta;
-  auto f = [&](float d) { return d - (1.0f - H(start - d * delta)); };
-  auto steps = [&] {
+namespace {
+
+// One stage's frame on the CPU, as trace.glsl sets it up, and the steps the stage files share.
+struct Ray {
+  const Graph& g;
+  const Node& n;
+  const HeightSampler& H;
+  glm::vec2 uv0;
+  glm::vec3 V;
+  float depth = 0, reference = 1, vz = 1;
+  glm::vec2 delta{0.0f}, start{0.0f};
+
+  Ray(const Graph& graph, const Node& node, const HeightSampler& h, glm::vec2 uv, glm::vec3 v)
+      : g(graph), n(node), H(h), uv0(uv), V(v) {
+    depth = float(P("depth"));
+    reference = float(P("reference_plane"));
+    vz = std::max(V.z, kMinVz);
+    delta = depth * glm::vec2(V) / vz;
+    start = uv0 + (1.0f - reference) * delta;
+  }
+  double P(const char* name) const { return g.param(n, name)->num[0]; }
+  float f(float d) const { return d - (1.0f - H(start - d * delta)); }
+  // linear.glsl's relief_step_count.
+  int steps() const {
     int lo = std::clamp(int(P("min_steps")), 1, kStepCap), hi = std::clamp(int(P("max_steps")), lo, kStepCap);
     return int(mixf(float(hi), float(lo), std::clamp(V.z, 0.0f, 1.0f)) + 0.5f);
-  };
+  }
   // linear.glsl's relief_linear_search.
-  auto linear_search = [&](int count, float& da, float& fa, float& db, float& fb) {
+  void linear_search(int count, float& da, float& fa, float& db, float& fb) const {
     da = 0.0f;
     fa = -(1.0f - H(start));
     db = 0.0f;
@@ -110,9 +124,9 @@ CpuHit cpu_stage(const Graph& g, int stage, const HeightSampler& H, glm::vec2 uv
       da = d;
       fa = fd;
     }
-  };
+  }
   // parallax_slope.glsl's relief_slope_step with the normal from the height field.
-  auto slope_step = [&](float t) {
+  float slope_step(float t) const {
     glm::vec2 uv = uv0 - t * glm::vec2(V);
     float z = (H(uv) - reference) * depth;
     glm::vec2 e = H.texel_size();
@@ -122,9 +136,9 @@ CpuHit cpu_stage(const Graph& g, int stage, const HeightSampler& H, glm::vec2 uv
     N = glm::normalize(N);
     float t_new = glm::dot(N, glm::vec3(uv0 - uv, -z)) / std::max(glm::dot(N, V), kMinVz);
     return std::clamp(t_new, -(1.0f - reference) * depth / vz, reference * depth / vz);
-  };
+  }
   // binary.glsl's relief_bisect.
-  auto bisect = [&](float lo, float hi, int m) {
+  float bisect(float lo, float hi, int m) const {
     m = std::clamp(m, 0, 32);
     for (int i = 0; i < m; ++i) {
       float mid = 0.5f * (lo + hi);
@@ -132,71 +146,111 @@ CpuHit cpu_stage(const Graph& g, int stage, const HeightSampler& H, glm::vec2 uv
       else lo = mid;
     }
     return hi;
-  };
-  auto from_t = [&](float t) {
+  }
+  CpuHit from_t(float t) const {
     CpuHit hit;
     hit.d = depth > 0.0f ? std::clamp((1.0f - reference) + t * vz / depth, 0.0f, 1.0f) : 0.0f;
     hit.uv = uv0 - t * glm::vec2(V);
     return hit;
-  };
-  CpuHit hit;
-  if (type == "parallax") {
-    hit.d = 1.0f - H(uv0);
-    hit.uv = start - hit.d * delta;
-  } else if (type == "parallax_offset_limited") {
-    float h = H(uv0);
-    hit.d = 1.0f - h;
-    hit.uv = uv0 + (h - reference) * depth * glm::vec2(V);
-  } else if (type == "parallax_slope") {
-    hit = from_t(slope_step(0.0f));
-  } else if (type == "parallax_iterative") {
-    int k = std::clamp(int(P("iterations")), 1, kStepCap);
-    float t = 0.0f;
-    for (int i = 0; i < k; ++i) t = slope_step(t);
-    hit = from_t(t);
-  } else if (type == "linear" || type == "pom" || type == "relief") {
-    float da, fa, db, fb;
-    linear_search(steps(), da, fa, db, fb);
-    hit.d = db;
-    if (type == "pom") {
-      float denom = fb - fa;
-      float s = denom > 1e-7f ? -fa / denom : 1.0f;
-      hit.d = db > da ? mixf(da, db, std::clamp(s, 0.0f, 1.0f)) : db;
-    } else if (type == "relief" && fb >= 0.0f && db > da) {
-      hit.d = bisect(da, db, int(P("refine_steps")));
-    }
-    hit.uv = start - hit.d * delta;
-  } else if (type == "binary") {
-    hit.d = H(start) >= 1.0f ? 0.0f : bisect(0.0f, 1.0f, std::max(int(P("refine_steps")), 1));
-    hit.uv = start - hit.d * delta;
-  } else if (type == "secant") {
-    float f0 = -(1.0f - H(start)), f1 = H(start - delta);
-    float a = 0.0f, fa = f0, b = 1.0f, fb = f1;
-    if (f0 >= 0.0f) {
-      b = 0.0f;
-    } else {
-      int m = std::clamp(int(P("refine_steps")), 1, 32);
-      float tol = float(P("tolerance")), d = b;
-      for (int i = 0; i < m; ++i) {
-        float denom = fb - fa;
-        float x = denom > 1e-7f ? a - fa * (b - a) / denom : 0.5f * (a + b);
-        x = std::clamp(x, a, b);
-        float fx = f(x);
-        float moved = std::fabs(x - d);
-        d = x;
-        if (fx >= 0.0f) {
-          b = x;
-          fb = fx;
-        } else {
-          a = x;
-          fa = fx;
-        }
-        if (moved <= tol) break;
-      }
-    }
-    hit.d = b;
-    hit.uv = start - hit.d * delta;
   }
+  CpuHit at_d(float d) const {
+    CpuHit hit;
+    hit.d = d;
+    hit.uv = start - d * delta;
+    return hit;
+  }
+};
+
+using Reference = CpuHit (*)(const Ray&);
+
+// The stages with a CPU twin, keyed by the id their stage file declares.
+const std::map<std::string, Reference>& references() {
+  static const std::map<std::string, Reference> k = {
+      {"parallax", [](const Ray& r) { return r.at_d(1.0f - r.H(r.uv0)); }},
+      {"parallax_offset_limited",
+       [](const Ray& r) {
+         float h = r.H(r.uv0);
+         CpuHit hit;
+         hit.d = 1.0f - h;
+         hit.uv = r.uv0 + (h - r.reference) * r.depth * glm::vec2(r.V);
+         return hit;
+       }},
+      {"parallax_slope", [](const Ray& r) { return r.from_t(r.slope_step(0.0f)); }},
+      {"parallax_iterative",
+       [](const Ray& r) {
+         int k = std::clamp(int(r.P("iterations")), 1, kStepCap);
+         float t = 0.0f;
+         for (int i = 0; i < k; ++i) t = r.slope_step(t);
+         return r.from_t(t);
+       }},
+      {"linear",
+       [](const Ray& r) {
+         float da, fa, db, fb;
+         r.linear_search(r.steps(), da, fa, db, fb);
+         return r.at_d(db);
+       }},
+      {"pom",
+       [](const Ray& r) {
+         float da, fa, db, fb;
+         r.linear_search(r.steps(), da, fa, db, fb);
+         float denom = fb - fa;
+         float s = denom > 1e-7f ? -fa / denom : 1.0f;
+         return r.at_d(db > da ? mixf(da, db, std::clamp(s, 0.0f, 1.0f)) : db);
+       }},
+      {"relief",
+       [](const Ray& r) {
+         float da, fa, db, fb;
+         r.linear_search(r.steps(), da, fa, db, fb);
+         return r.at_d(fb >= 0.0f && db > da ? r.bisect(da, db, int(r.P("refine_steps"))) : db);
+       }},
+      {"binary",
+       [](const Ray& r) {
+         return r.at_d(r.H(r.start) >= 1.0f ? 0.0f : r.bisect(0.0f, 1.0f, std::max(int(r.P("refine_steps")), 1)));
+       }},
+      {"secant",
+       [](const Ray& r) {
+         float f0 = -(1.0f - r.H(r.start)), f1 = r.H(r.start - r.delta);
+         float a = 0.0f, fa = f0, b = 1.0f, fb = f1;
+         if (f0 >= 0.0f) {
+           b = 0.0f;
+         } else {
+           int m = std::clamp(int(r.P("refine_steps")), 1, 32);
+           float tol = float(r.P("tolerance")), d = b;
+           for (int i = 0; i < m; ++i) {
+             float denom = fb - fa;
+             float x = denom > 1e-7f ? a - fa * (b - a) / denom : 0.5f * (a + b);
+             x = std::clamp(x, a, b);
+             float fx = r.f(x);
+             float moved = std::fabs(x - d);
+             d = x;
+             if (fx >= 0.0f) {
+               b = x;
+               fb = fx;
+             } else {
+               a = x;
+               fa = fx;
+             }
+             if (moved <= tol) break;
+           }
+         }
+         return r.at_d(b);
+       }},
+  };
+  return k;
+}
+
+}  // namespace
+
+bool has_cpu_reference(const std::string& id) { return references().count(id) > 0; }
+
+CpuHit cpu_stage(const Graph& g, int stage, const HeightSampler& H, glm::vec2 uv0, glm::vec3 V) {
+  const Node* n = g.find(stage);
+  CpuHit hit;
+  if (!n) return hit;
+  auto it = references().find(n->type);
+  if (it == references().end()) return hit;
+  H.fetches = 0;
+  hit = it->second(Ray(g, *n, H, uv0, V));
   hit.fetches = H.fetches;
   return hit;
 }

@@ -41,8 +41,11 @@ struct CpuHit {
   int fetches = 0;
 };
 
+// Whether a stage id has a CPU twin here (the registry marks those stages: NodeType::cpu_reference).
+bool has_cpu_reference(const std::string& id);
+
 // Runs parallax stage node `stage` of g (normals from the height field for the slope stages) at entry uv0
-// with tangent-space view vector V.
+// with tangent-space view vector V. A stage without a CPU twin returns a default hit (check has_cpu_reference).
 CpuHit cpu_stage(const Graph& g, int stage, const HeightSampler& h, glm::vec2 uv0, glm::vec3 V);
 
 }  // namespace relief

@@ -1,8 +1,169 @@
 #include "core/registry.hpp"
 
+#include <algorithm>
+#include <mutex>
 #include <stdexcept>
 
+#include "core/paths.hpp"
+#include "core/reference.hpp"
+#include "core/stage_decl.hpp"
+
 namespace relief {
+
+namespace fs = std::filesystem;
+
+std::string_view to_string(Family f) {
+  switch (f) {
+    case Family::Source: return "source";
+    case Family::Height: return "height";
+    case Family::Parallax: return "parallax";
+    case Family::Displacement: return "displacement";
+    case Family::Normal: return "normal";
+    case Family::Shading: return "shading";
+    case Family::Output: return "output";
+  }
+  return "?";
+}
+
+std::optional<Family> family_from_string(std::string_view s) {
+  for (Family f : {Family::Source, Family::Height, Family::Parallax, Family::Displacement, Family::Normal,
+                   Family::Shading, Family::Output})
+    if (to_string(f) == s) return f;
+  return std::nullopt;
+}
+
+namespace {
+
+struct RegistryState {
+  std::mutex mutex;
+  std::vector<std::shared_ptr<const Registry>> all;  // every registry built; the last is current
+  std::vector<fs::path> user_dirs;
+  Diagnostics diagnostics;
+};
+
+RegistryState& state() {
+  static RegistryState s;
+  return s;
+}
+
+// The C++ node types, then the parallax stages of shaders/stages/ and the user folders, placed after the
+// height fetch so that each family stays together.
+std::shared_ptr<const Registry> build(const std::vector<fs::path>& user_dirs, Diagnostics* diags) {
+  auto r = std::make_shared<Registry>();
+  Registry cpp;
+  register_builtin_nodes(cpp);
+  std::vector<std::pair<StageDecl, bool>> decls;
+  for (const auto& f : stage_files_in(resource_dirs().shaders / "stages"))
+    if (auto d = load_stage_file(f, false, diags)) decls.push_back({*d, false});
+  auto by_order = [](const auto& a, const auto& b) {
+    return std::tie(a.first.order, a.first.id) < std::tie(b.first.order, b.first.id);
+  };
+  std::sort(decls.begin(), decls.end(), by_order);
+  size_t builtin_count = decls.size();
+  for (const auto& dir : user_dirs)
+    for (const auto& f : stage_files_in(dir))
+      if (auto d = load_stage_file(f, true, diags)) decls.push_back({*d, true});
+  std::sort(decls.begin() + builtin_count, decls.end(), by_order);
+  auto add_stages = [&] {
+    for (auto& [d, user] : decls) {
+      if (const NodeType* other = r->find(d.id)) {
+        Diagnostic e;
+        e.code = "stage-file";
+        e.file = d.file.string();
+        e.message = "stage id " + d.id + " is taken already (by " +
+                    (other->source.empty() ? std::string("a built-in node type") : other->source.string()) + "): left out";
+        diags->push_back(e);
+        continue;
+      }
+      NodeType t = node_type_from(d, user);
+      t.cpu_reference = !user && has_cpu_reference(t.id);
+      r->add(std::move(t));
+    }
+  };
+  bool placed = false;
+  const auto& types = cpp.types();
+  for (size_t i = 0; i < types.size(); ++i) {
+    NodeType t = *types[i];
+    bool last_height = t.family == Family::Height && (i + 1 == types.size() || types[i + 1]->family != Family::Height);
+    if (r->find(t.id)) continue;
+    r->add(std::move(t));
+    if (last_height && !placed) {
+      add_stages();
+      placed = true;
+    }
+  }
+  if (!placed) add_stages();
+  return r;
+}
+
+}  // namespace
+
+const Registry& Registry::instance() {
+  RegistryState& s = state();
+  std::lock_guard<std::mutex> lock(s.mutex);
+  if (s.all.empty()) {
+    s.diagnostics.clear();
+    s.all.push_back(build(s.user_dirs, &s.diagnostics));
+  }
+  return *s.all.back();
+}
+
+Diagnostics Registry::reload(const std::vector<fs::path>& user_dirs) {
+  RegistryState& s = state();
+  std::lock_guard<std::mutex> lock(s.mutex);
+  s.user_dirs.clear();
+  std::error_code ec;
+  for (const auto& d : user_dirs) {
+    fs::path a = fs::weakly_canonical(fs::absolute(d, ec), ec);
+    if (std::find(s.user_dirs.begin(), s.user_dirs.end(), a) == s.user_dirs.end()) s.user_dirs.push_back(a);
+  }
+  s.diagnostics.clear();
+  s.all.push_back(build(s.user_dirs, &s.diagnostics));
+  return s.diagnostics;
+}
+
+Diagnostics Registry::reload() {
+  std::vector<fs::path> dirs = user_dirs();
+  return reload(dirs);
+}
+
+const std::vector<fs::path>& Registry::user_dirs() { return state().user_dirs; }
+
+const Diagnostics& Registry::load_diagnostics() {
+  instance();
+  return state().diagnostics;
+}
+
+Diagnostics Registry::use_stages_beside(const fs::path& material) {
+  auto dir = stages_beside(material);
+  if (!dir) return {};
+  std::vector<fs::path> dirs = user_dirs();
+  Diagnostics out;
+  if (std::find(dirs.begin(), dirs.end(), *dir) == dirs.end()) {
+    dirs.push_back(*dir);
+    reload(dirs);
+  } else {
+    instance();
+  }
+  for (const auto& d : load_diagnostics())
+    if (fs::path(d.file).parent_path() == *dir) out.push_back(d);
+  return out;
+}
+
+std::vector<const NodeType*> Registry::of_family(Family f) const {
+  std::vector<const NodeType*> out;
+  for (const auto& t : types_)
+    if (t->family == f) out.push_back(t.get());
+  return out;
+}
+
+std::optional<fs::path> stages_beside(const fs::path& material) {
+  std::error_code ec;
+  if (material.empty()) return std::nullopt;
+  fs::path dir = fs::absolute(material, ec).parent_path() / "stages";
+  if (fs::is_directory(dir, ec)) return fs::weakly_canonical(dir, ec);
+  return std::nullopt;
+}
 
 const std::vector<Builtin>& builtins() {
   static const std::vector<Builtin> kBuiltins = {
@@ -27,15 +188,6 @@ const ParamDesc* NodeType::param(const std::string& name) const {
   for (const auto& p : params)
     if (p.name == name) return &p;
   return nullptr;
-}
-
-const Registry& Registry::instance() {
-  static const Registry kRegistry = [] {
-    Registry r;
-    register_builtin_nodes(r);
-    return r;
-  }();
-  return kRegistry;
 }
 
 const NodeType* Registry::find(const std::string& id) const {

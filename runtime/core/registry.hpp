@@ -1,12 +1,19 @@
-// The node-type registry: every stage declares its ports, parameters, requirements and the GLSL it emits,
-// in one place (nodes.cpp). A node type never walks the graph; codegen hands it expressions for its inputs.
+// The node-type registry: every node type declares its ports, parameters, requirements and the GLSL it emits.
+// Parallax stages declare themselves in their own GLSL file (a header of `// @` lines, docs/STAGES.md), read by
+// stage_decl.cpp from shaders/stages/ and from user stage folders; the other built-in node types are in
+// nodes.cpp. A node type never walks the graph; codegen hands it expressions for its inputs.
 #pragma once
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include <optional>
+#include <string_view>
+
+#include "core/diagnostics.hpp"
 #include "core/types.hpp"
 
 namespace relief {
@@ -108,9 +115,23 @@ class EmitContext {
   virtual void require(unsigned needs) = 0;
 };
 
+// What a node type is for. Code asks the family (or the helpers below), never compares ids or names.
+enum class Family { Source, Height, Parallax, Displacement, Normal, Shading, Output };
+std::string_view to_string(Family f);
+std::optional<Family> family_from_string(std::string_view s);
+
+// A parameter setting the benchmark sweeps for a stage, declared by its `@bench` lines.
+struct BenchSetting {
+  std::map<std::string, Value> params;
+  bool quick = true;  // part of `relief bench --quick`
+  bool full = true;   // part of the full `relief bench`
+};
+
+struct StageDecl;  // stage_decl.hpp: what a stage file declared
+
 struct NodeType {
   std::string id;        // stable id used in materials, the CLI, docs and benchmarks
-  std::string category;  // "source", "height", "parallax", "normal", "shading", "output"
+  Family family = Family::Source;
   std::string title;
   std::string doc;
   std::vector<PortDesc> inputs;
@@ -121,6 +142,17 @@ struct NodeType {
   std::string failure_mode;  // known failure mode and the guard against it
   std::function<void(EmitContext&)> emit;
 
+  // Declared in a stage file: the file (absolute), whether it came from a user stage folder, and the rest
+  // of its declaration. Empty for the node types written in C++.
+  std::filesystem::path source;
+  bool user = false;
+  std::shared_ptr<const StageDecl> decl;
+  std::string bake;                   // the structure it traces ("maxpyramid", ...), empty for none
+  std::vector<BenchSetting> bench;    // settings the benchmark sweeps
+  bool cpu_reference = false;         // reference.cpp mirrors it on the CPU (cpu_stage)
+
+  // A stage that displaces the surface (a parallax stage or vertex displacement): what `--method` swaps.
+  bool displaces() const { return family == Family::Parallax || family == Family::Displacement; }
   const PortDesc* input(const std::string& name) const;
   const PortDesc* output(const std::string& name) const;
   const ParamDesc* param(const std::string& name) const;
@@ -128,9 +160,25 @@ struct NodeType {
 
 class Registry {
  public:
-  static const Registry& instance();  // every built-in node type, registered in nodes.cpp
+  // The current registry: the C++ node types, the stage files of shaders/stages/ and those of the user stage
+  // folders. Built on first use; reload() replaces it (earlier registries stay alive, so pointers into them
+  // held across a reload remain valid).
+  static const Registry& instance();
+  // Rebuilds the registry with these user stage folders (replacing the earlier set). Returns the problems
+  // found in stage files, each naming file and line; a stage file with an error is left out, the rest load.
+  static Diagnostics reload(const std::vector<std::filesystem::path>& user_dirs);
+  static Diagnostics reload();  // with the same folders (a stage file changed)
+  static const std::vector<std::filesystem::path>& user_dirs();
+  // Adds the `stages/` folder beside a material to the user folders (a reload when it is new). Returns the
+  // problems of that folder's stage files.
+  static Diagnostics use_stages_beside(const std::filesystem::path& material);
+  // Problems found by the last build (also the first, lazy one).
+  static const Diagnostics& load_diagnostics();
+
   const NodeType* find(const std::string& id) const;
   const std::vector<std::unique_ptr<NodeType>>& types() const { return types_; }
+  // Every stage of a family, in registry order.
+  std::vector<const NodeType*> of_family(Family f) const;
   void add(NodeType t);
 
  private:
@@ -138,5 +186,7 @@ class Registry {
 };
 
 void register_builtin_nodes(Registry& r);  // nodes.cpp
+// The stage folder next to a material (`stages/` beside it), when there is one.
+std::optional<std::filesystem::path> stages_beside(const std::filesystem::path& material);
 
 }  // namespace relief

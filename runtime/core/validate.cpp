@@ -12,6 +12,7 @@ namespace relief {
 
 std::string format(const Diagnostic& d) {
   std::string s = d.file.empty() ? "<material>" : d.file;
+  if (d.line > 0) s += ":" + std::to_string(d.line);
   s += ": ";
   if (d.severity == Diagnostic::Severity::Warning) s += "warning: ";
   if (d.node >= 0) {

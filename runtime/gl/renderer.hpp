@@ -23,7 +23,7 @@ using ImageLoader = std::function<std::optional<Image>(const std::filesystem::pa
 
 // Orbit camera around the origin. The eye sits in direction (sin t cos p, sin t sin p, cos t) for view
 // angle t from +z (the plane's normal) and azimuth p from +x toward +y: for the plane, exactly the
-// tangent-space view vector V of METHODS.md.
+// tangent-space view vector V (docs/CONVENTIONS.md).
 struct Camera {
   float view_angle_deg = 60.0f;
   float azimuth_deg = -90.0f;  // looking along +v, so textures read upright

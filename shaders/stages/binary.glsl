@@ -1,3 +1,14 @@
+// @stage binary
+// @order 60
+// @title Binary search
+// @doc Bisects d in [0, 1] for refine_steps halvings, with no linear bracket.
+// @cost refine_steps + 1 fetches
+// @failure converges to a non-first (hidden) intersection where the ray crosses the surface several times
+// @functions relief_bisect relief_binary
+// @param refine_steps int 8 1 32 -- halvings
+// @call relief_binary($start, $delta, $refine_steps, $dx, $dy, $hit_d)
+// @bench refine_steps=8
+// @bench full refine_steps=16
 // Binary search: bisect d in [0, 1] (f(0) < 0 unless the entry is on the surface; f(1) = h >= 0) for
 // `refine_steps` halvings. Cost: refine_steps + 1 fetches. Fails: with no bracketing linear search it can
 // converge to a non-first (hidden) intersection. Guard: steps clamped to [1, 32], constant loop bound.

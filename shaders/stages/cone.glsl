@@ -1,3 +1,16 @@
+// @stage cone
+// @order 110
+// @title Cone step mapping (bilinear-safe cones)
+// @doc Dummer 2006: step to the boundary of an empty cone with its apex on the surface, with cones baked against
+// @doc the bilinear surface (Ban et al. 2024); exact patch intersection near the surface.
+// @cost 4 fetches per step; bake: cone map by branch and bound over the max pyramid
+// @failure conservative cones take many small steps near the surface; stops short at max_iterations
+// @uses stages/cone_step.glsl
+// @functions relief_cone
+// @param max_iterations int 2048 16 8192 -- bound on steps per pixel
+// @bake conemap RELIEF_CONES RELIEF_CONE_WRAP
+// @call relief_cone($start, $delta, $tiling, $offset, $max_iterations, $hit_d)
+// @bench
 // Cone step mapping (Dummer 2006) with cones baked against the bilinear surface (after Ban et al. 2024,
 // who show that cones computed on the texel grid are unsafe under bilinear filtering); the cone map and the
 // shared steps are in stages/cone_step.glsl. Step: if the ray point lies inside the cone of a corner texel of

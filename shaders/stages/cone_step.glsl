@@ -1,3 +1,5 @@
+// @functions relief_cone_texel relief_cone_move relief_cone_cell_exit relief_cone_start relief_cone_corners
+// @functions relief_cone_next_cell relief_cone_walk relief_cone_advance
 #define RELIEF_CONE_ITER_CAP 8192
 
 // Shared by `cone` and `relaxed_cone`: the cone map's texels, the furthest move a ray point may make inside

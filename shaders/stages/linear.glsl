@@ -1,3 +1,17 @@
+// @stage linear
+// @order 50
+// @title Linear search (steep parallax)
+// @doc McGuire & McGuire 2005: fixed steps in d until below the surface; the first sample below is the hit.
+// @cost n + 1 fetches, n = round(mix(max_steps, min_steps, V.z))
+// @failure stair-stepping; misses features thinner than a step
+// @functions relief_step_count relief_linear_search relief_linear
+// @param min_steps int 8 1 256 -- linear steps looking straight at the surface
+// @param max_steps int 32 1 256 -- linear steps at grazing angles
+// @call relief_linear($start, $delta, $view.z, $min_steps, $max_steps, $dx, $dy, $hit_d)
+// @bench full min_steps=4 max_steps=8
+// @bench min_steps=8 max_steps=32
+// @bench full min_steps=16 max_steps=64
+// @bench min_steps=32 max_steps=128
 // Linear search / steep parallax mapping (McGuire & McGuire 2005): march d in n equal steps from the top
 // surface and return the first sample on or below it, with no refinement. n goes from max_steps (grazing)
 // to min_steps (head-on) with V.z. Cost: n + 1 fetches. Fails: stair-stepping; misses features thinner

@@ -1,3 +1,12 @@
+// @stage parallax
+// @order 10
+// @title Parallax mapping (Kaneko)
+// @doc Kaneko 2001: one height sample, uv' = uv + (h - reference) * depth * V.xy / V.z.
+// @cost 1 fetch
+// @failure 1/V.z blows up at grazing angles (texture swims); no occlusion. Guard: V.z clamped to 1e-4
+// @functions relief_parallax
+// @call relief_parallax($uv, $start, $delta, $dx, $dy, $hit_d)
+// @bench
 // Parallax mapping (Kaneko et al. 2001): one height sample at the entry point, then the uv shift of a flat
 // surface at that height: uv' = uv + (h - reference) * depth * V.xy / V.z (the lecture's uv + h * V.xy / V.z
 // with h = h * HEIGHT_SCALE + HEIGHT_BIAS, HEIGHT_SCALE = depth, HEIGHT_BIAS = -reference * depth).

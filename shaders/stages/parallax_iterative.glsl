@@ -1,3 +1,20 @@
+// @stage parallax_iterative
+// @order 40
+// @title Iterative parallax (Premecz)
+// @doc Repeats the slope step k times from the uv the last one reached.
+// @cost 2 * iterations fetches with a normal map, 5 * iterations without
+// @failure can converge to a wrong layer on steep or thin features; bounded k
+// @uses stages/parallax_slope.glsl
+// @functions relief_parallax_iterative
+// @param iterations int 4 1 32 -- slope steps
+// @input normal_map sampler2D -- tangent-space normal map (OpenGL green); unconnected: normals from the height field
+// @define RELIEF_SLOPE_FROM_MAP $connected.normal_map
+// @define RELIEF_SLOPE_MAP $in.normal_map
+// @define RELIEF_SLOPE_DEPTH $depth
+// @call relief_parallax_iterative($uv, $view, $depth, $reference_plane, $iterations, $dx, $dy, $hit_d)
+// @bench full iterations=2
+// @bench iterations=4
+// @bench full iterations=8
 // Iterative parallax mapping (Premecz 2006): repeat the slope step k times, each from the uv the previous
 // one reached. Cost: 2k fetches with a normal map, 5k without. Fails: can converge to a wrong layer on
 // steep, thin features; k is bounded by RELIEF_STEP_CAP. Needs relief_slope_step (parallax_slope.glsl).

@@ -1,3 +1,16 @@
+// @stage parallax_slope
+// @order 30
+// @title Parallax with slope (tangent plane)
+// @doc Intersects the view ray with the tangent plane at the entry point: uv' = uv + z * N.z / dot(N, V) * V.xy.
+// @cost 2 fetches with a normal map, 5 without
+// @failure dot(N, V) -> 0 at silhouettes of the relief (guard: clamped); one plane only
+// @functions relief_slope_normal relief_slope_step relief_parallax_slope
+// @input normal_map sampler2D -- tangent-space normal map (OpenGL green); unconnected: normals from the height field
+// @define RELIEF_SLOPE_FROM_MAP $connected.normal_map
+// @define RELIEF_SLOPE_MAP $in.normal_map
+// @define RELIEF_SLOPE_DEPTH $depth
+// @call relief_parallax_slope($uv, $view, $depth, $reference_plane, $dx, $dy, $hit_d)
+// @bench
 // Parallax with slope information (the lecture; Premecz): intersect the view ray with the tangent plane of
 // the surface at the entry point: uv' = uv + z * N.z / dot(N, V) * V.xy, z = (h - reference) * depth, N the
 // tangent-space normal there (from the normal map, or from the height by central differences).

@@ -1,3 +1,19 @@
+// @stage pom
+// @order 85
+// @title Parallax occlusion mapping
+// @doc Tatarchuk 2006: linear search with a step count interpolated between max_steps (grazing) and min_steps
+// @doc (head-on) by V.z, then the intersection of the last segment.
+// @cost n + 1 fetches, n = round(mix(max_steps, min_steps, V.z))
+// @failure misses features thinner than a step (stair-stepping at grazing angles); LOD pops
+// @uses stages/linear.glsl
+// @functions relief_pom
+// @param min_steps int 8 1 256 -- linear steps looking straight at the surface
+// @param max_steps int 32 1 256 -- linear steps at grazing angles
+// @call relief_pom($start, $delta, $view.z, $min_steps, $max_steps, $dx, $dy, $hit_d)
+// @bench full min_steps=4 max_steps=8
+// @bench min_steps=8 max_steps=32
+// @bench full min_steps=16 max_steps=64
+// @bench min_steps=32 max_steps=128
 // Parallax occlusion mapping (Tatarchuk 2006): the linear search with a step count interpolated between
 // max_steps (grazing) and min_steps (head-on) by V.z, then the intersection of the segment between the last
 // two samples. Cost: n + 1 fetches. Fails: misses features thinner than a step; LOD pops. Guards: the final

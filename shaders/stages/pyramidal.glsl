@@ -1,3 +1,15 @@
+// @stage pyramidal
+// @order 90
+// @title Pyramidal displacement tracing (maximum pyramid)
+// @doc Oh 2006 / Tevs 2008 / Drobot 2009: descend a max pyramid of the bilinear cells, skipping nodes the ray
+// @doc passes over, and intersect the bilinear patch exactly at the finest level.
+// @cost O(log N) node fetches in open space, + 4 per finest cell visited; bake: max pyramid, O(N^2)
+// @failure rays skimming the surface at grazing angles visit many cells (slow); stops short at max_iterations
+// @functions relief_pyr_texel relief_pyramidal
+// @param max_iterations int 2048 16 8192 -- bound on node visits per pixel
+// @bake maxpyramid RELIEF_PYRAMID RELIEF_PYR_WRAP
+// @call relief_pyramidal($start, $delta, $tiling, $offset, $max_iterations, $hit_d)
+// @bench
 // Pyramidal displacement tracing over a maximum pyramid (Oh et al. 2006; Tevs et al. 2008 "maximum
 // mipmaps"; Drobot 2009 quadtree displacement mapping), exact against the bilinear surface the sampler
 // returns: at the finest level the ray is intersected with the bilinear patch of the cell in closed form.

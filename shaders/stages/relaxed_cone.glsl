@@ -1,3 +1,23 @@
+// @stage relaxed_cone
+// @order 120
+// @title Relaxed cone stepping (exact)
+// @doc Policarpo and Oliveira 2007: near the surface, jump to the boundary of a relaxed cone (whose apex rays
+// @doc enter the surface at most once) and, if the jump crossed the surface, find the first crossing in it
+// @doc exactly; otherwise take the conservative cone move. Cones baked against the bilinear surface.
+// @cost 4 fetches per step, 8 when a relaxed jump is tried, 4 per cell of the final jump; bake: cone map plus
+// @cost relaxed ratios (8 directions, a sample per texel, up to 16 texels)
+// @failure a relaxed jump that lands above the surface is wasted (4 fetches); stops short at max_iterations
+// @uses stages/cone_step.glsl
+// @functions relief_cone_height relief_relaxed_cone
+// @param max_iterations int 2048 16 8192 -- bound on steps per pixel
+// @param refine enum exact|binary -- the crossing inside a relaxed jump: exact (patch walk, never a later crossing) or binary (bisections then the patch: cheaper, may settle on a later crossing)
+// @param refine_steps int 6 1 32 -- bisections when refine = binary
+// @bake relaxedcone RELIEF_CONES RELIEF_CONE_WRAP
+// @define RELIEF_RCONE_BINARY $refine
+// @define RELIEF_RCONE_REFINE_STEPS $refine_steps if refine=binary
+// @call relief_relaxed_cone($start, $delta, $tiling, $offset, $max_iterations, $hit_d)
+// @bench
+// @bench full refine=binary refine_steps=6
 // Relaxed cone stepping (Policarpo and Oliveira, GPU Gems 3 ch. 18) made exact. RELIEF_CONES (RGB32F)
 // holds, beside the height and the conservative ratio, in .b the relaxed ratio: the widest cone whose apex
 // rays each enter the surface at most once on their way down to the apex, found on the bilinear surface

@@ -1,3 +1,16 @@
+// @stage secant
+// @order 70
+// @title Secant search
+// @doc Regula falsi on [0, 1]: the zero of the line through the bracket's ends, iterated until the step is below
+// @doc tolerance.
+// @cost refine_steps + 2 fetches at most
+// @failure like binary search: a non-first intersection without a linear bracket
+// @functions relief_secant_refine relief_secant
+// @param refine_steps int 5 1 32 -- secant iterations
+// @param tolerance float 0.01 0 1 -- stop when the step in d is below this (HDRP: 0.01)
+// @call relief_secant($start, $delta, $refine_steps, $tolerance, $dx, $dy, $hit_d)
+// @bench refine_steps=5
+// @bench full refine_steps=10
 // Secant search (regula falsi): keep a bracket [a, b] with f(a) < 0 <= f(b), f = d - (1 - h), starting from
 // [0, 1]; replace an end by the zero of the line through the two ends; stop after refine_steps or when the
 // step is below `tolerance` (HDRP: 3 steps, 0.01). Cost: refine_steps + 1 fetches. Fails like binary search

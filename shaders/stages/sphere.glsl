@@ -1,3 +1,19 @@
+// @stage sphere
+// @order 100
+// @title Sphere tracing (3D distance texture)
+// @doc Donnelly 2005: jump through empty space by the distance stored in a 3D texture of cells x height slices
+// @doc (Chebyshev distance in voxels, so the texture space's anisotropy is the metric), intersecting the bilinear
+// @doc patch exactly in voxels the relief reaches into.
+// @cost 1 3D fetch per jump + 4 per voxel the relief reaches into; bake: W x H x slices voxels
+// @failure memory W*H*slices; many small jumps where the ray skims the surface; stops short at max_iterations
+// @functions relief_sph_texel relief_sphere
+// @param slices int 32 4 256 structural -- height slices of the distance texture (its depth resolution)
+// @param max_iterations int 2048 16 8192 -- bound on jumps per pixel
+// @bake distance3d RELIEF_DISTANCE RELIEF_SPH_WRAP
+// @call relief_sphere($start, $delta, $tiling, $offset, $max_iterations, $hit_d)
+// @bench full slices=16
+// @bench quick
+// @bench full slices=64
 // Sphere tracing through a 3D distance texture (Donnelly, GPU Gems 2 ch. 8), safe against the bilinear
 // surface. RELIEF_DISTANCE (sampler3D, read with texelFetch; baked by runtime/bake) holds, for each voxel of
 // W x H cells (between texel centres) x S height slices, the distance in voxels to the nearest voxel that the

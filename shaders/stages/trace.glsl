@@ -1,4 +1,5 @@
-// The frame around every parallax stage (METHODS.md conventions), included per node.
+// @functions relief_trace_setup
+// The frame around every parallax stage (docs/CONVENTIONS.md), included per node.
 //   setup: where the ray enters the top surface (h = 1) for a polygon at `reference` (h units; 1 = the polygon
 //          is the top surface, as the search methods assume), the uv shift `delta` per unit of depth fraction
 //          d, so that uv(d) = start - d * delta, and the uv gradients for fetches inside loops.

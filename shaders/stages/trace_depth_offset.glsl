@@ -1,3 +1,4 @@
+// @functions relief_hit_depth
 // Depth-offset option of the parallax stages (pixel depth offset).
 // Window depth of the hit: the hit lies (d - (1 - reference)) * depth / V.z uv units behind the polygon
 // along the view ray; world units per uv unit come from the screen-space derivatives (taken in main).

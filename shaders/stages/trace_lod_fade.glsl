@@ -1,3 +1,4 @@
+// @functions relief_lod_fade
 // LOD-fade option of the parallax stages: the displacement fades out between mip level fade_start and
 // fade_start + fade_range of the height map (HDRP's fading mip level start: 5), so distant surfaces pay
 // for no trace. Returns the factor for the depth. Macros: RELIEF_HEIGHT_TEXEL, the renamed function name.

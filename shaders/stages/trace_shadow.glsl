@@ -1,3 +1,4 @@
+// @functions relief_self_shadow
 // Self-shadowing option of the parallax stages. RELIEF_SELF_SHADOW: 1 hard, 2 soft. Loops bounded by RELIEF_STEP_CAP.
 // Macros: RELIEF_HEIGHT (the height field), the renamed function name.
 // March from the hit (height 1 - d at uv) toward the light L (tangent space) up to the top surface.

@@ -66,7 +66,7 @@ int relief_fetch_count = 0;
 #else
 #define RELIEF_COUNT_FETCH()
 #endif
-// Tangent frame per fragment (METHODS.md conventions): T from the interpolated tangent, orthogonalized
+// Tangent frame per fragment (docs/CONVENTIONS.md): T from the interpolated tangent, orthogonalized
 // against N; B = w * (N x T) with the handedness sign w in tangent.w (mirrored UVs flip it).
 // A degenerate tangent (zero, NaN, parallel to N) falls back to an arbitrary orthonormal frame around N.
 mat3 relief_tangent_frame(vec3 N, vec4 tangent) {
@@ -144,7 +144,7 @@ vec2 RELIEF_HEIGHT_TEXEL_FN() {
 #undef RELIEF_HEIGHT_TILING
 // node 6: pom (stages/trace.glsl)
 #define relief_trace_setup relief_trace_setup_n6
-// The frame around every parallax stage (METHODS.md conventions), included per node.
+// The frame around every parallax stage (docs/CONVENTIONS.md), included per node.
 //   setup: where the ray enters the top surface (h = 1) for a polygon at `reference` (h units; 1 = the polygon
 //          is the top surface, as the search methods assume), the uv shift `delta` per unit of depth fraction
 //          d, so that uv(d) = start - d * delta, and the uv gradients for fetches inside loops.

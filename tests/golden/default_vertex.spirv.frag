@@ -64,7 +64,7 @@ int relief_fetch_count = 0;
 #else
 #define RELIEF_COUNT_FETCH()
 #endif
-// Tangent frame per fragment (METHODS.md conventions): T from the interpolated tangent, orthogonalized
+// Tangent frame per fragment (docs/CONVENTIONS.md): T from the interpolated tangent, orthogonalized
 // against N; B = w * (N x T) with the handedness sign w in tangent.w (mirrored UVs flip it).
 // A degenerate tangent (zero, NaN, parallel to N) falls back to an arbitrary orthonormal frame around N.
 mat3 relief_tangent_frame(vec3 N, vec4 tangent) {

@@ -1,0 +1,222 @@
+// User stages: a stage file in a user folder joins the registry and works like a built-in one (codegen with
+// glslang, two instances in one material, a trace against the exact ground truth); broken stage files are
+// reported with file and line and left out, the rest still load.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <fstream>
+
+#include "bench/bench.hpp"
+#include "core/codegen.hpp"
+#include "core/glsl_check.hpp"
+#include "core/ground_truth.hpp"
+#include "core/material_io.hpp"
+#include "core/registry.hpp"
+#include "core/stage_decl.hpp"
+#include "gl/renderer.hpp"
+#include "gl_fixture.hpp"
+#include "helpers.hpp"
+#include "io/image_io.hpp"
+
+using namespace relief;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path example_stages() { return fs::path(RELIEF_TEST_DIR) / ".." / "examples" / "stages"; }
+
+fs::path temp_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("relief-user-stages-" + std::to_string(::getpid()) + "-" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void write(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+}
+
+// The registry as the test found it, restored after each test.
+class UserStages : public test::GLTest {
+ protected:
+  void TearDown() override { Registry::reload({}); }
+};
+
+// A minimal valid stage: one sample, like parallax, under another id.
+std::string minimal_stage(const std::string& id) {
+  return "// @stage " + id +
+         "\n// @title A test stage\n// @cost 1 fetch\n// @failure none\n// @functions relief_" + id +
+         "\n// @param gain float 1 0 2 -- scales the shift\n// @call relief_" + id +
+         "($start, $delta, $gain, $dx, $dy, $hit_d)\n"
+         "vec2 relief_" + id + "(vec2 start, vec2 delta, float gain, vec2 dx, vec2 dy, out float hit_d) {\n"
+         "    hit_d = 1.0 - RELIEF_HEIGHT(start, dx, dy);\n"
+         "    return start - gain * hit_d * delta;\n}\n";
+}
+
+Graph material_with(const std::string& stage, int count = 1) {
+  Graph g = test::make_material(stage, test::Normals::FromHeight);
+  for (int k = 1; k < count; ++k) {
+    // A second instance of the stage, feeding nothing but generating code through a colour sample.
+    int h = -1, s = -1;
+    for (const Node& n : g.nodes) {
+      if (n.type == "height") h = n.id;
+      if (n.type == stage) s = n.id;
+    }
+    test::Builder b;
+    b.g = g;
+    int s2 = b.node(stage, {{"depth", Value::f(0.03)}});
+    b.link(h, "field", s2, "field").link(s2, "uv", s, "uv");
+    g = b.g;
+  }
+  return g;
+}
+
+}  // namespace
+
+TEST_F(UserStages, TheExampleStageLoadsFromItsFolderAndIsMarkedAsAUserStage) {
+  EXPECT_EQ(Registry::instance().find("interval"), nullptr);
+  Diagnostics ds = Registry::reload({example_stages()});
+  for (const auto& d : ds) ADD_FAILURE() << format(d);
+  const NodeType* t = Registry::instance().find("interval");
+  ASSERT_NE(t, nullptr);
+  EXPECT_TRUE(t->user);
+  EXPECT_EQ(t->family, Family::Parallax);
+  EXPECT_EQ(t->source.filename(), "interval.glsl");
+  EXPECT_FALSE(t->cpu_reference);
+  ASSERT_NE(t->param("refine_steps"), nullptr);
+  ASSERT_NE(t->param("depth"), nullptr);        // the family's common parameters
+  ASSERT_NE(t->param("self_shadow"), nullptr);
+  // The bench sweeps it with its declared setting.
+  bool benched = false;
+  for (const auto& s : bench::default_settings(true)) benched |= s.method == "interval" && s.params.count("refine_steps");
+  EXPECT_TRUE(benched);
+}
+
+TEST_F(UserStages, AUserStageGeneratesValidCodeOnEveryTargetAlsoTwiceInOneMaterial) {
+  ASSERT_TRUE(Registry::reload({example_stages()}).empty());
+  for (int count : {1, 2}) {
+    Graph g = material_with("interval", count);
+    for (Target t : {Target::GLSL450, Target::GLES300, Target::Vulkan}) {
+      CodegenResult r = generate(g, t, "user.json");
+      for (const auto& d : r.diagnostics) ADD_FAILURE() << format(d);
+      ASSERT_TRUE(r.shader) << count;
+      ShaderCheck c = check_shader(*r.shader);
+      for (const auto& d : c.diagnostics) ADD_FAILURE() << d.stage << ":" << d.line << ": " << d.message;
+      EXPECT_TRUE(c.ok);
+      // The stage file's header is not code; its functions are renamed per node.
+      EXPECT_EQ(r.shader->fragment.text.find("@stage"), std::string::npos);
+      EXPECT_NE(r.shader->fragment.text.find("relief_interval_n"), std::string::npos);
+    }
+  }
+}
+
+TEST_F(UserStages, AUserStageTracesCloseToTheExactIntersectionAndBeatsItsLinearSearch) {
+  ASSERT_TRUE(Registry::reload({example_stages()}).empty());
+  std::string err;
+  auto img = load_image(test::texture("stones_height.png"), &err);
+  ASSERT_TRUE(img) << err;
+  auto loader = [](const fs::path& p, std::string* e) { return load_image(p, e); };
+  const int n = 48;
+  glm::dvec3 V(std::sin(glm::radians(60.0)) * std::cos(glm::radians(30.0)),
+               std::sin(glm::radians(60.0)) * std::sin(glm::radians(30.0)), std::cos(glm::radians(60.0)));
+  double p95[2];
+  int k = 0;
+  for (const char* stage : {"interval", "linear"}) {
+    test::Builder b;
+    int out = b.node("output"), shade = b.node("shade");
+    b.link(shade, "color", out, "color");
+    int tex = b.node("texture", {{"file", Value::tex(test::texture("stones_height.png").string())}});
+    int h = b.node("height");
+    int s = b.node(stage, {{"depth", Value::f(0.05)}});
+    b.link(tex, "tex", h, "map").link(h, "field", s, "field");
+    gl::Tracer tracer(loader);
+    ASSERT_TRUE(tracer.set_stage(b.g, s, "test", &err)) << err;
+    HeightSampler H = HeightSampler::from_graph(b.g, h, &*img);
+    bench::Measurement m;
+    ASSERT_TRUE(bench::measure(tracer, H, n, V, 0.05, &m, &err)) << err;
+    EXPECT_EQ(m.metrics.non_finite, 0.0) << stage;
+    p95[k++] = m.metrics.p95;
+  }
+  // Interval mapping refines the linear search's bracket: it must be closer to the exact hit than the
+  // bracket's lower end that `linear` returns, and close in absolute terms.
+  EXPECT_LT(p95[0], p95[1]);
+  EXPECT_LT(p95[0], 0.5);
+}
+
+TEST_F(UserStages, BrokenStageFilesNameFileAndLineAndTheRestStillLoad) {
+  fs::path dir = temp_dir("broken");
+  write(dir / "good.glsl", minimal_stage("good_one"));
+  write(dir / "unknown_directive.glsl", minimal_stage("bad_a") + "// @colour red\n");
+  std::string no_call = minimal_stage("bad_b");
+  no_call.erase(no_call.find("// @call"), no_call.find("\nvec2") - no_call.find("// @call") + 1);
+  write(dir / "no_call.glsl", no_call);
+  std::string placeholder = minimal_stage("bad_c");
+  placeholder.replace(placeholder.find("$gain"), 5, "$gian");
+  write(dir / "placeholder.glsl", placeholder);
+  write(dir / "undeclared.glsl", minimal_stage("bad_d") + "float helper_not_listed(float x) {\n    return x;\n}\n");
+  write(dir / "clash.glsl", minimal_stage("pom"));
+  write(dir / "bad_param.glsl", minimal_stage("bad_e") + "// @param steps int 300 1 256 -- out of range\n");
+  write(dir / "not_a_stage.glsl", "// just a helper file, no @stage\nfloat x() { return 1.0; }\n");
+  Diagnostics ds = Registry::reload({dir});
+  auto find = [&](const std::string& file, const std::string& text) -> const Diagnostic* {
+    for (const auto& d : ds)
+      if (fs::path(d.file).filename() == file && format(d).find(text) != std::string::npos) return &d;
+    return nullptr;
+  };
+  const Diagnostic* d = find("unknown_directive.glsl", "unknown directive @colour");
+  ASSERT_NE(d, nullptr);
+  EXPECT_EQ(d->line, 12);  // after the 11 lines of the minimal stage
+  EXPECT_NE(format(*d).find("unknown_directive.glsl:12:"), std::string::npos) << format(*d);
+  d = find("no_call.glsl", "@call is missing");
+  ASSERT_NE(d, nullptr);
+  EXPECT_EQ(d->line, 1);  // the @stage line
+  d = find("placeholder.glsl", "unknown placeholder $gian");
+  ASSERT_NE(d, nullptr);
+  EXPECT_EQ(d->line, 7);
+  EXPECT_NE(find("undeclared.glsl", "helper_not_listed"), nullptr);
+  EXPECT_NE(find("undeclared.glsl", "undeclared.glsl:12"), nullptr);
+  EXPECT_NE(find("clash.glsl", "stage id pom is taken"), nullptr);
+  EXPECT_NE(find("bad_param.glsl", "outside [1, 256]"), nullptr);
+  for (const auto& x : ds) EXPECT_NE(fs::path(x.file).filename(), "not_a_stage.glsl") << format(x);
+  // The good file and every built-in stage still load; the broken ones are left out.
+  const Registry& reg = Registry::instance();
+  EXPECT_NE(reg.find("good_one"), nullptr);
+  EXPECT_NE(reg.find("pom"), nullptr);
+  EXPECT_FALSE(reg.find("pom")->user);
+  for (const char* bad : {"bad_a", "bad_b", "bad_c", "bad_d", "bad_e"}) EXPECT_EQ(reg.find(bad), nullptr) << bad;
+  fs::remove_all(dir);
+}
+
+TEST_F(UserStages, AStagesFolderBesideTheMaterialIsSearched) {
+  fs::path dir = temp_dir("beside");
+  fs::create_directories(dir / "stages");
+  write(dir / "stages" / "mine.glsl", minimal_stage("mine"));
+  fs::copy_file(test::texture("stones_height.png"), dir / "h.png");
+  write(dir / "m.json", R"({"format": 2, "name": "m",
+    "nodes": [{"id": 1, "type": "texture", "params": {"file": "h.png"}}, {"id": 2, "type": "height"},
+              {"id": 3, "type": "mine", "params": {"gain": 0.5}}, {"id": 4, "type": "shade"}, {"id": 5, "type": "output"}],
+    "links": [{"from": [1, "tex"], "to": [2, "map"]}, {"from": [2, "field"], "to": [3, "field"]},
+              {"from": [4, "color"], "to": [5, "color"]}]})");
+  LoadResult r = load_material(dir / "m.json");
+  for (const auto& d : r.diagnostics) ADD_FAILURE() << format(d);
+  ASSERT_TRUE(r.graph);
+  const NodeType* t = Registry::instance().find("mine");
+  ASSERT_NE(t, nullptr);
+  EXPECT_TRUE(t->user);
+  CodegenResult g = generate(*r.graph, Target::GLSL450, (dir / "m.json").string());
+  EXPECT_TRUE(g.shader);
+  fs::remove_all(dir);
+}
+
+TEST_F(UserStages, EveryBuiltInStageIsDeclaredByItsFile) {
+  // No parallax stage is written in C++: each comes from a file under shaders/stages/ that names it.
+  for (const NodeType* t : Registry::instance().of_family(Family::Parallax)) {
+    ASSERT_FALSE(t->source.empty()) << t->id;
+    EXPECT_TRUE(t->decl) << t->id;
+    std::ifstream in(t->source);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("// @stage " + t->id + "\n"), std::string::npos) << t->source;
+  }
+  EXPECT_TRUE(Registry::load_diagnostics().empty());
+}
