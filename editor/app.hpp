@@ -160,7 +160,7 @@ class App {
   gl::RenderOptions view_;
   float light_azimuth_ = -140.0f, light_elevation_ = 45.0f;
   bool compare_ = false;
-  std::string method_b_ = "relief";
+  std::string method_b_;  // compare mode's other method; empty: the first other parallax stage
   std::string built_b_for_;
   glm::vec2 preview_pos_{0.0f}, preview_size_{0.0f};
   gl::Query timer_queries_[4];

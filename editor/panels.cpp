@@ -846,6 +846,15 @@ bool App::measure(Measure& m, const Graph& graph, int stage, bool with_error, in
 
 void App::update_compare() {
   int stage = measured_stage();
+  if (compare_ && !Registry::instance().find(method_b_)) {
+    // No method B yet (or it was a user stage that went away): the first other parallax stage of the registry.
+    const Node* n = stage >= 0 ? doc_.graph().find(stage) : nullptr;
+    for (const NodeType* t : Registry::instance().of_family(Family::Parallax))
+      if (!n || t->id != n->type) {
+        method_b_ = t->id;
+        break;
+      }
+  }
   glm::vec3 V = view_vector();
   double t = ImGui::GetTime();
   // Measuring compiles a trace program and runs the exact intersection: wait until edits and camera moves

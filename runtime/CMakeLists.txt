@@ -4,6 +4,7 @@ add_library(relief_core STATIC
   core/types.cpp
   core/registry.cpp
   core/stage_decl.cpp
+  core/rules.cpp
   core/nodes.cpp
   core/graph.cpp
   core/material_io.cpp

@@ -10,6 +10,7 @@
 #include "core/atomic_file.hpp"
 #include "core/document.hpp"
 #include "core/material_io.hpp"
+#include "core/validate.hpp"
 #include "core/watch.hpp"
 #include "helpers.hpp"
 
@@ -300,4 +301,44 @@ TEST(Watcher, SeesEverySaveStyleOnceAndNotItsOwnWrites) {
   ASSERT_EQ(c.size(), 1u);
   EXPECT_FALSE(c[0].exists);
   fs::remove_all(dir);
+}
+
+TEST(Document, RefusesWhatValidationRefusesWithTheSameWords) {
+  // One rule set (core/rules.hpp): every bad parameter value the document refuses, validation reports for a
+  // material holding it, with the same message; and a link the document refuses, validation reports too.
+  struct Bad {
+    int node;
+    const char* param;
+    Value v;
+  } bad[] = {{6, "max_steps", Value::i(100000)}, {6, "depth", Value::f(std::nan(""))}, {7, "convention", Value::e("metal")},
+             {6, "depth", Value::i(1)}};
+  for (const auto& b : bad) {
+    Document d = default_doc();
+    std::string why;
+    EXPECT_FALSE(d.set_param(b.node, b.param, b.v, false, &why)) << b.param;
+    Graph g = d.graph();
+    g.find(b.node)->params[b.param] = b.v;
+    Diagnostics ds = validate(g, "m.json");
+    bool same = false;
+    for (const auto& x : ds) same |= x.node == b.node && !x.message.empty() && why.find(x.message) != std::string::npos;
+    EXPECT_TRUE(same) << b.param << ": document says \"" << why << "\"";
+  }
+  // A whole number for an int is checked by both (they differed before the rules were shared).
+  Document d = default_doc();
+  std::string why;
+  Value half = Value::i(8);
+  half.num[0] = 8.5;
+  EXPECT_FALSE(d.set_param(6, "min_steps", half, false, &why));
+  EXPECT_NE(why.find("whole"), std::string::npos) << why;
+  Graph g = d.graph();
+  g.find(6)->params["min_steps"] = half;
+  EXPECT_TRUE(has_errors(validate(g, "m.json")));
+  // A vec2 into a heightfield: refused by both with the same words.
+  EXPECT_FALSE(can_link(d.graph(), {4, "uv"}, {6, "field"}, &why));
+  g = d.graph();
+  std::erase_if(g.links, [](const Link& l) { return l.to == Endpoint{6, "field"}; });
+  g.links.push_back({{4, "uv"}, {6, "field"}});
+  bool same = false;
+  for (const auto& x : validate(g, "m.json")) same |= x.code == "type-mismatch" && x.message == why;
+  EXPECT_TRUE(same) << why;
 }

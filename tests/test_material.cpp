@@ -24,11 +24,6 @@ fs::path temp_dir(const std::string& name) {
   fs::create_directories(d);
   return d;
 }
-bool has_code(const Diagnostics& ds, const std::string& field_part) {
-  for (const auto& d : ds)
-    if (d.field.find(field_part) != std::string::npos || d.message.find(field_part) != std::string::npos) return true;
-  return false;
-}
 }  // namespace
 
 TEST(Material, EveryShippedMaterialRoundTripsByteIdentical) {

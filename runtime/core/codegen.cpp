@@ -93,8 +93,11 @@ class NodeEmitter final : public EmitContext {
   const Value& value(const std::string& name) const override;
   std::string sampler(PortType type, const std::string& texture_param) override;
   BakeRef bake(const std::string& kind, const std::string& field_port, int slices) override;
-  void displace(const std::string& field_port, const std::string& uv_port, const std::string& depth_expr,
-                int resolution) override;
+  const HeightSource* height_source(const std::string& field_port) override;
+  std::optional<VertexUV> vertex_uv(const std::string& uv_port) override;
+  bool vertex_field(const std::string& field_port) override;
+  void vertex_line(const std::string& code) override;
+  bool dense_mesh(int resolution) override;
   void include_once(const std::string& file) override;
   void include_instance(const std::string& file, const std::map<std::string, std::string>& renames) override;
   std::string local(const std::string& base) const override { return base + "_n" + std::to_string(node_.id); }
@@ -241,26 +244,18 @@ class Generator {
   }
 
   EmitContext::BakeRef bake(const Node& n, const std::string& kind, const std::string& field_port, int slices) {
-    // Follow field_port -> height node -> its map -> texture node (the generator walks; stages do not).
-    const Link* l = g_.link_into({n.id, field_port});
-    const Node* h = l ? g_.find(l->from.node) : nullptr;
-    const Link* tl = h && h->type == "height" ? g_.link_into({h->id, "map"}) : nullptr;
-    const Node* tex = tl ? g_.find(tl->from.node) : nullptr;
-    if (!tex || tex->type != "texture") {
-      error(n, field_port, "a baked " + kind + " needs this input linked from a height node fed by a texture node");
-      return {"t_invalid", "repeat", "vec2(1.0)", "vec2(0.0)"};
-    }
+    const EmitContext::HeightSource* hs = height_source(n, field_port, "a baked " + kind);
+    if (!hs) return {"t_invalid", "repeat", "vec2(1.0)", "vec2(0.0)"};
     std::string name = "b_n" + std::to_string(n.id) + "_" + kind;
     // The height node emitted its uniforms already (post-order): its tiling and offset.
-    std::string hid = std::to_string(h->id);
-    EmitContext::BakeRef ref{name, g_.param(*tex, "wrap")->str, "u_n" + hid + "_tiling", "u_n" + hid + "_offset"};
+    EmitContext::BakeRef ref{name, hs->wrap, hs->tiling, hs->offset};
     for (const auto& s : samplers_)
       if (s.name == name) return ref;
     BakeInfo b;
     b.kind = kind;
     b.stage = n.id;
-    b.height_node = h->id;
-    b.texture_node = tex->id;
+    b.height_node = hs->height_node;
+    b.texture_node = hs->texture_node;
     b.sampler = name;
     b.wrap = ref.wrap;
     b.slices = slices;
@@ -269,7 +264,7 @@ class Generator {
     si.type = kind == "distance3d" ? PortType::Sampler3D : PortType::Sampler2D;
     si.node = n.id;
     si.param = kind;
-    si.texture = g_.param(*tex, "file")->str;
+    si.texture = hs->file;
     si.resolved = g_.resolve(si.texture);
     si.wrap = b.wrap;
     si.binding = static_cast<int>(samplers_.size());
@@ -332,32 +327,68 @@ class Generator {
     for (const auto& [k, v] : used) out.line("#undef " + k, o);
   }
 
-  void displace(const Node& n, const std::string& field_port, const std::string& uv_port, const std::string& depth_expr,
-                int resolution) {
+  // The height field behind a node's input, resolved once per (node, port): height node -> its map -> texture.
+  const EmitContext::HeightSource* height_source(const Node& n, const std::string& field_port, const std::string& who) {
+    auto key = std::make_pair(n.id, field_port);
+    if (auto it = height_sources_.find(key); it != height_sources_.end()) return it->second ? &*it->second : nullptr;
+    std::optional<EmitContext::HeightSource> hs;
     const Link* l = g_.link_into({n.id, field_port});
     const Node* h = l ? g_.find(l->from.node) : nullptr;
-    const Link* tl = h && h->type == "height" ? g_.link_into({h->id, "map"}) : nullptr;
+    const NodeType* ht = h ? Registry::instance().find(h->type) : nullptr;
+    const Link* tl = ht && ht->family == Family::Height ? g_.link_into({h->id, "map"}) : nullptr;
     const Node* tex = tl ? g_.find(tl->from.node) : nullptr;
-    if (!tex || tex->type != "texture") {
-      error(n, field_port, "vertex displacement needs this input linked from a height node fed by a texture node");
-      return;
+    const Value* file = tex ? g_.param(*tex, "file") : nullptr;
+    if (!file || file->kind != ParamKind::Texture) {
+      error(n, field_port, who + " needs this input linked from a height node fed by a texture node");
+    } else {
+      hs.emplace();
+      std::string hid = std::to_string(h->id);
+      hs->height_node = h->id;
+      hs->texture_node = tex->id;
+      hs->function = "relief_height_n" + hid;          // output_name() of the height node's field
+      hs->sampler = "t_n" + std::to_string(tex->id);   // output_name() of the texture node's sampler
+      hs->wrap = g_.param(*tex, "wrap") ? g_.param(*tex, "wrap")->str : "repeat";
+      hs->tiling = "u_n" + hid + "_tiling";
+      hs->offset = "u_n" + hid + "_offset";
+      hs->file = file->str;
     }
+    auto& slot = height_sources_[key];
+    slot = hs;
+    return slot ? &*slot : nullptr;
+  }
+
+  std::optional<EmitContext::VertexUV> vertex_uv(const Node& n, const std::string& uv_port) {
     const Link* ul = g_.link_into({n.id, uv_port});
     const Node* uvn = ul ? g_.find(ul->from.node) : nullptr;
-    if (ul && (!uvn || uvn->type != "texcoord")) {
+    if (!ul) return EmitContext::VertexUV{"a_uv", "u_world_per_uv"};
+    if (!uvn || uvn->type != "texcoord") {
       error(n, uv_port, "vertex displacement takes its uv unconnected or from a texcoord node (the vertex shader "
                         "evaluates it per vertex)");
-      return;
+      return std::nullopt;
     }
+    std::string id = std::to_string(uvn->id);
+    return EmitContext::VertexUV{"a_uv * u_n" + id + "_tiling + u_n" + id + "_offset",
+                                 "(u_world_per_uv / sqrt(max(abs(u_n" + id + "_tiling.x * u_n" + id + "_tiling.y), 1e-12)))"};
+  }
+
+  bool vertex_field(const Node& n, const std::string& field_port) {
+    const EmitContext::HeightSource* hs = height_source(n, field_port, "vertex displacement");
+    if (!hs) return false;
+    vertex_height_ = *hs;
+    return true;
+  }
+
+  void vertex_line(const std::string& code) { vertex_body_.line("    " + code, {current_node_, {}, 0}); }
+
+  bool dense_mesh(const Node& n, int resolution) {
     if (displace_.stage >= 0) {
       error(n, "", "only one stage per material can displace vertices (node " + std::to_string(displace_.stage) +
                        " does already)");
-      return;
+      return false;
     }
-    displace_ = {n.id, h->id, tex->id, resolution};
-    displace_depth_ = depth_expr;
-    displace_uv_node_ = uvn ? uvn->id : -1;
-    needs_ |= kNeedDisplacement | kNeedNormal | kNeedUV;
+    displace_ = {n.id, vertex_height_ ? vertex_height_->height_node : -1,
+                 vertex_height_ ? vertex_height_->texture_node : -1, resolution};
+    return true;
   }
 
   void body(const std::string& code) { body_.line("    " + code, {current_node_, {}, 0}); }
@@ -451,26 +482,25 @@ class Generator {
     w.line(layout + "uniform " + std::string(glsl_type(smp.type)) + " " + smp.name + ";");
   }
 
-  // The vertex shader's part of vertex displacement: the height node's sampler, uniforms and function,
-  // evaluated at the vertex (level 0), and the move along the normal.
-  void emit_displacement_globals(Writer& w) {
-    const DisplaceInfo& d = displace_;
-    LineOrigin o{d.stage, {}, 0};
+  // The vertex shader's globals for stages that write to it: the uniforms its code uses, and the height field a
+  // stage made callable there (vertex_field): its sampler, math.glsl and the height node's files.
+  void emit_vertex_globals(Writer& w) {
+    LineOrigin o{displace_.stage, {}, 0};
     if (vulkan()) {
       declare_uniforms(w, uniforms_, 1, "ReliefMaterial");  // the same block as the fragment shader's
     } else {
       std::vector<UniformInfo> mine;
       for (const auto& u : uniforms_)
-        if (u.node == d.height_node || u.node == displace_uv_node_ || u.name == displace_depth_) mine.push_back(u);
+        if ((vertex_height_ && u.node == vertex_height_->height_node) || mentions(vertex_body_.code.text, u.name))
+          mine.push_back(u);
       declare_uniforms(w, mine, 1, "ReliefMaterial");
     }
-    const Node* h = g_.find(d.height_node);
-    auto it = instance_includes_.find(d.height_node);
+    if (!vertex_height_) return;
+    const Node* h = g_.find(vertex_height_->height_node);
+    auto it = instance_includes_.find(vertex_height_->height_node);
     if (!h || it == instance_includes_.end()) return;
-    for (const auto& inc : it->second)
-      if (auto tex = inc.renames.find("RELIEF_HEIGHT_TEX"); tex != inc.renames.end())
-        for (const auto& smp : samplers_)
-          if (smp.name == tex->second) declare_sampler(w, smp);
+    for (const auto& smp : samplers_)
+      if (smp.name == vertex_height_->sampler) declare_sampler(w, smp);
     w.line("#define RELIEF_VERTEX_STAGE 1", o);
     std::vector<std::string> lines;
     if (load_file("common/math.glsl", *h, &lines)) {
@@ -482,24 +512,13 @@ class Generator {
     for (const auto& inc : it->second) write_instance(w, inc.rel, inc.lines, inc.renames, *h);
   }
 
-  void emit_displacement_body(Writer& w) {
-    const DisplaceInfo& d = displace_;
-    LineOrigin o{d.stage, {}, 0};
-    std::string fn;
-    if (auto it = instance_includes_.find(d.height_node); it != instance_includes_.end())
-      for (const auto& inc : it->second)
-        if (auto f = inc.renames.find("RELIEF_HEIGHT_FN"); f != inc.renames.end()) fn = f->second;
-    // depth is in the stage's uv units: through a texcoord node, one of them is 1 / tiling mesh uv units.
-    std::string uv = "a_uv", per_uv = "u_world_per_uv";
-    if (displace_uv_node_ >= 0) {
-      std::string id = std::to_string(displace_uv_node_);
-      uv = "a_uv * u_n" + id + "_tiling + u_n" + id + "_offset";
-      per_uv = "(u_world_per_uv / sqrt(max(abs(u_n" + id + "_tiling.x * u_n" + id + "_tiling.y), 1e-12)))";
+  static bool mentions(const std::string& text, const std::string& name) {
+    for (size_t p = text.find(name); p != std::string::npos; p = text.find(name, p + 1)) {
+      auto ident = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+      bool before = p > 0 && ident(text[p - 1]), after = p + name.size() < text.size() && ident(text[p + name.size()]);
+      if (!before && !after) return true;
     }
-    w.line("    // node " + std::to_string(d.stage) + ": vertex displacement along the normal by (1 - h) * depth", o);
-    w.line("    float relief_h = " + fn + "(" + uv + ", vec2(0.0), vec2(0.0));", o);
-    w.line("    vec3 relief_n = relief_safe_normalize(u_normal_matrix * a_normal, vec3(0.0, 0.0, 1.0));", o);
-    w.line("    pos_ws.xyz -= relief_n * ((1.0 - relief_h) * " + displace_depth_ + " * " + per_uv + ");", o);
+    return false;
   }
 
   void emit_vertex(GeneratedShader& s) {
@@ -523,11 +542,11 @@ class Generator {
     if (needs_ & kNeedTangent) attr("a_tangent", "vec4", kAttribTangent);
     declare_uniforms(w, scene_uniforms(), 0, "ReliefScene");
     declare_varyings(w, "out");
-    bool displaced = displace_.stage >= 0;
-    if (displaced) emit_displacement_globals(w);
+    bool writes = !vertex_body_.code.lines.empty();
+    if (writes) emit_vertex_globals(w);
     w.line("void main() {");
     w.line("    vec4 pos_ws = u_model * vec4(a_position, 1.0);");
-    if (displaced) emit_displacement_body(w);
+    if (writes) w.append(vertex_body_);
     if (needs_ & kNeedPosition) w.line("    v_pos_ws = pos_ws.xyz;");
     if (needs_ & kNeedNormal) w.line("    v_normal_ws = u_normal_matrix * a_normal;");
     if (needs_ & kNeedUV) w.line("    v_uv = a_uv;");
@@ -617,8 +636,9 @@ class Generator {
   };
   std::map<int, std::vector<InstanceInclude>> instance_includes_;
   DisplaceInfo displace_{-1, -1, -1, 0};
-  std::string displace_depth_;
-  int displace_uv_node_ = -1;
+  std::map<std::pair<int, std::string>, std::optional<EmitContext::HeightSource>> height_sources_;
+  std::optional<EmitContext::HeightSource> vertex_height_;  // the field a stage made callable in the vertex shader
+  Writer vertex_body_;                                      // vertex_line() code
   Diagnostics diags_;
 };
 
@@ -701,10 +721,13 @@ std::string NodeEmitter::sampler(PortType type, const std::string& texture_param
 EmitContext::BakeRef NodeEmitter::bake(const std::string& kind, const std::string& field_port, int slices) {
   return gen_.bake(node_, kind, field_port, slices);
 }
-void NodeEmitter::displace(const std::string& field_port, const std::string& uv_port, const std::string& depth_expr,
-                           int resolution) {
-  gen_.displace(node_, field_port, uv_port, depth_expr, resolution);
+const EmitContext::HeightSource* NodeEmitter::height_source(const std::string& field_port) {
+  return gen_.height_source(node_, field_port, type_.title);
 }
+std::optional<EmitContext::VertexUV> NodeEmitter::vertex_uv(const std::string& uv_port) { return gen_.vertex_uv(node_, uv_port); }
+bool NodeEmitter::vertex_field(const std::string& field_port) { return gen_.vertex_field(node_, field_port); }
+void NodeEmitter::vertex_line(const std::string& code) { gen_.vertex_line(code); }
+bool NodeEmitter::dense_mesh(int resolution) { return gen_.dense_mesh(node_, resolution); }
 void NodeEmitter::include_once(const std::string& file) { gen_.include_once(file, node_); }
 void NodeEmitter::include_instance(const std::string& file, const std::map<std::string, std::string>& renames) {
   gen_.include_instance(file, renames, node_);

@@ -12,6 +12,7 @@
 #include "core/atomic_file.hpp"
 #include "core/material_io.hpp"
 #include "core/registry.hpp"
+#include "core/rules.hpp"
 
 namespace fs = std::filesystem;
 
@@ -49,40 +50,13 @@ std::set<std::string> differing_params(const Graph& a, const Node& n, const Grap
 }  // namespace
 
 bool can_link(const Graph& g, const Endpoint& from, const Endpoint& to, std::string* reason) {
+  // The same rules as validation (rules.hpp), plus the cycle a new link would close.
   auto fail = [&](const std::string& why) {
     if (reason) *reason = why;
     return false;
   };
-  const Node* a = g.find(from.node);
-  const Node* b = g.find(to.node);
-  if (!a || !b) return fail("no such node");
-  const NodeType* ta = Registry::instance().find(a->type);
-  const NodeType* tb = Registry::instance().find(b->type);
-  if (!ta || !tb) return fail("unknown node type");
-  const PortDesc* out = ta->output(from.port);
-  if (!out) {
-    if (ta->input(from.port)) return fail("links start at an output pin; '" + from.port + "' is an input");
-    return fail(node_name(g, from.node) + " has no output '" + from.port + "'");
-  }
-  const PortDesc* in = tb->input(to.port);
-  if (!in) {
-    if (tb->output(to.port)) return fail("links end at an input pin; '" + to.port + "' is an output");
-    return fail(node_name(g, to.node) + " has no input '" + to.port + "'");
-  }
-  if (from.node == to.node) return fail("a node cannot feed itself");
-  if (!convertible(out->type, in->type))
-    return fail("a " + std::string(to_string(out->type)) + " output cannot feed a " + std::string(to_string(in->type)) +
-                " input (" + node_name(g, to.node) + " port " + to.port + ")");
-  // A cycle: `from` is reachable downstream of `to`.
-  std::deque<int> todo{to.node};
-  std::set<int> seen{to.node};
-  while (!todo.empty()) {
-    int n = todo.front();
-    todo.pop_front();
-    if (n == from.node) return fail("the link would close a cycle through " + node_name(g, from.node));
-    for (const auto& l : g.links)
-      if (l.from.node == n && seen.insert(l.to.node).second) todo.push_back(l.to.node);
-  }
+  if (auto problem = check_link(g, Link{from, to})) return fail(problem->message);
+  if (closes_cycle(g, from, to)) return fail("the link would close a cycle through " + node_name(g, from.node));
   if (reason) reason->clear();
   return true;
 }
@@ -260,15 +234,10 @@ bool Document::set_param(int node, const std::string& name, const Value& v, bool
   const NodeType* t = Registry::instance().find(n->type);
   const ParamDesc* d = t ? t->param(name) : nullptr;
   if (!d) return fail("the node type has no such parameter");
-  if (d->kind != v.kind) return fail("expected a " + std::string(to_string(d->kind)) + ", got a " + std::string(to_string(v.kind)));
-  for (int i = 0; i < component_count(v.kind); ++i) {
-    if (!std::isfinite(v.num[i])) return fail("not a finite number");
-    if (v.kind != ParamKind::Bool && (v.num[i] < d->min || v.num[i] > d->max))
-      return fail(glsl_float(v.num[i]) + " is outside [" + glsl_float(d->min) + ", " + glsl_float(d->max) + "]");
-    if (v.kind == ParamKind::Int && v.num[i] != std::floor(v.num[i])) return fail("not an integer");
+  if (auto problem = check_param(name, *d, v)) {
+    if (error) *error = node_name(graph_, node) + " " + problem->message;
+    return false;
   }
-  if (v.kind == ParamKind::Enum && std::find(d->choices.begin(), d->choices.end(), v.str) == d->choices.end())
-    return fail("'" + v.str + "' is not one of its choices");
   return apply("set " + name + " of " + node_name(graph_, node), merge ? "param:" + std::to_string(node) + ":" + name : "",
                [&](Graph& g) {
                  g.find(node)->params[name] = v;

@@ -317,7 +317,15 @@ void add_vertex(Registry& r) {
   t.emit = [](EmitContext& e) {
     e.include_once("common/math.glsl");
     std::string uv = e.in("uv");
-    e.displace("field", "uv", e.param("depth"), int(e.value("resolution").num[0]));
+    // The vertex shader: h at the vertex (level 0), and the move along the normal. depth is in the stage's uv
+    // units; vertex_uv gives the world size of one of them (through a texcoord node, 1 / tiling mesh uv units).
+    auto vuv = e.vertex_uv("uv");
+    if (!vuv || !e.vertex_field("field") || !e.dense_mesh(int(e.value("resolution").num[0]))) return;
+    e.require(kNeedDisplacement | kNeedNormal | kNeedUV);
+    e.vertex_line("// node " + std::to_string(e.node_id()) + ": vertex displacement along the normal by (1 - h) * depth");
+    e.vertex_line("float relief_h = " + e.in("field") + "(" + vuv->uv + ", vec2(0.0), vec2(0.0));");
+    e.vertex_line("vec3 relief_n = relief_safe_normalize(u_normal_matrix * a_normal, vec3(0.0, 0.0, 1.0));");
+    e.vertex_line("pos_ws.xyz -= relief_n * ((1.0 - relief_h) * " + e.param("depth") + " * " + vuv->world_per_uv + ");");
     if (e.used("uv")) e.line("vec2 " + e.out("uv") + " = " + uv + ";");
     if (e.used("depth"))
       e.line("float " + e.out("depth") + " = 1.0 - " + e.in("field") + "(" + uv + ", dFdx(" + uv + "), dFdy(" + uv + "));");

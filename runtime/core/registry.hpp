@@ -91,12 +91,31 @@ class EmitContext {
     std::string tiling, offset;  // expressions of the height node's tiling and offset
   };
   virtual BakeRef bake(const std::string& kind, const std::string& field_port, int slices = 0) = 0;
-  // Vertex displacement: the vertex shader samples the height field behind input `field_port` (a heightfield
-  // linked from a height node) at the vertex's uv (input `uv_port`: unconnected, or from a texcoord node) and
-  // moves the vertex along its normal by (1 - h) * depth in uv units (`depth_expr`: a live parameter's
-  // uniform). `resolution`: cells along each side of the dense mesh the renderer draws.
-  virtual void displace(const std::string& field_port, const std::string& uv_port, const std::string& depth_expr,
-                        int resolution) = 0;
+  // The height field behind input `field_port`, resolved once by the generator: the height node, the texture
+  // feeding it and the names its code goes by. Null (and an error on the port) when the input is not linked from
+  // a height node fed by a texture node. Stages never walk the graph for it.
+  struct HeightSource {
+    int height_node = -1, texture_node = -1;
+    std::string function;        // h(uv, dx, dy): the height node's field
+    std::string sampler;         // the texture's sampler
+    std::string wrap;            // repeat | clamp | mirror
+    std::string tiling, offset;  // the height node's tiling and offset uniforms
+    std::string file;            // the texture parameter as written in the material
+  };
+  virtual const HeightSource* height_source(const std::string& field_port) = 0;
+  // The vertex shader, for stages that move geometry (vertex displacement):
+  //  - vertex_uv: the expression of input `uv_port` per vertex (unconnected: the mesh uv; a texcoord node: its
+  //    tiling and offset applied) and the world size of one such uv unit; nothing (and an error) otherwise.
+  //  - vertex_field: makes the height function behind `field_port` callable there (its sampler, uniforms, files).
+  //  - vertex_line: code in the vertex shader's main after `pos_ws` (world position, vec4) is computed.
+  //  - dense_mesh: the renderer draws the mesh with `resolution` cells along each side; one stage per material.
+  struct VertexUV {
+    std::string uv, world_per_uv;
+  };
+  virtual std::optional<VertexUV> vertex_uv(const std::string& uv_port) = 0;
+  virtual bool vertex_field(const std::string& field_port) = 0;
+  virtual void vertex_line(const std::string& code) = 0;
+  virtual bool dense_mesh(int resolution) = 0;
   // Includes a file from shaders/ once per shader (shared helpers).
   virtual void include_once(const std::string& file) = 0;
   // Includes a file from shaders/ for this node, with macro renames (name -> replacement) around it,

@@ -7,6 +7,7 @@
 #include <unordered_set>
 
 #include "core/registry.hpp"
+#include "core/rules.hpp"
 
 namespace relief {
 
@@ -95,16 +96,6 @@ struct Checker {
   }
 };
 
-std::string range_text(const ParamDesc& p) {
-  auto num = [&](double x) {
-    if (p.kind == ParamKind::Int) return std::to_string(static_cast<long long>(x));
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", x);
-    return std::string(buf);
-  };
-  return "[" + num(p.min) + ", " + num(p.max) + "]";
-}
-
 }  // namespace
 
 Diagnostics validate(const Graph& g, const std::string& file, const ValidateOptions& opt) {
@@ -130,39 +121,7 @@ Diagnostics validate(const Graph& g, const std::string& file, const ValidateOpti
         c.add("unknown-parameter", &n, "", "no parameter \"" + name + "\"", Diagnostic::Severity::Error, name);
         continue;
       }
-      if (v.kind != p->kind) {
-        c.add("parameter-type", &n, "", "parameter " + name + ": expected " + std::string(to_string(p->kind)) +
-                                            ", got " + std::string(to_string(v.kind)),
-              Diagnostic::Severity::Error, name);
-        continue;
-      }
-      if (p->kind == ParamKind::Enum) {
-        bool ok = false;
-        std::string list;
-        for (const auto& ch : p->choices) {
-          ok |= ch == v.str;
-          list += (list.empty() ? "" : ", ") + ch;
-        }
-        if (!ok)
-          c.add("out-of-range", &n, "", "parameter " + name + ": \"" + v.str + "\" is not one of " + list,
-                Diagnostic::Severity::Error, name);
-        continue;
-      }
-      for (int i = 0; i < component_count(p->kind); ++i) {
-        double x = v.num[i];
-        if (!std::isfinite(x)) {
-          c.add("out-of-range", &n, "", "parameter " + name + ": value is not a finite number",
-                Diagnostic::Severity::Error, name);
-          break;
-        }
-        if (p->kind != ParamKind::Bool && (x < p->min || x > p->max)) {
-          char buf[48];
-          std::snprintf(buf, sizeof buf, "%g", x);
-          c.add("out-of-range", &n, "", "parameter " + name + ": " + buf + " is outside " + range_text(*p),
-                Diagnostic::Severity::Error, name);
-          break;
-        }
-      }
+      if (auto problem = check_param(name, *p, v)) c.add(problem->code, &n, "", problem->message, Diagnostic::Severity::Error, name);
     }
   }
   if (!g.output()) c.add("no-output", nullptr, "", "the material has no output node");
@@ -170,33 +129,20 @@ Diagnostics validate(const Graph& g, const std::string& file, const ValidateOpti
   // Links: both ends must exist, go output -> input, and carry convertible types; one link per input.
   std::set<std::pair<int, std::string>> fed;
   for (const Link& l : g.links) {
-    const Node* from = g.find(l.from.node);
-    const Node* to = g.find(l.to.node);
     std::string desc = std::to_string(l.from.node) + "." + l.from.port + " -> " + std::to_string(l.to.node) + "." + l.to.port;
-    if (!from || !to) {
-      c.add("dangling-link", to ? to : from, to ? l.to.port : l.from.port,
-            "link " + desc + " refers to node " + std::to_string(from ? l.to.node : l.from.node) + ", which does not exist");
-      continue;
+    if (auto problem = check_link(g, l)) {
+      if (problem->code == "unknown-node-type") continue;  // reported with the node
+      if (problem->code != "cycle") {                      // a self-link is reported by the cycle search below
+        const Node* at = g.find(problem->node);
+        std::string msg = problem->code == "type-mismatch" ? problem->message
+                          : problem->message.rfind("refers", 0) == 0 ? "link " + desc + " " + problem->message
+                                                                     : "link " + desc + ": " + problem->message;
+        c.add(problem->code, at, problem->port, msg);
+      }
+      if (problem->code == "dangling-link") continue;
     }
-    const NodeType* ft = reg.find(from->type);
-    const NodeType* tt = reg.find(to->type);
-    if (!ft || !tt) continue;  // reported as unknown type
-    const PortDesc* op = ft->output(l.from.port);
-    const PortDesc* ip = tt->input(l.to.port);
-    if (!op) {
-      c.add("dangling-link", from, l.from.port, "link " + desc + ": " + from->type + " has no output port \"" + l.from.port + "\"");
-      continue;
-    }
-    if (!ip) {
-      c.add("dangling-link", to, l.to.port, "link " + desc + ": " + to->type + " has no input port \"" + l.to.port + "\"");
-      continue;
-    }
-    if (!convertible(op->type, ip->type))
-      c.add("type-mismatch", to, l.to.port,
-            "expected " + std::string(to_string(ip->type)) + ", but node " + std::to_string(from->id) + " (" + from->type +
-                ") port " + l.from.port + " gives " + std::string(to_string(op->type)));
     if (!fed.insert({l.to.node, l.to.port}).second)
-      c.add("multiple-links", to, l.to.port, "input has more than one link; an input takes one");
+      c.add("multiple-links", g.find(l.to.node), l.to.port, "input has more than one link; an input takes one");
   }
 
   // Cycles: iterative three-colour DFS over every node, so a cycle off the output path is found too.

@@ -1,0 +1,98 @@
+#include "core/rules.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <set>
+
+namespace relief {
+
+namespace {
+
+std::string num_text(const ParamDesc& p, double x) {
+  if (p.kind == ParamKind::Int && x == std::floor(x) && std::fabs(x) < 1e15) return std::to_string(static_cast<long long>(x));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", x);
+  return buf;
+}
+
+std::string node_text(const Node& n) { return "node " + std::to_string(n.id) + " (" + n.type + ")"; }
+
+}  // namespace
+
+std::optional<RuleProblem> check_param(const std::string& name, const ParamDesc& p, const Value& v) {
+  auto problem = [&](const char* code, const std::string& msg) { return RuleProblem{code, "parameter " + name + ": " + msg, -1, {}}; };
+  if (v.kind != p.kind)
+    return problem("parameter-type", "expected " + std::string(to_string(p.kind)) + ", got " + std::string(to_string(v.kind)));
+  if (p.kind == ParamKind::Enum) {
+    std::string list;
+    for (const auto& c : p.choices) {
+      if (c == v.str) return std::nullopt;
+      list += (list.empty() ? "" : ", ") + c;
+    }
+    return problem("out-of-range", "\"" + v.str + "\" is not one of " + list);
+  }
+  for (int i = 0; i < component_count(p.kind); ++i) {
+    double x = v.num[i];
+    if (!std::isfinite(x)) return problem("out-of-range", "value is not a finite number");
+    if (p.kind == ParamKind::Bool) continue;
+    if (x < p.min || x > p.max)
+      return problem("out-of-range", num_text(p, x) + " is outside [" + num_text(p, p.min) + ", " + num_text(p, p.max) + "]");
+    if (p.kind == ParamKind::Int && x != std::floor(x)) return problem("out-of-range", num_text(p, x) + " is not a whole number");
+  }
+  return std::nullopt;
+}
+
+std::optional<RuleProblem> check_link(const Graph& g, const Link& l) {
+  const Node* from = g.find(l.from.node);
+  const Node* to = g.find(l.to.node);
+  if (!from || !to) {
+    const Node* there = to ? to : from;
+    return RuleProblem{"dangling-link",
+                       "refers to node " + std::to_string(from ? l.to.node : l.from.node) + ", which does not exist",
+                       there ? there->id : -1, to ? l.to.port : l.from.port};
+  }
+  const Registry& reg = Registry::instance();
+  const NodeType* ft = reg.find(from->type);
+  const NodeType* tt = reg.find(to->type);
+  if (!ft || !tt) {
+    const Node* bad = ft ? to : from;
+    return RuleProblem{"unknown-node-type", node_text(*bad) + " has an unknown type", bad->id, {}};
+  }
+  const PortDesc* op = ft->output(l.from.port);
+  if (!op) {
+    if (ft->input(l.from.port))
+      return RuleProblem{"dangling-link", "links start at an output pin; '" + l.from.port + "' is an input of " + node_text(*from),
+                         from->id, l.from.port};
+    return RuleProblem{"dangling-link", from->type + " has no output port \"" + l.from.port + "\"", from->id, l.from.port};
+  }
+  const PortDesc* ip = tt->input(l.to.port);
+  if (!ip) {
+    if (tt->output(l.to.port))
+      return RuleProblem{"dangling-link", "links end at an input pin; '" + l.to.port + "' is an output of " + node_text(*to),
+                         to->id, l.to.port};
+    return RuleProblem{"dangling-link", to->type + " has no input port \"" + l.to.port + "\"", to->id, l.to.port};
+  }
+  if (l.from.node == l.to.node) return RuleProblem{"cycle", "a node cannot feed itself", to->id, l.to.port};
+  if (!convertible(op->type, ip->type))
+    return RuleProblem{"type-mismatch",
+                       "expected " + std::string(to_string(ip->type)) + ", but " + node_text(*from) + " port " + l.from.port +
+                           " gives " + std::string(to_string(op->type)),
+                       to->id, l.to.port};
+  return std::nullopt;
+}
+
+bool closes_cycle(const Graph& g, const Endpoint& from, const Endpoint& to) {
+  std::deque<int> todo{to.node};
+  std::set<int> seen{to.node};
+  while (!todo.empty()) {
+    int n = todo.front();
+    todo.pop_front();
+    if (n == from.node) return true;
+    for (const auto& l : g.links)
+      if (l.from.node == n && seen.insert(l.to.node).second) todo.push_back(l.to.node);
+  }
+  return false;
+}
+
+}  // namespace relief
