@@ -274,3 +274,46 @@ TEST_F(GL, VertexDisplacementMatchesTheExactTracerAndMovesTheSilhouette) {
         EXPECT_EQ(bad, 0) << to_string(mesh) << " depth " << depth << " resolution " << res;
       }
 }
+
+TEST_F(GL, StructuralRebuildsReuseTheHeightMapAndItsBakeUntilTheFileChanges) {
+  // The renderer's CPU half (prepare_material) keeps decoded images and baked structures: a structural edit that
+  // leaves the height data alone reads no file and bakes nothing; a new height file is read and baked again.
+  std::string err;
+  auto stones = load_image(test::texture("stones_height.png"), &err);
+  ASSERT_TRUE(stones) << err;
+  fs::path height = write_temp("reuse-height.png", *stones);
+  test::Builder b;
+  int out = b.node("output"), shade = b.node("shade");
+  b.link(shade, "color", out, "color");
+  int tex = b.node("texture", {{"file", Value::tex(height.string())}});
+  int h = b.node("height");
+  int p = b.node("pyramidal", {{"depth", Value::f(0.05)}});
+  int nfh = b.node("normal_from_height");
+  b.link(tex, "tex", h, "map").link(h, "field", p, "field").link(h, "field", nfh, "field").link(p, "uv", nfh, "uv");
+  b.link(nfh, "normal", shade, "normal");
+  gl::Renderer r = make_renderer();
+  ASSERT_TRUE(r.set_material(b.g, "test", &err)) << err;
+  int reads = r.prepare_cache().image_reads, bakes = r.prepare_cache().bakes_run;
+  EXPECT_EQ(bakes, 1);
+  EXPECT_GE(reads, 1);
+  // Structural edits: self-shadowing on, then another normal stage; the height map and its bake are reused.
+  b.g.find(p)->params["self_shadow"] = Value::e("hard");
+  ASSERT_TRUE(r.set_material(b.g, "test", &err)) << err;
+  b.g.find(nfh)->type = "bump";
+  ASSERT_TRUE(r.set_material(b.g, "test", &err)) << err;
+  EXPECT_EQ(r.prepare_cache().image_reads, reads);
+  EXPECT_EQ(r.prepare_cache().bakes_run, bakes);
+  // A parameter the bake reads (the height node's invert) bakes again, from the cached image.
+  b.g.find(h)->params["invert"] = Value::b(true);
+  ASSERT_TRUE(r.set_material(b.g, "test", &err)) << err;
+  EXPECT_EQ(r.prepare_cache().image_reads, reads);
+  EXPECT_EQ(r.prepare_cache().bakes_run, bakes + 1);
+  // A new height file (another size, so its signature differs even within one clock tick): read and baked.
+  Image small(64, 48, 1);
+  for (size_t i = 0; i < small.pixels.size(); ++i) small.pixels[i] = float(i % 7) / 7.0f;
+  write_temp("reuse-height.png", small);
+  ASSERT_TRUE(r.set_material(b.g, "test", &err)) << err;
+  EXPECT_EQ(r.prepare_cache().image_reads, reads + 1);
+  EXPECT_EQ(r.prepare_cache().bakes_run, bakes + 2);
+  fs::remove(height);
+}

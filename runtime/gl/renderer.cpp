@@ -129,8 +129,42 @@ void BuiltMaterial::bind_textures() const {
   for (const auto& [unit, tex] : bindings) glBindTextureUnit(unit, tex);
 }
 
-bool build_material(const Graph& g, const std::string& file, const CodegenOptions& options, const ImageLoader& loader,
-                    TextureCache& cache, BuiltMaterial* out, std::string* error, BuildReport* report) {
+namespace {
+
+// A file's size and modification time: what says its data has not changed (0, 0 for a loader's in-memory names).
+std::pair<uintmax_t, long long> file_signature(const std::filesystem::path& p) {
+  std::error_code ec;
+  uintmax_t size = std::filesystem::file_size(p, ec);
+  if (ec) return {0, 0};
+  auto t = std::filesystem::last_write_time(p, ec);
+  return {size, ec ? 0 : (long long)t.time_since_epoch().count()};
+}
+
+// Every input of a bake: its kind and slices, the height map's identity and the height node's parameters
+// (channel, invert, scale, bias, tiling, offset) and wrap. Equal keys bake the same structure.
+std::string bake_key(const Graph& g, const BakeInfo& bi, const std::filesystem::path& resolved) {
+  auto [size, mtime] = file_signature(resolved);
+  std::string key = "bake|" + bi.kind + "|" + std::to_string(bi.slices) + "|" + bi.wrap + "|" + resolved.string() + "|" +
+                    std::to_string(size) + "|" + std::to_string(mtime);
+  if (const Node* h = g.find(bi.height_node))
+    for (const auto& [name, v] : h->params) {
+      key += "|" + name + "=" + v.str;
+      for (double x : v.num) key += "," + glsl_float(x);
+    }
+  return key;
+}
+
+}  // namespace
+
+void PrepareCache::forget(const std::filesystem::path& path) {
+  std::string p = path.lexically_normal().string();
+  images.erase(p);
+  std::erase_if(bakes, [&](const auto& kv) { return kv.first.find("|" + p + "|") != std::string::npos; });
+}
+
+bool prepare_material(const Graph& g, const std::string& file, const CodegenOptions& options, const ImageLoader& loader,
+                      PrepareCache& cache, const std::function<bool(const std::string& key)>& uploaded,
+                      PreparedMaterial* out, std::string* error, BuildReport* report) {
   CodegenResult gen = generate(g, Target::GLSL450, file, options);
   if (report) {
     *report = BuildReport{};
@@ -153,14 +187,81 @@ bool build_material(const Graph& g, const std::string& file, const CodegenOption
     if (error) *error = msg;
     return false;
   }
+  // An image, from the cache while its file is unchanged.
+  auto image = [&](const std::filesystem::path& resolved, int node, std::shared_ptr<const Image>* img) {
+    auto sig = file_signature(resolved);
+    std::string k = resolved.lexically_normal().string();
+    auto it = cache.images.find(k);
+    if (it != cache.images.end() && it->second.size == sig.first && it->second.mtime == sig.second) {
+      *img = it->second.image;
+      return true;
+    }
+    std::string err;
+    auto loaded = loader ? loader(resolved, &err) : std::nullopt;
+    if (!loaded) {
+      if (error) *error = file + ": node " + std::to_string(node) + " (texture): " + err;
+      return false;
+    }
+    ++cache.image_reads;
+    *img = std::make_shared<const Image>(std::move(*loaded));
+    cache.images[k] = {sig.first, sig.second, *img};
+    return true;
+  };
+  PreparedMaterial p;
+  for (const auto& smp : gen.shader->samplers) {
+    PreparedMaterial::Sampler ps;
+    ps.binding = smp.binding;
+    ps.wrap = smp.wrap;
+    if (smp.bake >= 0) {
+      // A baked structure: from the height map through the bake (and its disk cache), unless an equal one is
+      // uploaded or baked already.
+      const BakeInfo& bi = gen.shader->bakes[smp.bake];
+      ps.data = true;
+      ps.key = bake_key(g, bi, smp.resolved);
+      if (auto d = cache.bake_depths.find(ps.key); d != cache.bake_depths.end()) ps.depth = d->second;
+      if (!(uploaded && uploaded(ps.key) && cache.bake_depths.count(ps.key))) {
+        auto it = cache.bakes.find(ps.key);
+        if (it != cache.bakes.end()) {
+          ps.image = it->second;
+        } else {
+          std::shared_ptr<const Image> img;
+          if (!image(smp.resolved, bi.texture_node, &img)) return false;
+          HeightSampler hs = HeightSampler::from_graph(g, bi.height_node, img.get());
+          BakeResult br;
+          std::string err;
+          if (!relief::bake(bi, hs, &br, &err)) {
+            if (error) *error = file + ": node " + std::to_string(bi.stage) + ": bake failed: " + err;
+            return false;
+          }
+          ++cache.bakes_run;
+          ps.image = std::make_shared<const Image>(std::move(br.image));
+          cache.bakes[ps.key] = ps.image;
+          cache.bake_depths[ps.key] = br.depth;
+        }
+        ps.depth = cache.bake_depths[ps.key];
+      }
+    } else {
+      ps.key = smp.resolved.string() + "|" + smp.wrap;
+      if (!(uploaded && uploaded(ps.key)) && !image(smp.resolved, smp.node, &ps.image)) return false;
+    }
+    p.samplers.push_back(std::move(ps));
+  }
+  p.shader = std::move(*gen.shader);
+  *out = std::move(p);
+  return true;
+}
+
+bool upload_material(PreparedMaterial prepared, const std::string& file, TextureCache& cache, BuiltMaterial* out,
+                     std::string* error, BuildReport* report) {
+  const GeneratedShader& shader = prepared.shader;
   std::string log;
-  auto vs = compile_shader(GL_VERTEX_SHADER, gen.shader->vertex.text, &log);
+  auto vs = compile_shader(GL_VERTEX_SHADER, shader.vertex.text, &log);
   if (!vs) {
     if (error) *error = file + ": the driver rejected the vertex shader:\n" + log;
     if (report) report->driver_log = log;
     return false;
   }
-  auto fs = compile_shader(GL_FRAGMENT_SHADER, gen.shader->fragment.text, &log);
+  auto fs = compile_shader(GL_FRAGMENT_SHADER, shader.fragment.text, &log);
   if (!fs) {
     if (error) *error = file + ": the driver rejected the fragment shader:\n" + log;
     if (report) report->driver_log = log;
@@ -172,68 +273,29 @@ bool build_material(const Graph& g, const std::string& file, const CodegenOption
     if (report) report->driver_log = log;
     return false;
   }
-  // Textures: reuse what the cache holds, load the rest; keep everything as it was if any fails.
+  // Textures: reuse what the cache holds, upload the rest.
   TextureCache textures;
   std::vector<std::pair<int, GLuint>> bindings;
-  auto restore = [&] {
-    for (auto& [k, t] : textures) cache[k] = std::move(t);
-  };
-  for (const auto& smp : gen.shader->samplers) {
-    if (smp.bake >= 0) {
-      // A baked structure: from the height map through the bake cache; keyed by the bake's file so that
-      // an unchanged map reuses the uploaded texture.
-      const BakeInfo& bi = gen.shader->bakes[smp.bake];
-      std::string err;
-      auto img = loader ? loader(smp.resolved, &err) : std::nullopt;
-      if (!img) {
-        if (error) *error = file + ": node " + std::to_string(bi.texture_node) + " (texture): " + err;
-        restore();
-        return false;
-      }
-      HeightSampler hs = HeightSampler::from_graph(g, bi.height_node, &*img);
-      BakeResult br;
-      if (!relief::bake(bi, hs, &br, &err)) {
-        if (error) *error = file + ": node " + std::to_string(bi.stage) + ": bake failed: " + err;
-        restore();
-        return false;
-      }
-      std::string key = "bake|" + br.cache_path.string() + "|" + std::to_string(br.image.width) + "x" +
-                        std::to_string(br.image.height);
-      if (!textures.count(key)) {
-        auto it = cache.find(key);
-        if (it != cache.end() && !br.cache_path.empty()) {
-          textures[key] = std::move(it->second);
-          cache.erase(it);
-        } else {
-          textures[key] = upload_data_texture(br.image, br.depth);
-        }
-      }
-      bindings.push_back({smp.binding, textures[key].id()});
-      continue;
-    }
-    std::string key = smp.resolved.string() + "|" + smp.wrap;
-    if (!textures.count(key)) {
-      auto it = cache.find(key);
+  for (const auto& ps : prepared.samplers) {
+    if (!textures.count(ps.key)) {
+      auto it = cache.find(ps.key);
       if (it != cache.end()) {
-        textures[key] = std::move(it->second);
+        textures[ps.key] = std::move(it->second);
         cache.erase(it);
-      } else {
-        std::string err;
-        auto img = loader ? loader(smp.resolved, &err) : std::nullopt;
-        if (!img) {
-          if (error) *error = file + ": node " + std::to_string(smp.node) + " (texture): " + err;
-          restore();
-          return false;
-        }
-        textures[key] = upload_texture(*img, smp.wrap);
+      } else if (ps.image) {
+        textures[ps.key] = ps.data ? upload_data_texture(*ps.image, ps.depth) : upload_texture(*ps.image, ps.wrap);
+      } else {  // prepare was told it was uploaded; it went meanwhile
+        for (auto& [k, t] : textures) cache[k] = std::move(t);
+        if (error) *error = file + ": internal: texture " + ps.key + " is neither prepared nor uploaded";
+        return false;
       }
     }
-    bindings.push_back({smp.binding, textures[key].id()});
+    bindings.push_back({ps.binding, textures[ps.key].id()});
   }
   cache = std::move(textures);
   out->bindings = std::move(bindings);
   out->program = std::move(*prog);
-  out->shader = std::move(*gen.shader);
+  out->shader = std::move(prepared.shader);
   out->locations.clear();
   for (const auto& u : out->shader.uniforms) {
     GLint loc = glGetUniformLocation(out->program.id(), u.name.c_str());
@@ -241,6 +303,14 @@ bool build_material(const Graph& g, const std::string& file, const CodegenOption
     if (!u.scene) set_uniform(out->program.id(), loc, u.value);
   }
   return true;
+}
+
+bool build_material(const Graph& g, const std::string& file, const CodegenOptions& options, const ImageLoader& loader,
+                    PrepareCache& prep, TextureCache& cache, BuiltMaterial* out, std::string* error, BuildReport* report) {
+  PreparedMaterial p;
+  auto uploaded = [&](const std::string& key) { return cache.count(key) > 0; };
+  if (!prepare_material(g, file, options, loader, prep, uploaded, &p, error, report)) return false;
+  return upload_material(std::move(p), file, cache, out, error, report);
 }
 
 Texture upload_data_texture(const Image& img, int depth) {
@@ -269,6 +339,7 @@ Texture upload_data_texture(const Image& img, int depth) {
 
 struct Renderer::State {
   ImageLoader loader;
+  PrepareCache prep;
   TextureCache textures;
   std::optional<BuiltMaterial> material;
   std::map<std::tuple<MeshKind, float, int>, GpuMesh> meshes;  // by kind, uv scale and density (0: the usual)
@@ -284,15 +355,20 @@ const GeneratedShader* Renderer::shader() const { return s_->material ? &s_->mat
 bool Renderer::set_material(const Graph& g, const std::string& file, std::string* error, const CodegenOptions& options,
                             BuildReport* report) {
   BuiltMaterial built;
-  if (!build_material(g, file, options, s_->loader, s_->textures, &built, error, report)) return false;
+  if (!build_material(g, file, options, s_->loader, s_->prep, s_->textures, &built, error, report)) return false;
   s_->material = std::move(built);
   return true;
 }
 
 void Renderer::forget_texture(const std::filesystem::path& path) {
-  std::string prefix = path.lexically_normal().string() + "|";
-  std::erase_if(s_->textures, [&](const auto& kv) { return kv.first.rfind(prefix, 0) == 0; });
+  std::string p = path.lexically_normal().string();
+  std::erase_if(s_->textures, [&](const auto& kv) {
+    return kv.first.rfind(p + "|", 0) == 0 || kv.first.find("|" + p + "|") != std::string::npos;
+  });
+  s_->prep.forget(path);
 }
+
+const PrepareCache& Renderer::prepare_cache() const { return s_->prep; }
 
 void Renderer::set_param(int node, const std::string& param, const Value& v) {
   if (s_->material) s_->material->set_param(node, param, v);
@@ -486,7 +562,7 @@ bool Tracer::set_stage(const Graph& g, int node, const std::string& file, std::s
   opt.trace_node = node;
   opt.check_textures = check_textures;
   BuiltMaterial built;
-  if (!build_material(copy, file, opt, loader_, cache_, &built, error)) return false;
+  if (!build_material(copy, file, opt, loader_, prep_, cache_, &built, error)) return false;
   built_ = std::move(built);
   ready_ = true;
   return true;

@@ -89,11 +89,51 @@ struct BuildReport {
   std::string driver_log;
 };
 
-// Generates GLSL 4.50 (with `options`), checks it with glslang, compiles and links it and loads its
-// textures through `cache` (textures no longer used are dropped from it). On failure *error names the
-// file and node and nothing changes.
+// A build in two steps. prepare_material is the CPU half (no GL, safe on any thread): codegen, glslang, and the
+// images and baked structures the material samples, read or baked only when `uploaded` says the GL side lacks
+// them. upload_material is the GL half: compile, link, upload what the GL cache lacks, set the uniforms.
+
+// What prepare keeps between builds: decoded images (by path, while the file's size and time stay the same) and
+// baked structures (by their height data and every parameter the bake reads). A structural edit that leaves the
+// height map alone reads and bakes nothing.
+struct PrepareCache {
+  struct ImageEntry {
+    uintmax_t size = 0;
+    long long mtime = 0;
+    std::shared_ptr<const Image> image;
+  };
+  std::map<std::string, ImageEntry> images;                      // key: resolved path
+  std::map<std::string, std::shared_ptr<const Image>> bakes;     // key: bake_key()
+  std::map<std::string, int> bake_depths;
+  int image_reads = 0, bakes_run = 0;                            // what prepare did (tests, logs)
+  void forget(const std::filesystem::path& path);                // a hot-reloaded file
+};
+
+struct PreparedMaterial {
+  GeneratedShader shader;
+  struct Sampler {
+    int binding = 0;
+    std::string key;                     // the GL cache's key: path|wrap, or bake|...
+    std::string wrap;
+    bool data = false;                   // a baked structure (texelFetch, one level)
+    int depth = 1;                       // layers of a 3D one
+    std::shared_ptr<const Image> image;  // null when the GL cache holds `key` already
+  };
+  std::vector<Sampler> samplers;
+};
+
+bool prepare_material(const Graph& g, const std::string& file, const CodegenOptions& options, const ImageLoader& loader,
+                      PrepareCache& cache, const std::function<bool(const std::string& key)>& uploaded,
+                      PreparedMaterial* out, std::string* error, BuildReport* report = nullptr);
+// Textures no longer used are dropped from `cache`. On failure *error names the file and nothing changes.
+bool upload_material(PreparedMaterial prepared, const std::string& file, TextureCache& cache, BuiltMaterial* out,
+                     std::string* error, BuildReport* report = nullptr);
+
+// Both steps: generates GLSL 4.50 (with `options`), checks it with glslang, compiles and links it and loads its
+// textures through the caches. On failure *error names the file and node and nothing changes.
 bool build_material(const Graph& g, const std::string& file, const CodegenOptions& options, const ImageLoader& loader,
-                    TextureCache& cache, BuiltMaterial* out, std::string* error, BuildReport* report = nullptr);
+                    PrepareCache& prep, TextureCache& cache, BuiltMaterial* out, std::string* error,
+                    BuildReport* report = nullptr);
 
 class Renderer {
  public:
@@ -105,6 +145,8 @@ class Renderer {
                     BuildReport* report = nullptr);
   // Drops cached textures read from `path` (a hot-reloaded image); the next set_material loads it again.
   void forget_texture(const std::filesystem::path& path);
+  // What the CPU half of the builds read and baked so far.
+  const PrepareCache& prepare_cache() const;
   // Draws one frame into the framebuffer bound now (viewport 0, 0, width, height; a scissor set by the caller
   // stays in force: compare mode draws two materials into the two halves).
   bool draw_into(const RenderOptions& opt, std::string* error);
@@ -140,6 +182,7 @@ class Tracer {
 
  private:
   ImageLoader loader_;
+  PrepareCache prep_;
   TextureCache cache_;
   BuiltMaterial built_;
   bool ready_ = false;

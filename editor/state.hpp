@@ -1,0 +1,85 @@
+// The state the editor's panels share: the document, the selection, the last build, the renderers and the
+// view, the status line and log, and what the loop is asked to do at the end of a frame. Each panel owns
+// the rest of what it draws, and takes by reference only the parts of this it uses.
+#pragma once
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "core/document.hpp"
+#include "gl/gl.hpp"
+#include "gl/renderer.hpp"
+
+namespace relief::editor {
+
+double now_s();  // the steady clock, in seconds
+
+// The selected nodes (ids), kept by the canvas, the code panel and the scripts; read by the inspector and
+// compare mode.
+using Selection = std::set<int>;
+
+struct NodeIssue {
+  bool error = false;
+  std::string text;
+};
+
+// The last build attempt, as the panels show it.
+struct BuildState {
+  bool have_program = false;
+  gl::BuildReport report;                 // of the last build attempt
+  std::optional<GeneratedShader> shown;   // the code shown: the last attempt's, else the last good
+  std::string error;                      // why the last attempt failed; empty when it succeeded
+  std::map<int, std::vector<NodeIssue>> issues;  // per node, from validation and glslang
+  std::vector<std::string> global_issues;
+  std::string disk_error;                 // the material file on disk could not be read
+  int builds = 0;                         // successful builds, so that measurements follow shader reloads
+};
+
+// The material's renderer and compare mode's (the same material with its parallax stage swapped).
+struct Renderers {
+  gl::ImageLoader loader;
+  std::unique_ptr<gl::Renderer> main, compare;
+};
+
+// The status bar's line and the log on stdout.
+class Log {
+ public:
+  bool quiet = false;  // no log on stdout
+  int frame = 0;       // frames drawn, which the log's lines carry; the loop counts them
+  void print(const std::string& text) const;
+  void status(const std::string& text, bool error = false);
+  const std::string& status_text() const { return status_; }
+  bool status_is_error() const { return status_error_; }
+
+ private:
+  std::string status_;
+  bool status_error_ = false;
+};
+
+// What the panels and scripts ask of the loop.
+struct Requests {
+  bool quit = false;
+  int exit_code = 0;
+  std::optional<std::filesystem::path> screenshot;  // the window's PNG: --screenshot's, or the last one asked for
+  bool screenshot_now = false;                       // written at the end of this frame
+  void take_screenshot(const std::filesystem::path& path) {
+    screenshot = path;
+    screenshot_now = true;
+  }
+};
+
+struct EditorState {
+  Document doc;
+  Selection selected;
+  BuildState build;
+  Renderers renderers;
+  gl::RenderOptions view;  // the preview's camera, mesh, tiling, light and wireframe; compare mode's view angle
+  Log log;
+  Requests requests;
+};
+
+}  // namespace relief::editor
