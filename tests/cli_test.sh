@@ -70,5 +70,27 @@ sed -i 's/float step_d = 1.0 \/ float(n);/float step_d = 1.0 \/ float(n) + broke
 check shaders-override 5 "node 6 \(stages/linear.glsl:[0-9]+\).*broken_on_purpose" -- \
   "$relief" --shaders "$work/shaders-copy" validate "$src/assets/materials/default.json"
 
+# User stages: the example stage file is all it takes; listed with its file, traced against the exact ground
+# truth, rendered, exported; a broken stage file is named with its line and left out; a stages/ folder beside a
+# material is searched.
+stages="$src/examples/stages"
+check user-stage-methods 0 "user stage: .*examples/stages/interval.glsl" -- "$relief" --stages "$stages" methods
+check user-stage-trace 0 "interval vs exact .*" -- "$relief" --stages "$stages" trace --height "$src/assets/textures/stones_height.png" \
+  --method interval --view-angle 60 --size 32 -o "$work/interval.exr"
+check user-stage-render 0 "rendered" -- "$relief" --stages "$stages" render --size 96x96 --method interval -o "$work/interval.png"
+check user-stage-env 0 "interval  \[parallax\]" -- env RELIEF_STAGES="$stages" "$relief" methods
+check user-stage-unknown-without 2 "not a parallax stage" -- "$relief" render --method interval -o "$work/interval.png"
+mkdir -p "$work/bad-stages"
+printf '// @stage broken_one\n// @title t\n// @cost 1\n// @failure none\n// @call relief_x($start)\n// @colour red\n' >"$work/bad-stages/b.glsl"
+check user-stage-broken 0 "b.glsl:6: unknown directive @colour" -- "$relief" --stages "$work/bad-stages" methods
+check user-stage-not-a-folder 2 "not a folder" -- "$relief" --stages "$work/nope" methods
+mkdir -p "$work/lib/stages"
+cp "$stages/interval.glsl" "$work/lib/stages/"
+cp "$src/assets/textures/stones_height.png" "$work/lib/"
+sed -e 's#"type": "pom"#"type": "interval"#' -e 's#\.\./textures/##g' "$src/assets/materials/default.json" >"$work/lib/m.json"
+cp "$src/assets/textures/stones_normal.png" "$src/assets/textures/stones_albedo.png" "$work/lib/" 2>/dev/null
+check user-stage-beside-material 0 "valid" -- "$relief" validate "$work/lib/m.json"
+check user-stage-export 0 "wrote" -- "$relief" export "$work/lib/m.json" -o "$work/lib-export" --target all
+
 echo "$passes passed, $fails failed"
 [ "$fails" -eq 0 ]
