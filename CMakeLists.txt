@@ -54,3 +54,6 @@ if(RELIEF_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# cmake --install, the CMake package (find_package(Relief)) and cpack -G DEB.
+include(cmake/install.cmake)

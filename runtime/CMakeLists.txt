@@ -21,7 +21,11 @@ add_library(relief_core STATIC
   core/document.cpp
   core/watch.cpp
 )
-target_include_directories(relief_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# Installed, the headers are include/relief/{core,gl,bake}/: both <relief/core/codegen.hpp> and the
+# "core/codegen.hpp" the headers use among themselves resolve (docs/EMBEDDING.md).
+target_include_directories(relief_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                              $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
+                                              $<INSTALL_INTERFACE:include/relief> $<INSTALL_INTERFACE:include>)
 target_link_libraries(relief_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json
   PRIVATE glslang::glslang glslang::SPIRV glslang::glslang-default-resource-limits Threads::Threads)
@@ -40,7 +44,7 @@ add_dependencies(relief_core relief_embed)
 
 # Bakers (max pyramid, ...) and their on-disk cache: core and threads.
 add_library(relief_bake STATIC bake/bake.cpp)
-target_include_directories(relief_bake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(relief_bake PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_link_libraries(relief_bake PUBLIC relief_core Threads::Threads)
 
 # GL: RAII objects, headless EGL context, renderer. Links only the core, EGL and OpenGL.
@@ -49,7 +53,7 @@ add_library(relief_gl STATIC
   gl/context.cpp
   gl/renderer.cpp
 )
-target_include_directories(relief_gl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(relief_gl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_compile_definitions(relief_gl PUBLIC GL_GLEXT_PROTOTYPES)
 target_link_libraries(relief_gl PUBLIC relief_core relief_bake OpenGL::OpenGL OpenGL::EGL)
 

@@ -34,6 +34,11 @@ add_test(NAME bench_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_test.sh
 # The editor under its own Xvfb (Mesa): panels, hot reload, broken edits, compare mode, crash recovery.
 if(TARGET relief-editor)
   add_test(NAME editor COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editor_test.sh $<TARGET_FILE:relief-editor> ${PROJECT_SOURCE_DIR})
+  # Install, find_package from an out-of-tree example, the .deb (not in the sanitizer build: an example built
+  # outside it would need the sanitizer flags too).
+  if(NOT RELIEF_SANITIZE AND NOT RELIEF_FUZZ)
+    add_test(NAME package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  endif()
   set_tests_properties(editor PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 endif()
 

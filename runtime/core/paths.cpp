@@ -30,11 +30,18 @@ std::optional<fs::path> search_up(fs::path p) {
   return std::nullopt;
 }
 
+std::optional<fs::path> g_root_override;
+
 fs::path find_root() {
+  if (g_root_override) return *g_root_override;
   std::error_code ec;
   fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec)
+  if (!ec) {
     if (auto r = search_up(exe.parent_path())) return *r;
+    // An installed layout: PREFIX/bin/relief with PREFIX/share/relief/{shaders,assets}.
+    fs::path installed = exe.parent_path().parent_path() / "share" / "relief";
+    if (is_root(installed)) return installed;
+  }
 #ifdef RELIEF_SOURCE_DIR
   if (is_root(RELIEF_SOURCE_DIR)) return RELIEF_SOURCE_DIR;
 #endif
@@ -63,6 +70,11 @@ const ResourceDirs& resource_dirs() { return cached(); }
 
 void set_shader_dir(const fs::path& dir) {
   g_shader_override = fs::absolute(dir);
+  cached() = compute();
+}
+
+void set_resource_root(const fs::path& root) {
+  g_root_override = fs::absolute(root);
   cached() = compute();
 }
 

@@ -36,6 +36,7 @@ namespace {
 
 struct RegistryState {
   std::mutex mutex;
+  fs::path shaders;  // the shaders/ folder the current registry was read from
   std::vector<std::shared_ptr<const Registry>> all;  // every registry built; the last is current
   std::vector<fs::path> user_dirs;
   Diagnostics diagnostics;
@@ -101,8 +102,10 @@ std::shared_ptr<const Registry> build(const std::vector<fs::path>& user_dirs, Di
 const Registry& Registry::instance() {
   RegistryState& s = state();
   std::lock_guard<std::mutex> lock(s.mutex);
-  if (s.all.empty()) {
+  // Built on first use, and again when the shaders/ folder in use changed (--shaders, set_resource_root).
+  if (s.all.empty() || s.shaders != resource_dirs().shaders) {
     s.diagnostics.clear();
+    s.shaders = resource_dirs().shaders;
     s.all.push_back(build(s.user_dirs, &s.diagnostics));
   }
   return *s.all.back();
@@ -118,6 +121,7 @@ Diagnostics Registry::reload(const std::vector<fs::path>& user_dirs) {
     if (std::find(s.user_dirs.begin(), s.user_dirs.end(), a) == s.user_dirs.end()) s.user_dirs.push_back(a);
   }
   s.diagnostics.clear();
+  s.shaders = resource_dirs().shaders;
   s.all.push_back(build(s.user_dirs, &s.diagnostics));
   return s.diagnostics;
 }
