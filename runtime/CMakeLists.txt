@@ -5,6 +5,8 @@ add_library(relief_core STATIC
   core/registry.cpp
   core/stage_decl.cpp
   core/rules.cpp
+  core/new_material.cpp
+  core/suggest.cpp
   core/nodes.cpp
   core/graph.cpp
   core/material_io.cpp
@@ -68,7 +70,8 @@ target_include_directories(relief_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(relief_io PUBLIC relief_core PRIVATE PkgConfig::OIIO)
 
 # The command-line tool: a thin front end over the libraries.
-add_executable(relief cli/main.cpp cli/commands.cpp cli/trace_bench.cpp cli/bake_cmd.cpp)
+add_executable(relief cli/main.cpp cli/commands.cpp cli/trace_bench.cpp cli/bake_cmd.cpp cli/new_cmd.cpp)
+target_compile_definitions(relief PRIVATE RELIEF_VERSION="${PROJECT_VERSION}")
 target_link_libraries(relief PRIVATE relief_gl relief_io relief_bench)
 
 # The benchmark for the GPU machine: core, GL and the benchmark, no image library; statically linked C++

@@ -27,6 +27,8 @@ gtest_discover_tests(relief_tests_gl DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL 
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:relief> ${GLSLANG_VALIDATOR}
          ${PROJECT_SOURCE_DIR})
+# The one exit-code table, for every error class and command (docs/CLI.md).
+add_test(NAME exit_codes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes_test.sh $<TARGET_FILE:relief> ${PROJECT_SOURCE_DIR})
 
 # relief bench --quick as a user runs it: every output file, a plot, the Pareto names.
 add_test(NAME bench_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_test.sh $<TARGET_FILE:relief>)

@@ -91,7 +91,7 @@ tex() {  # tex NAME FILE: the good material with its height map replaced by FILE
   printf '%s' "$good" >"$m/$name/m.json"
   echo "$m/$name/m.json"
 }
-row missing-image 1 "m.json: node 1 \(texture\): parameter file: texture file .*stones_height.png not found" -- "$relief" validate "$(tex missing '')"
+row missing-image 3 "m.json: node 1 \(texture\): parameter file: texture file .*stones_height.png not found" -- "$relief" validate "$(tex missing '')"
 printf 'garbage, not a PNG' >"$m/garbage.bin"
 row corrupt-image 3 "m.json: node 1 \(texture\): .*stones_height.png: not a readable image" -- "$relief" render "$(tex corrupt "$m/garbage.bin")" -o "$work/x.png"
 head -c 300 "$m/textures/stones_height.png" >"$m/truncated.bin"
@@ -101,7 +101,7 @@ row enormous-side 3 "m.json: node 1 \(texture\): .*stones_height.png: .*100000x1
 row zero-size-image 3 "m.json: node 1 \(texture\): .*stones_height.png" -- "$relief" render "$(tex zero "$src/tests/bad_inputs/zero_size.png")" -o "$work/x.png"
 row five-channels 3 "m.json: node 1 \(texture\): .*unsupported channel count 5" -- "$relief" render "$(tex five "$src/tests/bad_inputs/five_channels.exr")" -o "$work/x.png"
 mkdir -p "$m/adir.png"
-row image-is-a-folder 1 "m.json: node 1 \(texture\).*not found" -- "$relief" validate "$(tex folder "$m/adir.png")"
+row image-is-a-folder 3 "m.json: node 1 \(texture\).*not found" -- "$relief" validate "$(tex folder "$m/adir.png")"
 
 # --- untrusted paths ------------------------------------------------------------------------------
 row absolute-texture-path 1 "abs.json: node 1 \(texture\): parameter file: the absolute path /etc/passwd is refused" -- "$relief" validate "$(mat abs "$(edit 'textures/stones_height.png' '/etc/passwd')")"

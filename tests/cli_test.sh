@@ -92,5 +92,35 @@ cp "$src/assets/textures/stones_normal.png" "$src/assets/textures/stones_albedo.
 check user-stage-beside-material 0 "valid" -- "$relief" validate "$work/lib/m.json"
 check user-stage-export 0 "wrote" -- "$relief" export "$work/lib/m.json" -o "$work/lib-export" --target all
 
+# relief new from the user's own maps; the material renders from any folder; a copied materials/ + textures/
+# tree of shipped materials keeps working; untrusted paths are still refused.
+mkdir -p "$work/mine/maps" "$work/mine/elsewhere"
+cp "$src/assets/textures/stones_height.png" "$work/mine/maps/h.png"
+cp "$src/assets/textures/stones_normal.png" "$work/mine/maps/n.png"
+cp "$src/assets/textures/stones_albedo.png" "$work/mine/maps/c.png"
+check relief-new 0 "wrote .*my.json" -- "$relief" new --height "$work/mine/maps/h.png" -o "$work/mine/my.json"
+check relief-new-validates 0 "valid" -- "$relief" validate "$work/mine/my.json"
+check relief-new-render-elsewhere 0 "rendered" -- bash -c "cd '$work/mine/elsewhere' && '$relief' render ../my.json --size 64x48 -o x.png"
+check relief-new-all-maps 0 "wrote" -- "$relief" new --height "$work/mine/maps/h.png" --normal "$work/mine/maps/n.png" \
+  --albedo "$work/mine/maps/c.png" --method pyramidal --depth 0.08 -o "$work/mine/all.json"
+check relief-new-all-maps-render 0 "rendered" -- "$relief" render "$work/mine/all.json" --size 64x48 -o "$work/mine/all.png"
+check relief-new-keeps-existing 3 "exists" -- "$relief" new --height "$work/mine/maps/h.png" -o "$work/mine/my.json"
+check relief-new-bad-method 2 "did you mean pom" -- "$relief" new --height "$work/mine/maps/h.png" --method pomm -o "$work/mine/x.json"
+check relief-new-missing-map 3 "nope.png" -- "$relief" new --height "$work/mine/nope.png" -o "$work/mine/x.json"
+check relief-new-eight-bit-warning 0 "8-bit height map" -- "$relief" new --height "$src/assets/textures/stones_albedo.png" -o "$work/mine/w.json"
+mkdir -p "$work/mine/mats"
+check relief-new-outside-library 1 "leaves the material's folder" -- "$relief" new --height "$work/mine/maps/h.png" -o "$work/mine/mats/x.json"
+check relief-new-with-root 0 "wrote" -- "$relief" --root "$work/mine" new --height "$work/mine/maps/h.png" -o "$work/mine/mats/x.json"
+mkdir -p "$work/copied"
+cp -r "$src/assets/materials" "$src/assets/textures" "$work/copied/"
+check copied-tree-validate 0 "valid" -- "$relief" --assets "$work/nowhere" validate "$work/copied/materials/steps_pom.json"
+check copied-tree-render 0 "rendered" -- "$relief" render "$work/copied/materials/noise_cone.json" --size 64x48 -o "$work/copied/c.png"
+mkdir -p "$work/copied/other"
+cp "$work/copied/materials/steps_pom.json" "$work/copied/other/inner.json"
+check copied-tree-untrusted 1 "leaves the material's folder" -- "$relief" --assets "$work/nowhere" validate "$work/copied/other/inner.json"
+check version 0 "^relief [0-9]+\.[0-9]+\.[0-9]+$" -- "$relief" --version
+check did-you-mean-command 2 "did you mean render" -- "$relief" rendr
+check did-you-mean-option 2 "did you mean --samples" -- "$relief" render --smaples 2
+
 echo "$passes passed, $fails failed"
 [ "$fails" -eq 0 ]

@@ -126,6 +126,40 @@ TEST(Robustness, TexturePathsStayInsideTheMaterialsFolder) {
   fs::remove_all(d);
 }
 
+TEST(Robustness, ALibraryRootAllowsSiblingFolders) {
+  // materials/ beside textures/ works as shipped; another folder name needs a .relief-library marker (or --root);
+  // nothing reaches outside the library either way.
+  fs::path d = temp_dir("library");
+  fs::create_directories(d / "lib" / "textures");
+  fs::create_directories(d / "lib" / "materials");
+  fs::create_directories(d / "lib" / "mats");
+  fs::copy_file(test::texture("stones_height.png"), d / "lib" / "textures" / "h.png");
+  fs::copy_file(test::texture("stones_height.png"), d / "outside.png");
+  auto refused = [&](const fs::path& folder, const std::string& path) {
+    std::string text = "{\"format\": 2, \"nodes\": [{\"id\": 1, \"type\": \"texture\", \"params\": {\"file\": \"" + path +
+                       "\"}}, {\"id\": 2, \"type\": \"height\"}, {\"id\": 3, \"type\": \"output\"}], \"links\": [{\"from\": "
+                       "[1, \"tex\"], \"to\": [2, \"map\"]}, {\"from\": [2, \"height\"], \"to\": [3, \"color\"]}]}";
+    std::ofstream(folder / "m.json", std::ios::trunc) << text;
+    LoadResult r = load_material(folder / "m.json");
+    EXPECT_TRUE(r.graph);
+    for (const auto& x : validate(*r.graph, "m.json"))
+      if (x.code == "untrusted-path") return true;
+    return false;
+  };
+  EXPECT_FALSE(refused(d / "lib" / "materials", "../textures/h.png"));
+  EXPECT_TRUE(refused(d / "lib" / "materials", "../../outside.png"));
+  EXPECT_TRUE(refused(d / "lib" / "mats", "../textures/h.png"));
+  std::ofstream(d / "lib" / kLibraryMarker) << "";
+  EXPECT_FALSE(refused(d / "lib" / "mats", "../textures/h.png"));
+  EXPECT_TRUE(refused(d / "lib" / "mats", "../../outside.png"));
+  fs::remove(d / "lib" / kLibraryMarker);
+  set_library_root(d);
+  EXPECT_FALSE(refused(d / "lib" / "mats", "../../outside.png"));
+  set_library_root({});
+  EXPECT_TRUE(refused(d / "lib" / "mats", "../../outside.png"));
+  fs::remove_all(d);
+}
+
 TEST(Robustness, AMaterialCannotMakeReliefWriteAnywhereElse) {
   fs::path d = temp_dir("writes");
   LoadResult def = load_default_material();

@@ -78,10 +78,10 @@ int cmd_bake(const std::vector<std::string>& argv) {
     std::fprintf(stderr, "Usage: relief bake MATERIAL [--no-cache]\n");
     return kUsage;
   }
-  LoadResult lr = load_material(a.positional[0]);
-  for (const auto& d : lr.diagnostics) std::fprintf(stderr, "%s\n", format(d).c_str());
-  if (!lr.graph || has_errors(lr.diagnostics)) return lr.graph ? kInvalidMaterial : kIoError;
-  CodegenResult gen = generate(*lr.graph, Target::GLSL450, a.positional[0]);
+  Graph graph;
+  std::string label;
+  if (int rc = load_graph(a.positional[0], &graph, &label)) return rc;  // the exit codes every command gives
+  CodegenResult gen = generate(graph, Target::GLSL450, a.positional[0]);
   if (!gen.shader) {
     for (const auto& d : gen.diagnostics) std::fprintf(stderr, "%s\n", format(d).c_str());
     return kInvalidMaterial;
@@ -99,7 +99,7 @@ int cmd_bake(const std::vector<std::string>& argv) {
       std::fprintf(stderr, "%s: node %d (texture): %s\n", a.positional[0].c_str(), b.texture_node, err.c_str());
       return kIoError;
     }
-    HeightSampler h = HeightSampler::from_graph(*lr.graph, b.height_node, &*img);
+    HeightSampler h = HeightSampler::from_graph(graph, b.height_node, &*img);
     BakeResult r;
     if (!bake(b, h, &r, &err, use_cache)) {
       std::fprintf(stderr, "%s: node %d: %s\n", a.positional[0].c_str(), b.stage, err.c_str());

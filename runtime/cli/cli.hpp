@@ -5,6 +5,9 @@
 #include <string>
 #include <vector>
 
+#include "core/diagnostics.hpp"
+#include "core/graph.hpp"
+
 namespace relief::cli {
 
 // Documented exit codes (relief --help, docs/CLI.md).
@@ -21,6 +24,7 @@ struct Args {
   std::vector<std::string> positional;
   std::map<std::string, std::vector<std::string>> options;  // "--size" -> values (repeatable)
   std::vector<std::string> flags;
+  std::vector<std::string> valued;  // the options that take a value (for "did you mean")
   bool has(const std::string& f) const;
   std::optional<std::string> get(const std::string& o) const;
 };
@@ -32,6 +36,15 @@ bool parse_args(const std::vector<std::string>& argv, const std::vector<std::str
 // A whole, finite number ("1.5", "-3"); false for anything else.
 bool parse_number(const std::string& s, double* v);
 
+// The one exit code for a material's diagnostics, for every command (docs/CLI.md): 1 for a malformed or
+// invalid material, 3 when the only errors are files that cannot be read, 0 when there are no errors.
+int exit_code_for(const relief::Diagnostics& ds);
+// Loads MATERIAL (the embedded default when `path` is empty), prints its problems and, with `check`, validates
+// it (textures included) and warns about quantised height maps. Returns the exit code (0: *g is set).
+int load_graph(const std::optional<std::string>& path, relief::Graph* g, std::string* label, bool check = true);
+void warn_quantised_heights(const relief::Graph& g, const std::string& label);
+
+int cmd_new(const std::vector<std::string>& argv);
 int cmd_render(const std::vector<std::string>& argv);
 int cmd_validate(const std::vector<std::string>& argv);
 int cmd_export(const std::vector<std::string>& argv);

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <set>
 #include <sstream>
 
 #include "cli/cli.hpp"
@@ -11,6 +12,7 @@
 #include "core/glsl_check.hpp"
 #include "core/material_io.hpp"
 #include "core/registry.hpp"
+#include "core/suggest.hpp"
 #include "core/validate.hpp"
 #include "gl/context.hpp"
 #include "gl/renderer.hpp"
@@ -34,6 +36,7 @@ std::optional<std::string> Args::get(const std::string& o) const {
 
 bool parse_args(const std::vector<std::string>& argv, const std::vector<std::string>& valued, Args* out,
                 std::string* error) {
+  out->valued = valued;
   for (size_t i = 0; i < argv.size(); ++i) {
     const std::string& a = argv[i];
     if (a.size() > 1 && a[0] == '-' && !(a.size() > 1 && (std::isdigit(static_cast<unsigned char>(a[1])) || a[1] == '.'))) {
@@ -79,7 +82,10 @@ namespace {
 bool known_flags(const Args& a, const std::vector<std::string>& allowed, const char* cmd) {
   for (const auto& f : a.flags)
     if (std::find(allowed.begin(), allowed.end(), f) == allowed.end()) {
-      std::fprintf(stderr, "relief %s: unknown option '%s' (relief %s --help)\n", cmd, f.c_str(), cmd);
+      std::vector<std::string> known = allowed;
+      known.insert(known.end(), a.valued.begin(), a.valued.end());
+      std::fprintf(stderr, "relief %s: unknown option '%s'%s (relief %s --help)\n", cmd, f.c_str(),
+                   did_you_mean(f, known).c_str(), cmd);
       return false;
     }
   return true;
@@ -89,8 +95,19 @@ void print_diagnostics(const Diagnostics& ds) {
   for (const auto& d : ds) std::fprintf(stderr, "%s\n", format(d).c_str());
 }
 
-// Loads MATERIAL, or the embedded default when `path` is empty. Prints problems; returns the exit code.
-int load_graph(const std::optional<std::string>& path, Graph* g, std::string* label) {
+}  // namespace
+
+int exit_code_for(const Diagnostics& ds) {
+  bool other = false, unreadable = false;
+  for (const auto& d : ds) {
+    if (d.severity != Diagnostic::Severity::Error) continue;
+    if (d.code == "missing-texture" || d.code == "bad-file") unreadable = true;
+    else other = true;
+  }
+  return other ? kInvalidMaterial : unreadable ? kIoError : kOk;
+}
+
+int load_graph(const std::optional<std::string>& path, Graph* g, std::string* label, bool check) {
   LoadResult r = path ? load_material(*path) : load_default_material();
   *label = path ? *path : "<embedded default>";
   print_diagnostics(r.diagnostics);
@@ -98,9 +115,32 @@ int load_graph(const std::optional<std::string>& path, Graph* g, std::string* la
     if (path && !fs::is_regular_file(*path)) return kIoError;  // missing, a folder, unreadable
     return kInvalidMaterial;
   }
+  if (check) {
+    Diagnostics ds = validate(*r.graph, *label);
+    print_diagnostics(ds);
+    if (int rc = exit_code_for(ds)) return rc;
+  }
+  warn_quantised_heights(*r.graph, *label);
   *g = std::move(*r.graph);
   return kOk;
 }
+
+void warn_quantised_heights(const Graph& g, const std::string& label) {
+  // A height map with few levels (8 bits, or lossy JPEG) terraces at grazing angles: say so, once per file.
+  std::set<std::string> seen;
+  for (const Link& l : g.links) {
+    const Node* to = g.find(l.to.node);
+    const Node* from = g.find(l.from.node);
+    const NodeType* tt = to ? Registry::instance().find(to->type) : nullptr;
+    if (!tt || tt->family != Family::Height || l.to.port != "map" || !from) continue;
+    const Value* file = g.param(*from, "file");
+    if (!file || file->kind != ParamKind::Texture || !seen.insert(file->str).second) continue;
+    std::string w = quantisation_warning(g.resolve(file->str));
+    if (!w.empty()) std::fprintf(stderr, "%s: warning: node %d (texture): %s\n", label.c_str(), from->id, w.c_str());
+  }
+}
+
+namespace {
 
 // Replaces the material's parallax (or displacement) stage with another such stage type (--method).
 bool override_method(Graph& g, const std::string& id, std::string* error) {
@@ -109,9 +149,13 @@ bool override_method(Graph& g, const std::string& id, std::string* error) {
   const NodeType* t = reg.find(id);
   if (!swappable(t)) {
     std::string list;
+    std::vector<std::string> ids;
     for (const auto& nt : reg.types())
-      if (swappable(nt.get())) list += (list.empty() ? "" : ", ") + nt->id;
-    *error = "--method " + id + ": not a parallax stage (one of: " + list + ")";
+      if (swappable(nt.get())) {
+        list += (list.empty() ? "" : ", ") + nt->id;
+        ids.push_back(nt->id);
+      }
+    *error = "--method " + id + ": not a parallax stage" + did_you_mean(id, ids) + " (one of: " + list + ")";
     return false;
   }
   bool found = false;
@@ -254,9 +298,6 @@ int cmd_validate(const std::vector<std::string>& argv) {
   Graph g;
   std::string label;
   if (int rc = load_graph(a.positional[0], &g, &label)) return rc;
-  Diagnostics ds = validate(g, label);
-  print_diagnostics(ds);
-  if (has_errors(ds)) return kInvalidMaterial;
   int rc = kOk;
   for (Target t : {Target::GLSL450, Target::GLES300, Target::Vulkan}) {
     CodegenResult gen = generate(g, t, label);
@@ -378,7 +419,7 @@ int cmd_graph(const std::vector<std::string>& argv) {
   }
   Graph g;
   std::string label;
-  if (int rc = load_graph(a.positional[0], &g, &label)) return rc;
+  if (int rc = load_graph(a.positional[0], &g, &label, false)) return rc;
   std::vector<int> order = reachable_post_order(g);
   auto reachable = [&](int id) { return std::find(order.begin(), order.end(), id) != order.end(); };
   const Registry& reg = Registry::instance();

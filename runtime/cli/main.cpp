@@ -10,6 +10,7 @@
 #include "core/material_io.hpp"
 #include "core/paths.hpp"
 #include "core/registry.hpp"
+#include "core/suggest.hpp"
 #include "core/validate.hpp"
 
 namespace {
@@ -19,6 +20,7 @@ const char* kHelp = R"(relief - per-pixel displacement materials: generate, vali
 Usage: relief [--shaders DIR] [--assets DIR] [--stages DIR] COMMAND [ARGS...]
 
 Commands:
+  new --height IMG -o M.json     a working material from your own height map (and normal and colour maps)
   render [MATERIAL] -o OUT.png   render a material headlessly (the embedded default when none is given)
   validate MATERIAL              check a material; prints one line per problem
   export [MATERIAL] -o DIR       write validated shaders and a manifest for glsl450, gles300 or spirv
@@ -35,9 +37,13 @@ Global options:
   --assets DIR    use this copy of assets/ (also RELIEF_ASSETS)
   --stages DIR    a folder of user stage files (*.glsl with a `// @stage` header, docs/STAGES.md); repeatable.
                   A `stages/` folder beside a material is searched too. Also RELIEF_STAGES (':'-separated)
-  --trust-paths   let materials read textures outside their own folder (absolute paths, '..'); without
+  --trust-paths   let materials read textures anywhere (absolute paths, '..' out of their library); without
                   it such paths are refused (exit 1), Relief's own assets folder excepted
+  --root DIR      the library root: materials below DIR may read textures anywhere inside it (default: the
+                  nearest folder with a .relief-library file, the parent of a materials/ folder, or the
+                  material's own folder)
   -h, --help      this text; `relief COMMAND --help` documents each command
+  --version       the version
 
 Exit codes:
   0  success
@@ -68,6 +74,15 @@ int main(int argc, char** argv) {
       args.erase(args.begin() + i);
       continue;
     }
+    if (args[i] == "--root") {
+      if (i + 1 >= args.size()) {
+        std::fprintf(stderr, "relief: --root needs a folder\n");
+        return relief::cli::kUsage;
+      }
+      relief::set_library_root(args[i + 1]);
+      args.erase(args.begin() + i, args.begin() + i + 2);
+      continue;
+    }
     if ((args[i] == "--shaders" || args[i] == "--assets" || args[i] == "--stages") && i + 1 < args.size()) {
       if (args[i] == "--shaders") relief::set_shader_dir(args[i + 1]);
       else if (args[i] == "--stages") stage_dirs.push_back(args[i + 1]);
@@ -89,12 +104,17 @@ int main(int argc, char** argv) {
   }
   // The registry with the user's stage folders; a stage file with a problem is reported and left out.
   for (const auto& d : relief::Registry::reload(stage_dirs)) std::fprintf(stderr, "%s\n", relief::format(d).c_str());
+  if (!args.empty() && (args[0] == "--version" || args[0] == "version")) {
+    std::printf("relief %s\n", RELIEF_VERSION);
+    return relief::cli::kOk;
+  }
   if (args.empty() || args[0] == "-h" || args[0] == "--help" || args[0] == "help") {
     std::fputs(kHelp, args.empty() ? stderr : stdout);
     return args.empty() ? relief::cli::kUsage : relief::cli::kOk;
   }
   std::string cmd = args[0];
   std::vector<std::string> rest(args.begin() + 1, args.end());
+  if (cmd == "new") return relief::cli::cmd_new(rest);
   if (cmd == "render") return relief::cli::cmd_render(rest);
   if (cmd == "validate") return relief::cli::cmd_validate(rest);
   if (cmd == "export") return relief::cli::cmd_export(rest);
@@ -103,6 +123,7 @@ int main(int argc, char** argv) {
   if (cmd == "trace") return relief::cli::cmd_trace(rest);
   if (cmd == "bench") return relief::cli::cmd_bench(rest);
   if (cmd == "bake") return relief::cli::cmd_bake(rest);
-  std::fprintf(stderr, "relief: unknown command '%s' (relief --help lists them)\n", cmd.c_str());
+  std::fprintf(stderr, "relief: unknown command '%s'%s (relief --help lists them)\n", cmd.c_str(),
+               relief::did_you_mean(cmd, {"new", "render", "validate", "export", "graph", "methods", "trace", "bench", "bake"}).c_str());
   return relief::cli::kUsage;
 }

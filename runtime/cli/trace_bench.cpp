@@ -11,6 +11,7 @@
 #include "core/paths.hpp"
 #include "core/raw_image.hpp"
 #include "core/registry.hpp"
+#include "core/suggest.hpp"
 #include "core/validate.hpp"
 #include "gl/context.hpp"
 #include "gl/renderer.hpp"
@@ -28,7 +29,8 @@ const char* kTraceHelp = R"(Usage: relief trace --height IMAGE --depth S --metho
 Runs stage ID's generated GLSL (the code a material uses) for the N x N entry points
 uv0 = ((i + 0.5) / N, (j + 0.5) / N) with one tangent-space view vector
 V = (sin t cos p, sin t sin p, cos t) (t = view angle from the normal, p = azimuth from +u toward +v), and
-writes a float EXR with channels u0 v0 vx vy vz u v d (hit uv and depth fraction d). `--method exact` writes
+writes a float EXR with channels u0 v0 vx vy vz u v d (hit uv and depth fraction d; OpenEXR sorts channels by
+name, so look them up by name: the attribute relief:channel_order keeps this order). `--method exact` writes
 the CPU ground truth (the first intersection with the bilinear height field) in the same layout. For a
 stage, the error against the ground truth is printed too.
 
@@ -95,8 +97,13 @@ int cmd_trace(const std::vector<std::string>& argv) {
     const NodeType* t = reg.find(*method);
     if (!t || t->family != Family::Parallax) {
       std::string list;
-      for (const NodeType* nt : reg.of_family(Family::Parallax)) list += " " + nt->id;
-      std::fprintf(stderr, "relief trace: --method %s: expected exact or one of:%s\n", method->c_str(), list.c_str());
+      std::vector<std::string> ids = {"exact"};
+      for (const NodeType* nt : reg.of_family(Family::Parallax)) {
+        list += " " + nt->id;
+        ids.push_back(nt->id);
+      }
+      std::fprintf(stderr, "relief trace: --method %s%s: expected exact or one of:%s\n", method->c_str(),
+                   did_you_mean(*method, ids).c_str(), list.c_str());
       return kUsage;
     }
     std::map<std::string, Value> params = {{"depth", Value::f(depth)}};
@@ -107,7 +114,10 @@ int cmd_trace(const std::vector<std::string>& argv) {
         const ParamDesc* p = eq == std::string::npos ? nullptr : t->param(kv.substr(0, eq));
         double v = 0;
         if (!p) {
-          std::fprintf(stderr, "relief trace: --set %s: %s has no such parameter (relief methods)\n", kv.c_str(), method->c_str());
+          std::vector<std::string> names;
+          for (const auto& x : t->params) names.push_back(x.name);
+          std::fprintf(stderr, "relief trace: --set %s: %s has no such parameter%s (relief methods)\n", kv.c_str(),
+                       method->c_str(), did_you_mean(kv.substr(0, eq), names).c_str());
           return kUsage;
         }
         std::string val = kv.substr(eq + 1);

@@ -372,7 +372,7 @@ bool Document::save_as(const fs::path& path, std::string* error) {
   bool moved = abs != path_;
   if (moved && !path_.empty()) discard_recovery();
   graph_.base_dir = g.base_dir;
-  if (graph_.texture_root) graph_.texture_root = g.base_dir;  // its own folder is now the file's
+  if (graph_.texture_root) graph_.texture_root = library_root(g.base_dir);  // the library it now lies in
   // The rebased paths are what the file says; keep the history (its graphs resolve against the old folder
   // only through base_dir, which every step shares).
   for (auto& n : graph_.nodes) n.params = g.find(n.id)->params;

@@ -70,7 +70,8 @@ bool Graph::texture_allowed(const std::string& texture_path, std::string* why) c
   std::filesystem::path resolved = resolve(texture_path);
   if (inside(resolved, *texture_root) || inside(resolved, resource_dirs().assets)) return true;
   if (why) *why = "the path " + texture_path + " leaves the material's folder " + texture_root->string() +
-                  " (pass --trust-paths to allow)";
+                  " (its library: the nearest folder with a .relief-library file, the parent of a materials/ folder, "
+                  "or --root DIR; --trust-paths allows any path)";
   return false;
 }
 

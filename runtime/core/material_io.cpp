@@ -163,6 +163,36 @@ int json_depth(const std::string& text) {
 }
 }  // namespace
 
+namespace {
+std::optional<std::filesystem::path> g_library_root;
+
+bool within(const std::filesystem::path& p, const std::filesystem::path& root) {
+  auto rel = p.lexically_relative(root);
+  return !rel.empty() && *rel.begin() != "..";
+}
+}  // namespace
+
+void set_library_root(const std::filesystem::path& root) {
+  if (root.empty()) return g_library_root.reset();
+  std::error_code ec;
+  g_library_root = std::filesystem::weakly_canonical(std::filesystem::absolute(root, ec), ec);
+}
+
+std::filesystem::path library_root(const std::filesystem::path& material_dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::path dir = fs::weakly_canonical(fs::absolute(material_dir, ec), ec);
+  if (g_library_root && within(dir, *g_library_root)) return *g_library_root;
+  fs::path p = dir;
+  for (int i = 0; i < 32 && !p.empty(); ++i) {
+    if (fs::is_regular_file(p / kLibraryMarker, ec)) return p;
+    if (p.parent_path() == p) break;
+    p = p.parent_path();
+  }
+  if (dir.filename() == "materials" && dir.has_parent_path() && dir.parent_path() != dir) return dir.parent_path();
+  return dir;
+}
+
 void set_trust_texture_paths(bool trust) { g_trust_paths = trust; }
 bool trust_texture_paths() { return g_trust_paths; }
 
@@ -346,7 +376,7 @@ LoadResult load_material(const std::filesystem::path& path) {
     d.severity = Diagnostic::Severity::Warning;  // the material may not use the broken stage
     r.diagnostics.insert(r.diagnostics.begin(), d);
   }
-  if (r.graph && !g_trust_paths) r.graph->texture_root = base;
+  if (r.graph && !g_trust_paths) r.graph->texture_root = library_root(base);
   return r;
 }
 

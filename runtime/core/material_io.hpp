@@ -26,10 +26,17 @@ inline constexpr size_t kMaxMaterialBytes = 16u << 20;  // 16 MiB
 inline constexpr int kMaxJsonDepth = 64;                // nesting of arrays and objects
 inline constexpr size_t kMaxNodes = 10000, kMaxLinks = 100000;
 
-// Materials read from files may name textures only inside their own folder (or Relief's assets) unless
+// Materials read from files may name textures only inside their library (below) or Relief's assets, unless
 // this is on (the --trust-paths option of relief and relief-editor).
 void set_trust_texture_paths(bool trust);
 bool trust_texture_paths();
+// The library a material in `material_dir` belongs to, inside which its texture paths may go (sibling folders
+// included): the --root folder when the material lies in it; else the nearest folder at or above it holding a
+// `.relief-library` file; else, for a material in a folder named `materials`, that folder's parent (the usual
+// materials/ + textures/ layout); else the material's own folder. docs/ROBUSTNESS.md.
+std::filesystem::path library_root(const std::filesystem::path& material_dir);
+void set_library_root(const std::filesystem::path& root);  // the --root option; empty: none
+inline constexpr const char* kLibraryMarker = ".relief-library";
 // The embedded default material, with textures resolved against the assets folder.
 LoadResult load_default_material();
 

@@ -8,6 +8,7 @@
 
 #include "core/registry.hpp"
 #include "core/rules.hpp"
+#include "core/suggest.hpp"
 
 namespace relief {
 
@@ -111,14 +112,20 @@ Diagnostics validate(const Graph& g, const std::string& file, const ValidateOpti
   for (const Node& n : g.nodes) {
     const NodeType* t = reg.find(n.type);
     if (!t) {
-      c.add("unknown-node-type", &n, "", "unknown node type \"" + n.type + "\" (relief methods lists the types)");
+      std::vector<std::string> ids;
+      for (const auto& x : reg.types()) ids.push_back(x->id);
+      c.add("unknown-node-type", &n, "",
+            "unknown node type \"" + n.type + "\"" + did_you_mean(n.type, ids) + " (relief methods lists the types)");
       continue;
     }
     if (t->id == "output" && ++outputs == 2) c.add("duplicate-output", &n, "", "a material has one output node");
     for (const auto& [name, v] : n.params) {
       const ParamDesc* p = t->param(name);
       if (!p) {
-        c.add("unknown-parameter", &n, "", "no parameter \"" + name + "\"", Diagnostic::Severity::Error, name);
+        std::vector<std::string> names;
+        for (const auto& x : t->params) names.push_back(x.name);
+        c.add("unknown-parameter", &n, "", "no parameter \"" + name + "\"" + did_you_mean(name, names), Diagnostic::Severity::Error,
+              name);
         continue;
       }
       if (auto problem = check_param(name, *p, v)) c.add(problem->code, &n, "", problem->message, Diagnostic::Severity::Error, name);

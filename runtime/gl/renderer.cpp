@@ -387,8 +387,10 @@ struct Target {
     color = make_renderbuffer();
     depth = make_renderbuffer();
     resolved = make_renderbuffer();
-    glNamedRenderbufferStorageMultisample(color.id(), samples, color_format, w, h);
-    glNamedRenderbufferStorageMultisample(depth.id(), samples, GL_DEPTH_COMPONENT24, w, h);
+    // One sample is no multisampling: asking for 1 lets a driver pick its smallest multisample count (Mesa: 4).
+    int s = samples > 1 ? samples : 0;
+    glNamedRenderbufferStorageMultisample(color.id(), s, color_format, w, h);
+    glNamedRenderbufferStorageMultisample(depth.id(), s, GL_DEPTH_COMPONENT24, w, h);
     glNamedRenderbufferStorage(resolved.id(), color_format, w, h);
     glNamedFramebufferRenderbuffer(msfbo.id(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color.id());
     glNamedFramebufferRenderbuffer(msfbo.id(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth.id());

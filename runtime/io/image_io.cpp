@@ -112,7 +112,14 @@ bool write_image(const std::filesystem::path& path, const Image& img, OIIO::Type
     return false;
   }
   OIIO::ImageSpec spec(img.width, img.height, img.channels, format);
-  if (!names.empty()) spec.channelnames = names;
+  if (!names.empty()) {
+    spec.channelnames = names;
+    // OpenEXR stores its channel list sorted by name, whatever order they are written in: the order meant is
+    // kept in an attribute (readers should look channels up by name).
+    std::string order;
+    for (const auto& n : names) order += (order.empty() ? "" : " ") + n;
+    spec.attribute("relief:channel_order", order);
+  }
   spec.attribute("oiio:UnassociatedAlpha", 1);  // write channels as given, never divided by alpha
   // Files store rows top-down; our rows are bottom-up.
   std::vector<float> rows(img.pixels.size());
@@ -204,6 +211,28 @@ bool save_tiff(const std::filesystem::path& path, const Image& img, std::string*
 bool save_exr(const std::filesystem::path& path, const Image& img, const std::vector<std::string>& names,
               std::string* error, bool half) {
   return write_image(path, img, half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT, names, error, false);
+}
+
+std::string quantisation_warning(const std::filesystem::path& path) {
+  std::vector<unsigned char> head = read_head(path);
+  std::string format = sniff_format(head, path);
+  if (format == "jpeg")
+    return "a JPEG height map: its lossy 8-bit blocks become bumps and terraces at grazing angles; use a 16-bit "
+           "PNG, TIFF or an EXR";
+  if (format.empty() || format == "openexr" || format == "hdr") return "";  // float formats
+  if (format == "png" && head.size() > 24) {
+    if (head[24] > 8) return "";
+  } else if (format == "bmp" || format == "targa") {
+    // 8 bits a channel: fall through to the warning
+  } else if (auto in = OIIO::ImageInput::open(path.string())) {  // TIFF: its sample format
+    OIIO::TypeDesc t = in->spec().format;
+    in->close();
+    if (t.basetype != OIIO::TypeDesc::UINT8 && t.basetype != OIIO::TypeDesc::INT8) return "";
+  } else {
+    return "";
+  }
+  return "an 8-bit height map: 256 levels terrace at grazing angles (steps of 1/255 of the depth); use a 16-bit "
+         "PNG, TIFF or an EXR";
 }
 
 }  // namespace relief

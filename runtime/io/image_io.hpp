@@ -18,6 +18,10 @@ struct ImageLimits {
 // On failure returns nothing and sets *error to a message that names the file.
 std::optional<Image> load_image(const std::filesystem::path& path, std::string* error, const ImageLimits& limits = {});
 
+// For a height map: "" when it keeps fine steps, else what its quantisation does (8-bit: 256 levels terrace
+// at grazing angles; JPEG: block artefacts become bumps) and what to use instead. Reads only the header.
+std::string quantisation_warning(const std::filesystem::path& path);
+
 // Writers go through a temporary file and a rename, so a failure leaves an existing file intact.
 // PNG: 8 or 16 bits, values clamped to [0, 1]. EXR: float (or half) channels with the given names.
 bool save_png(const std::filesystem::path& path, const Image& img, std::string* error, int bits = 8);
