@@ -157,3 +157,35 @@ TEST(Validate, UnreachableProblemsAreWarnings) {
   EXPECT_EQ(ds[0].severity, Diagnostic::Severity::Warning);
   EXPECT_FALSE(has_errors(ds));
 }
+
+TEST(Validate, ADeepReliefIsAWarningNotAnError) {
+  // depth up to 10 is valid (the range), but above the slider's 0.3 it is a warning saying what goes wrong.
+  Graph g = valid();
+  int pom = node_of_type(g, "pom");
+  g.find(pom)->params["depth"] = Value::f(2.0);
+  Diagnostics ds = validate(g, "m.json");
+  EXPECT_FALSE(has_errors(ds));
+  bool warned = false;
+  for (const auto& d : ds) warned |= d.code == "unusual-value" && d.node == pom && d.message.find("noise") != std::string::npos;
+  EXPECT_TRUE(warned);
+  g.find(pom)->params["depth"] = Value::f(0.3);
+  for (const auto& d : validate(g, "m.json")) EXPECT_NE(d.code, "unusual-value") << format(d);
+  // The slider range is declared beside the valid range.
+  const ParamDesc* p = Registry::instance().find("pom")->param("depth");
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(p->soft_max, 0.3);
+  EXPECT_EQ(p->max, 10.0);
+}
+
+TEST(Validate, NormalStagesFollowTheDisplacementDepthUnlessTold) {
+  Graph g = test::make_material("pom", test::Normals::FromHeight);
+  int pom = node_of_type(g, "pom"), nfh = node_of_type(g, "normal_from_height");
+  CodegenResult r = generate(g, Target::GLSL450, "m.json");
+  ASSERT_TRUE(r.shader);
+  std::string follow = "relief_TBN, u_n" + std::to_string(pom) + "_depth,";
+  EXPECT_NE(r.shader->fragment.text.find(follow), std::string::npos);
+  g.find(nfh)->params["follow_depth"] = Value::b(false);
+  r = generate(g, Target::GLSL450, "m.json");
+  ASSERT_TRUE(r.shader);
+  EXPECT_NE(r.shader->fragment.text.find("relief_TBN, u_n" + std::to_string(nfh) + "_depth,"), std::string::npos);
+}

@@ -94,6 +94,7 @@ class NodeEmitter final : public EmitContext {
   std::string sampler(PortType type, const std::string& texture_param) override;
   BakeRef bake(const std::string& kind, const std::string& field_port, int slices) override;
   const HeightSource* height_source(const std::string& field_port) override;
+  std::string displacement_depth(const std::string& field_port) override;
   std::optional<VertexUV> vertex_uv(const std::string& uv_port) override;
   bool vertex_field(const std::string& field_port) override;
   void vertex_line(const std::string& code) override;
@@ -355,6 +356,23 @@ class Generator {
     auto& slot = height_sources_[key];
     slot = hs;
     return slot ? &*slot : nullptr;
+  }
+
+  std::string displacement_depth(const Node& n, const std::string& field_port) {
+    const Link* l = g_.link_into({n.id, field_port});
+    if (!l) return "";
+    const Registry& reg = Registry::instance();
+    for (int id : order_) {
+      const Node* s = g_.find(id);
+      const NodeType* t = s ? reg.find(s->type) : nullptr;
+      if (!t || !t->displaces() || id == n.id) continue;
+      const Link* sl = g_.link_into({id, "field"});
+      const ParamDesc* p = t->param("depth");
+      if (!sl || sl->from.node != l->from.node || !p) continue;
+      const Value* v = g_.param(*s, "depth");
+      return p->live ? uniform(*s, *p, *v) : glsl_literal(*v);
+    }
+    return "";
   }
 
   std::optional<EmitContext::VertexUV> vertex_uv(const Node& n, const std::string& uv_port) {
@@ -724,6 +742,7 @@ EmitContext::BakeRef NodeEmitter::bake(const std::string& kind, const std::strin
 const EmitContext::HeightSource* NodeEmitter::height_source(const std::string& field_port) {
   return gen_.height_source(node_, field_port, type_.title);
 }
+std::string NodeEmitter::displacement_depth(const std::string& field_port) { return gen_.displacement_depth(node_, field_port); }
 std::optional<EmitContext::VertexUV> NodeEmitter::vertex_uv(const std::string& uv_port) { return gen_.vertex_uv(node_, uv_port); }
 bool NodeEmitter::vertex_field(const std::string& field_port) { return gen_.vertex_field(node_, field_port); }
 void NodeEmitter::vertex_line(const std::string& code) { gen_.vertex_line(code); }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/registry.hpp"
+#include "core/stage_decl.hpp"
 
 namespace relief {
 
@@ -25,6 +26,15 @@ ParamDesc fparam(std::string name, double def, double lo, double hi, std::string
   p.max = hi;
   p.live = live;
   p.doc = std::move(doc);
+  return p;
+}
+
+// A depth in uv units: the slider spans 0..kSoftDepth, validation warns above it.
+ParamDesc depth_param(double def, std::string doc) {
+  ParamDesc p = fparam("depth", def, 0.0, 10.0, std::move(doc));
+  p.soft_min = 0.0;
+  p.soft_max = kSoftDepth;
+  p.above_soft = kDeepWarning;
   return p;
 }
 
@@ -177,6 +187,16 @@ void add_height(Registry& r) {
   r.add(std::move(t));
 }
 
+// A normal stage's depth: the displacing stage's on the same height field (so normals and displacement agree
+// when the depth is edited), unless follow_depth is off or nothing displaces it.
+std::string normal_depth(EmitContext& e) {
+  if (e.value("follow_depth").num[0] != 0) {
+    std::string d = e.displacement_depth("field");
+    if (!d.empty()) return d;
+  }
+  return e.param("depth");
+}
+
 void add_normals(Registry& r) {
   NodeType t;
   t.id = "normal_map";
@@ -207,7 +227,8 @@ void add_normals(Registry& r) {
   t.inputs = {port("field", PortType::HeightField, true, "", "height field"),
               port("uv", PortType::Vec2, false, "@uv", "where to evaluate (the displaced uv)")};
   t.outputs = {port("normal", PortType::Vec3, false, "", "world-space normal")};
-  t.params = {fparam("depth", 0.05, 0.0, 10.0, "height range in uv units (match the parallax depth)"),
+  t.params = {bparam("follow_depth", true, "use the depth of the stage that displaces the same height field (off: `depth`)"),
+              depth_param(0.05, "height range in uv units, when follow_depth is off or nothing displaces"),
               fparam("strength", 1.0, 0.0, 8.0, "scales the slope")};
   t.needs = kNeedTangent;
   t.cost = "4 fetches";
@@ -218,7 +239,7 @@ void add_normals(Registry& r) {
     std::string field = e.in("field");
     e.include_instance("stages/normal_from_height.glsl",
                        {{"RELIEF_HEIGHT", field}, {"RELIEF_HEIGHT_TEXEL", field + "_texel"}, {"relief_normal_from_height", fn}});
-    e.line("vec3 " + e.out("normal") + " = " + fn + "(" + e.in("uv") + ", relief_TBN, " + e.param("depth") + ", " +
+    e.line("vec3 " + e.out("normal") + " = " + fn + "(" + e.in("uv") + ", relief_TBN, " + normal_depth(e) + ", " +
            e.param("strength") + ");");
   };
   r.add(std::move(t));
@@ -234,7 +255,8 @@ void add_bump(Registry& r) {
   t.inputs = {port("field", PortType::HeightField, true, "", "height field"),
               port("uv", PortType::Vec2, false, "@uv", "where to evaluate (the displaced uv)")};
   t.outputs = {port("normal", PortType::Vec3, false, "", "world-space normal")};
-  t.params = {fparam("depth", 0.05, 0.0, 10.0, "height range in uv units"),
+  t.params = {bparam("follow_depth", true, "use the depth of the stage that displaces the same height field (off: `depth`)"),
+              depth_param(0.05, "height range in uv units, when follow_depth is off or nothing displaces"),
               fparam("strength", 1.0, 0.0, 8.0, "scales the gradient"),
               eparam("gradient", {"screen_space", "finite_difference"}, "how the height gradient is taken")};
   t.needs = kNeedTangent;
@@ -247,7 +269,7 @@ void add_bump(Registry& r) {
                                              {"RELIEF_HEIGHT_TEXEL", field + "_texel"},
                                              {"RELIEF_BUMP_SCREEN", e.value("gradient").str == "screen_space" ? "1" : "0"},
                                              {"relief_bump", fn}});
-    e.line("vec3 " + e.out("normal") + " = " + fn + "(" + e.in("uv") + ", relief_TBN, " + e.param("depth") + ", " +
+    e.line("vec3 " + e.out("normal") + " = " + fn + "(" + e.in("uv") + ", relief_TBN, " + normal_depth(e) + ", " +
            e.param("strength") + ");");
   };
   r.add(std::move(t));
@@ -308,7 +330,7 @@ void add_vertex(Registry& r) {
   t.outputs = {port("uv", PortType::Vec2, false, "", "the surface uv (no shift: the geometry moved)"),
                port("depth", PortType::Float, false, "", "depth fraction d = 1 - h at the fragment"),
                port("shadow", PortType::Float, false, "", "1 (no self-shadowing: a shadow map's job)")};
-  t.params = {fparam("depth", 0.05, 0.0, 10.0, "depth of the deepest point (h = 0) below the mesh, in uv units"),
+  t.params = {depth_param(0.05, "depth of the deepest point (h = 0) below the mesh, in uv units"),
               iparam("resolution", 256, 8, 2048, "cells along each side of the dense mesh (structural)", false)};
   t.needs = kNeedUV | kNeedNormal;
   t.cost = "1 fetch per vertex, resolution^2 * 2 triangles; 0 fetches per pixel for the displacement";

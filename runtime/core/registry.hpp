@@ -5,6 +5,7 @@
 #pragma once
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -56,6 +57,10 @@ struct ParamDesc {
   ParamKind kind = ParamKind::Float;
   Value def;
   double min = 0.0, max = 1.0;   // numeric kinds: inclusive range, checked by validation
+  // The range a slider spans (what users set; values outside stay valid, typed in exactly); NaN: [min, max].
+  double soft_min = std::numeric_limits<double>::quiet_NaN(), soft_max = std::numeric_limits<double>::quiet_NaN();
+  // When set, validation warns about a value above soft_max with this text (what goes wrong there).
+  std::string above_soft;
   bool live = true;              // true: a uniform, changes need no recompile; false: structural
   std::vector<std::string> choices;  // Enum kind
   std::string doc;
@@ -103,6 +108,9 @@ class EmitContext {
     std::string file;            // the texture parameter as written in the material
   };
   virtual const HeightSource* height_source(const std::string& field_port) = 0;
+  // The depth expression of the reachable stage that displaces the height field behind `field_port` (a
+  // parallax stage or vertex displacement on the same height node); "" when there is none.
+  virtual std::string displacement_depth(const std::string& field_port) = 0;
   // The vertex shader, for stages that move geometry (vertex displacement):
   //  - vertex_uv: the expression of input `uv_port` per vertex (unconnected: the mesh uv; a texcoord node: its
   //    tiling and offset applied) and the world size of one such uv unit; nothing (and an error) otherwise.

@@ -54,6 +54,15 @@ bool parse_num(const std::string& s, double* out) {
   return true;
 }
 
+}  // namespace
+
+const double kSoftDepth = 0.3;
+const char* const kDeepWarning =
+    "deeper than 0.3 uv units (a third of the texture): most views see the rays skip across whole features, which "
+    "renders as noise; real relief is usually 0.01-0.1";
+
+namespace {
+
 // The parameters every parallax stage has: the frame (depth, reference plane) before the stage's own, the
 // options around the trace after them.
 std::vector<ParamDesc> frame_params_before() {
@@ -63,6 +72,9 @@ std::vector<ParamDesc> frame_params_before() {
   v[0].min = 0.0;
   v[0].max = 10.0;
   v[0].doc = "depth of the deepest point (h = 0) below the top, in uv units";
+  v[0].soft_min = 0.0;
+  v[0].soft_max = kSoftDepth;
+  v[0].above_soft = kDeepWarning;
   v[1].name = "reference_plane";
   v[1].def = Value::f(1.0);
   v[1].doc = "height of the polygon: 1 = top surface (all relief below), 0.5 = mid; HEIGHT_BIAS = -reference * depth";
@@ -511,9 +523,17 @@ std::optional<StageDecl> load_stage_file(const fs::path& file, bool user, Diagno
         p.max = hi;
         p.live = true;
         for (size_t i = 5; i < w.size(); ++i) {
+          double a = 0, b = 0;
+          size_t colon = w[i].find(':');
           if (w[i] == "structural") p.live = false;
           else if (w[i] == "live") p.live = true;
-          else error(dir.line, "@param " + p.name + ": unknown flag \"" + w[i] + "\" (live or structural)");
+          else if (w[i].rfind("soft=", 0) == 0 && colon != std::string::npos && parse_num(w[i].substr(5, colon - 5), &a) &&
+                   parse_num(w[i].substr(colon + 1), &b) && lo <= a && a < b && b <= hi) {
+            p.soft_min = a;
+            p.soft_max = b;
+          } else {
+            error(dir.line, "@param " + p.name + ": unknown flag \"" + w[i] + "\" (live, structural, or soft=LO:HI inside the range)");
+          }
         }
       } else if (kind == "bool") {
         p.kind = ParamKind::Bool;

@@ -56,6 +56,10 @@ NodeType node_type_from(const StageDecl& d, bool user);
 // Every stage file of a folder, in name order (the folder need not exist).
 std::vector<std::filesystem::path> stage_files_in(const std::filesystem::path& dir);
 
+// The depth a slider spans (0 to this, uv units) and what validation says above it, for every depth parameter.
+extern const double kSoftDepth;
+extern const char* const kDeepWarning;
+
 // How codegen names a shader file: relative to shaders/ when it lies there, else its absolute path.
 std::string include_name(const std::filesystem::path& file);
 

@@ -129,6 +129,9 @@ Diagnostics validate(const Graph& g, const std::string& file, const ValidateOpti
         continue;
       }
       if (auto problem = check_param(name, *p, v)) c.add(problem->code, &n, "", problem->message, Diagnostic::Severity::Error, name);
+      else if (!p->above_soft.empty() && std::isfinite(p->soft_max) && component_count(v.kind) > 0 && v.num[0] > p->soft_max)
+        c.add("unusual-value", &n, "", "parameter " + name + ": " + glsl_float(v.num[0]) + " is " + p->above_soft,
+              Diagnostic::Severity::Warning, name);
     }
   }
   if (!g.output()) c.add("no-output", nullptr, "", "the material has no output node");

@@ -17,7 +17,6 @@ uniform float u_n5_depth;
 uniform float u_n5_reference_plane;
 uniform int u_n5_min_steps;
 uniform int u_n5_max_steps;
-uniform float u_n6_depth;
 uniform float u_n6_strength;
 uniform float u_n2_ambient;
 uniform float u_n2_specular;
@@ -256,7 +255,7 @@ void main() {
     vec4 texel_n8 = texture(t_n7, n5_uv);
     vec3 n8_rgb = texel_n8.rgb;
     // node 6: normal_from_height
-    vec3 n6_normal = relief_normal_from_height_n6(n5_uv, relief_TBN, u_n6_depth, u_n6_strength);
+    vec3 n6_normal = relief_normal_from_height_n6(n5_uv, relief_TBN, u_n5_depth, u_n6_strength);
     // node 2: shade
     vec4 n2_color = relief_shade(n8_rgb, n6_normal, relief_L, relief_V_ws, u_n2_ambient, u_n2_specular, u_n2_shininess, 1.0, 1.0);
     // node 1: output
