@@ -69,8 +69,8 @@ Geom node_geom(const Node& n, const NodeType* t, ImVec2 origin, glm::vec2 pan, f
 
 }  // namespace
 
-// This frame's canvas: where it is, every node's rectangle, and the node or pin under the mouse, all taken
-// before the frame's input edits the graph. A node added by that input has no rectangle until the next frame
+// This frame's canvas: where it is, every node's rectangle, and the node or pin under the mouse (hit_test),
+// all taken before the frame's input edits the graph. A node added by that input has no rectangle until the next frame
 // (geoms[] gives it an empty one).
 struct CanvasPanel::Frame {
   const Graph& g;
@@ -133,39 +133,52 @@ void CanvasPanel::draw(const Rect& r) {
   ImGui::Begin("Graph", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
                                      ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
   Frame f{doc_.graph(), Registry::instance(), ImGui::GetWindowDrawList()};
-  const Graph& g = f.g;
   f.origin = ImGui::GetCursorScreenPos();
   f.size = ImGui::GetContentRegionAvail();
   f.size.x = std::max(f.size.x, 50.0f);
   f.size.y = std::max(f.size.y, 50.0f);
-  ImVec2 origin = f.origin, size = f.size;
-  ImDrawList* dl = f.dl;
 
-  if (frame_all_ && !g.nodes.empty()) {
-    fit_view(size);
+  if (frame_all_ && !f.g.nodes.empty()) {
+    fit_view(f.size);
     frame_all_ = false;
   }
 
-  ImGui::InvisibleButton("canvas", size, ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
-                                              ImGuiButtonFlags_MouseButtonMiddle);
+  ImGui::InvisibleButton("canvas", f.size, ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
+                                                ImGuiButtonFlags_MouseButtonMiddle);
   f.hovered = ImGui::IsItemHovered();
   f.focused = ImGui::IsWindowFocused();
-  dl->PushClipRect(origin, origin + size, true);
-  dl->AddRectFilled(origin, origin + size, IM_COL32(28, 28, 33, 255));
+  f.dl->PushClipRect(f.origin, f.origin + f.size, true);
+  draw_grid(f);
+  hit_test(f);
+  handle_mouse(f);
+  handle_keys(f);
+  draw_links(f);
+  draw_nodes(f);
+  draw_overlays(f);
+  f.dl->PopClipRect();
+  draw_palette();
+  ImGui::End();
+}
+
+void CanvasPanel::draw_grid(const Frame& f) {
+  ImVec2 origin = f.origin, size = f.size;
+  f.dl->AddRectFilled(origin, origin + size, IM_COL32(28, 28, 33, 255));
   float grid = 32.0f * zoom_;
   for (float x = std::fmod(pan_.x, grid); x < size.x; x += grid)
-    dl->AddLine(ImVec2(origin.x + x, origin.y), ImVec2(origin.x + x, origin.y + size.y), IM_COL32(40, 40, 48, 255));
+    f.dl->AddLine(ImVec2(origin.x + x, origin.y), ImVec2(origin.x + x, origin.y + size.y), IM_COL32(40, 40, 48, 255));
   for (float y = std::fmod(pan_.y, grid); y < size.y; y += grid)
-    dl->AddLine(ImVec2(origin.x, origin.y + y), ImVec2(origin.x + size.x, origin.y + y), IM_COL32(40, 40, 48, 255));
+    f.dl->AddLine(ImVec2(origin.x, origin.y + y), ImVec2(origin.x + size.x, origin.y + y), IM_COL32(40, 40, 48, 255));
+}
 
-  // Geometry and hit tests.
-  for (const auto& n : g.nodes) f.geoms[n.id] = node_geom(n, f.reg.find(n.type), origin, pan_, zoom_);
+void CanvasPanel::hit_test(Frame& f) {
+  for (const auto& n : f.g.nodes) f.geoms[n.id] = node_geom(n, f.reg.find(n.type), f.origin, pan_, zoom_);
   f.mouse = ImGui::GetIO().MousePos;
   f.pin_r = std::max(4.0f, 5.5f * zoom_);
-  for (const auto& n : g.nodes) {
+  for (const auto& n : f.g.nodes) {
     const NodeType* t = f.reg.find(n.type);
     const Geom& gm = f.geoms[n.id];
-    if (f.mouse.x >= gm.min.x && f.mouse.x <= gm.max.x && f.mouse.y >= gm.min.y && f.mouse.y <= gm.max.y) f.hover_node = n.id;
+    if (f.mouse.x >= gm.min.x && f.mouse.x <= gm.max.x && f.mouse.y >= gm.min.y && f.mouse.y <= gm.max.y)
+      f.hover_node = n.id;
     if (!t) continue;
     auto near = [&](ImVec2 p) {
       ImVec2 d = f.mouse - p;
@@ -176,30 +189,26 @@ void CanvasPanel::draw(const Rect& r) {
     for (size_t i = 0; i < t->outputs.size(); ++i)
       if (near(gm.out_pin(int(i)))) f.hover_pin = {n.id, t->outputs[i].name}, f.hover_pin_out = true;
   }
+}
 
-  handle_mouse(f);
-  handle_keys(f);
-  draw_links(f);
-  draw_nodes(f);
-
+void CanvasPanel::draw_overlays(const Frame& f) {
+  ImDrawList* dl = f.dl;
   if (f.hover_pin.node >= 0 && !dragging_link_) {
-    const Node* n = g.find(f.hover_pin.node);
+    const Node* n = f.g.find(f.hover_pin.node);
     const NodeType* t = n ? f.reg.find(n->type) : nullptr;
     const PortDesc* p = t ? (f.hover_pin_out ? t->output(f.hover_pin.port) : t->input(f.hover_pin.port)) : nullptr;
-    if (p) ImGui::SetTooltip("%s %s (%s)%s%s", f.hover_pin_out ? "output" : "input", p->name.c_str(), std::string(to_string(p->type)).c_str(),
-                             p->doc.empty() ? "" : "\n", p->doc.c_str());
+    if (p)
+      ImGui::SetTooltip("%s %s (%s)%s%s", f.hover_pin_out ? "output" : "input", p->name.c_str(),
+                        std::string(to_string(p->type)).c_str(), p->doc.empty() ? "" : "\n", p->doc.c_str());
   }
   if (box_selecting_) {
     dl->AddRectFilled(ImVec2(box_start_.x, box_start_.y), f.mouse, IM_COL32(90, 140, 240, 40));
     dl->AddRect(ImVec2(box_start_.x, box_start_.y), f.mouse, IM_COL32(90, 140, 240, 200));
   }
   if (!refusal_.empty() && ImGui::GetTime() < refusal_until_)
-    dl->AddText(origin + ImVec2(8, size.y - 22), IM_COL32(250, 110, 110, 255), refusal_.c_str());
-  dl->AddText(origin + ImVec2(8, 6), IM_COL32(150, 150, 160, 255),
+    dl->AddText(f.origin + ImVec2(8, f.size.y - 22), IM_COL32(250, 110, 110, 255), refusal_.c_str());
+  dl->AddText(f.origin + ImVec2(8, 6), IM_COL32(150, 150, 160, 255),
               "right click / Tab: add stage   drag pins: link   F: frame all   wheel: zoom   right drag: pan");
-  dl->PopClipRect();
-  draw_palette();
-  ImGui::End();
 }
 
 void CanvasPanel::handle_mouse(const Frame& f) {

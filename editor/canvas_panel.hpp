@@ -34,12 +34,15 @@ class CanvasPanel {
  private:
   struct Frame;  // this frame's geometry and what is under the mouse (canvas_panel.cpp)
   void fit_view(ImVec2 size);
+  void draw_grid(const Frame& f);
+  void hit_test(Frame& f);
   void handle_mouse(const Frame& f);
   void handle_keys(const Frame& f);
   void end_link_drag(const Frame& f);
   void refuse(const std::string& why);
   void draw_links(Frame& f);
   void draw_nodes(Frame& f);
+  void draw_overlays(const Frame& f);
   void draw_palette();
 
   Document& doc_;

@@ -18,8 +18,8 @@ namespace relief::editor {
 
 double now_s();  // the steady clock, in seconds
 
-// The selected nodes (ids), kept by the canvas, the code panel and the scripts; read by the inspector and
-// compare mode.
+// The selected nodes (ids): set by the canvas, the code panel and scripts, read by the inspector, the Edit
+// menu and compare mode (which measures the selected parallax stage).
 using Selection = std::set<int>;
 
 struct NodeIssue {

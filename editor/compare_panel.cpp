@@ -1,0 +1,190 @@
+#include "editor/compare_panel.hpp"
+
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/ground_truth.hpp"
+#include "core/registry.hpp"
+#include "core/validate.hpp"
+#include "io/image_io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace relief::editor {
+
+namespace {
+
+void heat_color(double texels, float* rgb) {
+  // log scale: 0.01 texel (and less) dark blue, 1 texel yellow-green, 10 texels (and more) red.
+  double t = std::clamp((std::log10(std::max(texels, 1e-4)) + 2.0) / 3.0, 0.0, 1.0);
+  const float stops[5][3] = {{0.05f, 0.05f, 0.35f}, {0.1f, 0.45f, 0.8f}, {0.2f, 0.8f, 0.4f}, {0.95f, 0.85f, 0.2f}, {0.9f, 0.15f, 0.1f}};
+  double s = t * 4.0;
+  int i = std::min(3, int(s));
+  float f = float(s - i);
+  for (int c = 0; c < 3; ++c) rgb[c] = stops[i][c] * (1 - f) + stops[i + 1][c] * f;
+}
+
+}  // namespace
+
+glm::vec3 ComparePanel::view_vector() const {
+  float t = glm::radians(view_.camera.view_angle_deg), p = glm::radians(view_.camera.azimuth_deg);
+  return glm::vec3(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t));
+}
+
+int ComparePanel::measured_stage() const {
+  const Graph& g = doc_.graph();
+  auto is_parallax = [&](int id) {
+    const Node* n = g.find(id);
+    const NodeType* t = n ? Registry::instance().find(n->type) : nullptr;
+    return t && t->displaces() && g.link_into({id, "field"});
+  };
+  if (selected_.size() == 1 && is_parallax(*selected_.begin())) return *selected_.begin();
+  for (int id : reachable_post_order(g))
+    if (is_parallax(id)) return id;
+  return -1;
+}
+
+void ComparePanel::prepare_b(int stage) {
+  std::string key = std::to_string(doc_.revision()) + ":" + method_b + ":" + std::to_string(stage);
+  if (key == built_b_for_) return;
+  built_b_for_ = key;
+  Graph b = doc_.graph();
+  swap_node_type(b, stage, method_b);
+  std::string err;
+  if (!renderers_.compare->set_material(b, "compare", &err)) log_.status("compare (" + method_b + "): " + err, true);
+}
+
+bool ComparePanel::measure(Measure& m, const Graph& graph, int stage, bool with_error, int n) {
+  // The stage alone over the unit square, as the ground truth sees it: what feeds its uv and view inputs
+  // (texture coordinates with tiling, say) is left out.
+  Graph g = graph;
+  std::erase_if(g.links, [&](const Link& l) { return l.to.node == stage && (l.to.port == "uv" || l.to.port == "view"); });
+  m.ok = false;
+  m.error.clear();
+  m.stage = stage;
+  const Node* node = g.find(stage);
+  if (!node) {
+    m.error = "no parallax stage";
+    return false;
+  }
+  m.method = node->type;
+  if (const NodeType* t = Registry::instance().find(node->type); t && t->family == Family::Displacement) {
+    m.error = "the rasterized reference: real geometry, no per-ray trace to measure";
+    return false;
+  }
+  gl::Tracer tracer(renderers_.loader);
+  std::string err;
+  if (!tracer.set_stage(g, stage, doc_.path().string(), &err)) {
+    m.error = err;
+    return false;
+  }
+  glm::vec3 V = view_vector();
+  if (!with_error) {
+    Image hits;
+    if (!tracer.run(n, V, &hits, &err)) {
+      m.error = err;
+      return false;
+    }
+    double fetches = 0;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) fetches += hits.at(i, j, 3);
+    m.fetches = fetches / (double(n) * n);
+    m.ok = true;
+    return true;
+  }
+  int hn = -1;
+  std::string file;
+  if (!bench::height_of_stage(g, stage, &hn, &file)) {
+    m.error = "the stage's height field has no texture to compare against";
+    return false;
+  }
+  fs::path path = g.resolve(file);
+  auto it = height_images_.find(path.string());
+  if (it == height_images_.end()) {
+    auto img = load_image(path, &err);
+    if (!img) {
+      m.error = err;
+      return false;
+    }
+    it = height_images_.emplace(path.string(), std::move(*img)).first;
+  }
+  HeightSampler hs = HeightSampler::from_graph(g, hn, &it->second);
+  double depth = g.param(*node, "depth") ? g.param(*node, "depth")->num[0] : 0.05;
+  bench::Measurement mm;
+  if (!bench::measure(tracer, hs, n, glm::dvec3(V), depth, &mm, &err)) {
+    m.error = err;
+    return false;
+  }
+  m.metrics = mm.metrics;
+  m.fetches = mm.metrics.fetches;
+  m.ok = true;
+  Image heat(n, n, 3);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      double e = mm.error[size_t(j) * n + i];
+      heat_color(std::isfinite(e) ? e : 1e3, &heat.at(i, j, 0));
+    }
+  m.heat = gl::upload_texture(heat, "clamp");
+  glTextureParameteri(m.heat.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  return true;
+}
+
+void ComparePanel::update() {
+  int stage = measured_stage();
+  if (on && !Registry::instance().find(method_b)) {
+    // No method B yet (or it was a user stage that went away): the first other parallax stage of the registry.
+    const Node* n = stage >= 0 ? doc_.graph().find(stage) : nullptr;
+    for (const NodeType* t : Registry::instance().of_family(Family::Parallax))
+      if (!n || t->id != n->type) {
+        method_b = t->id;
+        break;
+      }
+  }
+  glm::vec3 V = view_vector();
+  double t = ImGui::GetTime();
+  // Measuring compiles a trace program and runs the exact intersection: wait until edits and camera moves
+  // have settled, so that it never delays a frame while the user drags or a reload is due.
+  std::string state = std::to_string(doc_.revision()) + ":" + std::to_string(build_.builds) + ":" + std::to_string(stage) + ":" +
+                      std::to_string(V.x) + "," + std::to_string(V.y) + ":" + (on ? method_b : "");
+  if (state != measure_state_seen_) {
+    measure_state_seen_ = state;
+    last_measure_time_ = t;
+  }
+  if (state == measure_state_done_ || t - last_measure_time_ < 0.3 || stage < 0 || !build_.error.empty()) return;
+  measure_state_done_ = state;
+  measure(fetch_measure_, doc_.graph(), stage, false, 32);
+  if (on) {
+    Graph b = doc_.graph();
+    swap_node_type(b, stage, method_b);
+    measure(heat_a_, doc_.graph(), stage, true, 64);
+    measure(heat_b_, b, stage, true, 64);
+  }
+}
+
+void ComparePanel::draw_heatmaps() {
+  float side = std::max(40.0f, std::min(140.0f, ImGui::GetContentRegionAvail().y - 4));
+  auto one = [&](const Measure& m) {
+    ImGui::BeginGroup();
+    if (m.heat) ImGui::Image((ImTextureID)(intptr_t)m.heat.id(), ImVec2(side, side), ImVec2(0, 1), ImVec2(1, 0));
+    ImGui::EndGroup();
+    ImGui::SameLine();
+    ImGui::BeginGroup();
+    ImGui::Text("%s vs exact", m.method.c_str());
+    if (!m.ok && !m.error.empty()) ImGui::TextColored(ImVec4(1, 0.5f, 0.5f, 1), "%s", m.error.substr(0, 80).c_str());
+    else {
+      ImGui::Text("mean %.3f  p95 %.3f", m.metrics.mean, m.metrics.p95);
+      ImGui::Text("max %.2f texels", m.metrics.max);
+      ImGui::Text("hidden surface %.1f%%", 100.0 * m.metrics.wrong_surface);
+      ImGui::Text("%.1f fetches/pixel", m.metrics.fetches);
+    }
+    ImGui::EndGroup();
+  };
+  one(heat_a_);
+  ImGui::SameLine(0, 24);
+  one(heat_b_);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("hit-uv error per entry point, 64x64 rays at the preview's view angle\nblue 0.01 texel, green 0.1, yellow 1, red 10");
+}
+
+}  // namespace relief::editor

@@ -1,0 +1,320 @@
+#include "editor/files_panel.hpp"
+
+#include <imgui.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+
+#include "core/atomic_file.hpp"
+#include "core/export.hpp"
+#include "core/material_io.hpp"
+#include "core/paths.hpp"
+
+namespace fs = std::filesystem;
+
+namespace relief::editor {
+
+namespace {
+fs::path recent_file() { return Document::recovery_dir().parent_path() / "recent.txt"; }
+}  // namespace
+
+FilesPanel::FilesPanel(Document& doc, Log& log, Requests& requests, std::string restore, int autosave_ms, Hooks hooks)
+    : doc_(doc),
+      log_(log),
+      requests_(requests),
+      restore_(std::move(restore)),
+      autosave_ms_(autosave_ms),
+      hooks_(std::move(hooks)) {
+  std::ifstream in(recent_file());
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && recent_.size() < 10) recent_.push_back(line);
+}
+
+bool FilesPanel::open(const fs::path& path, std::string* error) {
+  LoadResult r = load_material(path);
+  if (!r.graph) {
+    std::string msg;
+    for (const auto& d : r.diagnostics) msg += format(d) + "\n";
+    if (error) *error = msg.empty() ? path.string() + ": cannot be read as a material" : msg;
+    return false;
+  }
+  doc_.reset(std::move(*r.graph), fs::absolute(path).lexically_normal());
+  after_open();
+  remember_recent(doc_.path());
+  log_.status("opened " + doc_.path().string());
+  return true;
+}
+
+void FilesPanel::open_default() {
+  LoadResult r = load_default_material();
+  Graph g = r.graph ? *r.graph : Graph{};
+  doc_.reset(std::move(g), {});
+  after_open();
+  log_.status("the embedded default material (untitled: save as to keep it)");
+}
+
+void FilesPanel::new_material() {
+  open_default();
+  log_.status("new material from the default template");
+}
+
+void FilesPanel::after_open() {
+  hooks_.opened();
+  autosaved_revision_ = doc_.revision();
+  recovery_ = Document::find_recovery(doc_.path());
+  if (!recovery_) return;
+  log_.print("recovery: found " + recovery_->file.string());
+  if (restore_ == "yes") {
+    LoadResult r = parse_material(recovery_->text, recovery_->file.string(), doc_.graph().base_dir);
+    if (r.graph) {
+      doc_.replace(*r.graph, "restore autosaved graph");
+      log_.print("recovery: restored the autosaved graph");
+    }
+    recovery_.reset();
+  } else if (restore_ == "no") {
+    doc_.discard_recovery();
+    log_.print("recovery: discarded");
+    recovery_.reset();
+  } else {
+    ask_recovery_ = true;
+    log_.print("recovery: asking whether to restore");
+  }
+}
+
+void FilesPanel::remember_recent(const fs::path& p) {
+  if (p.empty()) return;
+  std::erase(recent_, p);
+  recent_.insert(recent_.begin(), p);
+  if (recent_.size() > 10) recent_.resize(10);
+  std::string text;
+  for (const auto& r : recent_) text += r.string() + "\n";
+  std::error_code ec;
+  fs::create_directories(recent_file().parent_path(), ec);
+  write_file_atomic(recent_file(), text, nullptr);
+}
+
+void FilesPanel::ask_path(const std::string& action, const fs::path& initial) {
+  path_action_ = action;
+  std::snprintf(path_buf_, sizeof path_buf_, "%s", initial.c_str());
+  ask_path_ = true;
+}
+
+bool FilesPanel::save(bool as, const fs::path& as_path) {
+  std::string err;
+  if (!as && doc_.path().empty()) {
+    ask_path("save_as", fs::current_path() / "material.json");
+    return false;
+  }
+  fs::path target = as ? as_path : doc_.path();
+  bool ok = as ? doc_.save_as(target, &err) : doc_.save(&err);
+  if (!ok) {
+    log_.status("save failed: " + err, true);
+    return false;
+  }
+  hooks_.saved();
+  remember_recent(doc_.path());
+  log_.status("saved " + doc_.path().string());
+  return true;
+}
+
+void FilesPanel::request(const std::string& action) {
+  if (doc_.dirty()) {
+    pending_action_ = action;
+    ask_unsaved_ = true;
+    return;
+  }
+  do_action(action);
+}
+
+void FilesPanel::do_action(const std::string& action) {
+  if (action == "quit") {
+    doc_.discard_recovery();
+    requests_.quit = true;
+  } else if (action == "new") {
+    doc_.discard_recovery();
+    new_material();
+  } else if (action == "open") {
+    ask_path("open", doc_.path().empty() ? resource_dirs().assets / "materials" : doc_.path().parent_path());
+  } else if (action.rfind("open:", 0) == 0) {
+    doc_.discard_recovery();
+    std::string err;
+    if (!open(action.substr(5), &err)) log_.status(err, true);
+  }
+}
+
+void FilesPanel::autosave() {
+  double t = now_s();
+  if (!doc_.dirty()) {
+    if (autosaved_revision_ != doc_.revision()) {
+      doc_.discard_recovery();  // back to what the file says: nothing to recover
+      autosaved_revision_ = doc_.revision();
+    }
+    return;
+  }
+  if (doc_.revision() == autosaved_revision_ || (t - last_autosave_) * 1000.0 < autosave_ms_) return;
+  std::string err;
+  if (doc_.write_recovery(&err)) {
+    autosaved_revision_ = doc_.revision();
+    last_autosave_ = t;
+    ++autosaves_;
+    log_.print("autosaved to " + Document::recovery_path(doc_.path()).string());
+  } else {
+    log_.status("autosave failed: " + err, true);
+    last_autosave_ = t;
+  }
+}
+
+// ---- the File menu and the prompts -------------------------------------------------------------------
+
+void FilesPanel::draw_menu() {
+  if (!ImGui::BeginMenu("File")) return;
+  if (ImGui::MenuItem("New", "Ctrl+N")) request("new");
+  if (ImGui::MenuItem("Open...", "Ctrl+O")) request("open");
+  if (ImGui::BeginMenu("Open recent", !recent_.empty())) {
+    for (const auto& r : recent_)
+      if (ImGui::MenuItem(r.c_str())) request("open:" + r.string());
+    ImGui::EndMenu();
+  }
+  if (ImGui::MenuItem("Reload from disk", nullptr, false, !doc_.path().empty())) {
+    LoadResult r = load_material(doc_.path());
+    if (r.graph) {
+      doc_.replace(std::move(*r.graph), "reload from disk");
+      doc_.mark_saved();
+    } else {
+      log_.status("cannot reload: " + (r.diagnostics.empty() ? std::string("unreadable") : format(r.diagnostics.front())), true);
+    }
+  }
+  ImGui::Separator();
+  if (ImGui::MenuItem("Save", "Ctrl+S")) save(false);
+  if (ImGui::MenuItem("Save as...", "Ctrl+Shift+S"))
+    ask_path("save_as", doc_.path().empty() ? (fs::current_path() / "material.json") : doc_.path());
+  if (ImGui::MenuItem("Export shaders...")) ask_path("export", fs::current_path() / "exported");
+  ImGui::Separator();
+  if (ImGui::MenuItem("Quit")) request("quit");
+  ImGui::EndMenu();
+}
+
+void FilesPanel::draw_prompts() {
+  draw_recovery_prompt();
+  draw_unsaved_prompt();
+  draw_path_dialog();
+}
+
+void FilesPanel::draw_recovery_prompt() {
+  if (ask_recovery_) ImGui::OpenPopup("Restore unsaved changes?");
+  if (!ImGui::BeginPopupModal("Restore unsaved changes?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  ImGui::Text("Relief did not close cleanly while %s had unsaved changes.", doc_.path().empty() ? "an untitled material" : doc_.path().filename().c_str());
+  ImGui::TextDisabled("autosaved in %s", recovery_ ? recovery_->file.c_str() : "");
+  if (ImGui::Button("Restore the autosaved graph")) {
+    if (recovery_) {
+      LoadResult r = parse_material(recovery_->text, recovery_->file.string(), doc_.graph().base_dir);
+      if (r.graph) doc_.replace(*r.graph, "restore autosaved graph");
+      log_.print("recovery: restored the autosaved graph");
+    }
+    recovery_.reset();
+    ask_recovery_ = false;
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Discard it")) {
+    doc_.discard_recovery();
+    recovery_.reset();
+    ask_recovery_ = false;
+    log_.print("recovery: discarded");
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::EndPopup();
+}
+
+void FilesPanel::draw_unsaved_prompt() {
+  if (ask_unsaved_) ImGui::OpenPopup("Unsaved changes");
+  if (!ImGui::BeginPopupModal("Unsaved changes", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  ImGui::Text("%s has unsaved changes.", doc_.path().empty() ? "The untitled material" : doc_.path().filename().c_str());
+  if (ImGui::Button("Save")) {
+    ask_unsaved_ = false;
+    ImGui::CloseCurrentPopup();
+    if (save(false)) do_action(pending_action_);
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Discard changes")) {
+    ask_unsaved_ = false;
+    ImGui::CloseCurrentPopup();
+    do_action(pending_action_);
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Cancel")) {
+    ask_unsaved_ = false;
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::EndPopup();
+}
+
+void FilesPanel::draw_path_dialog() {
+  if (ask_path_) ImGui::OpenPopup("File");
+  if (!ImGui::BeginPopupModal("File", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  const char* what = path_action_ == "open" ? "Open material" : path_action_ == "save_as" ? "Save material as" : "Export shaders into folder";
+  ImGui::Text("%s", what);
+  ImGui::SetNextItemWidth(520);
+  bool enter = ImGui::InputText("##path", path_buf_, sizeof path_buf_, ImGuiInputTextFlags_EnterReturnsTrue);
+  if (path_action_ == "export") {
+    const char* targets[] = {"all", "glsl450", "gles300", "spirv"};
+    ImGui::Combo("target", &export_target_, targets, 4);
+  }
+  // The folder's materials, to pick from.
+  fs::path dir = fs::is_directory(path_buf_) ? fs::path(path_buf_) : fs::path(path_buf_).parent_path();
+  std::error_code ec;
+  if (path_action_ != "export" && fs::is_directory(dir, ec)) {
+    ImGui::BeginChild("files", ImVec2(520, 160), true);
+    if (ImGui::Selectable("..")) std::snprintf(path_buf_, sizeof path_buf_, "%s/", dir.parent_path().c_str());
+    std::vector<fs::path> entries;
+    for (const auto& e : fs::directory_iterator(dir, ec))
+      if (e.is_directory() || e.path().extension() == ".json") entries.push_back(e.path());
+    std::sort(entries.begin(), entries.end());
+    for (const auto& e : entries) {
+      std::string name = e.filename().string() + (fs::is_directory(e) ? "/" : "");
+      if (ImGui::Selectable(name.c_str())) std::snprintf(path_buf_, sizeof path_buf_, "%s%s", e.c_str(), fs::is_directory(e) ? "/" : "");
+    }
+    ImGui::EndChild();
+  }
+  bool ok = ImGui::Button("OK") || enter;
+  ImGui::SameLine();
+  bool cancel = ImGui::Button("Cancel");
+  if (ok) {
+    fs::path path(path_buf_);
+    if (path_action_ == "open") {
+      std::string err;
+      doc_.discard_recovery();
+      if (!open(path, &err)) log_.status(err, true);
+    } else if (path_action_ == "save_as") {
+      save(true, path);
+    } else {
+      export_shaders(path);
+    }
+    ask_path_ = false;
+    ImGui::CloseCurrentPopup();
+  }
+  if (cancel) {
+    ask_path_ = false;
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::EndPopup();
+}
+
+void FilesPanel::export_shaders(const fs::path& path) {
+  std::vector<Target> targets = export_target_ == 0 ? std::vector<Target>{Target::GLSL450, Target::GLES300, Target::Vulkan}
+                                                    : std::vector<Target>{Target(export_target_ - 1)};
+  std::string base = doc_.path().empty() ? "material" : doc_.path().stem().string();
+  std::string msg;
+  bool all_ok = true;
+  for (Target t : targets) {
+    fs::path out = targets.size() > 1 ? path / std::string(to_string(t)) : path;
+    ExportResult r = export_material(doc_.graph(), doc_.path().string(), t, out, base);
+    all_ok &= r.ok;
+    for (const auto& e : r.errors) msg += e + "\n";
+    for (const auto& d : r.diagnostics) msg += format(d) + "\n";
+  }
+  log_.status(all_ok ? "exported to " + path.string() : "export failed: " + msg, !all_ok);
+}
+
+}  // namespace relief::editor

@@ -1,0 +1,145 @@
+#include "editor/inspector_panel.hpp"
+
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace relief::editor {
+
+void InspectorPanel::draw(const Rect& r) {
+  place_next_window(r);
+  ImGui::Begin("Inspector", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse);
+  const Graph& g = doc_.graph();
+  if (selected_.size() != 1 || !g.find(*selected_.begin())) {
+    draw_summary();
+    ImGui::End();
+    return;
+  }
+  int id = *selected_.begin();
+  const Node& n = *g.find(id);
+  const NodeType* t = Registry::instance().find(n.type);
+  ImGui::Text("#%d  %s", id, t ? t->title.c_str() : n.type.c_str());
+  if (t) draw_type_box(id, n, t);
+  char label[128];
+  std::snprintf(label, sizeof label, "%s", n.label.c_str());
+  if (ImGui::InputText("label", label, sizeof label)) doc_.set_label(id, label);
+  if (ImGui::IsItemDeactivatedAfterEdit()) doc_.end_merge();
+  if (auto it = build_.issues.find(id); it != build_.issues.end())
+    for (const auto& i : it->second)
+      ImGui::TextColored(i.error ? ImVec4(1, 0.4f, 0.4f, 1) : ImVec4(1, 0.8f, 0.3f, 1), "%s %s", i.error ? "error:" : "warning:", i.text.c_str());
+  if (!t) {
+    ImGui::End();
+    return;
+  }
+  ImGui::Separator();
+  for (const auto& p : t->params) draw_param(id, n, p);
+  ImGui::Separator();
+  draw_node_info(id, *t);
+  ImGui::End();
+}
+
+void InspectorPanel::draw_summary() {
+  const Graph& g = doc_.graph();
+  ImGui::TextWrapped("%s", g.name.c_str());
+  ImGui::TextDisabled("%s", doc_.path().empty() ? "untitled" : doc_.path().c_str());
+  ImGui::Text("%zu nodes, %zu links; undo steps: %zu", g.nodes.size(), g.links.size(), doc_.history_size());
+  ImGui::TextDisabled("Select one node to edit its parameters.");
+}
+
+void InspectorPanel::draw_type_box(int id, const Node& n, const NodeType* t) {
+  // Same-family types can stand in for each other (a method swap keeps links and shared parameters); the
+  // parallax stages and vertex displacement are one family (same ports).
+  auto family = [](const NodeType* x) { return x->displaces() ? Family::Parallax : x->family; };
+  if (family(t) == Family::Parallax || t->family == Family::Normal) {
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(150);
+    if (ImGui::BeginCombo("##type", n.type.c_str())) {
+      for (const auto& o : Registry::instance().types())
+        if (family(o.get()) == family(t) && ImGui::Selectable(o->id.c_str(), o->id == n.type)) {
+          std::string err;
+          if (!doc_.set_type(id, o->id, &err)) log_.status(err, true);
+        }
+      ImGui::EndCombo();
+    }
+  }
+  if (!t->doc.empty() && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", t->doc.c_str());
+}
+
+void InspectorPanel::draw_param(int id, const Node& n, const ParamDesc& p) {
+  ImGui::PushID(p.name.c_str());
+  const Value* cur = doc_.graph().param(n, p.name);
+  Value v = cur ? *cur : p.def;
+  bool changed = false;
+  std::string name = p.name + (p.live ? "" : "  (rebuild)");
+  float f[4] = {float(v.num[0]), float(v.num[1]), float(v.num[2]), float(v.num[3])};
+  ImGui::SetNextItemWidth(std::max(120.0f, ImGui::GetContentRegionAvail().x - 210.0f));
+  switch (p.kind) {
+    case ParamKind::Float:
+      changed = ImGui::SliderFloat(name.c_str(), f, float(p.min), float(p.max), "%.4g", ImGuiSliderFlags_AlwaysClamp);
+      break;
+    case ParamKind::Int: {
+      int i = int(v.num[0]);
+      changed = ImGui::SliderInt(name.c_str(), &i, int(p.min), int(p.max), "%d", ImGuiSliderFlags_AlwaysClamp);
+      f[0] = float(i);
+      break;
+    }
+    case ParamKind::Bool: {
+      bool b = v.num[0] != 0;
+      changed = ImGui::Checkbox(name.c_str(), &b);
+      f[0] = b ? 1.0f : 0.0f;
+      break;
+    }
+    case ParamKind::Vec2: changed = ImGui::DragFloat2(name.c_str(), f, 0.01f, float(p.min), float(p.max), "%.4g", ImGuiSliderFlags_AlwaysClamp); break;
+    case ParamKind::Vec3: changed = ImGui::DragFloat3(name.c_str(), f, 0.01f, float(p.min), float(p.max), "%.4g", ImGuiSliderFlags_AlwaysClamp); break;
+    case ParamKind::Vec4: changed = ImGui::DragFloat4(name.c_str(), f, 0.01f, float(p.min), float(p.max), "%.4g", ImGuiSliderFlags_AlwaysClamp); break;
+    case ParamKind::Enum:
+      if (ImGui::BeginCombo(name.c_str(), v.str.c_str())) {
+        for (const auto& c : p.choices)
+          if (ImGui::Selectable(c.c_str(), c == v.str)) {
+            v.str = c;
+            changed = true;
+          }
+        ImGui::EndCombo();
+      }
+      break;
+    case ParamKind::Texture: {
+      char buf[512];
+      std::snprintf(buf, sizeof buf, "%s", v.str.c_str());
+      if (ImGui::InputText(name.c_str(), buf, sizeof buf, ImGuiInputTextFlags_EnterReturnsTrue)) {
+        v.str = buf;
+        changed = true;
+      }
+      break;
+    }
+  }
+  if (changed) {
+    if (p.kind != ParamKind::Enum && p.kind != ParamKind::Texture)
+      for (int i = 0; i < 4; ++i) v.num[i] = p.kind == ParamKind::Int ? std::round(f[i]) : f[i];
+    std::string err;
+    // A drag is one undo step: the edits while the widget stays active merge into one.
+    if (!doc_.set_param(id, p.name, v, ImGui::IsItemActive(), &err)) log_.status(err, true);
+  }
+  if (ImGui::IsItemDeactivated()) doc_.end_merge();
+  if (ImGui::IsItemHovered() && !p.doc.empty())
+    ImGui::SetTooltip("%s\nrange [%g, %g]; %s", p.doc.c_str(), p.min, p.max, p.live ? "live: a uniform, no recompile" : "structural: regenerates the shader");
+  if (n.params.count(p.name)) {
+    ImGui::SameLine();
+    if (ImGui::SmallButton("reset")) doc_.reset_param(id, p.name);
+  }
+  ImGui::PopID();
+}
+
+void InspectorPanel::draw_node_info(int id, const NodeType& t) {
+  const Graph& g = doc_.graph();
+  if (!t.cost.empty()) ImGui::TextWrapped("cost: %s", t.cost.c_str());
+  if (!t.failure_mode.empty()) ImGui::TextWrapped("failure mode: %s", t.failure_mode.c_str());
+  for (const auto& in : t.inputs) {
+    const Link* l = g.link_into({id, in.name});
+    if (l) ImGui::TextDisabled("%s <- #%d.%s", in.name.c_str(), l->from.node, l->from.port.c_str());
+    else ImGui::TextDisabled("%s: %s", in.name.c_str(), in.fallback.empty() ? (in.required ? "required, not linked" : "not linked") : in.fallback.c_str());
+  }
+}
+
+}  // namespace relief::editor

@@ -1,0 +1,194 @@
+#include "editor/preview_panel.hpp"
+
+#include <imgui.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "core/registry.hpp"
+#include "editor/ui.hpp"
+
+namespace fs = std::filesystem;
+
+namespace relief::editor {
+
+namespace {
+const char* kMeshes[] = {"plane", "sphere", "cube", "torus"};
+}  // namespace
+
+bool PreviewTarget::resize(int width, int height) {
+  width = std::max(1, width);
+  height = std::max(1, height);
+  if (width == w && height == h && fbo) return true;
+  w = width;
+  h = height;
+  fbo = gl::make_framebuffer();
+  color = gl::make_texture(GL_TEXTURE_2D);
+  depth = gl::make_renderbuffer();
+  glTextureStorage2D(color.id(), 1, GL_RGBA8, w, h);
+  glTextureParameteri(color.id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTextureParameteri(color.id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glNamedRenderbufferStorage(depth.id(), GL_DEPTH_COMPONENT24, w, h);
+  glNamedFramebufferTexture(fbo.id(), GL_COLOR_ATTACHMENT0, color.id(), 0);
+  glNamedFramebufferRenderbuffer(fbo.id(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth.id());
+  return glCheckNamedFramebufferStatus(fbo.id(), GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+}
+
+PreviewPanel::PreviewPanel(const Document& doc, const BuildState& build, Renderers& renderers, gl::RenderOptions& view,
+                           Requests& requests, ComparePanel& compare)
+    : doc_(doc), build_(build), renderers_(renderers), view_(view), requests_(requests), compare_(compare) {
+  std::string renderer;
+  if (const GLubyte* r = glGetString(GL_RENDERER)) renderer = reinterpret_cast<const char*>(r);
+  software_ = renderer.find("llvmpipe") != std::string::npos || renderer.find("softpipe") != std::string::npos;
+  for (auto& q : timer_queries_) q = gl::make_query(GL_TIME_ELAPSED);
+}
+
+std::vector<unsigned char> PreviewPanel::pixels() const {
+  std::vector<unsigned char> px(size_t(target_.w) * target_.h * 4);
+  glGetTextureImage(target_.color.id(), 0, GL_RGBA, GL_UNSIGNED_BYTE, GLsizei(px.size()), px.data());
+  return px;
+}
+
+void PreviewPanel::render(int w, int h) {
+  target_.resize(w, h);
+  float el = glm::radians(light_elevation_), az = glm::radians(light_azimuth_);
+  view_.light_dir = glm::vec3(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+  view_.width = target_.w;
+  view_.height = target_.h;
+  view_.clear = false;
+  int stage = compare_.measured_stage();
+  if (compare_.on && stage >= 0) compare_.prepare_b(stage);
+  glBindFramebuffer(GL_FRAMEBUFFER, target_.fbo.id());
+  glDisable(GL_SCISSOR_TEST);
+  glViewport(0, 0, target_.w, target_.h);
+  glClearColor(view_.background.r, view_.background.g, view_.background.b, 1.0f);
+  glClearDepth(1.0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  int slot = timer_frame_ % 4;
+  auto t0 = std::chrono::steady_clock::now();
+  if (software_) glFinish();
+  else {
+    if (timer_pending_[slot]) {
+      GLuint64 ns = 0;
+      glGetQueryObjectui64v(timer_queries_[slot].id(), GL_QUERY_RESULT, &ns);
+      gpu_ms_ = ns * 1e-6;
+    }
+    glBeginQuery(GL_TIME_ELAPSED, timer_queries_[slot].id());
+  }
+  std::string err;
+  if (build_.have_program) {
+    if (compare_.on && stage >= 0 && renderers_.compare->shader()) {
+      glEnable(GL_SCISSOR_TEST);
+      glScissor(0, 0, target_.w / 2, target_.h);
+      renderers_.main->draw_into(view_, &err);
+      glScissor(target_.w / 2, 0, target_.w - target_.w / 2, target_.h);
+      renderers_.compare->draw_into(view_, &err);
+      glDisable(GL_SCISSOR_TEST);
+    } else {
+      renderers_.main->draw_into(view_, &err);
+    }
+  }
+  if (software_) {
+    glFinish();
+    gpu_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  } else {
+    glEndQuery(GL_TIME_ELAPSED);
+    timer_pending_[slot] = true;
+    ++timer_frame_;
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+}
+
+void PreviewPanel::draw(const Rect& r) {
+  place_next_window(r);
+  ImGui::Begin("Preview", nullptr, ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                                       ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
+  draw_toolbar();
+  ImVec2 avail = ImGui::GetContentRegionAvail();
+  float heat_h = compare_.on ? std::min(150.0f, avail.y * 0.4f) : 0.0f;
+  ImVec2 img_size(std::max(16.0f, avail.x), std::max(16.0f, avail.y - heat_h));
+  render(int(img_size.x), int(img_size.y));
+  ImVec2 p = ImGui::GetCursorScreenPos();
+  ImGui::Image((ImTextureID)(intptr_t)target_.color.id(), img_size, ImVec2(0, 1), ImVec2(1, 0));
+  handle_camera(ImGui::IsItemHovered());
+  // Overlay: frame time, fetches per pixel, compare labels.
+  compare_.update();
+  draw_overlay(p, img_size);
+  if (compare_.on) compare_.draw_heatmaps();
+  ImGui::End();
+}
+
+void PreviewPanel::draw_toolbar() {
+  int mesh = int(view_.mesh);
+  ImGui::SetNextItemWidth(80);
+  if (ImGui::Combo("##mesh", &mesh, kMeshes, 4)) view_.mesh = MeshKind(mesh);
+  ImGui::SameLine();
+  ImGui::Checkbox("wire", &view_.wireframe);
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(70);
+  ImGui::DragFloat("tiling", &view_.uv_scale, 0.02f, 0.25f, 8.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
+  ImGui::SameLine();
+  ImGui::Checkbox("compare", &compare_.on);
+  if (compare_.on) {
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(110);
+    if (ImGui::BeginCombo("##methodb", compare_.method_b.c_str())) {
+      for (const auto& t : Registry::instance().types())
+        if (t->displaces() && ImGui::Selectable(t->id.c_str(), t->id == compare_.method_b))
+          compare_.method_b = t->id;
+      ImGui::EndCombo();
+    }
+  }
+  ImGui::SetNextItemWidth(110);
+  ImGui::SliderFloat("light az", &light_azimuth_, -180.0f, 180.0f, "%.0f deg");
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(110);
+  ImGui::SliderFloat("light el", &light_elevation_, 0.0f, 90.0f, "%.0f deg");
+  ImGui::SameLine();
+  if (ImGui::Button("screenshot")) requests_.take_screenshot(fs::current_path() / "relief-screenshot.png");
+}
+
+void PreviewPanel::handle_camera(bool hovered) {
+  ImGuiIO& io = ImGui::GetIO();
+  if (hovered && ImGui::IsMouseDragging(ImGuiMouseButton_Left, 0.0f)) {
+    view_.camera.azimuth_deg -= io.MouseDelta.x * 0.4f;
+    view_.camera.view_angle_deg = std::clamp(view_.camera.view_angle_deg - io.MouseDelta.y * 0.3f, 0.0f, 89.9f);
+  }
+  if (hovered && (ImGui::IsMouseDragging(ImGuiMouseButton_Right, 0.0f) || ImGui::IsMouseDragging(ImGuiMouseButton_Middle, 0.0f))) {
+    glm::mat4 v = view_.camera.view();
+    glm::vec3 right(v[0][0], v[1][0], v[2][0]), up(v[0][1], v[1][1], v[2][1]);
+    float s = view_.camera.distance * 0.0015f;
+    view_.camera.target += (-io.MouseDelta.x * right + io.MouseDelta.y * up) * s;
+  }
+  if (hovered && io.MouseWheel != 0.0f)
+    view_.camera.distance = std::clamp(view_.camera.distance * std::pow(0.9f, io.MouseWheel), 0.3f, 20.0f);
+}
+
+void PreviewPanel::draw_overlay(ImVec2 p, ImVec2 img_size) {
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  char buf[256];
+  if (software_) std::snprintf(buf, sizeof buf, "preview %.1f ms/frame (software renderer: glFinish + clock)", gpu_ms_);
+  else std::snprintf(buf, sizeof buf, "GPU %.3f ms/frame (timer query), %dx%d", gpu_ms_, target_.w, target_.h);
+  dl->AddRectFilled(p, p + ImVec2(img_size.x, 38), IM_COL32(0, 0, 0, 120));
+  dl->AddText(p + ImVec2(6, 3), IM_COL32(230, 230, 230, 255), buf);
+  const ComparePanel::Measure& fm = compare_.fetch_measure();
+  if (fm.ok) {
+    std::snprintf(buf, sizeof buf, "%s #%d: %.1f height fetches/pixel at %.0f deg (plane, measured by the shader)",
+                  fm.method.c_str(), fm.stage, fm.fetches, view_.camera.view_angle_deg);
+    dl->AddText(p + ImVec2(6, 19), IM_COL32(230, 230, 230, 255), buf);
+  }
+  if (!build_.have_program) dl->AddText(p + ImVec2(6, 44), IM_COL32(250, 110, 110, 255), "no shader could be built yet (see Diagnostics)");
+  else if (!build_.error.empty()) dl->AddText(p + ImVec2(6, 44), IM_COL32(250, 150, 90, 255), "build failed: showing the last good shader");
+  if (compare_.on) {
+    float mid = p.x + img_size.x * 0.5f;
+    dl->AddLine(ImVec2(mid, p.y), ImVec2(mid, p.y + img_size.y), IM_COL32(255, 255, 255, 200), 2.0f);
+    int stage = compare_.measured_stage();
+    const Node* sn = stage >= 0 ? doc_.graph().find(stage) : nullptr;
+    dl->AddText(ImVec2(p.x + 6, p.y + img_size.y - 20), IM_COL32_WHITE, sn ? sn->type.c_str() : "(no parallax stage)");
+    dl->AddText(ImVec2(mid + 6, p.y + img_size.y - 20), IM_COL32_WHITE, compare_.method_b.c_str());
+  }
+}
+
+}  // namespace relief::editor

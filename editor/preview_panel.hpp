@@ -1,0 +1,51 @@
+// The preview: the material on the chosen mesh, orbit/pan/zoom camera, light, tiling and wireframe, the
+// overlay (frame time, fetches per pixel) and, in compare mode, method B in the right half with the heatmaps
+// below.
+#pragma once
+#include <vector>
+
+#include "editor/compare_panel.hpp"
+#include "editor/layout.hpp"
+#include "editor/state.hpp"
+
+namespace relief::editor {
+
+// A preview target: colour texture plus depth, resized with the panel.
+struct PreviewTarget {
+  gl::Framebuffer fbo;
+  gl::Texture color;
+  gl::Renderbuffer depth;
+  int w = 0, h = 0;
+  bool resize(int width, int height);
+};
+
+class PreviewPanel {
+ public:
+  PreviewPanel(const Document& doc, const BuildState& build, Renderers& renderers, gl::RenderOptions& view,
+               Requests& requests, ComparePanel& compare);
+  void draw(const Rect& r);
+  std::vector<unsigned char> pixels() const;  // the last preview drawn, RGBA8 (scripted comparisons)
+
+ private:
+  void draw_toolbar();
+  void render(int w, int h);
+  void handle_camera(bool hovered);
+  void draw_overlay(ImVec2 p, ImVec2 size);
+
+  const Document& doc_;
+  const BuildState& build_;
+  Renderers& renderers_;
+  gl::RenderOptions& view_;
+  Requests& requests_;
+  ComparePanel& compare_;
+
+  PreviewTarget target_;
+  float light_azimuth_ = -140.0f, light_elevation_ = 45.0f;
+  gl::Query timer_queries_[4];
+  bool timer_pending_[4] = {false, false, false, false};
+  int timer_frame_ = 0;
+  double gpu_ms_ = 0;
+  bool software_ = false;  // Mesa's llvmpipe or softpipe, whose timer queries are not trustworthy
+};
+
+}  // namespace relief::editor
