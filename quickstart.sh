@@ -13,7 +13,7 @@ case "$mode" in main|test) ;; *) echo "usage: $0 [test]" >&2; exit 2 ;; esac
 
 packages=(build-essential cmake pkg-config
   libglfw3-dev libglm-dev libopenimageio-dev glslang-dev glslang-tools libimgui-dev nlohmann-json3-dev
-  libegl-dev libgl-dev libgtest-dev xvfb libegl-mesa0 libgl1-mesa-dri gnuplot-nox fonts-dejavu-core
+  libegl-dev libgl-dev libgtest-dev xvfb xdotool libegl-mesa0 libgl1-mesa-dri gnuplot-nox fonts-dejavu-core
   clang libclang-rt-14-dev)
 missing=()
 for p in "${packages[@]}"; do
@@ -39,7 +39,8 @@ if [ "$mode" = test ]; then
   ctest --test-dir build --output-on-failure -j"$jobs"
   [ -n "${RELIEF_SKIP_SANITIZE:-}" ] && exit 0
   # The same suite under the sanitizers (clang), plus the fuzzers for a bounded time each (docs/ROBUSTNESS.md).
-  # Leak checking is off for the suite (Mesa keeps allocations until exit) and on for the fuzzers.
+  # Leak checking is off for the suite (Mesa keeps allocations until exit) and on for the fuzzers. The benchmark
+  # and the real-input editor test (timed by its X events) run in the main suite only; so does the package test.
   [ -f build-san/CMakeCache.txt ] || CC=clang CXX=clang++ cmake -S . -B build-san -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DRELIEF_SANITIZE=ON -DRELIEF_FUZZ=ON -DRELIEF_BUILD_ASSET_GENERATOR=OFF \
     -DRELIEF_FUZZ_SECONDS="${RELIEF_FUZZ_SECONDS:-60}" >/dev/null
@@ -50,7 +51,7 @@ if [ "$mode" = test ]; then
   fi
   echo "quickstart: the suite again under AddressSanitizer and UndefinedBehaviorSanitizer, and the fuzzers"
   ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 RELIEF_TEST_LIGHT=1 exec ctest --test-dir build-san --output-on-failure \
-    -j"$jobs" -E '^bench_quick$'
+    -j"$jobs" -E '^(bench_quick|editor_input)$'
 fi
 
 mkdir -p out

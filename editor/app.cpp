@@ -4,6 +4,7 @@
 
 #include <GLFW/glfw3.h>
 #include <imgui.h>
+#include <imgui_internal.h>  // ErrorCheckEndFrameRecover
 
 #include <algorithm>
 #include <cstdio>
@@ -111,6 +112,8 @@ bool App::rebuild(const std::string& why) {
     char buf[64];
     std::snprintf(buf, sizeof buf, " (%.0f ms)", ms);
     state_.log.print("build ok: " + why + buf);
+    // A good build answers the error the status bar showed.
+    if (state_.log.status_is_error()) state_.log.status("build ok (" + why + ")");
   } else {
     b.error = err;
     code_.show_diagnostics();  // show what went wrong
@@ -276,15 +279,32 @@ bool App::screenshot(const fs::path& path) {
 
 void App::draw_frame() {
   ImGui_NewFrame();
-  Layout layout = Layout::of(ImGui::GetIO().DisplaySize, ImGui::GetFrameHeight());
-  draw_main_menu(state_.doc, state_.selected, files_, canvas_, compare_, state_.view);
-  canvas_.draw(layout.canvas);
-  code_.draw(layout.code);
-  preview_.draw(layout.preview);
-  inspector_.draw(layout.inspector);
-  draw_status_bar(layout.status, state_.doc, state_.log, last_reload_ms_, watched_.size());
-  files_.draw_prompts();
+  try {
+    Layout layout = Layout::of(ImGui::GetIO().DisplaySize, ImGui::GetFrameHeight());
+    draw_main_menu(state_.doc, state_.selected, files_, canvas_, compare_, state_.view);
+    canvas_.draw(layout.canvas);
+    code_.draw(layout.code);
+    preview_.draw(layout.preview);
+    inspector_.draw(layout.inspector);
+    draw_status_bar(layout.status, state_.doc, state_.log, last_reload_ms_, watched_.size());
+    files_.draw_prompts();
+  } catch (const std::exception& e) {
+    // No input ends the editor: what threw is reported, the frame's open windows are closed, the document
+    // (and its autosave) is kept as it was.
+    ImGui::ErrorCheckEndFrameRecover(nullptr);
+    state_.log.status(std::string("that did not work (") + e.what() + "); the material is unchanged", true);
+  }
   ImGui_Render();
+}
+
+// The steps of a frame outside drawing, each guarded like the drawing: an exception is reported, not fatal.
+template <class F>
+void App::guarded(const char* what, F&& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    state_.log.status(std::string(what) + " failed (" + e.what() + "); the material is unchanged", true);
+  }
 }
 
 int App::run() {
@@ -306,11 +326,11 @@ int App::run() {
       glfwSetWindowShouldClose(window_, GLFW_FALSE);
       files_.request("quit");
     }
-    handle_file_changes();
-    poll_stage_folders();
-    script_.step();
-    apply_changes();
-    files_.autosave();
+    guarded("reloading a changed file", [&] { handle_file_changes(); });
+    guarded("reloading the stage folders", [&] { poll_stage_folders(); });
+    guarded("a script command", [&] { script_.step(); });
+    guarded("applying the edit", [&] { apply_changes(); });
+    guarded("autosaving", [&] { files_.autosave(); });
     draw_frame();
 
     int& frame = state_.log.frame;

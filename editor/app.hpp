@@ -55,6 +55,8 @@ class App {
   // Stage folders (shaders/stages and the user folders): a file added, changed or removed there reloads the
   // registry and rebuilds, so a stage dropped in appears in the palette.
   void poll_stage_folders();
+  template <class F>
+  void guarded(const char* what, F&& f);
   std::string stage_signature() const;
   void handle_file_changes();
   void reload_material_from_disk();

@@ -19,7 +19,7 @@ void draw_main_menu(Document& doc, const Selection& selected, FilesPanel& files,
   if (!io.WantTextInput) {
     if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Z, false)) shift ? (void)doc.redo() : (void)doc.undo();
     if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_Y, false)) doc.redo();
-    if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) files.save(shift);
+    if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_S, false)) shift ? files.ask_save_as() : (void)files.save(false);
     if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_O, false)) files.request("open");
     if (ctrl && ImGui::IsKeyPressed(GLFW_KEY_N, false)) files.request("new");
   }

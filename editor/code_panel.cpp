@@ -38,7 +38,7 @@ void CodePanel::draw(const Rect& r) {
 }
 
 void CodePanel::draw_code_tab(const char* name, const StageCode* code, const std::string& stage, int sel) {
-  bool requested = tab_request_ >= 0 && stage == (tab_request_ == 0 ? "fragment" : "vertex");
+  bool requested = (tab_request_ == 0 && stage == "fragment") || (tab_request_ == 1 && stage == "vertex");
   ImGuiTabItemFlags flags = requested ? ImGuiTabItemFlags_SetSelected : 0;
   if (!ImGui::BeginTabItem(name, nullptr, flags)) return;
   if (flags) tab_request_ = -1;
@@ -99,7 +99,7 @@ void CodePanel::draw_diagnostics_tab() {
   size_t n_issues = report.graph.size() + report.shader.size() + (build_.disk_error.empty() ? 0 : 1);
   bool failed = !build_.error.empty() || !build_.disk_error.empty();
   std::string diag =
-      "Diagnostics (" + std::to_string(n_issues + build_.global_issues.size() - (report.graph.empty() ? 0 : 0)) + ")###diag";
+      "Diagnostics (" + std::to_string(n_issues + build_.global_issues.size()) + ")###diag";
   if (failed) ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.45f, 0.45f, 1));
   bool open = ImGui::BeginTabItem(diag.c_str(), nullptr, tab_request_ == 2 ? ImGuiTabItemFlags_SetSelected : 0);
   if (open && tab_request_ == 2) tab_request_ = -1;

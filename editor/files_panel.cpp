@@ -9,6 +9,7 @@
 #include "core/atomic_file.hpp"
 #include "core/export.hpp"
 #include "core/material_io.hpp"
+#include "core/new_material.hpp"
 #include "core/paths.hpp"
 
 namespace fs = std::filesystem;
@@ -55,8 +56,30 @@ void FilesPanel::open_default() {
 }
 
 void FilesPanel::new_material() {
-  open_default();
-  log_.status("new material from the default template");
+  // A material from the user's own height map (as relief new does): ask for it.
+  fs::path start = doc_.path().empty() ? fs::current_path() : doc_.path().parent_path();
+  ask_path("new", start / "");
+}
+
+void FilesPanel::new_from_height(const fs::path& height) {
+  std::error_code ec;
+  if (!fs::is_regular_file(height, ec)) {
+    log_.status("new material: " + height.string() + " is not a file: pick a height map", true);
+    return;
+  }
+  NewMaterialOptions o;
+  o.height = height;
+  std::string err;
+  // Texture paths relative to the height map's folder; Save as rebases them to wherever the material goes.
+  auto g = relief::new_material(o, fs::absolute(height).parent_path(), &err);
+  if (!g) {
+    log_.status("new material: " + err, true);
+    return;
+  }
+  doc_.discard_recovery();
+  doc_.reset(std::move(*g), {});
+  after_open();
+  log_.status("new material from " + height.filename().string() + " (untitled: Save as to keep it)");
 }
 
 void FilesPanel::after_open() {
@@ -100,13 +123,27 @@ void FilesPanel::ask_path(const std::string& action, const fs::path& initial) {
   ask_path_ = true;
 }
 
+void FilesPanel::ask_save_as() {
+  ask_path("save_as", doc_.path().empty() ? (fs::current_path() / "material.json") : doc_.path());
+}
+
 bool FilesPanel::save(bool as, const fs::path& as_path) {
   std::string err;
   if (!as && doc_.path().empty()) {
-    ask_path("save_as", fs::current_path() / "material.json");
+    ask_save_as();
+    return false;
+  }
+  if (as && as_path.empty()) {  // no file name: ask for one
+    ask_save_as();
     return false;
   }
   fs::path target = as ? as_path : doc_.path();
+  // What is written must be what `relief validate` accepts: texture paths inside the material's library.
+  if (std::string why; !paths_allowed_at(target, &why)) {
+    log_.status("not saved: " + why + " (File > Save as into the textures' library, or start relief-editor with "
+                "--trust-paths)", true);
+    return false;
+  }
   bool ok = as ? doc_.save_as(target, &err) : doc_.save(&err);
   if (!ok) {
     log_.status("save failed: " + err, true);
@@ -187,8 +224,7 @@ void FilesPanel::draw_menu() {
   }
   ImGui::Separator();
   if (ImGui::MenuItem("Save", "Ctrl+S")) save(false);
-  if (ImGui::MenuItem("Save as...", "Ctrl+Shift+S"))
-    ask_path("save_as", doc_.path().empty() ? (fs::current_path() / "material.json") : doc_.path());
+  if (ImGui::MenuItem("Save as...", "Ctrl+Shift+S")) ask_save_as();
   if (ImGui::MenuItem("Export shaders...")) ask_path("export", fs::current_path() / "exported");
   ImGui::Separator();
   if (ImGui::MenuItem("Quit")) request("quit");
@@ -196,9 +232,68 @@ void FilesPanel::draw_menu() {
 }
 
 void FilesPanel::draw_prompts() {
+  if (screenshot_next_) {
+    requests_.take_screenshot(*screenshot_next_);
+    screenshot_next_.reset();
+  }
+  if (requests_.ask_screenshot) {
+    requests_.ask_screenshot = false;
+    // Next to the material by default (its name and a number that is free), else the working folder.
+    fs::path dir = doc_.path().empty() ? fs::current_path() : doc_.path().parent_path();
+    std::string stem = doc_.path().empty() ? "relief" : doc_.path().stem().string();
+    fs::path p;
+    std::error_code ec;
+    for (int i = 1; i < 1000 && (p.empty() || fs::exists(p, ec)); ++i) p = dir / (stem + "-screenshot-" + std::to_string(i) + ".png");
+    ask_path("screenshot", p);
+  }
   draw_recovery_prompt();
   draw_unsaved_prompt();
   draw_path_dialog();
+  draw_overwrite_prompt();
+}
+
+bool FilesPanel::paths_allowed_at(const fs::path& target, std::string* why) const {
+  if (trust_texture_paths()) return true;
+  Graph g = doc_.graph();
+  fs::path dir = fs::absolute(target).parent_path();
+  // The texture paths as save_as will write them (rebased), checked against the library there.
+  for (auto& n : g.nodes)
+    for (auto& [name, v] : n.params)
+      if (v.kind == ParamKind::Texture && !v.str.empty()) {
+        fs::path abs = g.resolve(v.str);
+        fs::path rel = abs.lexically_relative(dir);
+        if (!rel.empty() && fs::path(v.str).is_relative()) v.str = rel.generic_string();
+      }
+  g.base_dir = dir;
+  g.texture_root = library_root(dir);
+  for (const auto& n : g.nodes)
+    for (const auto& [name, v] : n.params) {
+      std::string w;
+      if (v.kind == ParamKind::Texture && !v.str.empty() && !g.texture_allowed(v.str, &w)) {
+        *why = "node " + std::to_string(n.id) + ": " + w;
+        return false;
+      }
+    }
+  return true;
+}
+
+void FilesPanel::draw_overwrite_prompt() {
+  if (confirm_overwrite_) ImGui::OpenPopup("Replace the file?");
+  if (!ImGui::BeginPopupModal("Replace the file?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  ImGui::Text("%s exists already.", confirm_overwrite_ ? confirm_overwrite_->c_str() : "");
+  if (ImGui::Button("Replace it")) {
+    fs::path p = *confirm_overwrite_;
+    confirm_overwrite_.reset();
+    ImGui::CloseCurrentPopup();
+    save(true, p);
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Cancel") || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false)) {
+    confirm_overwrite_.reset();
+    log_.status("not saved: the file exists and was kept");
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::EndPopup();
 }
 
 void FilesPanel::draw_recovery_prompt() {
@@ -253,9 +348,14 @@ void FilesPanel::draw_unsaved_prompt() {
 void FilesPanel::draw_path_dialog() {
   if (ask_path_) ImGui::OpenPopup("File");
   if (!ImGui::BeginPopupModal("File", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
-  const char* what = path_action_ == "open" ? "Open material" : path_action_ == "save_as" ? "Save material as" : "Export shaders into folder";
+  const char* what = path_action_ == "open"         ? "Open material"
+                     : path_action_ == "save_as"    ? "Save material as"
+                     : path_action_ == "screenshot" ? "Save the window as PNG"
+                     : path_action_ == "new"        ? "New material from a height map (PNG, TIFF, EXR)"
+                                                    : "Export shaders into folder";
   ImGui::Text("%s", what);
   ImGui::SetNextItemWidth(520);
+  if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();  // type the path straight away
   bool enter = ImGui::InputText("##path", path_buf_, sizeof path_buf_, ImGuiInputTextFlags_EnterReturnsTrue);
   if (path_action_ == "export") {
     const char* targets[] = {"all", "glsl450", "gles300", "spirv"};
@@ -264,12 +364,16 @@ void FilesPanel::draw_path_dialog() {
   // The folder's materials, to pick from.
   fs::path dir = fs::is_directory(path_buf_) ? fs::path(path_buf_) : fs::path(path_buf_).parent_path();
   std::error_code ec;
-  if (path_action_ != "export" && fs::is_directory(dir, ec)) {
+  bool images = path_action_ == "new";
+  if (path_action_ != "export" && path_action_ != "screenshot" && fs::is_directory(dir, ec)) {
     ImGui::BeginChild("files", ImVec2(520, 160), true);
     if (ImGui::Selectable("..")) std::snprintf(path_buf_, sizeof path_buf_, "%s/", dir.parent_path().c_str());
     std::vector<fs::path> entries;
     for (const auto& e : fs::directory_iterator(dir, ec))
-      if (e.is_directory() || e.path().extension() == ".json") entries.push_back(e.path());
+      if (e.is_directory() || (!images && e.path().extension() == ".json") ||
+          (images && (e.path().extension() == ".png" || e.path().extension() == ".exr" || e.path().extension() == ".tif" ||
+                      e.path().extension() == ".tiff")))
+        entries.push_back(e.path());
     std::sort(entries.begin(), entries.end());
     for (const auto& e : entries) {
       std::string name = e.filename().string() + (fs::is_directory(e) ? "/" : "");
@@ -279,7 +383,7 @@ void FilesPanel::draw_path_dialog() {
   }
   bool ok = ImGui::Button("OK") || enter;
   ImGui::SameLine();
-  bool cancel = ImGui::Button("Cancel");
+  bool cancel = ImGui::Button("Cancel") || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false);
   if (ok) {
     fs::path path(path_buf_);
     if (path_action_ == "open") {
@@ -287,7 +391,21 @@ void FilesPanel::draw_path_dialog() {
       doc_.discard_recovery();
       if (!open(path, &err)) log_.status(err, true);
     } else if (path_action_ == "save_as") {
-      save(true, path);
+      std::error_code ec;
+      if (fs::is_directory(path, ec)) {
+        log_.status(path.string() + " is a folder: give the material a file name", true);
+        return ImGui::EndPopup();
+      }
+      if (fs::exists(path, ec) && fs::absolute(path).lexically_normal() != doc_.path()) {
+        confirm_overwrite_ = path;  // asks first (draw_overwrite_prompt)
+      } else {
+        save(true, path);
+      }
+    } else if (path_action_ == "screenshot") {
+      screenshot_next_ = path;  // next frame: this one still draws the prompt
+      log_.status("screenshot: " + path.string());
+    } else if (path_action_ == "new") {
+      new_from_height(path);
     } else {
       export_shaders(path);
     }

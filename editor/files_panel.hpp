@@ -24,6 +24,10 @@ class FilesPanel {
   bool open(const std::filesystem::path& path, std::string* error);
   void open_default();
   bool save(bool as, const std::filesystem::path& as_path = {});
+  void ask_save_as();  // the Save as prompt (File > Save as, Ctrl+Shift+S)
+  void new_from_height(const std::filesystem::path& height);  // File > New: a material from the user's height map
+  // Whether the material's texture paths, as saving at `target` writes them, stay in its library there.
+  bool paths_allowed_at(const std::filesystem::path& target, std::string* why) const;
   void request(const std::string& action);  // "new", "open", "quit": asks first when there are unsaved changes
   void autosave();
   void mark_autosaved() { autosaved_revision_ = doc_.revision(); }  // the current revision needs no autosave
@@ -56,6 +60,9 @@ class FilesPanel {
   std::vector<std::filesystem::path> recent_;
   std::string pending_action_;   // waiting on the unsaved-changes prompt
   bool ask_unsaved_ = false;
+  std::optional<std::filesystem::path> confirm_overwrite_;
+  std::optional<std::filesystem::path> screenshot_next_;  // the screenshot asked for, taken on the next frame  // Save as onto an existing file: asked first
+  void draw_overwrite_prompt();
   bool ask_path_ = false;
   std::string path_action_;      // "open", "save_as", "export"
   char path_buf_[1024] = "";

@@ -2,6 +2,10 @@
 
 #include <imgui.h>
 
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -67,6 +71,16 @@ void InspectorPanel::draw_type_box(int id, const Node& n, const NodeType* t) {
   if (!t->doc.empty() && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", t->doc.c_str());
 }
 
+namespace {
+// A widget's float as the double its shortest decimal text reads as: 0.09f is saved as 0.09, not as
+// 0.09000000357627869 (what was typed is what is saved).
+double shortest_double(float x) {
+  char buf[48];
+  auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::strtod(std::string(buf, r.ptr).c_str(), nullptr);
+}
+}  // namespace
+
 void InspectorPanel::draw_param(int id, const Node& n, const ParamDesc& p) {
   ImGui::PushID(p.name.c_str());
   const Value* cur = doc_.graph().param(n, p.name);
@@ -76,9 +90,13 @@ void InspectorPanel::draw_param(int id, const Node& n, const ParamDesc& p) {
   float f[4] = {float(v.num[0]), float(v.num[1]), float(v.num[2]), float(v.num[3])};
   ImGui::SetNextItemWidth(std::max(120.0f, ImGui::GetContentRegionAvail().x - 210.0f));
   switch (p.kind) {
-    case ParamKind::Float:
-      changed = ImGui::SliderFloat(name.c_str(), f, float(p.min), float(p.max), "%.4g", ImGuiSliderFlags_AlwaysClamp);
+    case ParamKind::Float: {
+      // The slider spans the soft range (depth: 0-0.3); Ctrl+click types any value in the valid range.
+      bool soft = std::isfinite(p.soft_min) && std::isfinite(p.soft_max);
+      changed = ImGui::SliderFloat(name.c_str(), f, float(soft ? p.soft_min : p.min), float(soft ? p.soft_max : p.max), "%.4g",
+                                   soft ? ImGuiSliderFlags_None : ImGuiSliderFlags_AlwaysClamp);
       break;
+    }
     case ParamKind::Int: {
       int i = int(v.num[0]);
       changed = ImGui::SliderInt(name.c_str(), &i, int(p.min), int(p.max), "%d", ImGuiSliderFlags_AlwaysClamp);
@@ -116,14 +134,16 @@ void InspectorPanel::draw_param(int id, const Node& n, const ParamDesc& p) {
   }
   if (changed) {
     if (p.kind != ParamKind::Enum && p.kind != ParamKind::Texture)
-      for (int i = 0; i < 4; ++i) v.num[i] = p.kind == ParamKind::Int ? std::round(f[i]) : f[i];
+      for (int i = 0; i < 4; ++i) v.num[i] = p.kind == ParamKind::Int ? std::round(f[i]) : shortest_double(f[i]);
     std::string err;
     // A drag is one undo step: the edits while the widget stays active merge into one.
     if (!doc_.set_param(id, p.name, v, ImGui::IsItemActive(), &err)) log_.status(err, true);
   }
   if (ImGui::IsItemDeactivated()) doc_.end_merge();
   if (ImGui::IsItemHovered() && !p.doc.empty())
-    ImGui::SetTooltip("%s\nrange [%g, %g]; %s", p.doc.c_str(), p.min, p.max, p.live ? "live: a uniform, no recompile" : "structural: regenerates the shader");
+    ImGui::SetTooltip("%s\nrange [%g, %g]%s; %s\nCtrl+click to type a value", p.doc.c_str(), p.min, p.max,
+                      std::isfinite(p.soft_max) ? (", slider to " + glsl_float(p.soft_max)).c_str() : "",
+                      p.live ? "live: a uniform, no recompile" : "structural: regenerates the shader");
   if (n.params.count(p.name)) {
     ImGui::SameLine();
     if (ImGui::SmallButton("reset")) doc_.reset_param(id, p.name);

@@ -147,7 +147,7 @@ void PreviewPanel::draw_toolbar() {
   ImGui::SetNextItemWidth(110);
   ImGui::SliderFloat("light el", &light_elevation_, 0.0f, 90.0f, "%.0f deg");
   ImGui::SameLine();
-  if (ImGui::Button("screenshot")) requests_.take_screenshot(fs::current_path() / "relief-screenshot.png");
+  if (ImGui::Button("screenshot")) requests_.ask_screenshot = true;  // the file name is asked (files panel)
 }
 
 void PreviewPanel::handle_camera(bool hovered) {

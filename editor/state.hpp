@@ -66,6 +66,7 @@ struct Requests {
   int exit_code = 0;
   std::optional<std::filesystem::path> screenshot;  // the window's PNG: --screenshot's, or the last one asked for
   bool screenshot_now = false;                       // written at the end of this frame
+  bool ask_screenshot = false;                       // the preview's button: ask for the file name first
   void take_screenshot(const std::filesystem::path& path) {
     screenshot = path;
     screenshot_now = true;

@@ -42,6 +42,10 @@ if(TARGET relief-editor)
     add_test(NAME package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   endif()
   set_tests_properties(editor PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+  # Real X input (xdotool): every File/Edit/View shortcut and menu item on a material outside the repository.
+  add_test(NAME editor_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editor_input_test.sh $<TARGET_FILE:relief-editor>
+           $<TARGET_FILE:relief> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(editor_input PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 endif()
 
 # Fuzzing (docs/ROBUSTNESS.md). The targets' bodies replay every seed and saved finding in the ordinary

@@ -309,13 +309,30 @@ TEST(Codegen, CompilerErrorsMapBackToTheNode) {
 }
 
 TEST(Codegen, MissingShaderFileIsAClearError) {
-  ShaderCopy copy;
-  fs::remove(copy.dir / "stages" / "pom.glsl");
-  CodegenResult r = generate(test::make_material("pom", Normals::None), Target::GLSL450, "m.json");
-  EXPECT_FALSE(r.shader);
-  bool found = false;
-  for (const auto& d : r.diagnostics) found |= format(d).find("pom.glsl") != std::string::npos && d.node >= 0;
-  EXPECT_TRUE(found);
+  // A file the generator includes (the frame around every parallax stage) is gone: the error names it and
+  // the node that needed it.
+  {
+    ShaderCopy copy;
+    fs::remove(copy.dir / "stages" / "trace.glsl");
+    CodegenResult r = generate(test::make_material("pom", Normals::None), Target::GLSL450, "m.json");
+    EXPECT_FALSE(r.shader);
+    bool found = false;
+    for (const auto& d : r.diagnostics) found |= format(d).find("trace.glsl") != std::string::npos && d.node >= 0;
+    EXPECT_TRUE(found);
+  }
+  // A stage's own file is gone (pom.glsl uses linear.glsl; removing that leaves pom out of the registry): the
+  // unknown type's message says which file did not load, and why.
+  {
+    ShaderCopy copy;
+    fs::remove(copy.dir / "stages" / "linear.glsl");
+    CodegenResult r = generate(test::make_material("pom", Normals::None), Target::GLSL450, "m.json");
+    EXPECT_FALSE(r.shader);
+    bool found = false;
+    for (const auto& d : r.diagnostics)
+      found |= d.code == "unknown-node-type" && format(d).find("pom.glsl") != std::string::npos &&
+               format(d).find("linear.glsl") != std::string::npos;
+    EXPECT_TRUE(found);
+  }
 }
 
 TEST(Codegen, ManifestListsUniformsSamplersAttributes) {

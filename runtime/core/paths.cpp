@@ -59,6 +59,8 @@ ResourceDirs compute() {
   return d;
 }
 
+int g_generation = 0;
+
 ResourceDirs& cached() {
   static ResourceDirs d = compute();
   return d;
@@ -67,18 +69,22 @@ ResourceDirs& cached() {
 }  // namespace
 
 const ResourceDirs& resource_dirs() { return cached(); }
+int resource_generation() { return g_generation; }
 
 void set_shader_dir(const fs::path& dir) {
+  ++g_generation;
   g_shader_override = fs::absolute(dir);
   cached() = compute();
 }
 
 void set_resource_root(const fs::path& root) {
+  ++g_generation;
   g_root_override = fs::absolute(root);
   cached() = compute();
 }
 
 void set_asset_dir(const fs::path& dir) {
+  ++g_generation;
   g_asset_override = fs::absolute(dir);
   cached() = compute();
 }

@@ -21,5 +21,7 @@ void set_asset_dir(const std::filesystem::path& dir);
 // installed Relief get its location as RELIEF_DATA_DIR from the CMake package (docs/EMBEDDING.md); call this
 // before anything else uses the registry or the stage files.
 void set_resource_root(const std::filesystem::path& root);
+// Bumped by every set_* call: what was read from the folders (the registry) is read again.
+int resource_generation();
 
 }  // namespace relief

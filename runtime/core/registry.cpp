@@ -1,12 +1,14 @@
 #include "core/registry.hpp"
 
 #include <algorithm>
+#include <fstream>
 #include <mutex>
 #include <stdexcept>
 
 #include "core/paths.hpp"
 #include "core/reference.hpp"
 #include "core/stage_decl.hpp"
+#include "core/validate.hpp"
 
 namespace relief {
 
@@ -36,7 +38,7 @@ namespace {
 
 struct RegistryState {
   std::mutex mutex;
-  fs::path shaders;  // the shaders/ folder the current registry was read from
+  int generation = -1;  // resource_generation() when the current registry was read
   std::vector<std::shared_ptr<const Registry>> all;  // every registry built; the last is current
   std::vector<fs::path> user_dirs;
   Diagnostics diagnostics;
@@ -49,21 +51,34 @@ RegistryState& state() {
 
 // The C++ node types, then the parallax stages of shaders/stages/ and the user folders, placed after the
 // height fetch so that each family stays together.
-std::shared_ptr<const Registry> build(const std::vector<fs::path>& user_dirs, Diagnostics* diags) {
+}  // namespace
+
+std::shared_ptr<const Registry> build_registry(const std::vector<fs::path>& user_dirs, Diagnostics* diags) {
   auto r = std::make_shared<Registry>();
   Registry cpp;
   register_builtin_nodes(cpp);
   std::vector<std::pair<StageDecl, bool>> decls;
-  for (const auto& f : stage_files_in(resource_dirs().shaders / "stages"))
-    if (auto d = load_stage_file(f, false, diags)) decls.push_back({*d, false});
+  // A stage file that does not load leaves its id unknown; remember why, for the messages about it.
+  auto load = [&](const fs::path& f, bool user) {
+    size_t before = diags->size();
+    auto d = load_stage_file(f, user, diags);
+    if (d) decls.push_back({*d, user});
+    else if (diags->size() > before) {
+      std::string text;
+      std::ifstream in(f);
+      for (std::string l; std::getline(in, l);) text += l + "\n";
+      for (const auto& dir : read_header(text).directives)
+        if (dir.key == "stage") r->broken_[dir.value] = format((*diags)[before]);
+    }
+  };
+  for (const auto& f : stage_files_in(resource_dirs().shaders / "stages")) load(f, false);
   auto by_order = [](const auto& a, const auto& b) {
     return std::tie(a.first.order, a.first.id) < std::tie(b.first.order, b.first.id);
   };
   std::sort(decls.begin(), decls.end(), by_order);
   size_t builtin_count = decls.size();
   for (const auto& dir : user_dirs)
-    for (const auto& f : stage_files_in(dir))
-      if (auto d = load_stage_file(f, true, diags)) decls.push_back({*d, true});
+    for (const auto& f : stage_files_in(dir)) load(f, true);
   std::sort(decls.begin() + builtin_count, decls.end(), by_order);
   auto add_stages = [&] {
     for (auto& [d, user] : decls) {
@@ -97,15 +112,20 @@ std::shared_ptr<const Registry> build(const std::vector<fs::path>& user_dirs, Di
   return r;
 }
 
+namespace {
+std::shared_ptr<const Registry> build(const std::vector<fs::path>& user_dirs, Diagnostics* diags) {
+  return build_registry(user_dirs, diags);
+}
+
 }  // namespace
 
 const Registry& Registry::instance() {
   RegistryState& s = state();
   std::lock_guard<std::mutex> lock(s.mutex);
   // Built on first use, and again when the shaders/ folder in use changed (--shaders, set_resource_root).
-  if (s.all.empty() || s.shaders != resource_dirs().shaders) {
+  if (s.all.empty() || s.generation != resource_generation()) {
     s.diagnostics.clear();
-    s.shaders = resource_dirs().shaders;
+    s.generation = resource_generation();
     s.all.push_back(build(s.user_dirs, &s.diagnostics));
   }
   return *s.all.back();
@@ -121,7 +141,7 @@ Diagnostics Registry::reload(const std::vector<fs::path>& user_dirs) {
     if (std::find(s.user_dirs.begin(), s.user_dirs.end(), a) == s.user_dirs.end()) s.user_dirs.push_back(a);
   }
   s.diagnostics.clear();
-  s.shaders = resource_dirs().shaders;
+  s.generation = resource_generation();
   s.all.push_back(build(s.user_dirs, &s.diagnostics));
   return s.diagnostics;
 }

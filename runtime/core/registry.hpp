@@ -207,9 +207,13 @@ class Registry {
   // Every stage of a family, in registry order.
   std::vector<const NodeType*> of_family(Family f) const;
   void add(NodeType t);
+  // Stage ids whose files did not load, with the first problem ("FILE:LINE: message").
+  const std::map<std::string, std::string>& broken() const { return broken_; }
 
  private:
+  friend std::shared_ptr<const Registry> build_registry(const std::vector<std::filesystem::path>&, Diagnostics*);
   std::vector<std::unique_ptr<NodeType>> types_;
+  std::map<std::string, std::string> broken_;
 };
 
 void register_builtin_nodes(Registry& r);  // nodes.cpp

@@ -114,8 +114,11 @@ Diagnostics validate(const Graph& g, const std::string& file, const ValidateOpti
     if (!t) {
       std::vector<std::string> ids;
       for (const auto& x : reg.types()) ids.push_back(x->id);
+      auto broken = reg.broken().find(n.type);
       c.add("unknown-node-type", &n, "",
-            "unknown node type \"" + n.type + "\"" + did_you_mean(n.type, ids) + " (relief methods lists the types)");
+            broken != reg.broken().end()
+                ? "node type \"" + n.type + "\" did not load from its stage file: " + broken->second
+                : "unknown node type \"" + n.type + "\"" + did_you_mean(n.type, ids) + " (relief methods lists the types)");
       continue;
     }
     if (t->id == "output" && ++outputs == 2) c.add("duplicate-output", &n, "", "a material has one output node");

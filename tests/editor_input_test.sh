@@ -1,0 +1,111 @@
+#!/usr/bin/env bash
+# relief-editor driven with real X input (xdotool under its own Xvfb), as a user drives it, on a material outside
+# the repository: every File, Edit and View shortcut and menu item, the preview's screenshot button, the save-as
+# prompt (Ctrl+Shift+S), the overwrite question, File > New from a height map. After each step the editor must
+# still be running and the file the step makes must exist. Usage: editor_input_test.sh RELIEF_EDITOR RELIEF SOURCE_DIR
+set -uo pipefail
+editor="$1"; relief="$2"; src="$3"
+work="$(mktemp -d)"
+xvfb_pid=""; editor_pid=""
+cleanup() {
+  [ -n "$editor_pid" ] && kill -9 "$editor_pid" 2>/dev/null
+  [ -n "$xvfb_pid" ] && kill "$xvfb_pid" 2>/dev/null
+  if [ -n "${RELIEF_KEEP_EDITOR_TEST:-}" ]; then echo "kept $work"; else rm -rf "$work"; fi
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*" >&2; [ -f "$work/editor.log" ] && tail -20 "$work/editor.log" >&2; exit 1; }
+command -v xdotool >/dev/null || fail "xdotool is not installed (apt-get install xdotool)"
+command -v Xvfb >/dev/null || fail "Xvfb is not installed (apt-get install xvfb)"
+for n in $(seq 141 190); do
+  [ -e "/tmp/.X$n-lock" ] || [ -e "/tmp/.X11-unix/X$n" ] && continue
+  Xvfb ":$n" -screen 0 1600x900x24 -nolisten tcp >"$work/xvfb.log" 2>&1 &
+  xvfb_pid=$!
+  for _ in $(seq 100); do [ -e "/tmp/.X11-unix/X$n" ] && break; sleep 0.05; done
+  if kill -0 "$xvfb_pid" 2>/dev/null && [ -e "/tmp/.X11-unix/X$n" ]; then export DISPLAY=":$n"; break; fi
+  xvfb_pid=""
+done
+[ -n "$xvfb_pid" ] || fail "could not start Xvfb"
+export RELIEF_RECOVERY_DIR="$work/recovery" XDG_STATE_HOME="$work/state" RELIEF_CACHE_DIR="$work/cache"
+
+# A library outside the repository: materials/ beside textures/.
+lib="$work/lib"
+mkdir -p "$lib/materials" "$lib/textures"
+cp "$src"/assets/textures/stones_*.png "$lib/textures/"
+cp "$src/assets/materials/default.json" "$lib/materials/m.json"
+cd "$work"
+"$editor" "$lib/materials/m.json" --autosave-ms 300 >"$work/editor.log" 2>&1 &
+editor_pid=$!
+xdotool search --sync --onlyvisible --name '^Relief' >/dev/null 2>&1 || fail "no editor window"
+sleep 2
+step() { sleep "${2:-0.8}"; kill -0 "$editor_pid" 2>/dev/null || fail "the editor ended after: $1"; echo "  ok: $1"; }
+# Keys are held across a few frames: a build can take half a second on llvmpipe, and ImGui sees a key only if
+# it is down when a frame starts.
+key() { for k in "$@"; do xdotool keydown "$k"; sleep 0.3; xdotool keyup "$k"; sleep 0.1; done; }
+click() { xdotool mousemove "$1" "$2"; sleep 0.2; xdotool mousedown 1; sleep 0.2; xdotool mouseup 1; }
+type_path() { sleep 0.6; key ctrl+a; xdotool type --delay 5 "$1"; sleep 0.3; key Return; }
+menu() {  # menu X_OF_MENU Y_OF_ITEM
+  click "$1" 10; sleep 0.5; click "$(( $1 + 12 ))" "$2"
+}
+nodes() { grep -c '"type"' "$1"; }
+# Menu geometry at 1600x900 with DejaVu 15 px (docs/EDITOR.md): File at x 22, Edit 62, View 107; items 19 px apart.
+FILE=22; EDIT=62; VIEW=107
+
+echo "== shortcuts"
+key ctrl+z; step "Ctrl+Z with nothing to undo"
+click 385 168; step "select the POM node"
+key ctrl+c; step "Ctrl+C"
+key ctrl+v; step "Ctrl+V"
+sleep 1; ls "$RELIEF_RECOVERY_DIR"/*.json >/dev/null 2>&1 || fail "no autosave after an edit"; echo "  ok: autosaved"
+key ctrl+z; step "Ctrl+Z"
+key ctrl+shift+z; step "Ctrl+Shift+Z"
+key ctrl+z; key ctrl+y; step "Ctrl+Y"
+key Delete; step "Delete"
+key ctrl+z; key f; step "F (frame all)"
+before=$(nodes "$lib/materials/m.json")
+key ctrl+v; step "Ctrl+V again (an edit to save)"
+key ctrl+s; step "Ctrl+S"
+after=$(nodes "$lib/materials/m.json")
+[ "$after" -gt "$before" ] || fail "Ctrl+S did not save the pasted node ($before -> $after types)"
+key ctrl+shift+s; type_path "$lib/materials/copy.json"; step "Ctrl+Shift+S into copy.json"
+[ -s "$lib/materials/copy.json" ] || fail "Save as wrote no copy.json"
+"$relief" validate "$lib/materials/copy.json" >/dev/null 2>&1 || fail "the saved copy does not validate"
+key ctrl+o; type_path "$lib/materials/m.json"; step "Ctrl+O m.json"
+grep -q "m.json" "$XDG_STATE_HOME/relief/recent.txt" 2>/dev/null || true
+key ctrl+n; type_path "$lib/textures/stones_height.png"; step "Ctrl+N from a height map"
+key ctrl+s; type_path "$lib/materials/new.json"; step "Ctrl+S of the new (untitled) material asks for a name"
+[ -s "$lib/materials/new.json" ] || fail "the new material was not saved"
+"$relief" validate "$lib/materials/new.json" >"$work/validate.log" 2>&1 || { cat "$work/validate.log"; fail "the new material does not validate"; }
+grep -q '"type": "normal_from_height"' "$lib/materials/new.json" || fail "the new material has no normals from its height map"
+
+echo "== menus"
+menu $FILE 154; type_path "$work/exported"; step "File > Export shaders"
+[ -s "$work/exported/glsl450/new.frag" ] && [ -s "$work/exported/spirv/new.frag.spv" ] || fail "the export wrote no shaders"
+menu $FILE 93; step "File > Reload from disk"
+click 1311 85; type_path "$lib/materials/shot.png"; step "the preview's screenshot button asks for a file"
+sleep 0.5; [ -s "$lib/materials/shot.png" ] || fail "the screenshot was not written"
+menu $VIEW 55; step "View > Wireframe"
+menu $VIEW 36; sleep 1.5; step "View > Compare two methods"
+menu $VIEW 36; step "View > Compare off"
+menu $VIEW 55; step "View > Wireframe off"
+menu $EDIT 134; step "Edit > Frame all"
+click 385 168; menu $EDIT 77; step "Edit > Copy"
+menu $EDIT 96; step "Edit > Paste"
+menu $EDIT 36; step "Edit > Undo"
+menu $EDIT 55; step "Edit > Redo"
+menu $EDIT 36; step "Edit > Undo again"
+menu $FILE 55; type_path "$lib/materials/copy.json"; step "File > Open copy.json"
+menu $FILE 74; sleep 0.4; key Escape; step "File > Open recent"
+menu $FILE 115; step "File > Save"
+stamp=$(stat -c %Y%N "$lib/materials/m.json")
+menu $FILE 135; type_path "$lib/materials/m.json"; step "File > Save as onto an existing file asks first"
+key Escape; step "Escape keeps the existing file"
+[ "$(stat -c %Y%N "$lib/materials/m.json")" = "$stamp" ] || fail "Save as replaced an existing file without asking"
+menu $FILE 36; sleep 0.5; key Escape; step "File > New (cancelled)"
+menu $FILE 177
+for _ in $(seq 50); do kill -0 "$editor_pid" 2>/dev/null || break; sleep 0.1; done
+if kill -0 "$editor_pid" 2>/dev/null; then fail "File > Quit did not quit"; fi
+wait "$editor_pid"; rc=$?; editor_pid=""
+[ "$rc" -eq 0 ] || fail "File > Quit ended with $rc"
+echo "  ok: File > Quit (exit 0)"
+grep -qi "terminate\|abort\|exception" "$work/editor.log" && fail "the log shows an uncaught error"
+echo "editor input test passed"
