@@ -11,6 +11,7 @@
 #include <regex>
 #include <set>
 
+#include "core/codegen.hpp"
 #include "core/material_io.hpp"
 #include "core/paths.hpp"
 #include "core/registry.hpp"
@@ -76,6 +77,19 @@ bool App::rebuild(const std::string& why) {
   std::string label = doc.path().empty() ? "<untitled>" : doc.path().string();
   gl::BuildReport rep;
   std::string err;
+  // A bake takes seconds on large maps: say so, and draw that frame (with compare figures marked stale) before
+  // the build blocks on it.
+  if (CodegenResult probe = generate(doc.graph(), Target::GLSL450, label); probe.shader && !probe.shader->bakes.empty()) {
+    std::vector<std::string> pending = state_.renderers.main->prepare_cache().pending_bakes(doc.graph(), *probe.shader);
+    if (!pending.empty() && window_ && !in_frame_) {  // (a rebuild asked for while drawing waits for the bake)
+      std::string what;
+      for (const auto& p : pending) what += (what.empty() ? "" : ", ") + p;
+      state_.log.status("baking " + what + "...");
+      compare_.invalidate_b();
+      draw_frame();
+      glfwSwapBuffers(window_);
+    }
+  }
   auto t0 = steady_clock::now();
   bool ok = state_.renderers.main->set_material(doc.graph(), label, &err, {}, &rep);
   double ms = duration<double, std::milli>(steady_clock::now() - t0).count();
@@ -93,6 +107,17 @@ bool App::rebuild(const std::string& why) {
     NodeIssue i{d.severity == "error", where + ": " + d.message};
     if (d.node >= 0) b.issues[d.node].push_back(i);
     else b.global_issues.push_back(where + ": " + d.message);
+  }
+  // Height maps with few levels: a warning on the texture node, as the command line gives (relief validate).
+  const Graph& g = doc.graph();
+  for (const Link& l : g.links) {
+    const Node* to = g.find(l.to.node);
+    const Node* from = g.find(l.from.node);
+    const NodeType* tt = to ? Registry::instance().find(to->type) : nullptr;
+    const Value* file = from ? g.param(*from, "file") : nullptr;
+    if (!tt || tt->family != Family::Height || l.to.port != "map" || !file || file->kind != ParamKind::Texture) continue;
+    std::string w = quantisation_warning(g.resolve(file->str));
+    if (!w.empty()) b.issues[from->id].push_back({false, w});
   }
   if (!ok && b.issues.empty() && b.global_issues.empty()) {
     // Texture and driver errors name the node in their text.
@@ -278,6 +303,7 @@ bool App::screenshot(const fs::path& path) {
 }
 
 void App::draw_frame() {
+  in_frame_ = true;
   ImGui_NewFrame();
   try {
     Layout layout = Layout::of(ImGui::GetIO().DisplaySize, ImGui::GetFrameHeight());
@@ -295,6 +321,7 @@ void App::draw_frame() {
     state_.log.status(std::string("that did not work (") + e.what() + "); the material is unchanged", true);
   }
   ImGui_Render();
+  in_frame_ = false;
 }
 
 // The steps of a frame outside drawing, each guarded like the drawing: an exception is reported, not fatal.

@@ -65,6 +65,7 @@ class App {
   bool screenshot(const std::filesystem::path& path);
 
   GLFWwindow* window_;
+  bool in_frame_ = false;  // between ImGui's NewFrame and Render (no nested frame may be drawn)
   Options opt_;
   EditorState state_;
   Graph applied_;              // the graph the current program was built from

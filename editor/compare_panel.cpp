@@ -172,6 +172,9 @@ void ComparePanel::draw_heatmaps() {
     ImGui::SameLine();
     ImGui::BeginGroup();
     ImGui::Text("%s vs exact", m.method.c_str());
+    // Figures from before the last edit, view change or rebuild are marked until they are measured again.
+    bool stale = measure_state_seen_ != measure_state_done_;
+    if (stale) ImGui::TextColored(ImVec4(1, 0.8f, 0.3f, 1), "stale: measuring once the edit settles");
     if (!m.ok && !m.error.empty()) ImGui::TextColored(ImVec4(1, 0.5f, 0.5f, 1), "%s", m.error.substr(0, 80).c_str());
     else {
       ImGui::Text("mean %.3f  p95 %.3f", m.metrics.mean, m.metrics.p95);

@@ -140,8 +140,8 @@ bool FilesPanel::save(bool as, const fs::path& as_path) {
   fs::path target = as ? as_path : doc_.path();
   // What is written must be what `relief validate` accepts: texture paths inside the material's library.
   if (std::string why; !paths_allowed_at(target, &why)) {
-    log_.status("not saved: " + why + " (File > Save as into the textures' library, or start relief-editor with "
-                "--trust-paths)", true);
+    log_.status("not saved: " + why, true);
+    offer_copy_ = target;  // offers to copy the textures beside it (draw_copy_prompt)
     return false;
   }
   bool ok = as ? doc_.save_as(target, &err) : doc_.save(&err);
@@ -250,6 +250,7 @@ void FilesPanel::draw_prompts() {
   draw_unsaved_prompt();
   draw_path_dialog();
   draw_overwrite_prompt();
+  draw_copy_prompt();
 }
 
 bool FilesPanel::paths_allowed_at(const fs::path& target, std::string* why) const {
@@ -277,6 +278,60 @@ bool FilesPanel::paths_allowed_at(const fs::path& target, std::string* why) cons
   return true;
 }
 
+bool FilesPanel::copy_textures_beside(const fs::path& target, std::string* error) {
+  fs::path dir = fs::absolute(target).parent_path() / "textures";
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const Graph& g = doc_.graph();
+  fs::path lib = library_root(fs::absolute(target).parent_path());
+  std::vector<std::tuple<int, std::string, fs::path>> moves;  // node, parameter, the copy
+  for (const auto& n : g.nodes)
+    for (const auto& [name, v] : n.params) {
+      if (v.kind != ParamKind::Texture || v.str.empty()) continue;
+      fs::path src = fs::weakly_canonical(g.resolve(v.str), ec);
+      fs::path rel = src.lexically_relative(lib);
+      if (!rel.empty() && *rel.begin() != "..") continue;  // inside the library already
+      fs::path dst = dir / src.filename();
+      for (int k = 2; fs::exists(dst, ec) && fs::file_size(dst, ec) != fs::file_size(src, ec); ++k)
+        dst = dir / (src.stem().string() + "-" + std::to_string(k) + src.extension().string());
+      if (!fs::exists(dst, ec) && !fs::copy_file(src, dst, ec)) {
+        *error = "cannot copy " + src.string() + " to " + dst.string() + ": " + ec.message();
+        return false;
+      }
+      moves.push_back({n.id, name, dst});
+    }
+  for (const auto& [node, name, dst] : moves) {
+    fs::path base = g.base_dir.empty() ? fs::current_path() : g.base_dir;
+    if (!doc_.set_param(node, name, Value::tex(fs::relative(dst, base, ec).generic_string()), false, error)) return false;
+  }
+  log_.status("copied " + std::to_string(moves.size()) + " texture(s) into " + dir.string());
+  return true;
+}
+
+void FilesPanel::draw_copy_prompt() {
+  if (offer_copy_) ImGui::OpenPopup("Textures outside the library");
+  if (!ImGui::BeginPopupModal("Textures outside the library", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  ImGui::Text("Saved at %s, some texture paths would leave the material's library,", offer_copy_ ? offer_copy_->c_str() : "");
+  ImGui::Text("and `relief validate` (and anyone opening the file) would refuse them.");
+  // Keys count from the frame after the prompt appeared: the Enter that confirmed the path is not an answer.
+  bool keys = !ImGui::IsWindowAppearing();
+  if (ImGui::Button("Copy them into textures/ beside the material, then save (Enter)") ||
+      (keys && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Enter), false))) {
+    fs::path target = *offer_copy_;
+    offer_copy_.reset();
+    ImGui::CloseCurrentPopup();
+    std::string err;
+    if (!copy_textures_beside(target, &err)) log_.status("not saved: " + err, true);
+    else save(true, target);
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Cancel") || (keys && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false))) {
+    offer_copy_.reset();
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::EndPopup();
+}
+
 void FilesPanel::draw_overwrite_prompt() {
   if (confirm_overwrite_) ImGui::OpenPopup("Replace the file?");
   if (!ImGui::BeginPopupModal("Replace the file?", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
@@ -288,7 +343,7 @@ void FilesPanel::draw_overwrite_prompt() {
     save(true, p);
   }
   ImGui::SameLine();
-  if (ImGui::Button("Cancel") || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false)) {
+  if (ImGui::Button("Cancel") || (!ImGui::IsWindowAppearing() && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false))) {
     confirm_overwrite_.reset();
     log_.status("not saved: the file exists and was kept");
     ImGui::CloseCurrentPopup();

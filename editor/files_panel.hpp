@@ -61,7 +61,10 @@ class FilesPanel {
   std::string pending_action_;   // waiting on the unsaved-changes prompt
   bool ask_unsaved_ = false;
   std::optional<std::filesystem::path> confirm_overwrite_;
-  std::optional<std::filesystem::path> screenshot_next_;  // the screenshot asked for, taken on the next frame  // Save as onto an existing file: asked first
+  std::optional<std::filesystem::path> screenshot_next_;
+  std::optional<std::filesystem::path> offer_copy_;  // a save refused for its texture paths: offer to copy them
+  void draw_copy_prompt();
+  bool copy_textures_beside(const std::filesystem::path& target, std::string* error);  // the screenshot asked for, taken on the next frame  // Save as onto an existing file: asked first
   void draw_overwrite_prompt();
   bool ask_path_ = false;
   std::string path_action_;      // "open", "save_as", "export"

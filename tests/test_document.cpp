@@ -342,3 +342,21 @@ TEST(Document, RefusesWhatValidationRefusesWithTheSameWords) {
   for (const auto& x : validate(g, "m.json")) same |= x.code == "type-mismatch" && x.message == why;
   EXPECT_TRUE(same) << why;
 }
+
+TEST(Document, UndoAcrossASaveAsStillNamesTheSameTextures) {
+  // Save as into another folder rebases the texture paths; the history is rebased too, so undoing an edit made
+  // before the save resolves to the same files (it used to keep the old relative paths against the new folder).
+  fs::path dir = temp_dir("undo-rebase");
+  Document d = default_doc();
+  fs::create_directories(dir / "a" / "b");
+  std::string err;
+  ASSERT_TRUE(d.set_param(1, "file", Value::tex("../textures/steps_height.png"), false, &err)) << err;
+  ASSERT_TRUE(d.save_as(dir / "a" / "b" / "m.json", &err)) << err;
+  ASSERT_TRUE(d.undo());  // back to the stones height map
+  const Value* tex = d.graph().param(*d.graph().find(1), "file");
+  EXPECT_EQ(fs::canonical(d.graph().resolve(tex->str)), fs::canonical(test::texture("stones_height.png"))) << tex->str;
+  ASSERT_TRUE(d.redo());
+  tex = d.graph().param(*d.graph().find(1), "file");
+  EXPECT_EQ(fs::canonical(d.graph().resolve(tex->str)), fs::canonical(test::texture("steps_height.png"))) << tex->str;
+  fs::remove_all(dir);
+}

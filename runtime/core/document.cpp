@@ -373,12 +373,12 @@ bool Document::save_as(const fs::path& path, std::string* error) {
   if (moved && !path_.empty()) discard_recovery();
   graph_.base_dir = g.base_dir;
   if (graph_.texture_root) graph_.texture_root = library_root(g.base_dir);  // the library it now lies in
-  // The rebased paths are what the file says; keep the history (its graphs resolve against the old folder
-  // only through base_dir, which every step shares).
+  // The rebased paths are what the file says; the history is rebased the same way, so that undoing past the
+  // save still names the same files (each step's relative paths from the old folder, now from the new one).
   for (auto& n : graph_.nodes) n.params = g.find(n.id)->params;
   for (auto& s : steps_) {
-    s.before.base_dir = g.base_dir;
-    s.after.base_dir = g.base_dir;
+    for (Graph* h : {&s.before, &s.after})
+      if (h->base_dir != g.base_dir) rebase_textures(*h, g.base_dir);
   }
   path_ = abs;
   saved_revision_ = revision_;

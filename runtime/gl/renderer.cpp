@@ -140,8 +140,8 @@ std::pair<uintmax_t, long long> file_signature(const std::filesystem::path& p) {
   return {size, ec ? 0 : (long long)t.time_since_epoch().count()};
 }
 
-// Every input of a bake: its kind and slices, the height map's identity and the height node's parameters
-// (channel, invert, scale, bias, tiling, offset) and wrap. Equal keys bake the same structure.
+}  // namespace
+
 std::string bake_key(const Graph& g, const BakeInfo& bi, const std::filesystem::path& resolved) {
   auto [size, mtime] = file_signature(resolved);
   std::string key = "bake|" + bi.kind + "|" + std::to_string(bi.slices) + "|" + bi.wrap + "|" + resolved.string() + "|" +
@@ -154,7 +154,13 @@ std::string bake_key(const Graph& g, const BakeInfo& bi, const std::filesystem::
   return key;
 }
 
-}  // namespace
+std::vector<std::string> PrepareCache::pending_bakes(const Graph& g, const GeneratedShader& s) const {
+  std::vector<std::string> out;
+  for (const auto& smp : s.samplers)
+    if (smp.bake >= 0 && !bakes.count(bake_key(g, s.bakes[smp.bake], smp.resolved)))
+      out.push_back(s.bakes[smp.bake].kind + " (node " + std::to_string(s.bakes[smp.bake].stage) + ")");
+  return out;
+}
 
 void PrepareCache::forget(const std::filesystem::path& path) {
   std::string p = path.lexically_normal().string();
