@@ -16,6 +16,7 @@
 #include "core/paths.hpp"
 #include "core/registry.hpp"
 #include "core/stage_decl.hpp"
+#include "core/validate.hpp"
 #include "editor/bars.hpp"
 #include "editor/layout.hpp"
 #include "io/image_io.hpp"
@@ -164,6 +165,17 @@ void App::apply_changes() {
     state_.renderers.main->set_param(c.node, c.param, c.value);
     state_.renderers.compare->set_param(c.node, c.param, c.value);
   }
+  // A live edit changes no code, but may cross a warning threshold (a depth past the slider's range): the
+  // parameter warnings of the edited nodes follow the value.
+  BuildState& b = state_.build;
+  for (const auto& c : live) {
+    auto& list = b.issues[c.node];
+    std::erase_if(list, [](const NodeIssue& i) { return !i.error && i.text.rfind("parameter ", 0) == 0; });
+  }
+  for (const auto& d : validate(doc.graph(), doc.path().string()))
+    if (d.severity == Diagnostic::Severity::Warning && d.code == "unusual-value")
+      for (const auto& c : live)
+        if (c.node == d.node) b.issues[d.node].push_back({false, d.message});
   applied_ = doc.graph();
   applied_revision_ = doc.revision();
 }

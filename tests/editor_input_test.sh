@@ -15,16 +15,8 @@ cleanup() {
 trap cleanup EXIT
 fail() { echo "FAIL: $*" >&2; [ -f "$work/editor.log" ] && tail -20 "$work/editor.log" >&2; exit 1; }
 command -v xdotool >/dev/null || fail "xdotool is not installed (apt-get install xdotool)"
-command -v Xvfb >/dev/null || fail "Xvfb is not installed (apt-get install xvfb)"
-for n in $(seq 141 190); do
-  [ -e "/tmp/.X$n-lock" ] || [ -e "/tmp/.X11-unix/X$n" ] && continue
-  Xvfb ":$n" -screen 0 1600x900x24 -nolisten tcp >"$work/xvfb.log" 2>&1 &
-  xvfb_pid=$!
-  for _ in $(seq 100); do [ -e "/tmp/.X11-unix/X$n" ] && break; sleep 0.05; done
-  if kill -0 "$xvfb_pid" 2>/dev/null && [ -e "/tmp/.X11-unix/X$n" ]; then export DISPLAY=":$n"; break; fi
-  xvfb_pid=""
-done
-[ -n "$xvfb_pid" ] || fail "could not start Xvfb"
+source "$(dirname "$0")/xvfb.sh"
+start_xvfb 141 190 || exit 1
 export RELIEF_RECOVERY_DIR="$work/recovery" XDG_STATE_HOME="$work/state" RELIEF_CACHE_DIR="$work/cache"
 
 # A library outside the repository: materials/ beside textures/.

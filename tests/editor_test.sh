@@ -19,17 +19,9 @@ cleanup() {
 trap cleanup EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-# A display of our own: the first free number from 90.
-if ! command -v Xvfb >/dev/null; then fail "Xvfb is not installed (apt-get install xvfb)"; fi
-for n in $(seq 90 140); do
-  [ -e "/tmp/.X$n-lock" ] || [ -e "/tmp/.X11-unix/X$n" ] && continue
-  Xvfb ":$n" -screen 0 1600x900x24 -nolisten tcp >"$work/xvfb.log" 2>&1 &
-  xvfb_pid=$!
-  for _ in $(seq 100); do [ -e "/tmp/.X11-unix/X$n" ] && break; sleep 0.05; done
-  if kill -0 "$xvfb_pid" 2>/dev/null && [ -e "/tmp/.X11-unix/X$n" ]; then export DISPLAY=":$n"; break; fi
-  xvfb_pid=""
-done
-[ -n "$xvfb_pid" ] || fail "could not start Xvfb"
+# A display of our own.
+source "$(dirname "$0")/xvfb.sh"
+start_xvfb 90 140 || exit 1
 export RELIEF_RECOVERY_DIR="$work/recovery"
 export XDG_STATE_HOME="$work/state"
 export RELIEF_CACHE_DIR="$work/cache"
