@@ -291,8 +291,13 @@ bool FilesPanel::copy_textures_beside(const fs::path& target, std::string* error
       fs::path src = fs::weakly_canonical(g.resolve(v.str), ec);
       fs::path rel = src.lexically_relative(lib);
       if (!rel.empty() && *rel.begin() != "..") continue;  // inside the library already
+      // The same name with other contents gets a new name (an equal file is reused).
+      auto same = [&](const fs::path& a, const fs::path& b) {
+        std::string x, y;
+        return read_file(a, &x, nullptr) && read_file(b, &y, nullptr) && x == y;
+      };
       fs::path dst = dir / src.filename();
-      for (int k = 2; fs::exists(dst, ec) && fs::file_size(dst, ec) != fs::file_size(src, ec); ++k)
+      for (int k = 2; fs::exists(dst, ec) && !same(dst, src); ++k)
         dst = dir / (src.stem().string() + "-" + std::to_string(k) + src.extension().string());
       if (!fs::exists(dst, ec) && !fs::copy_file(src, dst, ec)) {
         *error = "cannot copy " + src.string() + " to " + dst.string() + ": " + ec.message();
@@ -417,22 +422,22 @@ void FilesPanel::draw_path_dialog() {
     ImGui::Combo("target", &export_target_, targets, 4);
   }
   // The folder's materials, to pick from.
-  fs::path dir = fs::is_directory(path_buf_) ? fs::path(path_buf_) : fs::path(path_buf_).parent_path();
   std::error_code ec;
+  fs::path dir = fs::is_directory(path_buf_, ec) ? fs::path(path_buf_) : fs::path(path_buf_).parent_path();
   bool images = path_action_ == "new";
   if (path_action_ != "export" && path_action_ != "screenshot" && fs::is_directory(dir, ec)) {
     ImGui::BeginChild("files", ImVec2(520, 160), true);
     if (ImGui::Selectable("..")) std::snprintf(path_buf_, sizeof path_buf_, "%s/", dir.parent_path().c_str());
     std::vector<fs::path> entries;
     for (const auto& e : fs::directory_iterator(dir, ec))
-      if (e.is_directory() || (!images && e.path().extension() == ".json") ||
+      if (e.is_directory(ec) || (!images && e.path().extension() == ".json") ||
           (images && (e.path().extension() == ".png" || e.path().extension() == ".exr" || e.path().extension() == ".tif" ||
                       e.path().extension() == ".tiff")))
         entries.push_back(e.path());
     std::sort(entries.begin(), entries.end());
     for (const auto& e : entries) {
-      std::string name = e.filename().string() + (fs::is_directory(e) ? "/" : "");
-      if (ImGui::Selectable(name.c_str())) std::snprintf(path_buf_, sizeof path_buf_, "%s%s", e.c_str(), fs::is_directory(e) ? "/" : "");
+      std::string name = e.filename().string() + (fs::is_directory(e, ec) ? "/" : "");
+      if (ImGui::Selectable(name.c_str())) std::snprintf(path_buf_, sizeof path_buf_, "%s%s", e.c_str(), fs::is_directory(e, ec) ? "/" : "");
     }
     ImGui::EndChild();
   }

@@ -22,7 +22,8 @@ void InspectorPanel::draw(const Rect& r) {
     return;
   }
   int id = *selected_.begin();
-  const Node& n = *g.find(id);
+  // A copy: an edit below (label, type, a parameter) replaces the document's graph, and with it this node.
+  const Node n = *g.find(id);
   const NodeType* t = Registry::instance().find(n.type);
   ImGui::Text("#%d  %s", id, t ? t->title.c_str() : n.type.c_str());
   if (t) draw_type_box(id, n, t);

@@ -62,7 +62,7 @@ key ctrl+shift+s; type_path "$lib/materials/copy.json"; step "Ctrl+Shift+S into 
 [ -s "$lib/materials/copy.json" ] || fail "Save as wrote no copy.json"
 "$relief" validate "$lib/materials/copy.json" >/dev/null 2>&1 || fail "the saved copy does not validate"
 key ctrl+o; type_path "$lib/materials/m.json"; step "Ctrl+O m.json"
-grep -q "m.json" "$XDG_STATE_HOME/relief/recent.txt" 2>/dev/null || true
+sleep 0.5; grep -q "opened $lib/materials/m.json" "$work/editor.log" || fail "Ctrl+O did not open m.json"
 key ctrl+n; type_path "$lib/textures/stones_height.png"; step "Ctrl+N from a height map"
 key ctrl+s; type_path "$lib/materials/new.json"; step "Ctrl+S of the new (untitled) material asks for a name"
 [ -s "$lib/materials/new.json" ] || fail "the new material was not saved"
@@ -100,10 +100,10 @@ sleep 0.5; grep -q "opened $lib/materials/copy.json" "$work/editor.log" || fail 
 menu $FILE 74; sleep 0.4; key Escape; step "File > Open recent"
 menu $FILE 115; step "File > Save"
 grep -q "saved $lib/materials/copy.json" "$work/editor.log" || fail "File > Save did not save copy.json"
-stamp=$(stat -c %Y%N "$lib/materials/m.json")
+cp "$lib/materials/m.json" "$work/m.before"
 menu $FILE 135; type_path "$lib/materials/m.json"; step "File > Save as onto an existing file asks first"
 key Escape; step "Escape keeps the existing file"
-[ "$(stat -c %Y%N "$lib/materials/m.json")" = "$stamp" ] || fail "Save as replaced an existing file without asking"
+cmp -s "$lib/materials/m.json" "$work/m.before" || fail "Save as replaced an existing file without asking"
 menu $FILE 36; sleep 0.5; key Escape; step "File > New (cancelled)"
 menu $FILE 177
 for _ in $(seq 50); do kill -0 "$editor_pid" 2>/dev/null || break; sleep 0.1; done
@@ -112,4 +112,6 @@ wait "$editor_pid"; rc=$?; editor_pid=""
 [ "$rc" -eq 0 ] || fail "File > Quit ended with $rc"
 echo "  ok: File > Quit (exit 0)"
 grep -qi "terminate\|abort\|exception" "$work/editor.log" && fail "the log shows an uncaught error"
+# The editor reports a caught exception as "... did not work (...)" or "... failed (...)": none may have happened.
+grep -q "did not work (\| failed (" "$work/editor.log" && fail "the editor caught an error: $(grep -m1 "did not work (\| failed (" "$work/editor.log")"
 echo "editor input test passed"

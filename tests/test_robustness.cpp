@@ -141,7 +141,10 @@ TEST(Robustness, ALibraryRootAllowsSiblingFolders) {
                        "[1, \"tex\"], \"to\": [2, \"map\"]}, {\"from\": [2, \"height\"], \"to\": [3, \"color\"]}]}";
     std::ofstream(folder / "m.json", std::ios::trunc) << text;
     LoadResult r = load_material(folder / "m.json");
-    EXPECT_TRUE(r.graph);
+    if (!r.graph) {
+      ADD_FAILURE() << "the material did not load";
+      return false;
+    }
     for (const auto& x : validate(*r.graph, "m.json"))
       if (x.code == "untrusted-path") return true;
     return false;
@@ -152,6 +155,18 @@ TEST(Robustness, ALibraryRootAllowsSiblingFolders) {
   std::ofstream(d / "lib" / kLibraryMarker) << "";
   EXPECT_FALSE(refused(d / "lib" / "mats", "../textures/h.png"));
   EXPECT_TRUE(refused(d / "lib" / "mats", "../../outside.png"));
+  fs::remove(d / "lib" / kLibraryMarker);
+  // A materials/ folder without textures/ beside it widens nothing; nor does a marker in a folder anyone may
+  // write into.
+  fs::remove_all(d / "lib" / "textures");
+  fs::create_directories(d / "lib" / "maps");
+  fs::copy_file(test::texture("stones_height.png"), d / "lib" / "maps" / "h.png");
+  EXPECT_TRUE(refused(d / "lib" / "materials", "../maps/h.png"));
+  std::ofstream(d / "lib" / kLibraryMarker) << "";
+  fs::permissions(d / "lib", fs::perms::others_write, fs::perm_options::add);
+  EXPECT_TRUE(refused(d / "lib" / "mats", "../maps/h.png"));
+  fs::permissions(d / "lib", fs::perms::others_write, fs::perm_options::remove);
+  EXPECT_FALSE(refused(d / "lib" / "mats", "../maps/h.png"));
   fs::remove(d / "lib" / kLibraryMarker);
   set_library_root(d);
   EXPECT_FALSE(refused(d / "lib" / "mats", "../../outside.png"));

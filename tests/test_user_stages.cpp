@@ -156,6 +156,9 @@ TEST_F(UserStages, BrokenStageFilesNameFileAndLineAndTheRestStillLoad) {
   write(dir / "placeholder.glsl", placeholder);
   write(dir / "undeclared.glsl", minimal_stage("bad_d") + "float helper_not_listed(float x) {\n    return x;\n}\n");
   write(dir / "clash.glsl", minimal_stage("pom"));
+  write(dir / "escape.glsl", minimal_stage("bad_f") + "// @uses ../../../../../../etc/passwd\n");
+  write(dir / "absolute.glsl", minimal_stage("bad_g") + "// @uses /etc/passwd\n");
+  write(dir / "clash_cpp.glsl", minimal_stage("output"));
   write(dir / "bad_param.glsl", minimal_stage("bad_e") + "// @param steps int 300 1 256 -- out of range\n");
   write(dir / "not_a_stage.glsl", "// just a helper file, no @stage\nfloat x() { return 1.0; }\n");
   Diagnostics ds = Registry::reload({dir});
@@ -177,14 +180,19 @@ TEST_F(UserStages, BrokenStageFilesNameFileAndLineAndTheRestStillLoad) {
   EXPECT_NE(find("undeclared.glsl", "helper_not_listed"), nullptr);
   EXPECT_NE(find("undeclared.glsl", "undeclared.glsl:12"), nullptr);
   EXPECT_NE(find("clash.glsl", "stage id pom is taken"), nullptr);
+  EXPECT_NE(find("clash_cpp.glsl", "stage id output is taken"), nullptr);  // a C++ node type's id too
   EXPECT_NE(find("bad_param.glsl", "outside [1, 256]"), nullptr);
+  EXPECT_NE(find("escape.glsl", "without '..'"), nullptr);  // @uses reads only inside its folder or shaders/
+  EXPECT_NE(find("absolute.glsl", "without '..'"), nullptr);
   for (const auto& x : ds) EXPECT_NE(fs::path(x.file).filename(), "not_a_stage.glsl") << format(x);
   // The good file and every built-in stage still load; the broken ones are left out.
   const Registry& reg = Registry::instance();
   EXPECT_NE(reg.find("good_one"), nullptr);
   EXPECT_NE(reg.find("pom"), nullptr);
   EXPECT_FALSE(reg.find("pom")->user);
-  for (const char* bad : {"bad_a", "bad_b", "bad_c", "bad_d", "bad_e"}) EXPECT_EQ(reg.find(bad), nullptr) << bad;
+  ASSERT_NE(reg.find("output"), nullptr);
+  EXPECT_EQ(reg.find("output")->family, Family::Output);  // the built-in, not the stage file
+  for (const char* bad : {"bad_a", "bad_b", "bad_c", "bad_d", "bad_e", "bad_f", "bad_g"}) EXPECT_EQ(reg.find(bad), nullptr) << bad;
   fs::remove_all(dir);
 }
 
@@ -195,9 +203,11 @@ TEST_F(UserStages, AStagesFolderBesideTheMaterialIsSearched) {
   fs::copy_file(test::texture("stones_height.png"), dir / "h.png");
   write(dir / "m.json", R"({"format": 2, "name": "m",
     "nodes": [{"id": 1, "type": "texture", "params": {"file": "h.png"}}, {"id": 2, "type": "height"},
-              {"id": 3, "type": "mine", "params": {"gain": 0.5}}, {"id": 4, "type": "shade"}, {"id": 5, "type": "output"}],
+              {"id": 3, "type": "mine", "params": {"gain": 0.5}}, {"id": 4, "type": "shade"}, {"id": 5, "type": "output"},
+              {"id": 6, "type": "normal_from_height"}],
     "links": [{"from": [1, "tex"], "to": [2, "map"]}, {"from": [2, "field"], "to": [3, "field"]},
-              {"from": [4, "color"], "to": [5, "color"]}]})");
+              {"from": [2, "field"], "to": [6, "field"]}, {"from": [3, "uv"], "to": [6, "uv"]},
+              {"from": [6, "normal"], "to": [4, "normal"]}, {"from": [4, "color"], "to": [5, "color"]}]})");
   LoadResult r = load_material(dir / "m.json");
   for (const auto& d : r.diagnostics) ADD_FAILURE() << format(d);
   ASSERT_TRUE(r.graph);
@@ -205,7 +215,17 @@ TEST_F(UserStages, AStagesFolderBesideTheMaterialIsSearched) {
   ASSERT_NE(t, nullptr);
   EXPECT_TRUE(t->user);
   CodegenResult g = generate(*r.graph, Target::GLSL450, (dir / "m.json").string());
-  EXPECT_TRUE(g.shader);
+  ASSERT_TRUE(g.shader);
+  EXPECT_NE(g.shader->fragment.text.find("relief_mine_n3("), std::string::npos);  // the user stage generates code
+  EXPECT_TRUE(check_shader(*g.shader).ok);
+  // Loading a material from another folder takes this folder's stages away again.
+  LoadResult other = load_default_material();
+  EXPECT_TRUE(other.graph);
+  fs::path elsewhere = temp_dir("beside-other");
+  fs::copy_file(dir / "m.json", elsewhere / "m.json");
+  LoadResult moved = load_material(elsewhere / "m.json");
+  EXPECT_EQ(Registry::instance().find("mine"), nullptr);
+  fs::remove_all(elsewhere);
   fs::remove_all(dir);
 }
 

@@ -1,5 +1,10 @@
 #include "core/material_io.hpp"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdlib>
+
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -183,13 +188,24 @@ std::filesystem::path library_root(const std::filesystem::path& material_dir) {
   std::error_code ec;
   fs::path dir = fs::weakly_canonical(fs::absolute(material_dir, ec), ec);
   if (g_library_root && within(dir, *g_library_root)) return *g_library_root;
+  // Never above the user's home folder or at the filesystem root, and never a folder others may write into (a
+  // marker planted in /tmp by another user widens nothing).
+  fs::path home;
+  if (const char* h = std::getenv("HOME"); h && *h) home = fs::weakly_canonical(h, ec);
+  auto usable = [&](const fs::path& p) {
+    struct stat st {};
+    if (p == p.root_path() || (!home.empty() && p == home) || ::stat(p.c_str(), &st) != 0) return false;
+    return (st.st_mode & S_IWOTH) == 0 && st.st_uid == ::geteuid();
+  };
   fs::path p = dir;
-  for (int i = 0; i < 32 && !p.empty(); ++i) {
+  for (int i = 0; i < 32 && !p.empty() && usable(p); ++i) {
     if (fs::is_regular_file(p / kLibraryMarker, ec)) return p;
-    if (p.parent_path() == p) break;
+    if (p.parent_path() == p || (!home.empty() && p.parent_path() == home)) break;
     p = p.parent_path();
   }
-  if (dir.filename() == "materials" && dir.has_parent_path() && dir.parent_path() != dir) return dir.parent_path();
+  // The usual layout: materials/ beside textures/ (both there; the parent neither / nor the home folder).
+  if (dir.filename() == "materials" && usable(dir.parent_path()) && fs::is_directory(dir.parent_path() / "textures", ec))
+    return dir.parent_path();
   return dir;
 }
 

@@ -39,6 +39,7 @@ namespace {
 struct RegistryState {
   std::mutex mutex;
   int generation = -1;  // resource_generation() when the current registry was read
+  std::optional<fs::path> beside;  // the stages/ folder of the material loaded last, among user_dirs
   std::vector<std::shared_ptr<const Registry>> all;  // every registry built; the last is current
   std::vector<fs::path> user_dirs;
   Diagnostics diagnostics;
@@ -82,7 +83,8 @@ std::shared_ptr<const Registry> build_registry(const std::vector<fs::path>& user
   std::sort(decls.begin() + builtin_count, decls.end(), by_order);
   auto add_stages = [&] {
     for (auto& [d, user] : decls) {
-      if (const NodeType* other = r->find(d.id)) {
+      // Every id the C++ node types use is theirs, whether or not it was added yet (output, shade, ...).
+      if (const NodeType* other = r->find(d.id) ? r->find(d.id) : cpp.find(d.id)) {
         Diagnostic e;
         e.code = "stage-file";
         e.file = d.file.string();
@@ -159,16 +161,18 @@ const Diagnostics& Registry::load_diagnostics() {
 }
 
 Diagnostics Registry::use_stages_beside(const fs::path& material) {
+  // One material's folder at a time: the stages beside the material loaded before leave with it (the folders
+  // given with --stages stay).
+  RegistryState& st = state();
   auto dir = stages_beside(material);
-  if (!dir) return {};
   std::vector<fs::path> dirs = user_dirs();
+  if (st.beside) std::erase(dirs, *st.beside);
+  st.beside = dir;
+  if (dir && std::find(dirs.begin(), dirs.end(), *dir) == dirs.end()) dirs.push_back(*dir);
+  if (dirs != user_dirs()) reload(dirs);
+  else instance();
+  if (!dir) return {};
   Diagnostics out;
-  if (std::find(dirs.begin(), dirs.end(), *dir) == dirs.end()) {
-    dirs.push_back(*dir);
-    reload(dirs);
-  } else {
-    instance();
-  }
   for (const auto& d : load_diagnostics())
     if (fs::path(d.file).parent_path() == *dir) out.push_back(d);
   return out;

@@ -300,6 +300,16 @@ void emit_parallax(EmitContext& e, const StageDecl& d, const std::vector<std::st
     else *v = e.param(name);
     return true;
   };
+  if (!d.bake.kind.empty()) {
+    int slices = d.bake.kind == "distance3d" ? int(e.value("slices").num[0]) : 0;
+    EmitContext::BakeRef b = e.bake(d.bake.kind, "field", slices);
+    e.include_once("common/patch.glsl");
+    renames[d.bake.sampler_macro] = b.sampler;
+    renames[d.bake.wrap_macro] = b.wrap == "clamp" ? "1" : b.wrap == "mirror" ? "2" : "0";
+    e.line("vec2 " + p + "tiling = " + b.tiling + ", " + p + "offset = " + b.offset + ";");
+    frame["tiling"] = p + "tiling";
+    frame["offset"] = p + "offset";
+  }
   for (const auto& [macro, value] : d.defines) {
     Define def = split_define(value);
     if (!def.cond_param.empty()) {
@@ -311,16 +321,6 @@ void emit_parallax(EmitContext& e, const StageDecl& d, const std::vector<std::st
   }
   for (const auto& f : frame_functions) renames[f] = e.local(f);
   for (const auto& f : d.functions) renames[f] = e.local(f);
-  if (!d.bake.kind.empty()) {
-    int slices = d.bake.kind == "distance3d" ? int(e.value("slices").num[0]) : 0;
-    EmitContext::BakeRef b = e.bake(d.bake.kind, "field", slices);
-    e.include_once("common/patch.glsl");
-    renames[d.bake.sampler_macro] = b.sampler;
-    renames[d.bake.wrap_macro] = b.wrap == "clamp" ? "1" : b.wrap == "mirror" ? "2" : "0";
-    e.line("vec2 " + p + "tiling = " + b.tiling + ", " + p + "offset = " + b.offset + ";");
-    frame["tiling"] = p + "tiling";
-    frame["offset"] = p + "offset";
-  }
   // Options are separate files, included only when on (include_instance defines only the names a file uses).
   e.include_instance("stages/trace.glsl", renames);
   if (lod_fade) e.include_instance("stages/trace_lod_fade.glsl", renames);
@@ -364,15 +364,23 @@ void emit_parallax(EmitContext& e, const StageDecl& d, const std::vector<std::st
 }
 
 // Where a @uses file is: next to a user stage file first, then in shaders/.
+// Only a relative path without '..', and only a file that lies (links resolved) inside that folder: a stage
+// file cannot make Relief read, paste into a shader and export a file from anywhere else.
 std::optional<fs::path> resolve_use(const std::string& name, const fs::path& from, bool user) {
+  fs::path n(name);
+  if (n.empty() || n.is_absolute()) return std::nullopt;
+  for (const auto& part : n)
+    if (part == "..") return std::nullopt;
   std::error_code ec;
-  if (user) {
-    fs::path local = from.parent_path() / name;
-    if (fs::is_regular_file(local, ec)) return fs::weakly_canonical(local, ec);
-  }
-  fs::path shared = resource_dirs().shaders / name;
-  if (fs::is_regular_file(shared, ec)) return fs::weakly_canonical(shared, ec);
-  return std::nullopt;
+  auto inside = [&](const fs::path& root) -> std::optional<fs::path> {
+    fs::path r = fs::weakly_canonical(root, ec), f = fs::weakly_canonical(root / n, ec);
+    fs::path rel = f.lexically_relative(r);
+    if (rel.empty() || *rel.begin() == ".." || !fs::is_regular_file(f, ec)) return std::nullopt;
+    return f;
+  };
+  if (user)
+    if (auto f = inside(from.parent_path())) return f;
+  return inside(resource_dirs().shaders);
 }
 
 }  // namespace
@@ -476,7 +484,7 @@ std::optional<StageDecl> load_stage_file(const fs::path& file, bool user, Diagno
       family_line = dir.line;
     } else if (dir.key == "order") {
       double x;
-      if (!parse_num(v, &x)) error(dir.line, "@order \"" + v + "\": expected a number");
+      if (!parse_num(v, &x) || std::fabs(x) > 1e9) error(dir.line, "@order \"" + v + "\": expected a number (within +-1e9)");
       else d.order = int(x);
     } else if (dir.key == "title") {
       d.title = v;
@@ -518,7 +526,9 @@ std::optional<StageDecl> load_stage_file(const fs::path& file, bool user, Diagno
         if (p.kind == ParamKind::Int && (def != std::floor(def) || lo != std::floor(lo) || hi != std::floor(hi)))
           error(dir.line, "@param " + p.name + ": an int parameter takes whole numbers");
         if (!(lo <= def && def <= hi)) error(dir.line, "@param " + p.name + ": default " + w[2] + " is outside [" + w[3] + ", " + w[4] + "]");
-        p.def = p.kind == ParamKind::Int ? Value::i(int(def)) : Value::f(def);
+        if (p.kind == ParamKind::Int && (std::fabs(lo) > 1e9 || std::fabs(hi) > 1e9))
+          error(dir.line, "@param " + p.name + ": an int parameter's range stays within +-1e9");
+        p.def = p.kind == ParamKind::Int ? Value::i(int(std::clamp(def, -1e9, 1e9))) : Value::f(def);
         p.min = lo;
         p.max = hi;
         p.live = true;
@@ -629,7 +639,9 @@ std::optional<StageDecl> load_stage_file(const fs::path& file, bool user, Diagno
   std::vector<std::pair<fs::path, int>> files;
   for (const auto& [name, line] : uses) {
     auto p = resolve_use(name, abs, user);
-    if (!p) error(line, "@uses " + name + ": no such file" + std::string(user ? " beside the stage file or" : "") + " in " + resource_dirs().shaders.string());
+    if (!p)
+      error(line, "@uses " + name + ": no such file" + std::string(user ? " beside the stage file or" : "") + " in " +
+                      resource_dirs().shaders.string() + " (a relative path without '..', inside that folder)");
     else files.push_back({*p, line});
   }
   files.push_back({abs, 0});

@@ -213,7 +213,7 @@ Diagnostics validate(const Graph& g, const std::string& file, const ValidateOpti
       if (p.kind != ParamKind::Texture) continue;
       const Value* v = g.param(n, p.name);
       if (!v || v->str.empty()) {
-        c.add("missing-texture", &n, "", "parameter " + p.name + ": no texture file given", sev, p.name);
+        c.add("no-texture", &n, "", "parameter " + p.name + ": no texture file given", sev, p.name);
         continue;
       }
       std::error_code ec;

@@ -148,6 +148,7 @@ std::string bake_key(const Graph& g, const BakeInfo& bi, const std::filesystem::
                     std::to_string(size) + "|" + std::to_string(mtime);
   if (const Node* h = g.find(bi.height_node))
     for (const auto& [name, v] : h->params) {
+      if (name == "tiling" || name == "offset") continue;  // the trace applies them; the bake reads texels
       key += "|" + name + "=" + v.str;
       for (double x : v.num) key += "," + glsl_float(x);
     }
@@ -247,7 +248,9 @@ bool prepare_material(const Graph& g, const std::string& file, const CodegenOpti
         ps.depth = cache.bake_depths[ps.key];
       }
     } else {
-      ps.key = smp.resolved.string() + "|" + smp.wrap;
+      // With the file's size and time: a changed file is a new texture even if nobody called forget().
+      auto [size, mtime] = file_signature(smp.resolved);
+      ps.key = smp.resolved.string() + "|" + smp.wrap + "|" + std::to_string(size) + "|" + std::to_string(mtime);
       if (!(uploaded && uploaded(ps.key)) && !image(smp.resolved, smp.node, &ps.image)) return false;
     }
     p.samplers.push_back(std::move(ps));
