@@ -36,7 +36,8 @@ App::App(GLFWwindow* window, Options opt)
       preview_(state_.doc, state_.build, state_.renderers, state_.view, state_.requests, compare_),
       files_(state_.doc, state_.log, state_.requests, opt_.restore, opt_.autosave_ms,
              {[this] { opened(); }, [this] { saved(); }}),
-      script_(state_, {files_, canvas_, preview_, compare_, reload_events_}) {
+      fit_(state_.doc, state_.log),
+      script_(state_, {files_, canvas_, preview_, compare_, fit_, reload_events_}) {
   state_.log.quiet = opt_.quiet;
   state_.requests.screenshot = opt_.screenshot;
   Renderers& r = state_.renderers;
@@ -319,11 +320,12 @@ void App::draw_frame() {
   ImGui_NewFrame();
   try {
     Layout layout = Layout::of(ImGui::GetIO().DisplaySize, ImGui::GetFrameHeight());
-    draw_main_menu(state_.doc, state_.selected, files_, canvas_, compare_, state_.view);
+    draw_main_menu(state_.doc, state_.selected, files_, canvas_, compare_, fit_, state_.view);
     canvas_.draw(layout.canvas);
     code_.draw(layout.code);
     preview_.draw(layout.preview);
     inspector_.draw(layout.inspector);
+    fit_.draw();
     draw_status_bar(layout.status, state_.doc, state_.log, last_reload_ms_, watched_.size());
     files_.draw_prompts();
   } catch (const std::exception& e) {
@@ -368,6 +370,7 @@ int App::run() {
     guarded("reloading a changed file", [&] { handle_file_changes(); });
     guarded("reloading the stage folders", [&] { poll_stage_folders(); });
     guarded("a script command", [&] { script_.step(); });
+    guarded("fitting", [&] { fit_.update(); });
     guarded("applying the edit", [&] { apply_changes(); });
     guarded("autosaving", [&] { files_.autosave(); });
     draw_frame();

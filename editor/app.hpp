@@ -13,6 +13,7 @@
 #include "editor/code_panel.hpp"
 #include "editor/compare_panel.hpp"
 #include "editor/files_panel.hpp"
+#include "editor/fit_panel.hpp"
 #include "editor/inspector_panel.hpp"
 #include "editor/preview_panel.hpp"
 #include "editor/script.hpp"
@@ -86,6 +87,7 @@ class App {
   ComparePanel compare_;
   PreviewPanel preview_;
   FilesPanel files_;
+  FitPanel fit_;
   Script script_;
 };
 

@@ -9,11 +9,12 @@
 #include "editor/canvas_panel.hpp"
 #include "editor/compare_panel.hpp"
 #include "editor/files_panel.hpp"
+#include "editor/fit_panel.hpp"
 
 namespace relief::editor {
 
 void draw_main_menu(Document& doc, const Selection& selected, FilesPanel& files, CanvasPanel& canvas,
-                    ComparePanel& compare, gl::RenderOptions& view) {
+                    ComparePanel& compare, FitPanel& fit, gl::RenderOptions& view) {
   ImGuiIO& io = ImGui::GetIO();
   bool ctrl = io.KeyCtrl, shift = io.KeyShift;
   if (!io.WantTextInput) {
@@ -40,6 +41,7 @@ void draw_main_menu(Document& doc, const Selection& selected, FilesPanel& files,
   if (ImGui::BeginMenu("View")) {
     ImGui::MenuItem("Compare two methods", nullptr, &compare.on);
     ImGui::MenuItem("Wireframe", nullptr, &view.wireframe);
+    ImGui::MenuItem("Fit to my scene...", nullptr, &fit.open);
     ImGui::EndMenu();
   }
   ImGui::EndMainMenuBar();

@@ -11,10 +11,11 @@ namespace relief::editor {
 class CanvasPanel;
 class ComparePanel;
 class FilesPanel;
+class FitPanel;
 
 // File (the files panel's), Edit (undo, redo and the canvas's clipboard) and View.
 void draw_main_menu(Document& doc, const Selection& selected, FilesPanel& files, CanvasPanel& canvas,
-                    ComparePanel& compare, gl::RenderOptions& view);
+                    ComparePanel& compare, FitPanel& fit, gl::RenderOptions& view);
 // The document's title, the last reload's latency, the files watched and the status line.
 void draw_status_bar(const Rect& r, const Document& doc, const Log& log, double last_reload_ms, size_t files_watched);
 

@@ -422,6 +422,7 @@ void CanvasPanel::draw_palette() {
   std::string chosen;
   std::string last_family;
   for (const auto& t : Registry::instance().types()) {
+    if (t->has_branches) continue;  // a dispatch comes from the Fit panel (its branches are the fit's choice)
     std::string family(to_string(t->family));
     if (!filter.empty() && !icontains(t->id, filter) && !icontains(t->title, filter) && !icontains(family, filter)) continue;
     if (family != last_family) {

@@ -137,7 +137,7 @@ void ComparePanel::update() {
     // No method B yet (or it was a user stage that went away): the first other parallax stage of the registry.
     const Node* n = stage >= 0 ? doc_.graph().find(stage) : nullptr;
     for (const NodeType* t : Registry::instance().of_family(Family::Parallax))
-      if (!n || t->id != n->type) {
+      if ((!n || t->id != n->type) && t->single_stage()) {
         method_b = t->id;
         break;
       }

@@ -62,7 +62,7 @@ void InspectorPanel::draw_type_box(int id, const Node& n, const NodeType* t) {
     ImGui::SetNextItemWidth(150);
     if (ImGui::BeginCombo("##type", n.type.c_str())) {
       for (const auto& o : Registry::instance().types())
-        if (family(o.get()) == family(t) && ImGui::Selectable(o->id.c_str(), o->id == n.type)) {
+        if (family(o.get()) == family(t) && !o->has_branches && ImGui::Selectable(o->id.c_str(), o->id == n.type)) {
           std::string err;
           if (!doc_.set_type(id, o->id, &err)) log_.status(err, true);
         }
@@ -154,6 +154,20 @@ void InspectorPanel::draw_param(int id, const Node& n, const ParamDesc& p) {
 
 void InspectorPanel::draw_node_info(int id, const NodeType& t) {
   const Graph& g = doc_.graph();
+  if (const Node* n = g.find(id); n && !n->branches.empty()) {
+    // A dispatch's branches (made by the Fit panel or written in the file): read here, refit to change them.
+    ImGui::Separator();
+    ImGui::TextUnformatted("branches (by view angle from the normal):");
+    double lo = 0;
+    for (const auto& b : n->branches) {
+      std::string params;
+      for (const auto& [k, v] : b.params) params += " " + k + "=" + (v.kind == ParamKind::Enum ? v.str : glsl_float(v.num[0]));
+      double hi = std::isfinite(b.max_angle) ? b.max_angle : 90;
+      ImGui::BulletText("%g-%g deg: %s%s", lo, hi, b.method.c_str(), params.c_str());
+      lo = hi;
+    }
+    ImGui::TextDisabled("View > Fit to my scene measures and chooses them");
+  }
   if (!t.cost.empty()) ImGui::TextWrapped("cost: %s", t.cost.c_str());
   if (!t.failure_mode.empty()) ImGui::TextWrapped("failure mode: %s", t.failure_mode.c_str());
   for (const auto& in : t.inputs) {

@@ -136,7 +136,7 @@ void PreviewPanel::draw_toolbar() {
     ImGui::SetNextItemWidth(110);
     if (ImGui::BeginCombo("##methodb", compare_.method_b.c_str())) {
       for (const auto& t : Registry::instance().types())
-        if (t->displaces() && ImGui::Selectable(t->id.c_str(), t->id == compare_.method_b))
+        if (t->single_stage() && ImGui::Selectable(t->id.c_str(), t->id == compare_.method_b))
           compare_.method_b = t->id;
       ImGui::EndCombo();
     }

@@ -12,6 +12,7 @@
 #include "editor/canvas_panel.hpp"
 #include "editor/compare_panel.hpp"
 #include "editor/files_panel.hpp"
+#include "editor/fit_panel.hpp"
 #include "editor/preview_panel.hpp"
 
 namespace fs = std::filesystem;
@@ -68,6 +69,10 @@ const std::map<std::string, Script::Command, std::less<>>& Script::commands() {
       {"redo", {0, &Script::redo, "redo: as Edit > Redo"}},
       {"save", {0, &Script::save, "save: as File > Save"}},
       {"compare", {1, &Script::compare, "compare METHOD|off: compare mode against METHOD, or off"}},
+      {"fit", {3, &Script::fit,
+               "fit MIN MAX BUDGET [quick|full] [time|fetches] [ID,ID...]: start the Fit panel's fit (quick, time, every stage)"}},
+      {"wait_fit", {0, &Script::wait_fit, "wait_fit: until the fit is done; fails when it fails"}},
+      {"apply_fit", {0, &Script::apply_fit, "apply_fit: the Fit panel's Apply"}},
       {"screenshot", {1, &Script::screenshot, "screenshot PNG: the window to PNG at the end of this frame"}},
       {"capture", {1, &Script::capture, "capture TAG: grab the preview's pixels"}},
       {"expect_asking", {0, &Script::expect_asking, "expect_asking: the unsaved-changes prompt is showing"}},
@@ -336,6 +341,35 @@ Script::Next Script::compare(const Args& a) {
   t_.compare.on = a.words[1] != "off";
   if (t_.compare.on) t_.compare.method_b = a.words[1];
   return Next::Line;
+}
+
+Script::Next Script::fit(const Args& a) {
+  bool quick = a.words.size() < 5 || a.words[4] != "full";
+  bool fetches = a.words.size() >= 6 && a.words[5] == "fetches";
+  std::vector<std::string> methods;
+  if (a.words.size() >= 7) {
+    std::stringstream ss(a.words[6]);
+    for (std::string id; std::getline(ss, id, ',');) methods.push_back(id);
+  }
+  if (!t_.fit.start(std::stod(a.words[1]), std::stod(a.words[2]), std::stod(a.words[3]), quick, fetches, methods))
+    return fail("fit did not start: " + t_.fit.error());
+  fit_frames_ = 0;
+  return Next::Frame;
+}
+
+Script::Next Script::wait_fit(const Args&) {
+  if (t_.fit.running()) {
+    --pc_;
+    if (++fit_frames_ > 100000) return fail("the fit did not finish");
+    return Next::Frame;
+  }
+  if (!t_.fit.finished()) return fail("the fit failed: " + t_.fit.error());
+  return Next::Line;
+}
+
+Script::Next Script::apply_fit(const Args&) {
+  if (!t_.fit.apply()) return fail("no fit to apply");
+  return Next::Frame;
 }
 
 Script::Next Script::screenshot(const Args& a) {

@@ -15,6 +15,7 @@ namespace relief::editor {
 class CanvasPanel;
 class ComparePanel;
 class FilesPanel;
+class FitPanel;
 class PreviewPanel;
 
 // What the commands drive and check beyond the shared state.
@@ -23,6 +24,7 @@ struct ScriptTargets {
   CanvasPanel& canvas;
   PreviewPanel& preview;
   ComparePanel& compare;
+  FitPanel& fit;
   const int& reload_events;  // completed hot reloads (ok or failed), counted by the loop
 };
 
@@ -72,6 +74,9 @@ class Script {
   Next redo(const Args& a);
   Next save(const Args& a);
   Next compare(const Args& a);
+  Next fit(const Args& a);
+  Next wait_fit(const Args& a);
+  Next apply_fit(const Args& a);
   Next screenshot(const Args& a);
   Next capture(const Args& a);
   // Checks.
@@ -96,6 +101,7 @@ class Script {
   int wait_autosave_ = -1;  // autosaves to wait past
   int timeout_ = 0;         // frames left for the reload or autosave waited for
   int stage_frames_ = 0;    // frames waited by wait_stage
+  int fit_frames_ = 0;      // frames waited by wait_fit
   int noted_reloads_ = 0;
   bool hang_ = false;
   double wait_until_ = 0;

@@ -60,7 +60,7 @@ target_compile_definitions(relief_gl PUBLIC GL_GLEXT_PROTOTYPES)
 target_link_libraries(relief_gl PUBLIC relief_core relief_bake OpenGL::OpenGL OpenGL::EGL)
 
 # Benchmarks: ground truth comparisons and frame timings. Core and GL only, so the GPU machine can run it.
-add_library(relief_bench STATIC bench/bench.cpp)
+add_library(relief_bench STATIC bench/bench.cpp bench/fit.cpp)
 target_include_directories(relief_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(relief_bench PUBLIC relief_gl)
 
@@ -70,7 +70,7 @@ target_include_directories(relief_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(relief_io PUBLIC relief_core PRIVATE PkgConfig::OIIO)
 
 # The command-line tool: a thin front end over the libraries.
-add_executable(relief cli/main.cpp cli/commands.cpp cli/trace_bench.cpp cli/bake_cmd.cpp cli/new_cmd.cpp)
+add_executable(relief cli/main.cpp cli/commands.cpp cli/trace_bench.cpp cli/bake_cmd.cpp cli/new_cmd.cpp cli/fit_cmd.cpp)
 target_compile_definitions(relief PRIVATE RELIEF_VERSION="${PROJECT_VERSION}")
 target_link_libraries(relief PRIVATE relief_gl relief_io relief_bench)
 

@@ -9,8 +9,10 @@ fails=0
 for f in results.csv results.json results.md pareto.png; do
   [ -s "$work/b/$f" ] || { echo "FAIL missing $f"; fails=1; }
 done
+# 15 quick settings x 3 maps (smooth, spikes, steps) x 5 angles (0, 30, 60, 80, 89).
 rows=$(($(wc -l < "$work/b/results.csv") - 1))
-[ "$rows" -eq 450 ] || { echo "FAIL expected 450 cases, got $rows"; fails=1; }
+[ "$rows" -eq 225 ] || { echo "FAIL expected 225 cases, got $rows"; fails=1; }
+grep -q "^\[1/225, " <<<"$out" || { echo "FAIL no progress lines ([k/N, time left])"; fails=1; }
 grep -q "Pareto" <<<"$out" || { echo "FAIL no Pareto settings named"; fails=1; }
 head -c 8 "$work/b/pareto.png" | od -An -c | grep -q "P   N   G" || { echo "FAIL pareto.png is not a PNG"; fails=1; }
 # Every method appears, and no case produced a non-finite hit.

@@ -122,5 +122,29 @@ check version 0 "^relief [0-9]+\.[0-9]+\.[0-9]+$" -- "$relief" --version
 check did-you-mean-command 2 "did you mean render" -- "$relief" rendr
 check did-you-mean-option 2 "did you mean --samples" -- "$relief" render --smaples 2
 
+# Measuring a user's own material: relief trace --material traces exactly what --height traces for the same
+# surface; relief fit writes a material within its budget at every angle (checked by tracing it densely),
+# and a budget nothing meets is exit 6 with the best reachable error named.
+mkdir -p "$work/fit/maps"
+cp "$src/assets/textures/steps_height.png" "$work/fit/maps/h.png"
+check fit-new 0 "wrote" -- "$relief" new --height "$work/fit/maps/h.png" -o "$work/fit/m.json"
+by_material="$("$relief" trace --material "$work/fit/m.json" --view-angle 63 --azimuth 30 --size 32 2>&1 | grep -E "hit error|hidden")"
+by_height="$("$relief" trace --height "$work/fit/maps/h.png" --method pom --depth 0.05 --view-angle 63 --azimuth 30 --size 32 2>&1 | grep -E "hit error|hidden")"
+if [ -n "$by_material" ] && [ "$by_material" = "$by_height" ]; then passes=$((passes+1)); else
+  echo "FAIL trace-material-vs-height:"; echo "  --material: $by_material"; echo "  --height:   $by_height"; fails=$((fails+1)); fi
+check trace-material-exact 0 "exact:" -- "$relief" trace --material "$work/fit/m.json" --method exact --size 16 -o "$work/fit/e.exr"
+check trace-material-depth 2 "the material sets it" -- "$relief" trace --material "$work/fit/m.json" --depth 0.1
+check trace-material-vertex 1 "displaces its mesh" -- "$relief" trace --material "$src/assets/materials/stones_vertex.json"
+check bench-depth-alone 2 "goes with --height" -- "$relief" bench --depth 0.1
+check fit-help 0 "--view-angles" -- "$relief" fit --help
+check fit-bad-angles 2 "MIN:MAX" -- "$relief" fit "$work/fit/m.json" --view-angles 80:10
+check fit-bad-method 2 "did you mean pom" -- "$relief" fit "$work/fit/m.json" --methods pomm
+check fit-unreachable 6 "best reachable" -- "$relief" fit "$work/fit/m.json" --methods parallax --budget 0.001 \
+  --view-angles 30:60 --step 15 --quick --cost fetches --grid 32
+check fit-writes 0 "Checked: .*all within the budget" -- "$relief" fit "$work/fit/m.json" --view-angles 0:60 --budget 0.5 \
+  --step 5 --grid 32 --quick --cost fetches --methods pom,pyramidal,sphere -o "$work/fit/fitted.json"
+check fit-validates 0 "valid" -- "$relief" validate "$work/fit/fitted.json"
+check fit-within-budget 0 "0 over the budget" -- bash "$src/tests/fit_check.sh" "$relief" "$work/fit/fitted.json" 0.5 0 60 3 "0 100 220" 32
+
 echo "$passes passed, $fails failed"
 [ "$fails" -eq 0 ]

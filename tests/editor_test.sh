@@ -139,6 +139,24 @@ EOF
 run --script "$work/compare.txt" >"$work/compare.log" 2>&1 || { cat "$work/compare.log"; fail "compare mode failed"; }
 grep "compare:" "$work/compare.log" | sed 's/^/  /'
 
+echo "== the Fit panel: measure, apply (one undo step), undo"
+cat >"$work/fit.txt" <<'EOF'
+fit 0 60 0.5 quick fetches pom,pyramidal
+wait_fit
+wait 2
+apply_fit
+wait 3
+expect_clean
+expect_dirty yes
+undo
+wait 3
+expect_dirty no
+quit
+EOF
+run --script "$work/fit.txt" >"$work/fit.log" 2>&1 || { cat "$work/fit.log"; fail "the Fit panel failed"; }
+grep -q "fit: applied to node" "$work/fit.log" || fail "the fit was not applied"
+grep "fit: done\|fit: applied" "$work/fit.log" | sed 's/^/  /'
+
 echo "== a user stage dropped into a watched stage folder: palette, render, trace and compare against the exact"
 mkdir -p "$work/user-stages"
 cat >"$work/userstage.txt" <<EOF

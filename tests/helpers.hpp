@@ -45,7 +45,7 @@ enum class Normals { None, NormalMap, FromHeight, BumpScreen, BumpDifferences };
 inline std::vector<std::string> parallax_stages() {
   std::vector<std::string> ids;
   for (const NodeType* t : Registry::instance().of_family(Family::Parallax))
-    if (!t->user) ids.push_back(t->id);
+    if (!t->user && t->single_stage()) ids.push_back(t->id);  // the dispatch runs these (test_fit.cpp)
   return ids;
 }
 inline const std::vector<std::string> kParallaxStages = parallax_stages();

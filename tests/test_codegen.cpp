@@ -5,6 +5,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <cmath>
 #include <set>
 
 #include "core/atomic_file.hpp"
@@ -144,6 +145,18 @@ std::vector<Named> all_stage_graphs() {
         }
         out.push_back({stage + "+" + nn + oname, g});
       }
+  // The per-pixel dispatch with every option set: a branch without a bake and one of each baked kind.
+  for (const auto& [oname, params] : options) {
+    Graph g = test::make_material("dispatch", Normals::FromHeight, "stones_height.png", params);
+    for (auto& node : g.nodes)
+      if (node.type == "dispatch")
+        node.branches = {{20, "pom", {{"min_steps", Value::i(4)}, {"max_steps", Value::i(4)}}},
+                         {40, "relaxed_cone", {}},
+                         {60, "sphere", {{"slices", Value::i(16)}}},
+                         {70, "cone", {}},
+                         {NAN, "pyramidal", {}}};
+    out.push_back({"dispatch" + oname, g});
+  }
   return out;
 }
 

@@ -1,6 +1,7 @@
 #include "bench/bench.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -33,11 +34,12 @@ std::string Setting::label() const {
 Options quick_options() {
   Options o;
   o.quick = true;
-  o.grid = 48;
+  o.grid = 40;
   o.width = 320;
   o.height = 180;
-  o.warmup = 2;
-  o.frames = 5;
+  o.warmup = 1;
+  o.frames = 4;
+  o.angles = {0, 30, 60, 80, 89};
   return o;
 }
 
@@ -46,6 +48,7 @@ Options quick_options() {
 std::vector<Setting> default_settings(bool quick) {
   std::vector<Setting> s;
   for (const NodeType* t : Registry::instance().of_family(Family::Parallax)) {
+    if (t->has_branches) continue;  // a dispatch runs other stages; the fit makes those
     if (t->bench.empty()) s.push_back({t->id, {}});
     for (const auto& b : t->bench)
       if (quick ? b.quick : b.full) s.push_back({t->id, b.params});
@@ -68,14 +71,9 @@ double percentile(std::vector<double>& v, double p) {
   return v[k];
 }
 
-glm::dvec3 view_vector(double theta, double phi) {
-  double t = theta * M_PI / 180, p = phi * M_PI / 180;
-  return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
-}
-
 // texture -> height -> stage -> normal from height -> shade -> output; ids are fixed so traces can name them.
 constexpr int kHeightNode = 2, kStageNode = 3;
-Graph bench_graph(const Setting& s, const std::string& map, double depth) {
+Graph bench_graph(const Setting& s, const HeightMap& map, double depth) {
   Graph g;
   auto node = [&](int id, const std::string& type, std::map<std::string, Value> params = {}) {
     Node n;
@@ -84,10 +82,11 @@ Graph bench_graph(const Setting& s, const std::string& map, double depth) {
     n.params = std::move(params);
     g.nodes.push_back(n);
   };
-  node(1, "texture", {{"file", Value::tex("mem-" + map)}});
-  node(kHeightNode, "height");
+  node(1, "texture", {{"file", Value::tex("mem-" + map.name)}, {"wrap", Value::e(map.wrap)}});
+  node(kHeightNode, "height", map.height_params);
   std::map<std::string, Value> p = s.params;
   p["depth"] = Value::f(depth);
+  p["reference_plane"] = Value::f(map.reference);
   node(kStageNode, s.method, p);
   node(4, "normal_from_height", {{"depth", Value::f(depth)}});
   node(5, "shade");
@@ -96,6 +95,13 @@ Graph bench_graph(const Setting& s, const std::string& map, double depth) {
              {{kHeightNode, "field"}, {4, "field"}}, {{kStageNode, "uv"}, {4, "uv"}},
              {{4, "normal"}, {5, "normal"}}, {{5, "color"}, {6, "color"}}};
   return g;
+}
+
+}  // namespace
+
+glm::dvec3 view_vector(double theta, double phi) {
+  double t = theta * M_PI / 180, p = phi * M_PI / 180;
+  return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
 }
 
 Graph floor_graph() {
@@ -140,16 +146,16 @@ gl::RenderOptions frame_options(const Options& opt, const Mesh& plane, glm::dvec
   return ro;
 }
 
-}  // namespace
-
-Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const HeightSampler& h, glm::dvec3 V, double depth) {
+Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const HeightSampler& h, glm::dvec3 V, double depth,
+                double reference) {
   Metrics m;
   int n = gpu.width;
   std::vector<double> err;
   err.reserve(size_t(n) * n);
   double fetches = 0;
   int wrong = 0, miss = 0, bad = 0;
-  glm::dvec2 size(h.image->width, h.image->height);
+  glm::dvec2 size = 1.0 / glm::dvec2(h.texel_size());
+  glm::dvec2 shift = entry_shift(V, depth, reference);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const ExactHit& e = exact[size_t(j) * n + i];
@@ -162,7 +168,7 @@ Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const Heig
       }
       double texels = glm::length((uv - e.uv) * size);
       err.push_back(texels);
-      glm::dvec2 uv0((i + 0.5) / n, (j + 0.5) / n);
+      glm::dvec2 uv0 = glm::dvec2((i + 0.5) / n, (j + 0.5) / n) + shift;
       if (d >= 1.0 - 1e-6 && e.d < 1.0 - 1e-3 && texels > 1.0) ++miss;
       else if (d > e.d && texels > 1.0 && rises_above(h, uv0, V, depth, e.d, d)) ++wrong;
     }
@@ -183,18 +189,61 @@ Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const Heig
 }
 
 bool measure(gl::Tracer& tracer, const HeightSampler& h, int n, glm::dvec3 V, double depth, Measurement* m,
-             std::string* error, const std::vector<ExactHit>* exact) {
+             std::string* error, const std::vector<ExactHit>* exact, double reference) {
   if (!tracer.run(n, glm::vec3(V), &m->hits, error)) return false;
-  m->exact = exact ? *exact : exact_grid(h, n, V, depth);
-  m->metrics = compare(m->hits, m->exact, h, V, depth);
+  m->exact = exact ? *exact : exact_grid(h, n, V, depth, 0, entry_shift(V, depth, reference));
+  m->metrics = compare(m->hits, m->exact, h, V, depth, reference);
   m->error.assign(size_t(n) * n, 0.0);
-  glm::dvec2 size(h.image->width, h.image->height);
+  glm::dvec2 size = 1.0 / glm::dvec2(h.texel_size());
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       glm::dvec2 uv(m->hits.at(i, j, 0), m->hits.at(i, j, 1));
       double e = glm::length((uv - m->exact[size_t(j) * n + i].uv) * size);
       m->error[size_t(j) * n + i] = std::isfinite(e) ? e : INFINITY;
     }
+  return true;
+}
+
+bool find_material_stage(const Graph& g, int node, MaterialStage* out, std::string* error) {
+  const Registry& reg = Registry::instance();
+  std::vector<const Node*> stages, vertex;
+  for (const Node& n : g.nodes) {
+    const NodeType* t = reg.find(n.type);
+    if (!t) continue;
+    if (t->family == Family::Parallax && (node < 0 || n.id == node)) stages.push_back(&n);
+    if (t->family == Family::Displacement) vertex.push_back(&n);
+  }
+  if (node >= 0 && stages.empty()) {
+    *error = g.find(node) ? "node " + std::to_string(node) + " (" + g.find(node)->type + ") is not a parallax stage"
+                          : "the material has no node " + std::to_string(node);
+    return false;
+  }
+  if (stages.empty()) {
+    *error = vertex.empty() ? "the material has no parallax stage to trace"
+                            : "the material displaces its mesh (" + vertex[0]->type +
+                                  "): there is no per-pixel trace to measure; use a parallax stage";
+    return false;
+  }
+  if (stages.size() > 1) {
+    std::string ids;
+    for (const Node* n : stages) ids += " " + std::to_string(n->id) + " (" + n->type + ")";
+    *error = "the material has several parallax stages:" + ids + "; pick one with --node ID";
+    return false;
+  }
+  const Node& s = *stages[0];
+  MaterialStage m;
+  m.graph = g;
+  m.stage = s.id;
+  if (!height_of_stage(g, s.id, &m.height_node, &m.texture)) {
+    *error = "node " + std::to_string(s.id) + " (" + s.type + "): its height field does not come from a height node fed by a texture";
+    return false;
+  }
+  const Link* tl = g.link_into({m.height_node, "map"});
+  m.texture_node = tl ? tl->from.node : -1;
+  std::erase_if(m.graph.links, [&](const Link& l) { return l.to.node == s.id && l.to.port == "uv"; });
+  m.depth = g.param(s, "depth")->num[0];
+  m.reference = g.param(s, "reference_plane")->num[0];
+  *out = std::move(m);
   return true;
 }
 
@@ -223,13 +272,18 @@ bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vect
   no_files.check_textures = false;
   gl::Renderer renderer(loader);
   gl::Tracer tracer(loader);
+  size_t total = maps.size() * settings.size() * opt.angles.size(), done = 0;
+  auto t0 = std::chrono::steady_clock::now();
   for (const auto& map : maps) {
     Mesh plane = screen_plane(opt.width, opt.height, map.image);
     // Exact hits per angle, shared by every setting on this map.
     std::map<double, std::vector<ExactHit>> exact;
-    HeightSampler h;
-    h.image = &map.image;
-    for (double a : opt.angles) exact[a] = exact_grid(h, opt.grid, view_vector(a, opt.azimuth), opt.depth);
+    Graph probe = bench_graph(Setting{}, map, opt.depth);  // the height node and texture (no stage needed)
+    HeightSampler h = HeightSampler::from_graph(probe, kHeightNode, &map.image);
+    for (double a : opt.angles) {
+      glm::dvec3 V = view_vector(a, opt.azimuth);
+      exact[a] = exact_grid(h, opt.grid, V, opt.depth, 0, entry_shift(V, opt.depth, map.reference));
+    }
     // The floor pass for each angle, timed in this run.
     std::map<double, double> floor_ms;
     if (!renderer.set_material(floor_graph(), "floor", error, no_files)) return false;
@@ -238,14 +292,14 @@ bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vect
                                 opt.software, &floor_ms[a], error))
         return false;
     for (const auto& s : settings) {
-      Graph g = bench_graph(s, map.name, opt.depth);
+      Graph g = bench_graph(s, map, opt.depth);
       std::string file = "bench:" + s.label();
       if (!renderer.set_material(g, file, error, no_files)) return false;
       if (!tracer.set_stage(g, kStageNode, file, error, false)) return false;
       for (double a : opt.angles) {
         glm::dvec3 V = view_vector(a, opt.azimuth);
         Measurement mm;
-        if (!measure(tracer, h, opt.grid, V, opt.depth, &mm, error, &exact[a])) return false;
+        if (!measure(tracer, h, opt.grid, V, opt.depth, &mm, error, &exact[a], map.reference)) return false;
         Case c;
         c.setting = s;
         c.map = map.name;
@@ -255,9 +309,12 @@ bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vect
           return false;
         c.floor_ms = floor_ms[a];
         if (progress) {
-          char line[256];
-          std::snprintf(line, sizeof line, "%-44s %-8s %4.0f deg: p95 %8.3f texels, %5.1f fetches, %6.3f ms (%.2fx floor)",
-                        s.label().c_str(), map.name.c_str(), a, c.metrics.p95, c.metrics.fetches, c.ms, c.cost());
+          ++done;
+          double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          double eta = elapsed / done * double(total - done);
+          char line[320];
+          std::snprintf(line, sizeof line, "[%zu/%zu, %.0f s left] %-40s %-8s %4.0f deg: p95 %8.3f texels, %5.1f fetches, %6.3f ms (%.2fx floor)",
+                        done, total, eta, s.label().c_str(), map.name.c_str(), a, c.metrics.p95, c.metrics.fetches, c.ms, c.cost());
           progress(line);
         }
         out->push_back(c);
@@ -402,28 +459,80 @@ bool plot(const fs::path& dir, std::string* error) {
   fs::path scratch = fs::temp_directory_path() / ("relief-plot-" + std::to_string(::getpid()));
   std::error_code ec;
   fs::create_directories(scratch, ec);
+  // Each panel's plot area is fixed in screen coordinates, so that labels can be placed in pixels: greedily,
+  // nearest first, where they overlap no other label and no point, with a leader line when moved away.
+  const double W = 1800, H = 640, bottom = 0.12, top = 0.86;
   std::ostringstream gp;
-  gp << "set terminal pngcairo size 1800,640 font ',10'\nset output '" << (dir / "pareto.png").string() << "'\n"
-     << "set multiplot layout 1,3 title 'Relief: error vs cost per angle band (Pareto front in red)'\n"
-     << "set logscale y\nset xlabel 'cost (frame time / floor pass)'\nset ylabel 'p95 hit error (texels)'\n"
+  gp << "set terminal pngcairo size " << W << "," << H << " font ',10'\nset output '" << (dir / "pareto.png").string() << "'\n"
+     << "set multiplot title 'Relief: error vs cost per angle band (Pareto front in red)'\n"
+     << "set logscale y\nset xlabel 'cost (frame time / floor pass)'\nset ylabel 'p95 hit error (texels)' offset 1,0\n"
      << "set grid\nset key off\n";
   for (size_t b = 0; b < bands.size(); ++b) {
     std::string all = (scratch / ("band" + std::to_string(b) + ".dat")).string();
     std::string front = (scratch / ("band" + std::to_string(b) + "_front.dat")).string();
     std::ofstream fa(all), ff(front);
-    int count = 0;
+    struct P {
+      double x, y;
+      std::string name;
+      bool front;
+    };
+    std::vector<P> pts;
     for (const auto& s : sum) {
       if (s.band != bands[b]) continue;
       std::string name = s.setting.method;
       std::replace(name.begin(), name.end(), ' ', '_');
-      fa << s.cost << " " << std::max(s.p95, 1e-3) << " " << name << "\n";
-      if (s.pareto) ff << s.cost << " " << std::max(s.p95, 1e-3) << " " << name << "\n";
-      ++count;
+      pts.push_back({s.cost, std::max(s.p95, 1e-3), name, s.pareto});
+      fa << s.cost << " " << std::max(s.p95, 1e-3) << "\n";
+      if (s.pareto) ff << s.cost << " " << std::max(s.p95, 1e-3) << "\n";
     }
-    if (!count) fa << "1 1 none\n";
+    if (pts.empty()) fa << "1 1\n";
+    double xmax = 1, ymax = 1;
+    for (const auto& p : pts) xmax = std::max(xmax, p.x), ymax = std::max(ymax, p.y);
+    xmax *= 1.08;
+    ymax = std::pow(10.0, std::ceil(std::log10(ymax) + 1e-9));
+    double left = double(b) / 3 + 0.045, right = double(b + 1) / 3 - 0.012;
+    auto sx = [&](double x) { return (left + x / xmax * (right - left)) * W; };
+    auto sy = [&](double y) { return (bottom + (std::log10(y) + 3) / (std::log10(ymax) + 3) * (top - bottom)) * H; };
+    gp << "set lmargin at screen " << left << "\nset rmargin at screen " << right << "\nset bmargin at screen " << bottom
+       << "\nset tmargin at screen " << top << "\nset xrange [0:" << xmax << "]\nset yrange [0.001:" << ymax << "]\n"
+       << "unset label\nunset arrow\n";
+    struct Box {
+      double x0, y0, x1, y1;
+    };
+    std::vector<Box> taken;
+    for (const auto& p : pts) taken.push_back({sx(p.x) - 5, sy(p.y) - 5, sx(p.x) + 5, sy(p.y) + 5});
+    int n = 0;
+    for (const auto& p : pts) {
+      if (!p.front) continue;
+      double w = 6.0 * double(p.name.size()) + 4, h = 12, px = sx(p.x), py = sy(p.y);
+      bool placed = false;
+      for (double r : {10.0, 26.0, 44.0, 66.0, 92.0}) {
+        for (int k = 0; k < 8 && !placed; ++k) {
+          double a = M_PI / 4 * k + M_PI / 4;  // up-right first, then around
+          double cx = px + r * std::cos(a), cy = py + r * std::sin(a);
+          // The box sits on the side of its anchor away from the point.
+          Box bx{std::cos(a) >= -1e-9 ? cx : cx - w, std::sin(a) >= -1e-9 ? cy : cy - h, 0, 0};
+          bx.x1 = bx.x0 + w;
+          bx.y1 = bx.y0 + h;
+          if (bx.x0 < left * W || bx.x1 > right * W || bx.y0 < bottom * H || bx.y1 > top * H) continue;
+          bool clash = false;
+          for (const auto& t : taken) clash |= !(bx.x1 < t.x0 || bx.x0 > t.x1 || bx.y1 < t.y0 || bx.y0 > t.y1);
+          if (clash) continue;
+          taken.push_back(bx);
+          placed = true;
+          gp << "set label " << ++n << " '" << p.name << "' at screen " << bx.x0 / W << "," << (bx.y0 + 3) / H
+             << " left font ',8' noenhanced\n";
+          if (r > 10) {
+            double ax = std::clamp(px, bx.x0, bx.x1), ay = std::clamp(py, bx.y0, bx.y1);
+            gp << "set arrow from first " << p.x << "," << p.y << " to screen " << ax / W << "," << ay / H
+               << " nohead lw 0.5 lc rgb '#909090'\n";
+          }
+        }
+        if (placed) break;
+      }
+    }
     gp << "set title '" << bands[b] << "'\nplot '" << all << "' using 1:2 with points pt 7 ps 1 lc rgb '#4060a0', '"
-       << front << "' using 1:2 with linespoints pt 7 ps 1.3 lw 2 lc rgb '#c03030', '" << front
-       << "' using 1:2:3 with labels offset 0,1 font ',8' noenhanced\n";
+       << front << "' using 1:2 with linespoints pt 7 ps 1.3 lw 2 lc rgb '#c03030'\n";
   }
   gp << "unset multiplot\n";
   std::string script = (scratch / "pareto.gnuplot").string();

@@ -8,12 +8,15 @@
 #include <string>
 #include <vector>
 
+#include "core/graph.hpp"
 #include "core/ground_truth.hpp"
 #include "core/image.hpp"
+#include "core/mesh.hpp"
 #include "core/types.hpp"
 
 namespace relief::gl {
 class Tracer;
+struct RenderOptions;
 }
 
 namespace relief::bench {
@@ -26,8 +29,10 @@ struct Metrics {
   double fetches = 0;        // mean height fetches per pixel, counted by the shader
 };
 
-// gpu: N x N x 4 (u, v, d, fetches) from the Tracer; exact: exact_grid for the same rays.
-Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const HeightSampler& h, glm::dvec3 V, double depth);
+// gpu: N x N x 4 (u, v, d, fetches) from the Tracer; exact: exact_grid for the same rays (shifted by entry_shift
+// for a polygon at `reference`). Errors in texels of the height texture as the field samples it (its tiling).
+Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const HeightSampler& h, glm::dvec3 V, double depth,
+                double reference = 1.0);
 
 // The one measurement pipeline (the editor's compare mode, `relief trace`, the bench): trace the stage the
 // tracer holds for n x n entry points, trace the exact answer for the same rays (or take `exact` when the
@@ -39,10 +44,22 @@ struct Measurement {
   std::vector<double> error;     // per ray (row-major, j * n + i), texels; +inf where the result is not finite
 };
 bool measure(gl::Tracer& tracer, const HeightSampler& h, int n, glm::dvec3 V, double depth, Measurement* out,
-             std::string* error, const std::vector<ExactHit>* exact = nullptr);
+             std::string* error, const std::vector<ExactHit>* exact = nullptr, double reference = 1.0);
 // A stage's height field as the ground truth reads it: the height node feeding `stage` (its parameters and its
 // texture's wrap) over `image`; false when the stage's field does not come from a height node with a texture.
 bool height_of_stage(const Graph& g, int stage, int* height_node, std::string* texture_file);
+
+// A material's displacement as the trace, the bench and the fit measure it: its parallax node (a stage or a
+// dispatch), the height node and texture behind it, and the surface those define.
+struct MaterialStage {
+  Graph graph;              // the material, the stage's uv input unlinked: the trace feeds its entry points
+  int stage = -1, height_node = -1, texture_node = -1;
+  std::string texture;      // the height texture parameter as written (graph.resolve finds the file)
+  double depth = 0.05, reference = 1.0;
+};
+// `node` < 0: the material's one parallax node. Errors name the material's problem (no parallax stage, vertex
+// displacement only, several stages, a height field not fed by a texture).
+bool find_material_stage(const Graph& g, int node, MaterialStage* out, std::string* error);
 
 struct Setting {
   std::string method;
@@ -53,6 +70,11 @@ struct Setting {
 struct HeightMap {
   std::string name;
   Image image;
+  // How a material reads it (bench --material): its height node's parameters (channel, invert, scale, bias,
+  // tiling, offset), the texture's wrap and the stage's reference plane. Empty: the defaults.
+  std::map<std::string, Value> height_params;
+  std::string wrap = "repeat";
+  double reference = 1.0;
 };
 
 struct Options {
@@ -77,6 +99,13 @@ struct Case {
 };
 
 std::vector<Setting> default_settings(bool quick);
+
+// The pieces of a cost measurement, shared by the bench and the fit.
+glm::dvec3 view_vector(double theta_deg, double phi_deg);  // tangent space, toward the eye
+Graph floor_graph();                                       // shading only: the floor pass
+// A plane that fills the frame with one texel of `tex` per pixel, seen from far along V (every pixel sees V).
+Mesh screen_plane(int width, int height, const Image& tex);
+gl::RenderOptions frame_options(const Options& opt, const Mesh& plane, glm::dvec3 V);
 
 // Runs the sweep on the current GL context. `progress` gets one line per case.
 bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vector<Setting>& settings,

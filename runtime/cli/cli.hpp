@@ -18,6 +18,7 @@ enum Exit : int {
   kIoError = 3,          // a file could not be read or written (textures, outputs)
   kNoGpuContext = 4,     // no headless OpenGL context could be created
   kShaderError = 5,      // glslang or the driver rejected a generated shader
+  kUnreachable = 6,      // relief fit: no setting meets the budget at some angle
 };
 
 struct Args {
@@ -53,5 +54,6 @@ int cmd_methods(const std::vector<std::string>& argv);
 int cmd_trace(const std::vector<std::string>& argv);
 int cmd_bench(const std::vector<std::string>& argv);
 int cmd_bake(const std::vector<std::string>& argv);
+int cmd_fit(const std::vector<std::string>& argv);
 
 }  // namespace relief::cli

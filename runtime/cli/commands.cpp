@@ -145,7 +145,7 @@ namespace {
 // Replaces the material's parallax (or displacement) stage with another such stage type (--method).
 bool override_method(Graph& g, const std::string& id, std::string* error) {
   const Registry& reg = Registry::instance();
-  auto swappable = [](const NodeType* t) { return t && t->displaces(); };
+  auto swappable = [](const NodeType* t) { return t && t->single_stage(); };
   const NodeType* t = reg.find(id);
   if (!swappable(t)) {
     std::string list;

@@ -1,37 +1,66 @@
-// relief-gpu-bench: `relief bench` for the GPU machine. It links the core, GL and the benchmark only (no
-// image library), and reads the height maps as raw floats that `relief bench --write-raw DIR` prepared.
-// Usage: relief-gpu-bench --maps RAWDIR --out DIR [--quick]
+// relief-gpu-bench: `relief bench` and `relief fit` for the GPU machine. It links the core, GL and the benchmark
+// only (no image library), and reads images as raw floats that `relief bench --write-raw DIR` prepared (with
+// --material: every texture of that material, named by the texture file's stem).
+//
+//   relief-gpu-bench --maps RAWDIR --out DIR [--quick]
+//       the sweep of relief bench over the raw height maps
+//   relief-gpu-bench --fit MATERIAL --textures RAWDIR [--view-angles MIN:MAX] [--budget TEXELS] [--quick]
+//                    [-o FITTED.json] [--single-out ONE.json]
+//       relief fit on this device (the material's textures read from RAWDIR/<stem>.raw); --single-out writes the
+//       material with the cheapest one setting that meets the budget over the whole range
+//   relief-gpu-bench --time MATERIAL[,MATERIAL...] --textures RAWDIR [--angles MIN:MAX:STEP] --out DIR
+//       each material's full shader timed on the screen-filling plane at every angle, as a ratio to the floor
+//       pass timed in the same run; writes DIR/time.md and DIR/time.csv
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "bench/bench.hpp"
+#include "bench/fit.hpp"
+#include "core/material_io.hpp"
+#include "core/paths.hpp"
 #include "core/raw_image.hpp"
 #include "gl/context.hpp"
+#include "gl/renderer.hpp"
 
-int main(int argc, char** argv) {
-  std::string maps_dir, out_dir;
-  bool quick = false;
-  std::string command = "relief-gpu-bench";
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    command += " " + a;
-    if (a == "--maps" && i + 1 < argc) maps_dir = argv[++i], command += std::string(" ") + argv[i];
-    else if (a == "--out" && i + 1 < argc) out_dir = argv[++i], command += std::string(" ") + argv[i];
-    else if (a == "--quick") quick = true;
-    else {
-      std::fprintf(stderr, "Usage: relief-gpu-bench --maps RAWDIR --out DIR [--quick]\n");
-      return 2;
-    }
-  }
-  if (maps_dir.empty() || out_dir.empty()) {
-    std::fprintf(stderr, "Usage: relief-gpu-bench --maps RAWDIR --out DIR [--quick]\n");
-    return 2;
-  }
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kUsage =
+    "Usage: relief-gpu-bench --maps RAWDIR --out DIR [--quick]\n"
+    "       relief-gpu-bench --fit MATERIAL --textures RAWDIR [--view-angles MIN:MAX] [--budget TEXELS] [--quick] [-o FITTED.json] [--single-out ONE.json]\n"
+    "       relief-gpu-bench --time MATERIAL[,MATERIAL...] --textures RAWDIR [--angles MIN:MAX:STEP] --out DIR\n";
+
+std::string now_utc() {
+  std::time_t now = std::time(nullptr);
+  char date[64];
+  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+  return date;
+}
+
+// Textures by file stem from the raw folder.
+relief::gl::ImageLoader raw_loader(const fs::path& dir) {
+  return [dir](const fs::path& p, std::string* e) -> std::optional<relief::Image> {
+    return relief::load_raw(dir / (p.stem().string() + ".raw"), e);
+  };
+}
+
+std::optional<relief::Graph> load(const std::string& path) {
+  relief::LoadResult r = relief::load_material(path);
+  for (const auto& d : r.diagnostics) std::fprintf(stderr, "%s\n", relief::format(d).c_str());
+  if (!r.graph || relief::has_errors(r.diagnostics)) return std::nullopt;
+  return r.graph;
+}
+
+int run_sweep(const std::string& maps_dir, const std::string& out_dir, bool quick, const std::string& command) {
   std::vector<relief::bench::HeightMap> maps;
-  for (const auto& e : std::filesystem::directory_iterator(maps_dir)) {
+  for (const auto& e : fs::directory_iterator(maps_dir)) {
     if (e.path().extension() != ".raw") continue;
     std::string err;
     auto img = relief::load_raw(e.path(), &err);
@@ -57,10 +86,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
     return 5;
   }
-  std::time_t now = std::time(nullptr);
-  char date[64];
-  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
-  relief::bench::Provenance p{command, ctx->renderer() + " / " + ctx->version(), date};
+  relief::bench::Provenance p{command, ctx->renderer() + " / " + ctx->version(), now_utc()};
   if (!relief::bench::write_results(out_dir, cases, p, &err)) {
     std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
     return 3;
@@ -68,4 +94,219 @@ int main(int argc, char** argv) {
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%zu cases in %.0f s on %s; results in %s\n", cases.size(), s, p.device.c_str(), out_dir.c_str());
   return 0;
+}
+
+int run_fit(const std::string& material, const std::string& textures, relief::bench::FitOptions o, const std::string& out,
+            const std::string& single_out) {
+  auto g = load(material);
+  if (!g) return 1;
+  relief::bench::MaterialStage ms;
+  std::string err;
+  if (!relief::bench::find_material_stage(*g, -1, &ms, &err)) {
+    std::fprintf(stderr, "%s: %s\n", material.c_str(), err.c_str());
+    return 1;
+  }
+  auto loader = raw_loader(textures);
+  auto img = loader(g->resolve(ms.texture), &err);
+  if (!img) {
+    std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+    return 3;
+  }
+  auto ctx = relief::gl::HeadlessContext::create(&err);
+  if (!ctx) {
+    std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+    return 4;
+  }
+  o.timing.software = ctx->is_software();
+  if (!o.timing.software && !o.timing.quick) o.timing.warmup = 5, o.timing.frames = 15;  // 1920x1080 timer queries
+  relief::bench::Fitter fit(*g, ms, *img, loader, o);
+  auto t0 = std::chrono::steady_clock::now();
+  while (!fit.done())
+    if (!fit.step(&err)) {
+      std::printf("%s\n", fit.report().c_str());
+      std::fprintf(stderr, "relief-gpu-bench: %s: %s\n", material.c_str(), err.c_str());
+      return 6;
+    }
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("relief fit %s\n%s\nDevice: %s / %s; %s; %.0f s.\n", material.c_str(), fit.report().c_str(),
+              ctx->renderer().c_str(), ctx->version().c_str(), now_utc().c_str(), s);
+  if (!out.empty()) {
+    relief::Graph fitted = fit.fitted();
+    if (!relief::save_material(fitted, out, &err)) {
+      std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+      return 3;
+    }
+    std::printf("wrote %s\n", out.c_str());
+  }
+  if (!single_out.empty()) {
+    if (!relief::save_material(fit.single(), single_out, &err)) {
+      std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+      return 3;
+    }
+    std::printf("wrote %s\n", single_out.c_str());
+  }
+  return 0;
+}
+
+int run_time(const std::vector<std::string>& materials, const std::string& textures, double lo, double hi, double step,
+             const std::string& out_dir, const std::string& command) {
+  std::string err;
+  auto ctx = relief::gl::HeadlessContext::create(&err);
+  if (!ctx) {
+    std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+    return 4;
+  }
+  relief::bench::Options opt;
+  opt.software = ctx->is_software();
+  if (opt.software) opt.width = 640, opt.height = 360, opt.warmup = 3, opt.frames = 9;
+  auto loader = raw_loader(textures);
+  relief::gl::Renderer renderer(loader);
+  relief::CodegenOptions no_check;
+  no_check.check_textures = false;
+  std::vector<double> angles;
+  for (double a = lo; a <= hi + 1e-9; a += step) angles.push_back(a);
+  std::vector<relief::Graph> graphs;
+  std::optional<relief::Image> first;
+  for (const auto& m : materials) {
+    auto g = load(m);
+    if (!g) return 1;
+    relief::bench::MaterialStage ms;
+    if (!relief::bench::find_material_stage(*g, -1, &ms, &err)) {
+      std::fprintf(stderr, "%s: %s\n", m.c_str(), err.c_str());
+      return 1;
+    }
+    if (!first) first = loader(g->resolve(ms.texture), &err);
+    if (!first) {
+      std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+      return 3;
+    }
+    graphs.push_back(*g);
+  }
+  relief::Mesh plane = relief::bench::screen_plane(opt.width, opt.height, *first);
+  // Rounds alternate the materials so that drift in the device's clocks falls on all of them alike.
+  const int rounds = 3;
+  std::vector<std::vector<double>> ms(materials.size(), std::vector<double>(angles.size(), 1e300));
+  std::vector<double> floor_ms(angles.size(), 1e300);
+  for (int r = 0; r < rounds; ++r) {
+    if (!renderer.set_material(relief::bench::floor_graph(), "floor", &err, no_check)) return 5;
+    for (size_t i = 0; i < angles.size(); ++i) {
+      double t;
+      if (!renderer.time_frames(relief::bench::frame_options(opt, plane, relief::bench::view_vector(angles[i], 30)), opt.warmup,
+                                opt.frames, opt.software, &t, &err))
+        return 5;
+      floor_ms[i] = std::min(floor_ms[i], t);
+    }
+    for (size_t m = 0; m < graphs.size(); ++m) {
+      if (!renderer.set_material(graphs[m], materials[m], &err, no_check)) {
+        std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+        return 5;
+      }
+      for (size_t i = 0; i < angles.size(); ++i) {
+        double t;
+        if (!renderer.time_frames(relief::bench::frame_options(opt, plane, relief::bench::view_vector(angles[i], 30)),
+                                  opt.warmup, opt.frames, opt.software, &t, &err))
+          return 5;
+        ms[m][i] = std::min(ms[m][i], t);
+      }
+    }
+  }
+  std::ostringstream md, csv;
+  md << "Command: `" << command << "`  \nDevice: " << ctx->renderer() << " / " << ctx->version() << "  \nDate: " << now_utc()
+     << "\n\nCost: frame time of the material's full shader on a plane filling a " << opt.width << "x" << opt.height
+     << " frame seen at one view angle (azimuth 30 deg), divided by the floor pass timed in the same run (best of "
+     << rounds << " rounds, each the median of " << opt.frames << " frames).\n\n| angle |";
+  csv << "material,angle,ms,floor_ms,cost\n";
+  for (const auto& m : materials) md << " " << fs::path(m).stem().string() << " |";
+  md << "\n|---|";
+  for (size_t m = 0; m < materials.size(); ++m) md << "---|";
+  md << "\n";
+  std::vector<double> mean(materials.size(), 0.0);
+  for (size_t i = 0; i < angles.size(); ++i) {
+    md << "| " << angles[i] << " |";
+    for (size_t m = 0; m < materials.size(); ++m) {
+      double c = ms[m][i] / floor_ms[i];
+      mean[m] += c / double(angles.size());
+      char b[64];
+      std::snprintf(b, sizeof b, " %.2f |", c);
+      md << b;
+      csv << fs::path(materials[m]).stem().string() << "," << angles[i] << "," << ms[m][i] << "," << floor_ms[i] << "," << c << "\n";
+    }
+    md << "\n";
+  }
+  md << "| mean |";
+  for (double m : mean) {
+    char b[64];
+    std::snprintf(b, sizeof b, " **%.2f** |", m);
+    md << b;
+  }
+  md << "\n";
+  fs::create_directories(out_dir);
+  std::ofstream(fs::path(out_dir) / "time.md") << md.str();
+  std::ofstream(fs::path(out_dir) / "time.csv") << csv.str();
+  std::fputs(md.str().c_str(), stdout);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Textures come from the raw folder by file stem: where a material's paths point does not matter here.
+  relief::set_trust_texture_paths(true);
+  std::string maps_dir, out_dir, fit, time, textures, out_file, single_out, view_angles = "0:80", angles = "0:80:5";
+  double budget = 0.5;
+  bool quick = false;
+  std::string command = "relief-gpu-bench";
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i];
+    command += " " + a;
+    auto value = [&](std::string* v) {
+      if (i + 1 >= argc) return false;
+      *v = argv[++i];
+      command += std::string(" ") + argv[i];
+      return true;
+    };
+    std::string b;
+    bool ok = true;
+    if (a == "--maps") ok = value(&maps_dir);
+    else if (a == "--out") ok = value(&out_dir);
+    else if (a == "--fit") ok = value(&fit);
+    else if (a == "--time") ok = value(&time);
+    else if (a == "--textures") ok = value(&textures);
+    else if (a == "-o") ok = value(&out_file);
+    else if (a == "--single-out") ok = value(&single_out);
+    else if (a == "--view-angles") ok = value(&view_angles);
+    else if (a == "--angles") ok = value(&angles);
+    else if (a == "--budget") ok = value(&b) && (budget = std::atof(b.c_str())) > 0;
+    else if (a == "--quick") quick = true;
+    else ok = false;
+    if (!ok) {
+      std::fputs(kUsage, stderr);
+      return 2;
+    }
+  }
+  if (!fit.empty() && !textures.empty()) {
+    relief::bench::FitOptions o = quick ? relief::bench::quick_fit_options() : relief::bench::FitOptions{};
+    o.budget = budget;
+    if (std::sscanf(view_angles.c_str(), "%lf:%lf", &o.min_angle, &o.max_angle) != 2 || o.min_angle >= o.max_angle) {
+      std::fputs(kUsage, stderr);
+      return 2;
+    }
+    return run_fit(fit, textures, o, out_file, single_out);
+  }
+  if (!time.empty() && !textures.empty() && !out_dir.empty()) {
+    std::vector<std::string> list;
+    std::stringstream ss(time);
+    for (std::string m; std::getline(ss, m, ',');) list.push_back(m);
+    double lo, hi, step;
+    if (std::sscanf(angles.c_str(), "%lf:%lf:%lf", &lo, &hi, &step) != 3 || step <= 0 || lo > hi) {
+      std::fputs(kUsage, stderr);
+      return 2;
+    }
+    return run_time(list, textures, lo, hi, step, out_dir, command);
+  }
+  if (maps_dir.empty() || out_dir.empty()) {
+    std::fputs(kUsage, stderr);
+    return 2;
+  }
+  return run_sweep(maps_dir, out_dir, quick, command);
 }

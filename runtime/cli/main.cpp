@@ -28,7 +28,11 @@ Commands:
   methods                        list every node type with its parameters, cost and failure mode
   trace --height IMG --method ID -o hits.exr
                                  run one stage (or the exact ground truth) for a grid of entry points
+  trace --material M.json        the same for a material's own displacement, as generated
   bench [--quick] [--out DIR]    sweep methods x parameters x height maps x view angles: error and cost
+                                 (--material M.json or --height IMG: on your height field)
+  fit MATERIAL --view-angles MIN:MAX --budget TEXELS [-o FITTED.json]
+                                 the cheapest stage, or per-pixel dispatch by view angle, within the budget
   bake MATERIAL                  run every bake the material's stages need; print time, memory, cache path
 
 Global options:
@@ -52,6 +56,7 @@ Exit codes:
   3  a file could not be read or written
   4  no headless OpenGL context (install libegl-mesa0 libgl1-mesa-dri, or a GPU driver)
   5  a generated shader was rejected by glslang or the driver
+  6  relief fit: no setting meets the budget at some view angle (the message names the best reachable)
 )";
 
 }  // namespace
@@ -123,7 +128,8 @@ int main(int argc, char** argv) {
   if (cmd == "trace") return relief::cli::cmd_trace(rest);
   if (cmd == "bench") return relief::cli::cmd_bench(rest);
   if (cmd == "bake") return relief::cli::cmd_bake(rest);
+  if (cmd == "fit") return relief::cli::cmd_fit(rest);
   std::fprintf(stderr, "relief: unknown command '%s'%s (relief --help lists them)\n", cmd.c_str(),
-               relief::did_you_mean(cmd, {"new", "render", "validate", "export", "graph", "methods", "trace", "bench", "bake"}).c_str());
+               relief::did_you_mean(cmd, {"new", "render", "validate", "export", "graph", "methods", "trace", "bench", "bake", "fit"}).c_str());
   return relief::cli::kUsage;
 }

@@ -13,6 +13,7 @@
 #include "core/registry.hpp"
 #include "core/suggest.hpp"
 #include "core/validate.hpp"
+#include "core/document.hpp"
 #include "gl/context.hpp"
 #include "gl/renderer.hpp"
 #include "io/image_io.hpp"
@@ -24,26 +25,73 @@ namespace fs = std::filesystem;
 namespace {
 
 const char* kTraceHelp = R"(Usage: relief trace --height IMAGE --depth S --method ID [--set NAME=VALUE ...]
-                    --view-angle DEG --azimuth DEG --size N [--wrap repeat|clamp] -o hits.exr
+                    --view-angle DEG --azimuth DEG --size N [--wrap repeat|clamp|mirror] [-o hits.exr]
+       relief trace --material M.json [--node ID] [--method exact] [--set NAME=VALUE ...]
+                    --view-angle DEG --azimuth DEG --size N [-o hits.exr]
 
 Runs stage ID's generated GLSL (the code a material uses) for the N x N entry points
 uv0 = ((i + 0.5) / N, (j + 0.5) / N) with one tangent-space view vector
 V = (sin t cos p, sin t sin p, cos t) (t = view angle from the normal, p = azimuth from +u toward +v), and
-writes a float EXR with channels u0 v0 vx vy vz u v d (hit uv and depth fraction d; OpenEXR sorts channels by
-name, so look them up by name: the attribute relief:channel_order keeps this order). `--method exact` writes
-the CPU ground truth (the first intersection with the bilinear height field) in the same layout. For a
-stage, the error against the ground truth is printed too.
+prints its error against the ground truth (the first intersection with the bilinear height field): mean,
+p95, p99 and max hit error in texels of the height texture as the field samples it, hidden surfaces, misses,
+non-finite results and height fetches per pixel. With -o it writes a float EXR with channels
+u0 v0 vx vy vz u v d (hit uv and depth fraction d; OpenEXR sorts channels by name, so look them up by name:
+the attribute relief:channel_order keeps this order). `--method exact` writes the CPU ground truth.
+
+--material traces the material's displacement exactly as generated: its parallax node (a stage or a
+dispatch), its height node (channel, invert, scale/bias, tiling, offset), the texture's wrap, its depth and
+reference plane. The entry points are in the stage's uv (a texcoord node's tiling in front of it is left
+out: the trace covers one unit square of the stage's uv). --node picks the stage when there are several.
 
 Options: --set NAME=VALUE sets a stage parameter (repeatable), e.g. --set max_steps=64.
 Defaults: --depth 0.05, --view-angle 60, --azimuth 0, --size 256, --wrap repeat.
 )";
+
+// --set NAME=VALUE for stage type t, into params; false (and a message) for a bad one.
+bool read_sets(const Args& a, const NodeType& t, std::map<std::string, Value>* params) {
+  auto it = a.options.find("--set");
+  if (it == a.options.end()) return true;
+  for (const auto& kv : it->second) {
+    auto eq = kv.find('=');
+    const ParamDesc* p = eq == std::string::npos ? nullptr : t.param(kv.substr(0, eq));
+    double v = 0;
+    if (!p) {
+      std::vector<std::string> names;
+      for (const auto& x : t.params) names.push_back(x.name);
+      std::fprintf(stderr, "relief trace: --set %s: %s has no such parameter%s (relief methods)\n", kv.c_str(),
+                   t.id.c_str(), did_you_mean(kv.substr(0, eq), names).c_str());
+      return false;
+    }
+    std::string val = kv.substr(eq + 1);
+    if (p->kind == ParamKind::Enum) (*params)[p->name] = Value::e(val);
+    else if (p->kind == ParamKind::Bool) (*params)[p->name] = Value::b(val == "true" || val == "1");
+    else if (parse_number(val, &v) && p->kind == ParamKind::Int) (*params)[p->name] = Value::i(int(v));
+    else if (parse_number(val, &v) && p->kind == ParamKind::Float) (*params)[p->name] = Value::f(v);
+    else {
+      std::fprintf(stderr, "relief trace: --set %s: expected a %s\n", kv.c_str(), std::string(to_string(p->kind)).c_str());
+      return false;
+    }
+  }
+  return true;
+}
+
+bool print_errors(const Diagnostics& ds) {
+  bool bad = false;
+  for (const auto& d : ds)
+    if (d.severity == Diagnostic::Severity::Error) {
+      std::fprintf(stderr, "%s\n", format(d).c_str());
+      bad = true;
+    }
+  return bad;
+}
 
 }  // namespace
 
 int cmd_trace(const std::vector<std::string>& argv) {
   Args a;
   std::string err;
-  if (!parse_args(argv, {"--height", "--depth", "--method", "--set", "--view-angle", "--azimuth", "--size", "--wrap", "-o", "--output"},
+  if (!parse_args(argv, {"--height", "--material", "--node", "--depth", "--method", "--set", "--view-angle", "--azimuth",
+                         "--size", "--wrap", "-o", "--output"},
                   &a, &err)) {
     std::fprintf(stderr, "relief trace: %s\n", err.c_str());
     return kUsage;
@@ -52,15 +100,23 @@ int cmd_trace(const std::vector<std::string>& argv) {
     std::fputs(kTraceHelp, stdout);
     return kOk;
   }
-  auto height = a.get("--height"), method = a.get("--method");
+  auto height = a.get("--height"), material = a.get("--material"), method = a.get("--method");
   auto out = a.get("-o") ? a.get("-o") : a.get("--output");
-  if (!a.flags.empty() || !a.positional.empty() || !height || !method || !out) {
-    std::fprintf(stderr, "relief trace: needs --height IMAGE --method ID -o OUT.exr (relief trace --help)\n");
+  if (!a.flags.empty() || !a.positional.empty() || (height.has_value() == material.has_value()) ||
+      (height && !method)) {
+    std::fprintf(stderr, "relief trace: needs --height IMAGE --method ID, or --material M.json (relief trace --help)\n");
     return kUsage;
   }
-  double depth = 0.05, angle = 60, azimuth = 0, size = 256;
+  if (material)
+    for (const char* o : {"--depth", "--wrap"})
+      if (a.get(o)) {
+        std::fprintf(stderr, "relief trace: %s: the material sets it (its stage's depth, its texture's wrap)\n", o);
+        return kUsage;
+      }
+  double depth = 0.05, angle = 60, azimuth = 0, size = 256, node_id = -1;
   struct { const char* name; double* v; double lo, hi; } nums[] = {
-      {"--depth", &depth, 0, 10}, {"--view-angle", &angle, 0, 90}, {"--azimuth", &azimuth, -360, 360}, {"--size", &size, 1, 4096}};
+      {"--depth", &depth, 0, 10}, {"--view-angle", &angle, 0, 90}, {"--azimuth", &azimuth, -360, 360}, {"--size", &size, 1, 4096},
+      {"--node", &node_id, 1, 1e9}};
   for (auto& n : nums)
     if (auto v = a.get(n.name)) {
       if (!parse_number(*v, n.v) || *n.v < n.lo || *n.v > n.hi) {
@@ -74,31 +130,16 @@ int cmd_trace(const std::vector<std::string>& argv) {
     return kUsage;
   }
   int n = int(size);
-  auto img = load_image(*height, &err);
-  if (!img) {
-    std::fprintf(stderr, "relief trace: %s\n", err.c_str());
-    return kIoError;
-  }
-  // texture -> height -> stage; the stage's parameters from --set, checked by validation.
-  Graph g;
-  g.base_dir = fs::current_path();
-  auto node = [&](int id, const std::string& type, std::map<std::string, Value> params) {
-    Node nd;
-    nd.id = id;
-    nd.type = type;
-    nd.params = std::move(params);
-    g.nodes.push_back(nd);
-  };
-  node(1, "texture", {{"file", Value::tex(fs::absolute(*height).string())}, {"wrap", Value::e(wrap)}});
-  node(2, "height", {});
   const Registry& reg = Registry::instance();
-  bool exact = *method == "exact";
-  if (!exact) {
-    const NodeType* t = reg.find(*method);
-    if (!t || t->family != Family::Parallax) {
+  bool exact = method && *method == "exact";
+  const NodeType* t = nullptr;
+  if (method && !exact) {
+    t = reg.find(*method);
+    if (!t || t->family != Family::Parallax || t->has_branches) {
       std::string list;
       std::vector<std::string> ids = {"exact"};
       for (const NodeType* nt : reg.of_family(Family::Parallax)) {
+        if (nt->has_branches) continue;
         list += " " + nt->id;
         ids.push_back(nt->id);
       }
@@ -106,48 +147,59 @@ int cmd_trace(const std::vector<std::string>& argv) {
                    did_you_mean(*method, ids).c_str(), list.c_str());
       return kUsage;
     }
-    std::map<std::string, Value> params = {{"depth", Value::f(depth)}};
-    auto it = a.options.find("--set");
-    if (it != a.options.end())
-      for (const auto& kv : it->second) {
-        auto eq = kv.find('=');
-        const ParamDesc* p = eq == std::string::npos ? nullptr : t->param(kv.substr(0, eq));
-        double v = 0;
-        if (!p) {
-          std::vector<std::string> names;
-          for (const auto& x : t->params) names.push_back(x.name);
-          std::fprintf(stderr, "relief trace: --set %s: %s has no such parameter%s (relief methods)\n", kv.c_str(),
-                       method->c_str(), did_you_mean(kv.substr(0, eq), names).c_str());
-          return kUsage;
-        }
-        std::string val = kv.substr(eq + 1);
-        if (p->kind == ParamKind::Enum) params[p->name] = Value::e(val);
-        else if (p->kind == ParamKind::Bool) params[p->name] = Value::b(val == "true" || val == "1");
-        else if (parse_number(val, &v) && p->kind == ParamKind::Int) params[p->name] = Value::i(int(v));
-        else if (parse_number(val, &v) && p->kind == ParamKind::Float) params[p->name] = Value::f(v);
-        else {
-          std::fprintf(stderr, "relief trace: --set %s: expected a %s\n", kv.c_str(), std::string(to_string(p->kind)).c_str());
-          return kUsage;
-        }
-      }
-    node(3, *method, params);
-    node(4, "output", {});
-    node(5, "shade", {});
-    g.links = {{{1, "tex"}, {2, "map"}}, {{2, "field"}, {3, "field"}}, {{5, "color"}, {4, "color"}}};
-    Diagnostics ds = validate(g, "relief trace");
-    bool bad = false;
-    for (const auto& d : ds)
-      if (d.severity == Diagnostic::Severity::Error) {
-        std::fprintf(stderr, "%s\n", format(d).c_str());
-        bad = true;
-      }
-    if (bad) return kUsage;
-  } else {
-    g.links = {{{1, "tex"}, {2, "map"}}};
   }
-  double t = angle * M_PI / 180, p = azimuth * M_PI / 180;
-  glm::dvec3 V(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t));
-  HeightSampler hs = HeightSampler::from_graph(g, 2, &*img);
+  bench::MaterialStage ms;
+  std::string label = "relief trace";
+  if (material) {
+    Graph g;
+    if (int rc = load_graph(*material, &g, &label)) return rc;
+    if (!bench::find_material_stage(g, int(node_id), &ms, &err)) {
+      std::fprintf(stderr, "%s: %s\n", material->c_str(), err.c_str());
+      return kInvalidMaterial;
+    }
+    Node* st = ms.graph.find(ms.stage);
+    if (t && st->type != t->id) swap_node_type(ms.graph, ms.stage, t->id);
+    if (!exact && !read_sets(a, *reg.find(st->type), &st->params)) return kUsage;
+    depth = ms.depth;
+  } else {
+    // texture -> height -> stage; the stage's parameters from --set, checked by validation.
+    Graph& g = ms.graph;
+    g.base_dir = fs::current_path();
+    auto node = [&](int id, const std::string& type, std::map<std::string, Value> params) {
+      Node nd;
+      nd.id = id;
+      nd.type = type;
+      nd.params = std::move(params);
+      g.nodes.push_back(nd);
+    };
+    node(1, "texture", {{"file", Value::tex(fs::absolute(*height).string())}, {"wrap", Value::e(wrap)}});
+    node(2, "height", {});
+    g.links = {{{1, "tex"}, {2, "map"}}};
+    ms.height_node = 2;
+    ms.texture_node = 1;
+    ms.texture = fs::absolute(*height).string();
+    ms.depth = depth;
+    if (!exact) {
+      std::map<std::string, Value> params = {{"depth", Value::f(depth)}};
+      if (!read_sets(a, *t, &params)) return kUsage;
+      node(3, *method, params);
+      node(4, "output", {});
+      node(5, "shade", {});
+      g.links.push_back({{2, "field"}, {3, "field"}});
+      g.links.push_back({{5, "color"}, {4, "color"}});
+      ms.stage = 3;
+    }
+  }
+  std::string stage_type = exact ? "exact" : ms.graph.find(ms.stage)->type;
+  if (!exact && print_errors(validate(ms.graph, label))) return material ? kInvalidMaterial : kUsage;
+  auto img = load_image(ms.graph.resolve(ms.texture), &err);
+  if (!img) {
+    std::fprintf(stderr, "relief trace: %s\n", err.c_str());
+    return kIoError;
+  }
+  double th = angle * M_PI / 180, ph = azimuth * M_PI / 180;
+  glm::dvec3 V(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+  HeightSampler hs = HeightSampler::from_graph(ms.graph, ms.height_node, &*img);
   Image result(n, n, 8);
   auto put = [&](int i, int j, double u, double v, double d) {
     double vals[8] = {(i + 0.5) / n, (j + 0.5) / n, V.x, V.y, V.z, u, v, d};
@@ -155,7 +207,7 @@ int cmd_trace(const std::vector<std::string>& argv) {
   };
   if (exact) {
     auto t0 = std::chrono::steady_clock::now();
-    std::vector<ExactHit> truth = exact_grid(hs, n, V, depth);
+    std::vector<ExactHit> truth = exact_grid(hs, n, V, depth, 0, entry_shift(V, depth, ms.reference));
     double exact_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
@@ -170,12 +222,12 @@ int cmd_trace(const std::vector<std::string>& argv) {
       return kNoGpuContext;
     }
     gl::Tracer tracer([](const fs::path& path, std::string* e) { return load_image(path, e); });
-    if (!tracer.set_stage(g, 3, "relief trace", &err)) {
+    if (!tracer.set_stage(ms.graph, ms.stage, label, &err)) {
       std::fprintf(stderr, "%s\n", err.c_str());
       return kShaderError;
     }
     bench::Measurement mm;
-    if (!bench::measure(tracer, hs, n, V, depth, &mm, &err)) {
+    if (!bench::measure(tracer, hs, n, V, depth, &mm, &err, nullptr, ms.reference)) {
       std::fprintf(stderr, "relief trace: %s\n", err.c_str());
       return kShaderError;
     }
@@ -186,30 +238,38 @@ int cmd_trace(const std::vector<std::string>& argv) {
     std::printf("%s vs exact (%dx%d rays, view %g deg, azimuth %g deg, depth %g) on %s:\n"
                 "  hit error in texels: mean %.4f, p95 %.4f, p99 %.4f, max %.4f\n"
                 "  hidden surface %.2f%%, no hit %.2f%%, non-finite %.2f%%, %.2f height fetches per pixel\n",
-                method->c_str(), n, n, angle, azimuth, depth, ctx->renderer().c_str(), m.mean, m.p95, m.p99, m.max,
+                stage_type.c_str(), n, n, angle, azimuth, depth, ctx->renderer().c_str(), m.mean, m.p95, m.p99, m.max,
                 100 * m.wrong_surface, 100 * m.no_hit, 100 * m.non_finite, m.fetches);
   }
-  if (!save_exr(*out, result, {"u0", "v0", "vx", "vy", "vz", "u", "v", "d"}, &err)) {
-    std::fprintf(stderr, "relief trace: %s\n", err.c_str());
-    return kIoError;
+  if (out) {
+    if (!save_exr(*out, result, {"u0", "v0", "vx", "vy", "vz", "u", "v", "d"}, &err)) {
+      std::fprintf(stderr, "relief trace: %s\n", err.c_str());
+      return kIoError;
+    }
+    std::printf("wrote %s\n", out->c_str());
   }
-  std::printf("wrote %s\n", out->c_str());
   return kOk;
 }
 
 namespace {
-const char* kBenchHelp = R"(Usage: relief bench [--quick] [--out DIR] [--write-raw DIR] [--plot DIR]
+const char* kBenchHelp = R"(Usage: relief bench [--quick] [--material M.json [--node ID] | --height IMAGE [--depth D]]
+                    [--out DIR] [--write-raw DIR] [--plot DIR]
 
-Sweeps every parallax stage x its main parameters x the shipped height maps (smooth, spikes, steps, noise,
-npot) x view angles (0, 30, 60, 80, 85, 89) and writes DIR/results.csv, results.json, results.md (the table,
-with the Pareto-optimal settings per angle band) and pareto.png (gnuplot). Error: hit uv against the exact
-intersection, in texels, over a grid of entry points. Cost: frame time of the material's full shader on a
-plane filling a 1920x1080 frame, as a ratio to a floor pass timed in the same run (timer queries on GPUs,
-glFinish and a clock on llvmpipe).
+Sweeps every parallax stage x its main parameters x height maps x view angles (0, 30, 60, 80, 85, 89) and
+writes DIR/results.csv, results.json, results.md (the table, with the Pareto-optimal settings per angle
+band) and pareto.png (gnuplot). Error: hit uv against the exact intersection, in texels, over a grid of
+entry points. Cost: frame time of the full shader on a plane filling a 1920x1080 frame, as a ratio to a
+floor pass timed in the same run (timer queries on GPUs, glFinish and a clock on llvmpipe). Each case
+prints a line with its place in the sweep and the time left.
 
-  --quick          48x48 rays, a 320x180 frame, fewer settings: minutes on a 2-core CPU with llvmpipe
+  --material M     sweep that material's height field (its height node's channel, invert, scale/bias,
+                   tiling and offset, its texture's wrap, its stage's depth and reference plane) instead
+                   of the shipped maps (smooth, spikes, steps, noise, npot)
+  --height IMAGE   sweep this height map (red channel as is, repeat wrap) at --depth D (default 0.05)
+  --quick          48x48 rays, a 320x180 frame, fewer settings and maps: about a minute on a 2-core CPU
   --out DIR        where to write (default bench-results)
-  --write-raw DIR  only write the height maps as raw floats for relief-gpu-bench, and stop
+  --write-raw DIR  only write the height maps (with --material: every texture it uses) as raw floats for
+                   relief-gpu-bench, and stop
   --plot DIR       only (re)make DIR/pareto.png from DIR/results.csv
 )";
 }  // namespace
@@ -217,7 +277,7 @@ glFinish and a clock on llvmpipe).
 int cmd_bench(const std::vector<std::string>& argv) {
   Args a;
   std::string err;
-  if (!parse_args(argv, {"--out", "--write-raw", "--plot"}, &a, &err)) {
+  if (!parse_args(argv, {"--out", "--write-raw", "--plot", "--material", "--node", "--height", "--depth"}, &a, &err)) {
     std::fprintf(stderr, "relief bench: %s\n", err.c_str());
     return kUsage;
   }
@@ -238,18 +298,90 @@ int cmd_bench(const std::vector<std::string>& argv) {
     std::printf("wrote %s\n", (fs::path(*dir) / "pareto.png").c_str());
     return kOk;
   }
+  auto material = a.get("--material"), height = a.get("--height");
+  if (material && height) {
+    std::fprintf(stderr, "relief bench: --material and --height: pick one\n");
+    return kUsage;
+  }
+  if (a.get("--depth") && !height) {
+    std::fprintf(stderr, "relief bench: --depth goes with --height (a material sets its own depth)\n");
+    return kUsage;
+  }
+  if (a.get("--node") && !material) {
+    std::fprintf(stderr, "relief bench: --node goes with --material\n");
+    return kUsage;
+  }
+  bool quick = a.has("--quick");
+  double depth = 0.05;
   std::vector<bench::HeightMap> maps;
-  for (const char* name : {"smooth", "spikes", "steps", "noise", "npot"}) {
-    auto path = resource_dirs().assets / "textures" / (std::string(name) + "_height.png");
-    auto img = load_image(path, &err);
+  std::vector<std::pair<std::string, fs::path>> extra_textures;  // --write-raw with --material
+  if (material) {
+    Graph g;
+    std::string label;
+    if (int rc = load_graph(*material, &g, &label)) return rc;
+    double node = -1;
+    if (auto v = a.get("--node"); v && (!parse_number(*v, &node) || node < 1)) {
+      std::fprintf(stderr, "relief bench: --node %s: expected a node id\n", v->c_str());
+      return kUsage;
+    }
+    bench::MaterialStage ms;
+    if (!bench::find_material_stage(g, int(node), &ms, &err)) {
+      std::fprintf(stderr, "%s: %s\n", material->c_str(), err.c_str());
+      return kInvalidMaterial;
+    }
+    auto img = load_image(g.resolve(ms.texture), &err);
     if (!img) {
       std::fprintf(stderr, "relief bench: %s\n", err.c_str());
       return kIoError;
     }
-    maps.push_back({name, *img});
+    bench::HeightMap hm;
+    hm.name = fs::path(*material).stem().string();
+    hm.image = std::move(*img);
+    hm.height_params = g.find(ms.height_node)->params;
+    if (const Value* w = g.param(*g.find(ms.texture_node), "wrap")) hm.wrap = w->str;
+    hm.reference = ms.reference;
+    maps.push_back(std::move(hm));
+    depth = ms.depth;
+    for (const Node& n : g.nodes)
+      if (const Value* f = g.param(n, "file"); f && f->kind == ParamKind::Texture && !f->str.empty())
+        extra_textures.push_back({fs::path(f->str).stem().string(), g.resolve(f->str)});
+  } else if (height) {
+    if (auto v = a.get("--depth"); v && (!parse_number(*v, &depth) || depth < 0 || depth > 10)) {
+      std::fprintf(stderr, "relief bench: --depth %s: expected a number in [0, 10]\n", v->c_str());
+      return kUsage;
+    }
+    auto img = load_image(*height, &err);
+    if (!img) {
+      std::fprintf(stderr, "relief bench: %s\n", err.c_str());
+      return kIoError;
+    }
+    maps.push_back({fs::path(*height).stem().string(), std::move(*img)});
+  } else {
+    // The quick sweep keeps the maps that differ most (smooth, thin spikes, sharp steps).
+    std::vector<const char*> names = {"smooth", "spikes", "steps", "noise", "npot"};
+    if (quick && !a.get("--write-raw")) names = {"smooth", "spikes", "steps"};
+    for (const char* name : names) {
+      auto path = resource_dirs().assets / "textures" / (std::string(name) + "_height.png");
+      auto img = load_image(path, &err);
+      if (!img) {
+        std::fprintf(stderr, "relief bench: %s\n", err.c_str());
+        return kIoError;
+      }
+      maps.push_back({name, *img});
+    }
   }
   if (auto raw = a.get("--write-raw")) {
     fs::create_directories(*raw);
+    for (const auto& [stem, file] : extra_textures) {
+      auto img = load_image(file, &err);
+      auto path = fs::path(*raw) / (stem + ".raw");
+      if (!img || !save_raw(path, *img, &err)) {
+        std::fprintf(stderr, "relief bench: %s\n", err.c_str());
+        return kIoError;
+      }
+      std::printf("wrote %s\n", path.c_str());
+    }
+    if (!extra_textures.empty()) return kOk;
     for (const auto& m : maps) {
       auto path = fs::path(*raw) / (m.name + ".raw");
       if (!save_raw(path, m.image, &err)) {
@@ -260,7 +392,6 @@ int cmd_bench(const std::vector<std::string>& argv) {
     }
     return kOk;
   }
-  bool quick = a.has("--quick");
   std::string out = a.get("--out").value_or("bench-results");
   auto ctx = gl::HeadlessContext::create(&err);
   if (!ctx) {
@@ -269,6 +400,7 @@ int cmd_bench(const std::vector<std::string>& argv) {
   }
   bench::Options opt = quick ? bench::quick_options() : bench::Options{};
   opt.software = ctx->is_software();
+  opt.depth = depth;
   std::vector<bench::Case> cases;
   auto t0 = std::chrono::steady_clock::now();
   if (!bench::run(opt, maps, bench::default_settings(quick), &cases, &err,

@@ -91,6 +91,7 @@ class NodeEmitter final : public EmitContext {
   bool used(const std::string& port) const override;
   std::string param(const std::string& name) override;
   const Value& value(const std::string& name) const override;
+  const std::vector<Branch>& branches() const override { return node_.branches; }
   std::string sampler(PortType type, const std::string& texture_param) override;
   BakeRef bake(const std::string& kind, const std::string& field_port, int slices) override;
   const HeightSource* height_source(const std::string& field_port) override;

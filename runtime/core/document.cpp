@@ -70,7 +70,7 @@ ChangeKind classify_change(const Graph& before, const Graph& after, std::vector<
   std::vector<LiveChange> changes;
   for (const auto& n : after.nodes) {
     const Node* m = before.find(n.id);
-    if (!m || m->type != n.type) return ChangeKind::Structural;
+    if (!m || m->type != n.type || m->branches != n.branches) return ChangeKind::Structural;
     if (m->x != n.x || m->y != n.y || m->label != n.label) layout = true;
     const NodeType* t = Registry::instance().find(n.type);
     for (const auto& p : differing_params(before, *m, after, n)) {
@@ -92,6 +92,7 @@ bool swap_node_type(Graph& g, int node, const std::string& type) {
   const NodeType* t = Registry::instance().find(type);
   if (!n || !t) return false;
   n->type = type;
+  if (!t->has_branches) n->branches.clear();
   std::erase_if(n->params, [&](const auto& kv) { return !t->param(kv.first) || t->param(kv.first)->kind != kv.second.kind; });
   return true;
 }

@@ -2,6 +2,7 @@
 // Free of UI and GL. Ids are integers so that no user text ever reaches generated code.
 #pragma once
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -11,12 +12,26 @@
 
 namespace relief {
 
+// One branch of a per-pixel dispatch node (type "dispatch"): a parallax stage with its own settings, run where
+// the view is within `max_angle` degrees of the normal (V.z >= cos(max_angle)) and no earlier branch took it.
+// The last branch has no limit (NaN) and takes every remaining (more grazing) view.
+struct Branch {
+  double max_angle = std::numeric_limits<double>::quiet_NaN();  // degrees from the normal; NaN: no limit (last)
+  std::string method;                   // a parallax stage id
+  std::map<std::string, Value> params;  // that stage's own parameters set here (others take the default)
+  bool operator==(const Branch& o) const {
+    return method == o.method && params == o.params &&
+           (max_angle == o.max_angle || (max_angle != max_angle && o.max_angle != o.max_angle));
+  }
+};
+
 struct Node {
   int id = 0;
   std::string type;                    // registry id
   std::string label;                   // free text shown in the editor; never reaches GLSL
   double x = 0.0, y = 0.0;             // editor canvas position
   std::map<std::string, Value> params; // only the values set in the file (others take the default)
+  std::vector<Branch> branches;        // dispatch nodes only: the per-pixel branches, steepest first
 };
 
 struct Endpoint {

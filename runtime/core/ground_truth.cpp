@@ -165,17 +165,21 @@ bool rises_above(const HeightSampler& s, glm::dvec2 uv0, glm::dvec3 V, double de
   return false;
 }
 
-std::vector<ExactHit> exact_grid(const HeightSampler& s, int n, glm::dvec3 V, double depth, int threads) {
+std::vector<ExactHit> exact_grid(const HeightSampler& s, int n, glm::dvec3 V, double depth, int threads, glm::dvec2 shift) {
   std::vector<ExactHit> out(size_t(n) * n);
   int t = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
   std::vector<std::thread> pool;
   for (int w = 0; w < t; ++w)
     pool.emplace_back([&, w] {
       for (int j = w; j < n; j += t)
-        for (int i = 0; i < n; ++i) out[size_t(j) * n + i] = exact_hit(s, {(i + 0.5) / n, (j + 0.5) / n}, V, depth);
+        for (int i = 0; i < n; ++i) out[size_t(j) * n + i] = exact_hit(s, glm::dvec2((i + 0.5) / n, (j + 0.5) / n) + shift, V, depth);
     });
   for (auto& th : pool) th.join();
   return out;
+}
+
+glm::dvec2 entry_shift(glm::dvec3 V, double depth, double reference) {
+  return (1.0 - reference) * depth * glm::dvec2(V.x, V.y) / std::max(V.z, kMinVz);
 }
 
 }  // namespace relief

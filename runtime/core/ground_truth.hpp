@@ -30,7 +30,12 @@ ExactHit dense_hit(const HeightSampler& h, glm::dvec2 uv0, glm::dvec3 V, double 
 bool rises_above(const HeightSampler& h, glm::dvec2 uv0, glm::dvec3 V, double depth, double d_from, double d_to,
                  int per_texel = 4);
 
-// exact_hit for the grid uv0 = ((i + 0.5) / n, (j + 0.5) / n), row-major, on `threads` threads (0: all cores).
-std::vector<ExactHit> exact_grid(const HeightSampler& h, int n, glm::dvec3 V, double depth, int threads = 0);
+// exact_hit for the grid uv0 = ((i + 0.5) / n, (j + 0.5) / n) + shift, row-major, on `threads` threads (0: all
+// cores). The shift moves the rays' entry for a polygon below the top surface: entry_shift.
+std::vector<ExactHit> exact_grid(const HeightSampler& h, int n, glm::dvec3 V, double depth, int threads = 0,
+                                 glm::dvec2 shift = glm::dvec2(0.0));
+// Where a polygon at `reference` (h units; 1 = the top surface) has its rays enter the top surface, relative to
+// the polygon's uv: (1 - reference) * depth * V.xy / V.z, as the stages' setup computes it.
+glm::dvec2 entry_shift(glm::dvec3 V, double depth, double reference);
 
 }  // namespace relief

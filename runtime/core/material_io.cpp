@@ -138,6 +138,59 @@ void upgrade_1_to_2(json& doc) {
   doc["format"] = 2;
 }
 
+// A dispatch node's "branches": [{"max_angle": DEG, "method": ID, "params": {...}}, ..., {"method": ID}].
+// Shapes are checked here; what the values mean (known stages, ranges, order) is validation's.
+void read_branches(const json& j, const std::string& where, Node& n, Reader& r) {
+  if (!j.is_array()) {
+    r.error(where, "expected an array of branches, got " + json_kind(j), n.id, n.type);
+    return;
+  }
+  const Registry& reg = Registry::instance();
+  for (size_t i = 0; i < j.size(); ++i) {
+    std::string w = where + "[" + std::to_string(i) + "]";
+    const json& jb = j[i];
+    if (!jb.is_object()) {
+      r.error(w, "expected an object, got " + json_kind(jb), n.id, n.type);
+      continue;
+    }
+    Branch b;
+    bool ok = true;
+    for (auto it = jb.begin(); it != jb.end(); ++it) {
+      const std::string& k = it.key();
+      if (k == "max_angle") {
+        if (it->is_number()) b.max_angle = it->get<double>();
+        else r.error(w + ".max_angle", "expected a number of degrees, got " + json_kind(*it), n.id, n.type), ok = false;
+      } else if (k == "method") {
+        if (it->is_string()) b.method = it->get<std::string>();
+        else r.error(w + ".method", "expected a stage id, got " + json_kind(*it), n.id, n.type), ok = false;
+      } else if (k == "params") {
+        if (!it->is_object()) {
+          r.error(w + ".params", "expected an object, got " + json_kind(*it), n.id, n.type);
+          ok = false;
+          continue;
+        }
+        const NodeType* bt = reg.find(b.method.empty() && jb.contains("method") && jb["method"].is_string()
+                                          ? jb["method"].get<std::string>() : b.method);
+        for (auto p = it->begin(); p != it->end(); ++p) {
+          const ParamDesc* desc = bt ? bt->param(p.key()) : nullptr;
+          std::string why;
+          auto v = read_value(*p, desc, &why);
+          if (!v) r.error(w + ".params." + p.key(), "parameter \"" + p.key() + "\": " + why, n.id, n.type), ok = false;
+          else b.params[p.key()] = *v;
+        }
+      } else {
+        r.error(w + "." + k, "unknown field \"" + k + "\" (a branch has max_angle, method and params)", n.id, n.type);
+        ok = false;
+      }
+    }
+    if (!jb.contains("method")) {
+      r.error(w + ".method", "missing: which parallax stage this branch runs", n.id, n.type);
+      ok = false;
+    }
+    if (ok) n.branches.push_back(std::move(b));
+  }
+}
+
 std::optional<Endpoint> read_endpoint(const json& j) {
   if (!j.is_array() || j.size() != 2 || !j[0].is_number_integer() || !j[1].is_string()) return std::nullopt;
   return Endpoint{j[0].get<int>(), j[1].get<std::string>()};
@@ -334,6 +387,8 @@ LoadResult parse_material(const std::string& text, const std::string& file_label
           if (!v) r.error(where + ".params." + p.key(), "parameter \"" + p.key() + "\": " + why, n.id, n.type);
           else n.params[p.key()] = *v;
         }
+      } else if (k == "branches") {
+        read_branches(*it, where + ".branches", n, r);
       } else {
         r.error(where + "." + k, "unknown field \"" + k + "\"", n.id, n.type);
       }
@@ -425,6 +480,24 @@ std::string serialize_material(const Graph& g) {
       for (const auto& [name, v] : n.params)
         if (!t || !t->param(name)) params[name] = write_value(v);
       jn["params"] = params;
+    }
+    if (!n.branches.empty()) {
+      json branches = json::array();
+      for (const Branch& b : n.branches) {
+        json jb = json::object();
+        if (std::isfinite(b.max_angle)) jb["max_angle"] = b.max_angle;
+        jb["method"] = b.method;
+        const NodeType* bt = reg.find(b.method);
+        json params = json::object();
+        if (bt)
+          for (const ParamDesc& p : bt->params)
+            if (auto it = b.params.find(p.name); it != b.params.end()) params[p.name] = write_value(it->second);
+        for (const auto& [name, v] : b.params)
+          if (!bt || !bt->param(name)) params[name] = write_value(v);
+        if (!params.empty()) jb["params"] = params;
+        branches.push_back(jb);
+      }
+      jn["branches"] = branches;
     }
     nodes.push_back(jn);
   }

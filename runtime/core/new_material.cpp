@@ -9,11 +9,11 @@ namespace fs = std::filesystem;
 
 std::optional<Graph> new_material(const NewMaterialOptions& o, const fs::path& material_dir, std::string* error) {
   const NodeType* stage = Registry::instance().find(o.method);
-  if (!stage || !stage->displaces()) {
+  if (!stage || !stage->single_stage()) {
     std::string list;
     std::vector<std::string> ids;
     for (const auto& t : Registry::instance().types())
-      if (t->displaces()) {
+      if (t->single_stage()) {
         list += (list.empty() ? "" : ", ") + t->id;
         ids.push_back(t->id);
       }

@@ -81,10 +81,13 @@ std::shared_ptr<const Registry> build_registry(const std::vector<fs::path>& user
   for (const auto& dir : user_dirs)
     for (const auto& f : stage_files_in(dir)) load(f, true);
   std::sort(decls.begin() + builtin_count, decls.end(), by_order);
+  const NodeType dispatch = dispatch_node_type();
   auto add_stages = [&] {
     for (auto& [d, user] : decls) {
       // Every id the C++ node types use is theirs, whether or not it was added yet (output, shade, ...).
-      if (const NodeType* other = r->find(d.id) ? r->find(d.id) : cpp.find(d.id)) {
+      const NodeType* other = r->find(d.id) ? r->find(d.id) : cpp.find(d.id);
+      if (!other && d.id == dispatch.id) other = &dispatch;
+      if (other) {
         Diagnostic e;
         e.code = "stage-file";
         e.file = d.file.string();
@@ -97,6 +100,7 @@ std::shared_ptr<const Registry> build_registry(const std::vector<fs::path>& user
       t.cpu_reference = !user && has_cpu_reference(t.id);
       r->add(std::move(t));
     }
+    r->add(dispatch);
   };
   bool placed = false;
   const auto& types = cpp.types();

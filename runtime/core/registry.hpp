@@ -15,6 +15,7 @@
 #include <string_view>
 
 #include "core/diagnostics.hpp"
+#include "core/graph.hpp"
 #include "core/types.hpp"
 
 namespace relief {
@@ -85,6 +86,8 @@ class EmitContext {
   virtual std::string param(const std::string& name) = 0;
   // A parameter's value, for structural decisions (which code to emit).
   virtual const Value& value(const std::string& name) const = 0;
+  // The node's per-pixel branches (Node::branches; empty for every node type but the dispatch).
+  virtual const std::vector<Branch>& branches() const = 0;
   // Declares a sampler uniform bound to this node's texture parameter; returns its name.
   virtual std::string sampler(PortType type, const std::string& texture_param) = 0;
   // Declares a sampler for a structure baked from the height map behind input `field_port` (a heightfield
@@ -176,10 +179,14 @@ struct NodeType {
   std::shared_ptr<const StageDecl> decl;
   std::string bake;                   // the structure it traces ("maxpyramid", ...), empty for none
   std::vector<BenchSetting> bench;    // settings the benchmark sweeps
+  std::vector<BenchSetting> fit;      // settings `relief fit` tries (empty: the bench settings)
   bool cpu_reference = false;         // reference.cpp mirrors it on the CPU (cpu_stage)
+  bool has_branches = false;          // its nodes hold Node::branches (the per-pixel dispatch)
 
   // A stage that displaces the surface (a parallax stage or vertex displacement): what `--method` swaps.
   bool displaces() const { return family == Family::Parallax || family == Family::Displacement; }
+  // A stage that runs one method: what `--method`, a method swap and a dispatch branch can name (not a dispatch).
+  bool single_stage() const { return displaces() && !has_branches; }
   const PortDesc* input(const std::string& name) const;
   const PortDesc* output(const std::string& name) const;
   const ParamDesc* param(const std::string& name) const;

@@ -5,6 +5,9 @@
 #include <deque>
 #include <set>
 
+#include "core/stage_decl.hpp"
+#include "core/suggest.hpp"
+
 namespace relief {
 
 namespace {
@@ -93,6 +96,59 @@ bool closes_cycle(const Graph& g, const Endpoint& from, const Endpoint& to) {
       if (l.from.node == n && seen.insert(l.to.node).second) todo.push_back(l.to.node);
   }
   return false;
+}
+
+std::vector<RuleProblem> check_branches(const Node& n, const NodeType& t) {
+  std::vector<RuleProblem> out;
+  auto add = [&](const std::string& code, const std::string& field, const std::string& msg) {
+    out.push_back({code, msg, n.id, field});
+  };
+  if (!t.has_branches) {
+    if (!n.branches.empty()) add("bad-branches", "branches", "only a dispatch node has branches; " + t.id + " runs one stage");
+    return out;
+  }
+  if (n.branches.empty()) add("bad-branches", "branches", "a dispatch node needs at least one branch (a parallax stage to run)");
+  const Registry& reg = Registry::instance();
+  double last = 0;
+  for (size_t i = 0; i < n.branches.size(); ++i) {
+    const Branch& b = n.branches[i];
+    std::string w = "branches[" + std::to_string(i) + "]";
+    const NodeType* bt = reg.find(b.method);
+    if (!bt || bt->family != Family::Parallax || bt->has_branches) {
+      std::vector<std::string> ids;
+      for (const NodeType* x : reg.of_family(Family::Parallax))
+        if (!x->has_branches) ids.push_back(x->id);
+      add("bad-branches", w + ".method",
+          "\"" + b.method + "\" is not a parallax stage a branch can run" + did_you_mean(b.method, ids) + " (relief methods)");
+    } else {
+      for (const auto& [name, v] : b.params) {
+        const ParamDesc* p = nullptr;
+        // Only the stage's own parameters: depth, reference plane and the options belong to the dispatch node.
+        if (bt->decl)
+          for (const auto& sp : bt->decl->params)
+            if (sp.name == name) p = &sp;
+        if (!p) {
+          add("unknown-parameter", w + ".params." + name,
+              b.method + " has no parameter \"" + name + "\" of its own (depth and the options are the dispatch node's)");
+          continue;
+        }
+        if (auto problem = check_param(name, *p, v)) add(problem->code, w + ".params." + name, problem->message);
+      }
+    }
+    bool final = i + 1 == n.branches.size();
+    if (final) {
+      if (std::isfinite(b.max_angle) && b.max_angle < 90)
+        add("bad-branches", w + ".max_angle", "the last branch takes every remaining view: leave max_angle out (it is " +
+                                                  glsl_float(b.max_angle) + ")");
+    } else if (!std::isfinite(b.max_angle) || b.max_angle <= last || b.max_angle >= 90) {
+      add("bad-branches", w + ".max_angle",
+          "every branch but the last needs max_angle, in degrees, above the previous branch's (" + glsl_float(last) +
+              ") and below 90");
+    } else {
+      last = b.max_angle;
+    }
+  }
+  return out;
 }
 
 }  // namespace relief

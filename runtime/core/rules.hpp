@@ -4,6 +4,7 @@
 #pragma once
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/graph.hpp"
 #include "core/registry.hpp"
@@ -20,6 +21,12 @@ struct RuleProblem {
 // A parameter value against its declaration: kind, finite numbers within the range, whole numbers for ints, one
 // of the choices for enums.
 std::optional<RuleProblem> check_param(const std::string& name, const ParamDesc& p, const Value& v);
+
+// A node's per-pixel branches (Node::branches) against its type: only a dispatch type holds them, and it holds at
+// least one; each runs a parallax stage other than a dispatch, with parameters of that stage within their ranges;
+// limits rise strictly within (0, 90) degrees and only the last branch has none. `port` carries the field
+// ("branches[1].params.max_steps").
+std::vector<RuleProblem> check_branches(const Node& n, const NodeType& t);
 
 // One link on its own: both nodes exist and have known types, it runs from an output to an input, the types
 // convert, and a node does not feed itself. Cycles through other nodes and one-link-per-input are graph rules

@@ -263,70 +263,110 @@ struct ParamTable {
   }
 };
 
-void emit_parallax(EmitContext& e, const StageDecl& d, const std::vector<std::string>& frame_functions,
-                   const ParamTable& t) {
+// One stage traced by a parallax node: a plain stage node (branch null: its own parameters, live ones as
+// uniforms) or one branch of a dispatch node (its parameters as literals).
+struct TraceBranch {
+  const StageDecl* decl = nullptr;
+  const ParamTable* table = nullptr;  // the stage's parameters: common and its own
+  const Branch* branch = nullptr;
+  std::string suffix;                 // appended to the per-node function names ("" or "_b1")
+};
+
+// The trace of a parallax node: the frame (setup, options) once, then each branch's stage, chosen per pixel by
+// V.z when there are several. Only the branches listed generate code; only their bakes are asked for.
+void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const std::vector<std::string>& frame_functions,
+                const ParamTable& common) {
   e.include_once("common/math.glsl");
   std::string field = e.in("field");
-  const ParamDesc* shadow_p = t.param("self_shadow");
+  const ParamDesc* shadow_p = common.param("self_shadow");
   int shadow = choice_index(*shadow_p, e.value("self_shadow"));
   bool lod_fade = e.value("lod_fade").num[0] != 0, depth_offset = e.value("depth_offset").num[0] != 0;
-  std::map<std::string, std::string> renames = {{"RELIEF_HEIGHT", field},
-                                                {"RELIEF_HEIGHT_TEXEL", field + "_texel"},
-                                                {"RELIEF_SELF_SHADOW", std::to_string(shadow)}};
+  std::map<std::string, std::string> base = {{"RELIEF_HEIGHT", field},
+                                             {"RELIEF_HEIGHT_TEXEL", field + "_texel"},
+                                             {"RELIEF_SELF_SHADOW", std::to_string(shadow)}};
   std::string p = "n" + std::to_string(e.node_id()) + "_";
   std::map<std::string, std::string> frame = {{"start", p + "start"}, {"delta", p + "delta"}, {"dx", p + "dx"},
                                               {"dy", p + "dy"}, {"hit_d", e.out("depth")}};
-  auto lookup = [&](const std::string& name, std::string* v) {
-    if (auto it = frame.find(name); it != frame.end()) {
-      *v = it->second;
-      return true;
-    }
-    if (name == "uv" || name == "view") {
-      *v = e.in(name);
-      return true;
-    }
-    if (name.rfind("connected.", 0) == 0) {
-      *v = e.connected(name.substr(10)) ? "1" : "0";
-      return true;
-    }
-    if (name.rfind("in.", 0) == 0) {
-      *v = e.connected(name.substr(3)) ? e.in(name.substr(3)) : "";
-      return true;
-    }
-    const ParamDesc* pd = t.param(name);
-    if (!pd) return false;
-    if (pd->kind == ParamKind::Enum) *v = std::to_string(choice_index(*pd, e.value(name)));
-    else if (pd->kind == ParamKind::Bool) *v = e.value(name).num[0] != 0 ? "1" : "0";
-    else *v = e.param(name);
-    return true;
-  };
-  if (!d.bake.kind.empty()) {
-    int slices = d.bake.kind == "distance3d" ? int(e.value("slices").num[0]) : 0;
-    EmitContext::BakeRef b = e.bake(d.bake.kind, "field", slices);
-    e.include_once("common/patch.glsl");
-    renames[d.bake.sampler_macro] = b.sampler;
-    renames[d.bake.wrap_macro] = b.wrap == "clamp" ? "1" : b.wrap == "mirror" ? "2" : "0";
-    e.line("vec2 " + p + "tiling = " + b.tiling + ", " + p + "offset = " + b.offset + ";");
-    frame["tiling"] = p + "tiling";
-    frame["offset"] = p + "offset";
-  }
-  for (const auto& [macro, value] : d.defines) {
-    Define def = split_define(value);
-    if (!def.cond_param.empty()) {
-      const ParamDesc* cp = t.param(def.cond_param);
-      if (!cp || !value_matches(*cp, e.value(def.cond_param), def.cond_value)) continue;
-    }
-    std::string v;
-    if (expand(def.tpl, lookup, &v, nullptr) && !v.empty()) renames[macro] = v;
-  }
-  for (const auto& f : frame_functions) renames[f] = e.local(f);
-  for (const auto& f : d.functions) renames[f] = e.local(f);
+  for (const auto& f : frame_functions) base[f] = e.local(f);
   // Options are separate files, included only when on (include_instance defines only the names a file uses).
-  e.include_instance("stages/trace.glsl", renames);
-  if (lod_fade) e.include_instance("stages/trace_lod_fade.glsl", renames);
-  if (shadow) e.include_instance("stages/trace_shadow.glsl", renames);
-  if (depth_offset) e.include_instance("stages/trace_depth_offset.glsl", renames);
-  for (const auto& f : d.files) e.include_instance(f, renames);
+  e.include_instance("stages/trace.glsl", base);
+  if (lod_fade) e.include_instance("stages/trace_lod_fade.glsl", base);
+  if (shadow) e.include_instance("stages/trace_shadow.glsl", base);
+  if (depth_offset) e.include_instance("stages/trace_depth_offset.glsl", base);
+
+  // A branch's value of a parameter: its own setting (or the stage's default) for the stage's parameters, the
+  // node's for the common ones.
+  auto own = [](const TraceBranch& b, const std::string& name) -> const ParamDesc* {
+    if (!b.branch) return nullptr;
+    for (const auto& sp : b.decl->params)
+      if (sp.name == name) return &sp;
+    return nullptr;
+  };
+  auto value_of = [&](const TraceBranch& b, const std::string& name) -> Value {
+    if (const ParamDesc* sp = own(b, name)) {
+      auto it = b.branch->params.find(name);
+      return it != b.branch->params.end() ? it->second : sp->def;
+    }
+    return e.value(name);
+  };
+  std::vector<std::string> calls;
+  bool tiling_declared = false;
+  for (const TraceBranch& b : branches) {
+    const StageDecl& d = *b.decl;
+    std::map<std::string, std::string> renames = base, local_frame = frame;
+    auto lookup = [&](const std::string& name, std::string* v) {
+      if (auto it = local_frame.find(name); it != local_frame.end()) {
+        *v = it->second;
+        return true;
+      }
+      if (name == "uv" || name == "view") {
+        *v = e.in(name);
+        return true;
+      }
+      // A dispatch node has none of a stage's extra inputs: its branches take the unconnected path.
+      if (name.rfind("connected.", 0) == 0) {
+        *v = !b.branch && e.connected(name.substr(10)) ? "1" : "0";
+        return true;
+      }
+      if (name.rfind("in.", 0) == 0) {
+        *v = !b.branch && e.connected(name.substr(3)) ? e.in(name.substr(3)) : "";
+        return true;
+      }
+      const ParamDesc* pd = b.table->param(name);
+      if (!pd) return false;
+      Value val = value_of(b, name);
+      if (pd->kind == ParamKind::Enum) *v = std::to_string(choice_index(*pd, val));
+      else if (pd->kind == ParamKind::Bool) *v = val.num[0] != 0 ? "1" : "0";
+      else *v = own(b, name) ? glsl_literal(val) : e.param(name);
+      return true;
+    };
+    if (!d.bake.kind.empty()) {
+      int slices = d.bake.kind == "distance3d" ? int(value_of(b, "slices").num[0]) : 0;
+      EmitContext::BakeRef ref = e.bake(d.bake.kind, "field", slices);
+      e.include_once("common/patch.glsl");
+      renames[d.bake.sampler_macro] = ref.sampler;
+      renames[d.bake.wrap_macro] = ref.wrap == "clamp" ? "1" : ref.wrap == "mirror" ? "2" : "0";
+      if (!tiling_declared) e.line("vec2 " + p + "tiling = " + ref.tiling + ", " + p + "offset = " + ref.offset + ";");
+      tiling_declared = true;
+      local_frame["tiling"] = p + "tiling";
+      local_frame["offset"] = p + "offset";
+    }
+    for (const auto& [macro, value] : d.defines) {
+      Define def = split_define(value);
+      if (!def.cond_param.empty()) {
+        const ParamDesc* cp = b.table->param(def.cond_param);
+        if (!cp || !value_matches(*cp, value_of(b, def.cond_param), def.cond_value)) continue;
+      }
+      std::string v;
+      if (expand(def.tpl, lookup, &v, nullptr) && !v.empty()) renames[macro] = v;
+    }
+    auto rename = [&](const std::string& f) { return e.local(f) + b.suffix; };
+    for (const auto& f : d.functions) renames[f] = rename(f);
+    for (const auto& f : d.files) e.include_instance(f, renames);
+    std::string call;
+    expand(rename_idents(d.call, d.functions, rename), lookup, &call, nullptr);
+    calls.push_back(call);
+  }
 
   std::string uv = e.in("uv"), view = e.in("view"), depth = e.param("depth"), ref = e.param("reference_plane");
   e.line("vec2 " + p + "start, " + p + "delta, " + p + "dx, " + p + "dy;");
@@ -337,12 +377,26 @@ void emit_parallax(EmitContext& e, const StageDecl& d, const std::vector<std::st
     e.line("float " + depth_expr + " = " + depth + " * " + e.local("relief_lod_fade") + "(relief_uv_dx(" + uv +
            "), relief_uv_dy(" + uv + "), " + e.param("fade_start") + ", " + e.param("fade_range") + ");");
   }
+  // The setup takes the uv gradients, so it runs before any branch (derivatives need uniform control flow).
   e.line(e.local("relief_trace_setup") + "(" + uv + ", " + view + ", " + depth_expr + ", " + ref + ", " + p + "start, " +
          p + "delta, " + p + "dx, " + p + "dy);");
   e.line("float " + e.out("depth") + ";");
-  std::string call;
-  expand(rename_idents(d.call, d.functions, [&](const std::string& f) { return e.local(f); }), lookup, &call, nullptr);
-  e.line("vec2 " + e.out("uv") + " = " + call + ";");
+  if (calls.size() == 1) {
+    e.line("vec2 " + e.out("uv") + " = " + calls[0] + ";");
+  } else {
+    e.line("vec2 " + e.out("uv") + ";");
+    for (size_t i = 0; i < calls.size(); ++i) {
+      const Branch& br = *branches[i].branch;
+      std::string head = i == 0 ? "if" : "else if";
+      std::string what = "// " + br.method + (std::isfinite(br.max_angle) ? ", views within " + glsl_float(br.max_angle) + " deg of the normal" : ", the remaining views");
+      if (i + 1 < calls.size())
+        e.line(head + " (" + view + ".z >= " + glsl_float(std::cos(br.max_angle * M_PI / 180.0)) + ") {  " + what);
+      else
+        e.line("else {  " + what);
+      e.line("    " + e.out("uv") + " = " + calls[i] + ";");
+      e.line("}");
+    }
+  }
   if (depth_offset) {
     e.require(kNeedPosition | kNeedViewWS);
     // Taken before any discard: derivatives after a discard are undefined.
@@ -361,6 +415,17 @@ void emit_parallax(EmitContext& e, const StageDecl& d, const std::vector<std::st
   } else if (e.used("shadow")) {
     e.line("float " + e.out("shadow") + " = 1.0;");
   }
+}
+
+// The functions of the files around the trace, from their own headers.
+std::vector<std::string> frame_function_names() {
+  std::vector<std::string> names;
+  for (const char* f : kFrameFiles) {
+    std::string text;
+    if (read_text(resource_dirs().shaders / f, &text))
+      for (const auto& fn : read_header(text).functions) names.push_back(fn);
+  }
+  return names;
 }
 
 // Where a @uses file is: next to a user stage file first, then in shaders/.
@@ -461,7 +526,7 @@ std::optional<StageDecl> load_stage_file(const fs::path& file, bool user, Diagno
   int stage_line = 0, family_line = 0;
   std::map<std::string, int> seen_once;
   std::vector<std::pair<std::string, int>> uses;
-  std::vector<std::pair<std::string, int>> bench_lines;
+  std::vector<std::pair<std::string, int>> bench_lines, fit_lines;
   int call_line = 0;
   std::vector<std::pair<std::string, int>> define_lines;
   for (const auto& dir : h.directives) {
@@ -611,9 +676,11 @@ std::optional<StageDecl> load_stage_file(const fs::path& file, bool user, Diagno
       d.bake = {w[0], w[1], w[2]};
     } else if (dir.key == "bench") {
       bench_lines.push_back({v, dir.line});
+    } else if (dir.key == "fit") {
+      fit_lines.push_back({v, dir.line});
     } else {
       error(dir.line, "unknown directive @" + dir.key +
-                          " (stage, family, order, title, doc, cost, failure, uses, functions, param, input, define, call, bake, bench)");
+                          " (stage, family, order, title, doc, cost, failure, uses, functions, param, input, define, call, bake, bench, fit)");
     }
   }
   if (!stage_line) return std::nullopt;
@@ -694,10 +761,16 @@ std::optional<StageDecl> load_stage_file(const fs::path& file, bool user, Diagno
   }
 
   // Bench settings: NAME=VALUE for the stage's parameters.
-  for (const auto& [v, line] : bench_lines) {
+  for (const auto& [v, line, is_fit] : [&] {
+         std::vector<std::tuple<std::string, int, bool>> all;
+         for (const auto& [v, l] : bench_lines) all.push_back({v, l, false});
+         for (const auto& [v, l] : fit_lines) all.push_back({v, l, true});
+         return all;
+       }()) {
     BenchSetting s;
+    const char* key = is_fit ? "@fit" : "@bench";
     for (const auto& w : words(v)) {
-      if (w == "quick" || w == "full") {  // only in that sweep (no tag: both)
+      if (!is_fit && (w == "quick" || w == "full")) {  // only in that sweep (no tag: both)
         s.quick = w == "quick";
         s.full = w == "full";
         continue;
@@ -705,23 +778,23 @@ std::optional<StageDecl> load_stage_file(const fs::path& file, bool user, Diagno
       size_t eq = w.find('=');
       const ParamDesc* p = eq == std::string::npos ? nullptr : probe.param(w.substr(0, eq));
       if (!p) {
-        error(line, "@bench: \"" + w + "\" is not NAME=VALUE for a parameter of this stage");
+        error(line, std::string(key) + ": \"" + w + "\" is not NAME=VALUE for a parameter of this stage");
         continue;
       }
       std::string val = w.substr(eq + 1);
       double x;
       if (p->kind == ParamKind::Enum) {
-        if (std::find(p->choices.begin(), p->choices.end(), val) == p->choices.end()) error(line, "@bench: " + w + ": not a choice of " + p->name);
+        if (std::find(p->choices.begin(), p->choices.end(), val) == p->choices.end()) error(line, std::string(key) + ": " + w + ": not a choice of " + p->name);
         s.params[p->name] = Value::e(val);
       } else if (p->kind == ParamKind::Bool) {
         s.params[p->name] = Value::b(val == "true" || val == "1");
       } else if (parse_num(val, &x) && x >= p->min && x <= p->max) {
         s.params[p->name] = p->kind == ParamKind::Int ? Value::i(int(x)) : Value::f(x);
       } else {
-        error(line, "@bench: " + w + ": expected a number in [" + glsl_float(p->min) + ", " + glsl_float(p->max) + "]");
+        error(line, std::string(key) + ": " + w + ": expected a number in [" + glsl_float(p->min) + ", " + glsl_float(p->max) + "]");
       }
     }
-    d.bench.push_back(s);
+    (is_fit ? d.fit : d.bench).push_back(s);
   }
   if (diags->size() > errors_before) return std::nullopt;
   return d;
@@ -737,6 +810,7 @@ NodeType node_type_from(const StageDecl& d, bool user) {
   t.user = user;
   t.bake = d.bake.kind;
   t.bench = d.bench;
+  t.fit = d.fit;
   auto port = [](const char* name, PortType type, bool required, const char* fallback, const char* doc) {
     return PortDesc{name, type, required, fallback, doc};
   };
@@ -755,15 +829,53 @@ NodeType node_type_from(const StageDecl& d, bool user) {
   t.failure_mode = d.failure;
   auto decl = std::make_shared<const StageDecl>(d);
   t.decl = decl;
-  // The functions of the files around the trace, from their own headers (read once per registry build).
-  std::vector<std::string> frame_functions;
-  for (const char* f : kFrameFiles) {
-    std::string text;
-    if (read_text(resource_dirs().shaders / f, &text))
-      for (const auto& fn : read_header(text).functions) frame_functions.push_back(fn);
-  }
+  std::vector<std::string> frame_functions = frame_function_names();
   auto table = std::make_shared<const ParamTable>(ParamTable{t.params});
-  t.emit = [decl, frame_functions, table](EmitContext& e) { emit_parallax(e, *decl, frame_functions, *table); };
+  t.emit = [decl, frame_functions, table](EmitContext& e) {
+    emit_trace(e, {TraceBranch{decl.get(), table.get(), nullptr, ""}}, frame_functions, *table);
+  };
+  return t;
+}
+
+NodeType dispatch_node_type() {
+  NodeType t;
+  t.id = "dispatch";
+  t.family = Family::Parallax;
+  t.has_branches = true;
+  t.title = "Per-pixel dispatch by view angle";
+  t.doc = "Runs a cheap stage where the view is steep and a more accurate one where it grazes: its branches (written by "
+          "relief fit, or by hand) each name a parallax stage, its settings and the largest view angle it serves. Only "
+          "the branches listed generate code, and only their bakes run.";
+  t.cost = "the cost of the branch the pixel's view angle selects (one branch per pixel), plus one compare per branch";
+  t.failure_mode = "each branch's own; a threshold set where the cheaper branch is already off shows as a seam";
+  auto port = [](const char* name, PortType type, bool required, const char* fallback, const char* doc) {
+    return PortDesc{name, type, required, fallback, doc};
+  };
+  t.inputs = {port("field", PortType::HeightField, true, "", "height field"),
+              port("uv", PortType::Vec2, false, "@uv", "entry uv"),
+              port("view", PortType::Vec3, false, "@view_ts", "tangent-space view vector (toward the eye)")};
+  t.outputs = {port("uv", PortType::Vec2, false, "", "displaced uv (the hit)"),
+               port("depth", PortType::Float, false, "", "hit depth fraction d in [0,1] (0 = top surface)"),
+               port("shadow", PortType::Float, false, "", "1 lit, 0 in shadow (self_shadow on; else 1)")};
+  t.params = frame_params_before();
+  for (const auto& p : frame_params_after()) t.params.push_back(p);
+  t.needs = kNeedViewTS;
+  auto common = std::make_shared<const ParamTable>(ParamTable{t.params});
+  std::vector<std::string> frame_functions = frame_function_names();
+  t.emit = [common, frame_functions](EmitContext& e) {
+    const Registry& reg = Registry::instance();
+    std::vector<ParamTable> tables;
+    tables.reserve(e.branches().size());
+    std::vector<TraceBranch> branches;
+    for (size_t i = 0; i < e.branches().size(); ++i) {
+      const Branch& b = e.branches()[i];
+      const NodeType* bt = reg.find(b.method);
+      if (!bt || !bt->decl) continue;  // validation reported it
+      tables.push_back(ParamTable{bt->params});
+      branches.push_back({bt->decl.get(), &tables.back(), &b, "_b" + std::to_string(i)});
+    }
+    if (!branches.empty()) emit_trace(e, branches, frame_functions, *common);
+  };
   return t;
 }
 

@@ -29,6 +29,7 @@ struct StageDecl {
     std::string sampler_macro, wrap_macro;
   } bake;
   std::vector<BenchSetting> bench;
+  std::vector<BenchSetting> fit;          // the settings `relief fit` tries (@fit; none: the @bench ones)
 };
 
 // The header of any GLSL file: the directives it holds, each with its line. Files without `@stage` may still
@@ -52,6 +53,9 @@ std::optional<StageDecl> load_stage_file(const std::filesystem::path& file, bool
 
 // The registry entry for a declaration: ports, the common parallax parameters and options, and the emitter.
 NodeType node_type_from(const StageDecl& d, bool user);
+// The per-pixel dispatch ("dispatch"): a parallax node whose Node::branches each run a stage for a band of view
+// angles (steepest first), chosen by V.z in the shader.
+NodeType dispatch_node_type();
 
 // Every stage file of a folder, in name order (the folder need not exist).
 std::vector<std::filesystem::path> stage_files_in(const std::filesystem::path& dir);

@@ -121,6 +121,7 @@ Diagnostics validate(const Graph& g, const std::string& file, const ValidateOpti
                 : "unknown node type \"" + n.type + "\"" + did_you_mean(n.type, ids) + " (relief methods lists the types)");
       continue;
     }
+    for (const auto& problem : check_branches(n, *t)) c.add(problem.code, &n, "", problem.message, Diagnostic::Severity::Error, problem.port);
     if (t->id == "output" && ++outputs == 2) c.add("duplicate-output", &n, "", "a material has one output node");
     for (const auto& [name, v] : n.params) {
       const ParamDesc* p = t->param(name);

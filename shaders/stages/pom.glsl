@@ -14,6 +14,18 @@
 // @bench min_steps=8 max_steps=32
 // @bench full min_steps=16 max_steps=64
 // @bench min_steps=32 max_steps=128
+// @fit min_steps=4 max_steps=4
+// @fit min_steps=8 max_steps=8
+// @fit min_steps=8 max_steps=16
+// @fit min_steps=16 max_steps=16
+// @fit min_steps=16 max_steps=32
+// @fit min_steps=32 max_steps=32
+// @fit min_steps=32 max_steps=64
+// @fit min_steps=64 max_steps=64
+// @fit min_steps=64 max_steps=128
+// @fit min_steps=128 max_steps=128
+// @fit min_steps=128 max_steps=256
+// @fit min_steps=256 max_steps=256
 // Parallax occlusion mapping (Tatarchuk 2006): the linear search with a step count interpolated between
 // max_steps (grazing) and min_steps (head-on) by V.z, then the intersection of the segment between the last
 // two samples. Cost: n + 1 fetches. Fails: misses features thinner than a step; LOD pops. Guards: the final

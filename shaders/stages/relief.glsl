@@ -13,6 +13,11 @@
 // @call relief_relief($start, $delta, $view.z, $min_steps, $max_steps, $refine_steps, $dx, $dy, $hit_d)
 // @bench min_steps=8 max_steps=32 refine_steps=6
 // @bench full min_steps=16 max_steps=64 refine_steps=6
+// @fit min_steps=4 max_steps=8 refine_steps=6
+// @fit min_steps=8 max_steps=16 refine_steps=6
+// @fit min_steps=16 max_steps=32 refine_steps=6
+// @fit min_steps=32 max_steps=64 refine_steps=6
+// @fit min_steps=64 max_steps=128 refine_steps=6
 // Relief mapping (Policarpo, Oliveira & Comba 2005): the linear search brackets the first crossing, then a
 // binary search refines inside that one step (public code: 15 + 6). Cost: n + 1 + refine_steps fetches.
 // Fails: features thinner than a linear step are still missed. Needs relief_linear_search (linear.glsl) and relief_bisect (binary.glsl).

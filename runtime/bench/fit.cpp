@@ -1,0 +1,677 @@
+#include "bench/fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <set>
+
+#include "core/registry.hpp"
+#include "core/stage_decl.hpp"
+
+namespace relief::bench {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The stage's own parameters (those of its stage file), as opposed to depth, reference plane and the options.
+bool own_param(const NodeType* t, const std::string& name) {
+  if (!t || !t->decl) return false;
+  for (const auto& p : t->decl->params)
+    if (p.name == name) return true;
+  return false;
+}
+
+// g with node `stage` running setting s: the method and its own parameters change, the rest stays.
+Graph with_setting(const Graph& g, int stage, const Setting& s) {
+  Graph out = g;
+  Node* n = out.find(stage);
+  if (!n) return out;
+  const NodeType* old = Registry::instance().find(n->type);
+  std::erase_if(n->params, [&](const auto& kv) { return own_param(old, kv.first); });
+  n->type = s.method;
+  n->branches.clear();
+  for (const auto& [k, v] : s.params) n->params[k] = v;
+  return out;
+}
+
+std::string fmt(const char* f, double a) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, a);
+  return b;
+}
+
+}  // namespace
+
+FitOptions quick_fit_options() {
+  FitOptions o;
+  o.grid = 32;
+  o.azimuths = {0, 90, 180, 270};
+  o.timing = quick_options();
+  o.timing.warmup = 3;
+  o.timing.frames = 7;
+  return o;
+}
+
+double budget_at(const FitOptions& o, double angle) {
+  if (o.budget_px > 0 && o.texel_density > 0)
+    return o.budget_px * o.texel_density / std::max(std::cos(angle * M_PI / 180.0), std::cos(89.0 * M_PI / 180.0));
+  return o.budget;
+}
+
+bool FitCandidate::any_ok() const {
+  return std::any_of(ok.begin(), ok.end(), [](char c) { return c != 0; });
+}
+
+bool FitCandidate::usable(size_t k) const { return ok[k] && !off[k] && ruled_out.empty() && cost[k] > 0; }
+
+Fitter::Fitter(const Graph& material, const MaterialStage& stage, const Image& height, gl::ImageLoader loader, FitOptions o)
+    : material_(material), stage_(stage), height_(height), loader_(std::move(loader)), opt_(std::move(o)) {
+  sampler_ = HeightSampler::from_graph(stage_.graph, stage_.height_node, &height_);
+  for (double a = opt_.min_angle; a < opt_.max_angle - 1e-9; a += std::max(opt_.step, 0.01)) result_.angles.push_back(a);
+  result_.angles.push_back(opt_.max_angle);
+  for (const Setting& s : candidate_settings()) {
+    FitCandidate c;
+    c.setting = s;
+    size_t k = result_.angles.size();
+    c.at.resize(k);
+    c.measured.assign(k, 0);
+    c.ok.assign(k, 0);
+    c.off.assign(k, 0);
+    c.cost.assign(k, 0.0);
+    result_.candidates.push_back(std::move(c));
+  }
+  for (double a = opt_.min_angle; a < opt_.max_angle - 1e-9; a += std::max(opt_.cost_step, 1.0)) cost_angles_.push_back(a);
+  cost_angles_.push_back(opt_.max_angle);
+  plane_ = screen_plane(opt_.timing.width, opt_.timing.height, height_);
+}
+
+Fitter::~Fitter() = default;
+
+std::vector<Setting> Fitter::candidate_settings() const {
+  std::vector<Setting> out;
+  std::set<std::string> seen;
+  for (const NodeType* t : Registry::instance().of_family(Family::Parallax)) {
+    if (!t->single_stage()) continue;
+    if (!opt_.methods.empty() && std::find(opt_.methods.begin(), opt_.methods.end(), t->id) == opt_.methods.end()) continue;
+    std::vector<Setting> mine;
+    if (!t->fit.empty())
+      for (const auto& b : t->fit) mine.push_back({t->id, b.params});
+    else
+      for (const auto& b : t->bench) mine.push_back({t->id, b.params});
+    if (mine.empty()) mine.push_back({t->id, {}});
+    for (auto& s : mine)
+      if (seen.insert(s.label()).second) out.push_back(std::move(s));
+  }
+  return out;
+}
+
+double Fitter::progress() const {
+  // Never backwards: a check that sends the fit back to choosing keeps the bar where it was.
+  reported_ = std::max(reported_, phase_progress());
+  return reported_;
+}
+
+double Fitter::phase_progress() const {
+  // By phase, each its share of a typical run's time, and linear within it.
+  size_t C = result_.candidates.size(), K = result_.angles.size();
+  auto frac = [](double done, double total) { return total > 0 ? std::clamp(done / total, 0.0, 1.0) : 1.0; };
+  double timing_share = opt_.cost_by_fetches ? 0.0 : 0.35;
+  double compile = 0.05, error = 0.5, verify = 0.1, timing = timing_share;
+  double sum = compile + error + timing + verify;
+  compile /= sum, error /= sum, timing /= sum, verify /= sum;
+  switch (phase_) {
+    case Phase::Compile: return compile * frac(double(cursor_), double(C));
+    case Phase::Error: return compile + error * frac(double(cursor_) * (C + 1) + double(sub_), double(K) * (C + 1));
+    case Phase::Timing: return compile + error + timing * frac(double(cursor_), double(C + 1));
+    case Phase::Choose: return compile + error + timing;
+    case Phase::Verify:
+      return compile + error + timing + verify * 0.99 * frac(double(cursor_), double(verify_angles_.size() + 1));
+    case Phase::Done: return 1.0;
+  }
+  return 1.0;
+}
+
+std::string Fitter::status() const {
+  switch (phase_) {
+    case Phase::Compile:
+      return cursor_ < result_.candidates.size() ? "compiling " + result_.candidates[cursor_].setting.label() : "compiling";
+    case Phase::Error:
+      return cursor_ < result_.angles.size() ? "measuring the error at " + fmt("%g", result_.angles[cursor_]) + " deg" : "measuring";
+    case Phase::Timing:
+      return cursor_ == 0 ? "timing the floor pass"
+             : cursor_ <= result_.candidates.size()
+                 ? "timing " + result_.candidates[cursor_ - 1].setting.label() + " (" + std::to_string(cursor_) + "/" +
+                       std::to_string(result_.candidates.size()) + ")"
+                 : "timing";
+    case Phase::Choose: return "choosing";
+    case Phase::Verify: return "checking the fitted material between and across its thresholds";
+    case Phase::Done: return "done";
+  }
+  return "";
+}
+
+bool Fitter::step(std::string* error) {
+  auto& cands = result_.candidates;
+  const auto& angles = result_.angles;
+  CodegenOptions no_check;
+  no_check.check_textures = false;  // the loader is the authority on textures (raw files on the GPU machine)
+  switch (phase_) {
+    case Phase::Compile: {
+      if (cursor_ < cands.size()) {
+        auto tr = std::make_unique<gl::Tracer>(loader_);
+        std::string err;
+        Graph g = with_setting(stage_.graph, stage_.stage, cands[cursor_].setting);
+        if (!tr->set_stage(g, stage_.stage, "fit:" + cands[cursor_].setting.label(), &err, false)) {
+          cands[cursor_].ruled_out = "did not build: " + err;
+          tr.reset();
+        }
+        tracers_.push_back(std::move(tr));
+        ++cursor_;
+        return true;
+      }
+      phase_ = Phase::Error;
+      cursor_ = sub_ = 0;
+      return true;
+    }
+    case Phase::Error: {
+      if (cursor_ >= angles.size()) {
+        // Every sampled angle needs a candidate within the budget.
+        if (!unreachable(error, false)) return false;
+        // A setting that another setting of the same stage matches everywhere (within the budget wherever it is,
+        // with no more fetches there) costs at least as much: it is not timed.
+        for (size_t i = 0; i < cands.size(); ++i) {
+          if (!cands[i].any_ok() || !cands[i].ruled_out.empty()) continue;
+          for (size_t j = 0; j < cands.size(); ++j) {
+            if (i == j || cands[j].setting.method != cands[i].setting.method || !cands[j].ruled_out.empty()) continue;
+            bool covers = true, fewer = false;
+            for (size_t k = 0; k < angles.size() && covers; ++k) {
+              if (!cands[i].ok[k]) continue;
+              covers = cands[j].ok[k] && cands[j].at[k].fetches <= cands[i].at[k].fetches;
+              fewer |= cands[j].at[k].fetches < cands[i].at[k].fetches;
+            }
+            if (covers && (fewer || j < i)) {
+              cands[i].ruled_out = "matched by " + cands[j].setting.label() + " with fewer fetches wherever it is within the budget";
+              break;
+            }
+          }
+        }
+        phase_ = Phase::Timing;
+        cursor_ = 0;
+        return true;
+      }
+      double a = angles[cursor_];
+      if (sub_ == 0) {
+        exact_.clear();
+        for (double az : opt_.azimuths) {
+          glm::dvec3 V = view_vector(a, az);
+          exact_.push_back(exact_grid(sampler_, opt_.grid, V, stage_.depth, 0, entry_shift(V, stage_.depth, stage_.reference)));
+        }
+        ++sub_;
+        return true;
+      }
+      size_t ci = sub_ - 1;
+      if (ci < cands.size()) {
+        FitCandidate& c = cands[ci];
+        // A candidate that missed the budget at give_up_after angles in a row is measured no further.
+        int streak = 0;
+        for (size_t k = cursor_; k-- > 0 && c.measured[k] && !c.ok[k];) ++streak;
+        if (tracers_[ci] && streak < opt_.give_up_after) {
+          Metrics worst;
+          double fetches = 0;
+          for (size_t z = 0; z < opt_.azimuths.size(); ++z) {
+            Measurement mm;
+            glm::dvec3 V = view_vector(a, opt_.azimuths[z]);
+            if (!measure(*tracers_[ci], sampler_, opt_.grid, V, stage_.depth, &mm, error, &exact_[z], stage_.reference))
+              return false;
+            const Metrics& m = mm.metrics;
+            worst.mean = std::max(worst.mean, m.mean);
+            worst.p95 = std::max(worst.p95, m.p95);
+            worst.p99 = std::max(worst.p99, m.p99);
+            worst.max = std::max(worst.max, m.max);
+            worst.wrong_surface = std::max(worst.wrong_surface, m.wrong_surface);
+            worst.no_hit = std::max(worst.no_hit, m.no_hit);
+            worst.non_finite = std::max(worst.non_finite, m.non_finite);
+            fetches += m.fetches;
+          }
+          worst.fetches = fetches / double(opt_.azimuths.size());
+          c.at[cursor_] = worst;
+          c.measured[cursor_] = 1;
+          c.ok[cursor_] = worst.p99 <= budget_at(opt_, a) && worst.wrong_surface == 0 && worst.non_finite == 0;
+        }
+        ++sub_;
+        return true;
+      }
+      ++cursor_;
+      sub_ = 0;
+      return true;
+    }
+    case Phase::Timing: {
+      if (opt_.cost_by_fetches) {
+        for (auto& c : cands)
+          for (size_t k = 0; k < angles.size(); ++k) c.cost[k] = c.measured[k] ? std::max(c.at[k].fetches, 1e-3) : 0.0;
+        phase_ = Phase::Choose;
+        return true;
+      }
+      if (!renderer_) renderer_ = std::make_unique<gl::Renderer>(loader_);
+      if (cursor_ == 0) {
+        floor_ms_.assign(cost_angles_.size(), 0.0);
+        if (!renderer_->set_material(floor_graph(), "floor", error, no_check)) return false;
+        for (size_t i = 0; i < cost_angles_.size(); ++i)
+          if (!renderer_->time_frames(frame_options(opt_.timing, plane_, view_vector(cost_angles_[i], opt_.azimuths[0])),
+                                      opt_.timing.warmup, opt_.timing.frames, opt_.timing.software, &floor_ms_[i], error))
+            return false;
+        ++cursor_;
+        return true;
+      }
+      size_t ci = cursor_ - 1;
+      if (ci < cands.size()) {
+        FitCandidate& c = cands[ci];
+        if (c.any_ok() && c.ruled_out.empty()) {
+          Graph g = with_setting(material_, stage_.stage, c.setting);
+          if (!renderer_->set_material(g, "fit:" + c.setting.label(), error, no_check)) return false;
+          std::vector<double> timed(cost_angles_.size());
+          for (size_t i = 0; i < cost_angles_.size(); ++i) {
+            double ms = 0;
+            if (!renderer_->time_frames(frame_options(opt_.timing, plane_, view_vector(cost_angles_[i], opt_.azimuths[0])),
+                                        opt_.timing.warmup, opt_.timing.frames, opt_.timing.software, &ms, error))
+              return false;
+            timed[i] = floor_ms_[i] > 0 ? ms / floor_ms_[i] : ms;
+          }
+          // Piecewise linear between the timed angles.
+          for (size_t k = 0; k < angles.size(); ++k) {
+            double a = angles[k];
+            size_t i = 0;
+            while (i + 1 < cost_angles_.size() && cost_angles_[i + 1] < a) ++i;
+            if (i + 1 >= cost_angles_.size()) {
+              c.cost[k] = timed.back();
+            } else {
+              double t = (a - cost_angles_[i]) / std::max(cost_angles_[i + 1] - cost_angles_[i], 1e-9);
+              c.cost[k] = timed[i] + std::clamp(t, 0.0, 1.0) * (timed[i + 1] - timed[i]);
+            }
+            c.cost[k] = std::max(c.cost[k], 1e-6);
+          }
+        }
+        ++cursor_;
+        return true;
+      }
+      phase_ = Phase::Choose;
+      return true;
+    }
+    case Phase::Choose:
+      if (!choose(error)) return false;
+      phase_ = Phase::Verify;
+      cursor_ = 0;
+      return true;
+    case Phase::Verify:
+      return verify_step(error);
+    case Phase::Done:
+      return true;
+  }
+  return true;
+}
+
+// False (with the message) when some sampled angle has no setting within the budget (with `checked`: none the
+// check left in place either). The message names the angle, the best setting there and the best reachable budget.
+bool Fitter::unreachable(std::string* error, bool checked) const {
+  const auto& cands = result_.candidates;
+  const auto& angles = result_.angles;
+  auto clean = [](const Metrics& m) { return m.wrong_surface == 0 && m.non_finite == 0; };
+  double worst_best = -1, worst_angle = 0;
+  std::string worst_setting;
+  for (size_t k = 0; k < angles.size(); ++k) {
+    bool any = false;
+    double best = kInf;
+    std::string who;
+    for (const auto& c : cands) {
+      any |= checked ? c.usable(k) : c.ok[k] != 0;
+      if (c.measured[k] && clean(c.at[k]) && c.at[k].p99 < best) best = c.at[k].p99, who = c.setting.label();
+    }
+    if (!any && (std::isfinite(best) ? best : 1e300) > worst_best) {
+      worst_best = std::isfinite(best) ? best : 1e300;
+      worst_angle = angles[k];
+      worst_setting = who.empty() ? "none without hidden surfaces" : who;
+    }
+  }
+  if (worst_setting.empty()) return true;
+  double reach = 0, reach_angle = 0;
+  for (size_t k = 0; k < angles.size(); ++k) {
+    double best = kInf;
+    for (const auto& c : cands)
+      if (c.measured[k] && clean(c.at[k])) best = std::min(best, c.at[k].p99);
+    if (best > reach) reach = best, reach_angle = angles[k];
+  }
+  *error = "no stage or setting meets the budget (p99 <= " + fmt("%.3g", budget_at(opt_, worst_angle)) +
+           " texels, no hidden surface, all finite) at " + fmt("%g", worst_angle) + " deg" +
+           (checked ? " once the check of the fitted material took off the settings that missed between the sampled angles" : "") +
+           ": the best there is " + worst_setting +
+           (worst_best < 1e300 ? " with p99 " + fmt("%.3g", worst_best) + " texels" : "") + ". The best reachable over " +
+           fmt("%g", opt_.min_angle) + "-" + fmt("%g", opt_.max_angle) + " deg is p99 " +
+           (std::isfinite(reach) ? fmt("%.3g", reach) : std::string("(none)")) + " texels (at " + fmt("%g", reach_angle) +
+           " deg); raise --budget or narrow --view-angles";
+  return false;
+}
+
+bool Fitter::choose(std::string* error) {
+  auto& cands = result_.candidates;
+  const auto& angles = result_.angles;
+  size_t K = angles.size(), C = cands.size();
+  int B = std::max(1, opt_.max_branches);
+  for (auto& c : cands) {
+    if (!c.ruled_out.empty() || c.any_ok()) continue;
+    // Why it is never within the budget: its first failing angle.
+    for (size_t k = 0; k < K; ++k)
+      if (c.measured[k] && !c.ok[k]) {
+        const Metrics& m = c.at[k];
+        c.ruled_out = m.non_finite > 0   ? "non-finite results at " + fmt("%g", angles[k]) + " deg"
+                      : m.wrong_surface > 0 ? "hidden surfaces (" + fmt("%.2f", 100 * m.wrong_surface) + "% of rays) at " +
+                                                  fmt("%g", angles[k]) + " deg"
+                                            : "p99 " + fmt("%.3g", m.p99) + " texels at " + fmt("%g", angles[k]) + " deg";
+        break;
+      }
+  }
+  // prefix[c][k]: summed cost over samples [0, k); start[c][k]: first sample of the run of ok samples ending at k.
+  std::vector<std::vector<double>> prefix(C, std::vector<double>(K + 1, 0.0));
+  std::vector<std::vector<int>> start(C, std::vector<int>(K, -1));
+  for (size_t c = 0; c < C; ++c)
+    for (size_t k = 0; k < K; ++k) {
+      prefix[c][k + 1] = prefix[c][k] + cands[c].cost[k];
+      bool ok = cands[c].usable(k);
+      start[c][k] = ok ? (k > 0 && start[c][k - 1] >= 0 ? start[c][k - 1] : int(k)) : -1;
+    }
+  // best[b][j]: the cheapest cover of samples [0, j) with b bands; from[b][j]: (i, c) of its last band.
+  std::vector<std::vector<double>> best(B + 1, std::vector<double>(K + 1, kInf));
+  std::vector<std::vector<std::pair<int, int>>> from(B + 1, std::vector<std::pair<int, int>>(K + 1, {-1, -1}));
+  best[0][0] = 0;
+  for (int b = 1; b <= B; ++b)
+    for (size_t j = 1; j <= K; ++j)
+      for (size_t c = 0; c < C; ++c) {
+        int s = start[c][j - 1];
+        if (s < 0) continue;
+        for (size_t i = size_t(s); i < j; ++i) {
+          if (!std::isfinite(best[b - 1][i])) continue;
+          double v = best[b - 1][i] + prefix[c][j] - prefix[c][i];
+          if (v < best[b][j]) {
+            best[b][j] = v;
+            from[b][j] = {int(i), int(c)};
+          }
+        }
+      }
+  int bands = -1;
+  double total = kInf;
+  for (int b = 1; b <= B; ++b) {
+    if (!std::isfinite(best[b][K])) continue;
+    double t = best[b][K] / double(K) * (1.0 + opt_.branch_overhead * (b - 1));
+    if (t < total - 1e-12) total = t, bands = b;
+  }
+  if (bands < 0) {
+    if (!unreachable(error, true)) return false;
+    *error = "no cover of " + fmt("%g", opt_.min_angle) + "-" + fmt("%g", opt_.max_angle) + " deg with at most " +
+             std::to_string(B) + " bands meets the budget at every sampled angle (more branches, --max-branches, may)";
+    return false;
+  }
+  result_.cost = total;
+  result_.bands.clear();
+  for (size_t j = K; j > 0;) {
+    auto [i, c] = from[bands][j];
+    FitBand band;
+    band.candidate = c;
+    band.lo = i == 0 ? opt_.min_angle : 0.5 * (angles[i - 1] + angles[i]);
+    band.hi = j == K ? opt_.max_angle : 0.5 * (angles[j - 1] + angles[j]);
+    double cost = 0, fetches = 0;
+    for (size_t k = size_t(i); k < j; ++k) {
+      cost += cands[c].cost[k];
+      fetches += cands[c].at[k].fetches;
+      band.worst_p99 = std::max(band.worst_p99, cands[c].at[k].p99);
+    }
+    band.cost = cost / double(j - i);
+    band.fetches = fetches / double(j - i);
+    result_.bands.insert(result_.bands.begin(), band);
+    j = size_t(i);
+    --bands;
+  }
+  result_.single = -1;
+  result_.single_cost = kInf;
+  for (size_t c = 0; c < C; ++c)
+    if (K > 0 && start[c][K - 1] == 0 && prefix[c][K] / double(K) < result_.single_cost) {
+      result_.single = int(c);
+      result_.single_cost = prefix[c][K] / double(K);
+    }
+  if (result_.single < 0) result_.single_cost = 0;
+  // Where to check the fitted material: between the sampled angles (halfway, and at least every degree), and
+  // just either side of each threshold.
+  verify_angles_.clear();
+  verify_owner_.clear();
+  std::vector<double> v;
+  for (size_t k = 0; k + 1 < K; ++k) {
+    int parts = std::max(1, int(std::ceil(angles[k + 1] - angles[k] - 1e-9)));
+    for (int i = 0; i < parts; ++i) v.push_back(angles[k] + (angles[k + 1] - angles[k]) * (i + 0.5) / parts);
+  }
+  for (size_t b = 0; b + 1 < result_.bands.size(); ++b) {
+    v.push_back(result_.bands[b].hi - 0.01);
+    v.push_back(result_.bands[b].hi + 0.01);
+  }
+  std::sort(v.begin(), v.end());
+  for (double a : v) {
+    if (a < opt_.min_angle || a > opt_.max_angle) continue;
+    int owner = 0;
+    while (owner + 1 < int(result_.bands.size()) && a > result_.bands[owner].hi) ++owner;
+    verify_angles_.push_back(a);
+    verify_owner_.push_back(owner);
+  }
+  result_.checks.clear();
+  ++result_.rounds;
+  return true;
+}
+
+bool Fitter::verify_step(std::string* error) {
+  if (cursor_ == 0) {
+    Graph g = fitted();
+    MaterialStage ms;
+    if (!find_material_stage(g, stage_.stage, &ms, error)) return false;
+    verify_tracer_ = std::make_unique<gl::Tracer>(loader_);
+    if (!verify_tracer_->set_stage(ms.graph, ms.stage, "fit:fitted", error, false)) return false;
+    ++cursor_;
+    return true;
+  }
+  size_t vi = cursor_ - 1;
+  if (vi < verify_angles_.size()) {
+    double a = verify_angles_[vi];
+    // At one view the dispatch runs one branch: a check of this angle with the same setting serving it stands.
+    auto key = std::make_pair(a, result_.bands[verify_owner_[vi]].candidate);
+    if (auto it = verify_cache_.find(key); it != verify_cache_.end()) {
+      result_.checks.insert(result_.checks.end(), it->second.begin(), it->second.end());
+      ++cursor_;
+      return true;
+    }
+    size_t first = result_.checks.size();
+    for (double az : verify_azimuths()) {
+      glm::dvec3 V = view_vector(a, az);
+      Measurement mm;
+      if (!measure(*verify_tracer_, sampler_, verify_grid(), V, stage_.depth, &mm, error, nullptr, stage_.reference)) return false;
+      FitVerification f;
+      f.angle = a;
+      f.azimuth = az;
+      f.p99 = mm.metrics.p99;
+      f.budget = budget_at(opt_, a);
+      f.ok = f.p99 <= f.budget && mm.metrics.wrong_surface == 0 && mm.metrics.non_finite == 0;
+      result_.checks.push_back(f);
+    }
+    verify_cache_[key].assign(result_.checks.begin() + long(first), result_.checks.end());
+    ++cursor_;
+    return true;
+  }
+  // Any miss: the owning candidate is taken off at the sampled angles around it, and the choice is made again.
+  bool failed = false;
+  const auto& angles = result_.angles;
+  for (const auto& f : result_.checks) {
+    if (f.ok) continue;
+    failed = true;
+    size_t idx = std::find_if(verify_angles_.begin(), verify_angles_.end(), [&](double x) { return x == f.angle; }) -
+                 verify_angles_.begin();
+    // Errors grow toward grazing views: the setting is taken off from just before the miss to its band's end.
+    const FitBand& band = result_.bands[verify_owner_[idx]];
+    for (size_t k = 0; k < angles.size(); ++k)
+      if (angles[k] >= f.angle - opt_.step - 1e-9 && angles[k] <= band.hi + 1e-9) result_.candidates[band.candidate].off[k] = 1;
+  }
+  if (failed) {
+    if (result_.rounds >= 20) {
+      *error = "the fitted material missed the budget between the sampled angles after 20 rounds; sample more densely (--step, --grid)";
+      return false;
+    }
+    phase_ = Phase::Choose;
+    return true;
+  }
+  phase_ = Phase::Done;
+  return true;
+}
+
+// The check samples what the fit did not: azimuths halfway between the fit's too, and a finer grid of rays.
+std::vector<double> Fitter::verify_azimuths() const {
+  std::vector<double> az = opt_.azimuths;
+  std::sort(az.begin(), az.end());
+  std::vector<double> out;
+  for (size_t i = 0; i < az.size(); ++i) {
+    out.push_back(az[i]);
+    double next = i + 1 < az.size() ? az[i + 1] : az[0] + 360;
+    if (az.size() > 1 && next - az[i] > 1e-6) out.push_back(0.5 * (az[i] + next));
+  }
+  return out;
+}
+
+int Fitter::verify_grid() const { return std::min(128, opt_.grid + opt_.grid / 2); }
+
+Graph Fitter::single() const {
+  if (result_.single < 0) return material_;
+  return with_setting(material_, stage_.stage, result_.candidates[result_.single].setting);
+}
+
+Graph Fitter::fitted() const {
+  const auto& bands = result_.bands;
+  if (bands.empty()) return material_;
+  const auto& cands = result_.candidates;
+  if (bands.size() == 1) return with_setting(material_, stage_.stage, cands[bands[0].candidate].setting);
+  Graph g = material_;
+  Node* n = g.find(stage_.stage);
+  const Registry& reg = Registry::instance();
+  const NodeType* old = reg.find(n->type);
+  std::erase_if(n->params, [&](const auto& kv) { return own_param(old, kv.first); });
+  for (const auto& t : reg.types())
+    if (t->has_branches) n->type = t->id;
+  n->branches.clear();
+  for (size_t b = 0; b < bands.size(); ++b) {
+    Branch br;
+    const Setting& s = cands[bands[b].candidate].setting;
+    br.method = s.method;
+    br.params = s.params;
+    if (b + 1 < bands.size()) br.max_angle = bands[b].hi;
+    n->branches.push_back(br);
+  }
+  return g;
+}
+
+std::string Fitter::report() const {
+  const auto& cands = result_.candidates;
+  const auto& angles = result_.angles;
+  std::string r;
+  char line[512];
+  const char* unit = opt_.cost_by_fetches ? " fetches" : "x floor";
+  bool screen = opt_.budget_px > 0 && opt_.texel_density > 0;
+  std::snprintf(line, sizeof line, "Budget: p99 hit error <= %s, no hidden surface, all finite; view angles %g-%g deg every %g deg, %zu azimuths, %dx%d rays each.\n",
+                screen ? (fmt("%g", opt_.budget_px) + " px at " + fmt("%g", opt_.texel_density) + " texels/px (" +
+                          fmt("%.3g", budget_at(opt_, opt_.min_angle)) + "-" + fmt("%.3g", budget_at(opt_, opt_.max_angle)) + " texels)").c_str()
+                       : (fmt("%g", opt_.budget) + " texels").c_str(),
+                opt_.min_angle, opt_.max_angle, opt_.step, opt_.azimuths.size(), opt_.grid, opt_.grid);
+  r += line;
+  // Columns: bands of ten degrees.
+  std::vector<std::pair<double, double>> cols;
+  for (double a = opt_.min_angle; a < opt_.max_angle - 1e-9; a += 10) cols.push_back({a, std::min(a + 10, opt_.max_angle)});
+  r += std::string("\nCandidates per angle band: cost (") + (opt_.cost_by_fetches ? "height fetches per pixel" : "x floor") +
+       ") where every sampled angle of the band is within the budget\n"
+       "(! where the check took it off for part of the band, ok where it was not timed: see Ruled out), else the worst\n"
+       "p99 in texels, or (hidden) for hits on hidden surfaces; '-' where it was not measured (gave up); * the choice.\n\n";
+  std::snprintf(line, sizeof line, "%-46s", "setting");
+  r += line;
+  for (auto [lo, hi] : cols) {
+    std::snprintf(line, sizeof line, " %9s", (fmt("%g", lo) + "-" + fmt("%g", hi)).c_str());
+    r += line;
+  }
+  r += "\n";
+  for (size_t c = 0; c < cands.size(); ++c) {
+    std::snprintf(line, sizeof line, "%-46s", cands[c].setting.label().substr(0, 46).c_str());
+    r += line;
+    for (auto [lo, hi] : cols) {
+      bool all_ok = true, any = false, hidden = false, off = false;
+      double cost = 0, worst = 0;
+      int n = 0;
+      for (size_t k = 0; k < angles.size(); ++k) {
+        if (angles[k] < lo - 1e-9 || angles[k] > hi + 1e-9) continue;
+        if (!cands[c].measured[k]) {
+          all_ok = false;
+          continue;
+        }
+        any = true;
+        all_ok &= cands[c].ok[k] != 0;
+        off |= cands[c].off[k] != 0;
+        hidden |= cands[c].at[k].wrong_surface > 0 || cands[c].at[k].non_finite > 0;
+        cost += cands[c].cost[k];
+        worst = std::max(worst, cands[c].at[k].p99);
+        ++n;
+      }
+      bool chosen = false;
+      for (const auto& b : result_.bands)
+        if (b.candidate == int(c) && b.lo < hi && b.hi > lo) chosen = true;
+      std::string cell = !any                      ? "-"
+                         : all_ok && cost > 0      ? fmt(opt_.cost_by_fetches ? "%.1f" : "%.2fx", cost / n) + (off ? "!" : "")
+                         : all_ok                  ? "ok"
+                         : hidden && worst <= budget_at(opt_, hi) ? "(hidden)"
+                                                   : "(" + fmt("%.3g", worst) + ")";
+      std::snprintf(line, sizeof line, " %8s%s", cell.c_str(), chosen ? "*" : " ");
+      r += line;
+    }
+    r += "\n";
+  }
+  r += "\nChoice:\n";
+  for (const auto& b : result_.bands) {
+    std::snprintf(line, sizeof line, "  %5.1f - %5.1f deg: %-44s cost %.2f%s, worst p99 %.3f texels, %.1f fetches\n", b.lo,
+                  b.hi, cands[b.candidate].setting.label().c_str(), b.cost, unit, b.worst_p99, b.fetches);
+    r += line;
+  }
+  if (!result_.bands.empty()) {
+    std::snprintf(line, sizeof line, "  mean cost over the range: %.2f%s (%zu branch%s, %.0f%% charged per extra branch)\n",
+                  result_.cost, unit, result_.bands.size(), result_.bands.size() == 1 ? "" : "es", 100 * opt_.branch_overhead);
+    r += line;
+  }
+  if (result_.single >= 0) {
+    std::snprintf(line, sizeof line, "  the cheapest single setting over the whole range: %s, %.2f%s%s\n",
+                  cands[result_.single].setting.label().c_str(), result_.single_cost, unit,
+                  result_.bands.size() > 1 ? (" (the dispatch costs " + fmt("%.0f", 100 * result_.cost / result_.single_cost) + "% of it)").c_str() : "");
+    r += line;
+  } else if (!result_.bands.empty()) {
+    r += "  no single setting meets the budget over the whole range\n";
+  }
+  if (!result_.checks.empty()) {
+    double worst = 0, wa = 0, wz = 0;
+    bool all = true;
+    for (const auto& f : result_.checks) {
+      all &= f.ok;
+      if (f.p99 / f.budget > worst) worst = f.p99 / f.budget, wa = f.angle, wz = f.azimuth;
+    }
+    std::snprintf(line, sizeof line,
+                  "\nChecked: the fitted material traced at %zu angles between the sampled ones and 0.01 deg either side of each "
+                  "threshold, %zu azimuths (the fit's and those halfway between), a finer grid of rays: %s; worst p99 %.0f%% of the "
+                  "budget (%g deg, azimuth %g)%s\n",
+                  result_.checks.size() / std::max<size_t>(1, verify_azimuths().size()), verify_azimuths().size(),
+                  all ? "all within the budget" : "MISSES", 100 * worst, wa, wz,
+                  result_.rounds > 1 ? (", after " + std::to_string(result_.rounds) + " rounds").c_str() : "");
+    r += line;
+  }
+  std::string ruled;
+  for (const auto& c : cands)
+    if (!c.ruled_out.empty()) ruled += "  " + c.setting.label() + ": " + c.ruled_out + "\n";
+  if (!ruled.empty()) r += "\nRuled out:\n" + ruled;
+  return r;
+}
+
+}  // namespace relief::bench

@@ -1,0 +1,234 @@
+// relief fit: the cheapest stage, or per-pixel dispatch, that meets a budget over a range of view angles.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "bench/fit.hpp"
+#include "cli/cli.hpp"
+#include "core/document.hpp"
+#include "core/material_io.hpp"
+#include "core/registry.hpp"
+#include "core/suggest.hpp"
+#include "gl/context.hpp"
+#include "io/image_io.hpp"
+
+namespace relief::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const char* kFitHelp = R"(Usage: relief fit MATERIAL --view-angles MIN:MAX --budget TEXELS [-o FITTED.json]
+                  [--budget-px PX --texel-density T] [--azimuths A,B,...] [--step DEG] [--grid N]
+                  [--max-branches N] [--methods ID,ID,...] [--node ID] [--cost time|fetches] [--quick]
+
+Measures, on this machine's GL device and on the material's own height field (its height node, texture wrap,
+depth and reference plane), every parallax stage x the settings its stage file lists (@fit, else @bench):
+the p99 hit error against the exact ground truth at every sampled view angle of MIN:MAX and every azimuth,
+and the cost of the material's full shader with that setting (frame time / a floor pass timed in the same
+run). It then chooses the cheapest cover of the range by at most --max-branches bands, each one setting
+whose error is within the budget at every sampled angle of its band: one band is an ordinary stage, more
+are a per-pixel dispatch by view angle (thresholds halfway between sampled angles). The fitted material is
+then traced halfway between every pair of sampled angles and just either side of each threshold; a miss
+takes that setting off there and the choice is made again.
+
+Within the budget means: p99 hit error <= the budget, no hidden surface, nothing non-finite, at every
+azimuth. It prints the candidates per angle band (cost, or the worst p99 where over budget), the choice,
+the cheapest single setting, the check and what was ruled out. With -o it writes the fitted material: the
+source material with only the stage's method and its own parameters changed (depth, reference plane, height
+mapping, tiling and wrap stay). A budget that no setting meets at some angle is an error (exit 6) that
+names the best reachable error.
+
+  --view-angles MIN:MAX  degrees from the normal (default 0:80)
+  --budget TEXELS        p99 hit error in texels of the height texture (default 0.5)
+  --budget-px PX         a screen-space budget instead: PX pixels for a surface at --texel-density T
+  --texel-density T      texels per pixel seen head-on; the budget at angle t is PX * T / cos(t)
+  --azimuths A,B,...     degrees (default 0,45,...,315; --quick: 0,90,180,270)
+  --step DEG             angle sampling (default 1)
+  --grid N               entry points per side (default 48; --quick: 32)
+  --max-branches N       bands of a dispatch (default 3; 1: a single stage)
+  --methods ID,...       only these stages
+  --node ID              the stage when the material has several
+  --cost time|fetches    what cheapest means: the timed frame cost (default) or the mean height fetches
+                         per pixel the trace counts (deterministic, for a device whose timer is not trusted)
+  --quick                a smaller grid, fewer azimuths and a 320x180 cost frame (as relief bench --quick)
+
+The cost frame is 1920x1080 on a GPU, 640x360 on a CPU rasteriser (llvmpipe), 320x180 with --quick.
+)";
+
+std::vector<double> parse_list(const std::string& s, bool* ok) {
+  std::vector<double> out;
+  std::stringstream ss(s);
+  *ok = true;
+  for (std::string x; std::getline(ss, x, ',');) {
+    double v;
+    if (!parse_number(x, &v)) *ok = false;
+    out.push_back(v);
+  }
+  if (out.empty()) *ok = false;
+  return out;
+}
+
+}  // namespace
+
+int cmd_fit(const std::vector<std::string>& argv) {
+  Args a;
+  std::string err;
+  if (!parse_args(argv, {"--view-angles", "--budget", "--budget-px", "--texel-density", "--azimuths", "--step", "--grid",
+                         "--max-branches", "--methods", "--node", "--cost", "-o", "--output"},
+                  &a, &err)) {
+    std::fprintf(stderr, "relief fit: %s\n", err.c_str());
+    return kUsage;
+  }
+  if (a.has("-h") || a.has("--help")) {
+    std::fputs(kFitHelp, stdout);
+    return kOk;
+  }
+  for (const auto& f : a.flags)
+    if (f != "--quick") {
+      std::fprintf(stderr, "relief fit: unknown option %s (relief fit --help)\n", f.c_str());
+      return kUsage;
+    }
+  if (a.positional.size() != 1) {
+    std::fprintf(stderr, "relief fit: needs one MATERIAL (relief fit --help)\n");
+    return kUsage;
+  }
+  bool quick = a.has("--quick");
+  bench::FitOptions o = quick ? bench::quick_fit_options() : bench::FitOptions{};
+  if (auto v = a.get("--view-angles")) {
+    size_t colon = v->find(':');
+    double lo, hi;
+    if (colon == std::string::npos || !parse_number(v->substr(0, colon), &lo) || !parse_number(v->substr(colon + 1), &hi) ||
+        lo < 0 || hi > 89 || lo >= hi) {
+      std::fprintf(stderr, "relief fit: --view-angles %s: expected MIN:MAX with 0 <= MIN < MAX <= 89\n", v->c_str());
+      return kUsage;
+    }
+    o.min_angle = lo;
+    o.max_angle = hi;
+  }
+  struct { const char* name; double* v; double lo, hi; } nums[] = {
+      {"--budget", &o.budget, 1e-4, 1e6}, {"--budget-px", &o.budget_px, 1e-4, 1e6}, {"--texel-density", &o.texel_density, 1e-4, 1e6},
+      {"--step", &o.step, 0.05, 45}};
+  for (auto& n : nums)
+    if (auto v = a.get(n.name)) {
+      if (!parse_number(*v, n.v) || *n.v < n.lo || *n.v > n.hi) {
+        std::fprintf(stderr, "relief fit: %s %s: expected a number in [%g, %g]\n", n.name, v->c_str(), n.lo, n.hi);
+        return kUsage;
+      }
+    }
+  if ((o.budget_px > 0) != (o.texel_density > 0)) {
+    std::fprintf(stderr, "relief fit: --budget-px and --texel-density go together\n");
+    return kUsage;
+  }
+  double grid = o.grid, branches = o.max_branches, node = -1;
+  struct { const char* name; double* v; double lo, hi; } ints[] = {
+      {"--grid", &grid, 4, 512}, {"--max-branches", &branches, 1, 8}, {"--node", &node, 1, 1e9}};
+  for (auto& n : ints)
+    if (auto v = a.get(n.name)) {
+      if (!parse_number(*v, n.v) || *n.v < n.lo || *n.v > n.hi || *n.v != std::floor(*n.v)) {
+        std::fprintf(stderr, "relief fit: %s %s: expected a whole number in [%g, %g]\n", n.name, v->c_str(), n.lo, n.hi);
+        return kUsage;
+      }
+    }
+  o.grid = int(grid);
+  o.max_branches = int(branches);
+  if (auto v = a.get("--cost")) {
+    if (*v != "time" && *v != "fetches") {
+      std::fprintf(stderr, "relief fit: --cost %s: expected time or fetches\n", v->c_str());
+      return kUsage;
+    }
+    o.cost_by_fetches = *v == "fetches";
+  }
+  if (auto v = a.get("--azimuths")) {
+    bool ok;
+    o.azimuths = parse_list(*v, &ok);
+    if (!ok) {
+      std::fprintf(stderr, "relief fit: --azimuths %s: expected degrees separated by commas\n", v->c_str());
+      return kUsage;
+    }
+  }
+  if (auto v = a.get("--methods")) {
+    std::stringstream ss(*v);
+    const Registry& reg = Registry::instance();
+    for (std::string id; std::getline(ss, id, ',');) {
+      const NodeType* t = reg.find(id);
+      if (!t || !t->single_stage() || t->family != Family::Parallax) {
+        std::vector<std::string> ids;
+        for (const NodeType* x : reg.of_family(Family::Parallax))
+          if (x->single_stage()) ids.push_back(x->id);
+        std::fprintf(stderr, "relief fit: --methods: %s is not a parallax stage%s (relief methods)\n", id.c_str(),
+                     did_you_mean(id, ids).c_str());
+        return kUsage;
+      }
+      o.methods.push_back(id);
+    }
+  }
+  const std::string& path = a.positional[0];
+  Graph g;
+  std::string label;
+  if (int rc = load_graph(path, &g, &label)) return rc;
+  bench::MaterialStage ms;
+  if (!bench::find_material_stage(g, int(node), &ms, &err)) {
+    std::fprintf(stderr, "%s: %s\n", path.c_str(), err.c_str());
+    return kInvalidMaterial;
+  }
+  auto img = load_image(g.resolve(ms.texture), &err);
+  if (!img) {
+    std::fprintf(stderr, "relief fit: %s\n", err.c_str());
+    return kIoError;
+  }
+  auto ctx = gl::HeadlessContext::create(&err);
+  if (!ctx) {
+    std::fprintf(stderr, "relief fit: %s\n", err.c_str());
+    return kNoGpuContext;
+  }
+  o.timing.software = ctx->is_software();
+  if (o.timing.software && !quick) {
+    // A CPU rasteriser: a smaller cost frame, more of them for a steadier median.
+    o.timing.width = 640;
+    o.timing.height = 360;
+    o.timing.warmup = 3;
+    o.timing.frames = 9;
+  }
+  bench::Fitter fit(g, ms, *img, [](const fs::path& p, std::string* e) { return load_image(p, e); }, o);
+  std::printf("relief fit %s on %s: %zu candidate settings, %zu view angles\n", path.c_str(), ctx->renderer().c_str(),
+              fit.result().candidates.size(), fit.result().angles.size());
+  std::fflush(stdout);
+  auto t0 = std::chrono::steady_clock::now();
+  std::string last;
+  int last_pct = -1;
+  while (!fit.done()) {
+    if (!fit.step(&err)) {
+      std::printf("\n%s\n", fit.report().c_str());  // what was measured, and ruled out, before it stopped
+      std::fprintf(stderr, "relief fit: %s: %s\n", path.c_str(), err.c_str());
+      return err.rfind("no stage or setting meets", 0) == 0 || err.rfind("no cover", 0) == 0 ? kUnreachable : kShaderError;
+    }
+    int pct = int(100 * fit.progress());
+    std::string st = fit.status();
+    if (st != last || pct >= last_pct + 10) {
+      double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      double left = fit.progress() > 0.02 ? s / fit.progress() * (1 - fit.progress()) : 0;
+      std::fprintf(stderr, "[%3d%%, %.0f s, ~%.0f s left] %s\n", pct, s, left, st.c_str());
+      last = st;
+      last_pct = pct;
+    }
+  }
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("\n%s\nDevice: %s / %s; %.0f s.\n", fit.report().c_str(), ctx->renderer().c_str(), ctx->version().c_str(), s);
+  auto out = a.get("-o") ? a.get("-o") : a.get("--output");
+  if (out) {
+    Graph fitted = fit.fitted();
+    fs::path target = fs::absolute(*out);
+    rebase_textures(fitted, target.parent_path());
+    if (!save_material(fitted, target, &err)) {
+      std::fprintf(stderr, "relief fit: %s\n", err.c_str());
+      return kIoError;
+    }
+    std::printf("wrote %s\n", out->c_str());
+  }
+  return kOk;
+}
+
+}  // namespace relief::cli

@@ -1,0 +1,314 @@
+// relief fit and the per-pixel dispatch: the choice on small synthetic maps whose answer is known, the
+// unreachable budget, the seams of a fitted dispatch traced densely against the exact ground truth, that a
+// dispatch generates only its branches, and the branches' rules in material files.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "bench/fit.hpp"
+#include "core/codegen.hpp"
+#include "core/glsl_check.hpp"
+#include "core/material_io.hpp"
+#include "core/validate.hpp"
+#include "gl_fixture.hpp"
+#include "helpers.hpp"
+
+namespace relief {
+namespace {
+
+// A square block of height 1 on a floor of 0 (sharp walls), or a flat surface at `level`.
+Image block_map(int n) {
+  Image img(n, n, 1);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) img.at(x, y, 0) = (x >= n / 4 && x < 3 * n / 4 && y >= n / 4 && y < 3 * n / 4) ? 1.0f : 0.0f;
+  return img;
+}
+Image flat_map(int n, float level) {
+  Image img(n, n, 1);
+  for (auto& p : img.pixels) p = level;
+  return img;
+}
+
+// texture -> height -> stage -> normal from height -> shade -> output, the texture read from memory.
+Graph material(const std::string& stage, double depth) {
+  test::Builder b;
+  int tex = b.node("texture", {{"file", Value::tex("mem-map")}});
+  int h = b.node("height");
+  int st = b.node(stage, {{"depth", Value::f(depth)}});
+  int nm = b.node("normal_from_height", {{"depth", Value::f(depth)}});
+  int shade = b.node("shade");
+  int out = b.node("output");
+  b.link(tex, "tex", h, "map").link(h, "field", st, "field").link(h, "field", nm, "field").link(st, "uv", nm, "uv");
+  b.link(nm, "normal", shade, "normal").link(shade, "color", out, "color");
+  return b.g;
+}
+
+gl::ImageLoader loader_of(const Image& img) {
+  return [img](const std::filesystem::path&, std::string*) -> std::optional<Image> { return img; };
+}
+
+bench::FitOptions small_options() {
+  bench::FitOptions o;
+  o.grid = 16;
+  o.azimuths = {0, 90, 180, 270};
+  o.cost_by_fetches = true;  // deterministic: the test asserts the choice
+  o.step = 5;
+  return o;
+}
+
+struct FitRun {
+  std::unique_ptr<bench::Fitter> fit;
+  bool ok = false;
+  std::string error;
+};
+FitRun run_fit(const Graph& g, const Image& map, const bench::FitOptions& o) {
+  FitRun r;
+  bench::MaterialStage ms;
+  if (!bench::find_material_stage(g, -1, &ms, &r.error)) return r;
+  r.fit = std::make_unique<bench::Fitter>(g, ms, map, loader_of(map), o);
+  double last = 0;
+  while (!r.fit->done()) {
+    if (!r.fit->step(&r.error)) return r;
+    EXPECT_GE(r.fit->progress(), last);  // progress only grows
+    last = r.fit->progress();
+  }
+  EXPECT_DOUBLE_EQ(r.fit->progress(), 1.0);
+  r.ok = true;
+  return r;
+}
+
+class Fit : public test::GLTest {};
+
+TEST_F(Fit, FlatSurfaceIsExactForEveryStageAndTakesTheFewestFetches) {
+  // Seen anywhere, a flat surface at the top is hit where the ray enters: every stage is exact at every angle,
+  // so the fit keeps one stage (a dispatch would only add compares), the one with the fewest fetches.
+  Image map = flat_map(16, 1.0f);
+  bench::FitOptions o = small_options();
+  o.min_angle = 0;
+  o.max_angle = 60;
+  o.budget = 0.05;
+  o.step = 20;
+  FitRun r = run_fit(material("pom", 0.05), map, o);
+  ASSERT_TRUE(r.ok) << r.error;
+  const auto& res = r.fit->result();
+  for (const auto& c : res.candidates) {
+    if (!c.ruled_out.empty() && c.ruled_out.rfind("did not build", 0) == 0) ADD_FAILURE() << c.setting.label() << ": " << c.ruled_out;
+    for (size_t k = 0; k < res.angles.size(); ++k) {
+      ASSERT_TRUE(c.measured[k]) << c.setting.label() << " at " << res.angles[k] << " deg";
+      EXPECT_LE(c.at[k].p99, o.budget) << c.setting.label() << " at " << res.angles[k] << " deg";
+      EXPECT_EQ(c.at[k].wrong_surface, 0.0) << c.setting.label() << " at " << res.angles[k] << " deg";
+    }
+  }
+  ASSERT_EQ(res.bands.size(), 1u);
+  const auto& chosen = res.candidates[res.bands[0].candidate];
+  auto mean_fetches = [&](const bench::FitCandidate& c) {
+    double s = 0;
+    for (const auto& m : c.at) s += m.fetches;
+    return s / double(c.at.size());
+  };
+  for (const auto& c : res.candidates) EXPECT_LE(mean_fetches(chosen), mean_fetches(c) + 1e-9) << c.setting.label();
+  Graph fitted = r.fit->fitted();
+  const Node* st = fitted.find(3);
+  ASSERT_NE(st, nullptr);
+  EXPECT_EQ(st->type, chosen.setting.method);
+  EXPECT_TRUE(st->branches.empty());
+  EXPECT_DOUBLE_EQ(fitted.param(*st, "depth")->num[0], 0.05);  // the surface is not the fit's to change
+}
+
+// Sharp walls: at a head-on view the hit is the entry point for every stage, so a few POM steps are exact
+// there; at grazing views POM misses wall corners that the exact stage finds. The fit therefore dispatches:
+// POM where the view is steep, the exact stage where it grazes.
+struct BlockFit {
+  Image map = block_map(32);
+  Graph g = material("pom", 0.1);
+  bench::FitOptions o = [] {
+    bench::FitOptions o = small_options();
+    o.methods = {"pom", "pyramidal"};
+    o.min_angle = 0;
+    o.max_angle = 70;
+    o.budget = 0.1;
+    return o;
+  }();
+};
+
+TEST_F(Fit, SharpWallsGetPomHeadOnAndTheExactStageAtGrazingViews) {
+  BlockFit b;
+  FitRun r = run_fit(b.g, b.map, b.o);
+  ASSERT_TRUE(r.ok) << r.error;
+  const auto& res = r.fit->result();
+  ASSERT_GE(res.bands.size(), 2u) << r.fit->report();
+  EXPECT_EQ(res.candidates[res.bands.front().candidate].setting.method, "pom") << r.fit->report();
+  EXPECT_EQ(res.candidates[res.bands.back().candidate].setting.method, "pyramidal") << r.fit->report();
+  EXPECT_DOUBLE_EQ(res.bands.front().lo, 0.0);
+  EXPECT_DOUBLE_EQ(res.bands.back().hi, 70.0);
+  for (size_t i = 1; i < res.bands.size(); ++i) EXPECT_DOUBLE_EQ(res.bands[i].lo, res.bands[i - 1].hi);
+  EXPECT_LT(res.cost, res.single_cost) << "the dispatch should be cheaper than the one stage that covers the range";
+  for (const auto& c : res.checks) EXPECT_TRUE(c.ok) << c.angle << " deg, azimuth " << c.azimuth << ": p99 " << c.p99;
+  Graph fitted = r.fit->fitted();
+  const Node* st = fitted.find(3);
+  ASSERT_NE(st, nullptr);
+  EXPECT_EQ(st->type, "dispatch");
+  ASSERT_EQ(st->branches.size(), res.bands.size());
+  EXPECT_FALSE(std::isfinite(st->branches.back().max_angle));
+  ValidateOptions vo;
+  vo.check_textures = false;  // the map lives in memory
+  for (const auto& d : validate(fitted, "fitted", vo)) ADD_FAILURE() << format(d);
+
+  // One band only: the exact stage is the one setting that covers the range.
+  b.o.max_branches = 1;
+  FitRun one = run_fit(b.g, b.map, b.o);
+  ASSERT_TRUE(one.ok) << one.error;
+  ASSERT_EQ(one.fit->result().bands.size(), 1u);
+  EXPECT_EQ(one.fit->result().candidates[one.fit->result().bands[0].candidate].setting.method, "pyramidal");
+  EXPECT_EQ(one.fit->fitted().find(3)->type, "pyramidal");
+}
+
+TEST_F(Fit, FittedDispatchStaysWithinTheBudgetAcrossItsSeams) {
+  // Independently of the fit's own check: the fitted material traced at every degree and a quarter degree
+  // either side of each threshold, against the exact ground truth.
+  BlockFit b;
+  FitRun r = run_fit(b.g, b.map, b.o);
+  ASSERT_TRUE(r.ok) << r.error;
+  Graph fitted = r.fit->fitted();
+  bench::MaterialStage ms;
+  std::string err;
+  ASSERT_TRUE(bench::find_material_stage(fitted, 3, &ms, &err)) << err;
+  gl::Tracer tracer(loader_of(b.map));
+  ASSERT_TRUE(tracer.set_stage(ms.graph, ms.stage, "fitted", &err, false)) << err;
+  HeightSampler h = HeightSampler::from_graph(ms.graph, ms.height_node, &b.map);
+  std::vector<double> angles;
+  for (double a = 0; a <= 70; a += 1) angles.push_back(a);
+  const auto& bands = r.fit->result().bands;
+  for (size_t i = 0; i + 1 < bands.size(); ++i) {
+    angles.push_back(bands[i].hi - 0.25);
+    angles.push_back(bands[i].hi + 0.25);
+  }
+  int grid = 24;
+  for (double a : angles)
+    for (double az : {0.0, 90.0, 180.0, 270.0}) {
+      bench::Measurement m;
+      ASSERT_TRUE(bench::measure(tracer, h, grid, bench::view_vector(a, az), ms.depth, &m, &err)) << err;
+      EXPECT_LE(m.metrics.p99, b.o.budget) << a << " deg, azimuth " << az;
+      EXPECT_EQ(m.metrics.wrong_surface, 0.0) << a << " deg, azimuth " << az;
+      EXPECT_EQ(m.metrics.non_finite, 0.0) << a << " deg, azimuth " << az;
+    }
+}
+
+TEST_F(Fit, UnreachableBudgetNamesTheBestReachableError) {
+  // Plain parallax offset cannot follow sharp walls: no setting of it meets 0.01 texel at 40 degrees.
+  Image map = block_map(32);
+  bench::FitOptions o = small_options();
+  o.methods = {"parallax"};
+  o.min_angle = 0;
+  o.max_angle = 40;
+  o.step = 20;
+  o.budget = 0.01;
+  FitRun r = run_fit(material("pom", 0.1), map, o);
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("no stage or setting meets the budget"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("best reachable"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("raise --budget"), std::string::npos) << r.error;
+}
+
+TEST(FitBudget, ScreenSpaceBudgetGrowsWithTheViewAngle) {
+  bench::FitOptions o;
+  o.budget = 0.5;
+  EXPECT_DOUBLE_EQ(bench::budget_at(o, 80), 0.5);
+  o.budget_px = 0.5;
+  o.texel_density = 2;  // two texels per pixel head-on
+  EXPECT_DOUBLE_EQ(bench::budget_at(o, 0), 1.0);
+  EXPECT_NEAR(bench::budget_at(o, 60), 2.0, 1e-12);
+  EXPECT_NEAR(bench::budget_at(o, 89.5), bench::budget_at(o, 89), 1e-12);  // cos clamped at 89 degrees
+}
+
+Graph dispatch_material(std::vector<Branch> branches) {
+  Graph g = test::make_material("dispatch", test::Normals::FromHeight);
+  for (auto& n : g.nodes)
+    if (n.type == "dispatch") n.branches = std::move(branches);
+  return g;
+}
+
+TEST(Dispatch, GeneratesOnlyItsBranchesAndTheirBakes) {
+  Graph g = dispatch_material({{35, "pom", {{"min_steps", Value::i(8)}, {"max_steps", Value::i(8)}}}, {NAN, "pyramidal", {}}});
+  for (Target t : {Target::GLSL450, Target::GLES300, Target::Vulkan}) {
+    CodegenResult r = generate(g, t, "dispatch");
+    ASSERT_TRUE(r.shader) << (r.diagnostics.empty() ? "" : format(r.diagnostics[0]));
+    const std::string& fs = r.shader->fragment.text;
+    EXPECT_NE(fs.find("relief_pom_n"), std::string::npos);
+    EXPECT_NE(fs.find("relief_pyramidal_n"), std::string::npos);
+    for (const char* other : {"relief_cone", "relief_relaxed", "relief_sphere", "relief_secant", "relief_binary",
+                              "relief_relief", "relief_parallax"})
+      EXPECT_EQ(fs.find(other), std::string::npos) << other << " is not a branch but generated code";
+    // The threshold, in V.z: cos(35 deg).
+    EXPECT_NE(fs.find(".z >= " + glsl_float(std::cos(35 * M_PI / 180))), std::string::npos);
+    ASSERT_EQ(r.shader->bakes.size(), 1u);
+    EXPECT_EQ(r.shader->bakes[0].kind, "maxpyramid");
+    ShaderCheck c = check_shader(*r.shader);
+    EXPECT_TRUE(c.ok) << to_string(t);
+  }
+  // No baked branch: no bake at all.
+  Graph plain = dispatch_material({{50, "pom", {}}, {NAN, "relief", {}}});
+  CodegenResult r = generate(plain, Target::GLSL450, "dispatch");
+  ASSERT_TRUE(r.shader);
+  EXPECT_TRUE(r.shader->bakes.empty());
+  EXPECT_EQ(r.shader->fragment.text.find("relief_pyramidal"), std::string::npos);
+  // The same stage twice with different settings: two copies, each with its own literals.
+  Graph twice = dispatch_material({{30, "pom", {{"max_steps", Value::i(8)}}}, {NAN, "pom", {{"max_steps", Value::i(64)}}}});
+  CodegenResult r2 = generate(twice, Target::GLSL450, "dispatch");
+  ASSERT_TRUE(r2.shader);
+  EXPECT_TRUE(check_shader(*r2.shader).ok);
+  EXPECT_NE(r2.shader->fragment.text.find("_b0("), std::string::npos);
+  EXPECT_NE(r2.shader->fragment.text.find("_b1("), std::string::npos);
+}
+
+TEST(Dispatch, BranchRulesNameTheField) {
+  auto problems = [](std::vector<Branch> b) {
+    std::string all;
+    for (const auto& d : validate(dispatch_material(std::move(b)), "m.json"))
+      if (d.severity == Diagnostic::Severity::Error) all += d.field + ": " + d.message + "\n";
+    return all;
+  };
+  EXPECT_EQ(problems({{40, "pom", {}}, {NAN, "pyramidal", {}}}), "");
+  EXPECT_NE(problems({}).find("at least one branch"), std::string::npos);
+  EXPECT_NE(problems({{40, "pomm", {}}, {NAN, "pyramidal", {}}}).find("branches[0].method"), std::string::npos);
+  EXPECT_NE(problems({{40, "pomm", {}}, {NAN, "pyramidal", {}}}).find("did you mean"), std::string::npos);
+  EXPECT_NE(problems({{40, "dispatch", {}}, {NAN, "pyramidal", {}}}).find("branches[0].method"), std::string::npos);
+  EXPECT_NE(problems({{40, "pom", {}}, {30, "pom", {}}, {NAN, "pyramidal", {}}}).find("branches[1].max_angle"), std::string::npos);
+  EXPECT_NE(problems({{40, "pom", {}}, {NAN, "pyramidal", {}}, {NAN, "cone", {}}}).find("branches[1].max_angle"), std::string::npos);
+  EXPECT_NE(problems({{40, "pom", {}}, {60, "pyramidal", {}}}).find("branches[1].max_angle"), std::string::npos);
+  EXPECT_NE(problems({{40, "pom", {{"max_steps", Value::i(9999)}}}, {NAN, "pyramidal", {}}}).find("branches[0].params.max_steps"),
+            std::string::npos);
+  EXPECT_NE(problems({{40, "pom", {{"depth", Value::f(0.1)}}}, {NAN, "pyramidal", {}}}).find("dispatch node's"), std::string::npos);
+  // Branches on a node that is not a dispatch.
+  Graph g = test::make_material("pom", test::Normals::FromHeight);
+  for (auto& n : g.nodes)
+    if (n.type == "pom") n.branches = {{NAN, "pyramidal", {}}};
+  bool found = false;
+  for (const auto& d : validate(g, "m.json")) found |= d.message.find("only a dispatch node has branches") != std::string::npos;
+  EXPECT_TRUE(found);
+}
+
+TEST(Dispatch, BranchesRoundTripThroughTheMaterialFile) {
+  Graph g = dispatch_material({{12.5, "pom", {{"min_steps", Value::i(4)}, {"max_steps", Value::i(4)}}}, {NAN, "sphere", {{"slices", Value::i(16)}}}});
+  std::string text = serialize_material(g);
+  LoadResult r = parse_material(text, "m.json", g.base_dir);
+  ASSERT_TRUE(r.graph);
+  EXPECT_TRUE(r.diagnostics.empty());
+  const Node* a = nullptr;
+  for (const auto& n : g.nodes)
+    if (n.type == "dispatch") a = &n;
+  const Node* b = r.graph->find(a->id);
+  ASSERT_NE(b, nullptr);
+  EXPECT_EQ(a->branches, b->branches);
+  EXPECT_EQ(serialize_material(*r.graph), text);
+  // Bad shapes are reported with their field and nothing else is lost.
+  std::string bad = text;
+  bad.replace(bad.find("\"max_angle\": 12.5"), 17, "\"max_angle\": \"x\"");
+  LoadResult rb = parse_material(bad, "m.json", g.base_dir);
+  bool named = false;
+  for (const auto& d : rb.diagnostics) named |= d.field.find("branches[0].max_angle") != std::string::npos;
+  EXPECT_TRUE(named);
+}
+
+}  // namespace
+}  // namespace relief
