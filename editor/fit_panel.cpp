@@ -114,8 +114,10 @@ bool FitPanel::apply() {
   to->type = from->type;
   to->params = from->params;
   to->branches = from->branches;
+  std::erase_if(g.links, [&](const Link& l) { return l.to.node == stage_ && !fitted.link_into(l.to); });
+  std::string type = from->type;
   doc_.replace(std::move(g), "apply fit");
-  log_.print("fit: applied to node " + std::to_string(stage_) + " (" + to->type + ")");
+  log_.print("fit: applied to node " + std::to_string(stage_) + " (" + type + ")");
   log_.status("Fit applied (Ctrl+Z undoes it)");
   return true;
 }
@@ -159,10 +161,10 @@ void FitPanel::draw() {
     const auto& r = fit_->result();
     for (const auto& b : r.bands)
       ImGui::Text("%5.1f-%5.1f deg: %s  (%.2f%s, p99 %.3f)", b.lo, b.hi, r.candidates[b.candidate].setting.label().c_str(),
-                  b.cost, by_fetches_ ? " fetches" : "x", b.worst_p99);
+                  b.cost, fit_->options().cost_by_fetches ? " fetches" : "x", b.worst_p99);
     if (r.single >= 0)
       ImGui::TextDisabled("one setting for the whole range: %s, %.2f%s", r.candidates[r.single].setting.label().c_str(),
-                          r.single_cost, by_fetches_ ? " fetches" : "x");
+                          r.single_cost, fit_->options().cost_by_fetches ? " fetches" : "x");
     if (ImGui::Button("Apply")) apply();
     if (ImGui::IsItemHovered()) ImGui::SetTooltip("replace the material's stage with the choice (one undo step)");
   }
@@ -182,11 +184,14 @@ void FitPanel::draw_plot(float width, float height) {
     const auto& cand = r.candidates[c];
     if (!cand.any_ok() || !cand.ruled_out.empty()) continue;  // not timed: listed in the report
     Point p;
+    int timed = 0;
     for (size_t k = 0; k < r.angles.size(); ++k) {
-      p.cost += cand.cost[k] / double(r.angles.size());
+      if (cand.cost[k] > 0) p.cost += cand.cost[k], ++timed;
       if (cand.measured[k]) p.p99 = std::max(p.p99, cand.at[k].p99);
       else p.p99 = std::max(p.p99, 10.0 * fit_->options().budget);  // gave up: over the budget
     }
+    if (!timed) continue;
+    p.cost /= timed;
     p.label = cand.setting.label();
     pts.push_back(p);
   }
@@ -230,7 +235,7 @@ void FitPanel::draw_plot(float width, float height) {
   for (int i = 0; i <= 4; ++i) {
     double c = xmin + (xmax - xmin) * i / 4.0;
     char t[32];
-    std::snprintf(t, sizeof t, by_fetches_ ? "%.0f" : "%.1fx", c);
+    std::snprintf(t, sizeof t, fit_->options().cost_by_fetches ? "%.0f" : "%.1fx", c);
     float w = ImGui::CalcTextSize(t).x;
     dl->AddText(ImVec2(std::clamp(X(c) - w / 2, a.x, b.x - w), b.y + 4), IM_COL32(150, 150, 160, 255), t);
   }

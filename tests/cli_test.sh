@@ -132,6 +132,10 @@ by_material="$("$relief" trace --material "$work/fit/m.json" --view-angle 63 --a
 by_height="$("$relief" trace --height "$work/fit/maps/h.png" --method pom --depth 0.05 --view-angle 63 --azimuth 30 --size 32 2>&1 | grep -E "hit error|hidden")"
 if [ -n "$by_material" ] && [ "$by_material" = "$by_height" ]; then passes=$((passes+1)); else
   echo "FAIL trace-material-vs-height:"; echo "  --material: $by_material"; echo "  --height:   $by_height"; fails=$((fails+1)); fi
+by_material="$("$relief" trace --material "$work/fit/m.json" --set depth=0.1 --view-angle 70 --size 32 2>&1 | grep -E "hit error|hidden")"
+by_height="$("$relief" trace --height "$work/fit/maps/h.png" --method pom --depth 0.1 --view-angle 70 --size 32 2>&1 | grep -E "hit error|hidden")"
+if [ -n "$by_material" ] && [ "$by_material" = "$by_height" ]; then passes=$((passes+1)); else
+  echo "FAIL trace-material-set-depth:"; echo "  --material: $by_material"; echo "  --height:   $by_height"; fails=$((fails+1)); fi
 check trace-material-exact 0 "exact:" -- "$relief" trace --material "$work/fit/m.json" --method exact --size 16 -o "$work/fit/e.exr"
 check trace-material-depth 2 "the material sets it" -- "$relief" trace --material "$work/fit/m.json" --depth 0.1
 check trace-material-vertex 1 "displaces its mesh" -- "$relief" trace --material "$src/assets/materials/stones_vertex.json"

@@ -194,6 +194,32 @@ TEST_F(Fit, FittedDispatchStaysWithinTheBudgetAcrossItsSeams) {
     }
 }
 
+TEST_F(Fit, AStageWithAnExtraInputIsReplacedCleanly) {
+  // A slope stage fed a normal map: the other stages have no such input, so the fit drops that link (and only
+  // that) in the candidates and in the fitted material.
+  Image map = block_map(32);
+  Graph g = material("parallax_slope", 0.05);
+  test::Builder b;
+  b.g = g;
+  int nm = b.node("texture", {{"file", Value::tex("mem-normals")}});
+  b.link(nm, "tex", 3, "normal_map");
+  bench::FitOptions o = small_options();
+  o.methods = {"pom", "pyramidal"};
+  o.max_angle = 40;
+  o.step = 20;
+  FitRun r = run_fit(b.g, map, o);
+  ASSERT_TRUE(r.ok) << r.error;
+  for (const auto& c : r.fit->result().candidates) EXPECT_EQ(c.ruled_out.find("did not build"), std::string::npos) << c.ruled_out;
+  Graph fitted = r.fit->fitted();
+  EXPECT_EQ(fitted.link_into({3, "normal_map"}), nullptr);
+  EXPECT_NE(fitted.link_into({3, "field"}), nullptr);
+  EXPECT_NE(fitted.find(nm), nullptr);
+  ValidateOptions vo;
+  vo.check_textures = false;
+  for (const auto& d : validate(fitted, "fitted", vo))
+    if (d.severity == Diagnostic::Severity::Error) ADD_FAILURE() << format(d);
+}
+
 TEST_F(Fit, UnreachableBudgetNamesTheBestReachableError) {
   // Plain parallax offset cannot follow sharp walls: no setting of it meets 0.01 texel at 40 degrees.
   Image map = block_map(32);
@@ -252,6 +278,14 @@ TEST(Dispatch, GeneratesOnlyItsBranchesAndTheirBakes) {
   ASSERT_TRUE(r.shader);
   EXPECT_TRUE(r.shader->bakes.empty());
   EXPECT_EQ(r.shader->fragment.text.find("relief_pyramidal"), std::string::npos);
+  // Two sphere branches with different slices: two distance volumes, one for each.
+  Graph spheres = dispatch_material({{40, "sphere", {{"slices", Value::i(16)}}}, {NAN, "sphere", {{"slices", Value::i(64)}}}});
+  CodegenResult rs = generate(spheres, Target::GLSL450, "dispatch");
+  ASSERT_TRUE(rs.shader);
+  ASSERT_EQ(rs.shader->bakes.size(), 2u);
+  EXPECT_EQ(rs.shader->bakes[0].slices, 16);
+  EXPECT_EQ(rs.shader->bakes[1].slices, 64);
+  EXPECT_NE(rs.shader->bakes[0].sampler, rs.shader->bakes[1].sampler);
   // The same stage twice with different settings: two copies, each with its own literals.
   Graph twice = dispatch_material({{30, "pom", {{"max_steps", Value::i(8)}}}, {NAN, "pom", {{"max_steps", Value::i(64)}}}});
   CodegenResult r2 = generate(twice, Target::GLSL450, "dispatch");

@@ -23,6 +23,15 @@ bool own_param(const NodeType* t, const std::string& name) {
   return false;
 }
 
+// Links into inputs the node's (new) type does not have: an extra input of the stage it replaced (a slope stage's
+// normal map) goes; the source node stays in the material.
+void drop_missing_inputs(Graph& g, int stage) {
+  const Node* n = g.find(stage);
+  const NodeType* t = n ? Registry::instance().find(n->type) : nullptr;
+  if (!t) return;
+  std::erase_if(g.links, [&](const Link& l) { return l.to.node == stage && !t->input(l.to.port); });
+}
+
 // g with node `stage` running setting s: the method and its own parameters change, the rest stays.
 Graph with_setting(const Graph& g, int stage, const Setting& s) {
   Graph out = g;
@@ -33,6 +42,7 @@ Graph with_setting(const Graph& g, int stage, const Setting& s) {
   n->type = s.method;
   n->branches.clear();
   for (const auto& [k, v] : s.params) n->params[k] = v;
+  drop_missing_inputs(out, stage);
   return out;
 }
 
@@ -173,6 +183,7 @@ bool Fitter::step(std::string* error) {
       }
       phase_ = Phase::Error;
       cursor_ = sub_ = 0;
+      gave_up_.assign(cands.size(), 0);
       return true;
     }
     case Phase::Error: {
@@ -217,7 +228,8 @@ bool Fitter::step(std::string* error) {
         // A candidate that missed the budget at give_up_after angles in a row is measured no further.
         int streak = 0;
         for (size_t k = cursor_; k-- > 0 && c.measured[k] && !c.ok[k];) ++streak;
-        if (tracers_[ci] && streak < opt_.give_up_after) {
+        if (streak >= opt_.give_up_after) gave_up_[ci] = 1;
+        if (tracers_[ci] && !gave_up_[ci]) {
           Metrics worst;
           double fetches = 0;
           for (size_t z = 0; z < opt_.azimuths.size(); ++z) {
@@ -255,6 +267,7 @@ bool Fitter::step(std::string* error) {
         return true;
       }
       if (!renderer_) renderer_ = std::make_unique<gl::Renderer>(loader_);
+      if (cursor_ == 0 && !floor_ms_.empty()) cursor_ = 1;  // timed in an earlier round
       if (cursor_ == 0) {
         floor_ms_.assign(cost_angles_.size(), 0.0);
         if (!renderer_->set_material(floor_graph(), "floor", error, no_check)) return false;
@@ -268,7 +281,8 @@ bool Fitter::step(std::string* error) {
       size_t ci = cursor_ - 1;
       if (ci < cands.size()) {
         FitCandidate& c = cands[ci];
-        if (c.any_ok() && c.ruled_out.empty()) {
+        bool timed = std::any_of(c.cost.begin(), c.cost.end(), [](double x) { return x > 0; });
+        if (c.any_ok() && c.ruled_out.empty() && !timed) {
           Graph g = with_setting(material_, stage_.stage, c.setting);
           if (!renderer_->set_material(g, "fit:" + c.setting.label(), error, no_check)) return false;
           std::vector<double> timed(cost_angles_.size());
@@ -455,6 +469,11 @@ bool Fitter::choose(std::string* error) {
   std::sort(v.begin(), v.end());
   for (double a : v) {
     if (a < opt_.min_angle || a > opt_.max_angle) continue;
+    // An angle on a threshold is the shader's float compare's to settle: the checks 0.01 either side cover it.
+    bool on_threshold = false;
+    for (size_t b = 0; b + 1 < result_.bands.size(); ++b)
+      on_threshold |= std::abs(a - result_.bands[b].hi) < 0.005;
+    if (on_threshold) continue;
     int owner = 0;
     while (owner + 1 < int(result_.bands.size()) && a > result_.bands[owner].hi) ++owner;
     verify_angles_.push_back(a);
@@ -516,11 +535,25 @@ bool Fitter::verify_step(std::string* error) {
       if (angles[k] >= f.angle - opt_.step - 1e-9 && angles[k] <= band.hi + 1e-9) result_.candidates[band.candidate].off[k] = 1;
   }
   if (failed) {
+    // A setting ruled out as matched by one the check took off may serve there after all: it is timed now and
+    // takes part in the next choice.
+    bool untimed = false;
+    for (auto& c : result_.candidates) {
+      if (c.ruled_out.rfind("matched by ", 0) != 0) continue;
+      for (const auto& d : result_.candidates)
+        if (c.ruled_out.rfind("matched by " + d.setting.label() + " with", 0) == 0 &&
+            std::any_of(d.off.begin(), d.off.end(), [](char x) { return x != 0; })) {
+          c.ruled_out.clear();
+          untimed = true;
+          break;
+        }
+    }
     if (result_.rounds >= 20) {
       *error = "the fitted material missed the budget between the sampled angles after 20 rounds; sample more densely (--step, --grid)";
       return false;
     }
-    phase_ = Phase::Choose;
+    phase_ = untimed && !opt_.cost_by_fetches ? Phase::Timing : Phase::Choose;
+    cursor_ = 1;
     return true;
   }
   phase_ = Phase::Done;
@@ -559,6 +592,8 @@ Graph Fitter::fitted() const {
   std::erase_if(n->params, [&](const auto& kv) { return own_param(old, kv.first); });
   for (const auto& t : reg.types())
     if (t->has_branches) n->type = t->id;
+  drop_missing_inputs(g, stage_.stage);
+  n = g.find(stage_.stage);
   n->branches.clear();
   for (size_t b = 0; b < bands.size(); ++b) {
     Branch br;

@@ -126,6 +126,7 @@ class Fitter {
   std::unique_ptr<gl::Renderer> renderer_;
   std::unique_ptr<gl::Tracer> verify_tracer_;
   std::vector<double> cost_angles_, floor_ms_;
+  std::vector<char> gave_up_;  // per candidate: measured no further
   std::vector<double> verify_angles_;
   std::vector<int> verify_owner_;  // band index per verify angle
   std::map<std::pair<double, int>, std::vector<FitVerification>> verify_cache_;  // (angle, candidate) -> checks

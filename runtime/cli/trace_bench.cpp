@@ -160,6 +160,9 @@ int cmd_trace(const std::vector<std::string>& argv) {
     Node* st = ms.graph.find(ms.stage);
     if (t && st->type != t->id) swap_node_type(ms.graph, ms.stage, t->id);
     if (!exact && !read_sets(a, *reg.find(st->type), &st->params)) return kUsage;
+    // --set may change the surface's depth or reference plane: the ground truth follows.
+    if (const Value* d = ms.graph.param(*st, "depth")) ms.depth = d->num[0];
+    if (const Value* r = ms.graph.param(*st, "reference_plane")) ms.reference = r->num[0];
     depth = ms.depth;
   } else {
     // texture -> height -> stage; the stage's parameters from --set, checked by validation.

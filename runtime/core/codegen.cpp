@@ -251,8 +251,15 @@ class Generator {
     std::string name = "b_n" + std::to_string(n.id) + "_" + kind;
     // The height node emitted its uniforms already (post-order): its tiling and offset.
     EmitContext::BakeRef ref{name, hs->wrap, hs->tiling, hs->offset};
+    // One bake per node, kind and slice count: a dispatch's two sphere branches with different slices get two.
+    for (const auto& b : bakes_)
+      if (b.stage == n.id && b.kind == kind && b.slices == slices) {
+        ref.sampler = b.sampler;
+        return ref;
+      }
     for (const auto& s : samplers_)
-      if (s.name == name) return ref;
+      if (s.name == name) name += "_" + std::to_string(slices);
+    ref.sampler = name;
     BakeInfo b;
     b.kind = kind;
     b.stage = n.id;
