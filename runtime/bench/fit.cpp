@@ -548,8 +548,9 @@ bool Fitter::verify_step(std::string* error) {
           break;
         }
     }
-    if (result_.rounds >= 20) {
-      *error = "the fitted material missed the budget between the sampled angles after 20 rounds; sample more densely (--step, --grid)";
+    // Each round takes at least one (setting, angle) off for good, so the rounds end; the bound is a guard.
+    if (result_.rounds >= 500) {
+      *error = "the fitted material missed the budget between the sampled angles after 500 rounds; sample more densely (--step, --grid)";
       return false;
     }
     phase_ = untimed && !opt_.cost_by_fetches ? Phase::Timing : Phase::Choose;
