@@ -114,7 +114,7 @@ bool FitPanel::apply() {
   to->type = from->type;
   to->params = from->params;
   to->branches = from->branches;
-  std::erase_if(g.links, [&](const Link& l) { return l.to.node == stage_ && !fitted.link_into(l.to); });
+  drop_links_into_missing_inputs(g, stage_);
   std::string type = from->type;
   doc_.replace(std::move(g), "apply fit");
   log_.print("fit: applied to node " + std::to_string(stage_) + " (" + type + ")");

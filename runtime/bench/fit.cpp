@@ -6,8 +6,8 @@
 #include <limits>
 #include <set>
 
+#include "core/document.hpp"
 #include "core/registry.hpp"
-#include "core/stage_decl.hpp"
 
 namespace relief::bench {
 
@@ -15,34 +15,18 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// The stage's own parameters (those of its stage file), as opposed to depth, reference plane and the options.
-bool own_param(const NodeType* t, const std::string& name) {
-  if (!t || !t->decl) return false;
-  for (const auto& p : t->decl->params)
-    if (p.name == name) return true;
-  return false;
-}
-
-// Links into inputs the node's (new) type does not have: an extra input of the stage it replaced (a slope stage's
-// normal map) goes; the source node stays in the material.
-void drop_missing_inputs(Graph& g, int stage) {
-  const Node* n = g.find(stage);
-  const NodeType* t = n ? Registry::instance().find(n->type) : nullptr;
-  if (!t) return;
-  std::erase_if(g.links, [&](const Link& l) { return l.to.node == stage && !t->input(l.to.port); });
-}
-
-// g with node `stage` running setting s: the method and its own parameters change, the rest stays.
+// g with node `stage` running setting s: the method and its own parameters change, the rest stays (an extra input
+// of the stage it replaced, a slope stage's normal map, goes).
 Graph with_setting(const Graph& g, int stage, const Setting& s) {
   Graph out = g;
   Node* n = out.find(stage);
   if (!n) return out;
   const NodeType* old = Registry::instance().find(n->type);
-  std::erase_if(n->params, [&](const auto& kv) { return own_param(old, kv.first); });
+  std::erase_if(n->params, [&](const auto& kv) { return old && old->own_param(kv.first); });
   n->type = s.method;
   n->branches.clear();
   for (const auto& [k, v] : s.params) n->params[k] = v;
-  drop_missing_inputs(out, stage);
+  drop_links_into_missing_inputs(out, stage);
   return out;
 }
 
@@ -586,16 +570,11 @@ Graph Fitter::fitted() const {
   if (bands.empty()) return material_;
   const auto& cands = result_.candidates;
   if (bands.size() == 1) return with_setting(material_, stage_.stage, cands[bands[0].candidate].setting);
-  Graph g = material_;
+  Setting dispatch;
+  for (const auto& t : Registry::instance().types())
+    if (t->has_branches) dispatch.method = t->id;
+  Graph g = with_setting(material_, stage_.stage, dispatch);
   Node* n = g.find(stage_.stage);
-  const Registry& reg = Registry::instance();
-  const NodeType* old = reg.find(n->type);
-  std::erase_if(n->params, [&](const auto& kv) { return own_param(old, kv.first); });
-  for (const auto& t : reg.types())
-    if (t->has_branches) n->type = t->id;
-  drop_missing_inputs(g, stage_.stage);
-  n = g.find(stage_.stage);
-  n->branches.clear();
   for (size_t b = 0; b < bands.size(); ++b) {
     Branch br;
     const Setting& s = cands[bands[b].candidate].setting;

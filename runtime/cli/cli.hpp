@@ -1,5 +1,6 @@
 // The `relief` command line: argument parsing and subcommands over the runtime libraries.
 #pragma once
+#include <initializer_list>
 #include <map>
 #include <optional>
 #include <string>
@@ -36,6 +37,16 @@ bool parse_args(const std::vector<std::string>& argv, const std::vector<std::str
 
 // A whole, finite number ("1.5", "-3"); false for anything else.
 bool parse_number(const std::string& s, double* v);
+
+// Numeric options: each one given is read into *value and checked against [lo, hi] (and to be a whole number when
+// `whole`); false after printing "relief COMMAND: NAME VALUE: expected ..." for the first bad one.
+struct NumberOption {
+  const char* name;
+  double* value;
+  double lo, hi;
+  bool whole = false;
+};
+bool read_numbers(const Args& a, const char* command, std::initializer_list<NumberOption> options);
 
 // The one exit code for a material's diagnostics, for every command (docs/CLI.md): 1 for a malformed or
 // invalid material, 3 when the only errors are files that cannot be read, 0 when there are no errors.

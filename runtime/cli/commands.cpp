@@ -77,6 +77,18 @@ bool parse_number(const std::string& s, double* v) {
   }
 }
 
+bool read_numbers(const Args& a, const char* command, std::initializer_list<NumberOption> options) {
+  for (const auto& o : options)
+    if (auto v = a.get(o.name)) {
+      if (!parse_number(*v, o.value) || *o.value < o.lo || *o.value > o.hi || (o.whole && *o.value != std::floor(*o.value))) {
+        std::fprintf(stderr, "relief %s: %s %s: expected a %s in [%g, %g]\n", command, o.name, v->c_str(),
+                     o.whole ? "whole number" : "number", o.lo, o.hi);
+        return false;
+      }
+    }
+  return true;
+}
+
 namespace {
 
 bool known_flags(const Args& a, const std::vector<std::string>& allowed, const char* cmd) {

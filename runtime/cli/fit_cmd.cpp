@@ -108,30 +108,16 @@ int cmd_fit(const std::vector<std::string>& argv) {
     o.min_angle = lo;
     o.max_angle = hi;
   }
-  struct { const char* name; double* v; double lo, hi; } nums[] = {
-      {"--budget", &o.budget, 1e-4, 1e6}, {"--budget-px", &o.budget_px, 1e-4, 1e6}, {"--texel-density", &o.texel_density, 1e-4, 1e6},
-      {"--step", &o.step, 0.05, 45}};
-  for (auto& n : nums)
-    if (auto v = a.get(n.name)) {
-      if (!parse_number(*v, n.v) || *n.v < n.lo || *n.v > n.hi) {
-        std::fprintf(stderr, "relief fit: %s %s: expected a number in [%g, %g]\n", n.name, v->c_str(), n.lo, n.hi);
-        return kUsage;
-      }
-    }
+  double grid = o.grid, branches = o.max_branches, node = -1;
+  if (!read_numbers(a, "fit", {{"--budget", &o.budget, 1e-4, 1e6}, {"--budget-px", &o.budget_px, 1e-4, 1e6},
+                               {"--texel-density", &o.texel_density, 1e-4, 1e6}, {"--step", &o.step, 0.05, 45},
+                               {"--grid", &grid, 4, 512, true}, {"--max-branches", &branches, 1, 8, true},
+                               {"--node", &node, 1, 1e9, true}}))
+    return kUsage;
   if ((o.budget_px > 0) != (o.texel_density > 0)) {
     std::fprintf(stderr, "relief fit: --budget-px and --texel-density go together\n");
     return kUsage;
   }
-  double grid = o.grid, branches = o.max_branches, node = -1;
-  struct { const char* name; double* v; double lo, hi; } ints[] = {
-      {"--grid", &grid, 4, 512}, {"--max-branches", &branches, 1, 8}, {"--node", &node, 1, 1e9}};
-  for (auto& n : ints)
-    if (auto v = a.get(n.name)) {
-      if (!parse_number(*v, n.v) || *n.v < n.lo || *n.v > n.hi || *n.v != std::floor(*n.v)) {
-        std::fprintf(stderr, "relief fit: %s %s: expected a whole number in [%g, %g]\n", n.name, v->c_str(), n.lo, n.hi);
-        return kUsage;
-      }
-    }
   o.grid = int(grid);
   o.max_branches = int(branches);
   if (auto v = a.get("--cost")) {

@@ -114,16 +114,9 @@ int cmd_trace(const std::vector<std::string>& argv) {
         return kUsage;
       }
   double depth = 0.05, angle = 60, azimuth = 0, size = 256, node_id = -1;
-  struct { const char* name; double* v; double lo, hi; } nums[] = {
-      {"--depth", &depth, 0, 10}, {"--view-angle", &angle, 0, 90}, {"--azimuth", &azimuth, -360, 360}, {"--size", &size, 1, 4096},
-      {"--node", &node_id, 1, 1e9}};
-  for (auto& n : nums)
-    if (auto v = a.get(n.name)) {
-      if (!parse_number(*v, n.v) || *n.v < n.lo || *n.v > n.hi) {
-        std::fprintf(stderr, "relief trace: %s %s: expected a number in [%g, %g]\n", n.name, v->c_str(), n.lo, n.hi);
-        return kUsage;
-      }
-    }
+  if (!read_numbers(a, "trace", {{"--depth", &depth, 0, 10}, {"--view-angle", &angle, 0, 90}, {"--azimuth", &azimuth, -360, 360},
+                                  {"--size", &size, 1, 4096}, {"--node", &node_id, 1, 1e9}}))
+    return kUsage;
   std::string wrap = a.get("--wrap").value_or("repeat");
   if (wrap != "repeat" && wrap != "clamp" && wrap != "mirror") {
     std::fprintf(stderr, "relief trace: --wrap %s: expected repeat, clamp or mirror\n", wrap.c_str());

@@ -97,6 +97,13 @@ bool swap_node_type(Graph& g, int node, const std::string& type) {
   return true;
 }
 
+void drop_links_into_missing_inputs(Graph& g, int node) {
+  const Node* n = g.find(node);
+  const NodeType* t = n ? Registry::instance().find(n->type) : nullptr;
+  if (!t) return;
+  std::erase_if(g.links, [&](const Link& l) { return l.to.node == node && !t->input(l.to.port); });
+}
+
 void rebase_textures(Graph& g, const fs::path& new_base) {
   for (auto& n : g.nodes)
     for (auto& [k, v] : n.params) {

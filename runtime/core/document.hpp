@@ -29,6 +29,9 @@ ChangeKind classify_change(const Graph& before, const Graph& after, std::vector<
 // Node `node` becomes a `type` node: parameters the new type lacks (or holds as another kind) are dropped,
 // links are kept. False if the node or the type does not exist. (Document::set_type also checks the links.)
 bool swap_node_type(Graph& g, int node, const std::string& type);
+// Removes the links into inputs the node's type does not have (after a type change: a slope stage's normal map
+// input when the node became another stage); the nodes that fed them stay.
+void drop_links_into_missing_inputs(Graph& g, int node);
 
 // Texture paths made relative to `new_base` (what "save as" into another folder needs).
 void rebase_textures(Graph& g, const std::filesystem::path& new_base);

@@ -222,6 +222,8 @@ const ParamDesc* NodeType::param(const std::string& name) const {
   return nullptr;
 }
 
+const ParamDesc* NodeType::own_param(const std::string& name) const { return decl ? decl->param(name) : nullptr; }
+
 const NodeType* Registry::find(const std::string& id) const {
   for (const auto& t : types_)
     if (t->id == id) return t.get();

@@ -190,6 +190,9 @@ struct NodeType {
   const PortDesc* input(const std::string& name) const;
   const PortDesc* output(const std::string& name) const;
   const ParamDesc* param(const std::string& name) const;
+  // One of its stage file's own parameters (steps, iterations, slices), not depth, reference plane or the
+  // options every parallax stage has; null for those and for the node types written in C++.
+  const ParamDesc* own_param(const std::string& name) const;
 };
 
 class Registry {

@@ -122,11 +122,8 @@ std::vector<RuleProblem> check_branches(const Node& n, const NodeType& t) {
           "\"" + b.method + "\" is not a parallax stage a branch can run" + did_you_mean(b.method, ids) + " (relief methods)");
     } else {
       for (const auto& [name, v] : b.params) {
-        const ParamDesc* p = nullptr;
         // Only the stage's own parameters: depth, reference plane and the options belong to the dispatch node.
-        if (bt->decl)
-          for (const auto& sp : bt->decl->params)
-            if (sp.name == name) p = &sp;
+        const ParamDesc* p = bt->own_param(name);
         if (!p) {
           add("unknown-parameter", w + ".params." + name,
               b.method + " has no parameter \"" + name + "\" of its own (depth and the options are the dispatch node's)");

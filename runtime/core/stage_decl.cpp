@@ -297,10 +297,7 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
   // A branch's value of a parameter: its own setting (or the stage's default) for the stage's parameters, the
   // node's for the common ones.
   auto own = [](const TraceBranch& b, const std::string& name) -> const ParamDesc* {
-    if (!b.branch) return nullptr;
-    for (const auto& sp : b.decl->params)
-      if (sp.name == name) return &sp;
-    return nullptr;
+    return b.branch ? b.decl->param(name) : nullptr;
   };
   auto value_of = [&](const TraceBranch& b, const std::string& name) -> Value {
     if (const ParamDesc* sp = own(b, name)) {
@@ -835,6 +832,12 @@ NodeType node_type_from(const StageDecl& d, bool user) {
     emit_trace(e, {TraceBranch{decl.get(), table.get(), nullptr, ""}}, frame_functions, *table);
   };
   return t;
+}
+
+const ParamDesc* StageDecl::param(const std::string& name) const {
+  for (const auto& p : params)
+    if (p.name == name) return &p;
+  return nullptr;
 }
 
 NodeType dispatch_node_type() {

@@ -30,6 +30,7 @@ struct StageDecl {
   } bake;
   std::vector<BenchSetting> bench;
   std::vector<BenchSetting> fit;          // the settings `relief fit` tries (@fit; none: the @bench ones)
+  const ParamDesc* param(const std::string& name) const;  // one of the stage's own parameters, or null
 };
 
 // The header of any GLSL file: the directives it holds, each with its line. Files without `@stage` may still
