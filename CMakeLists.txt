@@ -25,6 +25,8 @@ find_package(PkgConfig REQUIRED)
 # OpenImageIO through pkg-config: Debian's CMake package for it checks for its command-line tools
 # (openimageio-tools) and lists a missing /usr/include/opencv4, neither of which Relief needs.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# SPIRV-Cross (its C API): the export's HLSL target, cross-compiled from the SPIR-V.
+pkg_check_modules(SPIRV_CROSS REQUIRED IMPORTED_TARGET spirv-cross-c-shared)
 
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)

@@ -14,7 +14,8 @@ case "$mode" in main|test) ;; *) echo "usage: $0 [test]" >&2; exit 2 ;; esac
 packages=(build-essential cmake pkg-config
   libglfw3-dev libglm-dev libopenimageio-dev glslang-dev glslang-tools libimgui-dev nlohmann-json3-dev
   libegl-dev libgl-dev libgtest-dev xvfb xdotool libegl-mesa0 libgl1-mesa-dri gnuplot-nox fonts-dejavu-core
-  clang libclang-rt-14-dev)
+  clang libclang-rt-14-dev
+  spirv-tools spirv-cross libspirv-cross-c-shared-dev python3-jsonschema chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -25,6 +26,17 @@ if [ "${#missing[@]}" -gt 0 ]; then
   [ "$(id -u)" -eq 0 ] || sudo="sudo"
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+# three.js for the export's three.js target test (tests/threejs_test.sh), from npm into .node/ (ignored by git).
+if [ ! -f .node/node_modules/three/build/three.module.js ]; then
+  if ! command -v npm >/dev/null; then
+    sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends npm >/dev/null
+  fi
+  echo "quickstart: installing three@0.187.0 from npm into .node/"
+  mkdir -p .node
+  npm install --prefix .node --no-audit --no-fund --silent three@0.187.0 >/dev/null
 fi
 
 jobs="$(nproc 2>/dev/null || echo 2)"
@@ -57,7 +69,7 @@ fi
 mkdir -p out
 ./build/runtime/relief render -o out/default.png
 ./build/runtime/relief export -o out/default-shaders --target all | sed 's/^/  /'
-echo "quickstart: the render is out/default.png; the shaders and manifests are in out/default-shaders/"
+echo "quickstart: the render is out/default.png; the export package (shaders, textures, manifest) is out/default-shaders/"
 # With a display, open the editor on the default material (RELIEF_NO_EDITOR=1 skips it).
 if [ -n "${DISPLAY:-}" ] && [ -z "${RELIEF_NO_EDITOR:-}" ]; then
   echo "quickstart: opening relief-editor on the default material"

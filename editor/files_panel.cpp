@@ -7,7 +7,7 @@
 #include <fstream>
 
 #include "core/atomic_file.hpp"
-#include "core/export.hpp"
+#include "export/package.hpp"
 #include "core/material_io.hpp"
 #include "core/new_material.hpp"
 #include "core/paths.hpp"
@@ -418,8 +418,8 @@ void FilesPanel::draw_path_dialog() {
   if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();  // type the path straight away
   bool enter = ImGui::InputText("##path", path_buf_, sizeof path_buf_, ImGuiInputTextFlags_EnterReturnsTrue);
   if (path_action_ == "export") {
-    const char* targets[] = {"all", "glsl450", "gles300", "spirv"};
-    ImGui::Combo("target", &export_target_, targets, 4);
+    const char* targets[] = {"all", "glsl450", "gles300", "spirv", "hlsl", "threejs"};
+    ImGui::Combo("target", &export_target_, targets, 6);
   }
   // The folder's materials, to pick from.
   std::error_code ec;
@@ -480,19 +480,15 @@ void FilesPanel::draw_path_dialog() {
 }
 
 void FilesPanel::export_shaders(const fs::path& path) {
-  std::vector<Target> targets = export_target_ == 0 ? std::vector<Target>{Target::GLSL450, Target::GLES300, Target::Vulkan}
-                                                    : std::vector<Target>{Target(export_target_ - 1)};
-  std::string base = doc_.path().empty() ? "material" : doc_.path().stem().string();
+  PackageOptions po;
+  if (export_target_ > 0) po.targets = {all_package_targets()[export_target_ - 1]};
+  po.basename = doc_.path().empty() ? "material" : doc_.path().stem().string();
+  // The whole package (docs/EXPORT.md): shaders, textures, bakes as EXR files and the manifest.
+  PackageResult r = export_package(doc_.graph(), doc_.path().empty() ? "<unsaved material>" : doc_.path().string(), path, po);
   std::string msg;
-  bool all_ok = true;
-  for (Target t : targets) {
-    fs::path out = targets.size() > 1 ? path / std::string(to_string(t)) : path;
-    ExportResult r = export_material(doc_.graph(), doc_.path().string(), t, out, base);
-    all_ok &= r.ok;
-    for (const auto& e : r.errors) msg += e + "\n";
-    for (const auto& d : r.diagnostics) msg += format(d) + "\n";
-  }
-  log_.status(all_ok ? "exported to " + path.string() : "export failed: " + msg, !all_ok);
+  for (const auto& e : r.errors) msg += e + "\n";
+  for (const auto& d : r.diagnostics) msg += format(d) + "\n";
+  log_.status(r.ok ? "exported to " + path.string() + " (" + std::to_string(r.files.size()) + " files)" : "export failed: " + msg, !r.ok);
 }
 
 }  // namespace relief::editor

@@ -69,10 +69,22 @@ add_library(relief_io STATIC io/image_io.cpp)
 target_include_directories(relief_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(relief_io PUBLIC relief_core PRIVATE PkgConfig::OIIO)
 
+# The export package (docs/EXPORT.md): every target, the textures, the bakes as EXR files and the manifest.
+# The manifest's JSON Schema is written into every package, from the file in docs/.
+set(RELIEF_SCHEMA_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/relief_embedded_schema.hpp)
+add_custom_command(OUTPUT ${RELIEF_SCHEMA_HEADER}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${PROJECT_SOURCE_DIR}/docs/export-manifest.schema.json -DOUTPUT=${RELIEF_SCHEMA_HEADER}
+          -DVAR=kExportManifestSchema -P ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/docs/export-manifest.schema.json ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
+  COMMENT "Embedding the export manifest's schema")
+add_library(relief_export STATIC export/package.cpp ${RELIEF_SCHEMA_HEADER})
+target_include_directories(relief_export PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(relief_export PUBLIC relief_core relief_bake relief_io PRIVATE PkgConfig::SPIRV_CROSS)
+
 # The command-line tool: a thin front end over the libraries.
 add_executable(relief cli/main.cpp cli/commands.cpp cli/trace_bench.cpp cli/bake_cmd.cpp cli/new_cmd.cpp cli/fit_cmd.cpp)
 target_compile_definitions(relief PRIVATE RELIEF_VERSION="${PROJECT_VERSION}")
-target_link_libraries(relief PRIVATE relief_gl relief_io relief_bench)
+target_link_libraries(relief PRIVATE relief_gl relief_io relief_bench relief_export)
 
 # The benchmark for the GPU machine: core, GL and the benchmark, no image library; statically linked C++
 # runtime so that it runs on the GPU machine's newer distribution as built here.

@@ -74,3 +74,15 @@ endif()
 
 # The bad-input matrix: every row asserts the exit code and the message (docs/ROBUSTNESS.md).
 add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh $<TARGET_FILE:relief> ${PROJECT_SOURCE_DIR})
+
+# The export's consumer: a host written only against an export package and docs/EXPORT.md (no Relief library),
+# rendering its GL 4.5, GLES 3.0 and SPIR-V targets through EGL (tests/export_test.sh).
+add_executable(relief-export-host export_host/host.cpp)
+target_compile_definitions(relief-export-host PRIVATE GL_GLEXT_PROTOTYPES)
+target_link_libraries(relief-export-host PRIVATE OpenGL::OpenGL OpenGL::EGL nlohmann_json::nlohmann_json PkgConfig::OIIO)
+find_program(SPIRV_VAL spirv-val REQUIRED)
+add_test(NAME export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_test.sh $<TARGET_FILE:relief> $<TARGET_FILE:relief-export-host>
+                             ${GLSLANG_VALIDATOR} ${SPIRV_VAL} ${PROJECT_SOURCE_DIR})
+set(RELIEF_NODE_MODULES ${PROJECT_SOURCE_DIR}/.node/node_modules CACHE PATH "npm modules holding three (the three.js target's test)")
+add_test(NAME export_threejs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/threejs_test.sh $<TARGET_FILE:relief> ${RELIEF_NODE_MODULES}
+                                     ${PROJECT_SOURCE_DIR})

@@ -43,7 +43,7 @@ for m in "$src"/assets/materials/*.json; do
     check "glslangValidator-$name-spirv-$(basename "$f")" 0 "" -- "$validator" -V "$f" -o "$work/check.spv"
   done
   for f in "$work/export-$name/spirv"/material.vert.spv "$work/export-$name/spirv"/material.frag.spv \
-           "$work/export-$name/glsl450/material.json"; do
+           "$work/export-$name/material.json"; do
     [ -s "$f" ] || { echo "FAIL export-$name: $f missing"; fails=$((fails+1)); }
   done
 done

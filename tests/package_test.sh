@@ -38,7 +38,7 @@ echo "  $render"
 
 echo "== the installed relief, from another folder"
 "$work/prefix/bin/relief" export -o exported --target all >/dev/null || fail "installed relief export"
-for f in glsl450/material.frag gles300/material.vert spirv/material.frag.spv spirv/material.json; do
+for f in glsl450/material.frag gles300/material.vert spirv/material.frag.spv hlsl/material.frag.hlsl threejs/material.js material.json textures/stones_height.png; do
   [ -s "exported/$f" ] || fail "installed relief export wrote no $f"
 done
 "$work/prefix/bin/relief" render --size 160x120 -o r.png >/dev/null || fail "installed relief render"

@@ -356,6 +356,64 @@ TEST(Codegen, ManifestListsUniformsSamplersAttributes) {
     EXPECT_NE(m.find(key), std::string::npos) << key << " missing from\n" << m;
 }
 
+TEST(Codegen, SpirvBindingsAreUniqueAcrossSets) {
+  // GL_ARB_gl_spirv ignores sets: the two blocks and each sampler need a binding of their own.
+  GeneratedShader s = gen(test::make_material("pyramidal", Normals::NormalMap), Target::Vulkan);
+  const std::string& f = s.fragment.text;
+  std::set<int> bindings;
+  int count = 0;
+  for (size_t p = f.find("binding = "); p != std::string::npos; p = f.find("binding = ", p + 1), ++count)
+    bindings.insert(std::atoi(f.c_str() + p + 10));
+  EXPECT_EQ(count, int(bindings.size())) << "a binding is used twice:\n" << f.substr(0, 2000);
+  ASSERT_GE(s.samplers.size(), 2u);  // the height map and the baked pyramid
+  EXPECT_EQ(bindings.size(), 2 + s.samplers.size());
+  EXPECT_TRUE(bindings.count(kSceneBlockBinding) && bindings.count(kMaterialBlockBinding) && bindings.count(kFirstSamplerBinding));
+}
+
+TEST(Codegen, IncludeModeIsTheDisplacementAsAFunction) {
+  Graph g = test::make_material("pom", Normals::NormalMap, "stones_height.png",
+                                {{"self_shadow", Value::e("soft")}, {"depth_offset", Value::b(true)}});
+  int stage = -1;
+  for (const auto& n : g.nodes)
+    if (n.type == "pom") stage = n.id;
+  ASSERT_GE(stage, 0);
+  for (Target t : {Target::GLSL450, Target::GLES300, Target::Vulkan}) {
+    CodegenOptions o;
+    o.include_node = stage;
+    CodegenResult r = generate(g, t, "test", o);
+    ASSERT_TRUE(r.shader) << to_string(t);
+    const std::string& inc = r.shader->fragment.text;
+    EXPECT_TRUE(r.shader->vertex.text.empty());
+    EXPECT_EQ(inc.find("\n#version"), std::string::npos) << to_string(t);
+    EXPECT_NE(inc.rfind("#version", 0), 0u) << to_string(t);
+    for (const char* absent : {"void main", "o_color", "v_pos_ws", "u_camera_pos", "normal_map", "gl_FragDepth ="})
+      EXPECT_EQ(inc.find(absent), std::string::npos) << to_string(t) << ": " << absent;
+    for (const char* present : {"ReliefDisplacement relief_displace(vec2 uv, vec3 view_ts, vec3 light_ts, vec2 uv_dx, vec2 uv_dy)",
+                                "relief_self_shadow_n", "relief_result.offset", "RELIEF_DEPTH_ZERO_TO_ONE", "relief_tangent_frame"})
+      EXPECT_NE(inc.find(present), std::string::npos) << to_string(t) << ": " << present;
+    // A host's fragment shader around it compiles (every target).
+    GeneratedShader host;
+    host.target = t;
+    std::string version = t == Target::GLES300 ? "#version 300 es\nprecision highp float;\nprecision highp sampler3D;\n"
+                          : t == Target::Vulkan ? "#version 450\n" : "#version 450 core\n";
+    host.vertex.text = version + "void main() { gl_Position = vec4(0.0); }\n";
+    host.fragment.text = version + inc + "layout(location = 0) out vec4 o;\nvoid main() {\n"
+                         "    ReliefDisplacement r = relief_displace(vec2(0.5), vec3(0.0, 0.6, 0.8), vec3(0.0, 0.0, 1.0), dFdx(vec2(0.5)), vec2(0.0));\n"
+                         "    o = vec4(r.uv, r.depth + r.offset, r.shadow);\n}\n";
+    ShaderCheck c = check_shader(host);
+    std::string log;
+    for (const auto& d : c.diagnostics) log += d.message + "\n";
+    EXPECT_TRUE(c.ok) << to_string(t) << ":\n" << log;
+  }
+  // Only a parallax stage has a per-pixel displacement to give.
+  for (const auto& n : g.nodes)
+    if (n.type == "shade") {
+      CodegenOptions o;
+      o.include_node = n.id;
+      EXPECT_FALSE(generate(g, Target::GLSL450, "test", o).shader);
+    }
+}
+
 TEST(Glslang, ParsesInfoLogLines) {
   auto ds = parse_glslang_log("ERROR: fragment:12: 'foo' : undeclared identifier\n"
                               "WARNING: fragment:3: something\n"

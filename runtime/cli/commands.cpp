@@ -9,6 +9,7 @@
 #include "core/document.hpp"
 #include "core/codegen.hpp"
 #include "core/export.hpp"
+#include "export/package.hpp"
 #include "core/glsl_check.hpp"
 #include "core/material_io.hpp"
 #include "core/registry.hpp"
@@ -336,31 +337,48 @@ int cmd_export(const std::vector<std::string>& argv) {
     std::fprintf(stderr, "relief export: %s\n", err.c_str());
     return kUsage;
   }
+  const char* usage = "Usage: relief export [MATERIAL] -o DIR [--target all|glsl450,gles300,spirv,hlsl,threejs] [--name BASE] [--no-cache]\n";
   if (a.has("-h") || a.has("--help")) {
-    std::puts("Usage: relief export [MATERIAL] -o DIR [--target glsl450|gles300|spirv|all] [--name BASE]\n\n"
-              "Writes validated shaders: BASE.vert and BASE.frag (GLSL targets), BASE.vert.spv and BASE.frag.spv\n"
-              "(spirv, with the Vulkan GLSL beside them), and BASE.json, the manifest of uniforms, samplers and\n"
-              "attributes. --target all (the default) writes one folder per target under DIR. BASE defaults to\n"
-              "\"material\". With no MATERIAL, exports the embedded default.");
+    std::printf("%s\n", usage);
+    std::puts("Writes a self-contained package into DIR (docs/EXPORT.md): one folder per target with BASE.vert and BASE.frag\n"
+              "(plus .spv for spirv, .hlsl for hlsl, BASE.js for threejs), the displacement-only include BASE_displace.glsl\n"
+              "and a shadow caster (BASE_shadow.vert/.frag) per GLSL target, the material's textures in textures/, every\n"
+              "baked structure as an EXR file in baked/, and the manifest BASE.json: bindings, formats, conventions and the\n"
+              "reference scene of relief render. Every shader is checked with glslang first; nothing is written if one\n"
+              "fails. The folder works wherever it is moved. --target takes a comma-separated list (default all). BASE\n"
+              "defaults to \"material\". With no MATERIAL, exports the embedded default.");
     return kOk;
   }
   auto dir = a.get("-o") ? a.get("-o") : a.get("--output");
-  if (!known_flags(a, {}, "export") || a.positional.size() > 1 || !dir) {
-    std::fprintf(stderr, "Usage: relief export [MATERIAL] -o DIR [--target glsl450|gles300|spirv|all]\n");
+  if (!known_flags(a, {"--no-cache"}, "export") || a.positional.size() > 1 || !dir) {
+    std::fputs(usage, stderr);
     return kUsage;
   }
+  PackageOptions po;
   std::string target = a.get("--target").value_or("all");
-  std::vector<Target> targets;
-  if (target == "all") targets = {Target::GLSL450, Target::GLES300, Target::Vulkan};
-  else if (auto t = target_from_string(target)) targets = {*t};
-  else {
-    std::fprintf(stderr, "relief export: --target %s: expected glsl450, gles300, spirv or all\n", target.c_str());
-    return kUsage;
+  if (target != "all") {
+    po.targets.clear();
+    std::stringstream in(target);
+    std::string t;
+    while (std::getline(in, t, ',')) {
+      auto pt = package_target_from_string(t);
+      if (!pt) {
+        std::fprintf(stderr, "relief export: --target %s: expected all or a comma-separated list of glsl450, gles300, spirv, hlsl, threejs\n",
+                     t.c_str());
+        return kUsage;
+      }
+      if (std::find(po.targets.begin(), po.targets.end(), *pt) == po.targets.end()) po.targets.push_back(*pt);
+    }
+    if (po.targets.empty()) {
+      std::fprintf(stderr, "relief export: --target: name at least one target\n");
+      return kUsage;
+    }
   }
-  std::string base = a.get("--name").value_or("material");
-  for (char c : base)
+  po.basename = a.get("--name").value_or("material");
+  po.use_bake_cache = !a.has("--no-cache");
+  for (char c : po.basename)
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.') {
-      std::fprintf(stderr, "relief export: --name %s: use letters, digits, '_', '-' and '.'\n", base.c_str());
+      std::fprintf(stderr, "relief export: --name %s: use letters, digits, '_', '-' and '.'\n", po.basename.c_str());
       return kUsage;
     }
   Graph g;
@@ -368,17 +386,15 @@ int cmd_export(const std::vector<std::string>& argv) {
   std::optional<std::string> path;
   if (!a.positional.empty()) path = a.positional[0];
   if (int rc = load_graph(path, &g, &label)) return rc;
-  for (Target t : targets) {
-    fs::path out = targets.size() > 1 ? fs::path(*dir) / std::string(to_string(t)) : fs::path(*dir);
-    ExportResult r = export_material(g, label, t, out, base);
-    print_diagnostics(r.diagnostics);
-    for (const auto& e : r.errors) std::fprintf(stderr, "%s: %s\n", label.c_str(), e.c_str());
-    if (!r.ok) {
-      if (has_errors(r.diagnostics)) return kInvalidMaterial;
-      return r.files.empty() && !r.errors.empty() && r.errors[0].find("cannot") != std::string::npos ? kIoError : kShaderError;
-    }
-    for (const auto& f : r.files) std::printf("%s: wrote %s\n", std::string(to_string(t)).c_str(), f.c_str());
+  PackageResult r = export_package(g, label, *dir, po);
+  print_diagnostics(r.diagnostics);
+  for (const auto& e : r.errors) std::fprintf(stderr, "%s: %s\n", label.c_str(), e.c_str());
+  if (!r.ok) {
+    if (has_errors(r.diagnostics)) return kInvalidMaterial;
+    return r.io_error ? kIoError : kShaderError;
   }
+  for (const auto& n : r.notes) std::printf("%s\n", n.c_str());
+  for (const auto& f : r.files) std::printf("wrote %s\n", f.c_str());
   return kOk;
 }
 

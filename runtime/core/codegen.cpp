@@ -120,6 +120,8 @@ class Generator {
   Generator(const Graph& g, Target t, std::string file, const CodegenOptions& o)
       : g_(g), target_(t), file_(std::move(file)), opt_(o) {}
   bool trace() const { return opt_.trace_node >= 0; }
+  bool include() const { return !trace() && opt_.include_node >= 0; }
+  int root() const { return trace() ? opt_.trace_node : include() ? opt_.include_node : -1; }
 
   CodegenResult run() {
     CodegenResult r;
@@ -128,20 +130,21 @@ class Generator {
     r.diagnostics = validate(g_, file_, vo);
     if (has_errors(r.diagnostics)) return r;
     const Registry& reg = Registry::instance();
-    if (trace()) {
-      const Node* tn = g_.find(opt_.trace_node);
+    if (root() >= 0) {
+      const Node* tn = g_.find(root());
       const NodeType* tt = tn ? reg.find(tn->type) : nullptr;
-      if (!tt || tt->family != Family::Parallax) {
+      if (!tt || tt->family != Family::Parallax || (include() && tt->id == "vertex")) {
         Diagnostic d;
         d.code = "codegen";
         d.file = file_;
-        d.node = opt_.trace_node;
-        d.message = "trace mode needs a parallax stage";
+        d.node = root();
+        d.message = trace() ? "trace mode needs a parallax stage"
+                            : "the displacement include needs a per-pixel parallax stage (not vertex displacement)";
         r.diagnostics.push_back(d);
         return r;
       }
     }
-    order_ = reachable_post_order(g_, opt_.trace_node);
+    order_ = reachable_post_order(g_, root());
     reachable_.insert(order_.begin(), order_.end());
     for (int id : order_) {
       const Node* n = g_.find(id);
@@ -159,6 +162,7 @@ class Generator {
       body_.line("    o_color = vec4(n" + id + "_uv, n" + id + "_depth, float(relief_fetch_count));");
       needs_ &= ~(kNeedLight | kNeedLightTS);  // no light in trace mode
     }
+    if (include()) emit_include_return();
     for (auto& d : diags_) r.diagnostics.push_back(d);
     if (has_errors(diags_)) return r;
     needs_ = close_needs(needs_);
@@ -446,6 +450,53 @@ class Generator {
     if (trace()) w.line("#define RELIEF_TRACE_MODE 1");
   }
 
+  // The clip-space depth convention of the depth offset (docs/EXPORT.md): GL's [-1, 1] unless the host chose
+  // [0, 1] (glClipControl); SPIR-V specializes it, defaulting to Vulkan's (and D3D's) [0, 1].
+  void depth_convention(Writer& w) const {
+    if (vulkan())
+      w.line("layout(constant_id = 0) const bool RELIEF_DEPTH_ZERO_TO_ONE = true;  // false under GL_ARB_gl_spirv without glClipControl");
+    else
+      w.line("const bool RELIEF_DEPTH_ZERO_TO_ONE = false;  // true when the host uses glClipControl(..., GL_ZERO_TO_ONE)");
+  }
+
+  // Include mode: the tiling of the texcoord node feeding the stage's uv ("" when the stage reads the mesh's uv).
+  std::string include_uv_scale() const {
+    const Link* l = g_.link_into({opt_.include_node, "uv"});
+    const Node* t = l ? g_.find(l->from.node) : nullptr;
+    if (!t || t->type != "texcoord") return "";
+    for (const auto& u : uniforms_)
+      if (u.node == t->id && u.param == "tiling") return u.name;
+    const Value* v = g_.param(*t, "tiling");
+    return v ? glsl_literal(*v) : "";
+  }
+
+  // Include mode: the function's result, from the parallax node's outputs (docs/EXPORT.md).
+  void emit_include_return() {
+    const Node* n = g_.find(opt_.include_node);
+    std::string id = std::to_string(n->id), p = "n" + id + "_";
+    auto uniform = [&](const char* param) {
+      for (const auto& u : uniforms_)
+        if (u.node == n->id && u.param == param) return u.name;
+      auto it = n->params.find(param);
+      return it != n->params.end() ? glsl_literal(it->second) : std::string(param == std::string("depth") ? "0.0" : "1.0");
+    };
+    auto on = [&](const char* param) {
+      auto it = n->params.find(param);
+      return it != n->params.end() && (it->second.kind == ParamKind::Enum ? it->second.str != "off" : it->second.num[0] != 0);
+    };
+    std::string depth = on("lod_fade") ? p + "faded_depth" : uniform("depth");
+    body_.line("    ReliefDisplacement relief_result;");
+    body_.line("    relief_result.uv = " + p + "uv;");
+    body_.line("    relief_result.depth = " + p + "depth;");
+    // In the mesh's uv units: a texcoord node's tiling divided out (exact for the same tiling along u and v).
+    std::string scale = include_uv_scale();
+    body_.line("    relief_result.offset = (" + p + "depth - (1.0 - " + uniform("reference_plane") + ")) * " + depth +
+               " / max(relief_V_ts.z, RELIEF_MIN_VZ)" +
+               (scale.empty() ? "" : " / max(0.5 * (abs(" + scale + ".x) + abs(" + scale + ".y)), 1e-20)") + ";");
+    body_.line("    relief_result.shadow = " + std::string(on("self_shadow") ? p + "shadow" : "1.0") + ";");
+    body_.line("    return relief_result;");
+  }
+
   std::vector<UniformInfo> scene_uniforms() const {
     std::vector<UniformInfo> u;
     auto add = [&](const char* name, const char* type) {
@@ -474,7 +525,9 @@ class Generator {
   void declare_uniforms(Writer& w, const std::vector<UniformInfo>& list, int set, const char* block) const {
     if (list.empty()) return;
     if (vulkan()) {
-      w.line("layout(set = " + std::to_string(set) + ", binding = 0, std140) uniform " + block + " {");
+      // Bindings are unique across sets (scene block 0, material block 1, samplers from 2), so the module also
+      // links under GL_ARB_gl_spirv, which ignores sets.
+      w.line("layout(set = " + std::to_string(set) + ", binding = " + std::to_string(set == 0 ? kSceneBlockBinding : kMaterialBlockBinding) + ", std140) uniform " + block + " {");
       for (const auto& u : list) w.line("    " + u.glsl_type + " " + u.name + ";");
       w.line("};");
     } else {
@@ -503,7 +556,7 @@ class Generator {
 
   void declare_sampler(Writer& w, const SamplerInfo& smp) const {
     std::string layout;
-    if (vulkan()) layout = "layout(set = 1, binding = " + std::to_string(smp.binding + 1) + ") ";
+    if (vulkan()) layout = "layout(set = 1, binding = " + std::to_string(smp.binding + kFirstSamplerBinding) + ") ";
     else if (!es()) layout = "layout(binding = " + std::to_string(smp.binding) + ") ";
     w.line(layout + "uniform " + std::string(glsl_type(smp.type)) + " " + smp.name + ";");
   }
@@ -548,6 +601,7 @@ class Generator {
   }
 
   void emit_vertex(GeneratedShader& s) {
+    if (include()) return;  // a function for the host's own fragment shader
     Writer w;
     version(w);
     if (trace()) {  // one triangle that covers the viewport
@@ -584,12 +638,19 @@ class Generator {
 
   void emit_fragment(GeneratedShader& s) {
     Writer w;
-    version(w);
-    if (!trace()) declare_varyings(w, "in");
-    declare_uniforms(w, scene_uniforms(), 0, "ReliefScene");
+    if (include()) {
+      w.line("// Generated by Relief (target " + std::string(to_string(target_)) + ", displacement only). Do not edit: regenerate.");
+      w.line("// Include it after your #version line (and, for GLSL ES, your precision statements): docs/EXPORT.md.");
+      w.line("#define RELIEF_INCLUDE_MODE 1");
+    } else {
+      version(w);
+    }
+    if (writes_depth_ || include()) depth_convention(w);
+    if (!trace() && !include()) declare_varyings(w, "in");
+    if (!include()) declare_uniforms(w, scene_uniforms(), 0, "ReliefScene");
     declare_uniforms(w, uniforms_, 1, "ReliefMaterial");
     for (const auto& smp : samplers_) declare_sampler(w, smp);
-    w.line("layout(location = 0) out vec4 o_color;");
+    if (!include()) w.line("layout(location = 0) out vec4 o_color;");
     // Shared helpers: the math and tangent-frame files first (others build on them), then what stages asked for.
     std::vector<std::pair<std::string, int>> files;
     auto want = [&](const std::string& f, bool needed) {
@@ -597,8 +658,8 @@ class Generator {
       for (const auto& [name, id] : shared_files_) asked |= name == f;
       if (needed || asked) files.push_back({f, -1});
     };
-    want("common/math.glsl", (needs_ & kNeedNormal) != 0);
-    want("common/frame.glsl", (needs_ & kNeedTangent) != 0);
+    want("common/math.glsl", (needs_ & kNeedNormal) != 0 || include());
+    want("common/frame.glsl", (needs_ & kNeedTangent) != 0 || include());  // include: the host may build its frame with it
     for (const auto& entry : shared_files_)
       if (entry.first != "common/math.glsl" && entry.first != "common/frame.glsl") files.push_back(entry);
     for (const auto& [rel, id] : files) {
@@ -613,6 +674,30 @@ class Generator {
         if (++no, !is_header_line(l)) w.line(l, {id, rel, no});
     }
     w.append(globals_);
+    if (include()) {
+      w.line("struct ReliefDisplacement {");
+      w.line("    vec2 uv;       // the displaced uv: sample the material's other textures here");
+      w.line("    float depth;   // depth fraction of the hit: 0 the top surface, 1 the floor");
+      w.line("    float offset;  // how far the hit lies behind the polygon along the view ray, in uv units");
+      w.line("    float shadow;  // self-shadowing toward light_ts: 1 lit, 0 shadowed (1 when the stage's is off)");
+      w.line("};");
+      w.line("// uv: the mesh's uv; view_ts and light_ts: unit vectors toward the eye and the light in tangent space");
+      w.line("// (x along +u, y along +v, z the normal); uv_dx, uv_dy: dFdx(uv) and dFdy(uv), taken in uniform control flow.");
+      w.line("ReliefDisplacement relief_displace(vec2 uv, vec3 view_ts, vec3 light_ts, vec2 uv_dx, vec2 uv_dy) {");
+      // The stage sees its uv through a texcoord node's tiling: its gradients scale with it.
+      std::string scale = include_uv_scale();
+      w.line("    relief_include_dx = uv_dx" + (scale.empty() ? "" : " * " + scale) + ";");
+      w.line("    relief_include_dy = uv_dy" + (scale.empty() ? "" : " * " + scale) + ";");
+      w.line("    vec2 relief_uv = uv;");
+      if (needs_ & kNeedNormal) w.line("    vec3 relief_N = vec3(0.0, 0.0, 1.0);");
+      if (needs_ & kNeedTangent) w.line("    mat3 relief_TBN = mat3(1.0);");
+      w.line("    vec3 relief_V_ts = view_ts;");
+      w.line("    vec3 relief_L_ts = light_ts;");
+      w.append(body_);
+      w.line("}");
+      s.fragment = std::move(w.code);
+      return;
+    }
     w.line("void main() {");
     if (trace()) {
       // The plane's frame: tangent space is world space; the view vector is the same for every pixel.
@@ -768,6 +853,15 @@ void NodeEmitter::require(unsigned needs) { gen_.require(needs); }
 }  // namespace
 
 CodegenResult generate(const Graph& g, Target target, const std::string& file, const CodegenOptions& options) {
+  if (options.include_node >= 0 && options.trace_node < 0) {
+    // The include leaves the depth write and the silhouette clip to the host: it returns the offset and the uv.
+    Graph copy = g;
+    if (Node* n = copy.find(options.include_node))
+      if (const NodeType* t = Registry::instance().find(n->type))
+        for (const auto& p : t->params)
+          if (p.name == "depth_offset" || p.name == "silhouette_clip") n->params[p.name] = Value::b(false);
+    return Generator(copy, target, file, options).run();
+  }
   return Generator(g, target, file, options).run();
 }
 

@@ -35,7 +35,7 @@ struct SamplerInfo {
   std::string texture;              // as written in the material
   std::filesystem::path resolved;   // absolute path
   std::string wrap = "repeat";
-  int binding = 0;                  // texture unit (GL) / binding in set 1 (Vulkan: binding + 1)
+  int binding = 0;                  // texture unit (GL) / binding in set 1 (Vulkan: binding + kFirstSamplerBinding)
   int bake = -1;                    // index into GeneratedShader::bakes for baked structures
 };
 
@@ -104,12 +104,21 @@ struct CodegenOptions {
   // the view vector u_trace_view (tangent space, the plane's frame), fetching level 0, and writing
   // (hit u, hit v, hit d, height fetches) to o_color.
   int trace_node = -1;
+  // Include mode (the displacement-only export, docs/EXPORT.md): walk from this parallax node and write, instead of
+  // a shader, a fragment-shader include (no #version, no main) defining `ReliefDisplacement relief_displace(uv,
+  // view_ts, light_ts, uv_dx, uv_dy)` with the node's uniforms and samplers. GeneratedShader::vertex stays empty.
+  // The node's depth_offset and silhouette_clip options are the host's: the result carries the offset instead.
+  int include_node = -1;
   // Whether validation checks that texture files exist (off when textures come from memory).
   bool check_textures = true;
 };
 
 // Validates first (structural errors stop generation), then walks the reachable nodes in post-order.
 CodegenResult generate(const Graph& g, Target target, const std::string& file, const CodegenOptions& options = {});
+
+// SPIR-V bindings, unique across the two sets: the scene block (set 0), the material block (set 1), then the
+// samplers (set 1, from kFirstSamplerBinding). Under GL_ARB_gl_spirv sampler binding N is texture unit N.
+inline constexpr int kSceneBlockBinding = 0, kMaterialBlockBinding = 1, kFirstSamplerBinding = 2;
 
 // Vertex attribute locations, fixed for every material so meshes bind the same way everywhere.
 inline constexpr int kAttribPosition = 0, kAttribNormal = 1, kAttribUV = 2, kAttribTangent = 3;

@@ -9,7 +9,6 @@ namespace relief {
 
 using json = nlohmann::ordered_json;
 
-namespace {
 json value_json(const Value& v) {
   switch (v.kind) {
     case ParamKind::Float: return v.num[0];
@@ -21,7 +20,6 @@ json value_json(const Value& v) {
     default: return v.str;
   }
 }
-}  // namespace
 
 std::string manifest_json(const GeneratedShader& s, const std::string& basename) {
   json m = json::object();
@@ -52,8 +50,8 @@ std::string manifest_json(const GeneratedShader& s, const std::string& basename)
     material.push_back(j);
   }
   if (s.target == Target::Vulkan) {
-    m["scene_block"] = {{"set", 0}, {"binding", 0}, {"name", "ReliefScene"}, {"layout", "std140"}};
-    m["material_block"] = {{"set", 1}, {"binding", 0}, {"name", "ReliefMaterial"}, {"layout", "std140"}};
+    m["scene_block"] = {{"set", 0}, {"binding", kSceneBlockBinding}, {"name", "ReliefScene"}, {"layout", "std140"}};
+    m["material_block"] = {{"set", 1}, {"binding", kMaterialBlockBinding}, {"name", "ReliefMaterial"}, {"layout", "std140"}};
   }
   m["scene_uniforms"] = scene;
   m["uniforms"] = material;
@@ -64,7 +62,7 @@ std::string manifest_json(const GeneratedShader& s, const std::string& basename)
     if (smp.bake >= 0) j["baked"] = s.bakes[smp.bake].kind;  // bake it from `texture` (relief bake)
     if (s.target == Target::Vulkan) {
       j["set"] = 1;
-      j["binding"] = smp.binding + 1;
+      j["binding"] = smp.binding + kFirstSamplerBinding;
     } else {
       j["unit"] = smp.binding;
     }

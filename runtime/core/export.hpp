@@ -1,6 +1,7 @@
 // Export: validated shaders for a target, written with the usual stage extensions beside a manifest.
 #pragma once
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,9 @@ struct ExportResult {
   Diagnostics diagnostics;                   // graph problems
   std::vector<std::string> errors;           // shader and file errors, formatted with context
 };
+
+// A parameter value as JSON: a number, a bool, an array of numbers, or the enum/texture string.
+nlohmann::ordered_json value_json(const Value& v);
 
 // The manifest: every uniform (name, type, default, range), sampler (with its texture), attribute.
 std::string manifest_json(const GeneratedShader& s, const std::string& basename);

@@ -106,6 +106,47 @@ ShaderCheck check_shader(const GeneratedShader& s) {
   return result;
 }
 
+bool check_hlsl(const std::string& text, bool fragment, std::vector<ShaderDiagnostic>* diagnostics) {
+  init_once();
+  EShLanguage lang = fragment ? EShLangFragment : EShLangVertex;
+  const char* stage = fragment ? "fragment" : "vertex";
+  EShMessages msgs = static_cast<EShMessages>(EShMsgDefault | EShMsgCascadingErrors | EShMsgReadHlsl |
+                                              EShMsgSpvRules | EShMsgVulkanRules);
+  glslang::TShader sh(lang);
+  const char* t = text.c_str();
+  int len = static_cast<int>(text.size());
+  const char* name = stage;
+  sh.setStringsWithLengthsAndNames(&t, &len, &name, 1);
+  sh.setEntryPoint("main");
+  sh.setEnvInput(glslang::EShSourceHlsl, lang, glslang::EShClientVulkan, 100);
+  sh.setEnvClient(glslang::EShClientVulkan, glslang::EShTargetVulkan_1_0);
+  sh.setEnvTarget(glslang::EShTargetSpv, glslang::EShTargetSpv_1_0);
+  bool ok = sh.parse(GetDefaultResources(), 100, false, msgs);
+  auto add = [&](const std::string& log, const char* st) {
+    for (auto& d : parse_glslang_log(log, st)) {
+      ok &= d.severity != "error";
+      if (diagnostics) diagnostics->push_back(std::move(d));
+    }
+  };
+  add(sh.getInfoLog(), stage);
+  if (!ok) return false;
+  glslang::TProgram program;
+  program.addShader(&sh);
+  if (!program.link(msgs)) {
+    add(program.getInfoLog(), "link");
+    return false;
+  }
+  std::vector<uint32_t> spirv;
+  glslang::SpvOptions opt;
+  opt.validate = true;
+  glslang::GlslangToSpv(*program.getIntermediate(lang), spirv, &opt);
+  if (spirv.empty()) {
+    if (diagnostics) diagnostics->push_back({"error", stage, 0, "SPIR-V generation produced no code", -1, {}, 0});
+    return false;
+  }
+  return ok;
+}
+
 std::string format_with_context(const ShaderDiagnostic& d, const GeneratedShader& s, int context) {
   std::ostringstream o;
   o << d.stage;

@@ -27,6 +27,10 @@ struct ShaderCheck {
 
 ShaderCheck check_shader(const GeneratedShader& s);
 
+// HLSL (the export's cross-compiled target) through glslang's HLSL front end, as `glslangValidator -D -V -e main
+// -S vert|frag` does: parsed, linked and turned into SPIR-V. Errors land in `diagnostics` (stage "vertex"/"fragment").
+bool check_hlsl(const std::string& text, bool fragment, std::vector<ShaderDiagnostic>* diagnostics);
+
 // Parses glslang's info log ("ERROR: <name>:<line>: '<token>' : <message>") for one stage.
 std::vector<ShaderDiagnostic> parse_glslang_log(const std::string& log, const std::string& stage);
 

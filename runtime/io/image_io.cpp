@@ -213,6 +213,25 @@ bool save_exr(const std::filesystem::path& path, const Image& img, const std::ve
   return write_image(path, img, half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT, names, error, false);
 }
 
+std::optional<ImageFileInfo> read_image_info(const std::filesystem::path& path, std::string* error) {
+  auto in = OIIO::ImageInput::open(path.string());
+  if (!in) {
+    if (error) *error = path.string() + ": cannot read the image header: " + oiio_error(OIIO::geterror());
+    return std::nullopt;
+  }
+  const OIIO::ImageSpec& spec = in->spec();
+  ImageFileInfo info;
+  info.format = in->format_name();
+  info.width = spec.width;
+  info.height = spec.height;
+  info.channels = spec.nchannels;
+  info.bits = int(spec.format.size()) * 8;
+  info.is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF ||
+                  spec.format.basetype == OIIO::TypeDesc::DOUBLE;
+  in->close();
+  return info;
+}
+
 std::string quantisation_warning(const std::filesystem::path& path) {
   std::vector<unsigned char> head = read_head(path);
   std::string format = sniff_format(head, path);

@@ -22,6 +22,15 @@ std::optional<Image> load_image(const std::filesystem::path& path, std::string* 
 // at grazing angles; JPEG: block artefacts become bumps) and what to use instead. Reads only the header.
 std::string quantisation_warning(const std::filesystem::path& path);
 
+// What an image file holds, from its header: its container ("png", "openexr", ...), size, channels and sample type.
+struct ImageFileInfo {
+  std::string format;
+  int width = 0, height = 0, channels = 0;
+  int bits = 8;         // bits per channel
+  bool is_float = false;
+};
+std::optional<ImageFileInfo> read_image_info(const std::filesystem::path& path, std::string* error);
+
 // Writers go through a temporary file and a rename, so a failure leaves an existing file intact.
 // PNG: 8 or 16 bits, values clamped to [0, 1]. EXR: float (or half) channels with the given names.
 bool save_png(const std::filesystem::path& path, const Image& img, std::string* error, int bits = 8);

@@ -16,7 +16,7 @@ layout(location = 0) out vec3 v_pos_ws;
 layout(location = 1) out vec3 v_normal_ws;
 layout(location = 2) out vec2 v_uv;
 layout(location = 3) out vec4 v_tangent_ws;
-layout(set = 1, binding = 0, std140) uniform ReliefMaterial {
+layout(set = 1, binding = 1, std140) uniform ReliefMaterial {
     float u_n5_scale;
     float u_n5_bias;
     vec2 u_n5_tiling;
@@ -29,7 +29,7 @@ layout(set = 1, binding = 0, std140) uniform ReliefMaterial {
     float u_n9_specular;
     float u_n9_shininess;
 };
-layout(set = 1, binding = 2) uniform sampler2D t_n1;
+layout(set = 1, binding = 3) uniform sampler2D t_n1;
 #define RELIEF_VERTEX_STAGE 1
 // Shared helpers and limits for every stage. Included once per shader, only when something uses it.
 
@@ -56,6 +56,11 @@ float relief_sanitize_height(float h) {
 #if defined(RELIEF_TRACE_MODE) || defined(RELIEF_VERTEX_STAGE)
 vec2 relief_uv_dx(vec2 uv) { return vec2(0.0); }
 vec2 relief_uv_dy(vec2 uv) { return vec2(0.0); }
+#elif defined(RELIEF_INCLUDE_MODE)
+// The displacement-only include: the gradients the host passed to relief_displace.
+vec2 relief_include_dx = vec2(0.0), relief_include_dy = vec2(0.0);
+vec2 relief_uv_dx(vec2 uv) { return relief_include_dx; }
+vec2 relief_uv_dy(vec2 uv) { return relief_include_dy; }
 #else
 vec2 relief_uv_dx(vec2 uv) { return dFdx(uv); }
 vec2 relief_uv_dy(vec2 uv) { return dFdy(uv); }

@@ -42,6 +42,11 @@ float relief_sanitize_height(float h) {
 #if defined(RELIEF_TRACE_MODE) || defined(RELIEF_VERTEX_STAGE)
 vec2 relief_uv_dx(vec2 uv) { return vec2(0.0); }
 vec2 relief_uv_dy(vec2 uv) { return vec2(0.0); }
+#elif defined(RELIEF_INCLUDE_MODE)
+// The displacement-only include: the gradients the host passed to relief_displace.
+vec2 relief_include_dx = vec2(0.0), relief_include_dy = vec2(0.0);
+vec2 relief_uv_dx(vec2 uv) { return relief_include_dx; }
+vec2 relief_uv_dy(vec2 uv) { return relief_include_dy; }
 #else
 vec2 relief_uv_dx(vec2 uv) { return dFdx(uv); }
 vec2 relief_uv_dy(vec2 uv) { return dFdy(uv); }

@@ -11,7 +11,7 @@ layout(set = 0, binding = 0, std140) uniform ReliefScene {
     vec3 u_camera_pos;
     vec3 u_light_dir;
 };
-layout(set = 1, binding = 0, std140) uniform ReliefMaterial {
+layout(set = 1, binding = 1, std140) uniform ReliefMaterial {
     float u_n4_scale;
     float u_n4_bias;
     vec2 u_n4_tiling;
@@ -22,8 +22,8 @@ layout(set = 1, binding = 0, std140) uniform ReliefMaterial {
     float u_n2_specular;
     float u_n2_shininess;
 };
-layout(set = 1, binding = 1) uniform sampler2D t_n6;
-layout(set = 1, binding = 2) uniform sampler2D t_n3;
+layout(set = 1, binding = 2) uniform sampler2D t_n6;
+layout(set = 1, binding = 3) uniform sampler2D t_n3;
 layout(location = 0) out vec4 o_color;
 // Shared helpers and limits for every stage. Included once per shader, only when something uses it.
 
@@ -50,6 +50,11 @@ float relief_sanitize_height(float h) {
 #if defined(RELIEF_TRACE_MODE) || defined(RELIEF_VERTEX_STAGE)
 vec2 relief_uv_dx(vec2 uv) { return vec2(0.0); }
 vec2 relief_uv_dy(vec2 uv) { return vec2(0.0); }
+#elif defined(RELIEF_INCLUDE_MODE)
+// The displacement-only include: the gradients the host passed to relief_displace.
+vec2 relief_include_dx = vec2(0.0), relief_include_dy = vec2(0.0);
+vec2 relief_uv_dx(vec2 uv) { return relief_include_dx; }
+vec2 relief_uv_dy(vec2 uv) { return relief_include_dy; }
 #else
 vec2 relief_uv_dx(vec2 uv) { return dFdx(uv); }
 vec2 relief_uv_dy(vec2 uv) { return dFdy(uv); }

@@ -1,0 +1,885 @@
+#include "export/package.hpp"
+
+#include <spirv_cross/spirv_cross_c.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "bake/bake.hpp"
+#include "core/atomic_file.hpp"
+#include "core/codegen.hpp"
+#include "core/export.hpp"
+#include "core/glsl_check.hpp"
+#include "core/mesh.hpp"
+#include "core/reference.hpp"
+#include "core/registry.hpp"
+#include "io/image_io.hpp"
+#include "relief_embedded_schema.hpp"
+
+namespace relief {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+std::string_view to_string(PackageTarget t) {
+  switch (t) {
+    case PackageTarget::GLSL450: return "glsl450";
+    case PackageTarget::GLES300: return "gles300";
+    case PackageTarget::SPIRV: return "spirv";
+    case PackageTarget::HLSL: return "hlsl";
+    case PackageTarget::ThreeJS: return "threejs";
+  }
+  return "glsl450";
+}
+
+std::optional<PackageTarget> package_target_from_string(std::string_view s) {
+  for (PackageTarget t : all_package_targets())
+    if (s == to_string(t)) return t;
+  if (s == "vulkan") return PackageTarget::SPIRV;
+  if (s == "three") return PackageTarget::ThreeJS;
+  return std::nullopt;
+}
+
+std::vector<PackageTarget> all_package_targets() {
+  return {PackageTarget::GLSL450, PackageTarget::GLES300, PackageTarget::SPIRV, PackageTarget::HLSL, PackageTarget::ThreeJS};
+}
+
+namespace {
+
+// The reference scene of `relief render` with its defaults (runtime/gl/renderer.hpp: Camera, RenderOptions). The
+// GL layer is not linked here, so the same numbers are written out; tests/export_test.sh renders both and compares.
+struct ReferenceScene {
+  int width = 1024, height = 768, samples = 4;
+  float view_angle = 60.0f, azimuth = -90.0f, distance = 2.3f, fov = 45.0f, near = 0.05f, far = 50.0f;
+  glm::vec3 light = glm::normalize(glm::vec3(-0.55f, -0.45f, 0.7f));
+  glm::vec3 background{0.09f, 0.09f, 0.11f};
+  glm::vec3 eye() const {
+    float t = glm::radians(view_angle), p = glm::radians(azimuth);
+    return distance * glm::vec3(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t));
+  }
+  glm::mat4 view() const { return glm::lookAt(eye(), glm::vec3(0.0f), glm::vec3(0, 0, 1)); }
+  glm::mat4 projection() const { return glm::perspective(glm::radians(fov), float(width) / float(height), near, far); }
+};
+
+json mat_json(const glm::mat4& m) {
+  json a = json::array();
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) a.push_back(m[c][r]);
+  return a;
+}
+json vec_json(const glm::vec3& v) { return json::array({v.x, v.y, v.z}); }
+
+
+// std140 size and alignment of the types Relief declares in its blocks.
+std::pair<int, int> std140(const std::string& type) {
+  if (type == "float" || type == "int" || type == "bool") return {4, 4};
+  if (type == "vec2") return {8, 8};
+  if (type == "vec3") return {12, 16};
+  if (type == "vec4") return {16, 16};
+  if (type == "mat3") return {48, 16};
+  if (type == "mat4") return {64, 16};
+  return {16, 16};
+}
+
+json block_json(const std::vector<UniformInfo>& list, const char* name, int set, int binding) {
+  json members = json::array();
+  int offset = 0;
+  for (const auto& u : list) {
+    auto [size, align] = std140(u.glsl_type);
+    offset = (offset + align - 1) / align * align;
+    json m = {{"name", u.name}, {"type", u.glsl_type}, {"offset", offset}};
+    if (u.glsl_type == "mat3") m["note"] = "three vec4 columns (std140): pad each column to 16 bytes";
+    members.push_back(m);
+    offset += size;
+  }
+  int size = (offset + 15) / 16 * 16;
+  return {{"name", name}, {"set", set}, {"binding", binding}, {"layout", "std140"}, {"size", size}, {"members", members}};
+}
+
+struct SceneUniformDoc { const char* name; const char* meaning; const char* units; };
+const SceneUniformDoc kSceneDocs[] = {
+    {"u_model", "object to world: world position = u_model * vec4(a_position, 1)", "world units"},
+    {"u_view_proj", "world to clip space: projection * view (column vectors, column-major)", "clip space"},
+    {"u_normal_matrix", "transpose(inverse(mat3(u_model))): object to world for normals", "none"},
+    {"u_camera_pos", "the eye's position; the view vector is normalize(u_camera_pos - world position), toward the eye", "world units"},
+    {"u_light_dir", "unit vector from the surface toward a directional light (not the light's travel direction)", "unit vector, world space"},
+    {"u_world_per_uv", "world units per uv unit of the mesh: sqrt(world area / uv area) (vertex displacement's depth scale)", "world units per uv unit"},
+};
+
+std::string stage_role(const Graph& g, int texture_node) {
+  const Registry& reg = Registry::instance();
+  std::string role;
+  for (const auto& l : g.links) {
+    if (l.from.node != texture_node) continue;
+    const Node* to = g.find(l.to.node);
+    if (!to) continue;
+    std::string r = to->type == "height" ? "height" : to->type == "normal_map" ? "normal" : to->type == "sample" ? "color" : "data";
+    if (const NodeType* t = reg.find(to->type); t && t->family == Family::Displacement) r = "height";
+    if (role.empty() || role == r) role = r;
+    else role = "data";  // read several ways: raw data
+  }
+  return role.empty() ? "data" : role;
+}
+
+// A file name for a copied texture: its own name, made unique within the package.
+std::string unique_name(std::string name, std::set<std::string>& taken) {
+  std::string stem = fs::path(name).stem().string(), ext = fs::path(name).extension().string();
+  for (int k = 2; taken.count(name); ++k) name = stem + "_" + std::to_string(k) + ext;
+  taken.insert(name);
+  return name;
+}
+
+bool to_hlsl(const std::vector<uint32_t>& spirv, std::string* out, std::string* error) {
+  spvc_context ctx = nullptr;
+  if (spvc_context_create(&ctx) != SPVC_SUCCESS) {
+    *error = "SPIRV-Cross: cannot create a context";
+    return false;
+  }
+  spvc_parsed_ir ir = nullptr;
+  spvc_compiler comp = nullptr;
+  spvc_compiler_options opts = nullptr;
+  const char* text = nullptr;
+  bool ok = spvc_context_parse_spirv(ctx, spirv.data(), spirv.size(), &ir) == SPVC_SUCCESS &&
+            spvc_context_create_compiler(ctx, SPVC_BACKEND_HLSL, ir, SPVC_CAPTURE_MODE_TAKE_OWNERSHIP, &comp) == SPVC_SUCCESS &&
+            spvc_compiler_create_compiler_options(comp, &opts) == SPVC_SUCCESS &&
+            spvc_compiler_options_set_uint(opts, SPVC_COMPILER_OPTION_HLSL_SHADER_MODEL, 50) == SPVC_SUCCESS &&
+            spvc_compiler_install_compiler_options(comp, opts) == SPVC_SUCCESS &&
+            spvc_compiler_compile(comp, &text) == SPVC_SUCCESS;
+  if (ok) *out = text;
+  else *error = std::string("SPIRV-Cross: ") + spvc_context_get_last_error_string(ctx);
+  spvc_context_destroy(ctx);
+  return ok;
+}
+
+// The shadow caster around the displacement include: a depth-only pass from the light's view that writes the
+// displaced depth, so that the relief casts its shape into a shadow map.
+std::string caster_version(Target t) {
+  switch (t) {
+    case Target::GLES300: return "#version 300 es\nprecision highp float;\nprecision highp int;\nprecision highp sampler2D;\nprecision highp sampler3D;\n";
+    case Target::Vulkan: return "#version 450\n";
+    default: return "#version 450 core\n";
+  }
+}
+
+std::string caster_uniforms(Target t) {
+  if (t == Target::Vulkan)
+    return "layout(set = 0, binding = 0, std140) uniform ReliefCaster {\n    mat4 u_model;\n    mat4 u_view_proj;\n"
+           "    mat3 u_normal_matrix;\n    vec4 u_light_pos;\n};\n";
+  return "uniform mat4 u_model;\nuniform mat4 u_view_proj;\nuniform mat3 u_normal_matrix;\nuniform vec4 u_light_pos;\n";
+}
+
+std::string caster_varyings(Target t, const char* dir) {
+  const char* names[][2] = {{"vec3", "v_pos_ws"}, {"vec3", "v_normal_ws"}, {"vec2", "v_uv"}, {"vec4", "v_tangent_ws"}};
+  std::string s;
+  for (int i = 0; i < 4; ++i)
+    s += (t == Target::GLES300 ? std::string() : "layout(location = " + std::to_string(i) + ") ") + dir + " " + names[i][0] + " " + names[i][1] + ";\n";
+  return s;
+}
+
+std::string caster_vertex(Target t) {
+  return caster_version(t) +
+         "// Generated by Relief: the shadow caster's vertex shader (docs/EXPORT.md). u_view_proj is the light's.\n"
+         "layout(location = 0) in vec3 a_position;\nlayout(location = 1) in vec3 a_normal;\nlayout(location = 2) in vec2 a_uv;\n"
+         "layout(location = 3) in vec4 a_tangent;\n" +
+         caster_uniforms(t) + caster_varyings(t, "out") +
+         "void main() {\n    vec4 pos_ws = u_model * vec4(a_position, 1.0);\n    v_pos_ws = pos_ws.xyz;\n"
+         "    v_normal_ws = u_normal_matrix * a_normal;\n    v_uv = a_uv;\n"
+         "    v_tangent_ws = vec4(mat3(u_model) * a_tangent.xyz, a_tangent.w);\n    gl_Position = u_view_proj * pos_ws;\n}\n";
+}
+
+std::string caster_fragment(Target t, const std::string& include, bool clip) {
+  std::string s = caster_version(t) +
+                  "// Generated by Relief: the shadow caster (docs/EXPORT.md). Depth only: it writes the depth of the displaced\n"
+                  "// surface seen from the light, so the relief casts its own shape into the shadow map.\n"
+                  "// u_light_pos: w = 0, the direction toward a directional light (orthographic shadow map); w = 1, the position\n"
+                  "// of a point or spot light (perspective shadow map). u_view_proj: the light's view-projection.\n" +
+                  caster_uniforms(t) + caster_varyings(t, "in") + include +
+                  "void main() {\n"
+                  "    vec3 N = relief_safe_normalize(v_normal_ws, vec3(0.0, 0.0, 1.0));\n"
+                  "    mat3 TBN = relief_tangent_frame(N, v_tangent_ws);\n"
+                  "    vec3 L_ws = u_light_pos.w != 0.0 ? relief_safe_normalize(u_light_pos.xyz - v_pos_ws, N)\n"
+                  "                                     : relief_safe_normalize(u_light_pos.xyz, N);\n"
+                  "    vec3 L_ts = L_ws * TBN;\n"
+                  "    vec2 uv_dx = dFdx(v_uv), uv_dy = dFdy(v_uv);\n"
+                  "    float world_per_uv = length(dFdx(v_pos_ws)) / max(length(uv_dx), 1e-20);\n"
+                  "    ReliefDisplacement r = relief_displace(v_uv, L_ts, L_ts, uv_dx, uv_dy);\n";
+  if (clip) s += "    if (any(lessThan(r.uv, vec2(0.0))) || any(greaterThan(r.uv, vec2(1.0)))) discard;\n";
+  s += "    vec4 clip = u_view_proj * vec4(v_pos_ws - L_ws * (r.offset * world_per_uv), 1.0);\n"
+       "    float ndc_z = clip.z / (abs(clip.w) > 1e-20 ? clip.w : 1e-20);\n"
+       "    gl_FragDepth = clamp(RELIEF_DEPTH_ZERO_TO_ONE ? ndc_z : ndc_z * 0.5 + 0.5, 0.0, 1.0);\n}\n";
+  return s;
+}
+
+StageCode code(std::string text) {
+  StageCode c;
+  c.text = std::move(text);
+  return c;
+}
+
+std::string js_string(const std::string& s) { return json(s).dump(); }
+
+// The three.js module: a RawShaderMaterial factory over the GLSL ES 3.00 shaders, the textures wired from the
+// package's files and the scene uniforms from a three.js camera and mesh.
+std::string threejs_module(const GeneratedShader& es, const json& manifest, const std::string& source) {
+  auto strip_version = [](const std::string& t) {
+    auto nl = t.find('\n');
+    return t.rfind("#version", 0) == 0 && nl != std::string::npos ? t.substr(nl + 1) : t;
+  };
+  json m = {{"attributes", manifest["attributes"]}, {"uniforms", manifest["uniforms"]},
+            {"samplers", manifest["samplers"]}, {"reference", manifest["reference"]}};
+  std::ostringstream o;
+  o << "// Generated by Relief from " << source << ". Do not edit: regenerate with `relief export`.\n"
+    << "// A three.js (r150 or later, WebGL2) module: the material as a RawShaderMaterial over the GLSL ES 3.00 shaders,\n"
+    << "// its textures loaded from the package's files, and the scene uniforms taken from a three.js camera and mesh.\n"
+    << "// Usage (docs/EXPORT.md):\n"
+    << "//   import * as relief from './material.js';\n"
+    << "//   const material = await relief.createMaterial();        // loads ../textures and ../baked beside this file\n"
+    << "//   const mesh = new THREE.Mesh(relief.prepareGeometry(geometry), material);\n"
+    << "//   relief.attach(mesh, { lightDir: new THREE.Vector3(-0.55, -0.45, 0.7) });  // updates the scene uniforms per draw\n"
+    << "import * as THREE from 'three';\n"
+    << "import { EXRLoader } from 'three/addons/loaders/EXRLoader.js';\n\n"
+    << "export const manifest = " << m.dump(1) << ";\n\n"
+    << "export const vertexShader = " << js_string(strip_version(es.vertex.text)) << ";\n\n"
+    << "export const fragmentShader = " << js_string(strip_version(es.fragment.text)) << ";\n\n"
+    << R"JS(const WRAP = { repeat: THREE.RepeatWrapping, clamp: THREE.ClampToEdgeWrapping, mirror: THREE.MirroredRepeatWrapping };
+
+function uniformValue(type, v) {
+  if (type === 'vec2') return new THREE.Vector2(...v);
+  if (type === 'vec3') return new THREE.Vector3(...v);
+  if (type === 'vec4') return new THREE.Vector4(...v);
+  return v;
+}
+
+// One sampler's texture, as the manifest states it: images flipped so that row 0 is v = 0, no colour decoding,
+// mipmapped and filtered for images; baked data as float textures read with texelFetch (one level, nearest).
+async function loadSampler(s, baseUrl) {
+  const url = new URL(s.file, baseUrl).href;
+  if (s.baked) {
+    const loader = new EXRLoader().setDataType(THREE.FloatType);
+    const exr = await loader.loadAsync(url);
+    // EXRLoader returns RGBA floats (Y expanded), rows bottom-up (row 0 = the file's last row): the package's order.
+    const w = exr.image.width, h = exr.image.height;
+    const src = exr.image.data;
+    let tex;
+    if (s.type === 'sampler3D') {
+      const layers = s.baked.layers;
+      tex = new THREE.Data3DTexture(src, w, h / layers, layers);
+    } else {
+      tex = new THREE.DataTexture(src, w, h);
+    }
+    tex.format = THREE.RGBAFormat;
+    tex.type = THREE.FloatType;
+    tex.minFilter = tex.magFilter = THREE.NearestFilter;
+    tex.generateMipmaps = false;
+    tex.wrapS = tex.wrapT = tex.wrapR = THREE.ClampToEdgeWrapping;
+    tex.flipY = false;
+    tex.unpackAlignment = 1;
+    tex.colorSpace = THREE.NoColorSpace;
+    tex.needsUpdate = true;
+    return tex;
+  }
+  const tex = await new THREE.TextureLoader().loadAsync(url);
+  tex.flipY = true;
+  tex.colorSpace = THREE.NoColorSpace;  // sampled as stored, like every texture of a Relief material
+  tex.wrapS = tex.wrapT = WRAP[s.wrap] ?? THREE.RepeatWrapping;
+  tex.minFilter = THREE.LinearMipmapLinearFilter;
+  tex.magFilter = THREE.LinearFilter;
+  tex.generateMipmaps = true;
+  tex.needsUpdate = true;
+  return tex;
+}
+
+// The material. baseUrl: the package folder (default: the folder above this module).
+export async function createMaterial({ baseUrl = new URL('../', import.meta.url) } = {}) {
+  const uniforms = {
+    u_model: { value: new THREE.Matrix4() },
+    u_view_proj: { value: new THREE.Matrix4() },
+    u_normal_matrix: { value: new THREE.Matrix3() },
+    u_camera_pos: { value: new THREE.Vector3() },
+    u_light_dir: { value: new THREE.Vector3(0, 0, 1) },
+    u_world_per_uv: { value: 1.0 },
+  };
+  for (const u of manifest.uniforms) uniforms[u.name] = { value: uniformValue(u.type, u.value) };
+  const textures = await Promise.all(manifest.samplers.map((s) => loadSampler(s, baseUrl)));
+  manifest.samplers.forEach((s, i) => { uniforms[s.name] = { value: textures[i] }; });
+  return new THREE.RawShaderMaterial({
+    glslVersion: THREE.GLSL3, vertexShader, fragmentShader, uniforms,
+    side: THREE.FrontSide, depthTest: true, depthWrite: true, transparent: false,
+  });
+}
+
+// The attributes under the shaders' names (a_position, a_normal, a_uv, a_tangent); tangents computed when missing.
+export function prepareGeometry(geometry) {
+  if (!geometry.getAttribute('tangent') && geometry.index) geometry.computeTangents();
+  const names = { position: 'a_position', normal: 'a_normal', uv: 'a_uv', tangent: 'a_tangent' };
+  for (const [from, to] of Object.entries(names)) {
+    const a = geometry.getAttribute(from);
+    if (a && !geometry.getAttribute(to)) geometry.setAttribute(to, a);
+  }
+  return geometry;
+}
+
+// Sets the scene uniforms before each draw of `mesh`: model and normal matrices, the camera's view-projection and
+// position, the direction toward the light (world space), world units per uv unit.
+export function attach(mesh, { lightDir = new THREE.Vector3(0, 0, 1), worldPerUv = 1.0 } = {}) {
+  mesh.onBeforeRender = (renderer, scene, camera) => {
+    const u = mesh.material.uniforms;
+    u.u_model.value.copy(mesh.matrixWorld);
+    u.u_normal_matrix.value.getNormalMatrix(mesh.matrixWorld);
+    u.u_view_proj.value.multiplyMatrices(camera.projectionMatrix, camera.matrixWorldInverse);
+    camera.getWorldPosition(u.u_camera_pos.value);
+    u.u_light_dir.value.copy(lightDir).normalize();
+    u.u_world_per_uv.value = worldPerUv;
+  };
+  return mesh;
+}
+)JS";
+  return o.str();
+}
+
+}  // namespace
+
+PackageResult export_package(const Graph& g, const std::string& file, const fs::path& dir, const PackageOptions& options) {
+  PackageResult r;
+  auto wants = [&](PackageTarget t) {
+    return std::find(options.targets.begin(), options.targets.end(), t) != options.targets.end();
+  };
+  bool want_gl = wants(PackageTarget::GLSL450), want_es = wants(PackageTarget::GLES300) || wants(PackageTarget::ThreeJS);
+  bool want_vk = wants(PackageTarget::SPIRV) || wants(PackageTarget::HLSL);
+
+  // 1. Shaders, checked before anything is written.
+  struct Built {
+    Target target;
+    GeneratedShader shader;
+    ShaderCheck check;
+    std::optional<GeneratedShader> include;  // the displacement-only include
+    std::optional<GeneratedShader> caster;   // the shadow caster around it
+    ShaderCheck caster_check;
+  };
+  std::vector<Built> built;
+  std::vector<Target> gen_targets;
+  if (want_gl) gen_targets.push_back(Target::GLSL450);
+  if (want_es) gen_targets.push_back(Target::GLES300);
+  if (want_vk) gen_targets.push_back(Target::Vulkan);
+  if (gen_targets.empty()) {
+    r.errors.push_back("no target to export");
+    return r;
+  }
+  const Registry& reg = Registry::instance();
+  int displace_node = -1;
+  bool displace_clip = false;
+  for (Target t : gen_targets) {
+    CodegenResult gen = generate(g, t, file);
+    r.diagnostics = gen.diagnostics;
+    if (!gen.shader) return r;
+    Built b{t, std::move(*gen.shader), {}, {}, {}, {}};
+    b.check = check_shader(b.shader);
+    for (const auto& d : b.check.diagnostics)
+      if (d.severity == "error") r.errors.push_back(std::string(to_string(t)) + ": " + format_with_context(d, b.shader));
+    if (!b.check.ok) return r;
+    if (displace_node < 0)
+      for (int id : b.shader.nodes) {
+        const Node* n = g.find(id);
+        const NodeType* nt = n ? reg.find(n->type) : nullptr;
+        if (nt && nt->family == Family::Parallax) {
+          displace_node = id;
+          const Value* clip = g.param(*n, "silhouette_clip");
+          displace_clip = clip && clip->num[0] != 0;
+          break;
+        }
+      }
+    if (displace_node >= 0) {
+      CodegenOptions io;
+      io.include_node = displace_node;
+      CodegenResult inc = generate(g, t, file, io);
+      if (!inc.shader) {
+        for (const auto& d : inc.diagnostics) r.errors.push_back(format(d));
+        return r;
+      }
+      GeneratedShader caster;
+      caster.target = t;
+      caster.vertex = code(caster_vertex(t));
+      caster.fragment = code(caster_fragment(t, inc.shader->fragment.text, displace_clip));
+      b.caster_check = check_shader(caster);
+      for (const auto& d : b.caster_check.diagnostics)
+        if (d.severity == "error")
+          r.errors.push_back(std::string(to_string(t)) + ": shadow caster: " + format_with_context(d, caster));
+      if (!b.caster_check.ok) return r;
+      b.include = std::move(*inc.shader);
+      b.caster = std::move(caster);
+    }
+    built.push_back(std::move(b));
+  }
+  const Built& first = built.front();
+  auto find_built = [&](Target t) -> const Built* {
+    for (const auto& b : built)
+      if (b.target == t) return &b;
+    return nullptr;
+  };
+  const std::string base = options.basename;
+
+  // 2. HLSL from the SPIR-V, checked by glslang's HLSL front end.
+  std::map<std::string, std::string> hlsl;  // file name -> text
+  if (wants(PackageTarget::HLSL)) {
+    const Built* vk = find_built(Target::Vulkan);
+    struct Unit { std::string name; const std::vector<uint32_t>* words; bool fragment; };
+    std::vector<Unit> units = {{base + ".vert.hlsl", &vk->check.spirv_vertex, false},
+                               {base + ".frag.hlsl", &vk->check.spirv_fragment, true}};
+    if (vk->caster) {
+      units.push_back({base + "_shadow.vert.hlsl", &vk->caster_check.spirv_vertex, false});
+      units.push_back({base + "_shadow.frag.hlsl", &vk->caster_check.spirv_fragment, true});
+    }
+    for (const auto& u : units) {
+      std::string text, err;
+      if (!to_hlsl(*u.words, &text, &err)) {
+        r.errors.push_back("hlsl/" + u.name + ": " + err);
+        return r;
+      }
+      std::vector<ShaderDiagnostic> diags;
+      if (!check_hlsl(text, u.fragment, &diags)) {
+        for (const auto& d : diags) r.errors.push_back("hlsl/" + u.name + ":" + std::to_string(d.line) + ": " + d.message);
+        return r;
+      }
+      hlsl[u.name] = "// Generated by Relief: SPIRV-Cross from the SPIR-V target, shader model 5.0 (docs/EXPORT.md).\n" + text;
+    }
+  }
+
+  // 3. Textures (copied; other formats converted to PNG or EXR) and bakes (EXR), read and made in memory first.
+  struct FileOut { std::string rel; std::string bytes; std::optional<Image> image; std::vector<std::string> channels; bool png = false; int bits = 8; };
+  std::vector<FileOut> files;
+  std::set<std::string> taken;
+  std::map<std::string, std::string> copied;  // resolved source -> package path
+  json samplers = json::array();
+  for (const auto& smp : first.shader.samplers) {
+    json j = {{"name", smp.name}, {"type", std::string(glsl_type(smp.type))}, {"node", smp.node}};
+    j["binding"] = {{"gl_unit", smp.binding}, {"spirv_set", 1}, {"spirv_binding", smp.binding + kFirstSamplerBinding},
+                    {"hlsl_texture", "t" + std::to_string(smp.binding + kFirstSamplerBinding)},
+                    {"hlsl_sampler", "s" + std::to_string(smp.binding + kFirstSamplerBinding)}};
+    if (smp.bake >= 0) {
+      const BakeInfo& bi = first.shader.bakes[smp.bake];
+      std::string err;
+      auto img = load_image(smp.resolved, &err);
+      if (!img) {
+        r.errors.push_back(file + ": node " + std::to_string(bi.texture_node) + " (texture): " + err);
+        r.io_error = true;
+        return r;
+      }
+      HeightSampler hs = HeightSampler::from_graph(g, bi.height_node, &*img);
+      BakeResult br;
+      if (!bake(bi, hs, &br, &err, options.use_bake_cache)) {
+        r.errors.push_back(file + ": node " + std::to_string(bi.stage) + ": bake failed: " + err);
+        return r;
+      }
+      std::string rel = "baked/" + unique_name(smp.name + ".exr", taken);
+      r.notes.push_back(rel + ": " + bi.kind + " of node " + std::to_string(bi.stage) + " (" + (br.from_cache ? "from the cache" : "baked") + ")");
+      // Channel names every EXR reader takes: Y for one channel, R G B (A) otherwise; two channels get a zero B, so
+      // that readers which want RGB (three.js's EXRLoader) read them too.
+      int used = br.image.channels;
+      if (used == 2) {
+        Image padded(br.image.width, br.image.height, 3);
+        for (size_t i = 0; i < size_t(br.image.width) * br.image.height; ++i) {
+          padded.pixels[i * 3] = br.image.pixels[i * 2];
+          padded.pixels[i * 3 + 1] = br.image.pixels[i * 2 + 1];
+        }
+        br.image = std::move(padded);
+      }
+      int channels = br.image.channels;
+      std::vector<std::string> names = channels == 1 ? std::vector<std::string>{"Y"} : std::vector<std::string>{"R", "G", "B", "A"};
+      names.resize(channels);
+      const Node* hn = g.find(bi.height_node);
+      json mapping = json::object();
+      for (const char* p : {"channel", "invert", "scale", "bias"})
+        if (const Value* v = hn ? g.param(*hn, p) : nullptr) mapping[p] = value_json(*v);
+      std::string tex_rel;
+      json invalidated = json::array({"the height texture's texels", "node " + std::to_string(bi.height_node) + " channel",
+                                      "node " + std::to_string(bi.height_node) + " invert"});
+      for (const auto& u : first.shader.uniforms)
+        if (u.node == bi.height_node && (u.param == "scale" || u.param == "bias")) invalidated.push_back(u.name);
+      invalidated.push_back("node " + std::to_string(bi.texture_node) + " wrap");
+      if (bi.kind == "distance3d") invalidated.push_back("node " + std::to_string(bi.stage) + " slices");
+      int layers = br.depth;
+      // What it was baked from: the texture node's file (and its sampler, when the shader samples it too).
+      json from = {{"texture_node", bi.texture_node}, {"height_node", bi.height_node}, {"source", smp.texture}};
+      for (const auto& other : first.shader.samplers)
+        if (other.node == bi.texture_node && other.bake < 0) from["texture_sampler"] = other.name;
+      j["file"] = rel;
+      j["role"] = "baked";
+      j["color_space"] = "linear";
+      j["format"] = {{"file", "openexr"}, {"channels", channels}, {"used_channels", used}, {"channel_names", names}, {"sample", "float32"},
+                     {"gl_internal_format", channels == 1 ? "R32F" : channels == 2 ? "RG32F" : channels == 3 ? "RGB32F" : "RGBA32F"},
+                     {"width", br.image.width}, {"height", br.image.height / layers}};
+      j["filter"] = {{"min", "nearest"}, {"mag", "nearest"}};
+      j["mips"] = "none";  // one level, read with texelFetch
+      j["wrap"] = "clamp";
+      j["baked"] = {{"kind", bi.kind},
+                    {"layers", layers},
+                    {"layout", bi.kind == "maxpyramid" ? "max(W, 4) texels wide for a W x H map; row 0, texels 0..2: W, H and the number of levels; "
+                                                         "rows 1..H: the mapped heights (texel (i, j) at (i, 1 + j)); then the levels l = 0, 1, ... "
+                                                         "stacked upward from row 1 + H, each w_l x h_l nodes at columns 0..w_l - 1, with w_0 = W, "
+                                                         "h_0 = H and w_l+1 = ceil(w_l / 2), h_l+1 = ceil(h_l / 2) down to 1 x 1; node (x, y) of level "
+                                                         "0 is the maximum of the four mapped heights at texels (x, y) .. (x + 1, y + 1) (wrapped), "
+                                                         "a node of level l + 1 the maximum of its (up to) four children"
+                               : bi.kind == "distance3d" ? "a 3D texture of W x H x (slices + 1) layers stacked along the rows (after the flip, layer k is "
+                                                           "rows k*H .. k*H + H - 1): layers 0..slices-1 the Chebyshev distance in voxels (capped at 16) "
+                                                           "to the relief, the last layer the mapped heights"
+                               : bi.kind == "conemap" ? "per texel: R the mapped height, G the cone ratio (texels per unit of height), B unused (0)"
+                                                      : "per texel: R the mapped height, G the conservative cone ratio, B the relaxed ratio"},
+                    {"from", from},
+                    {"mapping", mapping},
+                    {"source_wrap", bi.wrap},
+                    {"invalidated_by", invalidated}};
+      if (bi.kind == "distance3d") j["baked"]["slices"] = bi.slices;
+      files.push_back({rel, {}, std::move(br.image), names});
+      samplers.push_back(j);
+      continue;
+    }
+    // An image: copied once per source file.
+    std::string key = smp.resolved.lexically_normal().string();
+    std::string err;
+    auto info = read_image_info(smp.resolved, &err);
+    if (!info) {
+      r.errors.push_back(file + ": node " + std::to_string(smp.node) + " (texture): " + err);
+      r.io_error = true;
+      return r;
+    }
+    bool keep = info->format == "png" || info->format == "openexr";
+    bool as_exr = info->format == "openexr" || info->is_float;
+    std::string rel;
+    if (auto it = copied.find(key); it != copied.end()) {
+      rel = it->second;
+    } else {
+      std::string name = smp.resolved.filename().string();
+      if (!keep) name = smp.resolved.stem().string() + (as_exr ? ".exr" : ".png");
+      rel = "textures/" + unique_name(name, taken);
+      copied[key] = rel;
+      if (keep) {
+        std::ifstream in(smp.resolved, std::ios::binary);
+        std::ostringstream bytes;
+        bytes << in.rdbuf();
+        if (!in) {
+          r.errors.push_back(file + ": node " + std::to_string(smp.node) + " (texture): " + smp.resolved.string() + ": cannot read");
+          r.io_error = true;
+          return r;
+        }
+        files.push_back({rel, bytes.str(), std::nullopt, {}});
+      } else {
+        auto img = load_image(smp.resolved, &err);
+        if (!img) {
+          r.errors.push_back(file + ": node " + std::to_string(smp.node) + " (texture): " + err);
+          r.io_error = true;
+          return r;
+        }
+        std::vector<std::string> names = {"R", "G", "B", "A"};
+        names.resize(std::clamp(img->channels, 1, 4));
+        files.push_back({rel, {}, std::move(*img), names, !as_exr, info->bits > 8 ? 16 : 8});
+        r.notes.push_back(rel + ": converted from " + smp.resolved.string());
+      }
+    }
+    std::string role = stage_role(g, smp.node);
+    int channels = std::clamp(info->channels, 1, 4);
+    int bits = keep ? info->bits : as_exr ? 32 : (info->bits > 8 ? 16 : 8);
+    const char* kUnorm8[] = {"R8", "RG8", "RGB8", "RGBA8"};
+    const char* kUnorm16[] = {"R16", "RG16", "RGB16", "RGBA16"};
+    const char* kFloat[] = {"R32F", "RG32F", "RGB32F", "RGBA32F"};
+    j["file"] = rel;
+    j["role"] = role;
+    j["color_space"] = role == "color" ? "srgb" : "linear";
+    j["decode"] = "none: sample the stored values (a UNORM format, never an sRGB one), as Relief does for every texture";
+    j["format"] = {{"file", as_exr ? "openexr" : "png"}, {"channels", channels}, {"bits", bits},
+                   {"gl_internal_format", as_exr ? kFloat[channels - 1] : bits > 8 ? kUnorm16[channels - 1] : kUnorm8[channels - 1]},
+                   {"gles_internal_format", as_exr || bits > 8 ? kFloat[channels - 1] : kUnorm8[channels - 1]},
+                   {"width", info->width}, {"height", info->height}};
+    if (channels == 1) j["format"]["swizzle"] = "rrr1";  // a one-channel image reads as grey: r, g and b the value, a 1
+    j["filter"] = {{"min", "linear_mipmap_linear"}, {"mag", "linear"}};
+    j["mips"] = "generate";  // the full chain from level 0, as glGenerateMipmap makes it; fetched with textureGrad
+    j["wrap"] = smp.wrap;
+    j["source"] = smp.texture;
+    samplers.push_back(j);
+  }
+
+  // 4. The manifest.
+  ReferenceScene ref;
+  json m = json::object();
+  m["format"] = "relief-export";
+  m["version"] = kManifestVersion;
+  m["schema"] = base + ".schema.json";
+  m["material"] = {{"name", g.name}, {"source", file}};
+  json targets = json::object();
+  for (PackageTarget pt : options.targets) {
+    std::string tn(to_string(pt));
+    json t = json::object();
+    auto shaders_of = [&](const Built& b, const std::string& folder, const std::string& ext) {
+      t["vertex"] = folder + "/" + base + ".vert" + ext;
+      t["fragment"] = folder + "/" + base + ".frag" + ext;
+      if (b.caster) {
+        t["displacement_include"] = folder + "/" + base + "_displace.glsl";
+        t["shadow_vertex"] = folder + "/" + base + "_shadow.vert" + ext;
+        t["shadow_fragment"] = folder + "/" + base + "_shadow.frag" + ext;
+      }
+    };
+    if (pt == PackageTarget::GLSL450) {
+      shaders_of(*find_built(Target::GLSL450), tn, "");
+      t["language"] = "GLSL 4.50 core: plain uniforms, samplers on texture units (layout(binding))";
+      t["clip_depth"] = "[-1, 1] (GL's default); set RELIEF_DEPTH_ZERO_TO_ONE true in the shaders under glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE)";
+    } else if (pt == PackageTarget::GLES300) {
+      shaders_of(*find_built(Target::GLES300), tn, "");
+      t["language"] = "GLSL ES 3.00 (OpenGL ES 3.0, WebGL2): plain uniforms; samplers have no binding: set each sampler uniform to its unit";
+      t["clip_depth"] = "[-1, 1]";
+    } else if (pt == PackageTarget::SPIRV) {
+      const Built& vk = *find_built(Target::Vulkan);
+      shaders_of(vk, tn, ".spv");
+      t["vertex_source"] = tn + "/" + base + ".vert";
+      t["fragment_source"] = tn + "/" + base + ".frag";
+      if (vk.caster) {
+        t["shadow_vertex_source"] = tn + "/" + base + "_shadow.vert";
+        t["shadow_fragment_source"] = tn + "/" + base + "_shadow.frag";
+      }
+      t["language"] = "SPIR-V 1.0 for Vulkan 1.0 and GL_ARB_gl_spirv, entry point main; bindings unique across sets";
+      json spec_modules = json::array();
+      if (vk.shader.writes_depth) spec_modules.push_back(tn + "/" + base + ".frag.spv");
+      if (vk.caster) spec_modules.push_back(tn + "/" + base + "_shadow.frag.spv");
+      t["specialization_constants"] = json::array({{{"id", 0}, {"name", "RELIEF_DEPTH_ZERO_TO_ONE"}, {"type", "bool"}, {"default", true},
+                                                    {"modules", spec_modules},
+                                                    {"meaning", "clip-space depth is [0, 1] (Vulkan): specialize to false under GL_ARB_gl_spirv "
+                                                                "unless glClipControl selects GL_ZERO_TO_ONE"}}});
+      std::vector<UniformInfo> scene, material;
+      for (const auto& u : vk.shader.uniforms) (u.scene ? scene : material).push_back(u);
+      t["blocks"] = json::array({block_json(scene, "ReliefScene", 0, kSceneBlockBinding),
+                                 block_json(material, "ReliefMaterial", 1, kMaterialBlockBinding)});
+      if (vk.caster) {
+        std::vector<UniformInfo> cu;
+        for (auto [n, ty] : {std::pair{"u_model", "mat4"}, {"u_view_proj", "mat4"}, {"u_normal_matrix", "mat3"}, {"u_light_pos", "vec4"}}) {
+          UniformInfo u;
+          u.name = n;
+          u.glsl_type = ty;
+          cu.push_back(u);
+        }
+        t["shadow_blocks"] = json::array({block_json(cu, "ReliefCaster", 0, 0), block_json(material, "ReliefMaterial", 1, kMaterialBlockBinding)});
+      }
+      t["clip_depth"] = "RELIEF_DEPTH_ZERO_TO_ONE (specialization constant 0)";
+    } else if (pt == PackageTarget::HLSL) {
+      t["vertex"] = tn + "/" + base + ".vert.hlsl";
+      t["fragment"] = tn + "/" + base + ".frag.hlsl";
+      if (find_built(Target::Vulkan)->caster) {
+        t["shadow_vertex"] = tn + "/" + base + "_shadow.vert.hlsl";
+        t["shadow_fragment"] = tn + "/" + base + "_shadow.frag.hlsl";
+      }
+      t["language"] = "HLSL shader model 5.0 (SPIRV-Cross from the SPIR-V), entry point main";
+      t["registers"] = "cbuffer ReliefScene : b0, ReliefMaterial : b1 (the SPIR-V blocks' layout); each sampler's texture at t<spirv_binding> "
+                       "and its SamplerState at s<spirv_binding>; vertex inputs TEXCOORD<location>";
+      t["clip_depth"] = "[0, 1] (D3D): RELIEF_DEPTH_ZERO_TO_ONE defaults to true (SPIRV_CROSS_CONSTANT_ID_0)";
+    } else {
+      t["module"] = tn + "/" + base + ".js";
+      t["language"] = "an ES module for three.js r150+ (WebGL2): RawShaderMaterial over the GLSL ES 3.00 shaders";
+      t["imports"] = json::array({"three", "three/addons/loaders/EXRLoader.js"});
+    }
+    targets[tn] = t;
+  }
+  m["targets"] = targets;
+  json attrs = json::array();
+  for (const auto& a : first.shader.attributes) {
+    const char* meaning = a.name == "a_position" ? "object-space position"
+                          : a.name == "a_normal" ? "object-space unit normal N"
+                          : a.name == "a_uv"     ? "texture coordinate (u, v); v = 0 is the bottom row of every image"
+                                                 : "xyz: object-space unit tangent T = dP/du; w: handedness, B = w * cross(N, T)";
+    attrs.push_back({{"name", a.name}, {"type", a.glsl_type}, {"location", a.location}, {"meaning", meaning}});
+  }
+  m["attributes"] = attrs;
+  json scene = json::array(), material = json::array();
+  for (const auto& u : first.shader.uniforms) {
+    if (u.scene) {
+      json j = {{"name", u.name}, {"type", u.glsl_type}};
+      for (const auto& d : kSceneDocs)
+        if (u.name == d.name) {
+          j["meaning"] = d.meaning;
+          j["units"] = d.units;
+        }
+      scene.push_back(j);
+      continue;
+    }
+    json j = {{"name", u.name}, {"type", u.glsl_type}, {"node", u.node}, {"param", u.param},
+              {"default", value_json(u.def)}, {"value", value_json(u.value)}};
+    if (u.def.kind == ParamKind::Int) j["range"] = json::array({std::llround(u.min), std::llround(u.max)});
+    else if (u.def.kind != ParamKind::Bool) j["range"] = json::array({u.min, u.max});
+    material.push_back(j);
+  }
+  m["scene_uniforms"] = scene;
+  m["uniforms"] = material;
+  m["samplers"] = samplers;
+  m["writes_depth"] = first.shader.writes_depth;
+  if (first.include) {
+    const Node* n = g.find(displace_node);
+    json du = json::array(), ds = json::array();
+    for (const auto& u : first.include->uniforms)
+      if (!u.scene) du.push_back(u.name);
+    for (const auto& s : first.include->samplers)
+      ds.push_back({{"name", s.name}, {"gl_unit", s.binding}, {"spirv_binding", s.binding + kFirstSamplerBinding}});
+    // The height field the stage traces, for hosts that need it on the CPU too (collision, the test host's checks).
+    json height = json::object();
+    for (const auto& l : g.links)
+      if (l.to.node == displace_node && l.to.port == "field")
+        if (const Node* hn = g.find(l.from.node)) {
+          height["node"] = hn->id;
+          for (const char* p : {"channel", "invert", "scale", "bias", "tiling", "offset"})
+            if (const Value* v = g.param(*hn, p)) height[p] = value_json(*v);
+          for (const auto& l2 : g.links)
+            if (l2.to.node == hn->id && l2.to.port == "map")
+              for (const auto& s : first.shader.samplers)
+                if (s.node == l2.from.node && s.bake < 0) height["sampler"] = s.name;
+        }
+    for (const char* p : {"depth", "reference_plane"})
+      if (const Value* v = g.param(*n, p)) height[p] = value_json(*v);
+    // The stage's uv: the mesh's, or a texcoord node's uv * tiling + offset.
+    height["uv_tiling"] = json::array({1.0, 1.0});
+    height["uv_offset"] = json::array({0.0, 0.0});
+    if (const Link* l = g.link_into({displace_node, "uv"}))
+      if (const Node* t = g.find(l->from.node); t && t->type == "texcoord") {
+        height["uv_tiling"] = value_json(*g.param(*t, "tiling"));
+        height["uv_offset"] = value_json(*g.param(*t, "offset"));
+      }
+    m["displacement"] = {
+        {"node", displace_node},
+        {"method", n->type},
+        {"function", "ReliefDisplacement relief_displace(vec2 uv, vec3 view_ts, vec3 light_ts, vec2 uv_dx, vec2 uv_dy)"},
+        {"returns", {{"uv", "the displaced uv, in the stage's uv (a texcoord node's tiling applied)"},
+                     {"depth", "depth fraction of the hit, 0 top surface .. 1 floor"},
+                     {"offset", "distance of the hit behind the polygon along the view ray, in the mesh's uv units: times world "
+                                "units per mesh uv unit, move the position by -V_ws * offset for the pixel depth offset"},
+                     {"shadow", "self-shadowing toward light_ts: 1 lit .. 0 shadowed (1 when the stage's self_shadow is off)"}}},
+        {"uniforms", du},
+        {"samplers", ds},
+        {"height_field", height},
+        {"silhouette_clip", displace_clip},
+        {"shadow_caster_uniforms", json::array({"u_model", "u_view_proj (the light's)", "u_normal_matrix",
+                                                "u_light_pos (w = 0: direction toward a directional light; w = 1: a light's position)"})}};
+  }
+  if (first.shader.displacement)
+    m["vertex_displacement"] = {{"node", first.shader.displacement->stage},
+                                {"mesh_cells", std::clamp(first.shader.displacement->resolution, 8, 2048)},
+                                {"note", "the vertex shader moves vertices: draw a mesh about this dense (cells per side of its uv domain)"}};
+  m["conventions"] = {
+      {"texture_rows", "every image file is stored as image files are, top row first; texel row 0 (t = 0, v = 0) is the file's LAST "
+                       "row: flip the rows on upload (three.js: flipY = true), for the baked EXR files too"},
+      {"uv_origin", "uv (0, 0) is texture coordinate (0, 0): the bottom-left corner of the image as viewed; u to the right, v up"},
+      {"texel_centres", "texel (i, j) is centred at ((i + 0.5) / W, (j + 0.5) / H)"},
+      {"tangent_frame", "per vertex T = dP/du (a_tangent.xyz) and handedness w (a_tangent.w): B = w * cross(N, T), so mirrored uvs "
+                        "give w = -1; N is the vertex normal; the fragment shader orthonormalises T against N"},
+      {"tangent_space", "x along +u, y along +v, z along the normal; vectors go into it as X_ts = transpose(TBN) * X_ws"},
+      {"normal_maps", "tangent space, OpenGL green (+y = +v)"},
+      {"view_vector", "from the surface toward the eye: V = normalize(u_camera_pos - world position)"},
+      {"light_vector", "u_light_dir is a unit vector from the surface toward a directional light"},
+      {"matrices", "column vectors, column-major storage: clip = u_view_proj * u_model * vec4(a_position, 1)"},
+      {"world", "right-handed; the reference scene has +z up"},
+      {"heights", "h in [0, 1], 1 the top surface; a stage's depth is in uv units (0.05 = 5% of the uv square)"},
+      {"color", "no colour management: textures are sampled as stored (UNORM formats, no sRGB decode) and the colour is written as "
+                "computed into a UNORM target (no sRGB encode); the lighting happens on the stored values"},
+      {"depth_offset", "the displaced depth is written through RELIEF_DEPTH_ZERO_TO_ONE: false for GL's [-1, 1] clip depth, true "
+                       "for [0, 1] (Vulkan, D3D, glClipControl)"},
+      {"faces", "counter-clockwise front faces, back faces culled"}};
+  glm::mat4 view = ref.view(), proj = ref.projection();
+  int cells = first.shader.displacement ? std::clamp(first.shader.displacement->resolution, 8, 2048) : 1;
+  m["reference"] = {
+      {"note", "the scene of `relief render` with its defaults: this image is what tests/export_test.sh compares hosts against"},
+      {"image", {{"width", ref.width}, {"height", ref.height}, {"samples", ref.samples},
+                 {"color_format", "RGBA32F"}, {"depth_format", "DEPTH_COMPONENT24"},
+                 {"resolve", "blit to a single-sample RGBA32F target, nearest; no per-sample shading"},
+                 {"clear_color", json::array({0, 0, 0, 0})}, {"clear_depth", 1.0},
+                 {"background", vec_json(ref.background)},
+                 {"composite", "in float, from the resolved RGBA32F render (premultiplied by coverage over the transparent clear): "
+                               "final = clamp(rgb + (1 - alpha) * background, 0, 1), rounded to 8 bits, written as an opaque PNG"}}},
+      {"camera", {{"eye", vec_json(ref.eye())}, {"target", vec_json(glm::vec3(0.0f))}, {"up", vec_json(glm::vec3(0, 0, 1))},
+                  {"fov_y_deg", ref.fov}, {"aspect", float(ref.width) / float(ref.height)}, {"near", ref.near}, {"far", ref.far},
+                  {"view_angle_deg", ref.view_angle}, {"azimuth_deg", ref.azimuth}, {"distance", ref.distance},
+                  {"view", mat_json(view)}, {"projection", mat_json(proj)}, {"view_proj", mat_json(proj * view)},
+                  {"projection_kind", "OpenGL perspective (glm::perspective): clip depth [-1, 1]"}}},
+      {"light", {{"direction", vec_json(ref.light)}, {"kind", "directional; direction points toward the light"}}},
+      {"model", mat_json(glm::mat4(1.0f))},
+      {"normal_matrix", json::array({1, 0, 0, 0, 1, 0, 0, 0, 1})},
+      {"world_per_uv", 2.0},
+      {"mesh", {{"kind", "plane"},
+                {"cells", cells},
+                {"vertices", "(cells + 1)^2 vertices, vertex k = j * (cells + 1) + i for i, j in 0..cells: u = i / cells, v = j / cells, "
+                             "position ((u - 0.5) * 2, (v - 0.5) * 2, 0), normal (0, 0, 1), uv (u, v), tangent (1, 0, 0, 1)"},
+                {"triangles", "per cell (i, j), with a = j * (cells + 1) + i, b = a + 1, c = a + cells + 1, d = c + 1: (a, b, d) and (a, d, c)"},
+                {"size", 2.0}}},
+      {"state", {{"depth_test", "less"}, {"cull", "back"}, {"front_face", "ccw"}, {"blend", "none"}}}};
+
+  // 5. The three.js module, from the manifest (it embeds the sampler files and reference scene).
+  std::string js;
+  if (wants(PackageTarget::ThreeJS)) js = threejs_module(find_built(Target::GLES300)->shader, m, file);
+
+  // 6. Write.
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    r.errors.push_back(dir.string() + ": cannot create the export folder: " + ec.message());
+    r.io_error = true;
+    return r;
+  }
+  auto write = [&](const std::string& rel, std::string_view bytes) {
+    std::string err;
+    fs::path path = dir / rel;
+    fs::create_directories(path.parent_path(), ec);
+    if (!write_file_atomic(path, bytes, &err)) {
+      r.errors.push_back(err);
+      r.io_error = true;
+      return false;
+    }
+    r.files.push_back(path);
+    return true;
+  };
+  auto spv = [](const std::vector<uint32_t>& w) {
+    return std::string_view(reinterpret_cast<const char*>(w.data()), w.size() * sizeof(uint32_t));
+  };
+  for (PackageTarget pt : options.targets) {
+    std::string tn(to_string(pt));
+    bool ok = true;
+    if (pt == PackageTarget::GLSL450 || pt == PackageTarget::GLES300 || pt == PackageTarget::SPIRV) {
+      const Built& b = *find_built(pt == PackageTarget::GLSL450 ? Target::GLSL450 : pt == PackageTarget::GLES300 ? Target::GLES300 : Target::Vulkan);
+      ok = write(tn + "/" + base + ".vert", b.shader.vertex.text) && write(tn + "/" + base + ".frag", b.shader.fragment.text);
+      if (ok && b.caster)
+        ok = write(tn + "/" + base + "_displace.glsl", b.include->fragment.text) &&
+             write(tn + "/" + base + "_shadow.vert", b.caster->vertex.text) && write(tn + "/" + base + "_shadow.frag", b.caster->fragment.text);
+      if (ok && pt == PackageTarget::SPIRV) {
+        ok = write(tn + "/" + base + ".vert.spv", spv(b.check.spirv_vertex)) && write(tn + "/" + base + ".frag.spv", spv(b.check.spirv_fragment));
+        if (ok && b.caster)
+          ok = write(tn + "/" + base + "_shadow.vert.spv", spv(b.caster_check.spirv_vertex)) &&
+               write(tn + "/" + base + "_shadow.frag.spv", spv(b.caster_check.spirv_fragment));
+      }
+    } else if (pt == PackageTarget::HLSL) {
+      for (const auto& [name, text] : hlsl) ok = ok && write(tn + "/" + name, text);
+    } else {
+      ok = write(tn + "/" + base + ".js", js);
+    }
+    if (!ok) return r;
+  }
+  for (auto& f : files) {
+    if (!f.image) {
+      if (!write(f.rel, f.bytes)) return r;
+      continue;
+    }
+    std::string err;
+    fs::path path = dir / f.rel;
+    fs::create_directories(path.parent_path(), ec);
+    bool ok = f.png ? save_png(path, *f.image, &err, f.bits) : save_exr(path, *f.image, f.channels, &err);
+    if (!ok) {
+      r.errors.push_back(err);
+      r.io_error = true;
+      return r;
+    }
+    r.files.push_back(path);
+  }
+  if (!write(base + ".schema.json", kExportManifestSchema)) return r;
+  if (!write(base + ".json", m.dump(2) + "\n")) return r;
+  r.ok = true;
+  return r;
+}
+
+}  // namespace relief
