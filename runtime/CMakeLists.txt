@@ -16,6 +16,7 @@ add_library(relief_core STATIC
   core/export.cpp
   core/paths.cpp
   core/mesh.cpp
+  core/frames.cpp
   core/atomic_file.cpp
   core/reference.cpp
   core/ground_truth.cpp
@@ -82,7 +83,8 @@ target_include_directories(relief_export PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIV
 target_link_libraries(relief_export PUBLIC relief_core relief_bake relief_io PRIVATE PkgConfig::SPIRV_CROSS)
 
 # The command-line tool: a thin front end over the libraries.
-add_executable(relief cli/main.cpp cli/commands.cpp cli/trace_bench.cpp cli/bake_cmd.cpp cli/new_cmd.cpp cli/fit_cmd.cpp)
+add_executable(relief cli/main.cpp cli/commands.cpp cli/trace_bench.cpp cli/bake_cmd.cpp cli/new_cmd.cpp cli/fit_cmd.cpp
+               cli/frames_cmd.cpp)
 target_compile_definitions(relief PRIVATE RELIEF_VERSION="${PROJECT_VERSION}")
 target_link_libraries(relief PRIVATE relief_gl relief_io relief_bench relief_export)
 

@@ -48,6 +48,19 @@ for m in "$src"/assets/materials/*.json; do
   done
 done
 
+# Normal maps between the frames: a clean conversion, and the warning where a layout shares texels.
+check convert-normals-sphere 0 "262144 of 262144 texels covered" -- "$relief" convert-normals "$src/assets/textures/stones_normal.png" --to object --mesh sphere -o "$work/os.png"
+[ -s "$work/os.png" ] || { echo "FAIL convert-normals-sphere: no PNG"; fails=$((fails+1)); }
+check convert-normals-torus-warns 0 "serve several places of the torus" -- "$relief" convert-normals "$src/assets/textures/stones_normal.png" --to object --mesh torus -o "$work/os_t.png"
+check convert-normals-back 0 "tangent space" -- "$relief" convert-normals "$work/os.png" --to tangent --mesh sphere -o "$work/ts.png" --bits 8
+check convert-normals-bad-mesh 2 "expected plane, sphere" -- "$relief" convert-normals "$work/os.png" --to object --mesh teapot -o "$work/x.png"
+check convert-normals-grey 2 "needs three channels" -- "$relief" convert-normals "$src/assets/textures/stones_height.png" --to object --mesh plane -o "$work/x.png"
+
+# An export never lands among other files, or over the material it comes from.
+mkdir -p "$work/busy" && touch "$work/busy/notes.txt"
+check export-into-a-busy-folder 3 "holds other files and no earlier export" -- "$relief" export -o "$work/busy"
+check export-over-an-earlier-export 0 "wrote" -- "$relief" export -o "$work/export-default" --target glsl450
+
 # Invalid materials: exit 1 with `file: node N (type) port P: message`.
 cat > "$work/bad.json" <<'JSON'
 {"format": 2, "nodes": [

@@ -20,7 +20,9 @@ run() {  # run NAME command...: passes when the command exits 0; prints its outp
   else fail "$name: $*"; echo "$out" | tail -20; fi
 }
 
-# A material outside the repository: its own (odd-sized) height texture beside it, relaxed cone mapping, mirror wrap.
+# A material outside the repository: its own (odd-sized) height texture beside it, relaxed cone mapping, mirror wrap,
+# and a tiled colour sample at the mesh's uv that the walk meets before the stage (so the displacement's uniform block
+# is not a prefix of the material's: the SPIR-V caster must use its own layout).
 mkdir -p "$work/outside"
 cp "$src/assets/textures/npot_height.png" "$work/outside/my rock height.png"
 cat > "$work/outside/rock.json" <<'JSON'
@@ -33,9 +35,15 @@ cat > "$work/outside/rock.json" <<'JSON'
     {"id": 3, "type": "relaxed_cone", "params": {"depth": 0.06, "self_shadow": "soft"}},
     {"id": 4, "type": "normal_from_height", "params": {"depth": 0.06}},
     {"id": 5, "type": "shade", "params": {"base_color": [0.6, 0.7, 0.8]}},
-    {"id": 6, "type": "output"}
+    {"id": 6, "type": "output"},
+    {"id": 7, "type": "texcoord", "params": {"tiling": [3.0, 3.0], "offset": [0.25, 0.0]}},
+    {"id": 8, "type": "sample"},
+    {"id": 9, "type": "texture", "params": {"file": "my rock height.png", "wrap": "repeat"}}
   ],
   "links": [
+    {"from": [9, "tex"], "to": [8, "map"]},
+    {"from": [7, "uv"], "to": [8, "uv"]},
+    {"from": [8, "rgb"], "to": [5, "albedo"]},
     {"from": [1, "tex"], "to": [2, "map"]},
     {"from": [2, "field"], "to": [3, "field"]},
     {"from": [2, "field"], "to": [4, "field"]},
@@ -59,8 +67,9 @@ for m in "${materials[@]}"; do
   "$relief" render "${args[@]}" -o "$work/ref-$name.png" >/dev/null 2>&1 || { fail "render-$name"; continue; }
   # Moved away from where it was written: nothing in it may point back.
   mv "$pkg" "$work/moved/$name"; pkg="$work/moved/$name"
-  [ -e "$work/pkg-$name" ] && fail "move-$name"
-  run "schema-$name" /usr/bin/python3 "$src/tests/validate_manifest.py" "$src/docs/export-manifest.schema.json" "$pkg/material.json"
+  # Against the schema the package carries (and it is the repository's).
+  cmp -s "$pkg/material.schema.json" "$src/docs/export-manifest.schema.json" || fail "schema-$name: the package's schema is not docs/'s"
+  run "schema-$name" /usr/bin/python3 "$src/tests/validate_manifest.py" "$pkg/material.schema.json" "$pkg/material.json"
   casters=(--caster)
   grep -q '"displacement":' "$pkg/material.json" || casters=()
   run "host-$name-glsl450" "$host" "$pkg" --target glsl450 -o "$work/host-$name-glsl450.png" --compare "$work/ref-$name.png" "${casters[@]}"
@@ -96,8 +105,10 @@ if [ -d "$pkg" ]; then
     "$pkg/material.json" "$work/broken.json"
   if /usr/bin/python3 "$src/tests/validate_manifest.py" "$src/docs/export-manifest.schema.json" "$work/broken.json" >"$work/v.log" 2>&1 ||
      ! grep -q "conventions" "$work/v.log"; then fail "schema-rejects-a-broken-manifest"; cat "$work/v.log"; else passes=$((passes+1)); fi
-  if [ -f "$work/ref-stones_sphere.png" ] && "$host" "$pkg" --target glsl450 -o "$work/x.png" --compare "$work/ref-stones_sphere.png" >/dev/null 2>&1; then
-    fail "host-detects-a-different-image"
+  # (another material's image: the host must say DIFFERS and exit 1, not merely fail)
+  "$host" "$pkg" --target glsl450 -o "$work/x.png" --compare "$work/ref-stones_sphere.png" >"$work/d.log" 2>&1; rc=$?
+  if [ ! -f "$work/ref-stones_sphere.png" ] || [ "$rc" -ne 1 ] || ! grep -q DIFFERS "$work/d.log"; then
+    fail "host-detects-a-different-image (exit $rc)"; cat "$work/d.log"
   else passes=$((passes+1)); fi
   if "$host" "$pkg" --target glsl450 -o "$work/x.png" --flat-caster >"$work/flat.log" 2>&1 || ! grep -q "OFF THE SURFACE" "$work/flat.log"; then
     fail "caster-check-rejects-a-flat-caster"; cat "$work/flat.log"

@@ -40,7 +40,7 @@ struct Builder {
 };
 
 // The stage families a material can combine: a parallax stage id ("" for none) and a normal stage.
-enum class Normals { None, NormalMap, FromHeight, BumpScreen, BumpDifferences };
+enum class Normals { None, NormalMap, FromHeight, BumpScreen, BumpDifferences, ObjectMap };
 // Every built-in parallax stage, from the registry (the stage files of shaders/stages/).
 inline std::vector<std::string> parallax_stages() {
   std::vector<std::string> ids;
@@ -82,9 +82,9 @@ inline Graph make_material(const std::string& px, Normals nm, const std::string&
   auto uv_into = [&](int n) {
     if (uv_node >= 0) b.link(uv_node, uv_node_port, n, "uv");
   };
-  if (nm == Normals::NormalMap) {
+  if (nm == Normals::NormalMap || nm == Normals::ObjectMap) {
     int ntex = b.node("texture", {{"file", Value::tex("../textures/stones_normal.png")}});
-    int n = b.node("normal_map");
+    int n = b.node(nm == Normals::ObjectMap ? "normal_map_object" : "normal_map");
     b.link(ntex, "tex", n, "map");
     uv_into(n);
     b.link(n, "normal", shade, "normal");

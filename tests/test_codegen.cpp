@@ -121,7 +121,7 @@ std::vector<Named> all_stage_graphs() {
   std::vector<Named> out = pairings();
   const std::pair<Normals, const char*> nm[] = {
       {Normals::None, "geometric"}, {Normals::NormalMap, "normal_map"}, {Normals::FromHeight, "normal_from_height"},
-      {Normals::BumpScreen, "bump_screen"}, {Normals::BumpDifferences, "bump_differences"}};
+      {Normals::BumpScreen, "bump_screen"}, {Normals::BumpDifferences, "bump_differences"}, {Normals::ObjectMap, "object_map"}};
   const std::vector<std::pair<std::string, std::map<std::string, Value>>> options = {
       {"", {}},
       {"+hard_shadow", {{"self_shadow", Value::e("hard")}}},
@@ -157,6 +157,18 @@ std::vector<Named> all_stage_graphs() {
                          {NAN, "pyramidal", {}}};
     out.push_back({"dispatch" + oname, g});
   }
+  // Object-space vector displacement: the vertex shader samples the map itself; its uv through a texcoord node.
+  test::Builder b;
+  int vtex = b.node("texture", {{"file", Value::tex("../textures/stones_normal.png")}});
+  int tc = b.node("texcoord", {{"tiling", Value::v2(2, 2)}});
+  int vv = b.node("vertex_vector", {{"scale", Value::f(0.1)}, {"bias", Value::f(-0.05)}, {"resolution", Value::i(64)}});
+  int ctex = b.node("texture", {{"file", Value::tex("../textures/stones_albedo.png")}});
+  int smp = b.node("sample");
+  int shade = b.node("shade");
+  int outn = b.node("output");
+  b.link(vtex, "tex", vv, "map").link(tc, "uv", vv, "uv").link(ctex, "tex", smp, "map").link(vv, "uv", smp, "uv");
+  b.link(smp, "rgb", shade, "albedo").link(shade, "color", outn, "color");
+  out.push_back({"vertex_vector", b.g});
   return out;
 }
 
@@ -181,6 +193,25 @@ TEST(Codegen, EveryNodeTypeIsCoveredByTheCompiledGraphs) {
   for (const auto& [name, graph] : all_stage_graphs())
     for (int id : gen(graph).nodes) seen.insert(graph.find(id)->type);
   for (const auto& t : Registry::instance().types()) EXPECT_TRUE(seen.count(t->id)) << t->id << " is never compiled";
+}
+
+TEST(Codegen, AnObjectSpaceNormalMapNeedsNoTangents) {
+  // Flat (no parallax stage): nothing else needs the frame, so neither the attribute nor the varying is emitted.
+  GeneratedShader flat = gen(test::make_material("", Normals::ObjectMap));
+  for (const char* absent : {"a_tangent", "v_tangent_ws", "relief_TBN", "relief_tangent_frame"}) {
+    EXPECT_EQ(flat.vertex.text.find(absent), std::string::npos) << absent;
+    EXPECT_EQ(flat.fragment.text.find(absent), std::string::npos) << absent;
+  }
+  EXPECT_NE(flat.fragment.text.find("relief_normal_map_object(t_n"), std::string::npos);
+  EXPECT_NE(flat.fragment.text.find("uniform mat3 u_normal_matrix"), std::string::npos);
+  for (const auto& a : flat.attributes) EXPECT_NE(a.name, "a_tangent");
+  // The tangent-space map needs them.
+  GeneratedShader ts = gen(test::make_material("", Normals::NormalMap));
+  EXPECT_NE(ts.vertex.text.find("a_tangent"), std::string::npos);
+  for (Target t : {Target::GLSL450, Target::GLES300, Target::Vulkan}) {
+    ShaderCheck c = check_shader(gen(test::make_material("pom", Normals::ObjectMap), t));
+    EXPECT_TRUE(c.ok) << to_string(t);
+  }
 }
 
 TEST(Codegen, IsDeterministic) {

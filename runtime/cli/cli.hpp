@@ -35,6 +35,9 @@ struct Args {
 // Returns false and sets *error for a missing value.
 bool parse_args(const std::vector<std::string>& argv, const std::vector<std::string>& valued, Args* out, std::string* error);
 
+// False, after printing "relief CMD: unknown option ... (did you mean ...)", when a flag is not in `allowed`.
+bool known_flags(const Args& a, const std::vector<std::string>& allowed, const char* cmd);
+
 // A whole, finite number ("1.5", "-3"); false for anything else.
 bool parse_number(const std::string& s, double* v);
 
@@ -66,5 +69,6 @@ int cmd_trace(const std::vector<std::string>& argv);
 int cmd_bench(const std::vector<std::string>& argv);
 int cmd_bake(const std::vector<std::string>& argv);
 int cmd_fit(const std::vector<std::string>& argv);
+int cmd_convert_normals(const std::vector<std::string>& argv);
 
 }  // namespace relief::cli

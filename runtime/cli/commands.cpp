@@ -90,8 +90,6 @@ bool read_numbers(const Args& a, const char* command, std::initializer_list<Numb
   return true;
 }
 
-namespace {
-
 bool known_flags(const Args& a, const std::vector<std::string>& allowed, const char* cmd) {
   for (const auto& f : a.flags)
     if (std::find(allowed.begin(), allowed.end(), f) == allowed.end()) {
@@ -103,6 +101,8 @@ bool known_flags(const Args& a, const std::vector<std::string>& allowed, const c
     }
   return true;
 }
+
+namespace {
 
 void print_diagnostics(const Diagnostics& ds) {
   for (const auto& d : ds) std::fprintf(stderr, "%s\n", format(d).c_str());
@@ -388,7 +388,7 @@ int cmd_export(const std::vector<std::string>& argv) {
   if (int rc = load_graph(path, &g, &label)) return rc;
   PackageResult r = export_package(g, label, *dir, po);
   print_diagnostics(r.diagnostics);
-  for (const auto& e : r.errors) std::fprintf(stderr, "%s: %s\n", label.c_str(), e.c_str());
+  for (const auto& e : r.errors) std::fprintf(stderr, "%s\n", e.c_str());  // each names its file
   if (!r.ok) {
     if (has_errors(r.diagnostics)) return kInvalidMaterial;
     return r.io_error ? kIoError : kShaderError;

@@ -23,7 +23,8 @@ Commands:
   new --height IMG -o M.json     a working material from your own height map (and normal and colour maps)
   render [MATERIAL] -o OUT.png   render a material headlessly (the embedded default when none is given)
   validate MATERIAL              check a material; prints one line per problem
-  export [MATERIAL] -o DIR       write validated shaders and a manifest for glsl450, gles300 or spirv
+  export [MATERIAL] -o DIR       a self-contained package: shaders for glsl450, gles300, spirv, hlsl, threejs,
+                                 textures, bakes and the manifest (docs/EXPORT.md)
   graph MATERIAL [--dot]         print the graph (as text, or Graphviz dot)
   methods                        list every node type with its parameters, cost and failure mode
   trace --height IMG --method ID -o hits.exr
@@ -34,6 +35,8 @@ Commands:
   fit MATERIAL --view-angles MIN:MAX --budget TEXELS [-o FITTED.json]
                                  the cheapest stage, or per-pixel dispatch by view angle, within the budget
   bake MATERIAL                  run every bake the material's stages need; print time, memory, cache path
+  convert-normals IN --to object|tangent --mesh KIND -o OUT
+                                 a normal map from one reference frame to the other over a mesh's uvs
 
 Global options:
   --shaders DIR   use this copy of shaders/ (default: found beside the executable or the source tree;
@@ -129,7 +132,8 @@ int main(int argc, char** argv) {
   if (cmd == "bench") return relief::cli::cmd_bench(rest);
   if (cmd == "bake") return relief::cli::cmd_bake(rest);
   if (cmd == "fit") return relief::cli::cmd_fit(rest);
+  if (cmd == "convert-normals") return relief::cli::cmd_convert_normals(rest);
   std::fprintf(stderr, "relief: unknown command '%s'%s (relief --help lists them)\n", cmd.c_str(),
-               relief::did_you_mean(cmd, {"new", "render", "validate", "export", "graph", "methods", "trace", "bench", "bake", "fit"}).c_str());
+               relief::did_you_mean(cmd, {"new", "render", "validate", "export", "graph", "methods", "trace", "bench", "bake", "fit", "convert-normals"}).c_str());
   return relief::cli::kUsage;
 }

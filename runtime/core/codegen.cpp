@@ -98,6 +98,7 @@ class NodeEmitter final : public EmitContext {
   std::string displacement_depth(const std::string& field_port) override;
   std::optional<VertexUV> vertex_uv(const std::string& uv_port) override;
   bool vertex_field(const std::string& field_port) override;
+  bool vertex_sampler(const std::string& port) override;
   void vertex_line(const std::string& code) override;
   bool dense_mesh(int resolution) override;
   void include_once(const std::string& file) override;
@@ -409,6 +410,9 @@ class Generator {
   }
 
   void vertex_line(const std::string& code) { vertex_body_.line("    " + code, {current_node_, {}, 0}); }
+  void vertex_sampler(const std::string& name) {
+    if (std::find(vertex_samplers_.begin(), vertex_samplers_.end(), name) == vertex_samplers_.end()) vertex_samplers_.push_back(name);
+  }
 
   bool dense_mesh(const Node& n, int resolution) {
     if (displace_.stage >= 0) {
@@ -574,6 +578,20 @@ class Generator {
           mine.push_back(u);
       declare_uniforms(w, mine, 1, "ReliefMaterial");
     }
+    if (!vertex_samplers_.empty()) {  // samplers a stage reads in the vertex shader itself (vector displacement)
+      for (const auto& smp : samplers_)
+        if (std::find(vertex_samplers_.begin(), vertex_samplers_.end(), smp.name) != vertex_samplers_.end()) declare_sampler(w, smp);
+      if (!vertex_height_) {
+        w.line("#define RELIEF_VERTEX_STAGE 1", o);
+        std::vector<std::string> lines;
+        Node none;
+        if (load_file("common/math.glsl", none, &lines)) {
+          int no = 0;
+          for (const auto& l : lines)
+            if (++no, !is_header_line(l)) w.line(l, {-1, "common/math.glsl", no});
+        }
+      }
+    }
     if (!vertex_height_) return;
     const Node* h = g_.find(vertex_height_->height_node);
     auto it = instance_includes_.find(vertex_height_->height_node);
@@ -676,7 +694,7 @@ class Generator {
     w.append(globals_);
     if (include()) {
       w.line("struct ReliefDisplacement {");
-      w.line("    vec2 uv;       // the displaced uv: sample the material's other textures here");
+      w.line("    vec2 uv;       // the displaced uv, in the stage's uv (a texcoord node's tiling and offset applied)");
       w.line("    float depth;   // depth fraction of the hit: 0 the top surface, 1 the floor");
       w.line("    float offset;  // how far the hit lies behind the polygon along the view ray, in uv units");
       w.line("    float shadow;  // self-shadowing toward light_ts: 1 lit, 0 shadowed (1 when the stage's is off)");
@@ -750,6 +768,7 @@ class Generator {
   std::map<std::pair<int, std::string>, std::optional<EmitContext::HeightSource>> height_sources_;
   std::optional<EmitContext::HeightSource> vertex_height_;  // the field a stage made callable in the vertex shader
   Writer vertex_body_;                                      // vertex_line() code
+  std::vector<std::string> vertex_samplers_;                // samplers the vertex shader reads directly
   Diagnostics diags_;
 };
 
@@ -838,6 +857,11 @@ const EmitContext::HeightSource* NodeEmitter::height_source(const std::string& f
 std::string NodeEmitter::displacement_depth(const std::string& field_port) { return gen_.displacement_depth(node_, field_port); }
 std::optional<EmitContext::VertexUV> NodeEmitter::vertex_uv(const std::string& uv_port) { return gen_.vertex_uv(node_, uv_port); }
 bool NodeEmitter::vertex_field(const std::string& field_port) { return gen_.vertex_field(node_, field_port); }
+bool NodeEmitter::vertex_sampler(const std::string& port) {
+  if (!connected(port)) return false;
+  gen_.vertex_sampler(in(port));
+  return true;
+}
 void NodeEmitter::vertex_line(const std::string& code) { gen_.vertex_line(code); }
 bool NodeEmitter::dense_mesh(int resolution) { return gen_.dense_mesh(node_, resolution); }
 void NodeEmitter::include_once(const std::string& file) { gen_.include_once(file, node_); }

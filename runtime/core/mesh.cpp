@@ -192,6 +192,17 @@ Mesh make_dense_mesh(MeshKind kind, int cells) {
   return make_plane(cells);
 }
 
+float world_per_uv(const Mesh& m) {
+  double world = 0, uv = 0;
+  for (size_t i = 0; i + 2 < m.indices.size(); i += 3) {
+    const Vertex &a = m.vertices[m.indices[i]], &b = m.vertices[m.indices[i + 1]], &c = m.vertices[m.indices[i + 2]];
+    world += glm::length(glm::cross(b.position - a.position, c.position - a.position));
+    glm::vec2 e1 = b.uv - a.uv, e2 = c.uv - a.uv;
+    uv += std::fabs(e1.x * e2.y - e1.y * e2.x);
+  }
+  return uv > 0 && world > 0 && std::isfinite(world / uv) ? float(std::sqrt(world / uv)) : 1.0f;
+}
+
 Mesh make_mesh(MeshKind kind, int detail) {
   switch (kind) {
     case MeshKind::Plane: return make_plane(std::max(1, detail / 8));

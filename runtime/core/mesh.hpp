@@ -40,6 +40,10 @@ Mesh make_torus(int segments = 96, int sides = 48, float major = 0.9f, float min
 // orthogonal to N. The result is always finite, unit length and orthogonal to the (unit) normal.
 void compute_tangents(Mesh& m);
 
+// sqrt(world area / uv area): world units per uv unit (u_world_per_uv, the vertex stage's depth scale); 1 when the
+// mesh has no area in either.
+float world_per_uv(const Mesh& m);
+
 // Any unit vector orthogonal to unit n (a frame around N for degenerate cases).
 glm::vec3 any_orthogonal(const glm::vec3& n);
 

@@ -220,6 +220,27 @@ void add_normals(Registry& r) {
   r.add(std::move(t));
 
   t = {};
+  t.id = "normal_map_object";
+  t.family = Family::Normal;
+  t.title = "Object-space normal map";
+  t.doc = "Object-space (model-space) normal map: N' = normalize(normal_matrix * (2 * tex - 1)); no tangent frame. "
+          "Breaks on repeated or mirrored uvs and on deforming meshes (docs/FRAMES.md).";
+  t.inputs = {port("map", PortType::Sampler2D, true, "", "object-space normal texture"),
+              port("uv", PortType::Vec2, false, "@uv", "where to sample (the displaced uv)")};
+  t.outputs = {port("normal", PortType::Vec3, false, "", "world-space normal")};
+  t.params = {fparam("strength", 1.0, 0.0, 1.0, "blends from the geometric normal (0) to the map's (1)")};
+  t.needs = kNeedNormal;
+  t.cost = "1 fetch";
+  t.failure_mode = "repeated, mirrored or overlapping uvs and deforming meshes: the stored normal belongs elsewhere";
+  t.emit = [](EmitContext& e) {
+    e.include_once("common/math.glsl");
+    e.include_once("stages/normal_map_object.glsl");
+    e.line("vec3 " + e.out("normal") + " = relief_normal_map_object(" + e.in("map") + ", " + e.in("uv") +
+           ", u_normal_matrix, relief_N, " + e.param("strength") + ");");
+  };
+  r.add(std::move(t));
+
+  t = {};
   t.id = "normal_from_height";
   t.family = Family::Normal;
   t.title = "Normal from height";
@@ -352,6 +373,37 @@ void add_vertex(Registry& r) {
     if (e.used("depth"))
       e.line("float " + e.out("depth") + " = 1.0 - " + e.in("field") + "(" + uv + ", dFdx(" + uv + "), dFdy(" + uv + "));");
     if (e.used("shadow")) e.line("float " + e.out("shadow") + " = 1.0;");
+  };
+  r.add(std::move(t));
+
+  // The lecture's other frame for displacement: a model-space offset per texel, added to the position.
+  t = {};
+  t.id = "vertex_vector";
+  t.family = Family::Displacement;
+  t.title = "Vector displacement (object space)";
+  t.doc = "Moves the vertices of a dense mesh by a model-space offset read from a vector displacement map, "
+          "offset = rgb * scale + bias (level 0, in the vertex shader): new position = old position + offset. "
+          "Right where every texel belongs to one place of the mesh and the mesh does not deform; wrong on "
+          "repeated or mirrored uvs and on deforming meshes (docs/FRAMES.md).";
+  t.inputs = {port("map", PortType::Sampler2D, true, "", "vector displacement texture (RGB = model-space offset)"),
+              port("uv", PortType::Vec2, false, "@uv", "texture coordinates: unconnected, or from a texcoord node")};
+  t.outputs = {port("uv", PortType::Vec2, false, "", "the surface uv (no shift: the geometry moved)")};
+  t.params = {fparam("scale", 1.0, -100.0, 100.0, "offset = rgb * scale + bias, in model units (8-bit maps: 2 s, bias -s)"),
+              fparam("bias", 0.0, -100.0, 100.0, "added after the scale, in model units"),
+              iparam("resolution", 256, 8, 2048, "cells along each side of the dense mesh (structural)", false)};
+  t.needs = kNeedUV | kNeedNormal;
+  t.cost = "1 fetch per vertex, resolution^2 * 2 triangles; 0 fetches per pixel";
+  t.failure_mode = "repeated, mirrored or overlapping uvs tear the surface apart; a deforming mesh keeps the "
+                   "rest pose's offsets; features smaller than a grid cell are lost";
+  t.emit = [](EmitContext& e) {
+    auto vuv = e.vertex_uv("uv");
+    if (!vuv || !e.vertex_sampler("map") || !e.dense_mesh(int(e.value("resolution").num[0]))) return;
+    e.require(kNeedNormal | kNeedUV);
+    e.vertex_line("// node " + std::to_string(e.node_id()) + ": object-space vector displacement, position += offset");
+    e.vertex_line("vec3 relief_offset_os = textureLod(" + e.in("map") + ", " + vuv->uv + ", 0.0).rgb * " + e.param("scale") +
+                  " + " + e.param("bias") + ";");
+    e.vertex_line("pos_ws.xyz += mat3(u_model) * relief_offset_os;");
+    if (e.used("uv")) e.line("vec2 " + e.out("uv") + " = " + e.in("uv") + ";");
   };
   r.add(std::move(t));
 }

@@ -125,6 +125,9 @@ class EmitContext {
   };
   virtual std::optional<VertexUV> vertex_uv(const std::string& uv_port) = 0;
   virtual bool vertex_field(const std::string& field_port) = 0;
+  // Declares the sampler feeding `port` (a texture node's) in the vertex shader too, with math.glsl; false with a
+  // diagnostic when the port has none. Its name is in(port).
+  virtual bool vertex_sampler(const std::string& port) = 0;
   virtual void vertex_line(const std::string& code) = 0;
   virtual bool dense_mesh(int resolution) = 0;
   // Includes a file from shaders/ once per shader (shared helpers).

@@ -259,8 +259,21 @@ function uniformValue(type, v) {
 
 // One sampler's texture, as the manifest states it: images flipped so that row 0 is v = 0, no colour decoding,
 // mipmapped and filtered for images; baked data as float textures read with texelFetch (one level, nearest).
+// An image's sampling, as the manifest states it: no colour decoding, mipmapped, its wrap.
+function asImage(tex, s) {
+  tex.colorSpace = THREE.NoColorSpace;  // sampled as stored, like every texture of a Relief material
+  tex.wrapS = tex.wrapT = WRAP[s.wrap] ?? THREE.RepeatWrapping;
+  tex.minFilter = THREE.LinearMipmapLinearFilter;
+  tex.magFilter = THREE.LinearFilter;
+  tex.generateMipmaps = true;
+  tex.needsUpdate = true;
+  return tex;
+}
+
 async function loadSampler(s, baseUrl) {
   const url = new URL(s.file, baseUrl).href;
+  if (s.format.file === 'openexr' && !s.baked)  // a float image: EXRLoader (it flips the rows itself)
+    return asImage(await new EXRLoader().setDataType(THREE.FloatType).loadAsync(url), s);
   if (s.baked) {
     const loader = new EXRLoader().setDataType(THREE.FloatType);
     const exr = await loader.loadAsync(url);
@@ -274,7 +287,7 @@ async function loadSampler(s, baseUrl) {
     } else {
       tex = new THREE.DataTexture(src, w, h);
     }
-    tex.format = THREE.RGBAFormat;
+    tex.format = exr.format ?? THREE.RGBAFormat;
     tex.type = THREE.FloatType;
     tex.minFilter = tex.magFilter = THREE.NearestFilter;
     tex.generateMipmaps = false;
@@ -287,13 +300,7 @@ async function loadSampler(s, baseUrl) {
   }
   const tex = await new THREE.TextureLoader().loadAsync(url);
   tex.flipY = true;
-  tex.colorSpace = THREE.NoColorSpace;  // sampled as stored, like every texture of a Relief material
-  tex.wrapS = tex.wrapT = WRAP[s.wrap] ?? THREE.RepeatWrapping;
-  tex.minFilter = THREE.LinearMipmapLinearFilter;
-  tex.magFilter = THREE.LinearFilter;
-  tex.generateMipmaps = true;
-  tex.needsUpdate = true;
-  return tex;
+  return asImage(tex, s);
 }
 
 // The material. baseUrl: the package folder (default: the folder above this module).
@@ -374,7 +381,7 @@ PackageResult export_package(const Graph& g, const std::string& file, const fs::
   }
   const Registry& reg = Registry::instance();
   int displace_node = -1;
-  bool displace_clip = false;
+  bool displace_clip = false, no_include = false;
   for (Target t : gen_targets) {
     CodegenResult gen = generate(g, t, file);
     r.diagnostics = gen.diagnostics;
@@ -382,38 +389,59 @@ PackageResult export_package(const Graph& g, const std::string& file, const fs::
     Built b{t, std::move(*gen.shader), {}, {}, {}, {}};
     b.check = check_shader(b.shader);
     for (const auto& d : b.check.diagnostics)
-      if (d.severity == "error") r.errors.push_back(std::string(to_string(t)) + ": " + format_with_context(d, b.shader));
+      if (d.severity == "error") r.errors.push_back(file + ": " + std::string(to_string(t)) + ": " + format_with_context(d, b.shader));
     if (!b.check.ok) return r;
-    if (displace_node < 0)
+    if (displace_node < 0 && !no_include) {
+      // The displacement the material ends with: a parallax node whose uv feeds no other reachable parallax node
+      // (in a chain, the last one). Several independent ones: the first, with a note.
+      std::vector<int> last;
       for (int id : b.shader.nodes) {
         const Node* n = g.find(id);
         const NodeType* nt = n ? reg.find(n->type) : nullptr;
-        if (nt && nt->family == Family::Parallax) {
-          displace_node = id;
-          const Value* clip = g.param(*n, "silhouette_clip");
-          displace_clip = clip && clip->num[0] != 0;
-          break;
-        }
+        if (!nt || nt->family != Family::Parallax) continue;
+        bool feeds = false;
+        for (const auto& l : g.links)
+          if (l.from.node == id)
+            if (const Node* to = g.find(l.to.node); to && std::find(b.shader.nodes.begin(), b.shader.nodes.end(), to->id) != b.shader.nodes.end())
+              if (const NodeType* tt = reg.find(to->type); tt && tt->family == Family::Parallax) feeds = true;
+        if (!feeds) last.push_back(id);
       }
-    if (displace_node >= 0) {
+      if (!last.empty()) {
+        displace_node = last.front();
+        const Value* clip = g.param(*g.find(displace_node), "silhouette_clip");
+        displace_clip = clip && clip->num[0] != 0;
+        if (last.size() > 1)
+          r.notes.push_back("note: " + std::to_string(last.size()) + " independent parallax nodes; the displacement include and the "
+                            "shadow caster are node " + std::to_string(displace_node) + "'s");
+      }
+    }
+    if (displace_node >= 0 && !no_include) {
+      // The include and the caster are extras: a stage that cannot be written as a function (a user stage reading
+      // the fragment's own varyings) costs them, not the export.
       CodegenOptions io;
       io.include_node = displace_node;
       CodegenResult inc = generate(g, t, file, io);
-      if (!inc.shader) {
-        for (const auto& d : inc.diagnostics) r.errors.push_back(format(d));
-        return r;
-      }
       GeneratedShader caster;
-      caster.target = t;
-      caster.vertex = code(caster_vertex(t));
-      caster.fragment = code(caster_fragment(t, inc.shader->fragment.text, displace_clip));
-      b.caster_check = check_shader(caster);
-      for (const auto& d : b.caster_check.diagnostics)
-        if (d.severity == "error")
-          r.errors.push_back(std::string(to_string(t)) + ": shadow caster: " + format_with_context(d, caster));
-      if (!b.caster_check.ok) return r;
-      b.include = std::move(*inc.shader);
-      b.caster = std::move(caster);
+      std::string why;
+      if (inc.shader) {
+        caster.target = t;
+        caster.vertex = code(caster_vertex(t));
+        caster.fragment = code(caster_fragment(t, inc.shader->fragment.text, displace_clip));
+        b.caster_check = check_shader(caster);
+        for (const auto& d : b.caster_check.diagnostics)
+          if (d.severity == "error" && why.empty()) why = format_with_context(d, caster);
+      } else {
+        for (const auto& d : inc.diagnostics) why += format(d);
+      }
+      if (inc.shader && b.caster_check.ok) {
+        b.include = std::move(*inc.shader);
+        b.caster = std::move(caster);
+      } else {
+        no_include = true;
+        for (auto& other : built) other.include.reset(), other.caster.reset();
+        r.notes.push_back("warning: node " + std::to_string(displace_node) + " cannot be written as the displacement include (" +
+                          std::string(to_string(t)) + ": " + why + "); the package has no _displace and _shadow files");
+      }
     }
     built.push_back(std::move(b));
   }
@@ -439,12 +467,12 @@ PackageResult export_package(const Graph& g, const std::string& file, const fs::
     for (const auto& u : units) {
       std::string text, err;
       if (!to_hlsl(*u.words, &text, &err)) {
-        r.errors.push_back("hlsl/" + u.name + ": " + err);
+        r.errors.push_back(file + ": hlsl/" + u.name + ": " + err);
         return r;
       }
       std::vector<ShaderDiagnostic> diags;
       if (!check_hlsl(text, u.fragment, &diags)) {
-        for (const auto& d : diags) r.errors.push_back("hlsl/" + u.name + ":" + std::to_string(d.line) + ": " + d.message);
+        for (const auto& d : diags) r.errors.push_back(file + ": hlsl/" + u.name + ":" + std::to_string(d.line) + ": " + d.message);
         return r;
       }
       hlsl[u.name] = "// Generated by Relief: SPIRV-Cross from the SPIR-V target, shader model 5.0 (docs/EXPORT.md).\n" + text;
@@ -543,8 +571,12 @@ PackageResult export_package(const Graph& g, const std::string& file, const fs::
     // An image: copied once per source file.
     std::string key = smp.resolved.lexically_normal().string();
     std::string err;
-    auto info = read_image_info(smp.resolved, &err);
-    if (!info) {
+    // Decoded through Relief's own reader first: what relief render refuses (truncated files, deep or multi-part
+    // EXRs, more than four channels, over-large images) the export refuses too.
+    std::optional<Image> decoded = load_image(smp.resolved, &err);
+    auto info = decoded ? read_image_info(smp.resolved, &err) : std::nullopt;
+    if (!info || info->channels < 1 || info->channels > 4) {
+      if (info) err = smp.resolved.string() + ": " + std::to_string(info->channels) + " channels; a texture has 1 to 4";
       r.errors.push_back(file + ": node " + std::to_string(smp.node) + " (texture): " + err);
       r.io_error = true;
       return r;
@@ -562,20 +594,15 @@ PackageResult export_package(const Graph& g, const std::string& file, const fs::
       if (keep) {
         std::ifstream in(smp.resolved, std::ios::binary);
         std::ostringstream bytes;
-        bytes << in.rdbuf();
-        if (!in) {
+        if (in) bytes << in.rdbuf();
+        if (!in || in.bad() || !bytes || bytes.str().empty()) {
           r.errors.push_back(file + ": node " + std::to_string(smp.node) + " (texture): " + smp.resolved.string() + ": cannot read");
           r.io_error = true;
           return r;
         }
         files.push_back({rel, bytes.str(), std::nullopt, {}});
       } else {
-        auto img = load_image(smp.resolved, &err);
-        if (!img) {
-          r.errors.push_back(file + ": node " + std::to_string(smp.node) + " (texture): " + err);
-          r.io_error = true;
-          return r;
-        }
+        std::optional<Image>& img = decoded;
         std::vector<std::string> names = {"R", "G", "B", "A"};
         names.resize(std::clamp(img->channels, 1, 4));
         files.push_back({rel, {}, std::move(*img), names, !as_exr, info->bits > 8 ? 16 : 8});
@@ -594,7 +621,7 @@ PackageResult export_package(const Graph& g, const std::string& file, const fs::
     j["decode"] = "none: sample the stored values (a UNORM format, never an sRGB one), as Relief does for every texture";
     j["format"] = {{"file", as_exr ? "openexr" : "png"}, {"channels", channels}, {"bits", bits},
                    {"gl_internal_format", as_exr ? kFloat[channels - 1] : bits > 8 ? kUnorm16[channels - 1] : kUnorm8[channels - 1]},
-                   {"gles_internal_format", as_exr || bits > 8 ? kFloat[channels - 1] : kUnorm8[channels - 1]},
+                   {"gles_internal_format", as_exr || bits > 8 ? (channels == 3 ? "RGBA32F" : kFloat[channels - 1]) : kUnorm8[channels - 1]},
                    {"width", info->width}, {"height", info->height}};
     if (channels == 1) j["format"]["swizzle"] = "rrr1";  // a one-channel image reads as grey: r, g and b the value, a 1
     j["filter"] = {{"min", "linear_mipmap_linear"}, {"mag", "linear"}};
@@ -612,6 +639,30 @@ PackageResult export_package(const Graph& g, const std::string& file, const fs::
   m["schema"] = base + ".schema.json";
   m["material"] = {{"name", g.name}, {"source", file}};
   json targets = json::object();
+  // The std140 blocks of the SPIR-V (and HLSL) shaders: the material's two, and the caster's own, whose material
+  // block holds only the displacement's uniforms (the include's), at their own offsets.
+  auto add_blocks = [&](json& t, const Built& vk) {
+    auto split = [](const std::vector<UniformInfo>& all, std::vector<UniformInfo>* scene, std::vector<UniformInfo>* material) {
+      for (const auto& u : all) (u.scene ? *scene : *material).push_back(u);
+    };
+    std::vector<UniformInfo> scene, material;
+    split(vk.shader.uniforms, &scene, &material);
+    t["blocks"] = json::array({block_json(scene, "ReliefScene", 0, kSceneBlockBinding),
+                               block_json(material, "ReliefMaterial", 1, kMaterialBlockBinding)});
+    if (vk.caster) {
+      std::vector<UniformInfo> cu, unused, displacement;
+      for (auto [n, ty] : {std::pair{"u_model", "mat4"}, {"u_view_proj", "mat4"}, {"u_normal_matrix", "mat3"}, {"u_light_pos", "vec4"}}) {
+        UniformInfo u;
+        u.name = n;
+        u.glsl_type = ty;
+        cu.push_back(u);
+      }
+      split(vk.include->uniforms, &unused, &displacement);
+      t["shadow_blocks"] = json::array({block_json(cu, "ReliefCaster", 0, 0),
+                                        block_json(displacement, "ReliefMaterial", 1, kMaterialBlockBinding)});
+      t["displacement_block"] = block_json(displacement, "ReliefMaterial", 1, kMaterialBlockBinding);
+    }
+  };
   for (PackageTarget pt : options.targets) {
     std::string tn(to_string(pt));
     json t = json::object();
@@ -649,20 +700,7 @@ PackageResult export_package(const Graph& g, const std::string& file, const fs::
                                                     {"modules", spec_modules},
                                                     {"meaning", "clip-space depth is [0, 1] (Vulkan): specialize to false under GL_ARB_gl_spirv "
                                                                 "unless glClipControl selects GL_ZERO_TO_ONE"}}});
-      std::vector<UniformInfo> scene, material;
-      for (const auto& u : vk.shader.uniforms) (u.scene ? scene : material).push_back(u);
-      t["blocks"] = json::array({block_json(scene, "ReliefScene", 0, kSceneBlockBinding),
-                                 block_json(material, "ReliefMaterial", 1, kMaterialBlockBinding)});
-      if (vk.caster) {
-        std::vector<UniformInfo> cu;
-        for (auto [n, ty] : {std::pair{"u_model", "mat4"}, {"u_view_proj", "mat4"}, {"u_normal_matrix", "mat3"}, {"u_light_pos", "vec4"}}) {
-          UniformInfo u;
-          u.name = n;
-          u.glsl_type = ty;
-          cu.push_back(u);
-        }
-        t["shadow_blocks"] = json::array({block_json(cu, "ReliefCaster", 0, 0), block_json(material, "ReliefMaterial", 1, kMaterialBlockBinding)});
-      }
+      add_blocks(t, vk);
       t["clip_depth"] = "RELIEF_DEPTH_ZERO_TO_ONE (specialization constant 0)";
     } else if (pt == PackageTarget::HLSL) {
       t["vertex"] = tn + "/" + base + ".vert.hlsl";
@@ -675,6 +713,7 @@ PackageResult export_package(const Graph& g, const std::string& file, const fs::
       t["registers"] = "cbuffer ReliefScene : b0, ReliefMaterial : b1 (the SPIR-V blocks' layout); each sampler's texture at t<spirv_binding> "
                        "and its SamplerState at s<spirv_binding>; vertex inputs TEXCOORD<location>";
       t["clip_depth"] = "[0, 1] (D3D): RELIEF_DEPTH_ZERO_TO_ONE defaults to true (SPIRV_CROSS_CONSTANT_ID_0)";
+      add_blocks(t, *find_built(Target::Vulkan));  // the cbuffers hold the SPIR-V blocks' bytes
     } else {
       t["module"] = tn + "/" + base + ".js";
       t["language"] = "an ES module for three.js r150+ (WebGL2): RawShaderMaterial over the GLSL ES 3.00 shaders";
@@ -784,7 +823,9 @@ PackageResult export_package(const Graph& g, const std::string& file, const fs::
                        "for [0, 1] (Vulkan, D3D, glClipControl)"},
       {"faces", "counter-clockwise front faces, back faces culled"}};
   glm::mat4 view = ref.view(), proj = ref.projection();
-  int cells = first.shader.displacement ? std::clamp(first.shader.displacement->resolution, 8, 2048) : 1;
+  // The plane relief render draws: make_mesh's (8 x 8 cells), or the vertex stage's dense one.
+  int cells = first.shader.displacement ? std::clamp(first.shader.displacement->resolution, 8, 2048)
+                                        : int(std::lround(std::sqrt(double(make_mesh(MeshKind::Plane).vertices.size())))) - 1;
   m["reference"] = {
       {"note", "the scene of `relief render` with its defaults: this image is what tests/export_test.sh compares hosts against"},
       {"image", {{"width", ref.width}, {"height", ref.height}, {"samples", ref.samples},
@@ -815,8 +856,39 @@ PackageResult export_package(const Graph& g, const std::string& file, const fs::
   std::string js;
   if (wants(PackageTarget::ThreeJS)) js = threejs_module(find_built(Target::GLES300)->shader, m, file);
 
-  // 6. Write.
+  // 6. Write, into a new or empty folder or over an earlier export, never over the material or its textures.
   std::error_code ec;
+  if (fs::is_directory(dir, ec) && !fs::is_empty(dir, ec)) {
+    bool earlier = false;
+    std::ifstream old(dir / (base + ".json"));
+    if (old) {
+      json prev = json::parse(old, nullptr, false);
+      earlier = prev.is_object() && prev.value("format", std::string()) == "relief-export";
+    }
+    if (!earlier) {
+      r.errors.push_back(dir.string() + ": the folder holds other files and no earlier export (" + base +
+                         ".json): export into a new or empty folder");
+      r.io_error = true;
+      return r;
+    }
+  }
+  {
+    std::vector<fs::path> sources;
+    if (fs::exists(file, ec)) sources.push_back(fs::weakly_canonical(file, ec));
+    for (const auto& smp : first.shader.samplers) sources.push_back(fs::weakly_canonical(smp.resolved, ec));
+    auto clashes = [&](const std::string& rel) {
+      fs::path out = fs::weakly_canonical(dir / rel, ec);
+      return std::find(sources.begin(), sources.end(), out) != sources.end();
+    };
+    std::vector<std::string> outputs = {base + ".json", base + ".schema.json"};
+    for (const auto& f : files) outputs.push_back(f.rel);
+    for (const auto& o : outputs)
+      if (clashes(o)) {
+        r.errors.push_back((dir / o).string() + ": would overwrite the material or one of its textures: export into another folder");
+        r.io_error = true;
+        return r;
+      }
+  }
   fs::create_directories(dir, ec);
   if (ec) {
     r.errors.push_back(dir.string() + ": cannot create the export folder: " + ec.message());

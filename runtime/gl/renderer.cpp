@@ -37,14 +37,7 @@ glm::mat4 Camera::projection(float aspect) const {
 
 GpuMesh GpuMesh::upload(const Mesh& m) {
   GpuMesh g;
-  double world = 0, uv = 0;
-  for (size_t i = 0; i + 2 < m.indices.size(); i += 3) {
-    const Vertex &a = m.vertices[m.indices[i]], &b = m.vertices[m.indices[i + 1]], &c = m.vertices[m.indices[i + 2]];
-    world += glm::length(glm::cross(b.position - a.position, c.position - a.position));
-    glm::vec2 e1 = b.uv - a.uv, e2 = c.uv - a.uv;
-    uv += std::fabs(e1.x * e2.y - e1.y * e2.x);
-  }
-  if (uv > 0 && world > 0 && std::isfinite(world / uv)) g.world_per_uv_ = float(std::sqrt(world / uv));
+  g.world_per_uv_ = relief::world_per_uv(m);
   g.vao_ = make_vertex_array();
   g.vbo_ = make_buffer();
   g.ibo_ = make_buffer();

@@ -197,6 +197,15 @@ GLuint upload_texture(const fs::path& root, const json& s, bool es) {
   glBindTexture(target, t);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   bool unorm = internal == GL_R8 || internal == GL_RG8 || internal == GL_RGB8 || internal == GL_RGBA8;
+  // An internal format with more channels than the file (GLES: RGB floats go up as RGBA32F): pad with alpha 1.
+  int want = internal == GL_RGBA32F || internal == GL_RGBA8 || internal == GL_RGBA16 ? 4 : img.c;
+  if (want > img.c) {
+    std::vector<float> padded(size_t(img.w) * img.h * want, 1.0f);
+    for (size_t i = 0; i < size_t(img.w) * img.h; ++i)
+      for (int k = 0; k < img.c; ++k) padded[i * want + k] = img.px[i * img.c + k];
+    img.px = std::move(padded);
+    img.c = want;
+  }
   std::vector<unsigned char> bytes;
   const void* data = img.px.data();
   GLenum type = GL_FLOAT;
