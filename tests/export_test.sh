@@ -65,8 +65,10 @@ for m in "${materials[@]}"; do
   pkg="$work/pkg-$name"
   "$relief" export "${args[@]}" -o "$pkg" >"$work/export.log" 2>&1 || { fail "export-$name"; cat "$work/export.log"; continue; }
   "$relief" render "${args[@]}" -o "$work/ref-$name.png" >/dev/null 2>&1 || { fail "render-$name"; continue; }
-  # Moved away from where it was written: nothing in it may point back.
+  # Moved away from where it was written: nothing in it may point back. The outside material's own folder (its
+  # texture) goes out of reach too.
   mv "$pkg" "$work/moved/$name"; pkg="$work/moved/$name"
+  [ "$m" = "$work/outside/rock.json" ] && mv "$work/outside" "$work/outside-gone"
   # Against the schema the package carries (and it is the repository's).
   cmp -s "$pkg/material.schema.json" "$src/docs/export-manifest.schema.json" || fail "schema-$name: the package's schema is not docs/'s"
   run "schema-$name" /usr/bin/python3 "$src/tests/validate_manifest.py" "$pkg/material.schema.json" "$pkg/material.json"
