@@ -1,6 +1,8 @@
 // The editor's model without a window: every graph edit, undo/redo, merging of drags, link refusal,
 // change classification, copy/paste, save/save-as, crash-recovery files, and the file watcher.
 #include <gtest/gtest.h>
+
+#include <functional>
 #include <unistd.h>
 
 #include <cmath>
@@ -252,6 +254,43 @@ TEST(Document, RecoveryFileHoldsTheUnsavedGraphAndGoesAwayOnSave) {
   EXPECT_FALSE(Document::find_recovery(file));
   unsetenv("RELIEF_RECOVERY_DIR");
   fs::remove_all(dir);
+}
+
+TEST(Watcher, ReactsToEventsWithoutWaitingForThePollOrTheDebounce) {
+  // A poll of 2 s and a debounce of 1 s: only inotify's events can report a save within a fraction of that.
+  fs::path dir = temp_dir("watch-events");
+  fs::path f = dir / "b.glsl";
+  { std::ofstream(f) << "one\n"; }
+  FileWatcher w(2000ms, 1000ms, 3ms);
+  if (!w.event_driven()) GTEST_SKIP() << "no inotify here: the watcher polls";
+  w.watch({f});
+  std::this_thread::sleep_for(50ms);
+  struct Save { const char* how; std::function<void()> write; };
+  std::vector<Save> saves = {
+      {"in place", [&] { std::ofstream(f, std::ios::trunc) << "two\n"; }},
+      {"rename", [&] {
+         { std::ofstream(dir / "b.tmp") << "three\n"; }
+         fs::rename(dir / "b.tmp", f);
+       }},
+      {"delete then create", [&] {
+         fs::remove(f);
+         { std::ofstream(f) << "four\n"; }
+       }},
+  };
+  for (const auto& s : saves) {
+    auto t0 = std::chrono::steady_clock::now();
+    s.write();
+    std::vector<FileChange> c;
+    while (c.empty() && std::chrono::steady_clock::now() - t0 < 900ms) {
+      c = w.take();
+      std::this_thread::sleep_for(1ms);
+    }
+    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    ASSERT_EQ(c.size(), 1u) << s.how;
+    EXPECT_TRUE(c[0].exists) << s.how;
+    EXPECT_LT(ms, 500.0) << s.how << ": reported after " << ms << " ms (the debounce is 1000 ms)";
+    std::printf("%s: reported %.1f ms after the save\n", s.how, ms);
+  }
 }
 
 TEST(Watcher, SeesEverySaveStyleOnceAndNotItsOwnWrites) {

@@ -1,6 +1,14 @@
 #include "core/watch.hpp"
 
+#include <cstdlib>
+
 #include "core/atomic_file.hpp"
+
+#if defined(__linux__)
+#include <poll.h>
+#include <sys/inotify.h>
+#include <unistd.h>
+#endif
 
 namespace fs = std::filesystem;
 using namespace std::chrono;
@@ -39,13 +47,79 @@ uint64_t FileWatcher::hash(const std::string& content) {
   return h ^ content.size();
 }
 
-FileWatcher::FileWatcher(milliseconds poll, milliseconds debounce) : poll_(poll), debounce_(debounce) {
+FileWatcher::FileWatcher(milliseconds poll, milliseconds debounce, milliseconds settle)
+    : poll_(poll), debounce_(debounce), settle_(std::min(settle, debounce)) {
+#if defined(__linux__)
+  if (!std::getenv("RELIEF_WATCH_POLL")) inotify_ = inotify_init1(IN_NONBLOCK | IN_CLOEXEC);  // -1: poll instead
+#endif
   thread_ = std::thread([this] { run(); });
 }
 
 FileWatcher::~FileWatcher() {
   stop_ = true;
   if (thread_.joinable()) thread_.join();
+#if defined(__linux__)
+  if (inotify_ >= 0) ::close(inotify_);
+#endif
+}
+
+void FileWatcher::watch_folders() {
+#if defined(__linux__)
+  if (inotify_ < 0) return;
+  std::map<fs::path, bool> wanted;
+  for (const auto& [p, s] : files_) wanted[p.parent_path()] = true;
+  for (auto it = folders_.begin(); it != folders_.end();) {
+    if (!wanted.count(it->second)) {
+      inotify_rm_watch(inotify_, it->first);
+      it = folders_.erase(it);
+    } else {
+      wanted.erase(it->second);
+      ++it;
+    }
+  }
+  for (const auto& [dir, _] : wanted) {
+    int wd = inotify_add_watch(inotify_, dir.c_str(),
+                               IN_CLOSE_WRITE | IN_MOVED_TO | IN_MOVED_FROM | IN_CREATE | IN_DELETE | IN_MODIFY | IN_ATTRIB);
+    if (wd >= 0) folders_[wd] = dir;  // a folder that cannot be watched (missing) is still polled
+  }
+#endif
+}
+
+void FileWatcher::wait_for_events() {
+#if defined(__linux__)
+  // Sleep until an event, or the poll interval (which also catches folders that could not be watched), or sooner
+  // when a pending change is due to settle.
+  auto timeout = poll_;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto now = steady_clock::now();
+    for (const auto& [p, s] : files_)
+      if (s.pending) {
+        auto due = s.last_seen_change + (s.closed ? settle_ : debounce_);
+        timeout = std::min(timeout, std::max(milliseconds(1), duration_cast<milliseconds>(due - now) + milliseconds(1)));
+      }
+  }
+  pollfd pfd{inotify_, POLLIN, 0};
+  if (::poll(&pfd, 1, int(timeout.count())) <= 0) return;
+  alignas(inotify_event) char buf[16384];
+  for (;;) {
+    ssize_t n = ::read(inotify_, buf, sizeof buf);
+    if (n <= 0) break;
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (char* at = buf; at < buf + n;) {
+      auto* e = reinterpret_cast<inotify_event*>(at);
+      at += sizeof(inotify_event) + e->len;
+      auto dir = folders_.find(e->wd);
+      if (dir == folders_.end() || e->len == 0) continue;
+      auto f = files_.find(dir->second / e->name);
+      if (f == files_.end()) continue;
+      // Closed after writing, or renamed into place: complete. Anything else may be followed by more.
+      f->second.closed = (e->mask & (IN_CLOSE_WRITE | IN_MOVED_TO)) != 0;
+    }
+  }
+#else
+  std::this_thread::sleep_for(poll_);
+#endif
 }
 
 void FileWatcher::watch(const std::vector<fs::path>& files) {
@@ -64,6 +138,7 @@ void FileWatcher::watch(const std::vector<fs::path>& files) {
     next[p] = s;
   }
   files_ = std::move(next);
+  watch_folders();
 }
 
 void FileWatcher::expect(const fs::path& path, const std::string& content) {
@@ -123,7 +198,7 @@ void FileWatcher::scan_one(const fs::path& p, State& s, std::vector<FileChange>&
       s.last_seen_change = now;
       return;
     }
-    if (now - s.last_seen_change >= debounce_) {
+    if (now - s.last_seen_change >= (s.closed ? settle_ : debounce_)) {
       s.pending = false;
       s.exists = exists;
       s.hash = h;
@@ -150,14 +225,19 @@ void FileWatcher::run() {
       for (auto& [p, s] : states) {
         auto it = files_.find(p);
         // An expect() that arrived during the scan wins over what the scan saw.
-        if (it != files_.end() && it->second.generation == s.generation) it->second = s;
+        if (it != files_.end() && it->second.generation == s.generation) {
+          bool closed = it->second.closed;  // events that arrived during the scan stay
+          it->second = s;
+          it->second.closed = closed;
+        }
       }
       for (auto& c : out) {
         auto it = files_.find(c.path);
         if (it != files_.end() && it->second.generation == states[c.path].generation) ready_.push_back(c);
       }
     }
-    std::this_thread::sleep_for(poll_);
+    if (inotify_ >= 0) wait_for_events();
+    else std::this_thread::sleep_for(poll_);
   }
 }
 

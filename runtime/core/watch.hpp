@@ -1,7 +1,9 @@
-// Watching files for hot reload: a polling thread compares each file's content (not only its time stamp),
-// so saves by rename-and-replace, truncate-and-write and delete-then-create are all seen, and a change is
-// reported once it has settled for the debounce time. Writes the owner announces (its own saves) are not
-// reported.
+// Watching files for hot reload: a thread compares each file's content (not only its time stamp), so saves by
+// rename-and-replace, truncate-and-write and delete-then-create are all seen. On Linux it waits on inotify
+// events for the files' folders: a file closed after writing, or renamed into place, is reported once it has
+// been quiet for `settle` (a few milliseconds, to coalesce bursts); other changes (a write still open, a
+// deletion that a create may follow) wait for `debounce`. Without inotify it polls every `poll`. Writes the
+// owner announces (its own saves) are not reported.
 #pragma once
 #include <atomic>
 #include <chrono>
@@ -27,7 +29,8 @@ struct FileChange {
 class FileWatcher {
  public:
   explicit FileWatcher(std::chrono::milliseconds poll = std::chrono::milliseconds(10),
-                       std::chrono::milliseconds debounce = std::chrono::milliseconds(30));
+                       std::chrono::milliseconds debounce = std::chrono::milliseconds(30),
+                       std::chrono::milliseconds settle = std::chrono::milliseconds(3));
   ~FileWatcher();
   FileWatcher(const FileWatcher&) = delete;
   FileWatcher& operator=(const FileWatcher&) = delete;
@@ -39,6 +42,8 @@ class FileWatcher {
   // Settled changes since the last call.
   std::vector<FileChange> take();
   size_t watched() const;
+  // Whether changes arrive as events (inotify) rather than by polling.
+  bool event_driven() const { return inotify_ >= 0; }
 
   static uint64_t hash(const std::string& content);
 
@@ -53,11 +58,16 @@ class FileWatcher {
     bool pending_exists = false;
     std::chrono::steady_clock::time_point last_seen_change;
     uint64_t generation = 0;   // bumped by expect()
+    bool closed = false;       // the last event was a close after writing or a rename into place
   };
   void run();
   void scan_one(const std::filesystem::path& p, State& s, std::vector<FileChange>& out);
+  void wait_for_events();    // inotify: until an event or the next deadline; marks the files' `closed`
+  void watch_folders();      // inotify: one watch per folder of a watched file (mutex_ held)
 
-  std::chrono::milliseconds poll_, debounce_;
+  std::chrono::milliseconds poll_, debounce_, settle_;
+  int inotify_ = -1;
+  std::map<int, std::filesystem::path> folders_;  // watch descriptor -> folder
   mutable std::mutex mutex_;
   std::map<std::filesystem::path, State> files_;
   std::vector<FileChange> ready_;
