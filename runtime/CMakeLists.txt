@@ -55,6 +55,7 @@ add_library(relief_gl STATIC
   gl/gl.cpp
   gl/context.cpp
   gl/renderer.cpp
+  gl/gpu_bake.cpp
 )
 target_include_directories(relief_gl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_compile_definitions(relief_gl PUBLIC GL_GLEXT_PROTOTYPES)

@@ -117,13 +117,15 @@ TEST_F(Fit, FlatSurfaceIsExactForEveryStageAndTakesTheFewestFetches) {
 
 // Sharp walls: at a head-on view the hit is the entry point for every stage, so a few POM steps are exact
 // there; at grazing views POM misses wall corners that the exact stage finds. The fit therefore dispatches:
-// POM where the view is steep, the exact stage where it grazes.
+// POM where the view is steep, the exact stage where it grazes. The exact stage is `cone`: `pyramidal` now
+// takes about one fetch head-on (its walk starts at the level the ray's span needs and gathers a patch's four
+// corners at once), so by fetches it is the cheapest everywhere on this map and the fit rightly takes it alone.
 struct BlockFit {
   Image map = block_map(32);
   Graph g = material("pom", 0.1);
   bench::FitOptions o = [] {
     bench::FitOptions o = small_options();
-    o.methods = {"pom", "pyramidal"};
+    o.methods = {"pom", "cone"};
     o.min_angle = 0;
     o.max_angle = 70;
     o.budget = 0.1;
@@ -138,7 +140,7 @@ TEST_F(Fit, SharpWallsGetPomHeadOnAndTheExactStageAtGrazingViews) {
   const auto& res = r.fit->result();
   ASSERT_GE(res.bands.size(), 2u) << r.fit->report();
   EXPECT_EQ(res.candidates[res.bands.front().candidate].setting.method, "pom") << r.fit->report();
-  EXPECT_EQ(res.candidates[res.bands.back().candidate].setting.method, "pyramidal") << r.fit->report();
+  EXPECT_EQ(res.candidates[res.bands.back().candidate].setting.method, "cone") << r.fit->report();
   EXPECT_DOUBLE_EQ(res.bands.front().lo, 0.0);
   EXPECT_DOUBLE_EQ(res.bands.back().hi, 70.0);
   for (size_t i = 1; i < res.bands.size(); ++i) EXPECT_DOUBLE_EQ(res.bands[i].lo, res.bands[i - 1].hi);
@@ -159,8 +161,8 @@ TEST_F(Fit, SharpWallsGetPomHeadOnAndTheExactStageAtGrazingViews) {
   FitRun one = run_fit(b.g, b.map, b.o);
   ASSERT_TRUE(one.ok) << one.error;
   ASSERT_EQ(one.fit->result().bands.size(), 1u);
-  EXPECT_EQ(one.fit->result().candidates[one.fit->result().bands[0].candidate].setting.method, "pyramidal");
-  EXPECT_EQ(one.fit->fitted().find(3)->type, "pyramidal");
+  EXPECT_EQ(one.fit->result().candidates[one.fit->result().bands[0].candidate].setting.method, "cone");
+  EXPECT_EQ(one.fit->fitted().find(3)->type, "cone");
 }
 
 TEST_F(Fit, FittedDispatchStaysWithinTheBudgetAcrossItsSeams) {

@@ -23,24 +23,24 @@ fs::path bake_cache_dir() {
 
 namespace {
 
-constexpr const char* kBakeVersion = "bakes-4";  // bump when a baker's output changes
+constexpr const char* kBakeVersion = "bakes-5";  // bump when a baker's output changes
 
 struct Hash {
   uint64_t h = 1469598103934665603ull;  // FNV-1a 64
-  void add(const void* p, size_t n) {
+  void add(const void* p, size_t n) {  // FNV-1a over 8-byte words (each folded down), then the remaining bytes
     const unsigned char* b = static_cast<const unsigned char*>(p);
-    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+      uint64_t w;
+      std::memcpy(&w, b + i, 8);
+      h = (h ^ w) * 1099511628211ull;
+      h ^= h >> 32;  // a multiply only carries upward: fold the high bits down so every bit reaches every bit
+    }
+    for (; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
   }
   void add(const std::string& s) { add(s.data(), s.size() + 1); }
   template <typename T> void value(T v) { add(&v, sizeof v); }
 };
-
-float mapped(const HeightSampler& s, int i, int j) {
-  float t = s.texel(i, j);
-  if (s.invert) t = 1.0f - t;
-  t = t * s.scale + s.bias;
-  return (t >= 0.0f) ? std::min(t, 1.0f) : 0.0f;  // NaN -> 0, as the shaders sanitize
-}
 
 void parallel_rows(int rows, int threads, const std::function<void(int)>& f) {
   int t = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
@@ -53,13 +53,43 @@ void parallel_rows(int rows, int threads, const std::function<void(int)>& f) {
   for (auto& th : pool) th.join();
 }
 
-// The max pyramid's levels for a W x H map: level l is w[l] x h[l] nodes (ceil-halving down to 1 x 1),
-// stored from image row row[l] (after the header row and the H rows of texel heights).
-struct PyramidLayout {
-  std::vector<int> w, h, row;
-  int levels() const { return int(w.size()); }
-  int rows() const { return row.back() + h.back(); }
+// The mapped texel heights, computed once (wrapping by string per texel dominated the bakes' time).
+struct Mapped {
+  int W = 0, H = 0, mode = 0;
+  std::vector<float> v;
+  float at(int i, int j) const { return v[size_t(wrap_index(j, H, mode)) * W + wrap_index(i, W, mode)]; }
+  // The maximum of cell (i, j)'s four corners (i, j in the map), which bounds its bilinear patch.
+  float cell_max(int i, int j) const {
+    if (i + 1 < W && j + 1 < H) {
+      const float* r = &v[size_t(j) * W + i];
+      return std::max(std::max(r[0], r[1]), std::max(r[W], r[W + 1]));
+    }
+    return std::max({at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1)});
+  }
 };
+
+Mapped mapped_grid(const HeightSampler& s, int threads) {
+  Mapped m;
+  m.W = s.image->width;
+  m.H = s.image->height;
+  m.mode = wrap_mode(s.wrap);
+  m.v.resize(size_t(m.W) * m.H);
+  const int ch = std::min(s.channel, s.image->channels - 1), C = s.image->channels;
+  parallel_rows(m.H, threads, [&](int j) {
+    const float* src = &s.image->pixels[size_t(j) * m.W * C];
+    for (int i = 0; i < m.W; ++i) {
+      float t = src[size_t(i) * C + ch];
+      if (s.invert) t = 1.0f - t;
+      t = t * s.scale + s.bias;
+      m.v[size_t(j) * m.W + i] = (t >= 0.0f) ? std::min(t, 1.0f) : 0.0f;  // NaN -> 0, as the shaders sanitize
+    }
+  });
+  return m;
+}
+
+}  // namespace
+
+std::vector<float> mapped_heights(const HeightSampler& h, int threads) { return mapped_grid(h, threads).v; }
 
 PyramidLayout pyramid_layout(int W, int H) {
   PyramidLayout p{{W}, {H}, {1 + H}};
@@ -71,39 +101,41 @@ PyramidLayout pyramid_layout(int W, int H) {
   return p;
 }
 
-}  // namespace
-
 Image bake_max_pyramid(const HeightSampler& s, int threads) {
   const int W = s.image->width, H = s.image->height;
   const PyramidLayout layout = pyramid_layout(W, H);
   const std::vector<int>&lw = layout.w, &lh = layout.h;
   int levels = layout.levels();
+  const Mapped m = mapped_grid(s, threads);
   Image out(std::max(W, 4), layout.rows(), 1);
+  const int OW = out.width;
   out.at(0, 0, 0) = float(W);
   out.at(1, 0, 0) = float(H);
   out.at(2, 0, 0) = float(levels);
+  // Rows 1..H: the texel heights; level 0: cell (i, j) between texel centres i..i+1, j..j+1 (wrapped), the
+  // max of its four corners, which bounds the bilinear patch (a bilinear function takes its extremes there).
   parallel_rows(H, threads, [&](int j) {
-    for (int i = 0; i < W; ++i) out.at(i, 1 + j, 0) = mapped(s, i, j);
-  });
-  // Level 0: cell (i, j) between texel centres i..i+1, j..j+1 (wrapped): the max of its four corners,
-  // which bounds the bilinear patch (a bilinear function takes its extremes at the corners).
-  parallel_rows(H, threads, [&](int j) {
-    for (int i = 0; i < W; ++i)
-      out.at(i, layout.row[0] + j, 0) =
-          std::max({mapped(s, i, j), mapped(s, i + 1, j), mapped(s, i, j + 1), mapped(s, i + 1, j + 1)});
+    std::copy_n(&m.v[size_t(j) * W], W, &out.pixels[size_t(1 + j) * OW]);
+    float* row0 = &out.pixels[size_t(layout.row[0] + j) * OW];
+    for (int i = 0; i < W; ++i) row0[i] = m.cell_max(i, j);
   });
   for (int l = 1; l < levels; ++l) {
-    int prev = layout.row[l - 1], off = layout.row[l];
-    for (int j = 0; j < lh[l]; ++j)
+    const int prev = layout.row[l - 1], off = layout.row[l], pw = lw[l - 1], ph = lh[l - 1];
+    parallel_rows(lh[l], lh[l] >= 64 ? threads : 1, [&](int j) {
+      const float* a = &out.pixels[size_t(prev + 2 * j) * OW];
+      const float* b = 2 * j + 1 < ph ? a + OW : nullptr;
+      float* o = &out.pixels[size_t(off + j) * OW];
       for (int i = 0; i < lw[l]; ++i) {
-        float m = 0.0f;
-        for (int dj = 0; dj < 2; ++dj)
-          for (int di = 0; di < 2; ++di) {
-            int ci = 2 * i + di, cj = 2 * j + dj;
-            if (ci < lw[l - 1] && cj < lh[l - 1]) m = std::max(m, out.at(ci, prev + cj, 0));
-          }
-        out.at(i, off + j, 0) = m;
+        int x = 2 * i;
+        float v = a[x];
+        if (x + 1 < pw) v = std::max(v, a[x + 1]);
+        if (b) {
+          v = std::max(v, b[x]);
+          if (x + 1 < pw) v = std::max(v, b[x + 1]);
+        }
+        o[i] = std::max(v, 0.0f);
       }
+    });
   }
   return out;
 }
@@ -111,13 +143,13 @@ Image bake_max_pyramid(const HeightSampler& s, int threads) {
 Image bake_distance_volume(const HeightSampler& s, int slices, int threads) {
   const int W = s.image->width, H = s.image->height, S = std::clamp(slices, 1, 256);
   const size_t layer = size_t(W) * H;
-  auto wrap = [&](int i, int n) { return wrap_index(i, n, s.wrap); };
+  const int wrap_m = wrap_mode(s.wrap);
+  auto wrap = [&](int i, int n) { return wrap_index(i, n, wrap_m); };
   // Cell maxima (the bilinear patch between texel centres takes its maximum at a corner).
+  const Mapped mh = mapped_grid(s, threads);
   std::vector<float> cmax(layer);
   parallel_rows(H, threads, [&](int j) {
-    for (int i = 0; i < W; ++i)
-      cmax[size_t(j) * W + i] =
-          std::max({mapped(s, i, j), mapped(s, i + 1, j), mapped(s, i, j + 1), mapped(s, i + 1, j + 1)});
+    for (int i = 0; i < W; ++i) cmax[size_t(j) * W + i] = mh.cell_max(i, j);
   });
   // Distance by repeated 3x3x3 dilation (exact for the Chebyshev metric): 0 where the relief reaches in.
   std::vector<uint8_t> dist(layer * S, uint8_t(kMaxDistance));
@@ -158,9 +190,37 @@ Image bake_distance_volume(const HeightSampler& s, int slices, int threads) {
   }
   Image out(W, H * (S + 1), 1);
   for (size_t v = 0; v < layer * S; ++v) out.pixels[v] = float(dist[v]);
-  parallel_rows(H, threads, [&](int j) {
-    for (int i = 0; i < W; ++i) out.pixels[layer * S + size_t(j) * W + i] = mapped(s, i, j);
-  });
+  std::copy(mh.v.begin(), mh.v.end(), out.pixels.begin() + layer * S);
+  return out;
+}
+
+std::vector<uint8_t> pack_distance_volume(const Image& v, int slices) {
+  const int W = v.width, H = v.height / (slices + 1), Q = packed_distance_layers(slices) - 1;
+  const size_t layer = size_t(W) * H;
+  std::vector<uint8_t> out(layer * (Q + 1) * 4, uint8_t(kMaxDistance));
+  for (int k = 0; k < slices; ++k)
+    for (size_t c = 0; c < layer; ++c)
+      out[(size_t(k / 4) * layer + c) * 4 + k % 4] = uint8_t(std::clamp(v.pixels[size_t(k) * layer + c], 0.0f, 255.0f));
+  for (size_t c = 0; c < layer; ++c) {
+    uint32_t bits;
+    std::memcpy(&bits, &v.pixels[size_t(slices) * layer + c], 4);
+    for (int b = 0; b < 4; ++b) out[(size_t(Q) * layer + c) * 4 + b] = uint8_t(bits >> (8 * b));
+  }
+  return out;
+}
+
+Image unpack_distance_volume(const std::vector<uint8_t>& p, int W, int H, int slices) {
+  const int Q = packed_distance_layers(slices) - 1;
+  const size_t layer = size_t(W) * H;
+  Image out(W, H * (slices + 1), 1);
+  if (p.size() < layer * (Q + 1) * 4) return out;
+  for (int k = 0; k < slices; ++k)
+    for (size_t c = 0; c < layer; ++c) out.pixels[size_t(k) * layer + c] = float(p[(size_t(k / 4) * layer + c) * 4 + k % 4]);
+  for (size_t c = 0; c < layer; ++c) {
+    uint32_t bits = 0;
+    for (int b = 0; b < 4; ++b) bits |= uint32_t(p[(size_t(Q) * layer + c) * 4 + b]) << (8 * b);
+    std::memcpy(&out.pixels[size_t(slices) * layer + c], &bits, 4);
+  }
   return out;
 }
 
@@ -171,17 +231,24 @@ Image bake_cone_map(const HeightSampler& s, int threads) {
   const std::vector<int>&lw = layout.w, &lh = layout.h, &row = layout.row;
   int levels = layout.levels();
   const bool repeat = s.wrap != "clamp" && s.wrap != "mirror";
+  const Mapped m = mapped_grid(s, threads);
+  const size_t PW = size_t(pyr.width);
+  std::vector<const float*> level_rows(levels);  // each level's first node
+  for (int l = 0; l < levels; ++l) level_rows[l] = &pyr.pixels[size_t(row[l]) * PW];
   Image out(W, H, 2);
   parallel_rows(H, threads, [&](int j) {
     struct Item { float bound; int level, x, y; };
     std::vector<Item> stack;
+    // The cell that bounded the previous texel's cone (map cell and period): its bound for this texel is a
+    // candidate of the same minimum, so starting from it only prunes sooner and changes no result.
+    int wx = -1, wy = 0, wpx = 0, wpy = 0;
     for (int i = 0; i < W; ++i) {
-      float ht = mapped(s, i, j);
+      float ht = m.at(i, j);
       float best = kMaxCone;
       // The four cells touching texel t = (i, j): cells (i-1..i, j-1..j) in cell coordinates.
       for (int cj = j - 1; cj <= j; ++cj)
         for (int ci = i - 1; ci <= i; ++ci) {
-          float h00 = mapped(s, ci, cj), h10 = mapped(s, ci + 1, cj), h01 = mapped(s, ci, cj + 1), h11 = mapped(s, ci + 1, cj + 1);
+          float h00 = m.at(ci, cj), h10 = m.at(ci + 1, cj), h01 = m.at(ci, cj + 1), h11 = m.at(ci + 1, cj + 1);
           // Local frame with t at the origin and the cell in the positive quadrant.
           bool fx = ci < i, fy = cj < j;  // t is the cell's right / top corner: mirror the axes
           float a00 = fx ? (fy ? h11 : h10) : (fy ? h01 : h00);
@@ -203,31 +270,56 @@ Image bake_cone_map(const HeightSampler& s, int threads) {
         if (rise <= 0.0f) return kMaxCone;
         return dist / rise;
       };
-      // Periods to consider: the map and, when it repeats, its 8 neighbours (cones capped at kMaxCone).
-      int reach = repeat ? 1 : 0;
-      for (int py = -reach; py <= reach; ++py)
-        for (int px = -reach; px <= reach; ++px) {
-          stack.clear();
-          stack.push_back({0.0f, levels - 1, 0, 0});
-          while (!stack.empty()) {
-            Item it = stack.back();
-            stack.pop_back();
-            float bnd = node_bound(it.level, it.x, it.y, px, py);
-            if (bnd >= best) continue;
-            if (it.level == 0) {
-              // A single cell: skip the four touching t (handled by their slopes above).
-              int cx = it.x + px * W, cy = it.y + py * H;
-              if ((cx == i - 1 || cx == i) && (cy == j - 1 || cy == j)) continue;
-              best = bnd;
-              continue;
-            }
-            for (int dy = 0; dy < 2; ++dy)
-              for (int dx = 0; dx < 2; ++dx) {
-                int x = 2 * it.x + dx, y = 2 * it.y + dy;
-                if (x < lw[it.level - 1] && y < lh[it.level - 1]) stack.push_back({0.0f, it.level - 1, x, y});
-              }
+      if (wx >= 0) {
+        int cx = wx + wpx * W, cy = wy + wpy * H;
+        if (!((cx == i - 1 || cx == i) && (cy == j - 1 || cy == j))) best = std::min(best, node_bound(0, wx, wy, wpx, wpy));
+      }
+      // node_bound when it is below `limit` (else kMaxCone), without the square root for the nodes it rejects.
+      auto node_bound_below = [&](int level, int x, int y, int period_x, int period_y, float limit) {
+        float rise = level_rows[level][size_t(y) * PW + x] - ht;
+        if (rise <= 0.0f) return kMaxCone;
+        float x0 = float((x << level) + period_x * W), x1 = float(std::min((x + 1) << level, W) + period_x * W);
+        float y0 = float((y << level) + period_y * H), y1 = float(std::min((y + 1) << level, H) + period_y * H);
+        float dx = std::max({x0 - i, 0.0f, i - x1}), dy = std::max({y0 - j, 0.0f, j - y1});
+        float d2 = dx * dx + dy * dy, lr = limit * rise;
+        if (d2 > lr * lr * 1.0001f) return kMaxCone;  // clearly not below (the margin keeps rounding out of it)
+        return std::sqrt(d2) / rise;
+      };
+      // Periods to consider: the map and, when it repeats, its 8 neighbours (cones capped at kMaxCone); the map
+      // itself first, since the nearest cells, which bound the cone most, are there.
+      static constexpr int kPeriods[9][2] = {{0, 0}, {-1, 0}, {1, 0}, {0, -1}, {0, 1}, {-1, -1}, {1, -1}, {-1, 1}, {1, 1}};
+      for (int k = 0; k < (repeat ? 9 : 1); ++k) {
+        const int px = kPeriods[k][0], py = kPeriods[k][1];
+        stack.clear();
+        float top_bound = node_bound(levels - 1, 0, 0, px, py);
+        if (top_bound < best) stack.push_back({top_bound, levels - 1, 0, 0});
+        while (!stack.empty()) {
+          Item it = stack.back();
+          stack.pop_back();
+          if (it.bound >= best) continue;  // `best` shrank since it was pushed
+          if (it.level == 0) {
+            // A single cell: skip the four touching t (handled by their slopes above).
+            int cx = it.x + px * W, cy = it.y + py * H;
+            if ((cx == i - 1 || cx == i) && (cy == j - 1 || cy == j)) continue;
+            best = it.bound;
+            wx = it.x, wy = it.y, wpx = px, wpy = py;
+            continue;
           }
+          // The children that could still beat `best`, pushed so that the most promising is popped first.
+          Item kids[4];
+          int nk = 0;
+          for (int dy = 0; dy < 2; ++dy)
+            for (int dx = 0; dx < 2; ++dx) {
+              int x = 2 * it.x + dx, y = 2 * it.y + dy;
+              if (x >= lw[it.level - 1] || y >= lh[it.level - 1]) continue;
+              float b = node_bound_below(it.level - 1, x, y, px, py, best);
+              if (b < best) kids[nk++] = {b, it.level - 1, x, y};
+            }
+          for (int q = 1; q < nk; ++q)  // by bound, largest first: the smallest is pushed last
+            for (int r = q; r > 0 && kids[r - 1].bound < kids[r].bound; --r) std::swap(kids[r - 1], kids[r]);
+          for (int q = 0; q < nk; ++q) stack.push_back(kids[q]);
         }
+      }
       // Outside a clamped map the edge heights extend: their cells are bounded like the edge cells, so the
       // nearest edge cell's bound holds; nothing more to add for clamp. Mirror maps repeat mirrored copies:
       // treat them like repeat's neighbours, conservatively, by capping at the distance to the map's edge.
@@ -252,9 +344,7 @@ Image bake_relaxed_cone_map(const HeightSampler& s, int threads) {
   Image out(W, H, 3);
   // The bilinear surface in texel-centre coordinates (centre of texel i at i), wrapped as the sampler does,
   // over the mapped heights computed once.
-  std::vector<float> m(size_t(W) * H);
-  for (int j = 0; j < H; ++j)
-    for (int i = 0; i < W; ++i) m[size_t(j) * W + i] = mapped(s, i, j);
+  const std::vector<float> m = mapped_grid(s, threads).v;
   const int mode = wrap_mode(s.wrap);
   auto at = [&](int i, int j) { return m[size_t(wrap_index(j, H, mode)) * W + wrap_index(i, W, mode)]; };
   auto surface = [&](float x, float y) {

@@ -4,6 +4,8 @@
 #pragma once
 #include <filesystem>
 #include <string>
+#include <cstdint>
+#include <vector>
 
 #include "core/codegen.hpp"
 #include "core/image.hpp"
@@ -27,6 +29,14 @@ std::filesystem::path bake_cache_dir();
 // levels), rows 1..H the mapped texel heights, then level L of ceil(W / 2^L) x ceil(H / 2^L) nodes, each
 // the maximum of the bilinear cells (between texel centres, wrapped as `wrap`) it covers. O(W H).
 Image bake_max_pyramid(const HeightSampler& h, int threads = 0);
+// The pyramid's levels for a W x H map: level l is w[l] x h[l] nodes (ceil-halving down to 1 x 1), stored from
+// image row row[l] (after the header row and the H rows of texel heights).
+struct PyramidLayout {
+  std::vector<int> w, h, row;
+  int levels() const { return int(w.size()); }
+  int rows() const { return row.back() + h.back(); }
+};
+PyramidLayout pyramid_layout(int W, int H);
 
 // The distance volume of `sphere`: W x H cells x `slices` height slices, each voxel the Chebyshev distance
 // (in voxel indices, capped at kMaxDistance) to the nearest voxel the relief reaches into (a cell whose
@@ -34,6 +44,13 @@ Image bake_max_pyramid(const HeightSampler& h, int threads = 0);
 // Returned as an Image of W x H * (slices + 1) (layers stacked). O(W H slices kMaxDistance).
 inline constexpr int kMaxDistance = 16;
 Image bake_distance_volume(const HeightSampler& h, int slices, int threads = 0);
+// The volume's 8-bit form (BakeInfo::packed in core/codegen.hpp): RGBA8 texels, W x H x (ceil(slices / 4) + 1),
+// slice k's distance in byte k % 4 of layer k / 4 (unused bytes of the last distance layer hold kMaxDistance),
+// then a layer holding the bytes of each texel height's float, little endian. A quarter of the floats' memory,
+// and the heights as exact as before. unpack_distance_volume gives back bake_distance_volume's image.
+std::vector<uint8_t> pack_distance_volume(const Image& volume, int slices);
+Image unpack_distance_volume(const std::vector<uint8_t>& packed, int width, int height, int slices);
+inline int packed_distance_layers(int slices) { return (slices + 3) / 4 + 1; }
 
 // The cone map of `cone`: for each texel t (its centre at height h_t on the surface), the cone ratio r_t
 // (horizontal texels per unit of height) of the widest upward cone with its apex there that holds no point of
@@ -52,6 +69,9 @@ Image bake_cone_map(const HeightSampler& h, int threads = 0);
 // O(W H) with a constant of 8 kRelaxedReach samples at most, plus the cone map.
 inline constexpr int kRelaxedReach = 16;
 Image bake_relaxed_cone_map(const HeightSampler& h, int threads = 0);
+// The mapped texel heights every baker starts from (channel, invert, scale and bias applied, clamped to [0, 1],
+// NaN as 0): W x H, row-major. The GPU bakers (gl/gpu_bake.hpp) upload exactly these.
+std::vector<float> mapped_heights(const HeightSampler& h, int threads = 0);
 // Bakes `info` from the height node's mapping over `source` (the texture's image), through the cache.
 bool bake(const BakeInfo& info, const HeightSampler& h, BakeResult* out, std::string* error, bool use_cache = true);
 

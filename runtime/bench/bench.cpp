@@ -56,6 +56,71 @@ std::vector<Setting> default_settings(bool quick) {
   return s;
 }
 
+namespace {
+uint64_t mix64(uint64_t x) {  // splitmix64: the same numbers on every machine
+  x += 0x9e3779b97f4a7c15ull;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
+  return x ^ (x >> 31);
+}
+double unit(uint64_t a, uint64_t b) { return double(mix64(a * 0x100000001b3ull + b) >> 11) / double(1ull << 53); }
+}  // namespace
+
+Image sweep_map(int size) {
+  size = std::max(size, 4);
+  Image img(size, size, 1);
+  const double tau = 6.283185307179586;
+  // A smooth base, periodic so that the map repeats without a seam.
+  for (int j = 0; j < size; ++j)
+    for (int i = 0; i < size; ++i) {
+      double u = (i + 0.5) / size, v = (j + 0.5) / size;
+      img.at(i, j, 0) = float(0.18 + 0.08 * std::sin(tau * (u + 2 * v)) * std::cos(tau * (3 * u - v)) +
+                              0.04 * std::sin(tau * 5 * u) * std::sin(tau * 4 * v));
+    }
+  // Spikes, octave by octave: radius 1/8 of the map at octave 0, halving; 3 * 2^o of them, so that each octave
+  // covers half the area of the one before. A texel keeps the highest of what covers it.
+  for (int o = 0;; ++o) {
+    double r = double(size) / (8 << o);  // texels
+    if (r < 1.0) break;
+    int count = 3 << o;
+    for (int k = 0; k < count; ++k) {
+      double cx = unit(o, 3 * k) * size, cy = unit(o, 3 * k + 1) * size, peak = 0.35 + 0.65 * unit(o, 3 * k + 2);
+      int x0 = int(std::floor(cx - r)), x1 = int(std::ceil(cx + r)), y0 = int(std::floor(cy - r)), y1 = int(std::ceil(cy + r));
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
+          double dist = std::hypot(x + 0.5 - cx, y + 0.5 - cy);
+          if (dist >= r) continue;
+          float h = float(peak * (1.0 - dist / r));
+          float& t = img.at(((x % size) + size) % size, ((y % size) + size) % size, 0);
+          t = std::max(t, h);
+        }
+    }
+  }
+  return img;
+}
+
+std::vector<Setting> sweep_settings() {
+  std::vector<Setting> out;
+  for (const Setting& s : default_settings(false)) {
+    const NodeType* t = Registry::instance().find(s.method);
+    auto steps = s.params.find("max_steps");
+    bool pom = s.method == "pom" && steps != s.params.end() && (steps->second.num[0] == 32 || steps->second.num[0] == 64);
+    bool exact = t && !t->bake.empty();
+    auto slices = s.params.find("slices");
+    if (exact && slices != s.params.end() && slices->second.num[0] != 16) continue;  // sphere: 16 slices
+    if (exact && s.params.count("refine")) continue;                                 // relaxed_cone: its default
+    if (pom || exact) out.push_back(s);
+  }
+  return out;
+}
+
+Options sweep_options(bool quick) {
+  Options o = quick ? quick_options() : Options{};
+  o.angles = {30, 60, 80, 89};
+  if (!quick) o.grid = 64, o.warmup = 3, o.frames = 12;
+  return o;
+}
+
 std::string angle_band(double angle) {
   if (angle <= 30) return "0-30 deg";
   if (angle <= 60) return "60 deg";
@@ -73,6 +138,8 @@ double percentile(std::vector<double>& v, double p) {
 
 // texture -> height -> stage -> normal from height -> shade -> output; ids are fixed so traces can name them.
 constexpr int kHeightNode = 2, kStageNode = 3;
+}  // namespace
+
 Graph bench_graph(const Setting& s, const HeightMap& map, double depth) {
   Graph g;
   auto node = [&](int id, const std::string& type, std::map<std::string, Value> params = {}) {
@@ -97,7 +164,7 @@ Graph bench_graph(const Setting& s, const HeightMap& map, double depth) {
   return g;
 }
 
-}  // namespace
+
 
 glm::dvec3 view_vector(double theta, double phi) {
   double t = theta * M_PI / 180, p = phi * M_PI / 180;
@@ -294,8 +361,14 @@ bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vect
     for (const auto& s : settings) {
       Graph g = bench_graph(s, map, opt.depth);
       std::string file = "bench:" + s.label();
-      if (!renderer.set_material(g, file, error, no_files)) return false;
-      if (!tracer.set_stage(g, kStageNode, file, error, false)) return false;
+      // A setting the device cannot hold (a distance volume past its 3D texture size) is skipped with its
+      // reason, not the end of the sweep.
+      std::string why;
+      if (!renderer.set_material(g, file, &why, no_files) || !tracer.set_stage(g, kStageNode, file, &why, false)) {
+        done += opt.angles.size();
+        if (progress) progress("skipped " + s.label() + " on " + map.name + ": " + why);
+        continue;
+      }
       for (double a : opt.angles) {
         glm::dvec3 V = view_vector(a, opt.azimuth);
         Measurement mm;
@@ -364,6 +437,43 @@ std::vector<Summary> summarize(const std::vector<Case>& cases) {
   return out;
 }
 
+namespace {
+// results.md: the per-band tables (Pareto settings marked) and every case; the Pareto settings as JSON.
+std::string results_markdown(const std::vector<Case>& cases, const Provenance& p, nlohmann::ordered_json* pareto_out) {
+  std::vector<Summary> sum = summarize(cases);
+  nlohmann::ordered_json pareto = nlohmann::ordered_json::array();
+  std::ostringstream md;
+  md << "Command: `" << p.command << "`  \nDevice: " << p.device << "  \nDate: " << p.date << "\n\n";
+  md << "Cost is the frame time of the material's full shader on a plane filling the frame, divided by a floor pass "
+        "(shading only) timed in the same run; error is the hit-uv distance to the exact intersection, in texels.\n\n";
+  std::string band;
+  for (const auto& s : sum) {
+    if (s.band != band) {
+      band = s.band;
+      md << "\n### " << band << " (mean over maps and angles)\n\n| setting | cost (x floor) | fetches | mean err | p95 err | "
+            "hidden surface | Pareto |\n|---|---|---|---|---|---|---|\n";
+    }
+    char line[512];
+    std::snprintf(line, sizeof line, "| %s | %.2f | %.1f | %.3f | %.3f | %.1f%% | %s |\n", s.setting.label().c_str(), s.cost,
+                  s.fetches, s.mean, s.p95, 100 * s.wrong_surface, s.pareto ? "**yes**" : "");
+    md << line;
+    if (s.pareto) pareto.push_back({{"band", s.band}, {"setting", s.setting.label()}, {"cost", s.cost}, {"p95", s.p95}});
+  }
+  if (pareto_out) *pareto_out = pareto;
+  md << "\n### Every case\n\n| setting | map | angle | mean | p95 | p99 | max | hidden | no hit | non-finite | fetches | ms | floor ms | cost |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& c : cases) {
+    const Metrics& m = c.metrics;
+    char line[512];
+    std::snprintf(line, sizeof line, "| %s | %s | %g | %.3f | %.3f | %.3f | %.3f | %.1f%% | %.1f%% | %.1f%% | %.1f | %.3f | %.3f | %.2f |\n",
+                  c.setting.label().c_str(), c.map.c_str(), c.angle, m.mean, m.p95, m.p99, m.max, 100 * m.wrong_surface,
+                  100 * m.no_hit, 100 * m.non_finite, m.fetches, c.ms, c.floor_ms, c.cost());
+    md << line;
+  }
+  return md.str();
+}
+}  // namespace
+
 bool write_results(const fs::path& dir, const std::vector<Case>& cases, const Provenance& p, std::string* error) {
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -384,49 +494,23 @@ bool write_results(const fs::path& dir, const std::vector<Case>& cases, const Pr
                     {"floor_ms", c.floor_ms}, {"cost", c.cost()}});
   }
   js["cases"] = rows;
-  std::vector<Summary> sum = summarize(cases);
-  nlohmann::ordered_json pareto = nlohmann::ordered_json::array();
-  std::ostringstream md;
-  md << "Command: `" << p.command << "`  \nDevice: " << p.device << "  \nDate: " << p.date << "\n\n";
-  md << "Cost is the frame time of the material's full shader on a plane filling the frame, divided by a floor pass "
-        "(shading only) timed in the same run; error is the hit-uv distance to the exact intersection, in texels.\n\n";
-  std::string band;
-  for (const auto& s : sum) {
-    if (s.band != band) {
-      band = s.band;
-      md << "\n### " << band << " (mean over maps and angles)\n\n| setting | cost (x floor) | fetches | mean err | p95 err | "
-            "hidden surface | Pareto |\n|---|---|---|---|---|---|---|\n";
-    }
-    char line[512];
-    std::snprintf(line, sizeof line, "| %s | %.2f | %.1f | %.3f | %.3f | %.1f%% | %s |\n", s.setting.label().c_str(), s.cost,
-                  s.fetches, s.mean, s.p95, 100 * s.wrong_surface, s.pareto ? "**yes**" : "");
-    md << line;
-    if (s.pareto) pareto.push_back({{"band", s.band}, {"setting", s.setting.label()}, {"cost", s.cost}, {"p95", s.p95}});
-  }
+  nlohmann::ordered_json pareto;
+  std::string md = results_markdown(cases, p, &pareto);
   js["pareto"] = pareto;
-  md << "\n### Every case\n\n| setting | map | angle | mean | p95 | p99 | max | hidden | no hit | non-finite | fetches | ms | floor ms | cost |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& c : cases) {
-    const Metrics& m = c.metrics;
-    char line[512];
-    std::snprintf(line, sizeof line, "| %s | %s | %g | %.3f | %.3f | %.3f | %.3f | %.1f%% | %.1f%% | %.1f%% | %.1f | %.3f | %.3f | %.2f |\n",
-                  c.setting.label().c_str(), c.map.c_str(), c.angle, m.mean, m.p95, m.p99, m.max, 100 * m.wrong_surface,
-                  100 * m.no_hit, 100 * m.non_finite, m.fetches, c.ms, c.floor_ms, c.cost());
-    md << line;
-  }
   return write_file_atomic(dir / "results.csv", csv.str(), error) &&
          write_file_atomic(dir / "results.json", js.dump(2) + "\n", error) &&
-         write_file_atomic(dir / "results.md", md.str(), error);
+         write_file_atomic(dir / "results.md", md, error);
 }
 
-bool plot(const fs::path& dir, std::string* error) {
-  // Summaries per band from the CSV (so a plot can be made from results copied off another machine).
+namespace {
+// The cases of dir/results.csv (so that plots can be made from results copied off another machine); each case's
+// setting is its label.
+bool read_cases(const fs::path& dir, std::vector<Case>* cases, std::string* error) {
   std::ifstream in(dir / "results.csv");
   if (!in) {
     if (error) *error = (dir / "results.csv").string() + ": cannot read";
     return false;
   }
-  std::vector<Case> cases;
   std::string line;
   std::getline(in, line);
   while (std::getline(in, line)) {
@@ -434,7 +518,6 @@ bool plot(const fs::path& dir, std::string* error) {
     auto q1 = line.find('"'), q2 = line.find('"', q1 + 1);
     if (q1 == std::string::npos || q2 == std::string::npos) continue;
     Case c;
-    c.setting.method = line.substr(0, line.find(','));
     std::string label = line.substr(q1 + 1, q2 - q1 - 1);
     std::istringstream rest(line.substr(q2 + 2));
     std::vector<std::string> f;
@@ -444,14 +527,48 @@ bool plot(const fs::path& dir, std::string* error) {
     c.angle = std::atof(f[1].c_str());
     c.metrics.mean = std::atof(f[3].c_str());
     c.metrics.p95 = std::atof(f[4].c_str());
+    c.metrics.p99 = std::atof(f[5].c_str());
+    c.metrics.max = std::atof(f[6].c_str());
     c.metrics.wrong_surface = std::atof(f[7].c_str());
+    c.metrics.no_hit = std::atof(f[8].c_str());
+    c.metrics.non_finite = std::atof(f[9].c_str());
     c.metrics.fetches = std::atof(f[10].c_str());
     c.ms = std::atof(f[11].c_str());
     c.floor_ms = std::atof(f[12].c_str());
     // The label carries the parameters; keep it as the identity of the setting.
-    c.setting.params.clear();
     c.setting.method = label;
-    cases.push_back(c);
+    cases->push_back(c);
+  }
+  return true;
+}
+
+bool run_gnuplot(const fs::path& scratch, const std::string& script_text, std::string* error) {
+  std::string script = (scratch / "plot.gnuplot").string();
+  std::ofstream(script) << script_text;
+  std::string cmd = "gnuplot '" + script + "' 2>&1";
+  int rc = std::system(cmd.c_str());
+  std::error_code ec;
+  fs::remove_all(scratch, ec);
+  if (rc != 0) {
+    if (error) *error = "gnuplot failed (exit " + std::to_string(rc) + "); is gnuplot installed (apt-get install gnuplot-nox)?";
+    return false;
+  }
+  return true;
+}
+}  // namespace
+
+bool plot(const fs::path& dir, std::string* error) {
+  std::vector<Case> cases;
+  if (!read_cases(dir, &cases, error)) return false;
+  // Results merged from several runs come as a CSV alone: their tables, with the provenance in provenance.txt
+  // (three lines: command, device, date).
+  if (!fs::exists(dir / "results.md")) {
+    Provenance p{"(see provenance.txt)", "unknown", "unknown"};
+    std::ifstream prov(dir / "provenance.txt");
+    std::getline(prov, p.command);
+    std::getline(prov, p.device);
+    std::getline(prov, p.date);
+    if (!write_file_atomic(dir / "results.md", results_markdown(cases, p, nullptr), error)) return false;
   }
   std::vector<Summary> sum = summarize(cases);
   std::vector<std::string> bands = {"0-30 deg", "60 deg", "80-89 deg"};
@@ -535,16 +652,91 @@ bool plot(const fs::path& dir, std::string* error) {
        << front << "' using 1:2 with linespoints pt 7 ps 1.3 lw 2 lc rgb '#c03030'\n";
   }
   gp << "unset multiplot\n";
-  std::string script = (scratch / "pareto.gnuplot").string();
-  std::ofstream(script) << gp.str();
-  std::string cmd = "gnuplot '" + script + "' 2>&1";
-  int rc = std::system(cmd.c_str());
-  fs::remove_all(scratch, ec);
-  if (rc != 0) {
-    if (error) *error = "gnuplot failed (exit " + std::to_string(rc) + "); is gnuplot installed (apt-get install gnuplot-nox)?";
+  return run_gnuplot(scratch, gp.str(), error);
+}
+
+bool plot_sizes(const fs::path& dir, std::string* error) {
+  std::vector<Case> all;
+  if (!read_cases(dir, &all, error)) return false;
+  // (angle, setting) -> size -> case
+  std::map<double, std::map<std::string, std::map<int, const Case*>>> by;
+  std::set<int> sizes;
+  std::vector<std::string> order;
+  for (const auto& c : all) {
+    if (c.map.rfind("size", 0) != 0) continue;
+    int n = std::atoi(c.map.c_str() + 4);
+    if (n <= 0) continue;
+    sizes.insert(n);
+    by[c.angle][c.setting.method][n] = &c;
+    if (std::find(order.begin(), order.end(), c.setting.method) == order.end()) order.push_back(c.setting.method);
+  }
+  if (sizes.empty()) {
+    if (error) *error = (dir / "results.csv").string() + ": no size<N> maps (make it with --sizes)";
     return false;
   }
-  return true;
+  int smallest = *sizes.begin(), largest = *sizes.rbegin();
+  std::ostringstream md;
+  md << "Cost (frame time / floor pass) and p95 hit error (texels) against map size; the last column is the "
+        "largest size's cost over the smallest's.\n";
+  for (const auto& [angle, settings] : by) {
+    md << "\n#### " << angle << " deg\n\n| setting |";
+    for (int n : sizes) md << " " << n << "\u00b2 cost | p95 |";
+    md << " " << largest << "\u00b2 / " << smallest << "\u00b2 |\n|---|";
+    for (size_t k = 0; k < sizes.size(); ++k) md << "---|---|";
+    md << "---|\n";
+    for (const auto& name : order) {
+      auto it = settings.find(name);
+      if (it == settings.end()) continue;
+      md << "| " << name << " |";
+      for (int n : sizes) {
+        auto c = it->second.find(n);
+        char cell[96];
+        if (c == it->second.end()) std::snprintf(cell, sizeof cell, " | |");
+        else std::snprintf(cell, sizeof cell, " %.2f | %.3f |", c->second->cost(), c->second->metrics.p95);
+        md << cell;
+      }
+      auto a = it->second.find(smallest), b = it->second.find(largest);
+      char ratio[32] = "";
+      if (a != it->second.end() && b != it->second.end() && a->second->cost() > 0)
+        std::snprintf(ratio, sizeof ratio, "%.2f", b->second->cost() / a->second->cost());
+      md << " " << ratio << " |\n";
+    }
+  }
+  if (!write_file_atomic(dir / "sizes.md", md.str(), error)) return false;
+  fs::path scratch = fs::temp_directory_path() / ("relief-plot-sizes-" + std::to_string(::getpid()));
+  std::error_code ec;
+  fs::create_directories(scratch, ec);
+  const int panels = int(by.size());
+  std::ostringstream gp;
+  gp << "set terminal pngcairo size " << 480 * panels << ",520 font ',10'\nset output '" << (dir / "sizes.png").string() << "'\n"
+     << "set multiplot layout 1," << panels << " title 'Relief: cost against map size (frame time / floor pass)'\n"
+     << "set logscale x 2\nset logscale y\nset xlabel 'map size (texels per side)'\nset ylabel 'cost (x floor)'\n"
+     << "set grid\nset key top left font ',8' noenhanced\nset xrange [" << smallest / 1.3 << ":" << largest * 1.3 << "]\n"
+     << "set xtics (";
+  bool first = true;
+  for (int n : sizes) gp << (first ? "" : ", ") << "'" << n << "' " << n, first = false;
+  gp << ")\n";
+  for (const auto& [angle, settings] : by) {
+    // Headroom above the lines for the key (log scale: a factor).
+    double lo = 1e30, hi = 0;
+    for (const auto& [name, per_size] : settings)
+      for (const auto& [n, c] : per_size) lo = std::min(lo, c->cost()), hi = std::max(hi, c->cost());
+    if (hi > 0) gp << "set yrange [" << std::max(lo / 1.5, 1e-3) << ":" << hi * 40 << "]\n";
+    gp << "set title '" << angle << " deg'\nplot ";
+    int k = 0;
+    for (const auto& name : order) {
+      auto it = settings.find(name);
+      if (it == settings.end()) continue;
+      std::string file = (scratch / ("a" + std::to_string(int(angle)) + "_" + std::to_string(k) + ".dat")).string();
+      std::ofstream f(file);
+      for (const auto& [n, c] : it->second) f << n << " " << std::max(c->cost(), 1e-3) << "\n";
+      gp << (k ? ", " : "") << "'" << file << "' using 1:2 with linespoints lw 2 pt 7 title '" << name << "'";
+      ++k;
+    }
+    gp << "\n";
+  }
+  gp << "unset multiplot\n";
+  return run_gnuplot(scratch, gp.str(), error);
 }
 
 }  // namespace relief::bench

@@ -100,6 +100,10 @@ struct Case {
 
 std::vector<Setting> default_settings(bool quick);
 
+// The material the sweep measures: texture "mem-<map.name>" -> height (node 2) -> the setting's stage (node 3, at
+// `depth`) -> normal from height -> shade -> output.
+Graph bench_graph(const Setting& s, const HeightMap& map, double depth);
+
 // The pieces of a cost measurement, shared by the bench and the fit.
 glm::dvec3 view_vector(double theta_deg, double phi_deg);  // tangent space, toward the eye
 Graph floor_graph();                                       // shading only: the floor pass
@@ -122,6 +126,17 @@ struct Summary {
 };
 std::vector<Summary> summarize(const std::vector<Case>& cases);
 
+// The map-size sweep (relief bench --sizes, relief-gpu-bench --sizes): a generated, deterministic height map of
+// size x size texels that holds the same content in uv at every size (a smooth base and cone-shaped spikes whose
+// radii halve from 1/8 of the map octave by octave) plus the octaves that only the finer sizes resolve, down to
+// spikes one texel wide: thin features at every scale. Named "size<N>".
+Image sweep_map(int size);
+// What the size sweep measures: the POM settings an exact stage has to beat and every exact stage once.
+std::vector<Setting> sweep_settings();
+// Angles 30, 60, 80 and 89 deg, a 64^2 error grid and fewer frames (the dearest cases cost hundreds of floor
+// passes); --quick: the quick frame and grid.
+Options sweep_options(bool quick);
+
 struct Provenance {
   std::string command, device, date;
 };
@@ -129,5 +144,9 @@ bool write_results(const std::filesystem::path& dir, const std::vector<Case>& ca
                    std::string* error);  // results.csv, results.json, results.md
 // Runs gnuplot on dir/results.csv to make dir/pareto.png (one panel per angle band). False if gnuplot fails.
 bool plot(const std::filesystem::path& dir, std::string* error);
+// The size sweep's view of dir/results.csv: dir/sizes.md (cost and p95 error against map size, per angle) and
+// dir/sizes.png (cost against size, a panel per angle, a line per setting). False if the CSV holds no
+// size<N> maps or gnuplot fails.
+bool plot_sizes(const std::filesystem::path& dir, std::string* error);
 
 }  // namespace relief::bench

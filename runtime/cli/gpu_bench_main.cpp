@@ -4,6 +4,12 @@
 //
 //   relief-gpu-bench --maps RAWDIR --out DIR [--quick]
 //       the sweep of relief bench over the raw height maps
+//   relief-gpu-bench --bake-timing N,N...
+//       every bake of an N x N generated map (the size sweep's) on the GPU (compute shaders) and on this machine's
+//       CPU cores, with the GPU result checked against the CPU's; prints a table
+//   relief-gpu-bench --sizes N,N... --out DIR [--quick]
+//       relief bench --sizes: the map-size sweep over generated maps (made here: no raw maps needed); writes
+//       DIR/sizes.md beside the results (the plot is made elsewhere: relief bench --plot DIR)
 //   relief-gpu-bench --fit MATERIAL --textures RAWDIR [--view-angles MIN:MAX] [--budget TEXELS] [--quick]
 //                    [-o FITTED.json] [--single-out ONE.json]
 //       relief fit on this device (the material's textures read from RAWDIR/<stem>.raw); --single-out writes the
@@ -14,18 +20,22 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "bench/bench.hpp"
 #include "bench/fit.hpp"
 #include "core/material_io.hpp"
 #include "core/paths.hpp"
 #include "core/raw_image.hpp"
+#include "bake/bake.hpp"
 #include "gl/context.hpp"
+#include "gl/gpu_bake.hpp"
 #include "gl/renderer.hpp"
 
 namespace fs = std::filesystem;
@@ -34,6 +44,8 @@ namespace {
 
 const char* kUsage =
     "Usage: relief-gpu-bench --maps RAWDIR --out DIR [--quick]\n"
+    "       relief-gpu-bench --sizes N,N... --out DIR [--quick]\n"
+    "       relief-gpu-bench --bake-timing N,N...\n"
     "       relief-gpu-bench --fit MATERIAL --textures RAWDIR [--view-angles MIN:MAX] [--budget TEXELS] [--quick] [-o FITTED.json] [--single-out ONE.json]\n"
     "       relief-gpu-bench --time MATERIAL[,MATERIAL...] --textures RAWDIR [--angles MIN:MAX:STEP] --out DIR\n";
 
@@ -58,8 +70,11 @@ std::optional<relief::Graph> load(const std::string& path) {
   return r.graph;
 }
 
-int run_sweep(const std::string& maps_dir, const std::string& out_dir, bool quick, const std::string& command) {
+int run_sweep(const std::string& maps_dir, const std::vector<int>& sizes, const std::string& out_dir, bool quick,
+              const std::string& command) {
   std::vector<relief::bench::HeightMap> maps;
+  for (int n : sizes) maps.push_back({"size" + std::to_string(n), relief::bench::sweep_map(n)});
+  if (!maps_dir.empty())
   for (const auto& e : fs::directory_iterator(maps_dir)) {
     if (e.path().extension() != ".raw") continue;
     std::string err;
@@ -77,11 +92,12 @@ int run_sweep(const std::string& maps_dir, const std::string& out_dir, bool quic
     std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
     return 4;
   }
-  relief::bench::Options opt = quick ? relief::bench::quick_options() : relief::bench::Options{};
+  relief::bench::Options opt = !sizes.empty() ? relief::bench::sweep_options(quick)
+                               : quick ? relief::bench::quick_options() : relief::bench::Options{};
   opt.software = ctx->is_software();
   std::vector<relief::bench::Case> cases;
   auto t0 = std::chrono::steady_clock::now();
-  if (!relief::bench::run(opt, maps, relief::bench::default_settings(quick), &cases, &err,
+  if (!relief::bench::run(opt, maps, !sizes.empty() ? relief::bench::sweep_settings() : relief::bench::default_settings(quick), &cases, &err,
                           [](const std::string& l) { std::printf("%s\n", l.c_str()); std::fflush(stdout); })) {
     std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
     return 5;
@@ -91,8 +107,107 @@ int run_sweep(const std::string& maps_dir, const std::string& out_dir, bool quic
     std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
     return 3;
   }
+  // sizes.md is written before the plot is tried (there is no gnuplot on the GPU machine).
+  if (!sizes.empty()) relief::bench::plot_sizes(out_dir, &err);
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%zu cases in %.0f s on %s; results in %s\n", cases.size(), s, p.device.c_str(), out_dir.c_str());
+  return 0;
+}
+
+int run_bake_timing(const std::vector<int>& sizes) {
+  std::string err;
+  auto ctx = relief::gl::HeadlessContext::create(&err);
+  if (!ctx) {
+    std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+    return 4;
+  }
+  std::printf("Device: %s / %s; %s; CPU: %u threads\n\n", ctx->renderer().c_str(), ctx->version().c_str(), now_utc().c_str(),
+              std::thread::hardware_concurrency());
+  std::printf("| map | bake | GPU (ms, best of 3) | GPU first (ms) | shader compile (ms, first) | CPU (ms) | max difference |\n|---|---|---|---|---|---|---|\n");
+  for (int n : sizes) {
+    relief::Image img = relief::bench::sweep_map(n);
+    relief::HeightSampler h;
+    h.image = &img;
+    for (const char* kind : {"maxpyramid", "conemap", "relaxedcone", "distance3d"}) {
+      relief::BakeInfo info;
+      info.kind = kind;
+      info.slices = 16;
+      double first = 0, best = 1e30, compile = 0;
+      relief::gl::GpuBakeResult r;
+      for (int rep = 0; rep < 3; ++rep) {
+        if (!relief::gl::gpu_bake(info, h, &r, &err)) {
+          std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+          return 5;
+        }
+        if (rep == 0) first = r.milliseconds, compile = r.compile_milliseconds;
+        best = std::min(best, r.milliseconds);
+      }
+      relief::Image g = relief::gl::read_back(r);
+      relief::BakeResult cpu;
+      if (!relief::bake(info, h, &cpu, &err, false)) {
+        std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+        return 5;
+      }
+      double diff = g.pixels.size() == cpu.image.pixels.size() ? 0 : INFINITY;
+      for (size_t p = 0; std::isfinite(diff) && p < g.pixels.size(); ++p) {
+        double a = cpu.image.pixels[p], b = g.pixels[p];
+        diff = std::max(diff, std::abs(a - b) / std::max(1e-6, std::abs(a)));
+      }
+      std::printf("| %d\u00b2 | %s | %.2f | %.1f | %.1f | %.0f | %.2g (relative) |\n", n, kind, best, first, compile, cpu.milliseconds, diff);
+      std::fflush(stdout);
+    }
+  }
+  // An edited height map to the first frame drawn with it: what the editor does on a hot reload of the image
+  // (forget its textures and bakes, rebuild, draw), on the renderer's bake path (the GPU where it has compute).
+  std::printf("\n| map | stage | edit to first frame (ms, median of 5) | bake in it |\n|---|---|---|---|\n");
+  for (int n : sizes) {
+    if (n > 2048) continue;
+    relief::bench::HeightMap map{"size" + std::to_string(n), relief::bench::sweep_map(n)};
+    int edits = 0;
+    relief::gl::Renderer renderer([&](const fs::path& p, std::string* e) -> std::optional<relief::Image> {
+      if (p.filename().string() != "mem-" + map.name) {
+        if (e) *e = "no such map";
+        return std::nullopt;
+      }
+      relief::Image img = map.image;
+      img.at(edits % n, (edits * 7) % n, 0) = 1.0f;  // each edit raises one more texel
+      return img;
+    });
+    relief::CodegenOptions no_check;
+    no_check.check_textures = false;
+    relief::bench::Options opt;
+    opt.software = ctx->is_software();
+    relief::Mesh plane = relief::bench::screen_plane(opt.width, opt.height, map.image);
+    for (const char* stage : {"pyramidal", "cone", "relaxed_cone", "sphere"}) {
+      relief::bench::Setting st{stage, {}};
+      if (std::string(stage) == "sphere") st.params["slices"] = relief::Value::i(16);
+      relief::Graph g = relief::bench::bench_graph(st, map, 0.05);
+      double frame = 0;
+      if (!renderer.set_material(g, "edit", &err, no_check) ||
+          !renderer.time_frames(relief::bench::frame_options(opt, plane, relief::bench::view_vector(60, 30)), 2, 3, true, &frame, &err)) {
+        std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+        return 5;
+      }
+      std::vector<double> t;
+      std::string baked;
+      for (int rep = 0; rep < 5; ++rep) {
+        ++edits;
+        auto t0 = std::chrono::steady_clock::now();
+        renderer.forget_texture("mem-" + map.name);
+        relief::gl::BuildReport rep_out;
+        if (!renderer.set_material(g, "edit", &err, no_check, &rep_out) ||
+            !renderer.time_frames(relief::bench::frame_options(opt, plane, relief::bench::view_vector(60, 30)), 0, 1, true, &frame, &err)) {
+          std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+          return 5;
+        }
+        t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        baked = rep_out.gpu_bakes.empty() ? "on the CPU" : "GPU " + rep_out.gpu_bakes[0];
+      }
+      std::sort(t.begin(), t.end());
+      std::printf("| %d\u00b2 | %s | %.1f | %s |\n", n, stage, t[2], baked.c_str());
+      std::fflush(stdout);
+    }
+  }
   return 0;
 }
 
@@ -252,7 +367,7 @@ int run_time(const std::vector<std::string>& materials, const std::string& textu
 int main(int argc, char** argv) {
   // Textures come from the raw folder by file stem: where a material's paths point does not matter here.
   relief::set_trust_texture_paths(true);
-  std::string maps_dir, out_dir, fit, time, textures, out_file, single_out, view_angles = "0:80", angles = "0:80:5";
+  std::string bake_timing, sizes_arg, maps_dir, out_dir, fit, time, textures, out_file, single_out, view_angles = "0:80", angles = "0:80:5";
   double budget = 0.5;
   bool quick = false;
   std::string command = "relief-gpu-bench";
@@ -268,6 +383,8 @@ int main(int argc, char** argv) {
     std::string b;
     bool ok = true;
     if (a == "--maps") ok = value(&maps_dir);
+    else if (a == "--sizes") ok = value(&sizes_arg);
+    else if (a == "--bake-timing") ok = value(&bake_timing);
     else if (a == "--out") ok = value(&out_dir);
     else if (a == "--fit") ok = value(&fit);
     else if (a == "--time") ok = value(&time);
@@ -304,9 +421,21 @@ int main(int argc, char** argv) {
     }
     return run_time(list, textures, lo, hi, step, out_dir, command);
   }
-  if (maps_dir.empty() || out_dir.empty()) {
+  std::vector<int> sizes;
+  std::stringstream ss(!bake_timing.empty() ? bake_timing : sizes_arg);
+  for (std::string t; std::getline(ss, t, ',');) {
+    char* end = nullptr;
+    long n = std::strtol(t.c_str(), &end, 10);
+    if (t.empty() || *end || n < 4 || n > 8192) {
+      std::fputs(kUsage, stderr);
+      return 2;
+    }
+    sizes.push_back(int(n));
+  }
+  if (!bake_timing.empty()) return run_bake_timing(sizes);
+  if ((maps_dir.empty() && sizes.empty()) || out_dir.empty()) {
     std::fputs(kUsage, stderr);
     return 2;
   }
-  return run_sweep(maps_dir, out_dir, quick, command);
+  return run_sweep(maps_dir, sizes, out_dir, quick, command);
 }

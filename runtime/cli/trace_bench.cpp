@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <sstream>
 
 #include "bench/bench.hpp"
 #include "cli/cli.hpp"
@@ -248,7 +249,7 @@ int cmd_trace(const std::vector<std::string>& argv) {
 }
 
 namespace {
-const char* kBenchHelp = R"(Usage: relief bench [--quick] [--material M.json [--node ID] | --height IMAGE [--depth D]]
+const char* kBenchHelp = R"(Usage: relief bench [--quick] [--material M.json [--node ID] | --height IMAGE [--depth D] | --sizes N,N...]
                     [--out DIR] [--write-raw DIR] [--plot DIR]
 
 Sweeps every parallax stage x its main parameters x height maps x view angles (0, 30, 60, 80, 85, 89) and
@@ -262,6 +263,9 @@ prints a line with its place in the sweep and the time left.
                    tiling and offset, its texture's wrap, its stage's depth and reference plane) instead
                    of the shipped maps (smooth, spikes, steps, noise, npot)
   --height IMAGE   sweep this height map (red channel as is, repeat wrap) at --depth D (default 0.05)
+  --sizes N,N...   the map-size sweep: generated maps of N x N texels (the same relief at every size, with
+                   spikes down to one texel wide), POM 32 and 64 and every exact stage, at 30, 60, 80 and
+                   89 deg; also writes DIR/sizes.md and sizes.png (cost against map size)
   --quick          48x48 rays, a 320x180 frame, fewer settings and maps: about a minute on a 2-core CPU
   --out DIR        where to write (default bench-results)
   --write-raw DIR  only write the height maps (with --material: every texture it uses) as raw floats for
@@ -273,7 +277,7 @@ prints a line with its place in the sweep and the time left.
 int cmd_bench(const std::vector<std::string>& argv) {
   Args a;
   std::string err;
-  if (!parse_args(argv, {"--out", "--write-raw", "--plot", "--material", "--node", "--height", "--depth"}, &a, &err)) {
+  if (!parse_args(argv, {"--out", "--write-raw", "--plot", "--material", "--node", "--height", "--depth", "--sizes"}, &a, &err)) {
     std::fprintf(stderr, "relief bench: %s\n", err.c_str());
     return kUsage;
   }
@@ -292,12 +296,25 @@ int cmd_bench(const std::vector<std::string>& argv) {
       return kIoError;
     }
     std::printf("wrote %s\n", (fs::path(*dir) / "pareto.png").c_str());
+    if (bench::plot_sizes(*dir, &err)) std::printf("wrote %s, sizes.md\n", (fs::path(*dir) / "sizes.png").c_str());
     return kOk;
   }
-  auto material = a.get("--material"), height = a.get("--height");
-  if (material && height) {
-    std::fprintf(stderr, "relief bench: --material and --height: pick one\n");
+  auto material = a.get("--material"), height = a.get("--height"), sizes_arg = a.get("--sizes");
+  if (int(bool(material)) + int(bool(height)) + int(bool(sizes_arg)) > 1) {
+    std::fprintf(stderr, "relief bench: --material, --height and --sizes: pick one\n");
     return kUsage;
+  }
+  std::vector<int> sizes;
+  if (sizes_arg) {
+    std::stringstream ss(*sizes_arg);
+    for (std::string t; std::getline(ss, t, ',');) {
+      double n = 0;
+      if (!parse_number(t, &n) || n < 4 || n > 8192 || n != std::floor(n)) {
+        std::fprintf(stderr, "relief bench: --sizes %s: expected a comma-separated list of sizes in [4, 8192]\n", sizes_arg->c_str());
+        return kUsage;
+      }
+      sizes.push_back(int(n));
+    }
   }
   if (a.get("--depth") && !height) {
     std::fprintf(stderr, "relief bench: --depth goes with --height (a material sets its own depth)\n");
@@ -352,6 +369,8 @@ int cmd_bench(const std::vector<std::string>& argv) {
       return kIoError;
     }
     maps.push_back({fs::path(*height).stem().string(), std::move(*img)});
+  } else if (!sizes.empty()) {
+    for (int n : sizes) maps.push_back({"size" + std::to_string(n), bench::sweep_map(n)});
   } else {
     // The quick sweep keeps the maps that differ most (smooth, thin spikes, sharp steps).
     std::vector<const char*> names = {"smooth", "spikes", "steps", "noise", "npot"};
@@ -394,12 +413,12 @@ int cmd_bench(const std::vector<std::string>& argv) {
     std::fprintf(stderr, "relief bench: %s\n", err.c_str());
     return kNoGpuContext;
   }
-  bench::Options opt = quick ? bench::quick_options() : bench::Options{};
+  bench::Options opt = !sizes.empty() ? bench::sweep_options(quick) : quick ? bench::quick_options() : bench::Options{};
   opt.software = ctx->is_software();
   opt.depth = depth;
   std::vector<bench::Case> cases;
   auto t0 = std::chrono::steady_clock::now();
-  if (!bench::run(opt, maps, bench::default_settings(quick), &cases, &err,
+  if (!bench::run(opt, maps, !sizes.empty() ? bench::sweep_settings() : bench::default_settings(quick), &cases, &err,
                   [](const std::string& l) { std::printf("%s\n", l.c_str()); std::fflush(stdout); })) {
     std::fprintf(stderr, "relief bench: %s\n", err.c_str());
     return kShaderError;
@@ -416,9 +435,13 @@ int cmd_bench(const std::vector<std::string>& argv) {
   }
   bool plotted = bench::plot(out, &err);
   if (!plotted) std::fprintf(stderr, "relief bench: %s\n", err.c_str());
+  if (!sizes.empty() && !bench::plot_sizes(out, &err)) {  // sizes.md is written before gnuplot is tried
+    std::fprintf(stderr, "relief bench: %s\n", err.c_str());
+    plotted = false;
+  }
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%zu cases in %.0f s on %s\nwrote %s/results.csv, results.json, results.md%s\n", cases.size(), s,
-              p.device.c_str(), out.c_str(), plotted ? ", pareto.png" : "");
+              p.device.c_str(), out.c_str(), !plotted ? "" : sizes.empty() ? ", pareto.png" : ", pareto.png, sizes.md, sizes.png");
   for (const auto& sm : bench::summarize(cases))
     if (sm.pareto)
       std::printf("  Pareto %-10s %-44s cost %.2fx, p95 %.3f texels\n", sm.band.c_str(), sm.setting.label().c_str(), sm.cost, sm.p95);

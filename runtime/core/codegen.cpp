@@ -93,7 +93,7 @@ class NodeEmitter final : public EmitContext {
   const Value& value(const std::string& name) const override;
   const std::vector<Branch>& branches() const override { return node_.branches; }
   std::string sampler(PortType type, const std::string& texture_param) override;
-  BakeRef bake(const std::string& kind, const std::string& field_port, int slices) override;
+  BakeRef bake(const std::string& kind, const std::string& field_port, int slices, bool packable) override;
   const HeightSource* height_source(const std::string& field_port) override;
   std::string displacement_depth(const std::string& field_port) override;
   std::optional<VertexUV> vertex_uv(const std::string& uv_port) override;
@@ -250,12 +250,12 @@ class Generator {
     return name;
   }
 
-  EmitContext::BakeRef bake(const Node& n, const std::string& kind, const std::string& field_port, int slices) {
+  EmitContext::BakeRef bake(const Node& n, const std::string& kind, const std::string& field_port, int slices, bool packable) {
     const EmitContext::HeightSource* hs = height_source(n, field_port, "a baked " + kind);
     if (!hs) return {"t_invalid", "repeat", "vec2(1.0)", "vec2(0.0)"};
     std::string name = "b_n" + std::to_string(n.id) + "_" + kind;
     // The height node emitted its uniforms already (post-order): its tiling and offset.
-    EmitContext::BakeRef ref{name, hs->wrap, hs->tiling, hs->offset};
+    EmitContext::BakeRef ref{name, hs->wrap, hs->tiling, hs->offset, packable && kind == "distance3d" && opt_.pack_distance};
     // One bake per node, kind and slice count: a dispatch's two sphere branches with different slices get two.
     for (const auto& b : bakes_)
       if (b.stage == n.id && b.kind == kind && b.slices == slices) {
@@ -273,6 +273,7 @@ class Generator {
     b.sampler = name;
     b.wrap = ref.wrap;
     b.slices = slices;
+    b.packed = ref.packed;
     SamplerInfo si;
     si.name = name;
     si.type = kind == "distance3d" ? PortType::Sampler3D : PortType::Sampler2D;
@@ -848,8 +849,8 @@ std::string NodeEmitter::sampler(PortType type, const std::string& texture_param
   return gen_.sampler(node_, type, *p, value(texture_param));
 }
 
-EmitContext::BakeRef NodeEmitter::bake(const std::string& kind, const std::string& field_port, int slices) {
-  return gen_.bake(node_, kind, field_port, slices);
+EmitContext::BakeRef NodeEmitter::bake(const std::string& kind, const std::string& field_port, int slices, bool packable) {
+  return gen_.bake(node_, kind, field_port, slices, packable);
 }
 const EmitContext::HeightSource* NodeEmitter::height_source(const std::string& field_port) {
   return gen_.height_source(node_, field_port, type_.title);

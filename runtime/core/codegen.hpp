@@ -48,6 +48,10 @@ struct BakeInfo {
   std::string sampler;      // the sampler's name
   std::string wrap;
   int slices = 0;           // distance3d: height slices
+  // distance3d read as 8 bits per voxel: an RGBA8 3D texture of W x H x (ceil(slices / 4) + 1) texels, slice k's
+  // distance in channel k % 4 of layer k / 4, and in the last layer the bytes of each texel height's float (little
+  // endian, R the lowest), so the heights stay exact (pack_distance_volume in bake/bake.hpp). Else R32F.
+  bool packed = false;
 };
 
 // Vertex displacement (the `vertex` stage): the renderer draws a dense version of the mesh.
@@ -111,6 +115,9 @@ struct CodegenOptions {
   int include_node = -1;
   // Whether validation checks that texture files exist (off when textures come from memory).
   bool check_textures = true;
+  // Distance volumes in 8 bits (BakeInfo::packed): what Relief's GL renderer uploads. Off, they are R32F, as the
+  // export package ships them.
+  bool pack_distance = false;
 };
 
 // Validates first (structural errors stop generation), then walks the reachable nodes in post-order.

@@ -97,8 +97,10 @@ class EmitContext {
     std::string sampler;      // the baked texture's sampler
     std::string wrap;         // the height texture's wrap mode
     std::string tiling, offset;  // expressions of the height node's tiling and offset
+    bool packed = false;         // a distance3d bake read in its 8-bit form (BakeInfo::packed)
   };
-  virtual BakeRef bake(const std::string& kind, const std::string& field_port, int slices = 0) = 0;
+  // `packable`: the stage reads a distance3d volume's 8-bit form too (BakeInfo::packed); the generator decides.
+  virtual BakeRef bake(const std::string& kind, const std::string& field_port, int slices = 0, bool packable = false) = 0;
   // The height field behind input `field_port`, resolved once by the generator: the height node, the texture
   // feeding it and the names its code goes by. Null (and an error on the port) when the input is not linked from
   // a height node fed by a texture node. Stages never walk the graph for it.

@@ -339,10 +339,11 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
     };
     if (!d.bake.kind.empty()) {
       int slices = d.bake.kind == "distance3d" ? int(value_of(b, "slices").num[0]) : 0;
-      EmitContext::BakeRef ref = e.bake(d.bake.kind, "field", slices);
+      EmitContext::BakeRef ref = e.bake(d.bake.kind, "field", slices, d.bake.reads_packed);
       e.include_once("common/patch.glsl");
       renames[d.bake.sampler_macro] = ref.sampler;
       renames[d.bake.wrap_macro] = ref.wrap == "clamp" ? "1" : ref.wrap == "mirror" ? "2" : "0";
+      renames[d.bake.sampler_macro + "_PACKED"] = ref.packed ? "1" : "0";  // the distance volume's 8-bit form
       if (!tiling_declared) e.line("vec2 " + p + "tiling = " + ref.tiling + ", " + p + "offset = " + ref.offset + ";");
       tiling_declared = true;
       local_frame["tiling"] = p + "tiling";
@@ -722,6 +723,7 @@ std::optional<StageDecl> load_stage_file(const fs::path& file, bool user, Diagno
     for (const auto& f : fh.functions)
       if (declared.insert(f).second) d.functions.push_back(f);
     for (const auto& [f, fl] : defined_functions(body)) defined.push_back({f, p.string() + ":" + std::to_string(fl)});
+    if (d.bake.kind == "distance3d" && body.find(d.bake.sampler_macro + "_PACKED") != std::string::npos) d.bake.reads_packed = true;
     d.files.push_back(include_name(p));
   }
   for (const auto& [f, where] : defined)

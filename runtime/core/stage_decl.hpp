@@ -27,6 +27,9 @@ struct StageDecl {
   struct Bake {
     std::string kind;                     // maxpyramid, distance3d, conemap, relaxedcone; empty: none
     std::string sampler_macro, wrap_macro;
+    // distance3d: the stage's files read the volume's 8-bit form where `<sampler_macro>_PACKED` is 1 (they
+    // name that macro); a stage that does not is given the float form.
+    bool reads_packed = false;
   } bake;
   std::vector<BenchSetting> bench;
   std::vector<BenchSetting> fit;          // the settings `relief fit` tries (@fit; none: the @bench ones)

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <tuple>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
 
 #include "bake/bake.hpp"
+#include "gl/gpu_bake.hpp"
 #include "core/glsl_check.hpp"
 
 namespace relief::gl {
@@ -150,6 +152,7 @@ std::string bake_key(const Graph& g, const BakeInfo& bi, const std::filesystem::
 
 std::vector<std::string> PrepareCache::pending_bakes(const Graph& g, const GeneratedShader& s) const {
   std::vector<std::string> out;
+  if (gpu_bakes.value_or(false)) return out;  // milliseconds on the GL side: nothing to announce
   for (const auto& smp : s.samplers)
     if (smp.bake >= 0 && !bakes.count(bake_key(g, s.bakes[smp.bake], smp.resolved)))
       out.push_back(s.bakes[smp.bake].kind + " (node " + std::to_string(s.bakes[smp.bake].stage) + ")");
@@ -162,10 +165,33 @@ void PrepareCache::forget(const std::filesystem::path& path) {
   std::erase_if(bakes, [&](const auto& kv) { return kv.first.find("|" + p + "|") != std::string::npos; });
 }
 
+namespace {
+// Whether the device holds a 3D texture of w x h x d texels; else *error says why.
+bool fits_3d(int w, int h, int d, std::string* error) {
+  GLint max3d = 0;
+  glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
+  if (w <= max3d && h <= max3d && d <= max3d) return true;
+  if (error)
+    *error = "the distance volume (" + std::to_string(w) + "x" + std::to_string(h) + "x" + std::to_string(d) +
+             ") is larger than this device's 3D textures (" + std::to_string(max3d) + " a side)";
+  return false;
+}
+
+bool fits_3d_volume(const PreparedMaterial::Sampler& ps, std::string* error) {
+  const int S = std::clamp(ps.bake.slices, 1, 256);
+  const Image* img = ps.gpu_bake ? ps.source.get() : ps.image.get();
+  if (!img) return true;
+  const int w = img->width, h = ps.gpu_bake ? img->height : img->height / (S + 1);
+  return fits_3d(w, h, ps.bake.packed ? packed_distance_layers(S) : S + 1, error);
+}
+}  // namespace
+
 bool prepare_material(const Graph& g, const std::string& file, const CodegenOptions& options, const ImageLoader& loader,
                       PrepareCache& cache, const std::function<bool(const std::string& key)>& uploaded,
                       PreparedMaterial* out, std::string* error, BuildReport* report) {
-  CodegenResult gen = generate(g, Target::GLSL450, file, options);
+  CodegenOptions packed = options;
+  packed.pack_distance = true;  // upload_material uploads distance volumes in their 8-bit form
+  CodegenResult gen = generate(g, Target::GLSL450, file, packed);
   if (report) {
     *report = BuildReport{};
     report->graph = gen.diagnostics;
@@ -217,12 +243,19 @@ bool prepare_material(const Graph& g, const std::string& file, const CodegenOpti
       // uploaded or baked already.
       const BakeInfo& bi = gen.shader->bakes[smp.bake];
       ps.data = true;
+      ps.bake = bi;
       ps.key = bake_key(g, bi, smp.resolved);
       if (auto d = cache.bake_depths.find(ps.key); d != cache.bake_depths.end()) ps.depth = d->second;
       if (!(uploaded && uploaded(ps.key) && cache.bake_depths.count(ps.key))) {
         auto it = cache.bakes.find(ps.key);
         if (it != cache.bakes.end()) {
           ps.image = it->second;
+        } else if (cache.gpu_bakes.value_or(false)) {
+          if (!image(smp.resolved, bi.texture_node, &ps.source)) return false;
+          ps.gpu_bake = true;
+          ps.height = HeightSampler::from_graph(g, bi.height_node, ps.source.get());
+          ps.depth = bi.kind == "distance3d" ? std::clamp(bi.slices, 1, 256) + 1 : 1;
+          cache.bake_depths[ps.key] = ps.depth;
         } else {
           std::shared_ptr<const Image> img;
           if (!image(smp.resolved, bi.texture_node, &img)) return false;
@@ -284,8 +317,34 @@ bool upload_material(PreparedMaterial prepared, const std::string& file, Texture
       if (it != cache.end()) {
         textures[ps.key] = std::move(it->second);
         cache.erase(it);
+      } else if (std::string why; ps.data && ps.bake.kind == "distance3d" && !fits_3d_volume(ps, &why)) {
+        for (auto& [k, t] : textures) cache[k] = std::move(t);
+        if (error) *error = file + ": node " + std::to_string(ps.bake.stage) + ": " + why;
+        return false;
+      } else if (ps.gpu_bake) {
+        GpuBakeResult r;
+        std::string err;
+        if (gpu_bake(ps.bake, ps.height, &r, &err)) {
+          textures[ps.key] = std::move(r.texture);
+          if (report) {
+            char line[128];
+            std::snprintf(line, sizeof line, "%s (node %d) %.1f ms", ps.bake.kind.c_str(), ps.bake.stage, r.milliseconds);
+            report->gpu_bakes.push_back(line);
+          }
+        } else {  // the device refused: the CPU bakers make the same structure
+          std::fprintf(stderr, "%s: node %d: the GPU bake failed, baking on the CPU: %s\n", file.c_str(), ps.bake.stage, err.c_str());
+          BakeResult br;
+          if (!relief::bake(ps.bake, ps.height, &br, &err)) {
+            for (auto& [k, t] : textures) cache[k] = std::move(t);
+            if (error) *error = file + ": node " + std::to_string(ps.bake.stage) + ": bake failed: " + err;
+            return false;
+          }
+          textures[ps.key] = ps.bake.packed ? upload_packed_distance(br.image, ps.bake.slices) : upload_data_texture(br.image, br.depth);
+        }
       } else if (ps.image) {
-        textures[ps.key] = ps.data ? upload_data_texture(*ps.image, ps.depth) : upload_texture(*ps.image, ps.wrap);
+        textures[ps.key] = !ps.data          ? upload_texture(*ps.image, ps.wrap)
+                           : ps.bake.packed ? upload_packed_distance(*ps.image, ps.bake.slices)
+                                            : upload_data_texture(*ps.image, ps.depth);
       } else {  // prepare was told it was uploaded; it went meanwhile
         for (auto& [k, t] : textures) cache[k] = std::move(t);
         if (error) *error = file + ": internal: texture " + ps.key + " is neither prepared nor uploaded";
@@ -310,6 +369,7 @@ bool upload_material(PreparedMaterial prepared, const std::string& file, Texture
 bool build_material(const Graph& g, const std::string& file, const CodegenOptions& options, const ImageLoader& loader,
                     PrepareCache& prep, TextureCache& cache, BuiltMaterial* out, std::string* error, BuildReport* report) {
   PreparedMaterial p;
+  if (!prep.gpu_bakes) prep.gpu_bakes = default_gpu_bakes();
   auto uploaded = [&](const std::string& key) { return cache.count(key) > 0; };
   if (!prepare_material(g, file, options, loader, prep, uploaded, &p, error, report)) return false;
   return upload_material(std::move(p), file, cache, out, error, report);
@@ -336,6 +396,19 @@ Texture upload_data_texture(const Image& img, int depth) {
   glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glTextureParameteri(t.id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
   glTextureParameteri(t.id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  return t;
+}
+
+Texture upload_packed_distance(const Image& volume, int slices) {
+  const int S = std::clamp(slices, 1, 256), W = volume.width, H = volume.height / (S + 1);
+  std::vector<uint8_t> bytes = pack_distance_volume(volume, S);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  Texture t = make_texture(GL_TEXTURE_3D);
+  glTextureStorage3D(t.id(), 1, GL_RGBA8, W, H, packed_distance_layers(S));
+  glTextureSubImage3D(t.id(), 0, 0, 0, 0, W, H, packed_distance_layers(S), GL_RGBA, GL_UNSIGNED_BYTE, bytes.data());
+  for (GLenum p : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R}) glTextureParameteri(t.id(), p, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(t.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(t.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   return t;
 }
 
@@ -491,6 +564,7 @@ void Renderer::draw_wire(const GpuMesh& mesh, const glm::mat4& vp) {
 bool Renderer::draw_into(const RenderOptions& opt, std::string* error) { return draw(opt, nullptr, error); }
 
 bool Renderer::render(const RenderOptions& opt, Image* out, std::string* error) {
+  errors();  // what other code left queued is not this render's
   Target t;
   if (!t.make(opt.width, opt.height, std::max(1, opt.samples), error)) return false;
   glBindFramebuffer(GL_FRAMEBUFFER, t.msfbo.id());

@@ -12,6 +12,7 @@
 #include <glm/glm.hpp>
 
 #include "core/codegen.hpp"
+#include "core/reference.hpp"
 #include "core/glsl_check.hpp"
 #include "core/image.hpp"
 #include "core/mesh.hpp"
@@ -68,6 +69,8 @@ Texture upload_texture(const Image& img, const std::string& wrap);
 // A float texture of data read with texelFetch: one level, nearest, clamped (baked structures); a 3D
 // texture of `depth` layers (stacked in the image's rows) when depth > 1.
 Texture upload_data_texture(const Image& img, int depth = 1);
+// A distance volume (bake_distance_volume's image) in its 8-bit form: RGBA8, W x H x packed_distance_layers.
+Texture upload_packed_distance(const Image& volume, int slices);
 
 // A material ready to draw: generated code, the linked program, uniform locations, texture bindings.
 struct BuiltMaterial {
@@ -87,6 +90,7 @@ struct BuildReport {
   std::vector<ShaderDiagnostic> shader;
   std::optional<GeneratedShader> generated;  // the code as generated, also when it failed to compile
   std::string driver_log;
+  std::vector<std::string> gpu_bakes;  // the bakes upload_material ran on the GPU: "conemap 3.1 ms"
 };
 
 // A build in two steps. prepare_material is the CPU half (no GL, safe on any thread): codegen, glslang, and the
@@ -106,6 +110,11 @@ struct PrepareCache {
   std::map<std::string, std::shared_ptr<const Image>> bakes;     // key: bake_key()
   std::map<std::string, int> bake_depths;
   int image_reads = 0, bakes_run = 0;                            // what prepare did (tests, logs)
+  // Leave the bakes to the GL side: upload_material runs them as compute shaders (gl/gpu_bake.hpp) straight
+  // into the texture, falling back to the CPU bakers if the device refuses. Nothing is then pending here.
+  // Unset: build_material decides at its first build from the context (gl::default_gpu_bakes); prepare_material
+  // alone treats it as false.
+  std::optional<bool> gpu_bakes;
   void forget(const std::filesystem::path& path);                // a hot-reloaded file
   // The bakes a build of `s` would run now (not in memory yet): "conemap (node 6)", ...
   std::vector<std::string> pending_bakes(const Graph& g, const GeneratedShader& s) const;
@@ -123,6 +132,11 @@ struct PreparedMaterial {
     bool data = false;                   // a baked structure (texelFetch, one level)
     int depth = 1;                       // layers of a 3D one
     std::shared_ptr<const Image> image;  // null when the GL cache holds `key` already
+    BakeInfo bake;                       // a baked structure's (`packed`: the distance volume's 8-bit form)
+    // A bake left to the GL side (PrepareCache::gpu_bakes): from which height map.
+    bool gpu_bake = false;
+    std::shared_ptr<const Image> source;  // the height map `height` reads
+    HeightSampler height;
   };
   std::vector<Sampler> samplers;
 };

@@ -64,8 +64,27 @@ void relief_cone_start(vec2 start, vec2 delta, vec2 tiling, vec2 offset, ivec2 s
 #endif
 }
 
-// The cell's four corner texels.
-void relief_cone_corners(ivec2 cell, ivec2 size, out vec3 c[4]) {
+// The cell's four corner texels: .x and .y, and .z too when `relaxed`. Away from the map's edge (no wrap) a
+// textureGather per channel reads all four corners at once (GLSL 4.00, GLSL ES 3.10); it returns them as
+// (i0 j1, i1 j1, i1 j0, i0 j0).
+void relief_cone_corners(ivec2 cell, ivec2 size, out vec3 c[4], bool relaxed) {
+#if !defined(GL_ES) || __VERSION__ >= 310
+    if (all(greaterThanEqual(cell, ivec2(0))) && all(lessThan(cell + 1, size))) {
+        vec2 at = vec2(cell + 1) / vec2(size);
+        RELIEF_COUNT_FETCH();
+        RELIEF_COUNT_FETCH();
+        vec4 h = textureGather(RELIEF_CONES, at, 0), r = textureGather(RELIEF_CONES, at, 1), q = vec4(0.0);
+        if (relaxed) {
+            RELIEF_COUNT_FETCH();
+            q = textureGather(RELIEF_CONES, at, 2);
+        }
+        c[0] = vec3(h.w, r.w, q.w);
+        c[1] = vec3(h.z, r.z, q.z);
+        c[2] = vec3(h.x, r.x, q.x);
+        c[3] = vec3(h.y, r.y, q.y);
+        return;
+    }
+#endif
     c[0] = relief_cone_texel(cell, size);
     c[1] = relief_cone_texel(cell + ivec2(1, 0), size);
     c[2] = relief_cone_texel(cell + ivec2(0, 1), size);
@@ -87,7 +106,7 @@ float relief_cone_walk(vec2 p0, vec2 dp, float d, float d_end, ivec2 cell, ivec2
     for (int k = 0; k < RELIEF_CONE_ITER_CAP; ++k) {
         if (k >= budget) break;
         vec3 c[4];
-        relief_cone_corners(cell, size, c);
+        relief_cone_corners(cell, size, c, false);
         bool along_x;
         float d_exit = clamp(relief_cone_cell_exit(p0, dp, cell, along_x), d, d_end);
         float hit = relief_patch_hit(vec4(c[0].x, c[1].x, c[2].x, c[3].x), cell, p0, dp, d, d_exit);

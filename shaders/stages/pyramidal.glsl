@@ -5,7 +5,7 @@
 // @doc passes over, and intersect the bilinear patch exactly at the finest level.
 // @cost O(log N) node fetches in open space, + 4 per finest cell visited; bake: max pyramid, O(N^2)
 // @failure rays skimming the surface at grazing angles visit many cells (slow); stops short at max_iterations
-// @functions relief_pyr_texel relief_pyramidal
+// @functions relief_pyr_texel relief_pyr_patch relief_pyramidal
 // @param max_iterations int 2048 16 8192 -- bound on node visits per pixel
 // @bake maxpyramid RELIEF_PYRAMID RELIEF_PYR_WRAP
 // @call relief_pyramidal($start, $delta, $tiling, $offset, $max_iterations, $hit_d)
@@ -28,6 +28,10 @@
 // common/patch.glsl.
 #define RELIEF_PYR_MAX_LEVELS 16
 #define RELIEF_PYR_ITER_CAP 8192
+// textureGather (one instruction for a patch's four corners) needs GLSL 4.00 or GLSL ES 3.10.
+#if !defined(GL_ES) || __VERSION__ >= 310
+#define RELIEF_PYR_GATHER 1
+#endif
 
 
 float relief_pyr_texel(ivec2 t, ivec2 size) {
@@ -35,31 +39,50 @@ float relief_pyr_texel(ivec2 t, ivec2 size) {
     return texelFetch(RELIEF_PYRAMID, ivec2(relief_wrap_index(t.x, size.x, RELIEF_PYR_WRAP), 1 + relief_wrap_index(t.y, size.y, RELIEF_PYR_WRAP)), 0).r;
 }
 
+// The corner heights (h00, h10, h01, h11) of cell c's bilinear patch.
+vec4 relief_pyr_patch(ivec2 c, ivec2 size) {
+#ifdef RELIEF_PYR_GATHER
+    if (all(greaterThanEqual(c, ivec2(0))) && all(lessThan(c + 1, size))) {
+        // No wrap needed: the four texels are rows 1 + c.y, 2 + c.y, columns c.x, c.x + 1 of the image, and
+        // the gather at their shared corner returns them as (01, 11, 10, 00).
+        RELIEF_COUNT_FETCH();
+        vec4 g = textureGather(RELIEF_PYRAMID, vec2(float(c.x + 1), float(c.y + 2)) / vec2(textureSize(RELIEF_PYRAMID, 0)), 0);
+        return g.wzxy;
+    }
+#endif
+    return vec4(relief_pyr_texel(c, size), relief_pyr_texel(c + ivec2(1, 0), size),
+                relief_pyr_texel(c + ivec2(0, 1), size), relief_pyr_texel(c + ivec2(1, 1), size));
+}
+
 vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_iterations, out float hit_d) {
     ivec2 size = max(ivec2(int(texelFetch(RELIEF_PYRAMID, ivec2(0, 0), 0).r), int(texelFetch(RELIEF_PYRAMID, ivec2(1, 0), 0).r)), ivec2(1));
     int levels = clamp(int(texelFetch(RELIEF_PYRAMID, ivec2(2, 0), 0).r), 1, RELIEF_PYR_MAX_LEVELS);
-    int row[RELIEF_PYR_MAX_LEVELS];
-    int r = 1 + size.y, rows_l = size.y;
-    for (int l = 0; l < RELIEF_PYR_MAX_LEVELS; ++l) {
-        row[l] = r;
-        r += rows_l;
-        rows_l = (rows_l + 1) / 2;
-    }
     vec2 fsize = vec2(size);
     vec2 p0 = (start * tiling + offset) * fsize - 0.5;
     vec2 dp = -(delta * tiling) * fsize;
 #if RELIEF_PYR_WRAP == 0
     p0 -= floor(p0 / fsize) * fsize;  // the period holding the entry point
 #endif
+    // The ray's whole path spans |dp| cells: a node of 2^top cells or more holds it with at most one
+    // neighbour, so the walk never needs a coarser level (any level bounds the surface: this only saves
+    // the descent from the pyramid's top for steep rays).
+    float span = max(abs(dp.x), abs(dp.y));
+    int top = clamp(span < 1.0 ? 0 : int(ceil(log2(span + 1.0))), 0, levels - 1);
     ivec2 cell = ivec2(floor(p0));
-    int L = levels - 1;
+    int L = top;
+    // Level L's first image row: 1 + H + the rows of levels 0 .. L-1 (ceil-halved heights), kept as L moves.
+    int rowL = 1 + size.y;
+    for (int l = 0; l < RELIEF_PYR_MAX_LEVELS; ++l) {
+        if (l >= L) break;
+        rowL += (size.y + (1 << l) - 1) >> l;
+    }
     float d = 0.0;
     hit_d = 1.0;
     int cap = clamp(max_iterations, 1, RELIEF_PYR_ITER_CAP);
     for (int it = 0; it < RELIEF_PYR_ITER_CAP; ++it) {
         if (it >= cap) { hit_d = d; break; }  // the bound: stop short, never past the first hit
         bool inside = all(greaterThanEqual(cell, ivec2(0))) && all(lessThan(cell, size));
-        if (!inside) L = 0;
+        if (!inside) { L = 0; rowL = 1 + size.y; }
         ivec2 node = cell >> L;
         ivec2 lo = node << L;
         ivec2 hi = inside ? min((node + 1) << L, size) : cell + 1;
@@ -67,14 +90,11 @@ vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_
         float tx = dp.x > 0.0 ? (float(hi.x) - p0.x) / dp.x : (dp.x < 0.0 ? (float(lo.x) - p0.x) / dp.x : 1e30);
         float ty = dp.y > 0.0 ? (float(hi.y) - p0.y) / dp.y : (dp.y < 0.0 ? (float(lo.y) - p0.y) / dp.y : 1e30);
         float d_exit = clamp(min(tx, ty), d, 1.0);
-        bool advance;
         if (inside && L > 0) {
             RELIEF_COUNT_FETCH();
-            float bound = texelFetch(RELIEF_PYRAMID, ivec2(node.x, row[L] + node.y), 0).r;
+            float bound = texelFetch(RELIEF_PYRAMID, ivec2(node.x, rowL + node.y), 0).r;
             float d_b = 1.0 - bound;  // the ray is at the node's maximum height here
-            if (d_b >= d_exit && d_exit < 1.0) {
-                advance = true;
-            } else {
+            if (!(d_b >= d_exit && d_exit < 1.0)) {
                 // Descend to the child holding p(d). If the ray is already below the bound where it entered,
                 // the carried cell is the right one (re-deriving it from a boundary point could pick the cell
                 // just left and stall); otherwise move down to where the ray meets the bound.
@@ -83,31 +103,33 @@ vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_
                     cell = clamp(ivec2(floor(p0 + d * dp)), lo, hi - 1);
                 }
                 L -= 1;
+                rowL -= (size.y + (1 << L) - 1) >> L;
                 continue;
             }
         } else {
             // The bilinear patch of `cell`, exactly.
-            vec4 h = vec4(relief_pyr_texel(cell, size), relief_pyr_texel(cell + ivec2(1, 0), size),
-                          relief_pyr_texel(cell + ivec2(0, 1), size), relief_pyr_texel(cell + ivec2(1, 1), size));
-            float hit = relief_patch_hit(h, cell, p0, dp, d, d_exit);
+            float hit = relief_patch_hit(relief_pyr_patch(cell, size), cell, p0, dp, d, d_exit);
             if (hit >= 0.0) { hit_d = hit; break; }
             if (d_exit >= 1.0) { hit_d = 1.0; break; }
-            advance = true;
         }
-        if (advance) {
-            // Step to the neighbouring node across the exit face, then look one level up.
-            d = d_exit;
-            if (tx <= ty) {
-                cell.x = dp.x > 0.0 ? hi.x : lo.x - 1;
-                cell.y = clamp(int(floor(p0.y + d * dp.y)), lo.y, hi.y - 1);
-            } else {
-                cell.y = dp.y > 0.0 ? hi.y : lo.y - 1;
-                cell.x = clamp(int(floor(p0.x + d * dp.x)), lo.x, hi.x - 1);
-            }
+        // Step to the neighbouring node across the exit face, and look one level up only if that leaves the
+        // parent. Staying at a level is always safe (every level bounds the surface); within the parent,
+        // going up could only skip what this level skips too, or descend again.
+        ivec2 parent = cell >> (L + 1);
+        d = d_exit;
+        if (tx <= ty) {
+            cell.x = dp.x > 0.0 ? hi.x : lo.x - 1;
+            cell.y = clamp(int(floor(p0.y + d * dp.y)), lo.y, hi.y - 1);
+        } else {
+            cell.y = dp.y > 0.0 ? hi.y : lo.y - 1;
+            cell.x = clamp(int(floor(p0.x + d * dp.x)), lo.x, hi.x - 1);
+        }
 #if RELIEF_PYR_WRAP == 0
-            relief_fold_period(cell, p0, size);
+        relief_fold_period(cell, p0, size);
 #endif
-            L = min(L + 1, levels - 1);
+        if (L < top && (cell >> (L + 1)) != parent) {
+            rowL += (size.y + (1 << L) - 1) >> L;
+            L += 1;
         }
     }
     return start - hit_d * delta;

@@ -56,7 +56,7 @@ vec2 relief_relaxed_cone(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int m
         vec2 p = p0 + d * dp;
         float z = 1.0 - d;
         vec3 c[4];
-        relief_cone_corners(cell, size, c);
+        relief_cone_corners(cell, size, c, true);
         float best = relief_cone_move(p, z, cell, c, dp);
         if (best * max(len, 1.0) < 1.0 && it >= next_try) {
             // Less than a texel of progress: try the relaxed jump.

@@ -6,10 +6,11 @@
 // @doc patch exactly in voxels the relief reaches into.
 // @cost 1 3D fetch per jump + 4 per voxel the relief reaches into; bake: W x H x slices voxels
 // @failure memory W*H*slices; many small jumps where the ray skims the surface; stops short at max_iterations
-// @functions relief_sph_texel relief_sphere
+// @functions relief_sph_texel relief_sph_distance relief_sphere
 // @param slices int 32 4 256 structural -- height slices of the distance texture (its depth resolution)
 // @param max_iterations int 2048 16 8192 -- bound on jumps per pixel
 // @bake distance3d RELIEF_DISTANCE RELIEF_SPH_WRAP
+// @define RELIEF_SPH_SLICES $slices
 // @call relief_sphere($start, $delta, $tiling, $offset, $max_iterations, $hit_d)
 // @bench full slices=16
 // @bench quick
@@ -22,20 +23,39 @@
 // From a free voxel at distance D the ray may cross the box of voxels within D - 1 of it; in a voxel the
 // relief reaches into, the ray is intersected exactly with the cell's bilinear patch and, if it misses, moves
 // one voxel on. So the trace never passes the first intersection; it stops short only at max_iterations.
-// Macros: RELIEF_DISTANCE, RELIEF_SPH_WRAP (0 repeat, 1 clamp, 2 mirror), the renamed functions. Needs
-// common/patch.glsl.
+// Two forms of the texture (RELIEF_DISTANCE_PACKED): R32F, W x H x (S + 1) texels, the last layer the texel
+// heights (what the export package ships); or 8 bits per voxel (Relief's renderer), RGBA8 W x H x (S / 4 + 1),
+// slice k's distance in channel k % 4 of layer k / 4 and in the last layer the bytes of each texel height's
+// float, so that the heights stay exact.
+// Macros: RELIEF_DISTANCE, RELIEF_DISTANCE_PACKED (0 or 1), RELIEF_SPH_WRAP (0 repeat, 1 clamp, 2 mirror),
+// RELIEF_SPH_SLICES (S), the renamed functions. Needs common/patch.glsl.
 #define RELIEF_SPH_ITER_CAP 8192
 
 
-// Mapped height of texel t (wrapped), from the distance texture's texel layer (slice index S).
+// Mapped height of texel t (wrapped), from the distance texture's texel layer.
 float relief_sph_texel(ivec2 t, ivec3 size) {
     RELIEF_COUNT_FETCH();
-    return texelFetch(RELIEF_DISTANCE, ivec3(relief_wrap_index(t.x, size.x, RELIEF_SPH_WRAP), relief_wrap_index(t.y, size.y, RELIEF_SPH_WRAP), size.z), 0).r;
+    ivec2 w = ivec2(relief_wrap_index(t.x, size.x, RELIEF_SPH_WRAP), relief_wrap_index(t.y, size.y, RELIEF_SPH_WRAP));
+#if RELIEF_DISTANCE_PACKED
+    uvec4 b = uvec4(texelFetch(RELIEF_DISTANCE, ivec3(w, (size.z + 3) / 4), 0) * 255.0 + 0.5);
+    return uintBitsToFloat(b.x | (b.y << 8) | (b.z << 16) | (b.w << 24));
+#else
+    return texelFetch(RELIEF_DISTANCE, ivec3(w, size.z), 0).r;
+#endif
+}
+
+// The distance stored for voxel v (inside the map, 0 <= v.z < S).
+int relief_sph_distance(ivec3 v) {
+    RELIEF_COUNT_FETCH();
+#if RELIEF_DISTANCE_PACKED
+    return int(texelFetch(RELIEF_DISTANCE, ivec3(v.xy, v.z >> 2), 0)[v.z & 3] * 255.0 + 0.5);
+#else
+    return int(texelFetch(RELIEF_DISTANCE, v, 0).r + 0.5);
+#endif
 }
 
 vec2 relief_sphere(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_iterations, out float hit_d) {
-    ivec3 tex = textureSize(RELIEF_DISTANCE, 0);
-    ivec3 size = ivec3(tex.xy, max(tex.z - 1, 1));  // the last layer holds the texel heights
+    ivec3 size = ivec3(textureSize(RELIEF_DISTANCE, 0).xy, max(RELIEF_SPH_SLICES, 1));
     vec2 fsize = vec2(size.xy);
     float S = float(size.z);
     vec2 p0 = (start * tiling + offset) * fsize - 0.5;
@@ -52,10 +72,7 @@ vec2 relief_sphere(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_ite
         if (it >= cap) { hit_d = d; break; }
         bool inside = all(greaterThanEqual(v.xy, ivec2(0))) && all(lessThan(v.xy, size.xy));
         int D = 0;  // outside the map (clamp, mirror): test every voxel's patch, one voxel at a time
-        if (inside) {
-            RELIEF_COUNT_FETCH();
-            D = int(texelFetch(RELIEF_DISTANCE, ivec3(v.xy, clamp(v.z, 0, size.z - 1)), 0).r + 0.5);
-        }
+        if (inside) D = relief_sph_distance(ivec3(v.xy, clamp(v.z, 0, size.z - 1)));
         int r = max(D, 1) - 1;  // the free box: voxels within r of v
         ivec3 lo = v - ivec3(r), hi = v + ivec3(r + 1);
         float tx = dp.x > 0.0 ? (float(hi.x) - p0.x) / dp.x : (dp.x < 0.0 ? (float(lo.x) - p0.x) / dp.x : 1e30);
