@@ -139,7 +139,7 @@ std::pair<uintmax_t, long long> file_signature(const std::filesystem::path& p) {
 
 std::string bake_key(const Graph& g, const BakeInfo& bi, const std::filesystem::path& resolved) {
   auto [size, mtime] = file_signature(resolved);
-  std::string key = "bake|" + bi.kind + "|" + std::to_string(bi.slices) + "|" + bi.wrap + "|" + resolved.string() + "|" +
+  std::string key = "bake|" + bi.kind + (bi.packed ? "8" : "") + "|" + std::to_string(bi.slices) + "|" + bi.wrap + "|" + resolved.string() + "|" +
                     std::to_string(size) + "|" + std::to_string(mtime);
   if (const Node* h = g.find(bi.height_node))
     for (const auto& [name, v] : h->params) {

@@ -119,7 +119,7 @@ struct PrepareCache {
   // The bakes a build of `s` would run now (not in memory yet): "conemap (node 6)", ...
   std::vector<std::string> pending_bakes(const Graph& g, const GeneratedShader& s) const;
 };
-// Every input of a bake: its kind and slices, the height map's identity (path, size, time) and the height node's
+// Every input of a bake: its kind, form (BakeInfo::packed) and slices, the height map's identity (path, size, time) and the height node's
 // parameters and wrap. Equal keys bake the same structure.
 std::string bake_key(const Graph& g, const BakeInfo& bi, const std::filesystem::path& resolved);
 
