@@ -7,10 +7,15 @@
 #include <imgui_internal.h>  // ErrorCheckEndFrameRecover
 
 #include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cstdlib>
 #include <cstdio>
 #include <regex>
 #include <set>
+#include <sstream>
 
+#include "core/atomic_file.hpp"
 #include "core/codegen.hpp"
 #include "core/material_io.hpp"
 #include "core/paths.hpp"
@@ -26,6 +31,26 @@ using namespace std::chrono;
 
 namespace relief::editor {
 
+namespace {
+std::atomic<uint64_t> g_window_events{0};
+void bump() { g_window_events.fetch_add(1, std::memory_order_relaxed); }
+}  // namespace
+
+void count_window_events(GLFWwindow* w) {
+  glfwSetCursorPosCallback(w, [](GLFWwindow*, double, double) { bump(); });
+  glfwSetCursorEnterCallback(w, [](GLFWwindow*, int) { bump(); });
+  glfwSetMouseButtonCallback(w, [](GLFWwindow*, int, int, int) { bump(); });
+  glfwSetScrollCallback(w, [](GLFWwindow*, double, double) { bump(); });
+  glfwSetKeyCallback(w, [](GLFWwindow*, int, int, int, int) { bump(); });
+  glfwSetCharCallback(w, [](GLFWwindow*, unsigned) { bump(); });
+  glfwSetWindowFocusCallback(w, [](GLFWwindow*, int) { bump(); });
+  glfwSetWindowSizeCallback(w, [](GLFWwindow*, int, int) { bump(); });
+  glfwSetFramebufferSizeCallback(w, [](GLFWwindow*, int, int) { bump(); });
+  glfwSetWindowRefreshCallback(w, [](GLFWwindow*) { bump(); });
+  glfwSetWindowIconifyCallback(w, [](GLFWwindow*, int) { bump(); });
+  glfwSetWindowCloseCallback(w, [](GLFWwindow*) { bump(); });
+}
+
 App::App(GLFWwindow* window, Options opt)
     : window_(window),
       opt_(std::move(opt)),
@@ -40,6 +65,9 @@ App::App(GLFWwindow* window, Options opt)
       script_(state_, {files_, canvas_, preview_, compare_, fit_, reload_events_}) {
   state_.log.quiet = opt_.quiet;
   state_.requests.screenshot = opt_.screenshot;
+  continuous_ = opt_.frames >= 0 || opt_.script || std::getenv("RELIEF_EDITOR_CONTINUOUS");
+  // A settled file change wakes a sleeping loop at once.
+  watcher_.on_ready([] { glfwPostEmptyEvent(); });
   Renderers& r = state_.renderers;
   r.loader = [](const fs::path& p, std::string* e) { return load_image(p, e); };
   r.main = std::make_unique<gl::Renderer>(r.loader);
@@ -197,18 +225,36 @@ void App::update_watch_list() {
   watcher_.watch(watched_);
 }
 
-std::string App::stage_signature() const {
-  // Names, sizes and modification times of every stage file: cheap to list, and any edit changes it.
+std::string App::stage_signature() {
+  // What the registry reads of each stage file: its name, its declaration (the `// @` lines) and its top-level
+  // lines (function definitions, preprocessor lines), which the registry checks against the declaration.
+  // A file is read again only when its size or modification time changed. An edit inside a function body
+  // changes none of it: the watcher's reload of that file is the only build it needs.
   std::string sig;
   std::vector<fs::path> dirs = {resource_dirs().shaders / "stages"};
   for (const auto& d : Registry::user_dirs()) dirs.push_back(d);
+  std::map<fs::path, StageFileState> seen;
   for (const auto& d : dirs)
     for (const auto& f : stage_files_in(d)) {
       std::error_code ec;
-      auto size = fs::file_size(f, ec);
-      auto mtime = fs::last_write_time(f, ec).time_since_epoch().count();
-      sig += f.string() + ":" + std::to_string(size) + ":" + std::to_string(mtime) + "\n";
+      StageFileState st;
+      st.size = fs::file_size(f, ec);
+      st.mtime = fs::last_write_time(f, ec);
+      auto old = stage_files_.find(f);
+      if (old != stage_files_.end() && old->second.size == st.size && old->second.mtime == st.mtime) {
+        st.declaration = old->second.declaration;
+      } else {
+        std::string text;
+        read_file(f, &text, nullptr);
+        std::istringstream in(text);
+        for (std::string l; std::getline(in, l);)
+          if (l.rfind("// @", 0) == 0 || (!l.empty() && !std::isspace((unsigned char)l[0]) && l[0] != '/' && l[0] != '}'))
+            st.declaration += l + "\n";
+      }
+      sig += f.string() + "\n" + st.declaration;
+      seen[f] = std::move(st);
     }
+  stage_files_ = std::move(seen);
   return sig;
 }
 
@@ -348,6 +394,27 @@ void App::guarded(const char* what, F&& f) {
   }
 }
 
+// The editor draws only while what it shows can change: input, a file, build or document change, anything
+// logged, a fit or script running, a measurement due, a timed message, a text field or a held button, and for
+// half a second after the last of these while ImGui settles (hover, popups, a click's result). Otherwise it
+// sleeps: an idle editor costs no CPU, and a saved file is reloaded at once instead of after a frame in
+// progress (tens of milliseconds on llvmpipe).
+bool App::wants_frame() {
+  double now = now_s();
+  std::array<uint64_t, 5> seen = {g_window_events.load(std::memory_order_relaxed), state_.doc.revision(),
+                                  uint64_t(state_.build.builds), uint64_t(reload_events_), state_.log.lines()};
+  if (seen != seen_) {
+    seen_ = seen;
+    last_activity_ = now;
+  }
+  if (continuous_ || pending_latency_ || fit_.running() || compare_.measure_due() || canvas_.animating()) return true;
+  const ImGuiIO& io = ImGui::GetIO();
+  if (io.WantTextInput || ImGui::IsAnyMouseDown()) return true;
+  for (bool k : io.KeysDown)
+    if (k) return true;  // ImGui's key repeat counts frames
+  return now - last_activity_ < 0.5;
+}
+
 int App::run() {
   Requests& req = state_.requests;
   if (req.quit) return req.exit_code;
@@ -361,8 +428,11 @@ int App::run() {
   } else {
     files_.open_default();
   }
+  bool idle = false;
   while (!req.quit) {
-    glfwPollEvents();
+    // Asleep, the loop wakes for input, for the watcher, and every 100 ms for the stage folders and autosave.
+    if (idle) glfwWaitEventsTimeout(0.1);
+    else glfwPollEvents();
     if (glfwWindowShouldClose(window_)) {
       glfwSetWindowShouldClose(window_, GLFW_FALSE);
       files_.request("quit");
@@ -373,6 +443,8 @@ int App::run() {
     guarded("fitting", [&] { fit_.update(); });
     guarded("applying the edit", [&] { apply_changes(); });
     guarded("autosaving", [&] { files_.autosave(); });
+    idle = !wants_frame();
+    if (idle) continue;
     draw_frame();
 
     int& frame = state_.log.frame;

@@ -2,8 +2,10 @@
 // registry, codegen, the renderer, the watcher, the ground truth); this is the window, the loop, hot reload
 // and the wiring between the panels, which own the rest (editor/*_panel.hpp).
 #pragma once
+#include <array>
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,6 +28,10 @@ void ImGui_NewFrame();
 void ImGui_Render();
 
 namespace relief::editor {
+
+// Counts the window's input and window events, so that the loop can sleep while nothing happens. Installed
+// before ImGui's GLFW backend, which calls these for the callbacks it installs itself.
+void count_window_events(GLFWwindow* window);
 
 struct Options {
   std::optional<std::filesystem::path> material;
@@ -58,12 +64,14 @@ class App {
   void poll_stage_folders();
   template <class F>
   void guarded(const char* what, F&& f);
-  std::string stage_signature() const;
+  std::string stage_signature();
   void handle_file_changes();
   void reload_material_from_disk();
 
   void draw_frame();
   bool screenshot(const std::filesystem::path& path);
+  // Whether the next frame can show something new; false lets the loop sleep until an event.
+  bool wants_frame();
 
   GLFWwindow* window_;
   bool in_frame_ = false;  // between ImGui's NewFrame and Render (no nested frame may be drawn)
@@ -75,11 +83,20 @@ class App {
   FileWatcher watcher_;
   std::vector<std::filesystem::path> watched_;
   std::string stage_signature_;
+  struct StageFileState {
+    uintmax_t size = 0;
+    std::filesystem::file_time_type mtime{};
+    std::string declaration;
+  };
+  std::map<std::filesystem::path, StageFileState> stage_files_;  // what stage_signature() last read
   double last_stage_poll_ = 0;
   std::optional<std::chrono::system_clock::time_point> pending_latency_;  // a reload waiting for its frame
   std::string pending_latency_what_;
   double last_reload_ms_ = -1;
   int reload_events_ = 0;  // completed reloads (ok or failed), for scripts
+  bool continuous_ = false;  // draw every frame (--frames, scripts, RELIEF_EDITOR_CONTINUOUS=1)
+  std::array<uint64_t, 5> seen_{};  // what the last activity check saw: events, revision, builds, reloads, log
+  double last_activity_ = 0;
 
   CanvasPanel canvas_;
   InspectorPanel inspector_;

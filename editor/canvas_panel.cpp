@@ -244,7 +244,10 @@ void CanvasPanel::handle_mouse(const Frame& f) {
       box_start_ = glm::vec2(mouse.x, mouse.y);
     }
   }
-  if (dragging_node_ >= 0 && ImGui::IsMouseDragging(ImGuiMouseButton_Left, 0.0f) && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0)) {
+  // The frame of the press moves nothing: the pointer may have jumped there (a tablet, a touch screen, or
+  // motion and press arriving in one frame), and that jump is no drag.
+  if (dragging_node_ >= 0 && !ImGui::IsMouseClicked(ImGuiMouseButton_Left) && ImGui::IsMouseDragging(ImGuiMouseButton_Left, 0.0f) &&
+      (io.MouseDelta.x != 0 || io.MouseDelta.y != 0)) {
     doc_.move_nodes(std::vector<int>(selected_.begin(), selected_.end()), io.MouseDelta.x / zoom_, io.MouseDelta.y / zoom_, true);
   }
   if (ImGui::IsMouseReleased(ImGuiMouseButton_Left)) {
@@ -260,7 +263,8 @@ void CanvasPanel::handle_mouse(const Frame& f) {
           selected_.insert(id);
     }
   }
-  if (f.hovered && (ImGui::IsMouseDragging(ImGuiMouseButton_Middle, 0.0f) || ImGui::IsMouseDragging(ImGuiMouseButton_Right, 4.0f))) {
+  if (f.hovered && ((ImGui::IsMouseDragging(ImGuiMouseButton_Middle, 0.0f) && !ImGui::IsMouseClicked(ImGuiMouseButton_Middle)) ||
+                    ImGui::IsMouseDragging(ImGuiMouseButton_Right, 4.0f))) {
     pan_.x += io.MouseDelta.x;
     pan_.y += io.MouseDelta.y;
   }
@@ -287,6 +291,8 @@ void CanvasPanel::end_link_drag(const Frame& f) {
     refuse(std::string("link refused: links go from an output pin to an input pin"));
   }
 }
+
+bool CanvasPanel::animating() const { return !refusal_.empty() && ImGui::GetTime() < refusal_until_; }
 
 void CanvasPanel::refuse(const std::string& why) {
   refusal_ = why;

@@ -23,6 +23,8 @@ class CanvasPanel {
   void remove(const std::vector<int>& sel);
   const std::string& clipboard() const { return clipboard_; }
   void frame_all() { frame_all_ = true; }  // on the next frame: pan and zoom to show every node
+  // Something on the canvas changes with time alone (a refused link's message, shown for a while).
+  bool animating() const;
 
   // The stage palette on the next frame, adding at `at` (graph coordinates), with its search text.
   void open_palette(glm::vec2 at) {

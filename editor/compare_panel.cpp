@@ -152,7 +152,9 @@ void ComparePanel::update() {
     measure_state_seen_ = state;
     last_measure_time_ = t;
   }
-  if (state == measure_state_done_ || t - last_measure_time_ < 0.3 || stage < 0 || !build_.error.empty()) return;
+  measure_due_ = state != measure_state_done_ && stage >= 0 && build_.error.empty();
+  if (!measure_due_ || t - last_measure_time_ < 0.3) return;
+  measure_due_ = false;
   measure_state_done_ = state;
   measure(fetch_measure_, doc_.graph(), stage, false, 32);
   if (on) {

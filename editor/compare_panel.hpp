@@ -40,6 +40,8 @@ class ComparePanel {
   void forget_height(const std::string& path) { height_images_.erase(path); }  // the file changed on disk
   // Measures once edits and camera moves have settled.
   void update();
+  // A measurement is waiting for the settle time: the loop keeps drawing frames until it has run.
+  bool measure_due() const { return measure_due_; }
   void draw_heatmaps();  // under the preview, in its window
 
   const Measure& fetch_measure() const { return fetch_measure_; }
@@ -60,6 +62,7 @@ class ComparePanel {
   Measure fetch_measure_, heat_a_, heat_b_;
   double last_measure_time_ = 0;
   std::string measure_state_seen_, measure_state_done_;
+  bool measure_due_ = false;
   std::map<std::string, Image> height_images_;  // by path: the ground truth's height fields
 };
 

@@ -157,6 +157,7 @@ int main(int argc, char** argv) {
   }
   ImGui::StyleColorsDark();
   ImGui::GetStyle().WindowRounding = 0.0f;
+  relief::editor::count_window_events(window);  // before the backend, which chains to these
   ImGui_ImplGlfw_InitForOpenGL(window, true);
   ImGui_ImplOpenGL3_Init("#version 330");
 

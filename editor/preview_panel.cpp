@@ -152,11 +152,20 @@ void PreviewPanel::draw_toolbar() {
 
 void PreviewPanel::handle_camera(bool hovered) {
   ImGuiIO& io = ImGui::GetIO();
-  if (hovered && ImGui::IsMouseDragging(ImGuiMouseButton_Left, 0.0f)) {
+  // A drag moves the camera only when it began on the preview (one begun on the graph and passing over it
+  // does not), and the frame of the press moves nothing: the pointer may have jumped there.
+  auto drag = [&](bool& on, std::initializer_list<ImGuiMouseButton> buttons) {
+    bool down = false, pressed = false;
+    for (ImGuiMouseButton b : buttons) down |= ImGui::IsMouseDown(b), pressed |= ImGui::IsMouseClicked(b);
+    if (pressed && hovered) on = true;
+    if (!down) on = false;
+    return on && !pressed && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0);
+  };
+  if (drag(orbiting_, {ImGuiMouseButton_Left})) {
     view_.camera.azimuth_deg -= io.MouseDelta.x * 0.4f;
     view_.camera.view_angle_deg = std::clamp(view_.camera.view_angle_deg - io.MouseDelta.y * 0.3f, 0.0f, 89.9f);
   }
-  if (hovered && (ImGui::IsMouseDragging(ImGuiMouseButton_Right, 0.0f) || ImGui::IsMouseDragging(ImGuiMouseButton_Middle, 0.0f))) {
+  if (drag(panning_, {ImGuiMouseButton_Right, ImGuiMouseButton_Middle})) {
     glm::mat4 v = view_.camera.view();
     glm::vec3 right(v[0][0], v[1][0], v[2][0]), up(v[0][1], v[1][1], v[2][1]);
     float s = view_.camera.distance * 0.0015f;

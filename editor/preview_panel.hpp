@@ -45,6 +45,7 @@ class PreviewPanel {
   bool timer_pending_[4] = {false, false, false, false};
   int timer_frame_ = 0;
   double gpu_ms_ = 0;
+  bool orbiting_ = false, panning_ = false;  // a drag begun on the preview (left: orbit; right, middle: pan)
   bool software_ = false;  // Mesa's llvmpipe or softpipe, whose timer queries are not trustworthy
 };
 

@@ -11,6 +11,7 @@ double now_s() {
 }
 
 void Log::print(const std::string& text) const {
+  ++lines_;
   if (!quiet) std::printf("[frame %d] %s\n", frame, text.c_str());
   std::fflush(stdout);
 }

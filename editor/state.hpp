@@ -54,8 +54,10 @@ class Log {
   void status(const std::string& text, bool error = false);
   const std::string& status_text() const { return status_; }
   bool status_is_error() const { return status_error_; }
+  uint64_t lines() const { return lines_; }  // lines printed so far: something happened that a frame may show
 
  private:
+  mutable uint64_t lines_ = 0;
   std::string status_;
   bool status_error_ = false;
 };

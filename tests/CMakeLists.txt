@@ -46,6 +46,9 @@ if(TARGET relief-editor)
   add_test(NAME editor_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editor_input_test.sh $<TARGET_FILE:relief-editor>
            $<TARGET_FILE:relief> ${PROJECT_SOURCE_DIR})
   set_tests_properties(editor_input PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+  # Left alone it sleeps (no frames, next to no CPU) and a saved shader still wakes it.
+  add_test(NAME editor_idle COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editor_idle_test.sh $<TARGET_FILE:relief-editor> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(editor_idle PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 endif()
 
 # Fuzzing (docs/ROBUSTNESS.md). The targets' bodies replay every seed and saved finding in the ordinary

@@ -5,17 +5,9 @@
 # still be running and the file the step makes must exist. Usage: editor_input_test.sh RELIEF_EDITOR RELIEF SOURCE_DIR
 set -uo pipefail
 editor="$1"; relief="$2"; src="$3"
-work="$(mktemp -d)"
-xvfb_pid=""; editor_pid=""
-cleanup() {
-  [ -n "$editor_pid" ] && kill -9 "$editor_pid" 2>/dev/null
-  [ -n "$xvfb_pid" ] && kill "$xvfb_pid" 2>/dev/null
-  if [ -n "${RELIEF_KEEP_EDITOR_TEST:-}" ]; then echo "kept $work"; else rm -rf "$work"; fi
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*" >&2; [ -f "$work/editor.log" ] && tail -20 "$work/editor.log" >&2; exit 1; }
-command -v xdotool >/dev/null || fail "xdotool is not installed (apt-get install xdotool)"
 source "$(dirname "$0")/xvfb.sh"
+editor_test_work
+command -v xdotool >/dev/null || fail "xdotool is not installed (apt-get install xdotool)"
 start_xvfb 141 190 || exit 1
 export RELIEF_RECOVERY_DIR="$work/recovery" XDG_STATE_HOME="$work/state" RELIEF_CACHE_DIR="$work/cache"
 
@@ -41,6 +33,20 @@ menu() {  # menu X_OF_MENU Y_OF_ITEM
 nodes() { grep -c '"type"' "$1"; }
 # Menu geometry at 1600x900 with DejaVu 15 px (docs/EDITOR.md): File at x 22, Edit 62, View 107; items 19 px apart.
 FILE=22; EDIT=62; VIEW=107
+
+echo "== pointer jumps"
+# Motion and press in one frame (a tablet, a touch screen, xdotool): the jump selects and drags nothing.
+pom_pos() { grep -A4 '"id": 6,' "$lib/materials/m.json" | tr -d ' \n' | sed 's/.*"pos":\[\([^]]*\)\].*/\1/'; }
+before_pos=$(pom_pos)
+cp "$lib/materials/m.json" "$work/m.orig"
+xdotool mousemove 1200 700; sleep 0.8
+xdotool mousemove 385 168 mousedown 1; sleep 0.3; xdotool mouseup 1; step "a jump onto the POM node and a click"
+xdotool mousemove 1200 300; sleep 0.8
+xdotool mousemove 1300 320 mousedown 1; sleep 0.3; xdotool mouseup 1; step "a jump onto the preview and a click"
+key ctrl+s; step "Ctrl+S"
+[ "$(pom_pos)" = "$before_pos" ] || fail "a click after a pointer jump moved the POM node ($before_pos -> $(pom_pos))"
+cmp -s "$lib/materials/m.json" "$work/m.orig" || fail "a click after a pointer jump changed the material"
+echo "  ok: the node stayed at $before_pos and nothing was edited"
 
 echo "== shortcuts"
 key ctrl+z; step "Ctrl+Z with nothing to undo"

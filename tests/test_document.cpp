@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
 #include <fstream>
 #include <thread>
 
@@ -291,6 +293,44 @@ TEST(Watcher, ReactsToEventsWithoutWaitingForThePollOrTheDebounce) {
     EXPECT_LT(ms, 500.0) << s.how << ": reported after " << ms << " ms (the debounce is 1000 ms)";
     std::printf("%s: reported %.1f ms after the save\n", s.how, ms);
   }
+}
+
+TEST(Watcher, WakesItsOwnerWhenAChangeIsReadyAndNotForItsOwnWrites) {
+  // The editor sleeps between frames and is woken by on_ready: a change must be takeable when it is called,
+  // and an announced write of the owner's must not wake it.
+  fs::path dir = temp_dir("watch-wake");
+  fs::path f = dir / "c.glsl";
+  { std::ofstream(f) << "one\n"; }
+  FileWatcher w(5ms, 20ms, 3ms);
+  std::mutex m;
+  std::condition_variable cv;
+  int wakes = 0;
+  w.on_ready([&] {
+    std::lock_guard<std::mutex> lock(m);
+    ++wakes;
+    cv.notify_all();
+  });
+  w.watch({f});
+  std::this_thread::sleep_for(50ms);
+  { std::ofstream(f, std::ios::trunc) << "two\n"; }
+  {
+    std::unique_lock<std::mutex> lock(m);
+    ASSERT_TRUE(cv.wait_for(lock, 2s, [&] { return wakes > 0; })) << "no wake-up for a save";
+  }
+  std::vector<FileChange> c = w.take();
+  ASSERT_EQ(c.size(), 1u) << "the change is ready when the owner is woken";
+  EXPECT_EQ(c[0].path.filename(), "c.glsl");
+  int after_save = 0;
+  {
+    std::lock_guard<std::mutex> lock(m);
+    after_save = wakes;
+  }
+  w.expect(f, "three\n");
+  { std::ofstream(f, std::ios::trunc) << "three\n"; }
+  std::this_thread::sleep_for(300ms);
+  std::lock_guard<std::mutex> lock(m);
+  EXPECT_EQ(wakes, after_save) << "the owner's own write woke it";
+  EXPECT_TRUE(w.take().empty());
 }
 
 TEST(Watcher, SeesEverySaveStyleOnceAndNotItsOwnWrites) {

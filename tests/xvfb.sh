@@ -14,3 +14,18 @@ start_xvfb() {
   echo "FAIL: could not start Xvfb" >&2
   return 1
 }
+
+# For the editor tests driven like a user: $work, a folder removed at the end (kept with
+# RELIEF_KEEP_EDITOR_TEST=1) with $editor_pid and the display stopped, and fail MESSAGE, which shows the end
+# of $work/editor.log.
+editor_test_work() {
+  work="$(mktemp -d)"
+  xvfb_pid=""; editor_pid=""
+  trap editor_test_cleanup EXIT
+  fail() { echo "FAIL: $*" >&2; [ -f "$work/editor.log" ] && tail -20 "$work/editor.log" >&2; exit 1; }
+}
+editor_test_cleanup() {
+  [ -n "$editor_pid" ] && kill -9 "$editor_pid" 2>/dev/null
+  [ -n "$xvfb_pid" ] && kill "$xvfb_pid" 2>/dev/null
+  if [ -n "${RELIEF_KEEP_EDITOR_TEST:-}" ]; then echo "kept $work"; else rm -rf "$work"; fi
+}

@@ -163,6 +163,11 @@ std::vector<FileChange> FileWatcher::take() {
   return out;
 }
 
+void FileWatcher::on_ready(std::function<void()> f) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  on_ready_ = std::move(f);
+}
+
 size_t FileWatcher::watched() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return files_.size();
@@ -220,6 +225,7 @@ void FileWatcher::run() {
     }
     std::vector<FileChange> out;
     for (auto& [p, s] : states) scan_one(p, s, out);
+    std::function<void()> notify;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       for (auto& [p, s] : states) {
@@ -233,9 +239,13 @@ void FileWatcher::run() {
       }
       for (auto& c : out) {
         auto it = files_.find(c.path);
-        if (it != files_.end() && it->second.generation == states[c.path].generation) ready_.push_back(c);
+        if (it != files_.end() && it->second.generation == states[c.path].generation) {
+          ready_.push_back(c);
+          notify = on_ready_;
+        }
       }
     }
+    if (notify) notify();
     if (inotify_ >= 0) wait_for_events();
     else std::this_thread::sleep_for(poll_);
   }

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -41,6 +42,9 @@ class FileWatcher {
   void expect(const std::filesystem::path& path, const std::string& content);
   // Settled changes since the last call.
   std::vector<FileChange> take();
+  // Called on the watcher's thread each time settled changes become ready for take() (an editor that sleeps
+  // between frames wakes its loop here). Set it before watching; it must be cheap and thread-safe.
+  void on_ready(std::function<void()> f);
   size_t watched() const;
   // Whether changes arrive as events (inotify) rather than by polling.
   bool event_driven() const { return inotify_ >= 0; }
@@ -71,6 +75,7 @@ class FileWatcher {
   mutable std::mutex mutex_;
   std::map<std::filesystem::path, State> files_;
   std::vector<FileChange> ready_;
+  std::function<void()> on_ready_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };
