@@ -626,6 +626,9 @@ bool plot(const fs::path& dir, std::string* error) {
       for (double r : {10.0, 26.0, 44.0, 66.0, 92.0}) {
         for (int k = 0; k < 8 && !placed; ++k) {
           double a = M_PI / 4 * k + M_PI / 4;  // up-right first, then around
+          // A point on the floor (p95 below 0.001 texel: exact) is labelled from above, so that its leader line
+          // is not hidden by the axis and its label is not read as another floor point's.
+          if (p.y <= 1e-3 && std::sin(a) < 0.5) continue;
           double cx = px + r * std::cos(a), cy = py + r * std::sin(a);
           // The box sits on the side of its anchor away from the point.
           Box bx{std::cos(a) >= -1e-9 ? cx : cx - w, std::sin(a) >= -1e-9 ? cy : cy - h, 0, 0};
