@@ -123,7 +123,7 @@ int run_bake_timing(const std::vector<int>& sizes) {
   }
   std::printf("Device: %s / %s; %s; CPU: %u threads\n\n", ctx->renderer().c_str(), ctx->version().c_str(), now_utc().c_str(),
               std::thread::hardware_concurrency());
-  std::printf("| map | bake | GPU (ms, best of 3) | GPU first (ms) | shader compile (ms, first) | CPU (ms) | max difference |\n|---|---|---|---|---|---|---|\n");
+  std::printf("| map | bake | GPU (ms, best of 3) | of which CPU side: heights mapped and uploaded (ms) | of which the device's dispatches (ms, timer query) | GPU first (ms) | shader compile (ms, first) | CPU (ms) | max difference |\n|---|---|---|---|---|---|---|---|---|\n");
   for (int n : sizes) {
     relief::Image img = relief::bench::sweep_map(n);
     relief::HeightSampler h;
@@ -132,7 +132,7 @@ int run_bake_timing(const std::vector<int>& sizes) {
       relief::BakeInfo info;
       info.kind = kind;
       info.slices = 16;
-      double first = 0, best = 1e30, compile = 0;
+      double first = 0, best = 1e30, compile = 0, prepare = 0, device = 0;
       relief::gl::GpuBakeResult r;
       for (int rep = 0; rep < 3; ++rep) {
         if (!relief::gl::gpu_bake(info, h, &r, &err)) {
@@ -140,7 +140,7 @@ int run_bake_timing(const std::vector<int>& sizes) {
           return 5;
         }
         if (rep == 0) first = r.milliseconds, compile = r.compile_milliseconds;
-        best = std::min(best, r.milliseconds);
+        if (r.milliseconds < best) best = r.milliseconds, prepare = r.prepare_milliseconds, device = r.gpu_milliseconds;
       }
       relief::Image g = relief::gl::read_back(r);
       relief::BakeResult cpu;
@@ -153,7 +153,10 @@ int run_bake_timing(const std::vector<int>& sizes) {
         double a = cpu.image.pixels[p], b = g.pixels[p];
         diff = std::max(diff, std::abs(a - b) / std::max(1e-6, std::abs(a)));
       }
-      std::printf("| %d\u00b2 | %s | %.2f | %.1f | %.1f | %.0f | %.2g (relative) |\n", n, kind, best, first, compile, cpu.milliseconds, diff);
+      size_t differing = 0;
+      for (size_t p = 0; p < g.pixels.size() && p < cpu.image.pixels.size(); ++p) differing += g.pixels[p] != cpu.image.pixels[p];
+      std::printf("| %d\u00b2 | %s | %.2f | %.2f | %.2f | %.1f | %.1f | %.0f | %.2g (relative), %zu of %zu values differ |\n", n, kind, best,
+                  prepare, device, first, compile, cpu.milliseconds, diff, differing, g.pixels.size());
       std::fflush(stdout);
     }
   }

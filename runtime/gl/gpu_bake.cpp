@@ -342,7 +342,7 @@ struct Programs {
 
 void bake_pyramid(const Programs& prog, const PyramidLayout& lay, int W, int H, int mode, Texture* out) {
   const std::optional<Program>&base = prog.base, &level = prog.level;
-  const int levels = int(lay.w.size()), OW = std::max(W, 4), rows = lay.row.back() + lay.h.back();
+  const int levels = lay.levels(), OW = std::max(W, 4), rows = lay.rows();
   *out = make_texture(GL_TEXTURE_2D);
   glTextureStorage2D(out->id(), 1, GL_R32F, OW, rows);
   float zero = 0.0f;
@@ -427,6 +427,9 @@ bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GpuBakeResult* out, 
   Buffer hb = storage(heights.data(), heights.size() * sizeof(float));
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, hb.id());
   GpuBakeResult r;
+  r.prepare_milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  Query timer = make_query(GL_TIME_ELAPSED);
+  glBeginQuery(GL_TIME_ELAPSED, timer.id());
   r.width = W;
   r.height = H;
   const PyramidLayout lay = pyramid_layout(W, H);
@@ -437,15 +440,16 @@ bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GpuBakeResult* out, 
     if (kind == "maxpyramid") {
       r.texture = std::move(pyr);
       r.width = std::max(W, 4);
-      r.height = lay.row.back() + lay.h.back();
+      r.height = lay.rows();
     } else {
       const std::optional<Program>& cone = prog.cone;
       Texture ct = make_texture(GL_TEXTURE_2D);
       glTextureStorage2D(ct.id(), 1, GL_RG32F, W, H);
       data_texture_params(ct, false);
       common_uniforms(*cone, W, H, mode);
-      const int levels = int(lay.w.size());
+      const int levels = lay.levels();
       if (levels > 16) {
+        glEndQuery(GL_TIME_ELAPSED);
         if (error) *error = "a map of more than 2^15 texels a side";
         return false;
       }
@@ -529,8 +533,12 @@ bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GpuBakeResult* out, 
   glBindImageTexture(0, 0, 0, GL_FALSE, 0, GL_READ_ONLY, GL_R32F);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, 0);
   glUseProgram(0);
+  glEndQuery(GL_TIME_ELAPSED);
   glFinish();
   r.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  GLuint64 ns = 0;
+  glGetQueryObjectui64v(timer.id(), GL_QUERY_RESULT, &ns);
+  r.gpu_milliseconds = double(ns) * 1e-6;
   r.compile_milliseconds = std::chrono::duration<double, std::milli>(t0 - tc).count();
   if (std::string e = errors(); !e.empty()) {
     if (error) *error = "GL error while baking " + kind + " on the GPU: " + e;

@@ -28,6 +28,8 @@ struct GpuBakeResult {
   int width = 0, height = 0, depth = 1, channels = 1;  // of the structure (a packed volume: S + 1 layers)
   bool packed = false;  // a distance volume in its 8-bit form (BakeInfo::packed)
   double milliseconds = 0;          // mapping and upload of the heights, the dispatches and glFinish
+  double prepare_milliseconds = 0;  // of which: mapping the heights and handing them to the driver (CPU)
+  double gpu_milliseconds = -1;     // of which: the device's time for the dispatches (timer query; -1: none)
   double compile_milliseconds = 0;  // compiling the bake's compute shaders (before the above)
 };
 
