@@ -68,6 +68,22 @@ Image gpu(const std::string& kind, const HeightSampler& s, int slices = 0, bool 
   if (format) glGetTextureLevelParameteriv(r.texture.id(), 0, GL_TEXTURE_INTERNAL_FORMAT, format);
   return gl::read_back(r);
 }
+
+// The material drawn small at a grazing view, as the comparisons below draw it.
+bool render_small(gl::Renderer& r, Image* out, std::string* err) {
+  gl::RenderOptions opt;
+  opt.width = 160;
+  opt.height = 120;
+  opt.camera.view_angle_deg = 70;
+  return r.render(opt, out, err);
+}
+
+size_t differing_pixels(const Image& a, const Image& b) {
+  size_t differ = a.pixels.size() == b.pixels.size() ? 0 : std::max(a.pixels.size(), b.pixels.size());
+  for (size_t p = 0; p < a.pixels.size() && p < b.pixels.size(); ++p) differ += a.pixels[p] != b.pixels[p];
+  return differ;
+}
+
 }  // namespace
 
 TEST_F(GpuBake, MaxPyramidIsTheCpuPyramidBitForBit) {
@@ -178,30 +194,44 @@ TEST_F(GpuBake, MaterialsRenderTheSameWithGpuBakes) {
       gl::BuildReport rep;
       ASSERT_TRUE(r.set_material(*loaded.graph, name, &err, {}, &rep)) << err;
       EXPECT_EQ(rep.gpu_bakes.size(), gpu ? 1u : 0u) << name;
-      // The renderer reads distance volumes in their 8-bit form; codegen's default (the export's) is R32F.
+      // A distance volume of this size is read as floats, as the export reads it (the 8-bit form is for volumes
+      // past RELIEF_PACK_DISTANCE_ABOVE_MB (512) or the device's 3D textures: RendererPacksOnlyLargeDistanceVolumes).
       if (std::string(name) == "stones_sphere.json") {
         ASSERT_TRUE(rep.generated);
         ASSERT_EQ(rep.generated->bakes.size(), 1u);
-        EXPECT_TRUE(rep.generated->bakes[0].packed);
-        EXPECT_NE(rep.generated->fragment.text.find("#define RELIEF_DISTANCE_PACKED 1"), std::string::npos);
-        CodegenResult plain = generate(*loaded.graph, Target::GLSL450, name);
-        ASSERT_TRUE(plain.shader);
-        EXPECT_FALSE(plain.shader->bakes[0].packed);
-        EXPECT_NE(plain.shader->fragment.text.find("#define RELIEF_DISTANCE_PACKED 0"), std::string::npos);
+        EXPECT_FALSE(rep.generated->bakes[0].packed);
+        EXPECT_NE(rep.generated->fragment.text.find("#define RELIEF_DISTANCE_PACKED 0"), std::string::npos);
       }
       EXPECT_EQ(r.prepare_cache().bakes_run, gpu ? 0 : 1) << name;
-      gl::RenderOptions opt;
-      opt.width = 160;
-      opt.height = 120;
-      opt.camera.view_angle_deg = 70;
-      ASSERT_TRUE(r.render(opt, &pictures[gpu], &err)) << err;
+      ASSERT_TRUE(render_small(r, &pictures[gpu], &err)) << err;
     }
-    size_t differ = 0;
-    for (size_t p = 0; p < pictures[0].pixels.size(); ++p) differ += pictures[0].pixels[p] != pictures[1].pixels[p];
-    EXPECT_EQ(differ, 0u) << name;
+    EXPECT_EQ(differing_pixels(pictures[0], pictures[1]), 0u) << name;
     ++materials;
   }
   EXPECT_EQ(materials, 3);
+}
+
+// Float distance volumes for speed; the 8-bit form once the float volume passes RELIEF_PACK_DISTANCE_ABOVE_MB,
+// on either bake path, rendering the same picture.
+TEST_F(GpuBake, RendererPacksOnlyLargeDistanceVolumes) {
+  auto loaded = load_material(test::assets_dir() / "materials" / "stones_sphere.json");
+  ASSERT_TRUE(loaded.graph);
+  Image pictures[2];
+  for (int small_limit = 0; small_limit < 2; ++small_limit) {
+    if (small_limit) setenv("RELIEF_PACK_DISTANCE_ABOVE_MB", "0.5", 1);  // this 256^2 x 17 volume is 4.25 MiB
+    gl::Renderer r([](const std::filesystem::path& p, std::string* e) { return load_image(p, e); });
+    std::string err;
+    gl::BuildReport rep;
+    ASSERT_TRUE(r.set_material(*loaded.graph, "stones_sphere.json", &err, {}, &rep)) << err;
+    unsetenv("RELIEF_PACK_DISTANCE_ABOVE_MB");
+    ASSERT_TRUE(rep.generated);
+    ASSERT_EQ(rep.generated->bakes.size(), 1u);
+    EXPECT_EQ(rep.generated->bakes[0].packed, small_limit == 1);
+    EXPECT_NE(rep.generated->fragment.text.find(small_limit ? "#define RELIEF_DISTANCE_PACKED 1" : "#define RELIEF_DISTANCE_PACKED 0"),
+              std::string::npos);
+    ASSERT_TRUE(render_small(r, &pictures[small_limit], &err)) << err;
+  }
+  EXPECT_EQ(differing_pixels(pictures[0], pictures[1]), 0u) << "the 8-bit volume traced another picture than the float one";
 }
 
 // A distance volume wider than the device's 3D textures is refused with the reason and the node, on both bake

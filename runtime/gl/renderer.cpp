@@ -1,6 +1,7 @@
 #include "gl/renderer.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -177,6 +178,13 @@ bool fits_3d(int w, int h, int d, std::string* error) {
   return false;
 }
 
+// Float distance volumes larger than this (bytes) are uploaded in their 8-bit form: 512 MiB, or
+// RELIEF_PACK_DISTANCE_ABOVE_MB (0: always 8 bits).
+double pack_distance_above() {
+  const char* e = std::getenv("RELIEF_PACK_DISTANCE_ABOVE_MB");
+  return (e && *e ? std::max(0.0, std::atof(e)) : 512.0) * 1024 * 1024;
+}
+
 bool fits_3d_volume(const PreparedMaterial::Sampler& ps, std::string* error) {
   const int S = std::clamp(ps.bake.slices, 1, 256);
   const Image* img = ps.gpu_bake ? ps.source.get() : ps.image.get();
@@ -189,9 +197,48 @@ bool fits_3d_volume(const PreparedMaterial::Sampler& ps, std::string* error) {
 bool prepare_material(const Graph& g, const std::string& file, const CodegenOptions& options, const ImageLoader& loader,
                       PrepareCache& cache, const std::function<bool(const std::string& key)>& uploaded,
                       PreparedMaterial* out, std::string* error, BuildReport* report) {
-  CodegenOptions packed = options;
-  packed.pack_distance = true;  // upload_material uploads distance volumes in their 8-bit form
-  CodegenResult gen = generate(g, Target::GLSL450, file, packed);
+  // An image, from the cache while its file is unchanged.
+  auto image = [&](const std::filesystem::path& resolved, int node, std::shared_ptr<const Image>* img) {
+    auto sig = file_signature(resolved);
+    std::string k = resolved.lexically_normal().string();
+    auto it = cache.images.find(k);
+    if (it != cache.images.end() && it->second.size == sig.first && it->second.mtime == sig.second) {
+      *img = it->second.image;
+      return true;
+    }
+    std::string err;
+    auto loaded = loader ? loader(resolved, &err) : std::nullopt;
+    if (!loaded) {
+      if (error) *error = file + ": node " + std::to_string(node) + " (texture): " + err;
+      return false;
+    }
+    ++cache.image_reads;
+    *img = std::make_shared<const Image>(std::move(*loaded));
+    cache.images[k] = {sig.first, sig.second, *img};
+    return true;
+  };
+  // Distance volumes are sampled as floats (R32F): on the H100 the 8-bit form costs 23-28% more to trace
+  // (docs/BENCHMARKS.md); a material with a volume over pack_distance_above() bytes of floats, or past the
+  // device's 3D textures, gets the 8-bit form (3-4x smaller) instead.
+  CodegenOptions opt = options;
+  opt.pack_distance = false;
+  CodegenResult gen = generate(g, Target::GLSL450, file, opt);
+  if (gen.shader) {
+    bool large = false;
+    for (const auto& smp : gen.shader->samplers) {
+      if (smp.bake < 0 || gen.shader->bakes[smp.bake].kind != "distance3d") continue;
+      const BakeInfo& bi = gen.shader->bakes[smp.bake];
+      std::shared_ptr<const Image> img;
+      if (!image(smp.resolved, bi.texture_node, &img)) continue;  // reported below, where it is needed
+      const int S = std::clamp(bi.slices, 1, 256);
+      if (double(img->width) * img->height * (S + 1) * 4 > pack_distance_above() || !fits_3d(img->width, img->height, S + 1, nullptr))
+        large = true;
+    }
+    if (large) {
+      opt.pack_distance = true;
+      gen = generate(g, Target::GLSL450, file, opt);
+    }
+  }
   if (report) {
     *report = BuildReport{};
     report->graph = gen.diagnostics;
@@ -213,26 +260,6 @@ bool prepare_material(const Graph& g, const std::string& file, const CodegenOpti
     if (error) *error = msg;
     return false;
   }
-  // An image, from the cache while its file is unchanged.
-  auto image = [&](const std::filesystem::path& resolved, int node, std::shared_ptr<const Image>* img) {
-    auto sig = file_signature(resolved);
-    std::string k = resolved.lexically_normal().string();
-    auto it = cache.images.find(k);
-    if (it != cache.images.end() && it->second.size == sig.first && it->second.mtime == sig.second) {
-      *img = it->second.image;
-      return true;
-    }
-    std::string err;
-    auto loaded = loader ? loader(resolved, &err) : std::nullopt;
-    if (!loaded) {
-      if (error) *error = file + ": node " + std::to_string(node) + " (texture): " + err;
-      return false;
-    }
-    ++cache.image_reads;
-    *img = std::make_shared<const Image>(std::move(*loaded));
-    cache.images[k] = {sig.first, sig.second, *img};
-    return true;
-  };
   PreparedMaterial p;
   for (const auto& smp : gen.shader->samplers) {
     PreparedMaterial::Sampler ps;

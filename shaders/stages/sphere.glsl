@@ -24,7 +24,7 @@
 // relief reaches into, the ray is intersected exactly with the cell's bilinear patch and, if it misses, moves
 // one voxel on. So the trace never passes the first intersection; it stops short only at max_iterations.
 // Two forms of the texture (RELIEF_DISTANCE_PACKED): R32F, W x H x (S + 1) texels, the last layer the texel
-// heights (what the export package ships); or 8 bits per voxel (Relief's renderer), RGBA8 W x H x (S / 4 + 1),
+// heights (the export, and the renderer); or 8 bits per voxel (the renderer past 512 MiB), RGBA8 W x H x (S/4 + 1),
 // slice k's distance in channel k % 4 of layer k / 4 and in the last layer the bytes of each texel height's
 // float, so that the heights stay exact.
 // Macros: RELIEF_DISTANCE, RELIEF_DISTANCE_PACKED (0 or 1), RELIEF_SPH_WRAP (0 repeat, 1 clamp, 2 mirror),
