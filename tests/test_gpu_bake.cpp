@@ -95,9 +95,7 @@ TEST_F(GpuBake, MaxPyramidIsTheCpuPyramidBitForBit) {
     ASSERT_EQ(g.width, cpu.width);
     ASSERT_EQ(g.height, cpu.height);
     ASSERT_EQ(g.channels, 1);
-    size_t differ = 0;
-    for (size_t p = 0; p < cpu.pixels.size(); ++p) differ += g.pixels[p] != cpu.pixels[p];
-    EXPECT_EQ(differ, 0u) << c.w << "x" << c.h << " " << c.wrap;
+    EXPECT_EQ(differing_pixels(g, cpu), 0u) << c.w << "x" << c.h << " " << c.wrap;
   }
 }
 
@@ -120,9 +118,7 @@ TEST_F(GpuBake, DistanceVolumeIsTheCpuVolumeBitForBit) {
       Image p = gpu("distance3d", s, slices, true, &format);
       EXPECT_EQ(format, GL_RGBA8);
       ASSERT_EQ(p.pixels.size(), cpu.pixels.size());
-      differ = 0;
-      for (size_t q = 0; q < cpu.pixels.size(); ++q) differ += p.pixels[q] != cpu.pixels[q];
-      EXPECT_EQ(differ, 0u) << c.w << "x" << c.h << " " << c.wrap << " slices " << slices << " (8-bit form)";
+      EXPECT_EQ(differing_pixels(p, cpu), 0u) << c.w << "x" << c.h << " " << c.wrap << " slices " << slices << " (8-bit form)";
       // The CPU's packing is the same bytes.
       EXPECT_EQ(unpack_distance_volume(pack_distance_volume(cpu, slices), c.w, c.h, slices).pixels, cpu.pixels);
       if (c.kind == 1 && slices == 21) {

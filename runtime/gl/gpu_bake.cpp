@@ -422,6 +422,11 @@ bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GpuBakeResult* out, 
   if (!pyramid && !(need(prog.top, kDistanceTop) && need(prog.px, kDistanceX) &&
                     (info.packed ? need(prog.pyp, kDistanceYPacked) : need(prog.py, kDistanceY))))
     return false;
+  const PyramidLayout lay = pyramid_layout(W, H);
+  if ((kind == "conemap" || kind == "relaxedcone") && lay.levels() > 16) {  // the cone program's level arrays
+    if (error) *error = "a map of more than 2^15 texels a side";
+    return false;
+  }
   auto t0 = std::chrono::steady_clock::now();
   const std::vector<float> heights = mapped_heights(h);
   Buffer hb = storage(heights.data(), heights.size() * sizeof(float));
@@ -432,7 +437,6 @@ bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GpuBakeResult* out, 
   glBeginQuery(GL_TIME_ELAPSED, timer.id());
   r.width = W;
   r.height = H;
-  const PyramidLayout lay = pyramid_layout(W, H);
   if (kind == "maxpyramid" || kind == "conemap" || kind == "relaxedcone") {
     Texture pyr;
     bake_pyramid(prog, lay, W, H, mode, &pyr);
@@ -448,11 +452,6 @@ bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GpuBakeResult* out, 
       data_texture_params(ct, false);
       common_uniforms(*cone, W, H, mode);
       const int levels = lay.levels();
-      if (levels > 16) {
-        glEndQuery(GL_TIME_ELAPSED);
-        if (error) *error = "a map of more than 2^15 texels a side";
-        return false;
-      }
       std::vector<GLint> rows(16, 0), sizes(32, 0);
       for (int l = 0; l < levels && l < 16; ++l) rows[l] = lay.row[l], sizes[2 * l] = lay.w[l], sizes[2 * l + 1] = lay.h[l];
       glUniform1i(loc(*cone, "u_levels"), levels);
