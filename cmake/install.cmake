@@ -22,9 +22,10 @@ set_target_properties(relief_gl PROPERTIES EXPORT_NAME gl)
 install(TARGETS relief_core relief_bake relief_gl EXPORT ReliefTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The core's headers keep their parts' folders (core/model/, core/codegen/, ...: docs/ARCHITECTURE.md).
 foreach(part core gl bake)
-  file(GLOB headers ${PROJECT_SOURCE_DIR}/runtime/${part}/*.hpp)
-  install(FILES ${headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/relief/${part} COMPONENT dev)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/runtime/${part}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/relief/${part}
+          COMPONENT dev FILES_MATCHING PATTERN "*.hpp")
 endforeach()
 install(EXPORT ReliefTargets NAMESPACE Relief:: DESTINATION ${RELIEF_CMAKE_DIR} COMPONENT dev)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/ReliefConfig.cmake.in

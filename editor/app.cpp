@@ -11,17 +11,16 @@
 #include <cctype>
 #include <cstdlib>
 #include <cstdio>
-#include <regex>
 #include <set>
 #include <sstream>
 
-#include "core/atomic_file.hpp"
-#include "core/codegen.hpp"
-#include "core/material_io.hpp"
-#include "core/paths.hpp"
-#include "core/registry.hpp"
-#include "core/stage_decl.hpp"
-#include "core/validate.hpp"
+#include "core/util/atomic_file.hpp"
+#include "core/codegen/codegen.hpp"
+#include "core/model/material_io.hpp"
+#include "core/util/paths.hpp"
+#include "core/model/registry.hpp"
+#include "core/stages/stage_decl.hpp"
+#include "core/model/validate.hpp"
 #include "editor/bars.hpp"
 #include "editor/layout.hpp"
 #include "io/image_io.hpp"
@@ -139,21 +138,10 @@ bool App::rebuild(const std::string& why) {
     else b.global_issues.push_back(where + ": " + d.message);
   }
   // Height maps with few levels: a warning on the texture node, as the command line gives (relief validate).
-  const Graph& g = doc.graph();
-  for (const Link& l : g.links) {
-    const Node* to = g.find(l.to.node);
-    const Node* from = g.find(l.from.node);
-    const NodeType* tt = to ? Registry::instance().find(to->type) : nullptr;
-    const Value* file = from ? g.param(*from, "file") : nullptr;
-    if (!tt || tt->family != Family::Height || l.to.port != "map" || !file || file->kind != ParamKind::Texture) continue;
-    std::string w = quantisation_warning(g.resolve(file->str));
-    if (!w.empty()) b.issues[from->id].push_back({false, w});
-  }
+  for (const auto& q : quantised_height_warnings(doc.graph())) b.issues[q.node].push_back({false, q.warning});
   if (!ok && b.issues.empty() && b.global_issues.empty()) {
-    // Texture and driver errors name the node in their text.
-    std::smatch m;
-    static const std::regex node_re("node ([0-9]+)");
-    if (std::regex_search(err, m, node_re)) b.issues[std::stoi(m[1])].push_back({true, err});
+    // A texture, bake or device error: on the node the build report names, else for the whole material.
+    if (rep.error_node >= 0) b.issues[rep.error_node].push_back({true, err});
     else b.global_issues.push_back(err);
   }
   if (rep.generated) b.shown = rep.generated;

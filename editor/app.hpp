@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "core/watch.hpp"
+#include "core/edit/watch.hpp"
 #include "editor/canvas_panel.hpp"
 #include "editor/code_panel.hpp"
 #include "editor/compare_panel.hpp"

@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <map>
 
-#include "core/registry.hpp"
+#include "core/model/registry.hpp"
 #include "editor/ui.hpp"
 
 namespace relief::editor {

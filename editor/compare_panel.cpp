@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/ground_truth.hpp"
-#include "core/registry.hpp"
-#include "core/validate.hpp"
+#include "core/truth/ground_truth.hpp"
+#include "core/model/registry.hpp"
+#include "core/model/validate.hpp"
 #include "io/image_io.hpp"
 
 namespace fs = std::filesystem;
@@ -29,8 +29,7 @@ void heat_color(double texels, float* rgb) {
 }  // namespace
 
 glm::vec3 ComparePanel::view_vector() const {
-  float t = glm::radians(view_.camera.view_angle_deg), p = glm::radians(view_.camera.azimuth_deg);
-  return glm::vec3(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t));
+  return glm::vec3(relief::view_vector(view_.camera.view_angle_deg, view_.camera.azimuth_deg));
 }
 
 int ComparePanel::measured_stage() const {
@@ -57,10 +56,9 @@ void ComparePanel::prepare_b(int stage) {
 }
 
 bool ComparePanel::measure(Measure& m, const Graph& graph, int stage, bool with_error, int n) {
-  // The stage alone over the unit square, as the ground truth sees it: what feeds its uv and view inputs
-  // (texture coordinates with tiling, say) is left out.
-  Graph g = graph;
-  std::erase_if(g.links, [&](const Link& l) { return l.to.node == stage && (l.to.port == "uv" || l.to.port == "view"); });
+  // The stage alone over the unit square, as the ground truth sees it (bench::probe_graph, the probe every
+  // measurement shares): what feeds its uv and view inputs (texture coordinates with tiling, say) is left out.
+  Graph g = bench::probe_graph(graph, stage);
   m.ok = false;
   m.error.clear();
   m.stage = stage;
@@ -81,6 +79,9 @@ bool ComparePanel::measure(Measure& m, const Graph& graph, int stage, bool with_
     return false;
   }
   glm::vec3 V = view_vector();
+  m.rays = n;
+  m.view_angle = view_.camera.view_angle_deg;
+  m.azimuth = view_.camera.azimuth_deg;
   if (!with_error) {
     Image hits;
     if (!tracer.run(n, V, &hits, &err)) {
@@ -94,13 +95,14 @@ bool ComparePanel::measure(Measure& m, const Graph& graph, int stage, bool with_
     m.ok = true;
     return true;
   }
-  int hn = -1;
-  std::string file;
-  if (!bench::height_of_stage(g, stage, &hn, &file)) {
-    m.error = "the stage's height field has no texture to compare against";
+  // The probe: the height field, depth and reference plane the ground truth reads, as `relief trace` finds them.
+  bench::MaterialStage probe;
+  if (!bench::find_material_stage(graph, stage, &probe, &err)) {
+    m.error = bench::height_of_stage(g, stage, &probe.height_node, &probe.texture)
+                  ? err : "the stage's height field has no texture to compare against";
     return false;
   }
-  fs::path path = g.resolve(file);
+  fs::path path = probe.graph.resolve(probe.texture);
   auto it = height_images_.find(path.string());
   if (it == height_images_.end()) {
     auto img = load_image(path, &err);
@@ -110,10 +112,9 @@ bool ComparePanel::measure(Measure& m, const Graph& graph, int stage, bool with_
     }
     it = height_images_.emplace(path.string(), std::move(*img)).first;
   }
-  HeightSampler hs = HeightSampler::from_graph(g, hn, &it->second);
-  double depth = g.param(*node, "depth") ? g.param(*node, "depth")->num[0] : 0.05;
+  HeightSampler hs = probe.sampler(it->second);
   bench::Measurement mm;
-  if (!bench::measure(tracer, hs, n, glm::dvec3(V), depth, &mm, &err)) {
+  if (!bench::measure(tracer, probe, hs, n, glm::dvec3(V), &mm, &err)) {
     m.error = err;
     return false;
   }

@@ -20,6 +20,8 @@ class ComparePanel {
     int stage = -1;
     double fetches = -1;
     bench::Metrics metrics;
+    int rays = 0;                      // per side of the measured grid
+    double view_angle = 0, azimuth = 0;  // the preview's view it was measured at, degrees
     gl::Texture heat;
     bool ok = false;
     std::string error;

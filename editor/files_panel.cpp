@@ -6,11 +6,11 @@
 #include <cstdio>
 #include <fstream>
 
-#include "core/atomic_file.hpp"
+#include "core/util/atomic_file.hpp"
 #include "export/package.hpp"
-#include "core/material_io.hpp"
-#include "core/new_material.hpp"
-#include "core/paths.hpp"
+#include "core/model/material_io.hpp"
+#include "core/model/new_material.hpp"
+#include "core/util/paths.hpp"
 
 namespace fs = std::filesystem;
 

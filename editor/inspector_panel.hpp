@@ -2,7 +2,7 @@
 // registry declares; with no single node selected, a summary of the graph. It keeps no state of its own:
 // everything it shows is the document's.
 #pragma once
-#include "core/registry.hpp"
+#include "core/model/registry.hpp"
 #include "editor/layout.hpp"
 #include "editor/state.hpp"
 

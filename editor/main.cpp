@@ -10,10 +10,10 @@
 #include <vector>
 #include <string>
 
-#include "core/material_io.hpp"
-#include "core/paths.hpp"
-#include "core/registry.hpp"
-#include "core/validate.hpp"
+#include "core/model/material_io.hpp"
+#include "core/util/paths.hpp"
+#include "core/model/registry.hpp"
+#include "core/model/validate.hpp"
 #include "editor/app.hpp"
 
 void ImGui_NewFrame() {

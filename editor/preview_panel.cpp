@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "core/registry.hpp"
+#include "core/model/registry.hpp"
 #include "editor/ui.hpp"
 
 namespace fs = std::filesystem;

@@ -6,9 +6,9 @@
 #include <sstream>
 #include <thread>
 
-#include "core/atomic_file.hpp"
-#include "core/paths.hpp"
-#include "core/registry.hpp"
+#include "core/util/atomic_file.hpp"
+#include "core/util/paths.hpp"
+#include "core/model/registry.hpp"
 #include "editor/canvas_panel.hpp"
 #include "editor/compare_panel.hpp"
 #include "editor/files_panel.hpp"
@@ -408,10 +408,12 @@ Script::Next Script::expect_no_reload(const Args&) {
 Script::Next Script::expect_compare(const Args&) {
   for (const ComparePanel::Measure* m : {&t_.compare.heat_a(), &t_.compare.heat_b()}) {
     if (!m->ok || !m->heat) return fail("compare mode has no measurement: " + m->error);
-    char buf[200];
-    std::snprintf(buf, sizeof buf, "compare: %s vs exact: mean %.4f p95 %.4f max %.3f texels, hidden %.2f%%, %.1f fetches",
-                  m->method.c_str(), m->metrics.mean, m->metrics.p95, m->metrics.max, 100 * m->metrics.wrong_surface,
-                  m->metrics.fetches);
+    char buf[300];
+    std::snprintf(buf, sizeof buf,
+                  "compare: %s vs exact (%dx%d rays, view %g deg, azimuth %g deg): mean %.4f p95 %.4f max %.3f texels, "
+                  "hidden %.2f%%, %.1f fetches",
+                  m->method.c_str(), m->rays, m->rays, m->view_angle, m->azimuth, m->metrics.mean, m->metrics.p95,
+                  m->metrics.max, 100 * m->metrics.wrong_surface, m->metrics.fetches);
     s_.log.print(buf);
   }
   return Next::Line;

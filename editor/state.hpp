@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "core/document.hpp"
+#include "core/edit/document.hpp"
 #include "gl/gl.hpp"
 #include "gl/renderer.hpp"
 

@@ -1,31 +1,43 @@
 # The core: material model, registry, validation, code generation, glslang checks, meshes.
 # No GL, no windowing, no image files: testable as text, and small enough for the GPU machine.
 add_library(relief_core STATIC
-  core/types.cpp
-  core/registry.cpp
-  core/stage_decl.cpp
-  core/rules.cpp
-  core/new_material.cpp
-  core/suggest.cpp
-  core/nodes.cpp
-  core/graph.cpp
-  core/material_io.cpp
-  core/validate.cpp
-  core/codegen.cpp
-  core/glsl_check.cpp
-  core/export.cpp
-  core/paths.cpp
-  core/mesh.cpp
-  core/frames.cpp
-  core/atomic_file.cpp
-  core/reference.cpp
-  core/ground_truth.cpp
-  core/raw_image.cpp
-  core/document.cpp
-  core/watch.cpp
+  # util/: no Relief includes (files, paths, names, images in memory, diagnostics)
+  core/util/atomic_file.cpp
+  core/util/paths.cpp
+  core/util/suggest.cpp
+  core/util/raw_image.cpp
+  # model/: the material model (types, graph, node-type registry, rules, validation, files, graph edits)
+  core/model/types.cpp
+  core/model/bake_kind.cpp
+  core/model/registry.cpp
+  core/model/rules.cpp
+  core/model/graph.cpp
+  core/model/graph_edit.cpp
+  core/model/material_io.cpp
+  core/model/new_material.cpp
+  core/model/validate.cpp
+  # stages/: the node types (C++ and stage files) and the registry's library
+  core/stages/stage_decl.cpp
+  core/stages/nodes.cpp
+  core/stages/library.cpp
+  core/stages/stage_text.cpp
+  core/stages/parallax_family.cpp
+  # codegen/: GLSL generation, glslang checks, one target's files
+  core/codegen/codegen.cpp
+  core/codegen/glsl_check.cpp
+  core/codegen/export.cpp
+  # truth/: CPU references and the exact ground truth
+  core/truth/reference.cpp
+  core/truth/ground_truth.cpp
+  # geometry/: meshes and tangent frames
+  core/geometry/mesh.cpp
+  core/geometry/frames.cpp
+  # edit/: the editor's document (undo, recovery) and file watcher
+  core/edit/document.cpp
+  core/edit/watch.cpp
 )
-# Installed, the headers are include/relief/{core,gl,bake}/: both <relief/core/codegen.hpp> and the
-# "core/codegen.hpp" the headers use among themselves resolve (docs/EMBEDDING.md).
+# Installed, the headers are include/relief/{core,gl,bake}/: both <relief/core/codegen/codegen.hpp> and the
+# "core/codegen/codegen.hpp" the headers use among themselves resolve (docs/EMBEDDING.md).
 target_include_directories(relief_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
                                               $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
                                               $<INSTALL_INTERFACE:include/relief> $<INSTALL_INTERFACE:include>)
@@ -79,7 +91,23 @@ add_custom_command(OUTPUT ${RELIEF_SCHEMA_HEADER}
           -DVAR=kExportManifestSchema -P ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
   DEPENDS ${PROJECT_SOURCE_DIR}/docs/export-manifest.schema.json ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
   COMMENT "Embedding the export manifest's schema")
-add_library(relief_export STATIC export/package.cpp ${RELIEF_SCHEMA_HEADER})
+# The three.js module's static part and the shadow caster's sources, kept as files of their own languages.
+set(RELIEF_EXPORT_SOURCES_HEADERS)
+foreach(pair "threejs_module.js:kThreejsModule:threejs" "shadow_caster.vert.in:kShadowCasterVertex:caster_vert"
+             "shadow_caster.frag.in:kShadowCasterFragment:caster_frag")
+  string(REPLACE ":" ";" parts "${pair}")
+  list(GET parts 0 src)
+  list(GET parts 1 var)
+  list(GET parts 2 stem)
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/generated/relief_embedded_${stem}.hpp)
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} -DINPUT=${CMAKE_CURRENT_SOURCE_DIR}/export/${src} -DOUTPUT=${out} -DVAR=${var}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/export/${src} ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
+    COMMENT "Embedding export/${src}")
+  list(APPEND RELIEF_EXPORT_SOURCES_HEADERS ${out})
+endforeach()
+add_library(relief_export STATIC export/package.cpp ${RELIEF_SCHEMA_HEADER} ${RELIEF_EXPORT_SOURCES_HEADERS})
 target_include_directories(relief_export PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(relief_export PUBLIC relief_core relief_bake relief_io PRIVATE PkgConfig::SPIRV_CROSS)
 

@@ -35,7 +35,8 @@ add_test(NAME bench_quick COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench_test.sh
 
 # The editor under its own Xvfb (Mesa): panels, hot reload, broken edits, compare mode, crash recovery.
 if(TARGET relief-editor)
-  add_test(NAME editor COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editor_test.sh $<TARGET_FILE:relief-editor> ${PROJECT_SOURCE_DIR})
+  add_test(NAME editor COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editor_test.sh $<TARGET_FILE:relief-editor> ${PROJECT_SOURCE_DIR}
+           $<TARGET_FILE:relief>)
   # Install, find_package from an out-of-tree example, the .deb (not in the sanitizer build: an example built
   # outside it would need the sanitizer flags too).
   if(NOT RELIEF_SANITIZE AND NOT RELIEF_FUZZ)
@@ -74,6 +75,9 @@ if(RELIEF_FUZZ)
     set_tests_properties(fuzz_${target} PROPERTIES TIMEOUT 900)
   endforeach()
 endif()
+
+# The core's parts include each other only in the allowed directions (docs/ARCHITECTURE.md).
+add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers_test.sh ${PROJECT_SOURCE_DIR})
 
 # The bad-input matrix: every row asserts the exit code and the message (docs/ROBUSTNESS.md).
 add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh $<TARGET_FILE:relief> ${PROJECT_SOURCE_DIR})

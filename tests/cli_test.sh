@@ -51,6 +51,12 @@ done
 # Normal maps between the frames: a clean conversion, and the warning where a layout shares texels.
 check convert-normals-sphere 0 "262144 of 262144 texels covered" -- "$relief" convert-normals "$src/assets/textures/stones_normal.png" --to object --mesh sphere -o "$work/os.png"
 [ -s "$work/os.png" ] || { echo "FAIL convert-normals-sphere: no PNG"; fails=$((fails+1)); }
+# The output format keeps the bits: a JPEG (lossy, 8 bits) is refused before any work; EXR is float, TIFF 16-bit
+# (issue 26, item 13: -o x.jpg wrote a lossy JPEG and reported 16-bit).
+check convert-normals-refuses-jpeg 2 "writes .png or .tif .*\.jpg would not keep the 16-bit normals" -- "$relief" convert-normals "$src/assets/textures/stones_normal.png" --to object --mesh plane -o "$work/os.jpg"
+[ ! -e "$work/os.jpg" ] || { echo "FAIL convert-normals-refuses-jpeg: wrote a JPEG"; fails=$((fails+1)); }
+check convert-normals-exr 0 "32-bit float" -- "$relief" convert-normals "$src/assets/textures/stones_normal.png" --to object --mesh plane -o "$work/os.exr"
+check convert-normals-tiff 0 "16-bit\)" -- "$relief" convert-normals "$src/assets/textures/stones_normal.png" --to object --mesh plane -o "$work/os.tif"
 check convert-normals-torus-warns 0 "serve several places of the torus" -- "$relief" convert-normals "$src/assets/textures/stones_normal.png" --to object --mesh torus -o "$work/os_t.png"
 check convert-normals-back 0 "tangent space" -- "$relief" convert-normals "$work/os.png" --to tangent --mesh sphere -o "$work/ts.png" --bits 8
 check convert-normals-bad-mesh 2 "expected plane, sphere" -- "$relief" convert-normals "$work/os.png" --to object --mesh teapot -o "$work/x.png"
@@ -60,6 +66,63 @@ check convert-normals-grey 2 "needs three channels" -- "$relief" convert-normals
 mkdir -p "$work/busy" && touch "$work/busy/notes.txt"
 check export-into-a-busy-folder 3 "holds other files and no earlier export" -- "$relief" export -o "$work/busy"
 check export-over-an-earlier-export 0 "wrote" -- "$relief" export -o "$work/export-default" --target glsl450
+# Re-exporting into an earlier export removes what the earlier manifest listed and the new one does not (issue 26,
+# item 2: a pom export over a pyramidal one kept threejs/material.js and baked/b_n3_maxpyramid.exr); a file the
+# earlier manifest did not list stays.
+check export-pyramidal-first 0 "wrote" -- "$relief" export "$src/assets/materials/spikes_pyramidal.json" -o "$work/reexport" --target glsl450,threejs
+[ -f "$work/reexport/threejs/material.js" ] && ls "$work/reexport/baked/"*.exr >/dev/null 2>&1 ||
+  { echo "FAIL export-pyramidal-first: no three.js module or bake"; fails=$((fails+1)); }
+echo "mine" > "$work/reexport/notes.txt"
+check export-pom-over-it 0 "removed threejs/material.js" -- "$relief" export "$src/assets/materials/steps_pom.json" -o "$work/reexport" --target glsl450
+for f in threejs baked; do
+  [ ! -e "$work/reexport/$f" ] || { echo "FAIL export-pom-over-it: $f/ of the earlier export is still there"; fails=$((fails+1)); }
+done
+[ -f "$work/reexport/notes.txt" ] && [ -f "$work/reexport/glsl450/material.frag" ] ||
+  { echo "FAIL export-pom-over-it: removed a file it did not list, or wrote nothing"; fails=$((fails+1)); }
+python3 - "$work/reexport" <<'PY' || { echo "FAIL export-pom-over-it: a listed file is missing"; fails=$((fails+1)); }
+import json, os, sys
+d = sys.argv[1]
+m = json.load(open(os.path.join(d, "material.json")))
+listed = [m["schema"]] + [v for t in m["targets"].values() for k, v in t.items() if isinstance(v, str) and "/" in v]
+listed += [s["file"] for s in m["samplers"]]
+missing = [f for f in listed if not os.path.isfile(os.path.join(d, f))]
+assert not missing, missing
+PY
+
+# A JSON file named like the manifest that is no manifest (a material made by relief new, {"format": 1}) is
+# "other files", never a crash (issue 26, item 1: an uncaught type_error, exit 134).
+mkdir -p "$work/numeric-format" && echo '{"format": 1}' > "$work/numeric-format/material.json"
+check export-beside-numeric-format 3 "holds other files and no earlier export" -- "$relief" export -o "$work/numeric-format"
+mkdir -p "$work/own-folder" && cp "$src/assets/textures/stones_height.png" "$work/own-folder/h.png"
+check new-into-own-folder 0 "" -- "$relief" new --height "$work/own-folder/h.png" -o "$work/own-folder/material.json"
+check export-into-the-materials-folder 3 "holds other files and no earlier export" -- "$relief" export "$work/own-folder/material.json" -o "$work/own-folder"
+
+# RELIEF_EGL_PLATFORM names a platform or nothing (issue 26, item 14: a bogus value ended in "install Mesa").
+out="$(RELIEF_EGL_PLATFORM=bogus "$relief" render -o "$work/bogus.png" 2>&1)"; rc=$?
+if [ "$rc" -ne 4 ] || ! grep -q "RELIEF_EGL_PLATFORM=bogus: expected device or surfaceless" <<<"$out" || grep -q "install" <<<"$out"; then
+  echo "FAIL egl-platform-bogus: exit $rc"; echo "$out"; fails=$((fails+1))
+else
+  passes=$((passes+1))
+fi
+check egl-platform-surfaceless 0 "rendered .* on llvmpipe" -- env RELIEF_EGL_PLATFORM=surfaceless "$relief" render -o "$work/surfaceless.png" --size 64x48
+
+# One command table (runtime/cli/main.cpp): every command refuses an unknown option the same way, with one line and
+# exit 2 (a misspelt option's value is not read as a second argument, so no second, wrong error follows).
+for c in new render validate export graph methods trace bench fit bake convert-normals; do
+  out="$("$relief" "$c" --bogus-option 2>&1)"; rc=$?
+  if [ "$rc" -ne 2 ] || [ "$(printf '%s\n' "$out" | wc -l)" -ne 1 ] || ! grep -q "^relief $c: unknown option '--bogus-option' (relief $c --help)$" <<<"$out"; then
+    echo "FAIL unknown-option-$c: exit $rc"; echo "$out" | head -5; fails=$((fails+1))
+  else
+    passes=$((passes+1))
+  fi
+done
+out="$("$relief" render --sise 10x10 2>&1)"; rc=$?
+if [ "$rc" -ne 2 ] || [ "$(printf '%s\n' "$out" | wc -l)" -ne 1 ] || ! grep -q "did you mean --size" <<<"$out"; then
+  echo "FAIL misspelt-option-one-error: exit $rc"; echo "$out"; fails=$((fails+1))
+else
+  passes=$((passes+1))
+fi
+check unknown-command-did-you-mean 2 "unknown command 'rendr' \(did you mean render\?\)" -- "$relief" rendr
 
 # Invalid materials: exit 1 with `file: node N (type) port P: message`.
 cat > "$work/bad.json" <<'JSON'
@@ -75,6 +138,16 @@ check malformed-json 1 "broken.json: malformed JSON" -- "$relief" validate "$wor
 check missing-material 3 "missing.json" -- "$relief" validate "$work/missing.json"
 check graph-text 0 "pom" -- "$relief" graph "$src/assets/materials/default.json"
 check graph-dot 0 "digraph" -- "$relief" graph "$src/assets/materials/default.json" --dot
+# A label with record syntax in it ({, |, <, >) is escaped, so the node stays one record (issue 26, item 16).
+python3 - "$src/assets/materials/default.json" "$work/labelled.json" <<'PY'
+import json, os, sys
+m = json.load(open(sys.argv[1]))
+for n in m["nodes"]:
+    if n["type"] == "pom": n["label"] = 'a{b|c<d>}"e'
+    if n["type"] == "texture": n["params"]["file"] = os.path.join(os.path.dirname(sys.argv[1]), n["params"]["file"])
+json.dump(m, open(sys.argv[2], "w"))
+PY
+check graph-dot-escapes-records 0 'a\\\{b\\\|c\\<d\\>\\\}\\"e' -- "$relief" --trust-paths graph "$work/labelled.json" --dot
 check methods 0 "cost:" -- "$relief" methods
 # The tools find shaders/ from any working directory, and --shaders points at another copy.
 check other-cwd 0 "valid" -- bash -c "cd / && '$relief' validate '$src/assets/materials/default.json'"
@@ -114,6 +187,26 @@ cp "$src/assets/textures/stones_albedo.png" "$work/mine/maps/c.png"
 check relief-new 0 "wrote .*my.json" -- "$relief" new --height "$work/mine/maps/h.png" -o "$work/mine/my.json"
 check relief-new-validates 0 "valid" -- "$relief" validate "$work/mine/my.json"
 check relief-new-render-elsewhere 0 "rendered" -- bash -c "cd '$work/mine/elsewhere' && '$relief' render ../my.json --size 64x48 -o x.png"
+# One path model (issue 26, item 3): --trust-paths and --root are honoured, missing folders are made, and the
+# "try:" hint carries the options it needs, quoted, so that running it as printed works.
+for variant in trust root; do
+  if [ "$variant" = trust ]; then opts=(--trust-paths); dest="$work/mine/new folder/deep/t.json"
+  else opts=(--root "$work/mine"); dest="$work/mine/lib dir/r.json"; fi
+  out="$("$relief" "${opts[@]}" new --height "$work/mine/maps/h.png" -o "$dest" 2>&1)"; rc=$?
+  hint="$(sed -n 's/.*; try: //p' <<<"$out")"
+  if [ "$rc" -ne 0 ] || [ ! -f "$dest" ] || ! grep -q -- "${opts[0]}" <<<"$hint"; then
+    echo "FAIL relief-new-$variant: exit $rc"; echo "$out"; fails=$((fails+1))
+  elif ! (cd "$work" && eval "${hint/#relief/\"\$relief\"} --size 32x24" >/dev/null 2>&1); then
+    echo "FAIL relief-new-$variant-hint: the printed hint does not run: $hint"; fails=$((fails+1))
+  else
+    passes=$((passes+1))
+  fi
+done
+check relief-new-grey-normal 2 "a normal map needs three channels \(it has 1\)" -- "$relief" new --height "$work/mine/maps/h.png" --normal "$work/mine/maps/h.png" -o "$work/mine/gn.json"
+check trace-set-fractional-int 2 "min_steps is an int: expected a whole number" -- "$relief" trace --height "$work/mine/maps/h.png" --method pom --set min_steps=7.9
+check trace-set-bad-float 2 "depth is a float: expected a number" -- "$relief" trace --height "$work/mine/maps/h.png" --method pom --set depth=deep
+check relief-new-vector-method 2 "displaces by a vector map, not a height field" -- "$relief" new --height "$work/mine/maps/h.png" --method vertex_vector -o "$work/mine/v.json"
+[ ! -e "$work/mine/v.json" ] || { echo "FAIL relief-new-vector-method: wrote a material"; fails=$((fails+1)); }
 check relief-new-all-maps 0 "wrote" -- "$relief" new --height "$work/mine/maps/h.png" --normal "$work/mine/maps/n.png" \
   --albedo "$work/mine/maps/c.png" --method pyramidal --depth 0.08 -o "$work/mine/all.json"
 check relief-new-all-maps-render 0 "rendered" -- "$relief" render "$work/mine/all.json" --size 64x48 -o "$work/mine/all.png"

@@ -4,10 +4,11 @@
 # delete-then-create, half-written, bursts) and of the material on disk; a broken edit keeps the last good
 # shader and shows the error on its node; compare mode measures against the exact ground truth; killing
 # the editor mid-edit offers the autosaved graph on the next start; bad input gives a message and an exit code.
-# Usage: editor_test.sh RELIEF_EDITOR SOURCE_DIR
+# Usage: editor_test.sh RELIEF_EDITOR SOURCE_DIR [RELIEF]   (RELIEF: the command line, for the probe's check)
 set -euo pipefail
 editor="$1"
 src="$2"
+relief="${3:-$(dirname "$editor")/../runtime/relief}"
 work="$(mktemp -d)"
 xvfb_pid=""
 editor_pid=""
@@ -138,6 +139,35 @@ quit
 EOF
 run --script "$work/compare.txt" >"$work/compare.log" 2>&1 || { cat "$work/compare.log"; fail "compare mode failed"; }
 grep "compare:" "$work/compare.log" | sed 's/^/  /'
+
+echo "== compare mode measures what relief trace measures, at reference plane 0.5 (the one probe)"
+# smooth_parallax.json's stage sits at reference plane 0.5: its rays enter the top surface away from the polygon's
+# uv, and the ground truth must follow them (compare mode once measured it against the top surface's rays: pom and
+# parallax both at mean 9.14 texels, where relief trace gives 0.0005 and 0.25).
+cp "$src/assets/materials/smooth_parallax.json" "$work/assets/materials/smooth_parallax.json"
+printf '%s\n' "select 3" "compare pom" "wait 3" "wait_ms 1200" "expect_compare" "quit" >"$work/compare_ref.txt"
+run "$work/assets/materials/smooth_parallax.json" --script "$work/compare_ref.txt" >"$work/compare_ref.log" 2>&1 ||
+  { cat "$work/compare_ref.log"; fail "compare mode on smooth_parallax.json failed"; }
+for method in parallax pom; do
+  line=$(grep "compare: $method vs exact" "$work/compare_ref.log" | tail -1)
+  [ -n "$line" ] || { cat "$work/compare_ref.log"; fail "compare mode did not measure $method"; }
+  rays=$(echo "$line" | sed -n 's/.*(\([0-9]*\)x[0-9]* rays.*/\1/p')
+  view=$(echo "$line" | sed -n 's/.* view \([-0-9.e]*\) deg.*/\1/p')
+  az=$(echo "$line" | sed -n 's/.* azimuth \([-0-9.e]*\) deg.*/\1/p')
+  ed_mean=$(echo "$line" | sed -n 's/.*): mean \([0-9.e+-]*\) .*/\1/p')
+  "$relief" --shaders "$work/shaders" trace --material "$work/assets/materials/smooth_parallax.json" --method "$method" \
+    --view-angle "$view" --azimuth "$az" --size "$rays" >"$work/trace_$method.log" 2>&1 ||
+    { cat "$work/trace_$method.log"; fail "relief trace --method $method failed"; }
+  tr_mean=$(sed -n 's/.*hit error in texels: mean \([0-9.e+-]*\),.*/\1/p' "$work/trace_$method.log")
+  echo "  $method at view $view deg, azimuth $az deg, ${rays}x$rays rays: compare mode mean $ed_mean, relief trace mean $tr_mean texels"
+  python3 -c '
+import sys
+m, a, b = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+assert abs(a - b) <= 1e-3 + 1e-2 * b, f"{m}: compare mode mean {a} vs relief trace mean {b}"
+# The error itself: POM at its default steps lands within a tenth of a texel of the exact hit on this smooth map.
+assert m != "pom" or a < 0.1, f"pom: mean error {a} texels: measured against the wrong rays?"
+' "$method" "${ed_mean:-nan}" "${tr_mean:-nan}" || fail "compare mode and relief trace disagree on $method"
+done
 
 echo "== the Fit panel: measure, apply (one undo step), undo"
 cat >"$work/fit.txt" <<'EOF'

@@ -6,8 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "core/graph.hpp"
-#include "core/registry.hpp"
+#include "core/model/graph.hpp"
+#include "core/model/registry.hpp"
+#include "core/truth/reference.hpp"
 
 namespace relief::test {
 
@@ -49,11 +50,11 @@ inline std::vector<std::string> parallax_stages() {
   return ids;
 }
 inline const std::vector<std::string> kParallaxStages = parallax_stages();
-// Stages whose C++ twin (runtime/core/reference.cpp) mirrors them step for step; the others are checked
+// Stages whose C++ twin (runtime/core/truth/reference.cpp) mirrors them step for step; the others are checked
 // against the exact intersection directly.
 inline bool has_cpu_twin(const std::string& stage) {
   const NodeType* t = Registry::instance().find(stage);
-  return t && t->cpu_reference;
+  return t && has_cpu_reference(*t);
 }
 // Stages that trace a baked structure (their stage file's @bake).
 inline bool is_baked(const std::string& stage) {

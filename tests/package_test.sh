@@ -13,7 +13,7 @@ export RELIEF_CACHE_DIR="$work/cache"
 echo "== cmake --install into a scratch prefix"
 cmake --install "$build" --prefix "$work/prefix" >"$work/install.log" 2>&1 || { cat "$work/install.log"; fail "install"; }
 for f in bin/relief bin/relief-editor share/relief/shaders/stages/pom.glsl share/relief/assets/materials/default.json \
-         include/relief/core/codegen.hpp include/relief/gl/renderer.hpp lib/cmake/Relief/ReliefConfig.cmake \
+         include/relief/core/codegen/codegen.hpp include/relief/gl/renderer.hpp lib/cmake/Relief/ReliefConfig.cmake \
          lib/cmake/Relief/ReliefConfigVersion.cmake share/doc/relief/EMBEDDING.md; do
   [ -e "$work/prefix/$f" ] || fail "the install lacks $f"
 done

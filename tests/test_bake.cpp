@@ -7,8 +7,8 @@
 #include <fstream>
 
 #include "bake/bake.hpp"
-#include "core/codegen.hpp"
-#include "core/material_io.hpp"
+#include "core/codegen/codegen.hpp"
+#include "core/model/material_io.hpp"
 #include "helpers.hpp"
 
 using namespace relief;
@@ -204,4 +204,42 @@ TEST(Bake, OnlyMaterialsThatNeedABakeAskForOne) {
   CodegenResult g = generate(b.g, Target::GLSL450, "m");
   ASSERT_TRUE(g.shader);
   EXPECT_TRUE(g.shader->bakes.empty());
+}
+
+// The bake-kind table is what every baker and the code generator go by: each kind's CPU baker makes the channels
+// and layers the table states (the depth rule), codegen declares a sampler3D exactly for the volume kinds, and the
+// names a stage file may write are the table's.
+TEST(BakeKinds, TheTableDescribesWhatTheBakersMake) {
+  CacheDir cache;
+  Image img = noise(12, 10);
+  HeightSampler h;
+  h.image = &img;
+  ASSERT_EQ(bake_kinds().size(), 4u);
+  for (const BakeKind& k : bake_kinds()) {
+    EXPECT_EQ(find_bake_kind(k.name), &k);
+    EXPECT_NE(bake_kind_names().find(k.name), std::string::npos);
+    EXPECT_GT(std::string(k.layout).size(), 20u) << k.name;
+    for (int slices : {1, 7, 300}) {
+      BakeInfo info;
+      info.kind = k.name;
+      info.slices = slices;
+      BakeResult r;
+      std::string err;
+      ASSERT_TRUE(bake(info, h, &r, &err, false)) << k.name << ": " << err;
+      EXPECT_EQ(r.depth, k.layers(slices)) << k.name;
+      EXPECT_EQ(r.depth, k.volume ? std::min(slices, 256) + 1 : 1) << k.name;
+      EXPECT_EQ(r.image.channels, k.channels) << k.name;
+      if (!k.needs_pyramid) {
+        EXPECT_EQ(r.image.height, img.height * r.depth) << k.name;  // layers stacked along the rows
+      }
+      if (!k.volume) break;
+    }
+  }
+  EXPECT_EQ(find_bake_kind("maxPyramid"), nullptr);
+  BakeInfo bad;
+  bad.kind = "octree";
+  BakeResult r;
+  std::string err;
+  EXPECT_FALSE(bake(bad, h, &r, &err, false));
+  EXPECT_NE(err.find("maxpyramid, distance3d, conemap, relaxedcone"), std::string::npos) << err;
 }

@@ -8,14 +8,14 @@
 #include <cmath>
 #include <set>
 
-#include "core/atomic_file.hpp"
-#include "core/codegen.hpp"
-#include "core/document.hpp"
-#include "core/export.hpp"
-#include "core/glsl_check.hpp"
-#include "core/material_io.hpp"
-#include "core/paths.hpp"
-#include "core/registry.hpp"
+#include "core/util/atomic_file.hpp"
+#include "core/codegen/codegen.hpp"
+#include "core/model/graph_edit.hpp"
+#include "core/codegen/export.hpp"
+#include "core/codegen/glsl_check.hpp"
+#include "core/model/material_io.hpp"
+#include "core/util/paths.hpp"
+#include "core/model/registry.hpp"
 #include "helpers.hpp"
 
 using namespace relief;

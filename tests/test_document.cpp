@@ -11,11 +11,11 @@
 #include <fstream>
 #include <thread>
 
-#include "core/atomic_file.hpp"
-#include "core/document.hpp"
-#include "core/material_io.hpp"
-#include "core/validate.hpp"
-#include "core/watch.hpp"
+#include "core/util/atomic_file.hpp"
+#include "core/edit/document.hpp"
+#include "core/model/material_io.hpp"
+#include "core/model/validate.hpp"
+#include "core/edit/watch.hpp"
 #include "helpers.hpp"
 
 using namespace relief;
@@ -383,7 +383,7 @@ TEST(Watcher, SeesEverySaveStyleOnceAndNotItsOwnWrites) {
 }
 
 TEST(Document, RefusesWhatValidationRefusesWithTheSameWords) {
-  // One rule set (core/rules.hpp): every bad parameter value the document refuses, validation reports for a
+  // One rule set (core/model/rules.hpp): every bad parameter value the document refuses, validation reports for a
   // material holding it, with the same message; and a link the document refuses, validation reports too.
   struct Bad {
     int node;

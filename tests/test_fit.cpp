@@ -6,15 +6,123 @@
 #include <cmath>
 
 #include "bench/fit.hpp"
-#include "core/codegen.hpp"
-#include "core/glsl_check.hpp"
-#include "core/material_io.hpp"
-#include "core/validate.hpp"
+#include "core/codegen/codegen.hpp"
+#include "core/codegen/glsl_check.hpp"
+#include "core/model/material_io.hpp"
+#include "core/model/validate.hpp"
 #include "gl_fixture.hpp"
 #include "helpers.hpp"
 
 namespace relief {
 namespace {
+
+// The band choice on its own, without GL: hand-made candidates with known costs and usable angles.
+bench::FitCandidate band_candidate(const std::string& method, double cost, std::vector<char> ok) {
+  bench::FitCandidate c;
+  c.setting.method = method;
+  size_t k = ok.size();
+  c.at.assign(k, bench::Metrics{});
+  c.measured.assign(k, 1);
+  c.ok = std::move(ok);
+  c.off.assign(k, 0);
+  c.cost.assign(k, cost);
+  return c;
+}
+
+// The exit-6 message names the real reason at the worst angle, without GL: hand-made measurements.
+TEST(FitBands, UnreachableNamesTheRealReasonTheAngleAndTheClosestSetting) {
+  std::vector<double> angles = {0, 20, 40};
+  bench::FitOptions o;
+  o.min_angle = 0;
+  o.max_angle = 40;
+  o.budget = 0.5;
+  auto cand = [&](const std::string& method, std::vector<char> ok) {
+    bench::FitCandidate c = band_candidate(method, 1.0, ok);
+    for (size_t k = 0; k < ok.size(); ++k) c.at[k].p99 = ok[k] ? 0.1 : 2.0;
+    return c;
+  };
+  // Every setting lands rays on hidden surfaces at 40 deg, though their p99 is small.
+  std::vector<bench::FitCandidate> hidden = {cand("pom", {1, 1, 0}), cand("relief", {1, 1, 0})};
+  hidden[0].at[2] = {};
+  hidden[0].at[2].p99 = 0.001;
+  hidden[0].at[2].wrong_surface = 0.004;
+  hidden[1].at[2].p99 = 0.002;
+  hidden[1].at[2].wrong_surface = 0.001;
+  auto m = bench::explain_unreachable(hidden, angles, o, false, {});
+  ASSERT_TRUE(m);
+  EXPECT_NE(m->find("every setting lands rays on hidden surfaces at 40 deg; the fewest: relief (0.10% hidden"), std::string::npos) << *m;
+  EXPECT_EQ(m->find("raise --budget"), std::string::npos) << *m;  // a larger budget would not help
+
+  // Within reach but over the budget: the budget is the reason, with the closest setting.
+  std::vector<bench::FitCandidate> over = {cand("pom", {1, 1, 0}), cand("relief", {1, 1, 0})};
+  over[1].at[2].p99 = 0.9;
+  m = bench::explain_unreachable(over, angles, o, false, {});
+  ASSERT_TRUE(m);
+  EXPECT_NE(m->find("no stage or setting meets the budget (p99 <= 0.5 texels"), std::string::npos) << *m;
+  EXPECT_NE(m->find("at 40 deg; the closest without hidden surfaces there is relief with p99 0.9 texels"), std::string::npos) << *m;
+  EXPECT_NE(m->find("raise --budget"), std::string::npos) << *m;
+
+  // After the check of a fitted material took settings off: what the check found, and where.
+  std::vector<bench::FitCandidate> checked = {cand("pom", {1, 1, 1})};
+  checked[0].at[2].p99 = 0.0009;
+  checked[0].off[2] = 1;
+  bench::FitVerification miss;
+  miss.angle = 35.5;
+  miss.azimuth = 45;
+  miss.p99 = 0.0009;
+  miss.budget = 0.5;
+  miss.wrong_surface = 0.003;
+  miss.setting = "pom min_steps=256 max_steps=256";
+  m = bench::explain_unreachable(checked, angles, o, true, {miss});
+  ASSERT_TRUE(m);
+  EXPECT_NE(m->find("no setting is left at 40 deg: the check of the fitted material between the sampled angles found hidden "
+                    "surfaces (0.30% of rays) with pom min_steps=256 max_steps=256 at 35.5 deg, azimuth 45"),
+            std::string::npos)
+      << *m;
+
+  // Every angle served: nothing to explain.
+  EXPECT_FALSE(bench::explain_unreachable({cand("pom", {1, 1, 1})}, angles, o, false, {}));
+}
+
+TEST(FitBands, TheDynamicProgramPicksTheCheapestCoverWithoutGl) {
+  std::vector<double> angles = {0, 10, 20, 30, 40, 50};
+  std::vector<bench::FitCandidate> cands = {
+      band_candidate("cheap_low", 1.0, {1, 1, 1, 0, 0, 0}),  // fine near the normal only
+      band_candidate("everywhere", 3.0, {1, 1, 1, 1, 1, 1}),
+      band_candidate("mid_high", 2.0, {0, 0, 0, 1, 1, 1}),
+  };
+  auto one = bench::choose_bands(cands, angles, 0, 55, 1, 0.02);
+  ASSERT_TRUE(one);
+  ASSERT_EQ(one->bands.size(), 1u);
+  EXPECT_EQ(one->bands[0].candidate, 1);
+  EXPECT_DOUBLE_EQ(one->cost, 3.0);
+  EXPECT_EQ(one->single, 1);
+  EXPECT_DOUBLE_EQ(one->single_cost, 3.0);
+
+  auto two = bench::choose_bands(cands, angles, 0, 55, 3, 0.02);
+  ASSERT_TRUE(two);
+  ASSERT_EQ(two->bands.size(), 2u);
+  EXPECT_EQ(two->bands[0].candidate, 0);
+  EXPECT_EQ(two->bands[1].candidate, 2);
+  EXPECT_DOUBLE_EQ(two->bands[0].lo, 0);
+  EXPECT_DOUBLE_EQ(two->bands[0].hi, 25);  // halfway between the last sample of one band and the first of the next
+  EXPECT_DOUBLE_EQ(two->bands[1].lo, 25);
+  EXPECT_DOUBLE_EQ(two->bands[1].hi, 55);
+  EXPECT_DOUBLE_EQ(two->cost, (3 * 1.0 + 3 * 2.0) / 6 * 1.02);  // one extra band's overhead
+  EXPECT_EQ(two->single, 1);
+
+  // An overhead above the saving keeps one band.
+  auto dear = bench::choose_bands(cands, angles, 0, 55, 3, 1.5);
+  ASSERT_TRUE(dear);
+  EXPECT_EQ(dear->bands.size(), 1u);
+
+  // A candidate not timed (cost 0), taken off or ruled out is never chosen; no cover at all gives nullopt.
+  cands[1].off[4] = 1;
+  auto gap = bench::choose_bands(cands, angles, 0, 55, 1, 0.02);
+  EXPECT_FALSE(gap);
+  cands[2].ruled_out = "did not build";
+  EXPECT_FALSE(bench::choose_bands(cands, angles, 0, 55, 3, 0.02));
+}
 
 // A square block of height 1 on a floor of 0 (sharp walls), or a flat surface at `level`.
 Image block_map(int n) {
@@ -177,7 +285,7 @@ TEST_F(Fit, FittedDispatchStaysWithinTheBudgetAcrossItsSeams) {
   ASSERT_TRUE(bench::find_material_stage(fitted, 3, &ms, &err)) << err;
   gl::Tracer tracer(loader_of(b.map));
   ASSERT_TRUE(tracer.set_stage(ms.graph, ms.stage, "fitted", &err, false)) << err;
-  HeightSampler h = HeightSampler::from_graph(ms.graph, ms.height_node, &b.map);
+  HeightSampler h = ms.sampler(b.map);
   std::vector<double> angles;
   for (double a = 0; a <= 70; a += 1) angles.push_back(a);
   const auto& bands = r.fit->result().bands;
@@ -189,7 +297,7 @@ TEST_F(Fit, FittedDispatchStaysWithinTheBudgetAcrossItsSeams) {
   for (double a : angles)
     for (double az : {0.0, 90.0, 180.0, 270.0}) {
       bench::Measurement m;
-      ASSERT_TRUE(bench::measure(tracer, h, grid, bench::view_vector(a, az), ms.depth, &m, &err)) << err;
+      ASSERT_TRUE(bench::measure(tracer, ms, h, grid, view_vector(a, az), &m, &err)) << err;
       EXPECT_LE(m.metrics.p99, b.o.budget) << a << " deg, azimuth " << az;
       EXPECT_EQ(m.metrics.wrong_surface, 0.0) << a << " deg, azimuth " << az;
       EXPECT_EQ(m.metrics.non_finite, 0.0) << a << " deg, azimuth " << az;

@@ -9,8 +9,8 @@
 #include <vector>
 #include <filesystem>
 
-#include "core/frames.hpp"
-#include "core/mesh.hpp"
+#include "core/geometry/frames.hpp"
+#include "core/geometry/mesh.hpp"
 #include "gl/renderer.hpp"
 #include "gl_fixture.hpp"
 #include "helpers.hpp"

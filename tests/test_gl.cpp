@@ -4,9 +4,10 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <fstream>
 #include <type_traits>
 
-#include "core/material_io.hpp"
+#include "core/model/material_io.hpp"
 #include "gl/context.hpp"
 #include "gl/gl.hpp"
 #include "gl/renderer.hpp"
@@ -213,6 +214,29 @@ TEST_F(GL, BrokenMaterialKeepsThePreviousOneAndNamesTheNode) {
   EXPECT_EQ(r.shader()->fragment.text, before);
   Image img;
   EXPECT_TRUE(r.render({}, &img, &err)) << err;
+}
+
+// A texture that exists but cannot be decoded fails in the image loader, after code generation: the build report
+// names its node (the editor puts the error there), not only the message's text.
+TEST_F(GL, AnUnreadableTextureIsReportedOnItsNode) {
+  gl::Renderer r = make_renderer();
+  std::string err;
+  Graph g = test::make_material("pom", test::Normals::NormalMap);
+  fs::path dir = fs::temp_directory_path() / ("relief_badtex_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "garbage.png") << "not a png at all";
+  int node = -1;
+  for (auto& n : g.nodes)
+    if (n.type == "texture" && node < 0) {
+      n.params["file"] = Value::tex((dir / "garbage.png").string());
+      node = n.id;
+    }
+  ASSERT_GE(node, 0);
+  gl::BuildReport rep;
+  EXPECT_FALSE(r.set_material(g, "garbage.json", &err, {}, &rep));
+  EXPECT_EQ(rep.error_node, node) << err;
+  EXPECT_NE(err.find("node " + std::to_string(node)), std::string::npos) << err;
+  fs::remove_all(dir);
 }
 
 // Vertex displacement is the reference the per-pixel methods are compared against: on the plane it shows

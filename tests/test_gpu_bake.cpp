@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "bake/bake.hpp"
-#include "core/material_io.hpp"
+#include "core/model/material_io.hpp"
 #include "gl/gpu_bake.hpp"
 #include "gl/renderer.hpp"
 #include "bench/bench.hpp"

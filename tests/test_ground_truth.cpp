@@ -3,8 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
 
-#include "core/ground_truth.hpp"
+#include "core/truth/ground_truth.hpp"
+#include "core/util/paths.hpp"
 #include "helpers.hpp"
 #include "io/image_io.hpp"
 
@@ -116,4 +120,40 @@ TEST(GroundTruth, GridIsThreadedAndDeterministic) {
   auto a = exact_grid(s, 32, view(60, 10), 0.05, 1), b = exact_grid(s, 32, view(60, 10), 0.05, 4);
   ASSERT_EQ(a.size(), b.size());
   for (size_t k = 0; k < a.size(); ++k) EXPECT_EQ(a[k].d, b[k].d);
+}
+
+// The conventions' constants are written once in C++ (core/model/conventions.hpp) and once in GLSL
+// (shaders/common/math.glsl): the two must say the same.
+TEST(Conventions, GlslConstantsMatchTheCore) {
+  std::ifstream in(resource_dirs().shaders / "common" / "math.glsl");
+  ASSERT_TRUE(in) << "shaders/common/math.glsl";
+  std::map<std::string, std::string> defines;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream s(line);
+    std::string hash, name, value;
+    if (s >> hash >> name >> value && hash == "#define") defines[name] = value;
+  }
+  ASSERT_TRUE(defines.count("RELIEF_STEP_CAP"));
+  ASSERT_TRUE(defines.count("RELIEF_MIN_VZ"));
+  EXPECT_EQ(std::stoi(defines["RELIEF_STEP_CAP"]), kStepCap);
+  EXPECT_DOUBLE_EQ(std::stod(defines["RELIEF_MIN_VZ"]), kMinVz);
+}
+
+TEST(Conventions, ViewVectorAndEntryShift) {
+  // Head-on is +z; 90 deg at azimuth 0 is +x, at azimuth 90 +y; always unit length.
+  EXPECT_NEAR(glm::length(view_vector(0, 0) - glm::dvec3(0, 0, 1)), 0.0, 1e-12);
+  EXPECT_NEAR(glm::length(view_vector(90, 0) - glm::dvec3(1, 0, 0)), 0.0, 1e-12);
+  EXPECT_NEAR(glm::length(view_vector(90, 90) - glm::dvec3(0, 1, 0)), 0.0, 1e-12);
+  for (double t : {10.0, 45.0, 89.0})
+    for (double p : {-90.0, 30.0, 200.0}) EXPECT_NEAR(glm::length(view_vector(t, p)), 1.0, 1e-12);
+  // A polygon at the top surface enters where it is; one at reference r enters (1 - r) * depth * V.xy / V.z away,
+  // the same displacement the exact ray takes to descend by (1 - r) * depth.
+  glm::dvec3 V = view_vector(60, 30);
+  EXPECT_EQ(entry_shift(V, 0.1, 1.0), glm::dvec2(0.0));
+  glm::dvec2 s = entry_shift(V, 0.1, 0.5);
+  EXPECT_NEAR(s.x, 0.5 * 0.1 * V.x / V.z, 1e-15);
+  EXPECT_NEAR(s.y, 0.5 * 0.1 * V.y / V.z, 1e-15);
+  // Grazing rays are clamped at kMinVz, as the stages clamp them.
+  glm::dvec2 g = entry_shift(glm::dvec3(1, 0, 0), 0.1, 0.0);
+  EXPECT_NEAR(g.x, 0.1 / kMinVz, 1e-6);
 }

@@ -5,8 +5,9 @@
 
 #include <fstream>
 
-#include "core/atomic_file.hpp"
-#include "core/material_io.hpp"
+#include "core/util/atomic_file.hpp"
+#include "core/model/material_io.hpp"
+#include "core/model/validate.hpp"
 #include "helpers.hpp"
 
 using namespace relief;
@@ -166,4 +167,23 @@ TEST(AtomicFile, FailedSaveLeavesThePreviousFileByteIdentical) {
   for (auto& e : fs::directory_iterator(d)) (void)e, ++entries;
   EXPECT_EQ(entries, 2) << "a temporary file was left behind";
   fs::remove_all(d);
+}
+
+// A misspelt parameter or port inside a material is named with the closest one the node type has.
+TEST(Material, MisspeltParameterAndPortSuggestTheRealOne) {
+  LoadResult r = parse_material(R"({"format": 2, "nodes": [
+      {"id": 1, "type": "texture", "params": {"file": "h.png"}},
+      {"id": 2, "type": "height"},
+      {"id": 3, "type": "pom", "params": {"depht": 0.05}},
+      {"id": 4, "type": "shade"}, {"id": 5, "type": "output"}],
+    "links": [{"from": [1, "tex"], "to": [2, "mapp"]}, {"from": [2, "field"], "to": [3, "field"]},
+              {"from": [4, "color"], "to": [5, "color"]}]})",
+                                "typo.json", ".");
+  std::string all;
+  for (const auto& d : r.diagnostics) all += format(d) + "\n";
+  EXPECT_NE(all.find("has no parameter \"depht\" (did you mean depth?)"), std::string::npos) << all;
+  ASSERT_TRUE(r.graph);
+  std::string links;
+  for (const auto& d : validate(*r.graph, "typo.json")) links += format(d) + "\n";
+  EXPECT_NE(links.find("has no input port \"mapp\" (did you mean map?)"), std::string::npos) << links;
 }

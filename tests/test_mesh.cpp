@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "core/mesh.hpp"
+#include "core/geometry/mesh.hpp"
 
 using namespace relief;
 

@@ -11,11 +11,11 @@
 #include <functional>
 #include <set>
 
-#include "core/atomic_file.hpp"
-#include "core/codegen.hpp"
-#include "core/export.hpp"
-#include "core/material_io.hpp"
-#include "core/validate.hpp"
+#include "core/util/atomic_file.hpp"
+#include "core/codegen/codegen.hpp"
+#include "core/codegen/export.hpp"
+#include "core/model/material_io.hpp"
+#include "core/model/validate.hpp"
 #include "helpers.hpp"
 
 using namespace relief;

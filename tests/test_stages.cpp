@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "core/ground_truth.hpp"
-#include "core/reference.hpp"
+#include "core/truth/ground_truth.hpp"
+#include "core/truth/reference.hpp"
 #include "gl/context.hpp"
 #include "gl/renderer.hpp"
 #include "gl_fixture.hpp"

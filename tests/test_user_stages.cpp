@@ -7,12 +7,12 @@
 #include <fstream>
 
 #include "bench/bench.hpp"
-#include "core/codegen.hpp"
-#include "core/glsl_check.hpp"
-#include "core/ground_truth.hpp"
-#include "core/material_io.hpp"
-#include "core/registry.hpp"
-#include "core/stage_decl.hpp"
+#include "core/codegen/codegen.hpp"
+#include "core/codegen/glsl_check.hpp"
+#include "core/truth/ground_truth.hpp"
+#include "core/model/material_io.hpp"
+#include "core/model/registry.hpp"
+#include "core/stages/stage_decl.hpp"
 #include "gl/renderer.hpp"
 #include "gl_fixture.hpp"
 #include "helpers.hpp"
@@ -83,7 +83,7 @@ TEST_F(UserStages, TheExampleStageLoadsFromItsFolderAndIsMarkedAsAUserStage) {
   EXPECT_TRUE(t->user);
   EXPECT_EQ(t->family, Family::Parallax);
   EXPECT_EQ(t->source.filename(), "interval.glsl");
-  EXPECT_FALSE(t->cpu_reference);
+  EXPECT_FALSE(has_cpu_reference(*t));
   ASSERT_NE(t->param("refine_steps"), nullptr);
   ASSERT_NE(t->param("depth"), nullptr);        // the family's common parameters
   ASSERT_NE(t->param("self_shadow"), nullptr);
@@ -118,8 +118,7 @@ TEST_F(UserStages, AUserStageTracesCloseToTheExactIntersectionAndBeatsItsLinearS
   ASSERT_TRUE(img) << err;
   auto loader = [](const fs::path& p, std::string* e) { return load_image(p, e); };
   const int n = 48;
-  glm::dvec3 V(std::sin(glm::radians(60.0)) * std::cos(glm::radians(30.0)),
-               std::sin(glm::radians(60.0)) * std::sin(glm::radians(30.0)), std::cos(glm::radians(60.0)));
+  glm::dvec3 V = view_vector(60, 30);
   double p95[2];
   int k = 0;
   for (const char* stage : {"interval", "linear"}) {
@@ -130,11 +129,14 @@ TEST_F(UserStages, AUserStageTracesCloseToTheExactIntersectionAndBeatsItsLinearS
     int h = b.node("height");
     int s = b.node(stage, {{"depth", Value::f(0.05)}});
     b.link(tex, "tex", h, "map").link(h, "field", s, "field");
+    bench::MaterialStage probe;
+    ASSERT_TRUE(bench::find_material_stage(b.g, s, &probe, &err)) << err;
+    EXPECT_EQ(probe.height_node, h);
     gl::Tracer tracer(loader);
-    ASSERT_TRUE(tracer.set_stage(b.g, s, "test", &err)) << err;
-    HeightSampler H = HeightSampler::from_graph(b.g, h, &*img);
+    ASSERT_TRUE(tracer.set_stage(probe.graph, probe.stage, "test", &err)) << err;
+    HeightSampler H = probe.sampler(*img);
     bench::Measurement m;
-    ASSERT_TRUE(bench::measure(tracer, H, n, V, 0.05, &m, &err)) << err;
+    ASSERT_TRUE(bench::measure(tracer, probe, H, n, V, &m, &err)) << err;
     EXPECT_EQ(m.metrics.non_finite, 0.0) << stage;
     p95[k++] = m.metrics.p95;
   }
@@ -161,6 +163,13 @@ TEST_F(UserStages, BrokenStageFilesNameFileAndLineAndTheRestStillLoad) {
   write(dir / "clash_cpp.glsl", minimal_stage("output"));
   write(dir / "bad_param.glsl", minimal_stage("bad_e") + "// @param steps int 300 1 256 -- out of range\n");
   write(dir / "not_a_stage.glsl", "// just a helper file, no @stage\nfloat x() { return 1.0; }\n");
+  // Each directive's own message, with the value it refused quoted.
+  std::string bad_id = minimal_stage("bad_h");
+  bad_id.replace(bad_id.find("// @stage bad_h"), 15, "// @stage Bad-Id");
+  write(dir / "bad_id.glsl", bad_id);
+  write(dir / "bad_order.glsl", minimal_stage("bad_i") + "// @order soon\n");
+  write(dir / "bad_functions.glsl", minimal_stage("bad_j") + "// @functions 9lives\n");
+  write(dir / "twice.glsl", minimal_stage("bad_k") + "// @title Again\n");
   Diagnostics ds = Registry::reload({dir});
   auto find = [&](const std::string& file, const std::string& text) -> const Diagnostic* {
     for (const auto& d : ds)
@@ -184,6 +193,10 @@ TEST_F(UserStages, BrokenStageFilesNameFileAndLineAndTheRestStillLoad) {
   EXPECT_NE(find("bad_param.glsl", "outside [1, 256]"), nullptr);
   EXPECT_NE(find("escape.glsl", "without '..'"), nullptr);  // @uses reads only inside its folder or shaders/
   EXPECT_NE(find("absolute.glsl", "without '..'"), nullptr);
+  EXPECT_NE(find("bad_id.glsl", "@stage \"Bad-Id\": an id is lower-case letters"), nullptr);
+  EXPECT_NE(find("bad_order.glsl", "@order \"soon\": expected a number"), nullptr);
+  EXPECT_NE(find("bad_functions.glsl", "@functions: \"9lives\" is not a GLSL name"), nullptr);
+  EXPECT_NE(find("twice.glsl", "@title given twice (first at line"), nullptr);
   for (const auto& x : ds) EXPECT_NE(fs::path(x.file).filename(), "not_a_stage.glsl") << format(x);
   // The good file and every built-in stage still load; the broken ones are left out.
   const Registry& reg = Registry::instance();
@@ -192,7 +205,8 @@ TEST_F(UserStages, BrokenStageFilesNameFileAndLineAndTheRestStillLoad) {
   EXPECT_FALSE(reg.find("pom")->user);
   ASSERT_NE(reg.find("output"), nullptr);
   EXPECT_EQ(reg.find("output")->family, Family::Output);  // the built-in, not the stage file
-  for (const char* bad : {"bad_a", "bad_b", "bad_c", "bad_d", "bad_e", "bad_f", "bad_g"}) EXPECT_EQ(reg.find(bad), nullptr) << bad;
+  for (const char* bad : {"bad_a", "bad_b", "bad_c", "bad_d", "bad_e", "bad_f", "bad_g", "bad_i", "bad_j", "bad_k"})
+    EXPECT_EQ(reg.find(bad), nullptr) << bad;
   fs::remove_all(dir);
 }
 

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "core/codegen.hpp"
-#include "core/validate.hpp"
+#include "core/codegen/codegen.hpp"
+#include "core/model/validate.hpp"
 #include "helpers.hpp"
 
 using namespace relief;

@@ -2,10 +2,10 @@
 //   relief-embed-print [MATERIAL.json]
 #include <cstdio>
 
-#include <relief/core/codegen.hpp>
-#include <relief/core/material_io.hpp>
-#include <relief/core/paths.hpp>
-#include <relief/core/validate.hpp>
+#include <relief/core/codegen/codegen.hpp>
+#include <relief/core/model/material_io.hpp>
+#include <relief/core/util/paths.hpp>
+#include <relief/core/model/validate.hpp>
 
 int main(int argc, char** argv) {
 #ifdef RELIEF_DATA_DIR

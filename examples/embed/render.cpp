@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include <relief/core/material_io.hpp>
-#include <relief/core/paths.hpp>
-#include <relief/core/validate.hpp>
+#include <relief/core/model/material_io.hpp>
+#include <relief/core/util/paths.hpp>
+#include <relief/core/model/validate.hpp>
 #include <relief/gl/context.hpp>
 #include <relief/gl/renderer.hpp>
 

@@ -8,7 +8,7 @@
 #include <cstring>
 #include <thread>
 
-#include "core/raw_image.hpp"
+#include "core/util/raw_image.hpp"
 
 namespace relief {
 
@@ -141,7 +141,7 @@ Image bake_max_pyramid(const HeightSampler& s, int threads) {
 }
 
 Image bake_distance_volume(const HeightSampler& s, int slices, int threads) {
-  const int W = s.image->width, H = s.image->height, S = std::clamp(slices, 1, 256);
+  const int W = s.image->width, H = s.image->height, S = BakeKind::clamp_slices(slices);
   const size_t layer = size_t(W) * H;
   const int wrap_m = wrap_mode(s.wrap);
   auto wrap = [&](int i, int n) { return wrap_index(i, n, wrap_m); };
@@ -388,11 +388,12 @@ Image bake_relaxed_cone_map(const HeightSampler& s, int threads) {
 
 bool bake(const BakeInfo& info, const HeightSampler& h, BakeResult* out, std::string* error, bool use_cache) {
   auto t0 = std::chrono::steady_clock::now();
-  if (info.kind != "maxpyramid" && info.kind != "distance3d" && info.kind != "conemap" && info.kind != "relaxedcone") {
-    if (error) *error = "unknown bake kind " + info.kind;
+  const BakeKind* kind = find_bake_kind(info.kind);
+  if (!kind) {
+    if (error) *error = "unknown bake kind " + info.kind + " (" + bake_kind_names() + ")";
     return false;
   }
-  out->depth = info.kind == "distance3d" ? std::clamp(info.slices, 1, 256) + 1 : 1;
+  out->depth = kind->layers(info.slices);
   Hash k;
   k.add(kBakeVersion);
   k.add(info.kind);
@@ -420,10 +421,12 @@ bool bake(const BakeInfo& info, const HeightSampler& h, BakeResult* out, std::st
     }
     // A damaged cache entry is rebuilt, not trusted.
   }
-  out->image = info.kind == "distance3d" ? bake_distance_volume(h, info.slices)
-               : info.kind == "conemap" ? bake_cone_map(h)
-               : info.kind == "relaxedcone" ? bake_relaxed_cone_map(h)
-                                        : bake_max_pyramid(h);
+  switch (kind->id) {  // the CPU baker of each kind
+    case BakeKind::MaxPyramid: out->image = bake_max_pyramid(h); break;
+    case BakeKind::Distance3D: out->image = bake_distance_volume(h, info.slices); break;
+    case BakeKind::ConeMap: out->image = bake_cone_map(h); break;
+    case BakeKind::RelaxedCone: out->image = bake_relaxed_cone_map(h); break;
+  }
   out->from_cache = false;
   out->milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (!use_cache) {

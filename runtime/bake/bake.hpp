@@ -7,9 +7,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "core/codegen.hpp"
-#include "core/image.hpp"
-#include "core/reference.hpp"
+#include "core/codegen/codegen.hpp"
+#include "core/util/image.hpp"
+#include "core/truth/reference.hpp"
 
 namespace relief {
 
@@ -44,7 +44,7 @@ PyramidLayout pyramid_layout(int W, int H);
 // Returned as an Image of W x H * (slices + 1) (layers stacked). O(W H slices kMaxDistance).
 inline constexpr int kMaxDistance = 16;
 Image bake_distance_volume(const HeightSampler& h, int slices, int threads = 0);
-// The volume's 8-bit form (BakeInfo::packed in core/codegen.hpp): RGBA8 texels, W x H x (ceil(slices / 4) + 1),
+// The volume's 8-bit form (BakeInfo::packed in core/codegen/codegen.hpp): RGBA8 texels, W x H x (ceil(slices / 4) + 1),
 // slice k's distance in byte k % 4 of layer k / 4 (unused bytes of the last distance layer hold kMaxDistance),
 // then a layer holding the bytes of each texel height's float, little endian. A quarter of the floats' memory,
 // and the heights as exact as before. unpack_distance_volume gives back bake_distance_volume's image.

@@ -11,8 +11,8 @@
 #include <set>
 #include <sstream>
 
-#include "core/atomic_file.hpp"
-#include "core/registry.hpp"
+#include "core/util/atomic_file.hpp"
+#include "core/model/registry.hpp"
 #include "gl/renderer.hpp"
 
 namespace relief::bench {
@@ -166,11 +166,6 @@ Graph bench_graph(const Setting& s, const HeightMap& map, double depth) {
 
 
 
-glm::dvec3 view_vector(double theta, double phi) {
-  double t = theta * M_PI / 180, p = phi * M_PI / 180;
-  return {std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t)};
-}
-
 Graph floor_graph() {
   Graph g;
   Node shade, out;
@@ -255,11 +250,15 @@ Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const Heig
   return m;
 }
 
-bool measure(gl::Tracer& tracer, const HeightSampler& h, int n, glm::dvec3 V, double depth, Measurement* m,
-             std::string* error, const std::vector<ExactHit>* exact, double reference) {
+std::vector<ExactHit> exact_for(const MaterialStage& s, const HeightSampler& h, int n, glm::dvec3 V) {
+  return exact_grid(h, n, V, s.depth, 0, entry_shift(V, s.depth, s.reference));
+}
+
+bool measure(gl::Tracer& tracer, const MaterialStage& s, const HeightSampler& h, int n, glm::dvec3 V, Measurement* m,
+             std::string* error, const std::vector<ExactHit>* exact) {
   if (!tracer.run(n, glm::vec3(V), &m->hits, error)) return false;
-  m->exact = exact ? *exact : exact_grid(h, n, V, depth, 0, entry_shift(V, depth, reference));
-  m->metrics = compare(m->hits, m->exact, h, V, depth, reference);
+  m->exact = exact ? *exact : exact_for(s, h, n, V);
+  m->metrics = compare(m->hits, m->exact, h, V, s.depth, s.reference);
   m->error.assign(size_t(n) * n, 0.0);
   glm::dvec2 size = 1.0 / glm::dvec2(h.texel_size());
   for (int j = 0; j < n; ++j)
@@ -299,7 +298,6 @@ bool find_material_stage(const Graph& g, int node, MaterialStage* out, std::stri
   }
   const Node& s = *stages[0];
   MaterialStage m;
-  m.graph = g;
   m.stage = s.id;
   if (!height_of_stage(g, s.id, &m.height_node, &m.texture)) {
     *error = "node " + std::to_string(s.id) + " (" + s.type + "): its height field does not come from a height node fed by a texture";
@@ -307,11 +305,23 @@ bool find_material_stage(const Graph& g, int node, MaterialStage* out, std::stri
   }
   const Link* tl = g.link_into({m.height_node, "map"});
   m.texture_node = tl ? tl->from.node : -1;
-  std::erase_if(m.graph.links, [&](const Link& l) { return l.to.node == s.id && l.to.port == "uv"; });
-  m.depth = g.param(s, "depth")->num[0];
-  m.reference = g.param(s, "reference_plane")->num[0];
+  m.graph = probe_graph(g, s.id);
+  m.read_surface();
   *out = std::move(m);
   return true;
+}
+
+Graph probe_graph(const Graph& g, int stage) {
+  Graph out = g;
+  std::erase_if(out.links, [&](const Link& l) { return l.to.node == stage && (l.to.port == "uv" || l.to.port == "view"); });
+  return out;
+}
+
+void MaterialStage::read_surface() {
+  const Node* n = graph.find(stage);
+  if (!n) return;
+  if (const Value* d = graph.param(*n, "depth")) depth = d->num[0];
+  if (const Value* r = graph.param(*n, "reference_plane")) reference = r->num[0];
 }
 
 bool height_of_stage(const Graph& g, int stage, int* height_node, std::string* texture_file) {
@@ -347,10 +357,10 @@ bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vect
     std::map<double, std::vector<ExactHit>> exact;
     Graph probe = bench_graph(Setting{}, map, opt.depth);  // the height node and texture (no stage needed)
     HeightSampler h = HeightSampler::from_graph(probe, kHeightNode, &map.image);
-    for (double a : opt.angles) {
-      glm::dvec3 V = view_vector(a, opt.azimuth);
-      exact[a] = exact_grid(h, opt.grid, V, opt.depth, 0, entry_shift(V, opt.depth, map.reference));
-    }
+    MaterialStage surface;  // every setting's surface on this map: bench_graph gives each stage these
+    surface.depth = opt.depth;
+    surface.reference = map.reference;
+    for (double a : opt.angles) exact[a] = exact_for(surface, h, opt.grid, view_vector(a, opt.azimuth));
     // The floor pass for each angle, timed in this run.
     std::map<double, double> floor_ms;
     if (!renderer.set_material(floor_graph(), "floor", error, no_files)) return false;
@@ -364,7 +374,9 @@ bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vect
       // A setting the device cannot hold (a distance volume past its 3D texture size) is skipped with its
       // reason, not the end of the sweep.
       std::string why;
-      if (!renderer.set_material(g, file, &why, no_files) || !tracer.set_stage(g, kStageNode, file, &why, false)) {
+      MaterialStage ms;
+      if (!find_material_stage(g, kStageNode, &ms, error)) return false;
+      if (!renderer.set_material(g, file, &why, no_files) || !tracer.set_stage(ms.graph, ms.stage, file, &why, false)) {
         done += opt.angles.size();
         if (progress) progress("skipped " + s.label() + " on " + map.name + ": " + why);
         continue;
@@ -372,7 +384,7 @@ bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vect
       for (double a : opt.angles) {
         glm::dvec3 V = view_vector(a, opt.azimuth);
         Measurement mm;
-        if (!measure(tracer, h, opt.grid, V, opt.depth, &mm, error, &exact[a], map.reference)) return false;
+        if (!measure(tracer, ms, h, opt.grid, V, &mm, error, &exact[a])) return false;
         Case c;
         c.setting = s;
         c.map = map.name;

@@ -8,11 +8,11 @@
 #include <string>
 #include <vector>
 
-#include "core/graph.hpp"
-#include "core/ground_truth.hpp"
-#include "core/image.hpp"
-#include "core/mesh.hpp"
-#include "core/types.hpp"
+#include "core/model/graph.hpp"
+#include "core/truth/ground_truth.hpp"
+#include "core/util/image.hpp"
+#include "core/geometry/mesh.hpp"
+#include "core/model/types.hpp"
 
 namespace relief::gl {
 class Tracer;
@@ -34,32 +34,43 @@ struct Metrics {
 Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const HeightSampler& h, glm::dvec3 V, double depth,
                 double reference = 1.0);
 
-// The one measurement pipeline (the editor's compare mode, `relief trace`, the bench): trace the stage the
-// tracer holds for n x n entry points, trace the exact answer for the same rays (or take `exact` when the
-// caller already has it), compare, and keep the per-ray error for heat images.
+// The one probe: a material's displacement as every measurement sees it (the editor's compare mode, `relief
+// trace`, the bench and the fit): its parallax node (a stage or a dispatch), the height node and texture behind
+// it, and the surface those define (depth, reference plane).
+struct MaterialStage {
+  Graph graph;              // the material as probe_graph leaves it: the trace feeds the stage's uv and view
+  int stage = -1, height_node = -1, texture_node = -1;
+  std::string texture;      // the height texture parameter as written (graph.resolve finds the file)
+  double depth = 0.05, reference = 1.0;
+  // The height field the ground truth reads: the height node's parameters and its texture's wrap over `image`.
+  HeightSampler sampler(const Image& image) const { return HeightSampler::from_graph(graph, height_node, &image); }
+  // Depth and reference plane read again from the stage node (after --set or an edit changed them).
+  void read_surface();
+};
+// The material with what feeds the stage's uv and view inputs unlinked (texture coordinates with tiling, a view
+// from another node): the trace gives every ray its entry point and the view vector the ground truth uses.
+Graph probe_graph(const Graph& g, int stage);
+// `node` < 0: the material's one parallax node. Errors name the material's problem (no parallax stage, vertex
+// displacement only, several stages, a height field not fed by a texture).
+bool find_material_stage(const Graph& g, int node, MaterialStage* out, std::string* error);
+// A stage's height field as the ground truth reads it: the height node feeding `stage` (its parameters and its
+// texture's wrap) over `image`; false when the stage's field does not come from a height node with a texture.
+bool height_of_stage(const Graph& g, int stage, int* height_node, std::string* texture_file);
+
+// The ground truth for the probe's surface: exact_grid for n x n entry points at V, shifted for its reference plane.
+std::vector<ExactHit> exact_for(const MaterialStage& s, const HeightSampler& h, int n, glm::dvec3 V);
+
+// The one measurement pipeline: trace the stage the tracer holds (set from s.graph and s.stage) for n x n entry
+// points, trace the exact answer for the same rays on s's surface (or take `exact` when the caller already has
+// it: exact_for), compare, and keep the per-ray error for heat images.
 struct Measurement {
   Image hits;                    // n x n x 4: u, v, d, fetches
   std::vector<ExactHit> exact;   // the ground truth for the same rays
   Metrics metrics;
   std::vector<double> error;     // per ray (row-major, j * n + i), texels; +inf where the result is not finite
 };
-bool measure(gl::Tracer& tracer, const HeightSampler& h, int n, glm::dvec3 V, double depth, Measurement* out,
-             std::string* error, const std::vector<ExactHit>* exact = nullptr, double reference = 1.0);
-// A stage's height field as the ground truth reads it: the height node feeding `stage` (its parameters and its
-// texture's wrap) over `image`; false when the stage's field does not come from a height node with a texture.
-bool height_of_stage(const Graph& g, int stage, int* height_node, std::string* texture_file);
-
-// A material's displacement as the trace, the bench and the fit measure it: its parallax node (a stage or a
-// dispatch), the height node and texture behind it, and the surface those define.
-struct MaterialStage {
-  Graph graph;              // the material, the stage's uv input unlinked: the trace feeds its entry points
-  int stage = -1, height_node = -1, texture_node = -1;
-  std::string texture;      // the height texture parameter as written (graph.resolve finds the file)
-  double depth = 0.05, reference = 1.0;
-};
-// `node` < 0: the material's one parallax node. Errors name the material's problem (no parallax stage, vertex
-// displacement only, several stages, a height field not fed by a texture).
-bool find_material_stage(const Graph& g, int node, MaterialStage* out, std::string* error);
+bool measure(gl::Tracer& tracer, const MaterialStage& s, const HeightSampler& h, int n, glm::dvec3 V, Measurement* out,
+             std::string* error, const std::vector<ExactHit>* exact = nullptr);
 
 struct Setting {
   std::string method;
@@ -105,7 +116,6 @@ std::vector<Setting> default_settings(bool quick);
 Graph bench_graph(const Setting& s, const HeightMap& map, double depth);
 
 // The pieces of a cost measurement, shared by the bench and the fit.
-glm::dvec3 view_vector(double theta_deg, double phi_deg);  // tangent space, toward the eye
 Graph floor_graph();                                       // shading only: the floor pass
 // A plane that fills the frame with one texel of `tex` per pixel, seen from far along V (every pixel sees V).
 Mesh screen_plane(int width, int height, const Image& tex);

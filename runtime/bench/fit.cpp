@@ -6,8 +6,8 @@
 #include <limits>
 #include <set>
 
-#include "core/document.hpp"
-#include "core/registry.hpp"
+#include "core/model/graph_edit.hpp"
+#include "core/model/registry.hpp"
 
 namespace relief::bench {
 
@@ -62,7 +62,7 @@ bool FitCandidate::usable(size_t k) const { return ok[k] && !off[k] && ruled_out
 
 Fitter::Fitter(const Graph& material, const MaterialStage& stage, const Image& height, gl::ImageLoader loader, FitOptions o)
     : material_(material), stage_(stage), height_(height), loader_(std::move(loader)), opt_(std::move(o)) {
-  sampler_ = HeightSampler::from_graph(stage_.graph, stage_.height_node, &height_);
+  sampler_ = stage_.sampler(height_);
   for (double a = opt_.min_angle; a < opt_.max_angle - 1e-9; a += std::max(opt_.step, 0.01)) result_.angles.push_back(a);
   result_.angles.push_back(opt_.max_angle);
   for (const Setting& s : candidate_settings()) {
@@ -147,156 +147,10 @@ std::string Fitter::status() const {
 }
 
 bool Fitter::step(std::string* error) {
-  auto& cands = result_.candidates;
-  const auto& angles = result_.angles;
-  CodegenOptions no_check;
-  no_check.check_textures = false;  // the loader is the authority on textures (raw files on the GPU machine)
   switch (phase_) {
-    case Phase::Compile: {
-      if (cursor_ < cands.size()) {
-        auto tr = std::make_unique<gl::Tracer>(loader_);
-        std::string err;
-        Graph g = with_setting(stage_.graph, stage_.stage, cands[cursor_].setting);
-        if (!tr->set_stage(g, stage_.stage, "fit:" + cands[cursor_].setting.label(), &err, false)) {
-          cands[cursor_].ruled_out = "did not build: " + err;
-          tr.reset();
-        }
-        tracers_.push_back(std::move(tr));
-        ++cursor_;
-        return true;
-      }
-      phase_ = Phase::Error;
-      cursor_ = sub_ = 0;
-      gave_up_.assign(cands.size(), 0);
-      return true;
-    }
-    case Phase::Error: {
-      if (cursor_ >= angles.size()) {
-        // Every sampled angle needs a candidate within the budget.
-        if (!unreachable(error, false)) return false;
-        // A setting that another setting of the same stage matches everywhere (within the budget wherever it is,
-        // with no more fetches there) costs at least as much: it is not timed.
-        for (size_t i = 0; i < cands.size(); ++i) {
-          if (!cands[i].any_ok() || !cands[i].ruled_out.empty()) continue;
-          for (size_t j = 0; j < cands.size(); ++j) {
-            if (i == j || cands[j].setting.method != cands[i].setting.method || !cands[j].ruled_out.empty()) continue;
-            bool covers = true, fewer = false;
-            for (size_t k = 0; k < angles.size() && covers; ++k) {
-              if (!cands[i].ok[k]) continue;
-              covers = cands[j].ok[k] && cands[j].at[k].fetches <= cands[i].at[k].fetches;
-              fewer |= cands[j].at[k].fetches < cands[i].at[k].fetches;
-            }
-            if (covers && (fewer || j < i)) {
-              cands[i].ruled_out = "matched by " + cands[j].setting.label() + " with fewer fetches wherever it is within the budget";
-              break;
-            }
-          }
-        }
-        phase_ = Phase::Timing;
-        cursor_ = 0;
-        return true;
-      }
-      double a = angles[cursor_];
-      if (sub_ == 0) {
-        exact_.clear();
-        for (double az : opt_.azimuths) {
-          glm::dvec3 V = view_vector(a, az);
-          exact_.push_back(exact_grid(sampler_, opt_.grid, V, stage_.depth, 0, entry_shift(V, stage_.depth, stage_.reference)));
-        }
-        ++sub_;
-        return true;
-      }
-      size_t ci = sub_ - 1;
-      if (ci < cands.size()) {
-        FitCandidate& c = cands[ci];
-        // A candidate that missed the budget at give_up_after angles in a row is measured no further.
-        int streak = 0;
-        for (size_t k = cursor_; k-- > 0 && c.measured[k] && !c.ok[k];) ++streak;
-        if (streak >= opt_.give_up_after) gave_up_[ci] = 1;
-        if (tracers_[ci] && !gave_up_[ci]) {
-          Metrics worst;
-          double fetches = 0;
-          for (size_t z = 0; z < opt_.azimuths.size(); ++z) {
-            Measurement mm;
-            glm::dvec3 V = view_vector(a, opt_.azimuths[z]);
-            if (!measure(*tracers_[ci], sampler_, opt_.grid, V, stage_.depth, &mm, error, &exact_[z], stage_.reference))
-              return false;
-            const Metrics& m = mm.metrics;
-            worst.mean = std::max(worst.mean, m.mean);
-            worst.p95 = std::max(worst.p95, m.p95);
-            worst.p99 = std::max(worst.p99, m.p99);
-            worst.max = std::max(worst.max, m.max);
-            worst.wrong_surface = std::max(worst.wrong_surface, m.wrong_surface);
-            worst.no_hit = std::max(worst.no_hit, m.no_hit);
-            worst.non_finite = std::max(worst.non_finite, m.non_finite);
-            fetches += m.fetches;
-          }
-          worst.fetches = fetches / double(opt_.azimuths.size());
-          c.at[cursor_] = worst;
-          c.measured[cursor_] = 1;
-          c.ok[cursor_] = worst.p99 <= budget_at(opt_, a) && worst.wrong_surface == 0 && worst.non_finite == 0;
-        }
-        ++sub_;
-        return true;
-      }
-      ++cursor_;
-      sub_ = 0;
-      return true;
-    }
-    case Phase::Timing: {
-      if (opt_.cost_by_fetches) {
-        for (auto& c : cands)
-          for (size_t k = 0; k < angles.size(); ++k) c.cost[k] = c.measured[k] ? std::max(c.at[k].fetches, 1e-3) : 0.0;
-        phase_ = Phase::Choose;
-        return true;
-      }
-      if (!renderer_) renderer_ = std::make_unique<gl::Renderer>(loader_);
-      if (cursor_ == 0 && !floor_ms_.empty()) cursor_ = 1;  // timed in an earlier round
-      if (cursor_ == 0) {
-        floor_ms_.assign(cost_angles_.size(), 0.0);
-        if (!renderer_->set_material(floor_graph(), "floor", error, no_check)) return false;
-        for (size_t i = 0; i < cost_angles_.size(); ++i)
-          if (!renderer_->time_frames(frame_options(opt_.timing, plane_, view_vector(cost_angles_[i], opt_.azimuths[0])),
-                                      opt_.timing.warmup, opt_.timing.frames, opt_.timing.software, &floor_ms_[i], error))
-            return false;
-        ++cursor_;
-        return true;
-      }
-      size_t ci = cursor_ - 1;
-      if (ci < cands.size()) {
-        FitCandidate& c = cands[ci];
-        bool timed = std::any_of(c.cost.begin(), c.cost.end(), [](double x) { return x > 0; });
-        if (c.any_ok() && c.ruled_out.empty() && !timed) {
-          Graph g = with_setting(material_, stage_.stage, c.setting);
-          if (!renderer_->set_material(g, "fit:" + c.setting.label(), error, no_check)) return false;
-          std::vector<double> timed(cost_angles_.size());
-          for (size_t i = 0; i < cost_angles_.size(); ++i) {
-            double ms = 0;
-            if (!renderer_->time_frames(frame_options(opt_.timing, plane_, view_vector(cost_angles_[i], opt_.azimuths[0])),
-                                        opt_.timing.warmup, opt_.timing.frames, opt_.timing.software, &ms, error))
-              return false;
-            timed[i] = floor_ms_[i] > 0 ? ms / floor_ms_[i] : ms;
-          }
-          // Piecewise linear between the timed angles.
-          for (size_t k = 0; k < angles.size(); ++k) {
-            double a = angles[k];
-            size_t i = 0;
-            while (i + 1 < cost_angles_.size() && cost_angles_[i + 1] < a) ++i;
-            if (i + 1 >= cost_angles_.size()) {
-              c.cost[k] = timed.back();
-            } else {
-              double t = (a - cost_angles_[i]) / std::max(cost_angles_[i + 1] - cost_angles_[i], 1e-9);
-              c.cost[k] = timed[i] + std::clamp(t, 0.0, 1.0) * (timed[i + 1] - timed[i]);
-            }
-            c.cost[k] = std::max(c.cost[k], 1e-6);
-          }
-        }
-        ++cursor_;
-        return true;
-      }
-      phase_ = Phase::Choose;
-      return true;
-    }
+    case Phase::Compile: return compile_step();
+    case Phase::Error: return error_step(error);
+    case Phase::Timing: return timing_step(error);
     case Phase::Choose:
       if (!choose(error)) return false;
       phase_ = Phase::Verify;
@@ -310,29 +164,239 @@ bool Fitter::step(std::string* error) {
   return true;
 }
 
+// One candidate's trace program built (a setting that does not build is ruled out with the reason).
+bool Fitter::compile_step() {
+  auto& cands = result_.candidates;
+  if (cursor_ < cands.size()) {
+    auto tr = std::make_unique<gl::Tracer>(loader_);
+    std::string err;
+    Graph g = with_setting(stage_.graph, stage_.stage, cands[cursor_].setting);
+    if (!tr->set_stage(g, stage_.stage, "fit:" + cands[cursor_].setting.label(), &err, false)) {
+      cands[cursor_].ruled_out = "did not build: " + err;
+      tr.reset();
+    }
+    tracers_.push_back(std::move(tr));
+    ++cursor_;
+    return true;
+  }
+  phase_ = Phase::Error;
+  cursor_ = sub_ = 0;
+  gave_up_.assign(cands.size(), 0);
+  return true;
+}
+
+// A setting that another setting of the same stage matches everywhere (within the budget wherever it is, with no
+// more fetches there) costs at least as much: it is not timed.
+void Fitter::rule_out_matched() {
+  auto& cands = result_.candidates;
+  const auto& angles = result_.angles;
+  for (size_t i = 0; i < cands.size(); ++i) {
+    if (!cands[i].any_ok() || !cands[i].ruled_out.empty()) continue;
+    for (size_t j = 0; j < cands.size(); ++j) {
+      if (i == j || cands[j].setting.method != cands[i].setting.method || !cands[j].ruled_out.empty()) continue;
+      bool covers = true, fewer = false;
+      for (size_t k = 0; k < angles.size() && covers; ++k) {
+        if (!cands[i].ok[k]) continue;
+        covers = cands[j].ok[k] && cands[j].at[k].fetches <= cands[i].at[k].fetches;
+        fewer |= cands[j].at[k].fetches < cands[i].at[k].fetches;
+      }
+      if (covers && (fewer || j < i)) {
+        cands[i].ruled_out = "matched by " + cands[j].setting.label() + " with fewer fetches wherever it is within the budget";
+        break;
+      }
+    }
+  }
+}
+
+// The error phase: at each sampled angle, the exact hits per azimuth, then each candidate measured against them.
+bool Fitter::error_step(std::string* error) {
+  auto& cands = result_.candidates;
+  const auto& angles = result_.angles;
+  if (cursor_ >= angles.size()) {
+    // Every sampled angle needs a candidate within the budget.
+    if (!unreachable(error, false)) return false;
+    rule_out_matched();
+    phase_ = Phase::Timing;
+    cursor_ = 0;
+    return true;
+  }
+  double a = angles[cursor_];
+  if (sub_ == 0) {
+    exact_.clear();
+    for (double az : opt_.azimuths) {
+      exact_.push_back(exact_for(stage_, sampler_, opt_.grid, view_vector(a, az)));
+    }
+    ++sub_;
+    return true;
+  }
+  size_t ci = sub_ - 1;
+  if (ci < cands.size()) {
+    FitCandidate& c = cands[ci];
+    // A candidate that missed the budget at give_up_after angles in a row is measured no further.
+    int streak = 0;
+    for (size_t k = cursor_; k-- > 0 && c.measured[k] && !c.ok[k];) ++streak;
+    if (streak >= opt_.give_up_after) gave_up_[ci] = 1;
+    if (tracers_[ci] && !gave_up_[ci]) {
+      Metrics worst;
+      double fetches = 0;
+      for (size_t z = 0; z < opt_.azimuths.size(); ++z) {
+        Measurement mm;
+        glm::dvec3 V = view_vector(a, opt_.azimuths[z]);
+        if (!measure(*tracers_[ci], stage_, sampler_, opt_.grid, V, &mm, error, &exact_[z])) return false;
+        const Metrics& m = mm.metrics;
+        worst.mean = std::max(worst.mean, m.mean);
+        worst.p95 = std::max(worst.p95, m.p95);
+        worst.p99 = std::max(worst.p99, m.p99);
+        worst.max = std::max(worst.max, m.max);
+        worst.wrong_surface = std::max(worst.wrong_surface, m.wrong_surface);
+        worst.no_hit = std::max(worst.no_hit, m.no_hit);
+        worst.non_finite = std::max(worst.non_finite, m.non_finite);
+        fetches += m.fetches;
+      }
+      worst.fetches = fetches / double(opt_.azimuths.size());
+      c.at[cursor_] = worst;
+      c.measured[cursor_] = 1;
+      c.ok[cursor_] = worst.p99 <= budget_at(opt_, a) && worst.wrong_surface == 0 && worst.non_finite == 0;
+    }
+    ++sub_;
+    return true;
+  }
+  ++cursor_;
+  sub_ = 0;
+  return true;
+}
+
+// The cost phase: the floor pass, then each candidate within the budget somewhere, timed at the cost angles and
+// interpolated between them (or costed by fetches).
+bool Fitter::timing_step(std::string* error) {
+  auto& cands = result_.candidates;
+  const auto& angles = result_.angles;
+  CodegenOptions no_check;
+  no_check.check_textures = false;  // the loader is the authority on textures (raw files on the GPU machine)
+  if (opt_.cost_by_fetches) {
+    for (auto& c : cands)
+      for (size_t k = 0; k < angles.size(); ++k) c.cost[k] = c.measured[k] ? std::max(c.at[k].fetches, 1e-3) : 0.0;
+    phase_ = Phase::Choose;
+    return true;
+  }
+  if (!renderer_) renderer_ = std::make_unique<gl::Renderer>(loader_);
+  if (cursor_ == 0 && !floor_ms_.empty()) cursor_ = 1;  // timed in an earlier round
+  if (cursor_ == 0) {
+    floor_ms_.assign(cost_angles_.size(), 0.0);
+    if (!renderer_->set_material(floor_graph(), "floor", error, no_check)) return false;
+    for (size_t i = 0; i < cost_angles_.size(); ++i)
+      if (!renderer_->time_frames(frame_options(opt_.timing, plane_, view_vector(cost_angles_[i], opt_.azimuths[0])),
+                                  opt_.timing.warmup, opt_.timing.frames, opt_.timing.software, &floor_ms_[i], error))
+        return false;
+    ++cursor_;
+    return true;
+  }
+  size_t ci = cursor_ - 1;
+  if (ci < cands.size()) {
+    FitCandidate& c = cands[ci];
+    bool timed = std::any_of(c.cost.begin(), c.cost.end(), [](double x) { return x > 0; });
+    if (c.any_ok() && c.ruled_out.empty() && !timed) {
+      Graph g = with_setting(material_, stage_.stage, c.setting);
+      if (!renderer_->set_material(g, "fit:" + c.setting.label(), error, no_check)) return false;
+      std::vector<double> timed(cost_angles_.size());
+      for (size_t i = 0; i < cost_angles_.size(); ++i) {
+        double ms = 0;
+        if (!renderer_->time_frames(frame_options(opt_.timing, plane_, view_vector(cost_angles_[i], opt_.azimuths[0])),
+                                    opt_.timing.warmup, opt_.timing.frames, opt_.timing.software, &ms, error))
+          return false;
+        timed[i] = floor_ms_[i] > 0 ? ms / floor_ms_[i] : ms;
+      }
+      // Piecewise linear between the timed angles.
+      for (size_t k = 0; k < angles.size(); ++k) {
+        double a = angles[k];
+        size_t i = 0;
+        while (i + 1 < cost_angles_.size() && cost_angles_[i + 1] < a) ++i;
+        if (i + 1 >= cost_angles_.size()) {
+          c.cost[k] = timed.back();
+        } else {
+          double t = (a - cost_angles_[i]) / std::max(cost_angles_[i + 1] - cost_angles_[i], 1e-9);
+          c.cost[k] = timed[i] + std::clamp(t, 0.0, 1.0) * (timed[i + 1] - timed[i]);
+        }
+        c.cost[k] = std::max(c.cost[k], 1e-6);
+      }
+    }
+    ++cursor_;
+    return true;
+  }
+  phase_ = Phase::Choose;
+  return true;
+}
+
 // False (with the message) when some sampled angle has no setting within the budget (with `checked`: none the
 // check left in place either). The message names the angle, the best setting there and the best reachable budget.
-bool Fitter::unreachable(std::string* error, bool checked) const {
-  const auto& cands = result_.candidates;
-  const auto& angles = result_.angles;
+std::optional<std::string> explain_unreachable(const std::vector<FitCandidate>& cands, const std::vector<double>& angles,
+                                               const FitOptions& o, bool checked, const std::vector<FitVerification>& misses) {
   auto clean = [](const Metrics& m) { return m.wrong_surface == 0 && m.non_finite == 0; };
-  double worst_best = -1, worst_angle = 0;
-  std::string worst_setting;
+  // The worst sampled angle no setting serves: the one whose best clean p99 is largest (none clean: worst of all).
+  double worst_best = -1;
+  int worst = -1;
   for (size_t k = 0; k < angles.size(); ++k) {
     bool any = false;
     double best = kInf;
-    std::string who;
     for (const auto& c : cands) {
       any |= checked ? c.usable(k) : c.ok[k] != 0;
-      if (c.measured[k] && clean(c.at[k]) && c.at[k].p99 < best) best = c.at[k].p99, who = c.setting.label();
+      if (c.measured[k] && clean(c.at[k])) best = std::min(best, c.at[k].p99);
     }
-    if (!any && (std::isfinite(best) ? best : 1e300) > worst_best) {
-      worst_best = std::isfinite(best) ? best : 1e300;
-      worst_angle = angles[k];
-      worst_setting = who.empty() ? "none without hidden surfaces" : who;
+    double key = std::isfinite(best) ? best : 1e300;
+    if (!any && key > worst_best) worst_best = key, worst = int(k);
+  }
+  if (worst < 0) return std::nullopt;
+  const double a = angles[size_t(worst)], budget = budget_at(o, a);
+  // What the settings measured there: the closest clean one, else the one with the fewest hidden surfaces or
+  // non-finite results.
+  const FitCandidate* closest = nullptr;
+  const FitCandidate* least_hidden = nullptr;
+  bool any_finite_fail = false, any_hidden = false;
+  for (const auto& c : cands) {
+    size_t k = size_t(worst);
+    if (!c.measured[k]) continue;
+    const Metrics& m = c.at[k];
+    if (clean(m)) {
+      if (!closest || m.p99 < closest->at[k].p99) closest = &c;
+    } else {
+      any_hidden |= m.wrong_surface > 0;
+      any_finite_fail |= m.non_finite > 0;
+      if (!least_hidden || m.wrong_surface + m.non_finite < least_hidden->at[k].wrong_surface + least_hidden->at[k].non_finite)
+        least_hidden = &c;
     }
   }
-  if (worst_setting.empty()) return true;
+  std::string where = fmt("%g", a) + " deg";
+  std::string reason;
+  if (checked && !misses.empty()) {
+    // The check took the settings off: say what it found, at its worst miss (hidden surfaces first).
+    const FitVerification* w = &misses.front();
+    auto rank = [](const FitVerification& f) {
+      return f.wrong_surface > 0 ? 2e300 + f.wrong_surface : f.non_finite > 0 ? 1e300 + f.non_finite : f.p99 / std::max(f.budget, 1e-12);
+    };
+    for (const auto& f : misses)
+      if (rank(f) > rank(*w)) w = &f;
+    std::string what = w->wrong_surface > 0 ? "hidden surfaces (" + fmt("%.2f", 100 * w->wrong_surface) + "% of rays)"
+                       : w->non_finite > 0  ? "non-finite results (" + fmt("%.2f", 100 * w->non_finite) + "% of rays)"
+                                            : "p99 " + fmt("%.3g", w->p99) + " texels over the budget of " + fmt("%.3g", w->budget);
+    reason = "no setting is left at " + where + ": the check of the fitted material between the sampled angles found " + what +
+             " with " + w->setting + " at " + fmt("%g", w->angle) + " deg, azimuth " + fmt("%g", w->azimuth) + " (" +
+             std::to_string(misses.size()) + " missed checks in all), and took the settings that missed off around them";
+  } else if (!closest && least_hidden) {
+    const Metrics& m = least_hidden->at[size_t(worst)];
+    reason = std::string("every setting lands rays on ") +
+             (any_hidden && !any_finite_fail ? "hidden surfaces" : !any_hidden ? "non-finite results" : "hidden surfaces or non-finite results") +
+             " at " + where + "; the fewest: " + least_hidden->setting.label() + " (" + fmt("%.2f", 100 * m.wrong_surface) +
+             "% hidden, " + fmt("%.2f", 100 * m.non_finite) + "% non-finite)";
+  } else {
+    reason = "no stage or setting meets the budget (p99 <= " + fmt("%.3g", budget) + " texels, no hidden surface, all finite) at " +
+             where;
+  }
+  if (closest) {
+    reason += "; the closest without hidden surfaces there is " + closest->setting.label() + " with p99 " +
+              fmt("%.3g", closest->at[size_t(worst)].p99) + " texels";
+  } else if (!least_hidden) {
+    reason += "; no setting was measured there";
+  }
   double reach = 0, reach_angle = 0;
   for (size_t k = 0; k < angles.size(); ++k) {
     double best = kInf;
@@ -340,35 +404,23 @@ bool Fitter::unreachable(std::string* error, bool checked) const {
       if (c.measured[k] && clean(c.at[k])) best = std::min(best, c.at[k].p99);
     if (best > reach) reach = best, reach_angle = angles[k];
   }
-  *error = "no stage or setting meets the budget (p99 <= " + fmt("%.3g", budget_at(opt_, worst_angle)) +
-           " texels, no hidden surface, all finite) at " + fmt("%g", worst_angle) + " deg" +
-           (checked ? " once the check of the fitted material took off the settings that missed between the sampled angles" : "") +
-           ": the best there is " + worst_setting +
-           (worst_best < 1e300 ? " with p99 " + fmt("%.3g", worst_best) + " texels" : "") + ". The best reachable over " +
-           fmt("%g", opt_.min_angle) + "-" + fmt("%g", opt_.max_angle) + " deg is p99 " +
-           (std::isfinite(reach) ? fmt("%.3g", reach) : std::string("(none)")) + " texels (at " + fmt("%g", reach_angle) +
-           " deg); raise --budget or narrow --view-angles";
+  reason += ". The best reachable over " + fmt("%g", o.min_angle) + "-" + fmt("%g", o.max_angle) + " deg is p99 " +
+            (std::isfinite(reach) ? fmt("%.3g", reach) : std::string("(none)")) + " texels (at " + fmt("%g", reach_angle) + " deg); " +
+            (closest ? "raise --budget or narrow --view-angles" : "narrow --view-angles or try other --methods");
+  return reason;
+}
+
+bool Fitter::unreachable(std::string* error, bool checked) const {
+  auto why = explain_unreachable(result_.candidates, result_.angles, opt_, checked, result_.misses);
+  if (!why) return true;
+  *error = *why;
   return false;
 }
 
-bool Fitter::choose(std::string* error) {
-  auto& cands = result_.candidates;
-  const auto& angles = result_.angles;
+std::optional<BandChoice> choose_bands(const std::vector<FitCandidate>& cands, const std::vector<double>& angles,
+                                       double min_angle, double max_angle, int max_branches, double branch_overhead) {
   size_t K = angles.size(), C = cands.size();
-  int B = std::max(1, opt_.max_branches);
-  for (auto& c : cands) {
-    if (!c.ruled_out.empty() || c.any_ok()) continue;
-    // Why it is never within the budget: its first failing angle.
-    for (size_t k = 0; k < K; ++k)
-      if (c.measured[k] && !c.ok[k]) {
-        const Metrics& m = c.at[k];
-        c.ruled_out = m.non_finite > 0   ? "non-finite results at " + fmt("%g", angles[k]) + " deg"
-                      : m.wrong_surface > 0 ? "hidden surfaces (" + fmt("%.2f", 100 * m.wrong_surface) + "% of rays) at " +
-                                                  fmt("%g", angles[k]) + " deg"
-                                            : "p99 " + fmt("%.3g", m.p99) + " texels at " + fmt("%g", angles[k]) + " deg";
-        break;
-      }
-  }
+  int B = std::max(1, max_branches);
   // prefix[c][k]: summed cost over samples [0, k); start[c][k]: first sample of the run of ok samples ending at k.
   std::vector<std::vector<double>> prefix(C, std::vector<double>(K + 1, 0.0));
   std::vector<std::vector<int>> start(C, std::vector<int>(K, -1));
@@ -400,23 +452,18 @@ bool Fitter::choose(std::string* error) {
   double total = kInf;
   for (int b = 1; b <= B; ++b) {
     if (!std::isfinite(best[b][K])) continue;
-    double t = best[b][K] / double(K) * (1.0 + opt_.branch_overhead * (b - 1));
+    double t = best[b][K] / double(K) * (1.0 + branch_overhead * (b - 1));
     if (t < total - 1e-12) total = t, bands = b;
   }
-  if (bands < 0) {
-    if (!unreachable(error, true)) return false;
-    *error = "no cover of " + fmt("%g", opt_.min_angle) + "-" + fmt("%g", opt_.max_angle) + " deg with at most " +
-             std::to_string(B) + " bands meets the budget at every sampled angle (more branches, --max-branches, may)";
-    return false;
-  }
-  result_.cost = total;
-  result_.bands.clear();
+  if (bands < 0) return std::nullopt;
+  BandChoice out;
+  out.cost = total;
   for (size_t j = K; j > 0;) {
     auto [i, c] = from[bands][j];
     FitBand band;
     band.candidate = c;
-    band.lo = i == 0 ? opt_.min_angle : 0.5 * (angles[i - 1] + angles[i]);
-    band.hi = j == K ? opt_.max_angle : 0.5 * (angles[j - 1] + angles[j]);
+    band.lo = i == 0 ? min_angle : 0.5 * (angles[i - 1] + angles[i]);
+    band.hi = j == K ? max_angle : 0.5 * (angles[j - 1] + angles[j]);
     double cost = 0, fetches = 0;
     for (size_t k = size_t(i); k < j; ++k) {
       cost += cands[c].cost[k];
@@ -425,18 +472,50 @@ bool Fitter::choose(std::string* error) {
     }
     band.cost = cost / double(j - i);
     band.fetches = fetches / double(j - i);
-    result_.bands.insert(result_.bands.begin(), band);
+    out.bands.insert(out.bands.begin(), band);
     j = size_t(i);
     --bands;
   }
-  result_.single = -1;
-  result_.single_cost = kInf;
+  out.single = -1;
+  out.single_cost = kInf;
   for (size_t c = 0; c < C; ++c)
-    if (K > 0 && start[c][K - 1] == 0 && prefix[c][K] / double(K) < result_.single_cost) {
-      result_.single = int(c);
-      result_.single_cost = prefix[c][K] / double(K);
+    if (K > 0 && start[c][K - 1] == 0 && prefix[c][K] / double(K) < out.single_cost) {
+      out.single = int(c);
+      out.single_cost = prefix[c][K] / double(K);
     }
-  if (result_.single < 0) result_.single_cost = 0;
+  if (out.single < 0) out.single_cost = 0;
+  return out;
+}
+
+bool Fitter::choose(std::string* error) {
+  auto& cands = result_.candidates;
+  const auto& angles = result_.angles;
+  size_t K = angles.size();
+  int B = std::max(1, opt_.max_branches);
+  for (auto& c : cands) {
+    if (!c.ruled_out.empty() || c.any_ok()) continue;
+    // Why it is never within the budget: its first failing angle.
+    for (size_t k = 0; k < K; ++k)
+      if (c.measured[k] && !c.ok[k]) {
+        const Metrics& m = c.at[k];
+        c.ruled_out = m.non_finite > 0   ? "non-finite results at " + fmt("%g", angles[k]) + " deg"
+                      : m.wrong_surface > 0 ? "hidden surfaces (" + fmt("%.2f", 100 * m.wrong_surface) + "% of rays) at " +
+                                                  fmt("%g", angles[k]) + " deg"
+                                            : "p99 " + fmt("%.3g", m.p99) + " texels at " + fmt("%g", angles[k]) + " deg";
+        break;
+      }
+  }
+  std::optional<BandChoice> choice = choose_bands(cands, angles, opt_.min_angle, opt_.max_angle, B, opt_.branch_overhead);
+  if (!choice) {
+    if (!unreachable(error, true)) return false;
+    *error = "no cover of " + fmt("%g", opt_.min_angle) + "-" + fmt("%g", opt_.max_angle) + " deg with at most " +
+             std::to_string(B) + " bands meets the budget at every sampled angle (more branches, --max-branches, may)";
+    return false;
+  }
+  result_.cost = choice->cost;
+  result_.bands = choice->bands;
+  result_.single = choice->single;
+  result_.single_cost = choice->single_cost;
   // Where to check the fitted material: between the sampled angles (halfway, and at least every degree), and
   // just either side of each threshold.
   verify_angles_.clear();
@@ -492,14 +571,18 @@ bool Fitter::verify_step(std::string* error) {
     for (double az : verify_azimuths()) {
       glm::dvec3 V = view_vector(a, az);
       Measurement mm;
-      if (!measure(*verify_tracer_, sampler_, verify_grid(), V, stage_.depth, &mm, error, nullptr, stage_.reference)) return false;
+      if (!measure(*verify_tracer_, stage_, sampler_, verify_grid(), V, &mm, error)) return false;
       FitVerification f;
       f.angle = a;
       f.azimuth = az;
       f.p99 = mm.metrics.p99;
       f.budget = budget_at(opt_, a);
-      f.ok = f.p99 <= f.budget && mm.metrics.wrong_surface == 0 && mm.metrics.non_finite == 0;
+      f.wrong_surface = mm.metrics.wrong_surface;
+      f.non_finite = mm.metrics.non_finite;
+      f.setting = result_.candidates[size_t(result_.bands[verify_owner_[vi]].candidate)].setting.label();
+      f.ok = f.p99 <= f.budget && f.wrong_surface == 0 && f.non_finite == 0;
       result_.checks.push_back(f);
+      if (!f.ok) result_.misses.push_back(f);
     }
     verify_cache_[key].assign(result_.checks.begin() + long(first), result_.checks.end());
     ++cursor_;

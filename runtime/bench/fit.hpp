@@ -9,6 +9,7 @@
 #pragma once
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,19 +65,43 @@ struct FitBand {
 
 struct FitVerification {
   double angle = 0, azimuth = 0, p99 = 0, budget = 0;
+  double wrong_surface = 0, non_finite = 0;  // fractions of the rays
+  std::string setting;                       // the setting that served this view
   bool ok = false;
 };
 
 struct FitResult {
   std::vector<double> angles;             // sampled angles
   std::vector<FitCandidate> candidates;
-  std::vector<FitBand> bands;             // the choice, steepest first
+  std::vector<FitBand> bands;             // the choice, in angle order (the first from min_angle)
   double cost = 0;                        // mean x floor of the choice over the sampled angles
   int single = -1;                        // the cheapest one candidate meeting the budget over the whole range
   double single_cost = 0;
   std::vector<FitVerification> checks;   // the fitted material traced between and across the thresholds
+  std::vector<FitVerification> misses;   // every check that missed, over all rounds (what took settings off)
   int rounds = 0;                         // choose/verify rounds
 };
+
+// The band choice, a pure dynamic program (no GL; tested on its own): the cheapest cover of the sampled `angles` by
+// at most `max_branches` contiguous bands, each served by one candidate usable (FitCandidate::usable) at every
+// sample of its band, the cost the mean over the samples with `branch_overhead` charged per extra band. Bands run
+// from min_angle to max_angle, their thresholds halfway between samples. `single`: the cheapest one candidate
+// usable over the whole range (-1: none). nullopt when no cover exists.
+struct BandChoice {
+  std::vector<FitBand> bands;  // in angle order: the first from min_angle, the last to max_angle
+  double cost = 0;
+  int single = -1;
+  double single_cost = 0;
+};
+std::optional<BandChoice> choose_bands(const std::vector<FitCandidate>& candidates, const std::vector<double>& angles,
+                                       double min_angle, double max_angle, int max_branches, double branch_overhead);
+
+// Why no setting serves some sampled angle (the fit's exit-6 message), or nullopt when every angle has one. It names
+// the real reason at the worst angle — the budget, hidden surfaces or non-finite results, or (after the check of a
+// fitted material took settings off) what the check found between the sampled angles and where — the setting that
+// came closest there, and the best reachable error over the range. `checked`: count only settings the check left.
+std::optional<std::string> explain_unreachable(const std::vector<FitCandidate>& candidates, const std::vector<double>& angles,
+                                               const FitOptions& o, bool checked, const std::vector<FitVerification>& misses);
 
 class Fitter {
  public:
@@ -103,6 +128,10 @@ class Fitter {
 
  private:
   enum class Phase { Compile, Error, Timing, Choose, Verify, Done };
+  bool compile_step();
+  bool error_step(std::string* error);
+  void rule_out_matched();
+  bool timing_step(std::string* error);
   bool choose(std::string* error);
   bool unreachable(std::string* error, bool checked) const;
   bool verify_step(std::string* error);

@@ -5,7 +5,7 @@
 
 #include "bake/bake.hpp"
 #include "cli/cli.hpp"
-#include "core/material_io.hpp"
+#include "core/model/material_io.hpp"
 #include "io/image_io.hpp"
 
 namespace relief::cli {
@@ -28,17 +28,8 @@ void print_result(const BakeInfo& b, const BakeResult& r) {
 }
 }  // namespace
 
-int cmd_bake(const std::vector<std::string>& argv) {
-  Args a;
+int cmd_bake(const Args& a, const std::vector<std::string>&) {
   std::string err;
-  if (!parse_args(argv, {"--timing"}, &a, &err)) {
-    std::fprintf(stderr, "relief bake: %s\n", err.c_str());
-    return kUsage;
-  }
-  if (a.has("-h") || a.has("--help")) {
-    std::fputs(kBakeHelp, stdout);
-    return kOk;
-  }
   if (auto sizes = a.get("--timing")) {
     std::istringstream in(*sizes);
     for (std::string tok; std::getline(in, tok, ',');) {
@@ -52,16 +43,16 @@ int cmd_bake(const std::vector<std::string>& argv) {
         for (int x = 0; x < n; ++x) img.at(x, y, 0) = 0.5f + 0.5f * std::sin(x * 0.07f) * std::cos(y * 0.05f);
       HeightSampler h;
       h.image = &img;
-      for (const char* kind : {"maxpyramid", "conemap", "relaxedcone", "distance3d"}) {
+      for (const BakeKind& kind : bake_kinds()) {
         BakeInfo info;
-        info.kind = kind;
+        info.kind = kind.name;
         info.slices = 32;
         BakeResult r;
         if (!bake(info, h, &r, &err, false)) {
           std::fprintf(stderr, "relief bake: %s\n", err.c_str());
           return kIoError;
         }
-        std::printf("%dx%d: %-10s %dx%d%s floats, %7.2f MiB, %8.1f ms\n", n, n, kind, r.image.width,
+        std::printf("%dx%d: %-10s %dx%d%s floats, %7.2f MiB, %8.1f ms\n", n, n, kind.name, r.image.width,
                     r.image.height / r.depth, r.depth > 1 ? ("x" + std::to_string(r.depth)).c_str() : "",
                     r.bytes() / 1048576.0, r.milliseconds);
       }
@@ -69,11 +60,6 @@ int cmd_bake(const std::vector<std::string>& argv) {
     return kOk;
   }
   bool use_cache = !a.has("--no-cache");
-  for (const auto& f : a.flags)
-    if (f != "--no-cache") {
-      std::fprintf(stderr, "relief bake: unknown option %s\n", f.c_str());
-      return kUsage;
-    }
   if (a.positional.size() != 1) {
     std::fprintf(stderr, "Usage: relief bake MATERIAL [--no-cache]\n");
     return kUsage;
@@ -108,6 +94,12 @@ int cmd_bake(const std::vector<std::string>& argv) {
     print_result(b, r);
   }
   return kOk;
+}
+
+Command bake_command() {
+  return {"bake",
+          "  bake MATERIAL                  run every bake the material's stages need; print time, memory, cache path\n",
+          kBakeHelp, {"--timing"}, {"--no-cache"}, cmd_bake};
 }
 
 }  // namespace relief::cli

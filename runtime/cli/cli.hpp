@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "core/diagnostics.hpp"
-#include "core/graph.hpp"
+#include "core/util/diagnostics.hpp"
+#include "core/model/graph.hpp"
 
 namespace relief::cli {
 
@@ -38,6 +38,9 @@ bool parse_args(const std::vector<std::string>& argv, const std::vector<std::str
 // False, after printing "relief CMD: unknown option ... (did you mean ...)", when a flag is not in `allowed`.
 bool known_flags(const Args& a, const std::vector<std::string>& allowed, const char* cmd);
 
+// A word as a shell reads it back: as is when it holds only safe characters, else in single quotes ("try:" hints).
+std::string shell_quote(const std::string& s);
+
 // A whole, finite number ("1.5", "-3"); false for anything else.
 bool parse_number(const std::string& s, double* v);
 
@@ -59,16 +62,32 @@ int exit_code_for(const relief::Diagnostics& ds);
 int load_graph(const std::optional<std::string>& path, relief::Graph* g, std::string* label, bool check = true);
 void warn_quantised_heights(const relief::Graph& g, const std::string& label);
 
-int cmd_new(const std::vector<std::string>& argv);
-int cmd_render(const std::vector<std::string>& argv);
-int cmd_validate(const std::vector<std::string>& argv);
-int cmd_export(const std::vector<std::string>& argv);
-int cmd_graph(const std::vector<std::string>& argv);
-int cmd_methods(const std::vector<std::string>& argv);
-int cmd_trace(const std::vector<std::string>& argv);
-int cmd_bench(const std::vector<std::string>& argv);
-int cmd_bake(const std::vector<std::string>& argv);
-int cmd_fit(const std::vector<std::string>& argv);
-int cmd_convert_normals(const std::vector<std::string>& argv);
+// One command of `relief`: its entry in `relief --help`, its own help, the options it takes and what runs it.
+// commands() (main.cpp) is the one list of them: the help, the dispatch, "did you mean" and every command's option
+// checks come from it, so each command's run() sees only arguments it knows.
+struct Command {
+  const char* name;
+  const char* listing;               // its lines under "Commands:" in `relief --help`
+  const char* help;                  // `relief NAME --help`
+  std::vector<std::string> valued;   // options that take a value
+  std::vector<std::string> flags;    // options that take none (besides -h and --help)
+  int (*run)(const Args& a, const std::vector<std::string>& argv);
+};
+const std::vector<Command>& commands();
+// Parses argv against the command's options, answers --help, refuses an unknown option (one message, with "did you
+// mean"), then runs it. Unknown commands get "did you mean" from the same table.
+int run_command(const std::string& name, const std::vector<std::string>& argv);
+
+Command new_command();
+Command render_command();
+Command validate_command();
+Command export_command();
+Command graph_command();
+Command methods_command();
+Command trace_command();
+Command bench_command();
+Command fit_command();
+Command bake_command();
+Command convert_normals_command();
 
 }  // namespace relief::cli

@@ -1,20 +1,22 @@
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <set>
 #include <sstream>
 
 #include "cli/cli.hpp"
-#include "core/document.hpp"
-#include "core/codegen.hpp"
-#include "core/export.hpp"
+#include "core/model/graph_edit.hpp"
+#include "core/codegen/codegen.hpp"
+#include "core/codegen/export.hpp"
 #include "export/package.hpp"
-#include "core/glsl_check.hpp"
-#include "core/material_io.hpp"
-#include "core/registry.hpp"
-#include "core/suggest.hpp"
-#include "core/validate.hpp"
+#include "core/codegen/glsl_check.hpp"
+#include "core/model/material_io.hpp"
+#include "core/model/registry.hpp"
+#include "core/util/suggest.hpp"
+#include "core/model/validate.hpp"
 #include "gl/context.hpp"
 #include "gl/renderer.hpp"
 #include "io/image_io.hpp"
@@ -66,6 +68,15 @@ bool parse_args(const std::vector<std::string>& argv, const std::vector<std::str
     }
   }
   return true;
+}
+
+std::string shell_quote(const std::string& s) {
+  bool safe = !s.empty();
+  for (unsigned char c : s) safe = safe && (std::isalnum(c) || std::strchr("_./:=@%+,-", c));
+  if (safe) return s;
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
 }
 
 bool parse_number(const std::string& s, double* v) {
@@ -140,17 +151,10 @@ int load_graph(const std::optional<std::string>& path, Graph* g, std::string* la
 
 void warn_quantised_heights(const Graph& g, const std::string& label) {
   // A height map with few levels (8 bits, or lossy JPEG) terraces at grazing angles: say so, once per file.
-  std::set<std::string> seen;
-  for (const Link& l : g.links) {
-    const Node* to = g.find(l.to.node);
-    const Node* from = g.find(l.from.node);
-    const NodeType* tt = to ? Registry::instance().find(to->type) : nullptr;
-    if (!tt || tt->family != Family::Height || l.to.port != "map" || !from) continue;
-    const Value* file = g.param(*from, "file");
-    if (!file || file->kind != ParamKind::Texture || !seen.insert(file->str).second) continue;
-    std::string w = quantisation_warning(g.resolve(file->str));
-    if (!w.empty()) std::fprintf(stderr, "%s: warning: node %d (texture): %s\n", label.c_str(), from->id, w.c_str());
-  }
+  std::set<std::string> files;
+  for (const auto& q : quantised_height_warnings(g))
+    if (files.insert(q.file).second)
+      std::fprintf(stderr, "%s: warning: node %d (texture): %s\n", label.c_str(), q.node, q.warning.c_str());
 }
 
 namespace {
@@ -200,19 +204,10 @@ Options:
 
 }  // namespace
 
-int cmd_render(const std::vector<std::string>& argv) {
-  Args a;
+int cmd_render(const Args& a, const std::vector<std::string>&) {
   std::string err;
-  if (!parse_args(argv, {"-o", "--output", "--size", "--mesh", "--view-angle", "--azimuth", "--distance", "--fov", "--method", "--samples"}, &a, &err)) {
-    std::fprintf(stderr, "relief render: %s\n", err.c_str());
-    return kUsage;
-  }
-  if (a.has("-h") || a.has("--help")) {
-    std::fputs(kRenderHelp, stdout);
-    return kOk;
-  }
-  if (!known_flags(a, {}, "render") || a.positional.size() > 1) {
-    if (a.positional.size() > 1) std::fprintf(stderr, "relief render: one material at most\n");
+  if (a.positional.size() > 1) {
+    std::fprintf(stderr, "relief render: one material at most\n");
     return kUsage;
   }
   gl::RenderOptions opt;
@@ -294,17 +289,14 @@ int cmd_render(const std::vector<std::string>& argv) {
   return kOk;
 }
 
-int cmd_validate(const std::vector<std::string>& argv) {
-  Args a;
+const char* kValidateHelp =
+    "Usage: relief validate MATERIAL\n\n"
+    "Checks the material file, its graph and the shaders it generates (glslang, every target).\n"
+    "Prints `file: node N (type) port P: message` for each problem; exits 0 when valid, 1 when not.\n";
+
+int cmd_validate(const Args& a, const std::vector<std::string>&) {
   std::string err;
-  if (!parse_args(argv, {}, &a, &err)) return kUsage;
-  if (a.has("-h") || a.has("--help")) {
-    std::puts("Usage: relief validate MATERIAL\n\n"
-              "Checks the material file, its graph and the shaders it generates (glslang, every target).\n"
-              "Prints `file: node N (type) port P: message` for each problem; exits 0 when valid, 1 when not.");
-    return kOk;
-  }
-  if (!known_flags(a, {}, "validate") || a.positional.size() != 1) {
+  if (a.positional.size() != 1) {
     std::fprintf(stderr, "Usage: relief validate MATERIAL\n");
     return kUsage;
   }
@@ -330,28 +322,23 @@ int cmd_validate(const std::vector<std::string>& argv) {
   return rc;
 }
 
-int cmd_export(const std::vector<std::string>& argv) {
-  Args a;
+const char* kExportUsage =
+    "Usage: relief export [MATERIAL] -o DIR [--target all|glsl450,gles300,spirv,hlsl,threejs] [--name BASE] [--no-cache]\n";
+const char* kExportHelp =
+    "Usage: relief export [MATERIAL] -o DIR [--target all|glsl450,gles300,spirv,hlsl,threejs] [--name BASE] [--no-cache]\n\n"
+    "Writes a self-contained package into DIR (docs/EXPORT.md): one folder per target with BASE.vert and BASE.frag\n"
+    "(plus .spv for spirv, .hlsl for hlsl, BASE.js for threejs), the displacement-only include BASE_displace.glsl\n"
+    "and a shadow caster (BASE_shadow.vert/.frag) per GLSL target, the material's textures in textures/, every\n"
+    "baked structure as an EXR file in baked/, and the manifest BASE.json: bindings, formats, conventions and the\n"
+    "reference scene of relief render. Every shader is checked with glslang first; nothing is written if one\n"
+    "fails. The folder works wherever it is moved. --target takes a comma-separated list (default all). BASE\n"
+    "defaults to \"material\". With no MATERIAL, exports the embedded default.\n";
+
+int cmd_export(const Args& a, const std::vector<std::string>&) {
   std::string err;
-  if (!parse_args(argv, {"-o", "--output", "--target", "--name"}, &a, &err)) {
-    std::fprintf(stderr, "relief export: %s\n", err.c_str());
-    return kUsage;
-  }
-  const char* usage = "Usage: relief export [MATERIAL] -o DIR [--target all|glsl450,gles300,spirv,hlsl,threejs] [--name BASE] [--no-cache]\n";
-  if (a.has("-h") || a.has("--help")) {
-    std::printf("%s\n", usage);
-    std::puts("Writes a self-contained package into DIR (docs/EXPORT.md): one folder per target with BASE.vert and BASE.frag\n"
-              "(plus .spv for spirv, .hlsl for hlsl, BASE.js for threejs), the displacement-only include BASE_displace.glsl\n"
-              "and a shadow caster (BASE_shadow.vert/.frag) per GLSL target, the material's textures in textures/, every\n"
-              "baked structure as an EXR file in baked/, and the manifest BASE.json: bindings, formats, conventions and the\n"
-              "reference scene of relief render. Every shader is checked with glslang first; nothing is written if one\n"
-              "fails. The folder works wherever it is moved. --target takes a comma-separated list (default all). BASE\n"
-              "defaults to \"material\". With no MATERIAL, exports the embedded default.");
-    return kOk;
-  }
   auto dir = a.get("-o") ? a.get("-o") : a.get("--output");
-  if (!known_flags(a, {"--no-cache"}, "export") || a.positional.size() > 1 || !dir) {
-    std::fputs(usage, stderr);
+  if (a.positional.size() > 1 || !dir) {
+    std::fputs(kExportUsage, stderr);
     return kUsage;
   }
   PackageOptions po;
@@ -418,10 +405,12 @@ std::string value_text(const Value& v) {
   }
 }
 
-std::string dot_escape(const std::string& s) {
+// Text inside a quoted dot string. `record`: inside a record label (shape=record), where braces, bars and angle
+// brackets are the label's own syntax and must be escaped too.
+std::string dot_escape(const std::string& s, bool record = false) {
   std::string o;
   for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
+    if (c == '"' || c == '\\' || (record && (c == '{' || c == '}' || c == '|' || c == '<' || c == '>'))) o += '\\';
     if (c == '\n') {
       o += "\\n";
       continue;
@@ -432,16 +421,13 @@ std::string dot_escape(const std::string& s) {
 }
 }  // namespace
 
-int cmd_graph(const std::vector<std::string>& argv) {
-  Args a;
+const char* kGraphHelp =
+    "Usage: relief graph MATERIAL [--dot]\n\nPrints the nodes (reachable ones marked *), their parameters "
+    "and links; --dot prints Graphviz dot.\n";
+
+int cmd_graph(const Args& a, const std::vector<std::string>&) {
   std::string err;
-  if (!parse_args(argv, {}, &a, &err)) return kUsage;
-  if (a.has("-h") || a.has("--help")) {
-    std::puts("Usage: relief graph MATERIAL [--dot]\n\nPrints the nodes (reachable ones marked *), their parameters "
-              "and links; --dot prints Graphviz dot.");
-    return kOk;
-  }
-  if (!known_flags(a, {"--dot"}, "graph") || a.positional.size() != 1) {
+  if (a.positional.size() != 1) {
     std::fprintf(stderr, "Usage: relief graph MATERIAL [--dot]\n");
     return kUsage;
   }
@@ -457,9 +443,9 @@ int cmd_graph(const std::vector<std::string>& argv) {
       std::string params;
       if (const NodeType* t = reg.find(n.type))
         for (const auto& p : t->params)
-          if (const Value* v = g.param(n, p.name)) params += "\\l" + dot_escape(p.name + " = " + value_text(*v));
-      std::printf("  n%d [label=\"{%d: %s%s%s\\l}\"%s];\n", n.id, n.id, dot_escape(n.type).c_str(),
-                  n.label.empty() ? "" : (" (" + dot_escape(n.label) + ")").c_str(), params.c_str(),
+          if (const Value* v = g.param(n, p.name)) params += "\\l" + dot_escape(p.name + " = " + value_text(*v), true);
+      std::printf("  n%d [label=\"{%d: %s%s%s\\l}\"%s];\n", n.id, n.id, dot_escape(n.type, true).c_str(),
+                  n.label.empty() ? "" : (" (" + dot_escape(n.label, true) + ")").c_str(), params.c_str(),
                   reachable(n.id) ? "" : ", style=dashed");
     }
     for (const Link& l : g.links)
@@ -483,17 +469,12 @@ int cmd_graph(const std::vector<std::string>& argv) {
   return kOk;
 }
 
-int cmd_methods(const std::vector<std::string>& argv) {
-  Args a;
-  std::string err;
-  if (!parse_args(argv, {}, &a, &err)) return kUsage;
-  if (a.has("-h") || a.has("--help")) {
-    std::puts("Usage: relief methods\n\nLists every node type from the registry: ports, parameters (kind, default, "
-              "range, live or structural), cost model and known failure mode; for stages declared in a file, the "
-              "file (user stages from --stages DIR are marked `user stage`).");
-    return kOk;
-  }
-  if (!known_flags(a, {}, "methods")) return kUsage;
+const char* kMethodsHelp =
+    "Usage: relief methods\n\nLists every node type from the registry: ports, parameters (kind, default, "
+    "range, live or structural), cost model and known failure mode; for stages declared in a file, the "
+    "file (user stages from --stages DIR are marked `user stage`).\n";
+
+int cmd_methods(const Args&, const std::vector<std::string>&) {
   for (const auto& t : Registry::instance().types()) {
     std::printf("%s  [%s]  %s\n  %s\n", t->id.c_str(), std::string(to_string(t->family)).c_str(), t->title.c_str(),
                 t->doc.c_str());
@@ -518,6 +499,37 @@ int cmd_methods(const std::vector<std::string>& argv) {
     std::printf("  cost: %s\n  fails: %s\n\n", t->cost.c_str(), t->failure_mode.c_str());
   }
   return kOk;
+}
+
+Command render_command() {
+  return {"render",
+          "  render [MATERIAL] -o OUT.png   render a material headlessly (the embedded default when none is given)\n",
+          kRenderHelp,
+          {"-o", "--output", "--size", "--mesh", "--view-angle", "--azimuth", "--distance", "--fov", "--method", "--samples"},
+          {},
+          cmd_render};
+}
+
+Command validate_command() {
+  return {"validate", "  validate MATERIAL              check a material; prints one line per problem\n", kValidateHelp, {}, {},
+          cmd_validate};
+}
+
+Command export_command() {
+  return {"export",
+          "  export [MATERIAL] -o DIR       a self-contained package: shaders for glsl450, gles300, spirv, hlsl, threejs,\n"
+          "                                 textures, bakes and the manifest (docs/EXPORT.md)\n",
+          kExportHelp, {"-o", "--output", "--target", "--name"}, {"--no-cache"}, cmd_export};
+}
+
+Command graph_command() {
+  return {"graph", "  graph MATERIAL [--dot]         print the graph (as text, or Graphviz dot)\n", kGraphHelp, {}, {"--dot"},
+          cmd_graph};
+}
+
+Command methods_command() {
+  return {"methods", "  methods                        list every node type with its parameters, cost and failure mode\n",
+          kMethodsHelp, {}, {}, cmd_methods};
 }
 
 }  // namespace relief::cli

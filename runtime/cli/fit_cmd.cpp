@@ -7,10 +7,10 @@
 
 #include "bench/fit.hpp"
 #include "cli/cli.hpp"
-#include "core/document.hpp"
-#include "core/material_io.hpp"
-#include "core/registry.hpp"
-#include "core/suggest.hpp"
+#include "core/model/graph_edit.hpp"
+#include "core/model/material_io.hpp"
+#include "core/model/registry.hpp"
+#include "core/util/suggest.hpp"
 #include "gl/context.hpp"
 #include "io/image_io.hpp"
 
@@ -73,24 +73,8 @@ std::vector<double> parse_list(const std::string& s, bool* ok) {
 
 }  // namespace
 
-int cmd_fit(const std::vector<std::string>& argv) {
-  Args a;
+int cmd_fit(const Args& a, const std::vector<std::string>&) {
   std::string err;
-  if (!parse_args(argv, {"--view-angles", "--budget", "--budget-px", "--texel-density", "--azimuths", "--step", "--grid",
-                         "--max-branches", "--methods", "--node", "--cost", "-o", "--output"},
-                  &a, &err)) {
-    std::fprintf(stderr, "relief fit: %s\n", err.c_str());
-    return kUsage;
-  }
-  if (a.has("-h") || a.has("--help")) {
-    std::fputs(kFitHelp, stdout);
-    return kOk;
-  }
-  for (const auto& f : a.flags)
-    if (f != "--quick") {
-      std::fprintf(stderr, "relief fit: unknown option %s (relief fit --help)\n", f.c_str());
-      return kUsage;
-    }
   if (a.positional.size() != 1) {
     std::fprintf(stderr, "relief fit: needs one MATERIAL (relief fit --help)\n");
     return kUsage;
@@ -215,6 +199,17 @@ int cmd_fit(const std::vector<std::string>& argv) {
     std::printf("wrote %s\n", out->c_str());
   }
   return kOk;
+}
+
+Command fit_command() {
+  return {"fit",
+          "  fit MATERIAL --view-angles MIN:MAX --budget TEXELS [-o FITTED.json]\n"
+          "                                 the cheapest stage, or per-pixel dispatch by view angle, within the budget\n",
+          kFitHelp,
+          {"--view-angles", "--budget", "--budget-px", "--texel-density", "--azimuths", "--step", "--grid", "--max-branches",
+           "--methods", "--node", "--cost", "-o", "--output"},
+          {"--quick"},
+          cmd_fit};
 }
 
 }  // namespace relief::cli

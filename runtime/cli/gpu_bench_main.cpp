@@ -30,9 +30,9 @@
 
 #include "bench/bench.hpp"
 #include "bench/fit.hpp"
-#include "core/material_io.hpp"
-#include "core/paths.hpp"
-#include "core/raw_image.hpp"
+#include "core/model/material_io.hpp"
+#include "core/util/paths.hpp"
+#include "core/util/raw_image.hpp"
 #include "bake/bake.hpp"
 #include "gl/context.hpp"
 #include "gl/gpu_bake.hpp"
@@ -128,9 +128,9 @@ int run_bake_timing(const std::vector<int>& sizes) {
     relief::Image img = relief::bench::sweep_map(n);
     relief::HeightSampler h;
     h.image = &img;
-    for (const char* kind : {"maxpyramid", "conemap", "relaxedcone", "distance3d"}) {
+    for (const relief::BakeKind& kind : relief::bake_kinds()) {
       relief::BakeInfo info;
-      info.kind = kind;
+      info.kind = kind.name;
       info.slices = 16;
       double first = 0, best = 1e30, compile = 0, prepare = 0, device = 0;
       relief::gl::GpuBakeResult r;
@@ -155,7 +155,7 @@ int run_bake_timing(const std::vector<int>& sizes) {
       }
       size_t differing = 0;
       for (size_t p = 0; p < g.pixels.size() && p < cpu.image.pixels.size(); ++p) differing += g.pixels[p] != cpu.image.pixels[p];
-      std::printf("| %d\u00b2 | %s | %.2f | %.2f | %.2f | %.1f | %.1f | %.0f | %.2g (relative), %zu of %zu values differ |\n", n, kind, best,
+      std::printf("| %d\u00b2 | %s | %.2f | %.2f | %.2f | %.1f | %.1f | %.0f | %.2g (relative), %zu of %zu values differ |\n", n, kind.name, best,
                   prepare, device, first, compile, cpu.milliseconds, diff, differing, g.pixels.size());
       std::fflush(stdout);
     }
@@ -187,7 +187,7 @@ int run_bake_timing(const std::vector<int>& sizes) {
       relief::Graph g = relief::bench::bench_graph(st, map, 0.05);
       double frame = 0;
       if (!renderer.set_material(g, "edit", &err, no_check) ||
-          !renderer.time_frames(relief::bench::frame_options(opt, plane, relief::bench::view_vector(60, 30)), 2, 3, true, &frame, &err)) {
+          !renderer.time_frames(relief::bench::frame_options(opt, plane, relief::view_vector(60, 30)), 2, 3, true, &frame, &err)) {
         std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
         return 5;
       }
@@ -199,7 +199,7 @@ int run_bake_timing(const std::vector<int>& sizes) {
         renderer.forget_texture("mem-" + map.name);
         relief::gl::BuildReport rep_out;
         if (!renderer.set_material(g, "edit", &err, no_check, &rep_out) ||
-            !renderer.time_frames(relief::bench::frame_options(opt, plane, relief::bench::view_vector(60, 30)), 0, 1, true, &frame, &err)) {
+            !renderer.time_frames(relief::bench::frame_options(opt, plane, relief::view_vector(60, 30)), 0, 1, true, &frame, &err)) {
           std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
           return 5;
         }
@@ -309,7 +309,7 @@ int run_time(const std::vector<std::string>& materials, const std::string& textu
     if (!renderer.set_material(relief::bench::floor_graph(), "floor", &err, no_check)) return 5;
     for (size_t i = 0; i < angles.size(); ++i) {
       double t;
-      if (!renderer.time_frames(relief::bench::frame_options(opt, plane, relief::bench::view_vector(angles[i], 30)), opt.warmup,
+      if (!renderer.time_frames(relief::bench::frame_options(opt, plane, relief::view_vector(angles[i], 30)), opt.warmup,
                                 opt.frames, opt.software, &t, &err))
         return 5;
       floor_ms[i] = std::min(floor_ms[i], t);
@@ -321,7 +321,7 @@ int run_time(const std::vector<std::string>& materials, const std::string& textu
       }
       for (size_t i = 0; i < angles.size(); ++i) {
         double t;
-        if (!renderer.time_frames(relief::bench::frame_options(opt, plane, relief::bench::view_vector(angles[i], 30)),
+        if (!renderer.time_frames(relief::bench::frame_options(opt, plane, relief::view_vector(angles[i], 30)),
                                   opt.warmup, opt.frames, opt.software, &t, &err))
           return 5;
         ms[m][i] = std::min(ms[m][i], t);

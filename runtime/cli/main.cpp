@@ -7,11 +7,11 @@
 #include <vector>
 
 #include "cli/cli.hpp"
-#include "core/material_io.hpp"
-#include "core/paths.hpp"
-#include "core/registry.hpp"
-#include "core/suggest.hpp"
-#include "core/validate.hpp"
+#include "core/model/material_io.hpp"
+#include "core/util/paths.hpp"
+#include "core/model/registry.hpp"
+#include "core/util/suggest.hpp"
+#include "core/model/validate.hpp"
 
 namespace {
 
@@ -19,25 +19,9 @@ const char* kHelp = R"(relief - per-pixel displacement materials: generate, vali
 
 Usage: relief [--shaders DIR] [--assets DIR] [--stages DIR] COMMAND [ARGS...]
 
-Commands:
-  new --height IMG -o M.json     a working material from your own height map (and normal and colour maps)
-  render [MATERIAL] -o OUT.png   render a material headlessly (the embedded default when none is given)
-  validate MATERIAL              check a material; prints one line per problem
-  export [MATERIAL] -o DIR       a self-contained package: shaders for glsl450, gles300, spirv, hlsl, threejs,
-                                 textures, bakes and the manifest (docs/EXPORT.md)
-  graph MATERIAL [--dot]         print the graph (as text, or Graphviz dot)
-  methods                        list every node type with its parameters, cost and failure mode
-  trace --height IMG --method ID -o hits.exr
-                                 run one stage (or the exact ground truth) for a grid of entry points
-  trace --material M.json        the same for a material's own displacement, as generated
-  bench [--quick] [--out DIR]    sweep methods x parameters x height maps x view angles: error and cost
-                                 (--material M.json or --height IMG: on your height field)
-  fit MATERIAL --view-angles MIN:MAX --budget TEXELS [-o FITTED.json]
-                                 the cheapest stage, or per-pixel dispatch by view angle, within the budget
-  bake MATERIAL                  run every bake the material's stages need; print time, memory, cache path
-  convert-normals IN --to object|tangent --mesh KIND -o OUT
-                                 a normal map from one reference frame to the other over a mesh's uvs
+)";
 
+const char* kHelpOptions = R"(
 Global options:
   --shaders DIR   use this copy of shaders/ (default: found beside the executable or the source tree;
                   also RELIEF_SHADERS)
@@ -117,23 +101,47 @@ int main(int argc, char** argv) {
     return relief::cli::kOk;
   }
   if (args.empty() || args[0] == "-h" || args[0] == "--help" || args[0] == "help") {
-    std::fputs(kHelp, args.empty() ? stderr : stdout);
+    std::string help = std::string(kHelp) + "Commands:\n";
+    for (const auto& c : relief::cli::commands()) help += c.listing;
+    help += kHelpOptions;  // begins with the blank line after the list
+    std::fputs(help.c_str(), args.empty() ? stderr : stdout);
     return args.empty() ? relief::cli::kUsage : relief::cli::kOk;
   }
-  std::string cmd = args[0];
-  std::vector<std::string> rest(args.begin() + 1, args.end());
-  if (cmd == "new") return relief::cli::cmd_new(rest);
-  if (cmd == "render") return relief::cli::cmd_render(rest);
-  if (cmd == "validate") return relief::cli::cmd_validate(rest);
-  if (cmd == "export") return relief::cli::cmd_export(rest);
-  if (cmd == "graph") return relief::cli::cmd_graph(rest);
-  if (cmd == "methods") return relief::cli::cmd_methods(rest);
-  if (cmd == "trace") return relief::cli::cmd_trace(rest);
-  if (cmd == "bench") return relief::cli::cmd_bench(rest);
-  if (cmd == "bake") return relief::cli::cmd_bake(rest);
-  if (cmd == "fit") return relief::cli::cmd_fit(rest);
-  if (cmd == "convert-normals") return relief::cli::cmd_convert_normals(rest);
-  std::fprintf(stderr, "relief: unknown command '%s'%s (relief --help lists them)\n", cmd.c_str(),
-               relief::did_you_mean(cmd, {"new", "render", "validate", "export", "graph", "methods", "trace", "bench", "bake", "fit", "convert-normals"}).c_str());
-  return relief::cli::kUsage;
+  return relief::cli::run_command(args[0], std::vector<std::string>(args.begin() + 1, args.end()));
 }
+
+namespace relief::cli {
+
+const std::vector<Command>& commands() {
+  static const std::vector<Command> kCommands = {new_command(),   render_command(), validate_command(), export_command(),
+                                                 graph_command(), methods_command(), trace_command(),   bench_command(),
+                                                 fit_command(),   bake_command(),   convert_normals_command()};
+  return kCommands;
+}
+
+int run_command(const std::string& name, const std::vector<std::string>& argv) {
+  const Command* cmd = nullptr;
+  std::vector<std::string> names;
+  for (const auto& c : commands()) {
+    names.push_back(c.name);
+    if (name == c.name) cmd = &c;
+  }
+  if (!cmd) {
+    std::fprintf(stderr, "relief: unknown command '%s'%s (relief --help lists them)\n", name.c_str(), did_you_mean(name, names).c_str());
+    return kUsage;
+  }
+  Args a;
+  std::string err;
+  if (!parse_args(argv, cmd->valued, &a, &err)) {
+    std::fprintf(stderr, "relief %s: %s (relief %s --help)\n", cmd->name, err.c_str(), cmd->name);
+    return kUsage;
+  }
+  if (a.has("-h") || a.has("--help")) {
+    std::fputs(cmd->help, stdout);
+    return kOk;
+  }
+  if (!known_flags(a, cmd->flags, cmd->name)) return kUsage;
+  return cmd->run(a, argv);
+}
+
+}  // namespace relief::cli

@@ -3,9 +3,9 @@
 #include <filesystem>
 
 #include "cli/cli.hpp"
-#include "core/material_io.hpp"
-#include "core/new_material.hpp"
-#include "core/validate.hpp"
+#include "core/model/material_io.hpp"
+#include "core/model/new_material.hpp"
+#include "core/model/validate.hpp"
 #include "io/image_io.hpp"
 
 namespace relief::cli {
@@ -26,22 +26,8 @@ Options: --depth D (uv units, default 0.05), --name TEXT (default: the height ma
 )";
 }  // namespace
 
-int cmd_new(const std::vector<std::string>& argv) {
-  Args a;
+int cmd_new(const Args& a, const std::vector<std::string>&) {
   std::string err;
-  if (!parse_args(argv, {"--height", "--normal", "--albedo", "--method", "--depth", "--name", "-o", "--output"}, &a, &err)) {
-    std::fprintf(stderr, "relief new: %s\n", err.c_str());
-    return kUsage;
-  }
-  if (a.has("-h") || a.has("--help")) {
-    std::fputs(kNewHelp, stdout);
-    return kOk;
-  }
-  for (const auto& f : a.flags)
-    if (f != "--force") {
-      std::fprintf(stderr, "relief new: unknown option '%s' (relief new --help)\n", f.c_str());
-      return kUsage;
-    }
   auto height = a.get("--height");
   auto out = a.get("-o") ? a.get("-o") : a.get("--output");
   if (!height || !out || !a.positional.empty()) {
@@ -62,9 +48,16 @@ int cmd_new(const std::vector<std::string>& argv) {
   for (const auto& [opt, p] : {std::pair<const char*, std::optional<fs::path>>{"--height", o.height}, {"--normal", o.normal},
                                {"--albedo", o.albedo}}) {
     if (!p) continue;
-    if (!load_image(*p, &err)) {
+    auto img = load_image(*p, &err);
+    if (!img) {
       std::fprintf(stderr, "relief new: %s %s\n", opt, err.c_str());
       return kIoError;
+    }
+    // A normal map holds a vector per texel: a grey image there is a mistake (a height map given as --normal?).
+    if (std::string(opt) == "--normal" && img->channels < 3) {
+      std::fprintf(stderr, "relief new: --normal %s: a normal map needs three channels (it has %d); a height map goes to "
+                   "--height\n", p->c_str(), img->channels);
+      return kUsage;
     }
   }
   std::string w = quantisation_warning(o.height);
@@ -86,7 +79,7 @@ int cmd_new(const std::vector<std::string>& argv) {
   LoadResult back = parse_material(serialize_material(*g), target.string(), dir);
   Diagnostics ds = back.diagnostics;
   if (back.graph) {
-    back.graph->texture_root = library_root(dir);
+    if (!trust_texture_paths()) back.graph->texture_root = library_root(dir);  // as load_material does
     for (const auto& d : validate(*back.graph, target.string())) ds.push_back(d);
   }
   for (const auto& d : ds) std::fprintf(stderr, "%s\n", format(d).c_str());
@@ -96,13 +89,33 @@ int cmd_new(const std::vector<std::string>& argv) {
                    dir.c_str());
     return rc;
   }
+  // Missing folders are made, as the editor's Save as makes them.
+  fs::create_directories(dir, ec);
+  if (ec) {
+    std::fprintf(stderr, "relief new: %s: cannot create the folder: %s\n", dir.c_str(), ec.message().c_str());
+    return kIoError;
+  }
   if (!save_material(*g, target, &err)) {
     std::fprintf(stderr, "relief new: %s\n", err.c_str());
     return kIoError;
   }
-  std::printf("wrote %s (%s, depth %g, %zu nodes); try: relief render %s -o preview.png\n", target.c_str(),
-              o.method.c_str(), o.depth, g->nodes.size(), target.c_str());
+  // The hint runs as given: with the path options this material needs, every argument quoted for the shell.
+  std::string hint = "relief";
+  if (trust_texture_paths()) hint += " --trust-paths";
+  if (auto root = library_root_option()) hint += " --root " + shell_quote(root->string());
+  hint += " render " + shell_quote(target.string()) + " -o preview.png";
+  std::printf("wrote %s (%s, depth %g, %zu nodes); try: %s\n", target.c_str(), o.method.c_str(), o.depth, g->nodes.size(),
+              hint.c_str());
   return kOk;
+}
+
+Command new_command() {
+  return {"new",
+          "  new --height IMG -o M.json     a working material from your own height map (and normal and colour maps)\n",
+          kNewHelp,
+          {"--height", "--normal", "--albedo", "--method", "--depth", "--name", "-o", "--output"},
+          {"--force"},
+          cmd_new};
 }
 
 }  // namespace relief::cli

@@ -1,5 +1,6 @@
 // relief trace and relief bench.
 #include <chrono>
+#include <functional>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -8,13 +9,13 @@
 
 #include "bench/bench.hpp"
 #include "cli/cli.hpp"
-#include "core/ground_truth.hpp"
-#include "core/paths.hpp"
-#include "core/raw_image.hpp"
-#include "core/registry.hpp"
-#include "core/suggest.hpp"
-#include "core/validate.hpp"
-#include "core/document.hpp"
+#include "core/truth/ground_truth.hpp"
+#include "core/util/paths.hpp"
+#include "core/util/raw_image.hpp"
+#include "core/model/registry.hpp"
+#include "core/util/suggest.hpp"
+#include "core/model/validate.hpp"
+#include "core/model/graph_edit.hpp"
 #include "gl/context.hpp"
 #include "gl/renderer.hpp"
 #include "io/image_io.hpp"
@@ -66,10 +67,13 @@ bool read_sets(const Args& a, const NodeType& t, std::map<std::string, Value>* p
     std::string val = kv.substr(eq + 1);
     if (p->kind == ParamKind::Enum) (*params)[p->name] = Value::e(val);
     else if (p->kind == ParamKind::Bool) (*params)[p->name] = Value::b(val == "true" || val == "1");
-    else if (parse_number(val, &v) && p->kind == ParamKind::Int) (*params)[p->name] = Value::i(int(v));
+    else if (parse_number(val, &v) && p->kind == ParamKind::Int && v == std::floor(v) && std::fabs(v) <= 1e9)
+      (*params)[p->name] = Value::i(int(v));
     else if (parse_number(val, &v) && p->kind == ParamKind::Float) (*params)[p->name] = Value::f(v);
     else {
-      std::fprintf(stderr, "relief trace: --set %s: expected a %s\n", kv.c_str(), std::string(to_string(p->kind)).c_str());
+      // An int given 7.9 is refused, never truncated to 7.
+      std::fprintf(stderr, "relief trace: --set %s: %s is %s: expected %s\n", kv.c_str(), p->name.c_str(),
+                   p->kind == ParamKind::Int ? "an int" : "a float", p->kind == ParamKind::Int ? "a whole number" : "a number");
       return false;
     }
   }
@@ -88,19 +92,119 @@ bool print_errors(const Diagnostics& ds) {
 
 }  // namespace
 
-int cmd_trace(const std::vector<std::string>& argv) {
-  Args a;
-  std::string err;
-  if (!parse_args(argv, {"--height", "--material", "--node", "--depth", "--method", "--set", "--view-angle", "--azimuth",
-                         "--size", "--wrap", "-o", "--output"},
-                  &a, &err)) {
-    std::fprintf(stderr, "relief trace: %s\n", err.c_str());
+namespace {
+
+// --method: a single parallax stage (or exact); the list of them in the message otherwise.
+int trace_method(const std::string& method, const NodeType** t) {
+  const Registry& reg = Registry::instance();
+  *t = reg.find(method);
+  if (!*t || (*t)->family != Family::Parallax || (*t)->has_branches) {
+    std::string list;
+    std::vector<std::string> ids = {"exact"};
+    for (const NodeType* nt : reg.of_family(Family::Parallax)) {
+      if (nt->has_branches) continue;
+      list += " " + nt->id;
+      ids.push_back(nt->id);
+    }
+    std::fprintf(stderr, "relief trace: --method %s%s: expected exact or one of:%s\n", method.c_str(),
+                 did_you_mean(method, ids).c_str(), list.c_str());
     return kUsage;
   }
-  if (a.has("-h") || a.has("--help")) {
-    std::fputs(kTraceHelp, stdout);
-    return kOk;
+  return kOk;
+}
+
+// The probe of a material's stage (--material), its method swapped by --method and its parameters set by --set.
+int material_probe(const Args& a, const std::string& material, double node_id, const NodeType* t, bool exact,
+                   bench::MaterialStage* out, std::string* label) {
+  const Registry& reg = Registry::instance();
+  std::string err;
+  bench::MaterialStage& ms = *out;
+  Graph g;
+  if (int rc = load_graph(material, &g, label)) return rc;
+  if (!bench::find_material_stage(g, int(node_id), &ms, &err)) {
+    std::fprintf(stderr, "%s: %s\n", material.c_str(), err.c_str());
+    return kInvalidMaterial;
   }
+  Node* st = ms.graph.find(ms.stage);
+  if (t && st->type != t->id) swap_node_type(ms.graph, ms.stage, t->id);
+  if (!exact && !read_sets(a, *reg.find(st->type), &st->params)) return kUsage;
+  // --set may change the surface's depth or reference plane: the ground truth follows.
+  ms.read_surface();
+  return kOk;
+}
+
+// The probe of --height IMAGE: texture -> height -> the --method stage (its parameters from --set).
+int height_probe(const Args& a, const std::string& height, const std::string& method, const NodeType* t, bool exact,
+                 double depth, const std::string& wrap, bench::MaterialStage* out) {
+  bench::MaterialStage& ms = *out;
+  // texture -> height -> stage; the stage's parameters from --set, checked by validation.
+  Graph& g = ms.graph;
+  g.base_dir = fs::current_path();
+  auto node = [&](int id, const std::string& type, std::map<std::string, Value> params) {
+    Node nd;
+    nd.id = id;
+    nd.type = type;
+    nd.params = std::move(params);
+    g.nodes.push_back(nd);
+  };
+  node(1, "texture", {{"file", Value::tex(fs::absolute(height).string())}, {"wrap", Value::e(wrap)}});
+  node(2, "height", {});
+  g.links = {{{1, "tex"}, {2, "map"}}};
+  ms.height_node = 2;
+  ms.texture_node = 1;
+  ms.texture = fs::absolute(height).string();
+  ms.depth = depth;
+  if (!exact) {
+    std::map<std::string, Value> params = {{"depth", Value::f(depth)}};
+    if (!read_sets(a, *t, &params)) return kUsage;
+    node(3, method, params);
+    node(4, "output", {});
+    node(5, "shade", {});
+    g.links.push_back({{2, "field"}, {3, "field"}});
+    g.links.push_back({{5, "color"}, {4, "color"}});
+    ms.stage = 3;
+    ms.read_surface();  // --set depth or reference_plane moves the ground truth too
+  }
+  return kOk;
+}
+
+// The stage traced on the GPU against the exact ground truth, its hits into `put`, the metrics printed.
+int trace_stage(const bench::MaterialStage& ms, const HeightSampler& hs, int n, glm::dvec3 V, const std::string& label,
+                const std::string& stage_type, double angle, double azimuth,
+                const std::function<void(int, int, double, double, double)>& put) {
+  std::string err;
+  double depth = ms.depth;
+  auto ctx = gl::HeadlessContext::create(&err);
+  if (!ctx) {
+    std::fprintf(stderr, "relief trace: %s\n", err.c_str());
+    return kNoGpuContext;
+  }
+  gl::Tracer tracer([](const fs::path& path, std::string* e) { return load_image(path, e); });
+  if (!tracer.set_stage(ms.graph, ms.stage, label, &err)) {
+    std::fprintf(stderr, "%s\n", err.c_str());
+    return kShaderError;
+  }
+  bench::Measurement mm;
+  if (!bench::measure(tracer, ms, hs, n, V, &mm, &err)) {
+    std::fprintf(stderr, "relief trace: %s\n", err.c_str());
+    return kShaderError;
+  }
+  const Image& hits = mm.hits;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) put(i, j, hits.at(i, j, 0), hits.at(i, j, 1), hits.at(i, j, 2));
+  const bench::Metrics& m = mm.metrics;
+  std::printf("%s vs exact (%dx%d rays, view %g deg, azimuth %g deg, depth %g) on %s:\n"
+              "  hit error in texels: mean %.4f, p95 %.4f, p99 %.4f, max %.4f\n"
+              "  hidden surface %.2f%%, no hit %.2f%%, non-finite %.2f%%, %.2f height fetches per pixel\n",
+              stage_type.c_str(), n, n, angle, azimuth, depth, ctx->renderer().c_str(), m.mean, m.p95, m.p99, m.max,
+              100 * m.wrong_surface, 100 * m.no_hit, 100 * m.non_finite, m.fetches);
+  return kOk;
+}
+
+}  // namespace
+
+int cmd_trace(const Args& a, const std::vector<std::string>&) {
+  std::string err;
   auto height = a.get("--height"), material = a.get("--material"), method = a.get("--method");
   auto out = a.get("-o") ? a.get("-o") : a.get("--output");
   if (!a.flags.empty() || !a.positional.empty() || (height.has_value() == material.has_value()) ||
@@ -124,69 +228,18 @@ int cmd_trace(const std::vector<std::string>& argv) {
     return kUsage;
   }
   int n = int(size);
-  const Registry& reg = Registry::instance();
   bool exact = method && *method == "exact";
   const NodeType* t = nullptr;
-  if (method && !exact) {
-    t = reg.find(*method);
-    if (!t || t->family != Family::Parallax || t->has_branches) {
-      std::string list;
-      std::vector<std::string> ids = {"exact"};
-      for (const NodeType* nt : reg.of_family(Family::Parallax)) {
-        if (nt->has_branches) continue;
-        list += " " + nt->id;
-        ids.push_back(nt->id);
-      }
-      std::fprintf(stderr, "relief trace: --method %s%s: expected exact or one of:%s\n", method->c_str(),
-                   did_you_mean(*method, ids).c_str(), list.c_str());
-      return kUsage;
-    }
-  }
+  if (method && !exact)
+    if (int rc = trace_method(*method, &t)) return rc;
   bench::MaterialStage ms;
   std::string label = "relief trace";
   if (material) {
-    Graph g;
-    if (int rc = load_graph(*material, &g, &label)) return rc;
-    if (!bench::find_material_stage(g, int(node_id), &ms, &err)) {
-      std::fprintf(stderr, "%s: %s\n", material->c_str(), err.c_str());
-      return kInvalidMaterial;
-    }
-    Node* st = ms.graph.find(ms.stage);
-    if (t && st->type != t->id) swap_node_type(ms.graph, ms.stage, t->id);
-    if (!exact && !read_sets(a, *reg.find(st->type), &st->params)) return kUsage;
-    // --set may change the surface's depth or reference plane: the ground truth follows.
-    if (const Value* d = ms.graph.param(*st, "depth")) ms.depth = d->num[0];
-    if (const Value* r = ms.graph.param(*st, "reference_plane")) ms.reference = r->num[0];
-    depth = ms.depth;
+    if (int rc = material_probe(a, *material, node_id, t, exact, &ms, &label)) return rc;
   } else {
-    // texture -> height -> stage; the stage's parameters from --set, checked by validation.
-    Graph& g = ms.graph;
-    g.base_dir = fs::current_path();
-    auto node = [&](int id, const std::string& type, std::map<std::string, Value> params) {
-      Node nd;
-      nd.id = id;
-      nd.type = type;
-      nd.params = std::move(params);
-      g.nodes.push_back(nd);
-    };
-    node(1, "texture", {{"file", Value::tex(fs::absolute(*height).string())}, {"wrap", Value::e(wrap)}});
-    node(2, "height", {});
-    g.links = {{{1, "tex"}, {2, "map"}}};
-    ms.height_node = 2;
-    ms.texture_node = 1;
-    ms.texture = fs::absolute(*height).string();
-    ms.depth = depth;
-    if (!exact) {
-      std::map<std::string, Value> params = {{"depth", Value::f(depth)}};
-      if (!read_sets(a, *t, &params)) return kUsage;
-      node(3, *method, params);
-      node(4, "output", {});
-      node(5, "shade", {});
-      g.links.push_back({{2, "field"}, {3, "field"}});
-      g.links.push_back({{5, "color"}, {4, "color"}});
-      ms.stage = 3;
-    }
+    if (int rc = height_probe(a, *height, method.value_or(""), t, exact, depth, wrap, &ms)) return rc;
   }
+  depth = ms.depth;
   std::string stage_type = exact ? "exact" : ms.graph.find(ms.stage)->type;
   if (!exact && print_errors(validate(ms.graph, label))) return material ? kInvalidMaterial : kUsage;
   auto img = load_image(ms.graph.resolve(ms.texture), &err);
@@ -194,9 +247,8 @@ int cmd_trace(const std::vector<std::string>& argv) {
     std::fprintf(stderr, "relief trace: %s\n", err.c_str());
     return kIoError;
   }
-  double th = angle * M_PI / 180, ph = azimuth * M_PI / 180;
-  glm::dvec3 V(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
-  HeightSampler hs = HeightSampler::from_graph(ms.graph, ms.height_node, &*img);
+  glm::dvec3 V = view_vector(angle, azimuth);
+  HeightSampler hs = ms.sampler(*img);
   Image result(n, n, 8);
   auto put = [&](int i, int j, double u, double v, double d) {
     double vals[8] = {(i + 0.5) / n, (j + 0.5) / n, V.x, V.y, V.z, u, v, d};
@@ -204,7 +256,7 @@ int cmd_trace(const std::vector<std::string>& argv) {
   };
   if (exact) {
     auto t0 = std::chrono::steady_clock::now();
-    std::vector<ExactHit> truth = exact_grid(hs, n, V, depth, 0, entry_shift(V, depth, ms.reference));
+    std::vector<ExactHit> truth = bench::exact_for(ms, hs, n, V);
     double exact_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     for (int j = 0; j < n; ++j)
       for (int i = 0; i < n; ++i) {
@@ -213,30 +265,7 @@ int cmd_trace(const std::vector<std::string>& argv) {
       }
     std::printf("exact: %dx%d rays in %.0f ms\n", n, n, exact_ms);
   } else {
-    auto ctx = gl::HeadlessContext::create(&err);
-    if (!ctx) {
-      std::fprintf(stderr, "relief trace: %s\n", err.c_str());
-      return kNoGpuContext;
-    }
-    gl::Tracer tracer([](const fs::path& path, std::string* e) { return load_image(path, e); });
-    if (!tracer.set_stage(ms.graph, ms.stage, label, &err)) {
-      std::fprintf(stderr, "%s\n", err.c_str());
-      return kShaderError;
-    }
-    bench::Measurement mm;
-    if (!bench::measure(tracer, hs, n, V, depth, &mm, &err, nullptr, ms.reference)) {
-      std::fprintf(stderr, "relief trace: %s\n", err.c_str());
-      return kShaderError;
-    }
-    const Image& hits = mm.hits;
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) put(i, j, hits.at(i, j, 0), hits.at(i, j, 1), hits.at(i, j, 2));
-    const bench::Metrics& m = mm.metrics;
-    std::printf("%s vs exact (%dx%d rays, view %g deg, azimuth %g deg, depth %g) on %s:\n"
-                "  hit error in texels: mean %.4f, p95 %.4f, p99 %.4f, max %.4f\n"
-                "  hidden surface %.2f%%, no hit %.2f%%, non-finite %.2f%%, %.2f height fetches per pixel\n",
-                stage_type.c_str(), n, n, angle, azimuth, depth, ctx->renderer().c_str(), m.mean, m.p95, m.p99, m.max,
-                100 * m.wrong_surface, 100 * m.no_hit, 100 * m.non_finite, m.fetches);
+    if (int rc = trace_stage(ms, hs, n, V, label, stage_type, angle, azimuth, put)) return rc;
   }
   if (out) {
     if (!save_exr(*out, result, {"u0", "v0", "vx", "vy", "vz", "u", "v", "d"}, &err)) {
@@ -274,60 +303,18 @@ prints a line with its place in the sweep and the time left.
 )";
 }  // namespace
 
-int cmd_bench(const std::vector<std::string>& argv) {
-  Args a;
+namespace {
+
+// The height maps the sweep runs on: a material's height field (--material), one image (--height), the generated
+// size-sweep maps (--sizes), or the bench's own maps. A material's other textures go to `extra_textures` (for
+// --write-raw).
+int bench_maps(const Args& a, const std::optional<std::string>& material, const std::optional<std::string>& height,
+               const std::vector<int>& sizes, bool quick, std::vector<bench::HeightMap>* out, double* depth_out,
+               std::vector<std::pair<std::string, fs::path>>* extra_out) {
   std::string err;
-  if (!parse_args(argv, {"--out", "--write-raw", "--plot", "--material", "--node", "--height", "--depth", "--sizes"}, &a, &err)) {
-    std::fprintf(stderr, "relief bench: %s\n", err.c_str());
-    return kUsage;
-  }
-  if (a.has("-h") || a.has("--help")) {
-    std::fputs(kBenchHelp, stdout);
-    return kOk;
-  }
-  for (const auto& f : a.flags)
-    if (f != "--quick") {
-      std::fprintf(stderr, "relief bench: unknown option %s\n", f.c_str());
-      return kUsage;
-    }
-  if (auto dir = a.get("--plot")) {
-    if (!bench::plot(*dir, &err)) {
-      std::fprintf(stderr, "relief bench: %s\n", err.c_str());
-      return kIoError;
-    }
-    std::printf("wrote %s\n", (fs::path(*dir) / "pareto.png").c_str());
-    if (bench::plot_sizes(*dir, &err)) std::printf("wrote %s, sizes.md\n", (fs::path(*dir) / "sizes.png").c_str());
-    return kOk;
-  }
-  auto material = a.get("--material"), height = a.get("--height"), sizes_arg = a.get("--sizes");
-  if (int(bool(material)) + int(bool(height)) + int(bool(sizes_arg)) > 1) {
-    std::fprintf(stderr, "relief bench: --material, --height and --sizes: pick one\n");
-    return kUsage;
-  }
-  std::vector<int> sizes;
-  if (sizes_arg) {
-    std::stringstream ss(*sizes_arg);
-    for (std::string t; std::getline(ss, t, ',');) {
-      double n = 0;
-      if (!parse_number(t, &n) || n < 4 || n > 8192 || n != std::floor(n)) {
-        std::fprintf(stderr, "relief bench: --sizes %s: expected a comma-separated list of sizes in [4, 8192]\n", sizes_arg->c_str());
-        return kUsage;
-      }
-      sizes.push_back(int(n));
-    }
-  }
-  if (a.get("--depth") && !height) {
-    std::fprintf(stderr, "relief bench: --depth goes with --height (a material sets its own depth)\n");
-    return kUsage;
-  }
-  if (a.get("--node") && !material) {
-    std::fprintf(stderr, "relief bench: --node goes with --material\n");
-    return kUsage;
-  }
-  bool quick = a.has("--quick");
-  double depth = 0.05;
-  std::vector<bench::HeightMap> maps;
-  std::vector<std::pair<std::string, fs::path>> extra_textures;  // --write-raw with --material
+  double& depth = *depth_out;
+  std::vector<bench::HeightMap>& maps = *out;
+  auto& extra_textures = *extra_out;
   if (material) {
     Graph g;
     std::string label;
@@ -385,28 +372,79 @@ int cmd_bench(const std::vector<std::string>& argv) {
       maps.push_back({name, *img});
     }
   }
-  if (auto raw = a.get("--write-raw")) {
-    fs::create_directories(*raw);
-    for (const auto& [stem, file] : extra_textures) {
-      auto img = load_image(file, &err);
-      auto path = fs::path(*raw) / (stem + ".raw");
-      if (!img || !save_raw(path, *img, &err)) {
-        std::fprintf(stderr, "relief bench: %s\n", err.c_str());
-        return kIoError;
-      }
-      std::printf("wrote %s\n", path.c_str());
+  return kOk;
+}
+
+// --write-raw DIR: the maps (or a material's textures) as raw files for relief-gpu-bench.
+int write_raw_maps(const fs::path& raw, const std::vector<bench::HeightMap>& maps,
+                   const std::vector<std::pair<std::string, fs::path>>& extra_textures) {
+  std::string err;
+  fs::create_directories(raw);
+  for (const auto& [stem, file] : extra_textures) {
+    auto img = load_image(file, &err);
+    auto path = raw / (stem + ".raw");
+    if (!img || !save_raw(path, *img, &err)) {
+      std::fprintf(stderr, "relief bench: %s\n", err.c_str());
+      return kIoError;
     }
-    if (!extra_textures.empty()) return kOk;
-    for (const auto& m : maps) {
-      auto path = fs::path(*raw) / (m.name + ".raw");
-      if (!save_raw(path, m.image, &err)) {
-        std::fprintf(stderr, "relief bench: %s\n", err.c_str());
-        return kIoError;
-      }
-      std::printf("wrote %s\n", path.c_str());
+    std::printf("wrote %s\n", path.c_str());
+  }
+  if (!extra_textures.empty()) return kOk;
+  for (const auto& m : maps) {
+    auto path = raw / (m.name + ".raw");
+    if (!save_raw(path, m.image, &err)) {
+      std::fprintf(stderr, "relief bench: %s\n", err.c_str());
+      return kIoError;
     }
+    std::printf("wrote %s\n", path.c_str());
+  }
+  return kOk;
+}
+
+}  // namespace
+
+int cmd_bench(const Args& a, const std::vector<std::string>& argv) {
+  std::string err;
+  if (auto dir = a.get("--plot")) {
+    if (!bench::plot(*dir, &err)) {
+      std::fprintf(stderr, "relief bench: %s\n", err.c_str());
+      return kIoError;
+    }
+    std::printf("wrote %s\n", (fs::path(*dir) / "pareto.png").c_str());
+    if (bench::plot_sizes(*dir, &err)) std::printf("wrote %s, sizes.md\n", (fs::path(*dir) / "sizes.png").c_str());
     return kOk;
   }
+  auto material = a.get("--material"), height = a.get("--height"), sizes_arg = a.get("--sizes");
+  if (int(bool(material)) + int(bool(height)) + int(bool(sizes_arg)) > 1) {
+    std::fprintf(stderr, "relief bench: --material, --height and --sizes: pick one\n");
+    return kUsage;
+  }
+  std::vector<int> sizes;
+  if (sizes_arg) {
+    std::stringstream ss(*sizes_arg);
+    for (std::string t; std::getline(ss, t, ',');) {
+      double n = 0;
+      if (!parse_number(t, &n) || n < 4 || n > 8192 || n != std::floor(n)) {
+        std::fprintf(stderr, "relief bench: --sizes %s: expected a comma-separated list of sizes in [4, 8192]\n", sizes_arg->c_str());
+        return kUsage;
+      }
+      sizes.push_back(int(n));
+    }
+  }
+  if (a.get("--depth") && !height) {
+    std::fprintf(stderr, "relief bench: --depth goes with --height (a material sets its own depth)\n");
+    return kUsage;
+  }
+  if (a.get("--node") && !material) {
+    std::fprintf(stderr, "relief bench: --node goes with --material\n");
+    return kUsage;
+  }
+  bool quick = a.has("--quick");
+  double depth = 0.05;
+  std::vector<bench::HeightMap> maps;
+  std::vector<std::pair<std::string, fs::path>> extra_textures;  // --write-raw with --material
+  if (int rc = bench_maps(a, material, height, sizes, quick, &maps, &depth, &extra_textures)) return rc;
+  if (auto raw = a.get("--write-raw")) return write_raw_maps(*raw, maps, extra_textures);
   std::string out = a.get("--out").value_or("bench-results");
   auto ctx = gl::HeadlessContext::create(&err);
   if (!ctx) {
@@ -446,6 +484,28 @@ int cmd_bench(const std::vector<std::string>& argv) {
     if (sm.pareto)
       std::printf("  Pareto %-10s %-44s cost %.2fx, p95 %.3f texels\n", sm.band.c_str(), sm.setting.label().c_str(), sm.cost, sm.p95);
   return plotted ? kOk : kIoError;
+}
+
+Command trace_command() {
+  return {"trace",
+          "  trace --height IMG --method ID -o hits.exr\n"
+          "                                 run one stage (or the exact ground truth) for a grid of entry points\n"
+          "  trace --material M.json        the same for a material's own displacement, as generated\n",
+          kTraceHelp,
+          {"--height", "--material", "--node", "--depth", "--method", "--set", "--view-angle", "--azimuth", "--size", "--wrap", "-o",
+           "--output"},
+          {},
+          cmd_trace};
+}
+
+Command bench_command() {
+  return {"bench",
+          "  bench [--quick] [--out DIR]    sweep methods x parameters x height maps x view angles: error and cost\n"
+          "                                 (--material M.json or --height IMG: on your height field)\n",
+          kBenchHelp,
+          {"--out", "--write-raw", "--plot", "--material", "--node", "--height", "--depth", "--sizes"},
+          {"--quick"},
+          cmd_bench};
 }
 
 }  // namespace relief::cli

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "core/diagnostics.hpp"
-#include "core/graph.hpp"
+#include "core/util/diagnostics.hpp"
+#include "core/model/graph.hpp"
 
 namespace relief {
 

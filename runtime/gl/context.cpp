@@ -81,6 +81,11 @@ std::unique_ptr<HeadlessContext> HeadlessContext::create(std::string* error) {
     return nullptr;
   }
   const char* only = std::getenv("RELIEF_EGL_PLATFORM");
+  if (only && !*only) only = nullptr;
+  if (only && std::strcmp(only, "device") != 0 && std::strcmp(only, "surfaceless") != 0) {
+    if (error) *error = std::string("RELIEF_EGL_PLATFORM=") + only + ": expected device or surfaceless (unset: try both)";
+    return nullptr;
+  }
   std::string tried;
   auto attempt = [&](const char* name, EGLDisplay dpy) -> std::unique_ptr<HeadlessContext> {
     if (dpy == EGL_NO_DISPLAY) return nullptr;
@@ -116,7 +121,11 @@ std::unique_ptr<HeadlessContext> HeadlessContext::create(std::string* error) {
   if (error) {
     *error = "cannot create a headless OpenGL 4.5 core context";
     if (!tried.empty()) *error += " (" + tried + ")";
-    *error += std::string(": ") + kInstallHint;
+    if (only && tried.empty())
+      *error += std::string(": RELIEF_EGL_PLATFORM=") + only + " and EGL offers no " + only +
+                " platform here (unset it to try both)";
+    else
+      *error += std::string(": ") + kInstallHint;
   }
   return nullptr;
 }

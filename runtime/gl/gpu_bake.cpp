@@ -393,16 +393,107 @@ bool default_gpu_bakes() {
          name.find("SwiftShader") == std::string::npos;
 }
 
+// The cone map (and the relaxed one) from the max pyramid `pyr`, into r (two or three channels).
+void bake_cone_maps(const Programs& prog, const PyramidLayout& lay, BakeKind::Id kind, int W, int H, int mode,
+                    const std::vector<float>& heights, const Texture& pyr, GpuBakeResult& r) {
+  const std::optional<Program>& cone = prog.cone;
+  Texture ct = make_texture(GL_TEXTURE_2D);
+  glTextureStorage2D(ct.id(), 1, GL_RG32F, W, H);
+  data_texture_params(ct, false);
+  common_uniforms(*cone, W, H, mode);
+  const int levels = lay.levels();
+  std::vector<GLint> rows(16, 0), sizes(32, 0);
+  for (int l = 0; l < levels && l < 16; ++l) rows[l] = lay.row[l], sizes[2 * l] = lay.w[l], sizes[2 * l + 1] = lay.h[l];
+  glUniform1i(loc(*cone, "u_levels"), levels);
+  glUniform1iv(loc(*cone, "u_row"), 16, rows.data());
+  glUniform2iv(loc(*cone, "u_lsize"), 16, sizes.data());
+  glUniform1i(loc(*cone, "u_pyr"), 0);
+  glBindTextureUnit(0, pyr.id());
+  glBindImageTexture(0, ct.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RG32F);
+  dispatch_tiles(*cone, W, H);
+  glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
+  r.channels = 2;
+  if (kind == BakeKind::ConeMap) {
+    r.texture = std::move(ct);
+  } else {
+    const std::optional<Program>& relaxed = prog.relaxed;
+    Texture rt = make_texture(GL_TEXTURE_2D);
+    glTextureStorage2D(rt.id(), 1, GL_RGBA32F, W, H);
+    data_texture_params(rt, false);
+    common_uniforms(*relaxed, W, H, mode);
+    GLfloat dirs[16];
+    for (int k = 0; k < 8; ++k) {  // as the CPU baker computes them
+      float ang = 6.2831853f * k / 8;
+      dirs[2 * k] = std::cos(ang);
+      dirs[2 * k + 1] = std::sin(ang);
+    }
+    float top = 0.0f;
+    for (float x : heights) top = std::max(top, x);
+    glUniform2fv(loc(*relaxed, "u_dir"), 8, dirs);
+    glUniform1f(loc(*relaxed, "u_top"), top);
+    glUniform1i(loc(*relaxed, "u_cone"), 0);
+    glBindTextureUnit(0, ct.id());
+    glBindImageTexture(0, rt.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+    dispatch_tiles(*relaxed, W, H);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
+    r.texture = std::move(rt);
+    r.channels = 3;
+  }
+  glBindTextureUnit(0, 0);
+}
+
+// The distance volume (float or 8-bit form) from the mapped heights bound at storage buffer 0, into r.
+void bake_distance(const Programs& prog, const BakeInfo& info, int W, int H, int mode, GpuBakeResult& r) {
+  const int S = BakeKind::clamp_slices(info.slices);
+  const std::optional<Program>&top = prog.top, &px = prog.px, &py = info.packed ? prog.pyp : prog.py;
+  std::vector<float> bottoms(S);
+  for (int k = 0; k < S; ++k) bottoms[k] = float(k) / S;  // as the CPU baker compares
+  Buffer bb = storage(bottoms.data(), bottoms.size() * sizeof(float));
+  Buffer tb = make_buffer();
+  glNamedBufferStorage(tb.id(), GLsizeiptr(size_t(W) * H * sizeof(GLint)), nullptr, 0);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, bb.id());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, tb.id());
+  common_uniforms(*top, W, H, mode);
+  glUniform1i(loc(*top, "u_slices"), S);
+  dispatch2(W, H);
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
+  Texture g = make_texture(GL_TEXTURE_3D);
+  glTextureStorage3D(g.id(), 1, GL_R8UI, W, H, S);
+  glBindImageTexture(0, g.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R8UI);
+  common_uniforms(*px, W, H, mode);
+  glUniform1i(loc(*px, "u_slices"), S);
+  glDispatchCompute(GLuint((W + 7) / 8), GLuint((H + 7) / 8), GLuint(S));
+  glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+  Texture vol = make_texture(GL_TEXTURE_3D);
+  const GLenum format = info.packed ? GL_RGBA8 : GL_R32F;
+  const int layers = info.packed ? packed_distance_layers(S) : S + 1;
+  glTextureStorage3D(vol.id(), 1, format, W, H, layers);
+  data_texture_params(vol, true);
+  glBindImageTexture(0, g.id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R8UI);
+  glBindImageTexture(1, vol.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, info.packed ? GL_RGBA8UI : GL_R32F);
+  common_uniforms(*py, W, H, mode);
+  glUniform1i(loc(*py, "u_slices"), S);
+  glDispatchCompute(GLuint((W + 7) / 8), GLuint((H + 7) / 8), GLuint(info.packed ? layers - 1 : S));
+  glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
+  glBindImageTexture(1, 0, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32F);
+  r.texture = std::move(vol);
+  r.depth = info.layers();
+  r.packed = info.packed;
+  for (int b = 1; b <= 2; ++b) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, b, 0);
+}
+
 bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GpuBakeResult* out, std::string* error) {
   if (!gpu_bakes_available()) {
     if (error) *error = "the GL context is older than 4.5 (compute shaders and direct state access)";
     return false;
   }
-  const std::string& kind = info.kind;
-  if (kind != "maxpyramid" && kind != "distance3d" && kind != "conemap" && kind != "relaxedcone") {
-    if (error) *error = "unknown bake kind " + kind;
+  const BakeKind* bk = find_bake_kind(info.kind);
+  if (!bk) {
+    if (error) *error = "unknown bake kind " + info.kind + " (" + bake_kind_names() + ")";
     return false;
   }
+  const BakeKind::Id kind = bk->id;
+  const bool cone = kind == BakeKind::ConeMap || kind == BakeKind::RelaxedCone;
   const int W = h.image->width, H = h.image->height, mode = wrap_mode(h.wrap);
   errors();  // what other code left queued is not this bake's
   GLint64 max_block = 0;
@@ -414,16 +505,16 @@ bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GpuBakeResult* out, 
   // The programs first, timed apart: drivers cache compiled shaders, so a session pays this once or never.
   auto tc = std::chrono::steady_clock::now();
   Programs prog;
-  const bool pyramid = kind != "distance3d";
+  const bool pyramid = bk->needs_pyramid;
   auto need = [&](std::optional<Program>& p, const std::string& body) { return (p = compute_program(body, error)).has_value(); };
   if (pyramid && !(need(prog.base, kPyramidBase) && need(prog.level, kPyramidLevel))) return false;
-  if ((kind == "conemap" || kind == "relaxedcone") && !need(prog.cone, kCone)) return false;
-  if (kind == "relaxedcone" && !need(prog.relaxed, kRelaxed)) return false;
+  if (cone && !need(prog.cone, kCone)) return false;
+  if (kind == BakeKind::RelaxedCone && !need(prog.relaxed, kRelaxed)) return false;
   if (!pyramid && !(need(prog.top, kDistanceTop) && need(prog.px, kDistanceX) &&
                     (info.packed ? need(prog.pyp, kDistanceYPacked) : need(prog.py, kDistanceY))))
     return false;
   const PyramidLayout lay = pyramid_layout(W, H);
-  if ((kind == "conemap" || kind == "relaxedcone") && lay.levels() > 16) {  // the cone program's level arrays
+  if (cone && lay.levels() > 16) {  // the cone program's level arrays
     if (error) *error = "a map of more than 2^15 texels a side";
     return false;
   }
@@ -437,97 +528,19 @@ bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GpuBakeResult* out, 
   glBeginQuery(GL_TIME_ELAPSED, timer.id());
   r.width = W;
   r.height = H;
-  if (kind == "maxpyramid" || kind == "conemap" || kind == "relaxedcone") {
+  if (pyramid) {
     Texture pyr;
     bake_pyramid(prog, lay, W, H, mode, &pyr);
     data_texture_params(pyr, false);
-    if (kind == "maxpyramid") {
+    if (kind == BakeKind::MaxPyramid) {
       r.texture = std::move(pyr);
       r.width = std::max(W, 4);
       r.height = lay.rows();
     } else {
-      const std::optional<Program>& cone = prog.cone;
-      Texture ct = make_texture(GL_TEXTURE_2D);
-      glTextureStorage2D(ct.id(), 1, GL_RG32F, W, H);
-      data_texture_params(ct, false);
-      common_uniforms(*cone, W, H, mode);
-      const int levels = lay.levels();
-      std::vector<GLint> rows(16, 0), sizes(32, 0);
-      for (int l = 0; l < levels && l < 16; ++l) rows[l] = lay.row[l], sizes[2 * l] = lay.w[l], sizes[2 * l + 1] = lay.h[l];
-      glUniform1i(loc(*cone, "u_levels"), levels);
-      glUniform1iv(loc(*cone, "u_row"), 16, rows.data());
-      glUniform2iv(loc(*cone, "u_lsize"), 16, sizes.data());
-      glUniform1i(loc(*cone, "u_pyr"), 0);
-      glBindTextureUnit(0, pyr.id());
-      glBindImageTexture(0, ct.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RG32F);
-      dispatch_tiles(*cone, W, H);
-      glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
-      r.channels = 2;
-      if (kind == "conemap") {
-        r.texture = std::move(ct);
-      } else {
-        const std::optional<Program>& relaxed = prog.relaxed;
-        Texture rt = make_texture(GL_TEXTURE_2D);
-        glTextureStorage2D(rt.id(), 1, GL_RGBA32F, W, H);
-        data_texture_params(rt, false);
-        common_uniforms(*relaxed, W, H, mode);
-        GLfloat dirs[16];
-        for (int k = 0; k < 8; ++k) {  // as the CPU baker computes them
-          float ang = 6.2831853f * k / 8;
-          dirs[2 * k] = std::cos(ang);
-          dirs[2 * k + 1] = std::sin(ang);
-        }
-        float top = 0.0f;
-        for (float x : heights) top = std::max(top, x);
-        glUniform2fv(loc(*relaxed, "u_dir"), 8, dirs);
-        glUniform1f(loc(*relaxed, "u_top"), top);
-        glUniform1i(loc(*relaxed, "u_cone"), 0);
-        glBindTextureUnit(0, ct.id());
-        glBindImageTexture(0, rt.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
-        dispatch_tiles(*relaxed, W, H);
-        glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
-        r.texture = std::move(rt);
-        r.channels = 3;
-      }
-      glBindTextureUnit(0, 0);
+      bake_cone_maps(prog, lay, kind, W, H, mode, heights, pyr, r);
     }
   } else {
-    const int S = std::clamp(info.slices, 1, 256);
-    const std::optional<Program>&top = prog.top, &px = prog.px, &py = info.packed ? prog.pyp : prog.py;
-    std::vector<float> bottoms(S);
-    for (int k = 0; k < S; ++k) bottoms[k] = float(k) / S;  // as the CPU baker compares
-    Buffer bb = storage(bottoms.data(), bottoms.size() * sizeof(float));
-    Buffer tb = make_buffer();
-    glNamedBufferStorage(tb.id(), GLsizeiptr(size_t(W) * H * sizeof(GLint)), nullptr, 0);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, bb.id());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, tb.id());
-    common_uniforms(*top, W, H, mode);
-    glUniform1i(loc(*top, "u_slices"), S);
-    dispatch2(W, H);
-    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
-    Texture g = make_texture(GL_TEXTURE_3D);
-    glTextureStorage3D(g.id(), 1, GL_R8UI, W, H, S);
-    glBindImageTexture(0, g.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R8UI);
-    common_uniforms(*px, W, H, mode);
-    glUniform1i(loc(*px, "u_slices"), S);
-    glDispatchCompute(GLuint((W + 7) / 8), GLuint((H + 7) / 8), GLuint(S));
-    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-    Texture vol = make_texture(GL_TEXTURE_3D);
-    const GLenum format = info.packed ? GL_RGBA8 : GL_R32F;
-    const int layers = info.packed ? packed_distance_layers(S) : S + 1;
-    glTextureStorage3D(vol.id(), 1, format, W, H, layers);
-    data_texture_params(vol, true);
-    glBindImageTexture(0, g.id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R8UI);
-    glBindImageTexture(1, vol.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, info.packed ? GL_RGBA8UI : GL_R32F);
-    common_uniforms(*py, W, H, mode);
-    glUniform1i(loc(*py, "u_slices"), S);
-    glDispatchCompute(GLuint((W + 7) / 8), GLuint((H + 7) / 8), GLuint(info.packed ? layers - 1 : S));
-    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
-    glBindImageTexture(1, 0, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32F);
-    r.texture = std::move(vol);
-    r.depth = S + 1;
-    r.packed = info.packed;
-    for (int b = 1; b <= 2; ++b) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, b, 0);
+    bake_distance(prog, info, W, H, mode, r);
   }
   glBindImageTexture(0, 0, 0, GL_FALSE, 0, GL_READ_ONLY, GL_R32F);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, 0);
@@ -540,7 +553,7 @@ bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GpuBakeResult* out, 
   r.gpu_milliseconds = double(ns) * 1e-6;
   r.compile_milliseconds = std::chrono::duration<double, std::milli>(t0 - tc).count();
   if (std::string e = errors(); !e.empty()) {
-    if (error) *error = "GL error while baking " + kind + " on the GPU: " + e;
+    if (error) *error = "GL error while baking " + info.kind + " on the GPU: " + e;
     return false;
   }
   *out = std::move(r);

@@ -9,9 +9,9 @@
 #pragma once
 #include <string>
 
-#include "core/codegen.hpp"
-#include "core/image.hpp"
-#include "core/reference.hpp"
+#include "core/codegen/codegen.hpp"
+#include "core/util/image.hpp"
+#include "core/truth/reference.hpp"
 #include "gl/gl.hpp"
 
 namespace relief::gl {

@@ -12,13 +12,13 @@
 
 #include "bake/bake.hpp"
 #include "gl/gpu_bake.hpp"
-#include "core/glsl_check.hpp"
+#include "core/codegen/glsl_check.hpp"
+#include "core/model/conventions.hpp"
 
 namespace relief::gl {
 
 glm::vec3 Camera::eye() const {
-  float t = glm::radians(view_angle_deg), p = glm::radians(azimuth_deg);
-  return target + distance * glm::vec3(std::sin(t) * std::cos(p), std::sin(t) * std::sin(p), std::cos(t));
+  return ReferenceScene::orbit_eye(view_angle_deg, azimuth_deg, distance, target);
 }
 
 glm::mat4 Camera::view() const {
@@ -35,7 +35,7 @@ glm::mat4 Camera::view() const {
 }
 
 glm::mat4 Camera::projection(float aspect) const {
-  return glm::perspective(glm::radians(fov_deg), aspect, 0.05f, 50.0f);
+  return ReferenceScene::perspective(fov_deg, aspect);
 }
 
 GpuMesh GpuMesh::upload(const Mesh& m) {
@@ -186,7 +186,7 @@ double pack_distance_above() {
 }
 
 bool fits_3d_volume(const PreparedMaterial::Sampler& ps, std::string* error) {
-  const int S = std::clamp(ps.bake.slices, 1, 256);
+  const int S = BakeKind::clamp_slices(ps.bake.slices);
   const Image* img = ps.gpu_bake ? ps.source.get() : ps.image.get();
   if (!img) return true;
   const int w = img->width, h = ps.gpu_bake ? img->height : img->height / (S + 1);
@@ -210,6 +210,7 @@ bool prepare_material(const Graph& g, const std::string& file, const CodegenOpti
     auto loaded = loader ? loader(resolved, &err) : std::nullopt;
     if (!loaded) {
       if (error) *error = file + ": node " + std::to_string(node) + " (texture): " + err;
+      if (report) report->error_node = node;
       return false;
     }
     ++cache.image_reads;
@@ -226,12 +227,12 @@ bool prepare_material(const Graph& g, const std::string& file, const CodegenOpti
   if (gen.shader) {
     bool large = false;
     for (const auto& smp : gen.shader->samplers) {
-      if (smp.bake < 0 || gen.shader->bakes[smp.bake].kind != "distance3d") continue;
+      if (smp.bake < 0 || !gen.shader->bakes[smp.bake].type().volume) continue;
       const BakeInfo& bi = gen.shader->bakes[smp.bake];
       std::shared_ptr<const Image> img;
       if (!image(smp.resolved, bi.texture_node, &img)) continue;  // reported below, where it is needed
-      const int S = std::clamp(bi.slices, 1, 256);
-      if (double(img->width) * img->height * (S + 1) * 4 > pack_distance_above() || !fits_3d(img->width, img->height, S + 1, nullptr))
+      const int layers = bi.layers();
+      if (double(img->width) * img->height * layers * 4 > pack_distance_above() || !fits_3d(img->width, img->height, layers, nullptr))
         large = true;
     }
     if (large) {
@@ -281,7 +282,7 @@ bool prepare_material(const Graph& g, const std::string& file, const CodegenOpti
           if (!image(smp.resolved, bi.texture_node, &ps.source)) return false;
           ps.gpu_bake = true;
           ps.height = HeightSampler::from_graph(g, bi.height_node, ps.source.get());
-          ps.depth = bi.kind == "distance3d" ? std::clamp(bi.slices, 1, 256) + 1 : 1;
+          ps.depth = bi.layers();
           cache.bake_depths[ps.key] = ps.depth;
         } else {
           std::shared_ptr<const Image> img;
@@ -291,6 +292,7 @@ bool prepare_material(const Graph& g, const std::string& file, const CodegenOpti
           std::string err;
           if (!relief::bake(bi, hs, &br, &err)) {
             if (error) *error = file + ": node " + std::to_string(bi.stage) + ": bake failed: " + err;
+            if (report) report->error_node = bi.stage;
             return false;
           }
           ++cache.bakes_run;
@@ -344,9 +346,10 @@ bool upload_material(PreparedMaterial prepared, const std::string& file, Texture
       if (it != cache.end()) {
         textures[ps.key] = std::move(it->second);
         cache.erase(it);
-      } else if (std::string why; ps.data && ps.bake.kind == "distance3d" && !fits_3d_volume(ps, &why)) {
+      } else if (std::string why; ps.data && ps.bake.type().volume && !fits_3d_volume(ps, &why)) {
         for (auto& [k, t] : textures) cache[k] = std::move(t);
         if (error) *error = file + ": node " + std::to_string(ps.bake.stage) + ": " + why;
+        if (report) report->error_node = ps.bake.stage;
         return false;
       } else if (ps.gpu_bake) {
         GpuBakeResult r;
@@ -364,6 +367,7 @@ bool upload_material(PreparedMaterial prepared, const std::string& file, Texture
           if (!relief::bake(ps.bake, ps.height, &br, &err)) {
             for (auto& [k, t] : textures) cache[k] = std::move(t);
             if (error) *error = file + ": node " + std::to_string(ps.bake.stage) + ": bake failed: " + err;
+            if (report) report->error_node = ps.bake.stage;
             return false;
           }
           textures[ps.key] = ps.bake.packed ? upload_packed_distance(br.image, ps.bake.slices) : upload_data_texture(br.image, br.depth);
@@ -427,7 +431,7 @@ Texture upload_data_texture(const Image& img, int depth) {
 }
 
 Texture upload_packed_distance(const Image& volume, int slices) {
-  const int S = std::clamp(slices, 1, 256), W = volume.width, H = volume.height / (S + 1);
+  const int S = BakeKind::clamp_slices(slices), W = volume.width, H = volume.height / (S + 1);
   std::vector<uint8_t> bytes = pack_distance_volume(volume, S);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   Texture t = make_texture(GL_TEXTURE_3D);

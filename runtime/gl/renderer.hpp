@@ -11,11 +11,12 @@
 
 #include <glm/glm.hpp>
 
-#include "core/codegen.hpp"
-#include "core/reference.hpp"
-#include "core/glsl_check.hpp"
-#include "core/image.hpp"
-#include "core/mesh.hpp"
+#include "core/codegen/codegen.hpp"
+#include "core/truth/reference.hpp"
+#include "core/codegen/glsl_check.hpp"
+#include "core/util/image.hpp"
+#include "core/geometry/mesh.hpp"
+#include "core/model/reference_scene.hpp"
 #include "gl/gl.hpp"
 
 namespace relief::gl {
@@ -26,10 +27,11 @@ using ImageLoader = std::function<std::optional<Image>(const std::filesystem::pa
 // angle t from +z (the plane's normal) and azimuth p from +x toward +y: for the plane, exactly the
 // tangent-space view vector V (docs/CONVENTIONS.md).
 struct Camera {
-  float view_angle_deg = 60.0f;
-  float azimuth_deg = -90.0f;  // looking along +v, so textures read upright
-  float distance = 2.3f;
-  float fov_deg = 45.0f;
+  // The reference scene's (core/model/reference_scene.hpp), which the export writes into its manifests.
+  float view_angle_deg = ReferenceScene::kViewAngle;
+  float azimuth_deg = ReferenceScene::kAzimuth;  // looking along +v, so textures read upright
+  float distance = ReferenceScene::kDistance;
+  float fov_deg = ReferenceScene::kFov;
   glm::vec3 target{0.0f};  // the point orbited (the editor pans it)
   glm::vec3 eye() const;
   glm::mat4 view() const;
@@ -37,15 +39,15 @@ struct Camera {
 };
 
 struct RenderOptions {
-  int width = 1024, height = 768;
+  int width = ReferenceScene::kWidth, height = ReferenceScene::kHeight;
   MeshKind mesh = MeshKind::Plane;
   const Mesh* custom_mesh = nullptr;  // drawn instead of `mesh` when set (tests of degenerate frames)
   std::optional<glm::mat4> view_proj;  // replaces the camera's (the benchmark's screen-filling plane)
   std::optional<glm::vec3> eye;        // replaces the camera's position
   Camera camera;
-  glm::vec3 light_dir = glm::normalize(glm::vec3(-0.55f, -0.45f, 0.7f));  // toward the light, world space
-  int samples = 4;                                                       // MSAA
-  glm::vec3 background{0.09f, 0.09f, 0.11f};  // composited by composite_over(); the render itself clears to 0
+  glm::vec3 light_dir = ReferenceScene::light_dir();  // toward the light, world space
+  int samples = ReferenceScene::kSamples;          // MSAA
+  glm::vec3 background = ReferenceScene::background_color();  // composited by composite_over(); the render itself clears to 0
   float uv_scale = 1.0f;   // the mesh's uvs times this (the preview's tiling)
   bool wireframe = false;  // the mesh's triangles drawn over the material
   bool clear = true;       // clear colour and depth first (off: draw into a region the caller cleared)
@@ -91,6 +93,7 @@ struct BuildReport {
   std::optional<GeneratedShader> generated;  // the code as generated, also when it failed to compile
   std::string driver_log;
   std::vector<std::string> gpu_bakes;  // the bakes upload_material ran on the GPU: "conemap 3.1 ms"
+  int error_node = -1;  // the node a texture, bake or device error belongs to (-1: the whole material)
 };
 
 // A build in two steps. prepare_material is the CPU half (no GL, safe on any thread): codegen, glslang, and the

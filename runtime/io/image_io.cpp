@@ -1,5 +1,10 @@
 #include "io/image_io.hpp"
 
+#include <map>
+#include <set>
+
+#include "core/model/registry.hpp"
+
 #include <OpenImageIO/imageio.h>
 #include <unistd.h>
 
@@ -252,6 +257,24 @@ std::string quantisation_warning(const std::filesystem::path& path) {
   }
   return "an 8-bit height map: 256 levels terrace at grazing angles (steps of 1/255 of the depth); use a 16-bit "
          "PNG, TIFF or an EXR";
+}
+
+std::vector<QuantisedHeight> quantised_height_warnings(const Graph& g) {
+  std::vector<QuantisedHeight> out;
+  std::set<int> nodes;
+  std::map<std::string, std::string> by_file;  // each file's header read once
+  for (const Link& l : g.links) {
+    const Node* to = g.find(l.to.node);
+    const Node* from = g.find(l.from.node);
+    const NodeType* tt = to ? Registry::instance().find(to->type) : nullptr;
+    if (!tt || tt->family != Family::Height || l.to.port != "map" || !from || !nodes.insert(from->id).second) continue;
+    const Value* file = g.param(*from, "file");
+    if (!file || file->kind != ParamKind::Texture) continue;
+    auto it = by_file.find(file->str);
+    if (it == by_file.end()) it = by_file.emplace(file->str, quantisation_warning(g.resolve(file->str))).first;
+    if (!it->second.empty()) out.push_back({from->id, file->str, it->second});
+  }
+  return out;
 }
 
 }  // namespace relief

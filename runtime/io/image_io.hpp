@@ -1,12 +1,16 @@
 // Image files through OpenImageIO: PNG (8/16-bit), TIFF, EXR (half/float) and whatever else it reads,
-// 1-4 channels, converted to float. Rows are flipped into GL order (see core/image.hpp).
+// 1-4 channels, converted to float. Rows are flipped into GL order (see core/util/image.hpp).
 #pragma once
+#include <utility>
+#include <vector>
+
+#include "core/model/graph.hpp"
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "core/image.hpp"
+#include "core/util/image.hpp"
 
 namespace relief {
 
@@ -21,6 +25,15 @@ std::optional<Image> load_image(const std::filesystem::path& path, std::string* 
 // For a height map: "" when it keeps fine steps, else what its quantisation does (8-bit: 256 levels terrace
 // at grazing angles; JPEG: block artefacts become bumps) and what to use instead. Reads only the header.
 std::string quantisation_warning(const std::filesystem::path& path);
+// The same for every height map of a material: each texture node that feeds a height node's map input with few
+// levels, with its file (as written) and the warning. The commands print one line per file; the editor marks
+// every such node.
+struct QuantisedHeight {
+  int node = -1;
+  std::string file;
+  std::string warning;
+};
+std::vector<QuantisedHeight> quantised_height_warnings(const Graph& g);
 
 // What an image file holds, from its header: its container ("png", "openexr", ...), size, channels and sample type.
 struct ImageFileInfo {

@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/codegen.hpp"
-#include "core/glsl_check.hpp"
-#include "core/material_io.hpp"
-#include "core/validate.hpp"
+#include "core/codegen/codegen.hpp"
+#include "core/codegen/glsl_check.hpp"
+#include "core/model/material_io.hpp"
+#include "core/model/validate.hpp"
 #include "io/image_io.hpp"
 
 namespace fs = std::filesystem;

@@ -1,0 +1,74 @@
+// Stage files: a parallax stage declares itself in its own GLSL file, in a header of `// @key value` lines
+// (the format is in docs/STAGES.md). This reads those headers, checks them (every problem names file and line),
+// and turns a declaration into a registry entry whose emitter instantiates the file per node.
+#pragma once
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/util/diagnostics.hpp"
+#include "core/model/registry.hpp"
+
+namespace relief {
+
+// What one stage file declares. Placeholders in `call` and `defines` ($name) are expanded per node.
+struct StageDecl {
+  std::string id, title, doc, cost, failure;
+  Family family = Family::Parallax;
+  int order = 1000;                       // registry (and listing) order; ties by id
+  std::filesystem::path file;             // the declaring file, absolute
+  std::vector<std::string> files;         // include names in include order: its @uses, then the file itself
+  std::vector<std::string> functions;     // every function those files define, renamed per node
+  std::vector<ParamDesc> params;          // the stage's own parameters (the family adds the common ones)
+  std::vector<PortDesc> inputs;           // extra optional inputs (@input)
+  std::vector<std::pair<std::string, std::string>> defines;  // macro -> template (@define)
+  std::string call;                       // template of the hit-uv expression (@call)
+  struct Bake {
+    std::string kind;                     // maxpyramid, distance3d, conemap, relaxedcone; empty: none
+    std::string sampler_macro, wrap_macro;
+    // distance3d: the stage's files read the volume's 8-bit form where `<sampler_macro>_PACKED` is 1 (they
+    // name that macro); a stage that does not is given the float form.
+    bool reads_packed = false;
+  } bake;
+  std::vector<BenchSetting> bench;
+  std::vector<BenchSetting> fit;          // the settings `relief fit` tries (@fit; none: the @bench ones)
+  const ParamDesc* param(const std::string& name) const;  // one of the stage's own parameters, or null
+};
+
+// The header of any GLSL file: the directives it holds, each with its line. Files without `@stage` may still
+// declare `@functions` (shared helpers such as trace.glsl).
+struct StageHeader {
+  struct Directive {
+    std::string key, value;
+    int line = 0;
+  };
+  std::vector<Directive> directives;
+  std::vector<std::string> functions;  // from @functions
+  bool is_stage() const;
+};
+StageHeader read_header(const std::string& text);
+// True for a header line (`// @key ...`): codegen leaves these out of the generated shaders.
+bool is_header_line(const std::string& line);
+
+// Parses and checks the stage file `file` (a path under shaders/, or in a user folder when `user`). Returns
+// no declaration for a file without `@stage`; problems go to `diags` (and then no declaration either).
+std::optional<StageDecl> load_stage_file(const std::filesystem::path& file, bool user, Diagnostics* diags);
+
+// The registry entry for a declaration: ports, the common parallax parameters and options, and the emitter.
+NodeType node_type_from(const StageDecl& d, bool user);
+// The per-pixel dispatch ("dispatch"): a parallax node whose Node::branches each run a stage for a band of view
+// angles (steepest first), chosen by V.z in the shader.
+NodeType dispatch_node_type();
+
+// Every stage file of a folder, in name order (the folder need not exist).
+std::vector<std::filesystem::path> stage_files_in(const std::filesystem::path& dir);
+
+// The depth a slider spans (0 to this, uv units) and what validation says above it, for every depth parameter.
+extern const double kSoftDepth;
+extern const char* const kDeepWarning;
+
+// How codegen names a shader file: relative to shaders/ when it lies there, else its absolute path.
+std::string include_name(const std::filesystem::path& file);
+
+}  // namespace relief

@@ -1,0 +1,133 @@
+#include "core/stages/stage_text.hpp"
+
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace relief::stage_text {
+
+namespace fs = std::filesystem;
+
+bool ident_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; }
+
+std::string trim(const std::string& s) {
+  size_t a = s.find_first_not_of(" \t\r"), b = s.find_last_not_of(" \t\r");
+  return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
+}
+
+std::vector<std::string> words(const std::string& s) {
+  std::istringstream in(s);
+  std::vector<std::string> w;
+  for (std::string x; in >> x;) w.push_back(x);
+  return w;
+}
+
+bool valid_id(const std::string& s) {
+  if (s.empty() || !std::islower(static_cast<unsigned char>(s[0]))) return false;
+  for (char c : s)
+    if (!(std::islower(static_cast<unsigned char>(c)) || std::isdigit(static_cast<unsigned char>(c)) || c == '_')) return false;
+  return true;
+}
+
+bool valid_glsl_name(const std::string& s) {
+  if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
+  for (char c : s)
+    if (!ident_char(c)) return false;
+  return true;
+}
+
+bool parse_num(const std::string& s, double* out) {
+  if (s.empty()) return false;
+  std::istringstream in(s);
+  in.imbue(std::locale::classic());
+  double v;
+  if (!(in >> v) || !in.eof() || !std::isfinite(v)) return false;
+  *out = v;
+  return true;
+}
+
+bool read_text(const fs::path& p, std::string* out) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) return false;
+  std::ostringstream s;
+  s << in.rdbuf();
+  *out = s.str();
+  return true;
+}
+
+// Top-level function definitions of a GLSL file: a line that starts (no indentation) with a type and a name
+// followed by '('. Enough for stage files, which Relief's style writes that way; it is a check, not a parser.
+std::vector<std::pair<std::string, int>> defined_functions(const std::string& text) {
+  static const std::set<std::string> kTypes = {"void", "float", "int", "uint", "bool", "vec2", "vec3", "vec4",
+                                               "ivec2", "ivec3", "ivec4", "mat2", "mat3", "mat4"};
+  std::vector<std::pair<std::string, int>> out;
+  std::istringstream in(text);
+  std::string l;
+  int no = 0;
+  while (std::getline(in, l)) {
+    ++no;
+    if (l.empty() || !std::isalpha(static_cast<unsigned char>(l[0]))) continue;
+    std::istringstream ls(l);
+    std::string type, rest;
+    ls >> type;
+    if (!kTypes.count(type)) continue;
+    std::getline(ls, rest);
+    rest = trim(rest);
+    size_t i = 0;
+    while (i < rest.size() && ident_char(rest[i])) ++i;
+    std::string name = rest.substr(0, i);
+    std::string after = trim(rest.substr(i));
+    if (!name.empty() && !after.empty() && after[0] == '(') out.push_back({name, no});
+  }
+  return out;
+}
+
+// Renames whole identifiers of `names` in `s` with `rename`.
+std::string rename_idents(const std::string& s, const std::vector<std::string>& names,
+                          const std::function<std::string(const std::string&)>& rename) {
+  std::string r;
+  for (size_t i = 0; i < s.size();) {
+    if (ident_char(s[i]) && (i == 0 || !ident_char(s[i - 1]))) {
+      size_t j = i;
+      while (j < s.size() && ident_char(s[j])) ++j;
+      std::string w = s.substr(i, j - i);
+      r += std::find(names.begin(), names.end(), w) != names.end() ? rename(w) : w;
+      i = j;
+    } else {
+      r += s[i++];
+    }
+  }
+  return r;
+}
+
+int choice_index(const ParamDesc& p, const Value& v) {
+  for (size_t i = 0; i < p.choices.size(); ++i)
+    if (p.choices[i] == v.str) return int(i);
+  return 0;
+}
+
+Define split_define(const std::string& value) {
+  Define d{value, "", ""};
+  size_t at = value.rfind(" if ");
+  if (at != std::string::npos) {
+    std::string cond = trim(value.substr(at + 4));
+    size_t eq = cond.find('=');
+    if (eq != std::string::npos) {
+      d.tpl = trim(value.substr(0, at));
+      d.cond_param = trim(cond.substr(0, eq));
+      d.cond_value = trim(cond.substr(eq + 1));
+    }
+  }
+  return d;
+}
+
+bool value_matches(const ParamDesc& p, const Value& v, const std::string& text) {
+  if (p.kind == ParamKind::Enum) return v.str == text;
+  if (p.kind == ParamKind::Bool) return (v.num[0] != 0) == (text == "true" || text == "1");
+  double x;
+  return parse_num(text, &x) && v.num[0] == x;
+}
+
+}  // namespace relief::stage_text

@@ -1,0 +1,68 @@
+// The text of stage files, shared by the stage-file reader (stage_decl.cpp) and the family that instantiates
+// stage files (parallax_family.cpp): words and names, GLSL function definitions, placeholders ($name), renamed
+// identifiers and a @define's condition. Internal to core/stages/.
+#pragma once
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/model/registry.hpp"
+
+namespace relief::stage_text {
+
+bool ident_char(char c);
+std::string trim(const std::string& s);
+std::vector<std::string> words(const std::string& s);
+bool valid_id(const std::string& s);
+bool valid_glsl_name(const std::string& s);
+bool parse_num(const std::string& s, double* out);
+bool read_text(const std::filesystem::path& p, std::string* out);
+// Top-level function definitions of a GLSL file (name, line).
+std::vector<std::pair<std::string, int>> defined_functions(const std::string& text);
+// Renames whole identifiers of `names` in `s` with `rename`.
+std::string rename_idents(const std::string& s, const std::vector<std::string>& names,
+                          const std::function<std::string(const std::string&)>& rename);
+// The index of an enum parameter's value among its choices (0 when it is none of them).
+int choice_index(const ParamDesc& p, const Value& v);
+// A @define's optional condition: "TEMPLATE if NAME=VALUE".
+struct Define {
+  std::string tpl, cond_param, cond_value;
+};
+Define split_define(const std::string& value);
+// Whether a parameter's value is the text of a @define's condition.
+bool value_matches(const ParamDesc& p, const Value& v, const std::string& text);
+
+// Expands `$name` / `$in.name` / `$connected.name` through `lookup`; returns false (and the bad name) when a
+// placeholder is unknown.
+template <class Lookup>
+bool expand(const std::string& tpl, const Lookup& lookup, std::string* out, std::string* bad) {
+  std::string r;
+  for (size_t i = 0; i < tpl.size();) {
+    if (tpl[i] != '$') {
+      r += tpl[i++];
+      continue;
+    }
+    size_t j = i + 1;
+    while (j < tpl.size() && ident_char(tpl[j])) ++j;
+    std::string name = tpl.substr(i + 1, j - i - 1);
+    if ((name == "in" || name == "connected") && j < tpl.size() && tpl[j] == '.') {
+      size_t k = j + 1;
+      while (k < tpl.size() && ident_char(tpl[k])) ++k;
+      name += tpl.substr(j, k - j);
+      j = k;
+    }
+    std::string v;
+    if (name.empty() || !lookup(name, &v)) {
+      if (bad) *bad = name;
+      return false;
+    }
+    r += v;
+    i = j;
+  }
+  *out = r;
+  return true;
+}
+
+}  // namespace relief::stage_text

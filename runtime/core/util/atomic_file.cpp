@@ -1,0 +1,87 @@
+#include "core/util/atomic_file.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+namespace relief {
+
+namespace {
+std::string errno_text() { return std::strerror(errno); }
+}
+
+bool write_file_atomic(const std::filesystem::path& path, std::string_view content, std::string* error) {
+  std::filesystem::path dir = path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path();
+  std::string tmp = (dir / ("." + path.filename().string() + ".tmp-XXXXXX")).string();
+  int fd = ::mkstemp(tmp.data());
+  if (fd < 0) {
+    if (error) *error = path.string() + ": cannot create a temporary file in " + dir.string() + ": " + errno_text();
+    return false;
+  }
+  auto fail = [&](const std::string& what) {
+    if (error) *error = path.string() + ": " + what + ": " + errno_text();
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    return false;
+  };
+  const char* p = content.data();
+  size_t left = content.size();
+  while (left > 0) {
+    ssize_t n = ::write(fd, p, left);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return fail("write failed");
+    }
+    p += n;
+    left -= static_cast<size_t>(n);
+  }
+  if (::fsync(fd) != 0) return fail("flush failed");
+  // mkstemp creates 0600: keep the replaced file's mode, or give a new file the usual 0666 & ~umask.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0) {
+    ::fchmod(fd, st.st_mode & 07777);
+  } else {
+    mode_t mask = ::umask(0);
+    ::umask(mask);
+    ::fchmod(fd, 0666 & ~mask);
+  }
+  if (::close(fd) != 0) {
+    if (error) *error = path.string() + ": close failed: " + errno_text();
+    ::unlink(tmp.c_str());
+    return false;
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    if (error) *error = path.string() + ": rename failed: " + errno_text();
+    ::unlink(tmp.c_str());
+    return false;
+  }
+  int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+  return true;
+}
+
+bool read_file(const std::filesystem::path& path, std::string* content, std::string* error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    if (error) *error = path.string() + ": cannot open: " + errno_text();
+    return false;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) {
+    if (error) *error = path.string() + ": read failed";
+    return false;
+  }
+  *content = ss.str();
+  return true;
+}
+
+}  // namespace relief
