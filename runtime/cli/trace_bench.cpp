@@ -207,7 +207,7 @@ int cmd_trace(const Args& a, const std::vector<std::string>&) {
   std::string err;
   auto height = a.get("--height"), material = a.get("--material"), method = a.get("--method");
   auto out = a.get("-o") ? a.get("-o") : a.get("--output");
-  if (!a.flags.empty() || !a.positional.empty() || (height.has_value() == material.has_value()) ||
+  if (!a.positional.empty() || (height.has_value() == material.has_value()) ||
       (height && !method)) {
     std::fprintf(stderr, "relief trace: needs --height IMAGE --method ID, or --material M.json (relief trace --help)\n");
     return kUsage;

@@ -839,6 +839,15 @@ std::vector<std::string> listed_files(const json& m) {
   return out;
 }
 
+// The material's file and every texture it reads, resolved: what an export must never overwrite or remove.
+std::vector<fs::path> source_files(const Plan& p) {
+  std::error_code ec;
+  std::vector<fs::path> out;
+  if (fs::exists(p.file, ec)) out.push_back(fs::weakly_canonical(p.file, ec));
+  for (const auto& smp : p.first().shader.samplers) out.push_back(fs::weakly_canonical(smp.resolved, ec));
+  return out;
+}
+
 // 6b. After a package is written over an earlier one: the earlier manifest's files that the new one does not list
 // are removed, and the folders that leaves empty. Nothing the earlier manifest did not list is touched.
 void remove_stale(Plan& p, const fs::path& dir) {
@@ -848,9 +857,7 @@ void remove_stale(Plan& p, const fs::path& dir) {
   // Never the material or one of its textures (an earlier export may have listed a file the material now reads),
   // and never a file that resolves outside the folder (a linked folder inside it).
   const fs::path root = fs::weakly_canonical(dir, ec);
-  std::vector<fs::path> sources;
-  if (fs::exists(p.file, ec)) sources.push_back(fs::weakly_canonical(p.file, ec));
-  for (const auto& smp : p.first().shader.samplers) sources.push_back(fs::weakly_canonical(smp.resolved, ec));
+  const std::vector<fs::path> sources = source_files(p);
   for (const auto& rel : p.earlier_files) {
     if (now.count(rel) || rel == p.base + ".json") continue;
     fs::path path = dir / rel;
@@ -867,9 +874,7 @@ void remove_stale(Plan& p, const fs::path& dir) {
 // 6a. Where the package may go: a new or empty folder or an earlier export, never over the material or its textures.
 bool check_destination(Plan& p, const fs::path& dir) {
   PackageResult& r = p.r;
-  const std::string& file = p.file;
   const std::string& base = p.base;
-  const Built& first = p.first();
   const auto& files = p.files;
   std::error_code ec;
   if (fs::is_directory(dir, ec) && !fs::is_empty(dir, ec)) {
@@ -890,9 +895,7 @@ bool check_destination(Plan& p, const fs::path& dir) {
     }
   }
   {
-    std::vector<fs::path> sources;
-    if (fs::exists(file, ec)) sources.push_back(fs::weakly_canonical(file, ec));
-    for (const auto& smp : first.shader.samplers) sources.push_back(fs::weakly_canonical(smp.resolved, ec));
+    const std::vector<fs::path> sources = source_files(p);
     auto clashes = [&](const std::string& rel) {
       fs::path out = fs::weakly_canonical(dir / rel, ec);
       return std::find(sources.begin(), sources.end(), out) != sources.end();

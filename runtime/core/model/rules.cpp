@@ -10,14 +10,12 @@
 namespace relief {
 
 namespace {
+
 std::vector<std::string> port_names(const std::vector<PortDesc>& ports) {
   std::vector<std::string> out;
   for (const auto& p : ports) out.push_back(p.name);
   return out;
 }
-}  // namespace
-
-namespace {
 
 std::string num_text(const ParamDesc& p, double x) {
   if (p.kind == ParamKind::Int && x == std::floor(x) && std::fabs(x) < 1e15) return std::to_string(static_cast<long long>(x));
