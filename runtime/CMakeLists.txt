@@ -22,6 +22,7 @@ add_library(relief_core STATIC
   core/stages/library.cpp
   core/stages/stage_text.cpp
   core/stages/parallax_family.cpp
+  core/stages/normal_family.cpp
   # codegen/: GLSL generation, glslang checks, one target's files
   core/codegen/codegen.cpp
   core/codegen/glsl_check.cpp

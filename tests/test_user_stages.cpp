@@ -244,8 +244,11 @@ TEST_F(UserStages, AStagesFolderBesideTheMaterialIsSearched) {
 }
 
 TEST_F(UserStages, EveryBuiltInStageIsDeclaredByItsFile) {
-  // No parallax stage is written in C++: each comes from a file under shaders/stages/ that names it.
-  for (const NodeType* t : Registry::instance().of_family(Family::Parallax)) {
+  // No parallax or normal stage is written in C++: each comes from a file under shaders/stages/ that names it.
+  std::vector<const NodeType*> stages = Registry::instance().of_family(Family::Parallax);
+  for (const NodeType* t : Registry::instance().of_family(Family::Normal)) stages.push_back(t);
+  EXPECT_GE(Registry::instance().of_family(Family::Normal).size(), 4u);  // normal_map, object-space, from height, bump
+  for (const NodeType* t : stages) {
     if (t->has_branches) continue;  // the dispatch (C++) runs stage files' stages
     ASSERT_FALSE(t->source.empty()) << t->id;
     EXPECT_TRUE(t->decl) << t->id;
@@ -254,4 +257,143 @@ TEST_F(UserStages, EveryBuiltInStageIsDeclaredByItsFile) {
     EXPECT_NE(text.find("// @stage " + t->id + "\n"), std::string::npos) << t->source;
   }
   EXPECT_TRUE(Registry::load_diagnostics().empty());
+}
+
+TEST_F(UserStages, ANormalStageIsOneFileAndShadesLikeTheBuiltInOneItRefines) {
+  // examples/stages/sobel_normal.glsl: a normal stage a newcomer writes as one file (docs/STAGES.md shows it).
+  ASSERT_TRUE(Registry::reload({example_stages()}).empty());
+  const NodeType* t = Registry::instance().find("sobel_normal");
+  ASSERT_NE(t, nullptr);
+  EXPECT_TRUE(t->user);
+  EXPECT_EQ(t->family, Family::Normal);
+  // The family's ports and, for a height-field stage, its follow_depth and depth before the stage's own.
+  ASSERT_EQ(t->inputs.size(), 2u);
+  EXPECT_EQ(t->inputs[0].type, PortType::HeightField);
+  EXPECT_TRUE(t->inputs[0].required);
+  EXPECT_EQ(t->inputs[1].name, "uv");
+  ASSERT_EQ(t->outputs.size(), 1u);
+  EXPECT_EQ(t->outputs[0].name, "normal");
+  ASSERT_EQ(t->params.size(), 3u);
+  EXPECT_EQ(t->params[0].name, "follow_depth");
+  EXPECT_EQ(t->params[1].name, "depth");
+  EXPECT_EQ(t->params[2].name, "strength");
+  EXPECT_TRUE(t->needs & kNeedTangent);  // from $tbn in its @call
+
+  auto with = [](const std::string& normal_stage) {
+    Graph g = test::make_material("pom", test::Normals::FromHeight);
+    for (Node& n : g.nodes)
+      if (n.type == "normal_from_height") n.type = normal_stage;
+    return g;
+  };
+  Graph g = with("sobel_normal");
+  int pom = -1;
+  for (const Node& n : g.nodes)
+    if (n.type == "pom") pom = n.id;
+  for (Target target : {Target::GLSL450, Target::GLES300, Target::Vulkan}) {
+    CodegenResult r = generate(g, target, "user.json");
+    for (const auto& d : r.diagnostics) ADD_FAILURE() << format(d);
+    ASSERT_TRUE(r.shader);
+    ShaderCheck c = check_shader(*r.shader);
+    for (const auto& d : c.diagnostics) ADD_FAILURE() << d.stage << ":" << d.line << ": " << d.message;
+    EXPECT_TRUE(c.ok);
+    const std::string& f = r.shader->fragment.text;
+    EXPECT_EQ(f.find("@stage"), std::string::npos);
+    // follow_depth (on): the normals take the displacing pom's depth, not the stage's own.
+    size_t call = f.find("= relief_sobel_normal_n");
+    ASSERT_NE(call, std::string::npos);
+    std::string line = f.substr(call, f.find('\n', call) - call);
+    if (target != Target::Vulkan) {  // Vulkan reads the material block's member under the same name
+      EXPECT_NE(line.find("u_n" + std::to_string(pom) + "_depth"), std::string::npos) << line;
+    }
+  }
+
+  // Shaded, it is central differences smoothed: much closer to normal_from_height than to no normal stage.
+  gl::Renderer r([](const fs::path& p, std::string* e) { return load_image(p, e); });
+  gl::RenderOptions opt;
+  opt.width = 160;
+  opt.height = 120;
+  opt.samples = 1;
+  auto render = [&](const Graph& m) {
+    std::string err;
+    Image img;
+    EXPECT_TRUE(r.set_material(m, "test", &err)) << err;
+    EXPECT_TRUE(r.render(opt, &img, &err)) << err;
+    return img;
+  };
+  Image sobel = render(g), central = render(with("normal_from_height"));
+  Graph flat = with("normal_from_height");
+  flat.links.erase(std::remove_if(flat.links.begin(), flat.links.end(), [](const Link& l) { return l.to.port == "normal"; }),
+                   flat.links.end());
+  Image geometric = render(flat);
+  auto diff = [](const Image& a, const Image& b) {
+    double sum = 0;
+    for (int y = 0; y < a.height; ++y)
+      for (int x = 0; x < a.width; ++x)
+        for (int c = 0; c < 3; ++c) sum += std::fabs(a.at(x, y, c) - b.at(x, y, c));
+    return sum / (3.0 * a.width * a.height);
+  };
+  double to_central = diff(sobel, central), to_geometric = diff(geometric, central);
+  std::printf("sobel_normal vs normal_from_height %.4f, geometric normal vs normal_from_height %.4f\n", to_central,
+              to_geometric);
+  EXPECT_GT(to_geometric, 0.01);
+  EXPECT_LT(to_central, 0.25 * to_geometric);
+}
+
+TEST_F(UserStages, BrokenNormalStageFilesNameFileAndLine) {
+  fs::path dir = temp_dir("broken-normal");
+  auto stage = [](const std::string& id, const std::string& extra, const std::string& call) {
+    return "// @stage " + id + "\n// @family normal\n// @title T\n// @cost 1 fetch\n// @failure none\n"
+           "// @functions relief_" + id + "\n// @input map sampler2D required -- normals\n"
+           "// @param flip enum no|yes -- flips green\n" + extra + "// @call " + call + "\n"
+           "vec3 relief_" + id + "(sampler2D t, vec2 uv, mat3 TBN, bool flip) {\n"
+           "    vec3 n = texture(t, uv).xyz * 2.0 - 1.0;\n    if (flip) n.y = -n.y;\n    return TBN * n;\n}\n";
+  };
+  const std::string good_call = "relief_$ID($in.map, $uv, $tbn, $flip==yes)";
+  auto with_id = [](std::string call, const std::string& id) { return call.replace(call.find("$ID"), 3, id); };
+  write(dir / "good.glsl", stage("good_normal", "", with_id(good_call, "good_normal")));
+  write(dir / "hit.glsl", stage("bad_n1", "", "relief_bad_n1($in.map, $start, $tbn, $flip==yes)"));
+  write(dir / "choice.glsl", stage("bad_n2", "", "relief_bad_n2($in.map, $uv, $tbn, $flip==maybe)"));
+  write(dir / "depth.glsl", stage("bad_n3", "", "relief_bad_n3($in.map, $uv * $depth, $tbn, $flip==yes)"));
+  write(dir / "bake.glsl", stage("bad_n4", "// @bake maxpyramid A B\n", with_id(good_call, "bad_n4")));
+  write(dir / "bench.glsl", stage("bad_n5", "// @bench flip=yes\n", with_id(good_call, "bad_n5")));
+  std::string family = stage("bad_n6", "", with_id(good_call, "bad_n6"));
+  family.replace(family.find("@family normal"), 14, "@family shade");
+  write(dir / "family.glsl", family);
+  write(dir / "uv.glsl", stage("bad_n7", "// @input uv vec2 -- again\n", with_id(good_call, "bad_n7")));
+  Diagnostics ds = Registry::reload({dir});
+  auto find = [&](const std::string& file, const std::string& text) -> const Diagnostic* {
+    for (const auto& d : ds)
+      if (fs::path(d.file).filename() == file && format(d).find(text) != std::string::npos) return &d;
+    return nullptr;
+  };
+  const Diagnostic* d = find("hit.glsl", "unknown placeholder $start");
+  ASSERT_NE(d, nullptr);
+  EXPECT_EQ(d->line, 9);  // the @call line
+  EXPECT_NE(format(*d).find("$tbn $geometric_normal $normal_matrix"), std::string::npos) << format(*d);
+  EXPECT_NE(find("choice.glsl", "maybe is not a value of flip"), nullptr);
+  EXPECT_NE(find("depth.glsl", "unknown placeholder $depth"), nullptr);  // only a height-field stage has one
+  EXPECT_NE(find("bake.glsl", "@bake: a normal stage"), nullptr);
+  EXPECT_NE(find("bench.glsl", "@bench and @fit sweep parallax stages"), nullptr);
+  EXPECT_NE(find("family.glsl", "@family shade: stage files declare parallax or normal stages"), nullptr);
+  EXPECT_NE(find("uv.glsl", "@input uv: the family has a port of that name"), nullptr);
+  const Registry& reg = Registry::instance();
+  const NodeType* good = reg.find("good_normal");
+  ASSERT_NE(good, nullptr);
+  EXPECT_EQ(good->family, Family::Normal);
+  EXPECT_EQ(good->param("depth"), nullptr);  // no height field: no followed depth
+  for (const char* bad : {"bad_n1", "bad_n2", "bad_n3", "bad_n4", "bad_n5", "bad_n6", "bad_n7"}) EXPECT_EQ(reg.find(bad), nullptr) << bad;
+  // The good one generates valid code: the comparison is a GLSL bool, the file shared (no per-node macros).
+  Graph g = test::make_material("pom", test::Normals::NormalMap);
+  for (Node& n : g.nodes)
+    if (n.type == "normal_map") {
+      n.type = "good_normal";
+      n.params = {{"flip", Value::e("yes")}};
+    }
+  CodegenResult r = generate(g, Target::GLSL450, "user.json");
+  for (const auto& x : r.diagnostics) ADD_FAILURE() << format(x);
+  ASSERT_TRUE(r.shader);
+  EXPECT_NE(r.shader->fragment.text.find("relief_good_normal(t_n"), std::string::npos);
+  EXPECT_NE(r.shader->fragment.text.find(", relief_TBN, true);"), std::string::npos);
+  EXPECT_TRUE(check_shader(*r.shader).ok);
+  fs::remove_all(dir);
 }

@@ -101,16 +101,9 @@ Image sweep_map(int size) {
 
 std::vector<Setting> sweep_settings() {
   std::vector<Setting> out;
-  for (const Setting& s : default_settings(false)) {
-    const NodeType* t = Registry::instance().find(s.method);
-    auto steps = s.params.find("max_steps");
-    bool pom = s.method == "pom" && steps != s.params.end() && (steps->second.num[0] == 32 || steps->second.num[0] == 64);
-    bool exact = t && !t->bake.empty();
-    auto slices = s.params.find("slices");
-    if (exact && slices != s.params.end() && slices->second.num[0] != 16) continue;  // sphere: 16 slices
-    if (exact && s.params.count("refine")) continue;                                 // relaxed_cone: its default
-    if (pom || exact) out.push_back(s);
-  }
+  for (const NodeType* t : Registry::instance().of_family(Family::Parallax))
+    for (const auto& b : t->bench)
+      if (b.sweep) out.push_back({t->id, b.params});
   return out;
 }
 
@@ -155,16 +148,21 @@ Graph bench_graph(const Setting& s, const HeightMap& map, double depth) {
   p["depth"] = Value::f(depth);
   p["reference_plane"] = Value::f(map.reference);
   node(kStageNode, s.method, p);
-  node(4, "normal_from_height", {{"depth", Value::f(depth)}});
   node(5, "shade");
   node(6, "output");
-  g.links = {{{1, "tex"}, {kHeightNode, "map"}}, {{kHeightNode, "field"}, {kStageNode, "field"}},
-             {{kHeightNode, "field"}, {4, "field"}}, {{kStageNode, "uv"}, {4, "uv"}},
-             {{4, "normal"}, {5, "normal"}}, {{5, "color"}, {6, "color"}}};
+  g.links = {{{1, "tex"}, {kHeightNode, "map"}}, {{kHeightNode, "field"}, {kStageNode, "field"}}, {{5, "color"}, {6, "color"}}};
+  // Normals from the same height field at the hit, as a material made by relief new has them.
+  if (const NodeType* nt = Registry::instance().generated_normal_stage(false)) {
+    std::map<std::string, Value> np;
+    if (nt->param("depth")) np["depth"] = Value::f(depth);
+    node(4, nt->id, np);
+    for (const auto& in : nt->inputs)
+      if (in.required) g.links.push_back({{kHeightNode, "field"}, {4, in.name}});
+    g.links.push_back({{kStageNode, "uv"}, {4, "uv"}});
+    g.links.push_back({{4, "normal"}, {5, "normal"}});
+  }
   return g;
 }
-
-
 
 Graph floor_graph() {
   Graph g;

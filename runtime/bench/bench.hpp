@@ -141,7 +141,8 @@ std::vector<Summary> summarize(const std::vector<Case>& cases);
 // radii halve from 1/8 of the map octave by octave) plus the octaves that only the finer sizes resolve, down to
 // spikes one texel wide: thin features at every scale. Named "size<N>".
 Image sweep_map(int size);
-// What the size sweep measures: the POM settings an exact stage has to beat and every exact stage once.
+// What the size sweep measures: the settings the stage files tag `@bench sweep` (the POM settings an exact stage
+// has to beat, and every exact stage once).
 std::vector<Setting> sweep_settings();
 // Angles 30, 60, 80 and 89 deg, a 64^2 error grid and fewer frames (the dearest cases cost hundreds of floor
 // passes); --quick: the quick frame and grid.

@@ -181,9 +181,11 @@ int run_bake_timing(const std::vector<int>& sizes) {
     relief::bench::Options opt;
     opt.software = ctx->is_software();
     relief::Mesh plane = relief::bench::screen_plane(opt.width, opt.height, map.image);
-    for (const char* stage : {"pyramidal", "cone", "relaxed_cone", "sphere"}) {
-      relief::bench::Setting st{stage, {}};
-      if (std::string(stage) == "sphere") st.params["slices"] = relief::Value::i(16);
+    // The exact stages (those that trace a bake) as the size sweep runs them.
+    for (const relief::bench::Setting& st : relief::bench::sweep_settings()) {
+      const relief::NodeType* type = relief::Registry::instance().find(st.method);
+      if (!type || type->bake.empty()) continue;
+      const std::string stage = st.method;
       relief::Graph g = relief::bench::bench_graph(st, map, 0.05);
       double frame = 0;
       if (!renderer.set_material(g, "edit", &err, no_check) ||

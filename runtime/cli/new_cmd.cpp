@@ -16,8 +16,8 @@ namespace {
 const char* kNewHelp = R"(Usage: relief new --height IMAGE -o MATERIAL.json [--method ID] [--depth D] [--normal IMAGE]
                   [--albedo IMAGE] [--name TEXT] [--force]
 
-Writes a working material from your own maps: texture -> height -> METHOD (default pom) -> a normal stage
-(your normal map, or normals from the height with the same depth) -> shading (your colour map at the
+Writes a working material from your own maps: texture -> height -> METHOD (default: the embedded default
+material's stage) -> a normal stage (your normal map, or normals from the height with the same depth) -> shading (your colour map at the
 displaced uv, or grey) -> output. Texture paths are written relative to the material's folder. The material
 is validated before it is written; an existing file is kept unless --force is given. Exit codes as for every
 command (relief --help).
@@ -38,7 +38,7 @@ int cmd_new(const Args& a, const std::vector<std::string>&) {
   o.height = *height;
   if (auto n = a.get("--normal")) o.normal = fs::path(*n);
   if (auto c = a.get("--albedo")) o.albedo = fs::path(*c);
-  if (auto m = a.get("--method")) o.method = *m;
+  o.method = a.get("--method") ? *a.get("--method") : default_new_method();
   if (auto n = a.get("--name")) o.name = *n;
   if (auto d = a.get("--depth"); d && !parse_number(*d, &o.depth)) {
     std::fprintf(stderr, "relief new: --depth %s: expected a number\n", d->c_str());

@@ -109,8 +109,14 @@ std::string stage_role(const Graph& g, int texture_node) {
     if (l.from.node != texture_node) continue;
     const Node* to = g.find(l.to.node);
     if (!to) continue;
-    std::string r = to->type == "height" ? "height" : to->type == "normal_map" ? "normal" : to->type == "sample" ? "color" : "data";
-    if (const NodeType* t = reg.find(to->type); t && t->family == Family::Displacement) r = "height";
+    // A height fetch or a displacement reads heights; a normal stage in the tangent frame reads a tangent-space
+    // normal map (an object-space one is data); a colour sample, colour.
+    const NodeType* t = reg.find(to->type);
+    Family f = t ? t->family : Family::Source;
+    std::string r = f == Family::Height || f == Family::Displacement ? "height"
+                    : f == Family::Normal && (t->needs & kNeedTangent) ? "normal"
+                    : to->type == "sample"                              ? "color"
+                                                                        : "data";
     if (role.empty() || role == r) role = r;
     else role = "data";  // read several ways: raw data
   }

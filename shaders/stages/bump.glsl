@@ -1,3 +1,18 @@
+// @stage bump
+// @family normal
+// @order 40
+// @title Bump mapping
+// @doc Blinn 1978: N' = N - d_u T - d_v B from the height's gradient, by screen-space derivatives or by
+// @doc forward differences one texel apart.
+// @cost 1 fetch + derivatives (screen_space) or 3 fetches (finite_difference)
+// @failure screen-space derivatives are blocky at 2x2-quad granularity; no parallax
+// @functions relief_bump
+// @input field heightfield required -- height field
+// @param strength float 1 0 8 -- scales the gradient
+// @param gradient enum screen_space|finite_difference -- how the height gradient is taken
+// @define RELIEF_BUMP_SCREEN 1 if gradient=screen_space
+// @define RELIEF_BUMP_SCREEN 0 if gradient=finite_difference
+// @call relief_bump($uv, $tbn, $depth, $strength)
 // Bump mapping (Blinn 1978): perturb N by the height's gradient, N' = N - d_u T - d_v B for a height
 // d = depth * h along N (the lecture writes N + d_u T + d_v B with d as depth). The gradient (dh/du, dh/dv)
 // comes either from screen-space derivatives of h, mapped to uv through the uv derivatives (1 fetch; noisy

@@ -10,7 +10,7 @@
 // @param max_iterations int 2048 16 8192 -- bound on steps per pixel
 // @bake conemap RELIEF_CONES RELIEF_CONE_WRAP
 // @call relief_cone($start, $delta, $tiling, $offset, $max_iterations, $hit_d)
-// @bench
+// @bench sweep
 // Cone step mapping (Dummer 2006) with cones baked against the bilinear surface (after Ban et al. 2024,
 // who show that cones computed on the texel grid are unsafe under bilinear filtering); the cone map and the
 // shared steps are in stages/cone_step.glsl. Step: if the ray point lies inside the cone of a corner texel of

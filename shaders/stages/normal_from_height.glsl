@@ -1,3 +1,14 @@
+// @stage normal_from_height
+// @family normal
+// @order 30
+// @title Normal from height
+// @doc Normal from central differences of the height field, one texel apart, at level 0.
+// @cost 4 fetches
+// @failure aliasing on high-frequency maps (level 0, no filtering of the differences)
+// @functions relief_normal_from_height
+// @input field heightfield required -- height field
+// @param strength float 1 0 8 -- scales the slope
+// @call relief_normal_from_height($uv, $tbn, $depth, $strength)
 // Normal from height by central differences of one texel, at level 0.
 // The surface is z = depth * (h - 1) over uv, so the unnormalized tangent-space normal is
 // (-depth * dh/du, -depth * dh/dv, 1), scaled in xy by `strength`. Cost: 4 height fetches.

@@ -11,8 +11,8 @@
 // @param max_steps int 32 1 256 -- linear steps at grazing angles
 // @call relief_pom($start, $delta, $view.z, $min_steps, $max_steps, $dx, $dy, $hit_d)
 // @bench full min_steps=4 max_steps=8
-// @bench min_steps=8 max_steps=32
-// @bench full min_steps=16 max_steps=64
+// @bench sweep min_steps=8 max_steps=32
+// @bench full sweep min_steps=16 max_steps=64
 // @bench min_steps=32 max_steps=128
 // @fit min_steps=4 max_steps=4
 // @fit min_steps=8 max_steps=8

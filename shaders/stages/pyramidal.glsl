@@ -9,7 +9,7 @@
 // @param max_iterations int 2048 16 8192 -- bound on node visits per pixel
 // @bake maxpyramid RELIEF_PYRAMID RELIEF_PYR_WRAP
 // @call relief_pyramidal($start, $delta, $tiling, $offset, $max_iterations, $hit_d)
-// @bench
+// @bench sweep
 // Pyramidal displacement tracing over a maximum pyramid (Oh et al. 2006; Tevs et al. 2008 "maximum
 // mipmaps"; Drobot 2009 quadtree displacement mapping), exact against the bilinear surface the sampler
 // returns: at the finest level the ray is intersected with the bilinear patch of the cell in closed form.

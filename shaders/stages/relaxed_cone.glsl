@@ -16,7 +16,7 @@
 // @define RELIEF_RCONE_BINARY $refine
 // @define RELIEF_RCONE_REFINE_STEPS $refine_steps if refine=binary
 // @call relief_relaxed_cone($start, $delta, $tiling, $offset, $max_iterations, $hit_d)
-// @bench
+// @bench sweep
 // @bench full refine=binary refine_steps=6
 // Relaxed cone stepping (Policarpo and Oliveira, GPU Gems 3 ch. 18) made exact. RELIEF_CONES (RGB32F)
 // holds, beside the height and the conservative ratio, in .b the relaxed ratio: the widest cone whose apex

@@ -12,7 +12,7 @@
 // @bake distance3d RELIEF_DISTANCE RELIEF_SPH_WRAP
 // @define RELIEF_SPH_SLICES $slices
 // @call relief_sphere($start, $delta, $tiling, $offset, $max_iterations, $hit_d)
-// @bench full slices=16
+// @bench full sweep slices=16
 // @bench quick
 // @bench full slices=64
 // Sphere tracing through a 3D distance texture (Donnelly, GPU Gems 2 ch. 8), safe against the bilinear

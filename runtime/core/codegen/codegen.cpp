@@ -134,7 +134,7 @@ class Generator {
     if (root() >= 0) {
       const Node* tn = g_.find(root());
       const NodeType* tt = tn ? reg.find(tn->type) : nullptr;
-      if (!tt || tt->family != Family::Parallax || (include() && tt->id == "vertex")) {
+      if (!tt || tt->family != Family::Parallax) {  // vertex displacement is family Displacement: no trace, no include
         Diagnostic d;
         d.code = "codegen";
         d.file = file_;

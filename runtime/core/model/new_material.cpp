@@ -1,5 +1,6 @@
 #include "core/model/new_material.hpp"
 
+#include "core/model/material_io.hpp"
 #include "core/model/registry.hpp"
 #include "core/util/suggest.hpp"
 
@@ -7,7 +8,18 @@ namespace relief {
 
 namespace fs = std::filesystem;
 
-std::optional<Graph> new_material(const NewMaterialOptions& o, const fs::path& material_dir, std::string* error) {
+std::string default_new_method() {
+  LoadResult def = load_default_material();
+  if (def.graph)
+    for (const Node& n : def.graph->nodes)
+      if (const NodeType* t = Registry::instance().find(n.type); t && t->family == Family::Parallax && t->single_stage())
+        return t->id;
+  return "";
+}
+
+std::optional<Graph> new_material(const NewMaterialOptions& in, const fs::path& material_dir, std::string* error) {
+  NewMaterialOptions o = in;
+  if (o.method.empty()) o.method = default_new_method();
   // The stages a material made from a height map can use: one method that displaces by a height field (its
   // `field` input); vector displacement reads a vector map instead, which a height map cannot give.
   auto from_height = [](const NodeType& t) {
@@ -64,14 +76,25 @@ std::optional<Graph> new_material(const NewMaterialOptions& o, const fs::path& m
   int shade = node("shade", "", 860, 160);
   int out = node("output", "", 1060, 160);
   link(shade, "color", out, "color");
+  const NodeType* nt = Registry::instance().generated_normal_stage(o.normal.has_value());
+  if (!nt) {
+    if (error) *error = o.normal ? "no normal stage reads a tangent-space normal map" : "no normal stage reads a height field";
+    return std::nullopt;
+  }
+  // Its one required input: the normal map's texture, or the height field.
+  const PortDesc* in_port = nullptr;
+  for (const auto& p : nt->inputs)
+    if (p.required) in_port = &p;
   int normal;
   if (o.normal) {
     int ntex = node("texture", "normal map", 40, 220, {{"file", Value::tex(rel(*o.normal))}});
-    normal = node("normal_map", "", 640, 220);
-    link(ntex, "tex", normal, "map");
+    normal = node(nt->id, "", 640, 220);
+    link(ntex, "tex", normal, in_port->name.c_str());
   } else {
-    normal = node("normal_from_height", "", 640, 220, {{"depth", Value::f(o.depth)}});
-    link(h, "field", normal, "field");
+    std::map<std::string, Value> p;
+    if (nt->param("depth")) p["depth"] = Value::f(o.depth);
+    normal = node(nt->id, "", 640, 220, p);
+    link(h, "field", normal, in_port->name.c_str());
   }
   link(s, "uv", normal, "uv");
   link(normal, "normal", shade, "normal");

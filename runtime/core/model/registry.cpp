@@ -35,6 +35,16 @@ std::vector<const NodeType*> Registry::of_family(Family f) const {
   return out;
 }
 
+const NodeType* Registry::generated_normal_stage(bool from_map) const {
+  for (const NodeType* t : of_family(Family::Normal)) {
+    const PortType want = from_map ? PortType::Sampler2D : PortType::HeightField;
+    bool reads = false;
+    for (const auto& in : t->inputs) reads |= in.required && in.type == want;
+    if (reads && (!from_map || (t->needs & kNeedTangent))) return t;
+  }
+  return nullptr;
+}
+
 std::optional<fs::path> stages_beside(const fs::path& material) {
   std::error_code ec;
   if (material.empty()) return std::nullopt;

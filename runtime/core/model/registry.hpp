@@ -160,6 +160,7 @@ struct BenchSetting {
   std::map<std::string, Value> params;
   bool quick = true;  // part of `relief bench --quick`
   bool full = true;   // part of the full `relief bench`
+  bool sweep = false; // part of the map-size sweep (`relief bench --sizes`): the exact stages and their baselines
 };
 
 struct StageDecl;  // stage_decl.hpp: what a stage file declared
@@ -220,6 +221,10 @@ class Registry {
   const std::vector<std::unique_ptr<NodeType>>& types() const { return types_; }
   // Every stage of a family, in registry order.
   std::vector<const NodeType*> of_family(Family f) const;
+  // The normal stage a generated material uses (relief new, the bench's graphs): the first, in registry order
+  // (built-in stage files by @order, then the user's), that reads a required height field, or, with `from_map`, a
+  // required tangent-space normal texture (a sampler input and the tangent frame). Null when there is none.
+  const NodeType* generated_normal_stage(bool from_map) const;
   void add(NodeType t);
   // Stage ids whose files did not load, with the first problem ("FILE:LINE: message").
   const std::map<std::string, std::string>& broken() const { return broken_; }

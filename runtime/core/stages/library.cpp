@@ -31,10 +31,10 @@ RegistryState& state() {
   return s;
 }
 
-// The C++ node types, then the parallax stages of shaders/stages/ and the user folders, placed after the
-// height fetch so that each family stays together.
 }  // namespace
 
+// The C++ node types with the stage files of shaders/stages/ and of the user folders (built-in ones first, each
+// by @order) among them, family by family.
 std::shared_ptr<const Registry> build_registry(const std::vector<fs::path>& user_dirs, Diagnostics* diags) {
   auto r = std::make_shared<Registry>();
   Registry cpp;
@@ -63,8 +63,10 @@ std::shared_ptr<const Registry> build_registry(const std::vector<fs::path>& user
     for (const auto& f : stage_files_in(dir)) load(f, true);
   std::sort(decls.begin() + builtin_count, decls.end(), by_order);
   const NodeType dispatch = dispatch_node_type();
-  auto add_stages = [&] {
+  // The stage files of one family, then (after the parallax ones) the dispatch.
+  auto add_stages = [&](Family family) {
     for (auto& [d, user] : decls) {
+      if (d.family != family) continue;
       // Every id the C++ node types use is theirs, whether or not it was added yet (output, shade, ...).
       const NodeType* other = r->find(d.id) ? r->find(d.id) : cpp.find(d.id);
       if (!other && d.id == dispatch.id) other = &dispatch;
@@ -77,24 +79,25 @@ std::shared_ptr<const Registry> build_registry(const std::vector<fs::path>& user
         diags->push_back(e);
         continue;
       }
-      NodeType t = node_type_from(d, user);
-      r->add(std::move(t));
+      r->add(node_type_from(d, user));
     }
-    r->add(dispatch);
+    if (family == Family::Parallax) r->add(dispatch);
   };
-  bool placed = false;
-  const auto& types = cpp.types();
-  for (size_t i = 0; i < types.size(); ++i) {
-    NodeType t = *types[i];
-    bool last_height = t.family == Family::Height && (i + 1 == types.size() || types[i + 1]->family != Family::Height);
-    if (r->find(t.id)) continue;
-    r->add(std::move(t));
-    if (last_height && !placed) {
-      add_stages();
-      placed = true;
+  // Each family's stage files go before the first C++ node type of a later family, so that the families stay
+  // together in the registry's order (sources, height, parallax, vertex, normal, shading, output).
+  std::vector<Family> pending = {Family::Parallax, Family::Normal};
+  auto place_before = [&](Family next) {
+    while (!pending.empty() && pending.front() < next) {
+      add_stages(pending.front());
+      pending.erase(pending.begin());
     }
+  };
+  for (const auto& type : cpp.types()) {
+    if (r->find(type->id)) continue;
+    place_before(type->family);
+    r->add(*type);
   }
-  if (!placed) add_stages();
+  place_before(Family::Output);
   return r;
 }
 

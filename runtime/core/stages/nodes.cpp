@@ -1,6 +1,6 @@
-// The node types written in C++: sources, the height fetch, vertex displacement, the normal stages, shading and
-// the output, with their ports, parameters (type, default, range, live or structural), requirements, cost
-// model, failure mode and the GLSL each emits. The parallax stages declare themselves in their own files
+// The node types written in C++: sources, the height fetch, vertex displacement, shading and the output, with
+// their ports, parameters (type, default, range, live or structural), requirements, cost model, failure mode and
+// the GLSL each emits. The parallax and normal stages declare themselves in their own files
 // (shaders/stages/*.glsl, read by stage_decl.cpp).
 #include <functional>
 #include <map>
@@ -8,10 +8,13 @@
 
 #include "core/model/registry.hpp"
 #include "core/stages/stage_decl.hpp"
+#include "core/stages/stage_text.hpp"
 
 namespace relief {
 
 namespace {
+
+using stage_text::depth_param;
 
 PortDesc port(std::string name, PortType type, bool required, std::string fallback, std::string doc) {
   return {std::move(name), type, required, std::move(fallback), std::move(doc)};
@@ -26,15 +29,6 @@ ParamDesc fparam(std::string name, double def, double lo, double hi, std::string
   p.max = hi;
   p.live = live;
   p.doc = std::move(doc);
-  return p;
-}
-
-// A depth in uv units: the slider spans 0..kSoftDepth, validation warns above it.
-ParamDesc depth_param(double def, std::string doc) {
-  ParamDesc p = fparam("depth", def, 0.0, 10.0, std::move(doc));
-  p.soft_min = 0.0;
-  p.soft_max = kSoftDepth;
-  p.above_soft = kDeepWarning;
   return p;
 }
 
@@ -187,115 +181,6 @@ void add_height(Registry& r) {
   r.add(std::move(t));
 }
 
-// A normal stage's depth: the displacing stage's on the same height field (so normals and displacement agree
-// when the depth is edited), unless follow_depth is off or nothing displaces it.
-std::string normal_depth(EmitContext& e) {
-  if (e.value("follow_depth").num[0] != 0) {
-    std::string d = e.displacement_depth("field");
-    if (!d.empty()) return d;
-  }
-  return e.param("depth");
-}
-
-void add_normals(Registry& r) {
-  NodeType t;
-  t.id = "normal_map";
-  t.family = Family::Normal;
-  t.title = "Normal map";
-  t.doc = "Tangent-space normal map: N' = TBN * (2 * tex - 1); OpenGL (+Y up) or DirectX (-Y) green channel.";
-  t.inputs = {port("map", PortType::Sampler2D, true, "", "normal texture"),
-              port("uv", PortType::Vec2, false, "@uv", "where to sample (the displaced uv)")};
-  t.outputs = {port("normal", PortType::Vec3, false, "", "world-space normal")};
-  t.params = {fparam("strength", 1.0, 0.0, 8.0, "scales the tangent-space xy"),
-              eparam("convention", {"opengl", "directx"}, "green channel convention")};
-  t.needs = kNeedTangent;
-  t.cost = "1 fetch";
-  t.failure_mode = "wrong tangent handedness or green convention flips the lighting";
-  t.emit = [](EmitContext& e) {
-    e.include_once("common/math.glsl");
-    e.include_once("stages/normal_map.glsl");
-    e.line("vec3 " + e.out("normal") + " = relief_normal_map(" + e.in("map") + ", " + e.in("uv") + ", relief_TBN, " +
-           e.param("strength") + ", " + (e.value("convention").str == "directx" ? "true" : "false") + ");");
-  };
-  r.add(std::move(t));
-
-  t = {};
-  t.id = "normal_map_object";
-  t.family = Family::Normal;
-  t.title = "Object-space normal map";
-  t.doc = "Object-space (model-space) normal map: N' = normalize(normal_matrix * (2 * tex - 1)); no tangent frame. "
-          "Breaks on repeated or mirrored uvs and on deforming meshes (docs/FRAMES.md).";
-  t.inputs = {port("map", PortType::Sampler2D, true, "", "object-space normal texture"),
-              port("uv", PortType::Vec2, false, "@uv", "where to sample (the displaced uv)")};
-  t.outputs = {port("normal", PortType::Vec3, false, "", "world-space normal")};
-  t.params = {fparam("strength", 1.0, 0.0, 1.0, "blends from the geometric normal (0) to the map's (1)")};
-  t.needs = kNeedNormal;
-  t.cost = "1 fetch";
-  t.failure_mode = "repeated, mirrored or overlapping uvs and deforming meshes: the stored normal belongs elsewhere";
-  t.emit = [](EmitContext& e) {
-    e.include_once("common/math.glsl");
-    e.include_once("stages/normal_map_object.glsl");
-    e.line("vec3 " + e.out("normal") + " = relief_normal_map_object(" + e.in("map") + ", " + e.in("uv") +
-           ", u_normal_matrix, relief_N, " + e.param("strength") + ");");
-  };
-  r.add(std::move(t));
-
-  t = {};
-  t.id = "normal_from_height";
-  t.family = Family::Normal;
-  t.title = "Normal from height";
-  t.doc = "Normal from central differences of the height field, one texel apart, at level 0.";
-  t.inputs = {port("field", PortType::HeightField, true, "", "height field"),
-              port("uv", PortType::Vec2, false, "@uv", "where to evaluate (the displaced uv)")};
-  t.outputs = {port("normal", PortType::Vec3, false, "", "world-space normal")};
-  t.params = {bparam("follow_depth", true, "use the depth of the stage that displaces the same height field (off: `depth`)"),
-              depth_param(0.05, "height range in uv units, when follow_depth is off or nothing displaces"),
-              fparam("strength", 1.0, 0.0, 8.0, "scales the slope")};
-  t.needs = kNeedTangent;
-  t.cost = "4 fetches";
-  t.failure_mode = "aliasing on high-frequency maps (level 0, no filtering of the differences)";
-  t.emit = [](EmitContext& e) {
-    e.include_once("common/math.glsl");
-    std::string fn = e.local("relief_normal_from_height");
-    std::string field = e.in("field");
-    e.include_instance("stages/normal_from_height.glsl",
-                       {{"RELIEF_HEIGHT", field}, {"RELIEF_HEIGHT_TEXEL", field + "_texel"}, {"relief_normal_from_height", fn}});
-    e.line("vec3 " + e.out("normal") + " = " + fn + "(" + e.in("uv") + ", relief_TBN, " + normal_depth(e) + ", " +
-           e.param("strength") + ");");
-  };
-  r.add(std::move(t));
-}
-
-void add_bump(Registry& r) {
-  NodeType t;
-  t.id = "bump";
-  t.family = Family::Normal;
-  t.title = "Bump mapping";
-  t.doc = "Blinn 1978: N' = N - d_u T - d_v B from the height's gradient, by screen-space derivatives or by "
-          "forward differences one texel apart.";
-  t.inputs = {port("field", PortType::HeightField, true, "", "height field"),
-              port("uv", PortType::Vec2, false, "@uv", "where to evaluate (the displaced uv)")};
-  t.outputs = {port("normal", PortType::Vec3, false, "", "world-space normal")};
-  t.params = {bparam("follow_depth", true, "use the depth of the stage that displaces the same height field (off: `depth`)"),
-              depth_param(0.05, "height range in uv units, when follow_depth is off or nothing displaces"),
-              fparam("strength", 1.0, 0.0, 8.0, "scales the gradient"),
-              eparam("gradient", {"screen_space", "finite_difference"}, "how the height gradient is taken")};
-  t.needs = kNeedTangent;
-  t.cost = "1 fetch + derivatives (screen_space) or 3 fetches (finite_difference)";
-  t.failure_mode = "screen-space derivatives are blocky at 2x2-quad granularity; no parallax";
-  t.emit = [](EmitContext& e) {
-    e.include_once("common/math.glsl");
-    std::string fn = e.local("relief_bump"), field = e.in("field");
-    e.include_instance("stages/bump.glsl", {{"RELIEF_HEIGHT", field},
-                                             {"RELIEF_HEIGHT_TEXEL", field + "_texel"},
-                                             {"RELIEF_BUMP_SCREEN", e.value("gradient").str == "screen_space" ? "1" : "0"},
-                                             {"relief_bump", fn}});
-    e.line("vec3 " + e.out("normal") + " = " + fn + "(" + e.in("uv") + ", relief_TBN, " + normal_depth(e) + ", " +
-           e.param("strength") + ");");
-  };
-  r.add(std::move(t));
-}
-
 void add_shading(Registry& r) {
   NodeType t;
   t.id = "shade";
@@ -414,8 +299,6 @@ void register_builtin_nodes(Registry& r) {
   add_sources(r);
   add_height(r);
   add_vertex(r);
-  add_normals(r);
-  add_bump(r);
   add_shading(r);
 }
 

@@ -16,11 +16,6 @@ namespace relief {
 namespace fs = std::filesystem;
 using namespace stage_text;
 
-const double kSoftDepth = 0.3;
-const char* const kDeepWarning =
-    "deeper than 0.3 uv units (a third of the texture): most views see the rays skip across whole features, which "
-    "renders as noise; real relief is usually 0.01-0.1";
-
 // Placeholders a parallax stage's @call and @define may use besides its parameters.
 const std::set<std::string>& parallax_placeholders() {
   static const std::set<std::string> k = {"uv", "view", "start", "delta", "dx", "dy", "hit_d"};
@@ -37,14 +32,7 @@ const char* const kFrameFiles[] = {"stages/trace.glsl", "stages/trace_lod_fade.g
 // options around the trace after them.
 std::vector<ParamDesc> frame_params_before() {
   std::vector<ParamDesc> v(2);
-  v[0].name = "depth";
-  v[0].def = Value::f(0.05);
-  v[0].min = 0.0;
-  v[0].max = 10.0;
-  v[0].doc = "depth of the deepest point (h = 0) below the top, in uv units";
-  v[0].soft_min = 0.0;
-  v[0].soft_max = kSoftDepth;
-  v[0].above_soft = kDeepWarning;
+  v[0] = depth_param(0.05, "depth of the deepest point (h = 0) below the top, in uv units");
   v[1].name = "reference_plane";
   v[1].def = Value::f(1.0);
   v[1].doc = "height of the polygon: 1 = top surface (all relief below), 0.5 = mid; HEIGHT_BIAS = -reference * depth";
@@ -167,6 +155,12 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
         *v = !b.branch && e.connected(name.substr(3)) ? e.in(name.substr(3)) : "";
         return true;
       }
+      if (std::string cp, cv; split_comparison(name, &cp, &cv)) {
+        const ParamDesc* pd = b.table->param(cp);
+        if (!pd) return false;
+        *v = value_matches(*pd, value_of(b, cp), cv) ? "true" : "false";
+        return true;
+      }
       const ParamDesc* pd = b.table->param(name);
       if (!pd) return false;
       Value val = value_of(b, name);
@@ -285,7 +279,7 @@ void parallax_frame(NodeType& t, const std::vector<PortDesc>& extra_inputs, cons
 
 }  // namespace
 
-NodeType node_type_from(const StageDecl& d, bool user) {
+NodeType parallax_node_type(const StageDecl& d, bool user) {
   NodeType t;
   t.id = d.id;
   t.family = d.family;

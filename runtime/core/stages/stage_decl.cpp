@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/stages/normal_family.hpp"
 #include "core/stages/parallax_family.hpp"
 #include "core/stages/stage_text.hpp"
 #include "core/util/paths.hpp"
@@ -109,6 +110,7 @@ struct StageReader {
   std::string family = "parallax";
   int stage_line = 0, family_line = 0, call_line = 0;
   std::vector<std::pair<std::string, int>> uses, bench_lines, fit_lines, define_lines;
+  std::vector<int> input_lines;
 
   void error(int line, const std::string& msg) {
     Diagnostic e;
@@ -202,21 +204,25 @@ void read_param(StageReader& r, const std::string& v, int line) {
   d.params.push_back(p);
 }
 
-// NAME TYPE [-- doc]
+// NAME TYPE [required] [-- doc]
 void read_input(StageReader& r, const std::string& v, int line) {
   auto error = [&](int l, const std::string& m) { r.error(l, m); };
   std::string doc;
   auto w = spec_and_doc(v, &doc);
-  auto type = w.size() == 2 ? port_type_from_string(w[1]) : std::nullopt;
-  if (!type || (*type != PortType::Sampler2D && !is_value_type(*type))) {
-    error(line, "@input: expected NAME TYPE (sampler2D, float, vec2, vec3 or vec4) [-- doc]");
+  bool required = w.size() == 3 && w[2] == "required";
+  auto type = w.size() == 2 || required ? port_type_from_string(w[1]) : std::nullopt;
+  if (!type || (*type != PortType::Sampler2D && *type != PortType::HeightField && !is_value_type(*type))) {
+    error(line, "@input: expected NAME TYPE [required] (TYPE sampler2D, heightfield, float, vec2, vec3 or vec4) [-- doc]");
     return;
   }
+  if (!valid_glsl_name(w[0])) error(line, "@input " + w[0] + ": not a valid name");
   PortDesc port;
   port.name = w[0];
   port.type = *type;
+  port.required = required;
   port.doc = doc;
   r.d.inputs.push_back(port);
+  r.input_lines.push_back(line);
 }
 
 void read_define(StageReader& r, const std::string& v, int line) {
@@ -258,6 +264,7 @@ const std::vector<DirectiveRule>& directive_rules() {
       {"family", true, [](StageReader& r, const std::string& v, int line) {
          r.family = v;
          r.family_line = line;
+         if (auto f = family_from_string(v)) r.d.family = *f;  // check_family says which ones a file may declare
        }},
       {"order", true, [](StageReader& r, const std::string& v, int line) {
          double x;
@@ -310,21 +317,50 @@ void read_directives(StageReader& r) {
   }
 }
 
+// The families a stage file may declare, and what each allows besides the common directives.
+void check_family(StageReader& r) {
+  StageDecl& d = r.d;
+  auto family = family_from_string(r.family);
+  if (!family || (*family != Family::Parallax && *family != Family::Normal)) {
+    r.error(r.family_line, "@family " + r.family + ": stage files declare parallax or normal stages (the other families are built in)");
+    return;
+  }
+  d.family = *family;
+  int height_inputs = 0;
+  for (size_t i = 0; i < d.inputs.size(); ++i) {
+    const PortDesc& in = d.inputs[i];
+    int line = i < r.input_lines.size() ? r.input_lines[i] : r.stage_line;
+    if (d.family == Family::Parallax && (in.type == PortType::HeightField || in.required))
+      r.error(line, "@input " + in.name + ": a parallax stage's extra inputs are optional values or textures (the height field is the family's `field`)");
+    if (in.type == PortType::HeightField && ++height_inputs > 1)
+      r.error(line, "@input " + in.name + ": a normal stage takes at most one height field");
+    if (in.name == "uv" || (d.family == Family::Parallax && (in.name == "field" || in.name == "view")))
+      r.error(line, "@input " + in.name + ": the family has a port of that name already");
+  }
+  if (d.family == Family::Normal) {
+    if (!d.bake.kind.empty()) r.error(r.stage_line, "@bake: a normal stage samples what its inputs give it (bakes are for parallax stages)");
+    if (!r.bench_lines.empty() || !r.fit_lines.empty())
+      r.error((r.bench_lines.empty() ? r.fit_lines : r.bench_lines).front().second,
+              "@bench and @fit sweep parallax stages (the bench and the fit measure displacement)");
+  }
+}
+
 // What every stage file must declare, and the full parameter list as the registry will hold it.
 void check_declaration(StageReader& r, const NodeType& probe) {
   const StageDecl& d = r.d;
   int stage_line = r.stage_line;
   auto error = [&](int l, const std::string& m) { r.error(l, m); };
-  if (r.family != "parallax")
-    error(r.family_line, "@family " + r.family + ": stage files declare parallax stages (the other families are built in)");
+  check_family(r);
   if (d.title.empty()) error(stage_line, "@title is missing");
   if (d.cost.empty()) error(stage_line, "@cost is missing (fetches per pixel as a function of the parameters)");
   if (d.failure.empty()) error(stage_line, "@failure is missing (the known failure mode and its guard)");
-  if (d.call.empty()) error(stage_line, "@call is missing (the expression that returns the hit uv and sets $hit_d)");
+  if (d.call.empty())
+    error(stage_line, d.family == Family::Normal ? "@call is missing (the expression that returns the world-space normal)"
+                                                 : "@call is missing (the expression that returns the hit uv and sets $hit_d)");
   // Names must be unique.
   std::set<std::string> names;
   for (const auto& p : probe.params)
-    if (!names.insert(p.name).second) error(stage_line, "parameter " + p.name + " is declared twice (or clashes with a common parallax parameter)");
+    if (!names.insert(p.name).second) error(stage_line, "parameter " + p.name + " is declared twice (or clashes with a parameter of the " + r.family + " family)");
   if (const BakeKind* bk = find_bake_kind(d.bake.kind); bk && bk->volume) {
     const ParamDesc* s = probe.param("slices");
     if (!s || s->kind != ParamKind::Int || s->live)
@@ -382,10 +418,27 @@ void check_placeholders(StageReader& r, const NodeType& probe) {
   auto error = [&](int l, const std::string& m) { r.error(l, m); };
   const auto& define_lines = r.define_lines;
   int call_line = r.call_line;
+  bool normal = d.family == Family::Normal;
+  bool has_field = false;
+  for (const auto& in : d.inputs) has_field |= in.type == PortType::HeightField;
+  std::string why;  // what is wrong with a comparison placeholder
   auto known = [&](const std::string& name, std::string* v) {
     *v = "x";
-    if (parallax_placeholders().count(name)) return true;
-    if ((name == "tiling" || name == "offset") && !d.bake.kind.empty()) return true;
+    std::string param, value;
+    if (split_comparison(name, &param, &value)) {
+      const ParamDesc* p = probe.param(param);
+      if (!p || (p->kind != ParamKind::Enum && p->kind != ParamKind::Bool)) {
+        why = " ($NAME==VALUE compares an enum or bool parameter)";
+        return false;
+      }
+      bool ok = p->kind == ParamKind::Bool ? value == "true" || value == "false"
+                                           : std::find(p->choices.begin(), p->choices.end(), value) != p->choices.end();
+      if (!ok) why = " (" + value + " is not a value of " + param + ")";
+      return ok;
+    }
+    if (normal ? normal_placeholders().count(name) && (name != "depth" || has_field) : parallax_placeholders().count(name) > 0)
+      return true;
+    if (!normal && (name == "tiling" || name == "offset") && !d.bake.kind.empty()) return true;
     for (const char* pre : {"in.", "connected."})
       if (name.rfind(pre, 0) == 0) {
         std::string port = name.substr(std::string(pre).size());
@@ -395,17 +448,19 @@ void check_placeholders(StageReader& r, const NodeType& probe) {
       }
     return probe.param(name) != nullptr;
   };
+  std::string frame = normal ? std::string("$uv $tbn $geometric_normal $normal_matrix") + (has_field ? " $depth" : "")
+                             : "$uv $view $start $delta $dx $dy $hit_d" + std::string(d.bake.kind.empty() ? "" : " $tiling $offset");
   std::string scratch, bad;
   if (!d.call.empty() && !expand(d.call, known, &scratch, &bad))
-    error(call_line, "@call: unknown placeholder $" + bad + " (frame: $uv $view $start $delta $dx $dy $hit_d" +
-                         std::string(d.bake.kind.empty() ? "" : " $tiling $offset") + ", a parameter, $in.PORT, $connected.PORT)");
+    error(call_line, "@call: unknown placeholder $" + bad + why + " (frame: " + frame +
+                         ", a parameter, $in.PORT, $connected.PORT, $PARAM==VALUE)");
   for (size_t i = 0; i < d.defines.size(); ++i) {
     Define def = split_define(d.defines[i].second);
-    if (!expand(def.tpl, known, &scratch, &bad)) error(define_lines[i].second, "@define " + d.defines[i].first + ": unknown placeholder $" + bad);
+    why.clear();
+    if (!expand(def.tpl, known, &scratch, &bad)) error(define_lines[i].second, "@define " + d.defines[i].first + ": unknown placeholder $" + bad + why);
     if (!def.cond_param.empty() && !probe.param(def.cond_param))
       error(define_lines[i].second, "@define " + d.defines[i].first + ": condition on unknown parameter " + def.cond_param);
   }
-
 }
 
 // Bench and fit settings: NAME=VALUE for the stage's parameters.
@@ -426,6 +481,10 @@ void read_settings(StageReader& r, const NodeType& probe) {
       if (!is_fit && (w == "quick" || w == "full")) {  // only in that sweep (no tag: both)
         s.quick = w == "quick";
         s.full = w == "full";
+        continue;
+      }
+      if (!is_fit && w == "sweep") {  // also in the map-size sweep
+        s.sweep = true;
         continue;
       }
       size_t eq = w.find('=');
@@ -476,6 +535,10 @@ std::optional<StageDecl> load_stage_file(const fs::path& file, bool user, Diagno
   read_settings(r, probe);
   if (diags->size() > errors_before) return std::nullopt;
   return r.d;
+}
+
+NodeType node_type_from(const StageDecl& d, bool user) {
+  return d.family == Family::Normal ? normal_node_type(d, user) : parallax_node_type(d, user);
 }
 
 const ParamDesc* StageDecl::param(const std::string& name) const {

@@ -1,4 +1,4 @@
-// Stage files: a parallax stage declares itself in its own GLSL file, in a header of `// @key value` lines
+// Stage files: a parallax or normal stage declares itself in its own GLSL file, in a header of `// @key value` lines
 // (the format is in docs/STAGES.md). This reads those headers, checks them (every problem names file and line),
 // and turns a declaration into a registry entry whose emitter instantiates the file per node.
 #pragma once
@@ -15,13 +15,13 @@ namespace relief {
 // What one stage file declares. Placeholders in `call` and `defines` ($name) are expanded per node.
 struct StageDecl {
   std::string id, title, doc, cost, failure;
-  Family family = Family::Parallax;
+  Family family = Family::Parallax;       // @family: parallax or normal
   int order = 1000;                       // registry (and listing) order; ties by id
   std::filesystem::path file;             // the declaring file, absolute
   std::vector<std::string> files;         // include names in include order: its @uses, then the file itself
   std::vector<std::string> functions;     // every function those files define, renamed per node
   std::vector<ParamDesc> params;          // the stage's own parameters (the family adds the common ones)
-  std::vector<PortDesc> inputs;           // extra optional inputs (@input)
+  std::vector<PortDesc> inputs;           // @input: a parallax stage's extra optional ones, a normal stage's all but uv
   std::vector<std::pair<std::string, std::string>> defines;  // macro -> template (@define)
   std::string call;                       // template of the hit-uv expression (@call)
   struct Bake {
@@ -55,7 +55,8 @@ bool is_header_line(const std::string& line);
 // no declaration for a file without `@stage`; problems go to `diags` (and then no declaration either).
 std::optional<StageDecl> load_stage_file(const std::filesystem::path& file, bool user, Diagnostics* diags);
 
-// The registry entry for a declaration: ports, the common parallax parameters and options, and the emitter.
+// The registry entry for a declaration, made by its family (parallax_family.cpp, normal_family.cpp): ports, the
+// family's parameters around the stage's own, and the emitter.
 NodeType node_type_from(const StageDecl& d, bool user);
 // The per-pixel dispatch ("dispatch"): a parallax node whose Node::branches each run a stage for a band of view
 // angles (steepest first), chosen by V.z in the shader.
@@ -63,10 +64,6 @@ NodeType dispatch_node_type();
 
 // Every stage file of a folder, in name order (the folder need not exist).
 std::vector<std::filesystem::path> stage_files_in(const std::filesystem::path& dir);
-
-// The depth a slider spans (0 to this, uv units) and what validation says above it, for every depth parameter.
-extern const double kSoftDepth;
-extern const char* const kDeepWarning;
 
 // How codegen names a shader file: relative to shaders/ when it lies there, else its absolute path.
 std::string include_name(const std::filesystem::path& file);

@@ -102,6 +102,21 @@ std::string rename_idents(const std::string& s, const std::vector<std::string>& 
   return r;
 }
 
+ParamDesc depth_param(double def, std::string doc) {
+  ParamDesc p;
+  p.name = "depth";
+  p.def = Value::f(def);
+  p.min = 0.0;
+  p.max = 10.0;
+  p.soft_min = 0.0;
+  p.soft_max = 0.3;
+  p.above_soft =
+      "deeper than 0.3 uv units (a third of the texture): most views see the rays skip across whole features, which "
+      "renders as noise; real relief is usually 0.01-0.1";
+  p.doc = std::move(doc);
+  return p;
+}
+
 int choice_index(const ParamDesc& p, const Value& v) {
   for (size_t i = 0; i < p.choices.size(); ++i)
     if (p.choices[i] == v.str) return int(i);
@@ -121,6 +136,14 @@ Define split_define(const std::string& value) {
     }
   }
   return d;
+}
+
+bool split_comparison(const std::string& name, std::string* param, std::string* value) {
+  size_t eq = name.find("==");
+  if (eq == std::string::npos) return false;
+  *param = name.substr(0, eq);
+  *value = name.substr(eq + 2);
+  return true;
 }
 
 bool value_matches(const ParamDesc& p, const Value& v, const std::string& text) {

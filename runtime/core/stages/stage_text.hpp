@@ -24,6 +24,9 @@ std::vector<std::pair<std::string, int>> defined_functions(const std::string& te
 // Renames whole identifiers of `names` in `s` with `rename`.
 std::string rename_idents(const std::string& s, const std::vector<std::string>& names,
                           const std::function<std::string(const std::string&)>& rename);
+// A depth in uv units (every depth parameter: parallax, normal and vertex stages): 0..10, the slider spanning
+// 0..0.3 and validation warning above it.
+ParamDesc depth_param(double def, std::string doc);
 // The index of an enum parameter's value among its choices (0 when it is none of them).
 int choice_index(const ParamDesc& p, const Value& v);
 // A @define's optional condition: "TEMPLATE if NAME=VALUE".
@@ -34,8 +37,12 @@ Define split_define(const std::string& value);
 // Whether a parameter's value is the text of a @define's condition.
 bool value_matches(const ParamDesc& p, const Value& v, const std::string& text);
 
-// Expands `$name` / `$in.name` / `$connected.name` through `lookup`; returns false (and the bad name) when a
-// placeholder is unknown.
+// A comparison placeholder, `$PARAM==VALUE` (an enum's choice or a bool's true/false): the GLSL literal `true`
+// or `false`. Splits `name` into the parameter and the value; false when `name` is no comparison.
+bool split_comparison(const std::string& name, std::string* param, std::string* value);
+
+// Expands `$name` / `$in.name` / `$connected.name` / `$name==value` through `lookup`; returns false (and the bad
+// name) when a placeholder is unknown.
 template <class Lookup>
 bool expand(const std::string& tpl, const Lookup& lookup, std::string* out, std::string* bad) {
   std::string r;
@@ -49,6 +56,11 @@ bool expand(const std::string& tpl, const Lookup& lookup, std::string* out, std:
     std::string name = tpl.substr(i + 1, j - i - 1);
     if ((name == "in" || name == "connected") && j < tpl.size() && tpl[j] == '.') {
       size_t k = j + 1;
+      while (k < tpl.size() && ident_char(tpl[k])) ++k;
+      name += tpl.substr(j, k - j);
+      j = k;
+    } else if (!name.empty() && tpl.compare(j, 2, "==") == 0) {
+      size_t k = j + 2;
       while (k < tpl.size() && ident_char(tpl[k])) ++k;
       name += tpl.substr(j, k - j);
       j = k;
