@@ -26,7 +26,7 @@ add_library(relief_core STATIC
   # codegen/: GLSL generation, glslang checks, one target's files
   core/codegen/codegen.cpp
   core/codegen/glsl_check.cpp
-  core/codegen/export.cpp
+  core/codegen/interface.cpp
   # truth/: CPU references and the exact ground truth
   core/truth/reference.cpp
   core/truth/ground_truth.cpp

@@ -13,7 +13,7 @@ add_executable(relief_tests_core
   test_document.cpp
   test_robustness.cpp
 )
-target_link_libraries(relief_tests_core PRIVATE relief_core relief_bake relief_io GTest::gtest_main)
+target_link_libraries(relief_tests_core PRIVATE relief_core relief_bake relief_io relief_export GTest::gtest_main)
 target_compile_definitions(relief_tests_core PRIVATE RELIEF_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 gtest_discover_tests(relief_tests_core DISCOVERY_TIMEOUT 60)
 

@@ -11,11 +11,12 @@
 #include "core/util/atomic_file.hpp"
 #include "core/codegen/codegen.hpp"
 #include "core/model/graph_edit.hpp"
-#include "core/codegen/export.hpp"
+#include "core/codegen/interface.hpp"
 #include "core/codegen/glsl_check.hpp"
 #include "core/model/material_io.hpp"
 #include "core/util/paths.hpp"
 #include "core/model/registry.hpp"
+#include "export/package.hpp"
 #include "helpers.hpp"
 
 using namespace relief;
@@ -102,7 +103,7 @@ TEST(Codegen, GoldenFiles) {
       std::pair<std::string, const std::string*> files[] = {{base + ".vert", &s.vertex.text},
                                                             {base + ".frag", &s.fragment.text},
                                                             {base + ".json", nullptr}};
-      std::string manifest = manifest_json(s, "material");
+      std::string manifest = interface_json(s).dump(2) + "\n";  // the manifest's interface part (docs/EXPORT.md)
       for (auto& [file, text] : files) {
         const std::string& actual = text ? *text : manifest;
         if (update) {
@@ -237,7 +238,7 @@ TEST(Codegen, UnconnectedNodeLeavesCodeUnchanged) {
     GeneratedShader after = gen(b.g, t);
     EXPECT_EQ(before.vertex.text, after.vertex.text);
     EXPECT_EQ(before.fragment.text, after.fragment.text);
-    EXPECT_EQ(manifest_json(before, "m"), manifest_json(after, "m"));
+    EXPECT_EQ(interface_json(before), interface_json(after));
   }
 }
 
@@ -381,10 +382,37 @@ TEST(Codegen, MissingShaderFileIsAClearError) {
 
 TEST(Codegen, ManifestListsUniformsSamplersAttributes) {
   GeneratedShader s = gen(test::make_material("pom", Normals::NormalMap), Target::Vulkan);
-  std::string m = manifest_json(s, "material");
+  std::string m = interface_json(s).dump(2);
   for (const char* key : {"\"uniforms\"", "\"samplers\"", "\"attributes\"", "\"a_tangent\"", "\"range\"", "\"default\"",
-                          "stones_height.png", "\"binding\"", "material.frag.spv"})
+                          "\"meaning\"", "\"binding\"", "\"spirv_binding\"", "\"hlsl_texture\""})
     EXPECT_NE(m.find(key), std::string::npos) << key << " missing from\n" << m;
+  // An int parameter's range is written in integers (pom's steps), a float's as written.
+  bool int_range = false;
+  const auto interface = interface_json(s);
+  for (const auto& u : interface["uniforms"])
+    if (u["param"] == "max_steps") int_range = u["range"][0].is_number_integer() && u["range"][1] == 256;
+  EXPECT_TRUE(int_range) << m;
+}
+
+TEST(Export, TheWholeManifestOfTheDefaultMaterialIsGolden) {
+  // The v2 manifest as `relief export` writes it (the one manifest writer), for every target.
+  const bool update = std::getenv("RELIEF_UPDATE_GOLDEN") != nullptr;
+  LoadResult def = load_default_material();
+  ASSERT_TRUE(def.graph);
+  fs::path out = fs::temp_directory_path() / ("relief-golden-manifest-" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  PackageResult r = export_package(*def.graph, "assets/materials/default.json", out);
+  for (const auto& e : r.errors) ADD_FAILURE() << e;
+  ASSERT_TRUE(r.ok);
+  std::string manifest = read(out / "material.json");
+  fs::path golden = test::source_dir() / "tests" / "golden" / "default.manifest.json";
+  if (update) {
+    std::string err;
+    ASSERT_TRUE(write_file_atomic(golden, manifest, &err)) << err;
+  } else {
+    EXPECT_EQ(read(golden), manifest) << "rerun with RELIEF_UPDATE_GOLDEN=1 if the change is intended";
+  }
+  fs::remove_all(out);
 }
 
 TEST(Codegen, SpirvBindingsAreUniqueAcrossSets) {

@@ -13,7 +13,7 @@
 
 #include "core/util/atomic_file.hpp"
 #include "core/codegen/codegen.hpp"
-#include "core/codegen/export.hpp"
+#include "export/package.hpp"
 #include "core/model/material_io.hpp"
 #include "core/model/validate.hpp"
 #include "helpers.hpp"
@@ -182,18 +182,20 @@ TEST(Robustness, AMaterialCannotMakeReliefWriteAnywhereElse) {
   Graph g = *def.graph;
   g.name = "../../../../tmp/relief-evil";
   for (auto& n : g.nodes) n.label = "/tmp/relief-evil-label";
-  fs::create_directories(d / "out");
-  for (Target t : {Target::GLSL450, Target::GLES300, Target::Vulkan}) {
-    ExportResult r = export_material(g, "<test>", t, d / "out" / std::string(to_string(t)), "material");
-    ASSERT_TRUE(r.ok);
-  }
-  // Exactly the files export names from its own arguments, and nothing else anywhere under d.
-  std::set<std::string> want = {"out", "out/glsl450", "out/gles300", "out/spirv"};
-  for (const char* t : {"glsl450", "gles300", "spirv"})
-    for (const char* f : {"material.vert", "material.frag", "material.json"}) want.insert(std::string("out/") + t + "/" + f);
-  want.insert("out/spirv/material.vert.spv");
-  want.insert("out/spirv/material.frag.spv");
+  PackageOptions o;
+  o.targets = {PackageTarget::GLSL450, PackageTarget::GLES300, PackageTarget::SPIRV};
+  PackageResult r = export_package(g, "<test>", d / "out", o);
+  for (const auto& e : r.errors) ADD_FAILURE() << e;
+  ASSERT_TRUE(r.ok);
+  // Exactly the files export names from its own arguments (its folder, the targets, the basename and the
+  // textures' own file names), and nothing else anywhere under d.
+  std::set<std::string> want = {"out"};
+  for (const auto& f : r.files)
+    for (fs::path p = fs::relative(f, d); !p.empty() && p != "out"; p = p.parent_path()) want.insert(p.generic_string());
   EXPECT_EQ(listing(d), want);
+  EXPECT_TRUE(want.count("out/material.json"));
+  EXPECT_TRUE(want.count("out/spirv/material.frag.spv"));
+  for (const auto& w : want) EXPECT_EQ(w.find("evil"), std::string::npos) << w;
   EXPECT_FALSE(fs::exists("/tmp/relief-evil"));
   EXPECT_FALSE(fs::exists("/tmp/relief-evil-label"));
   fs::remove_all(d);

@@ -10,7 +10,6 @@
 #include "cli/cli.hpp"
 #include "core/model/graph_edit.hpp"
 #include "core/codegen/codegen.hpp"
-#include "core/codegen/export.hpp"
 #include "export/package.hpp"
 #include "core/codegen/glsl_check.hpp"
 #include "core/model/material_io.hpp"

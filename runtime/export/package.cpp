@@ -15,7 +15,7 @@
 #include "bake/bake.hpp"
 #include "core/util/atomic_file.hpp"
 #include "core/codegen/codegen.hpp"
-#include "core/codegen/export.hpp"
+#include "core/codegen/interface.hpp"
 #include "core/codegen/glsl_check.hpp"
 #include "core/geometry/mesh.hpp"
 #include "core/model/reference_scene.hpp"
@@ -91,16 +91,6 @@ json block_json(const std::vector<UniformInfo>& list, const char* name, int set,
   int size = (offset + 15) / 16 * 16;
   return {{"name", name}, {"set", set}, {"binding", binding}, {"layout", "std140"}, {"size", size}, {"members", members}};
 }
-
-struct SceneUniformDoc { const char* name; const char* meaning; const char* units; };
-const SceneUniformDoc kSceneDocs[] = {
-    {"u_model", "object to world: world position = u_model * vec4(a_position, 1)", "world units"},
-    {"u_view_proj", "world to clip space: projection * view (column vectors, column-major)", "clip space"},
-    {"u_normal_matrix", "transpose(inverse(mat3(u_model))): object to world for normals", "none"},
-    {"u_camera_pos", "the eye's position; the view vector is normalize(u_camera_pos - world position), toward the eye", "world units"},
-    {"u_light_dir", "unit vector from the surface toward a directional light (not the light's travel direction)", "unit vector, world space"},
-    {"u_world_per_uv", "world units per uv unit of the mesh: sqrt(world area / uv area) (vertex displacement's depth scale)", "world units per uv unit"},
-};
 
 std::string stage_role(const Graph& g, int texture_node) {
   const Registry& reg = Registry::instance();
@@ -553,11 +543,10 @@ bool gather_image(Plan& p, const SamplerInfo& smp, json& j) {
 
 // 4. Textures and bakes, read and made in memory first.
 bool gather_assets(Plan& p) {
-  for (const auto& smp : p.first().shader.samplers) {
-    json j = {{"name", smp.name}, {"type", std::string(glsl_type(smp.type))}, {"node", smp.node}};
-    j["binding"] = {{"gl_unit", smp.binding}, {"spirv_set", 1}, {"spirv_binding", smp.binding + kFirstSamplerBinding},
-                    {"hlsl_texture", "t" + std::to_string(smp.binding + kFirstSamplerBinding)},
-                    {"hlsl_sampler", "s" + std::to_string(smp.binding + kFirstSamplerBinding)}};
+  const json bound = interface_json(p.first().shader)["samplers"];  // name, type, node, binding
+  for (size_t i = 0; i < p.first().shader.samplers.size(); ++i) {
+    const SamplerInfo& smp = p.first().shader.samplers[i];
+    json j = bound[i];
     if (!(smp.bake >= 0 ? gather_bake(p, smp, j) : gather_image(p, smp, j))) return false;
     p.samplers.push_back(j);
   }
@@ -654,40 +643,11 @@ json targets_json(const Plan& p) {
   return targets;
 }
 
-// 5b. Attributes, the scene's and the material's uniforms, the samplers.
-void interface_json(const Plan& p, json& m) {
-  const Built& first = p.first();
-  json attrs = json::array();
-  for (const auto& a : first.shader.attributes) {
-    const char* meaning = a.name == "a_position" ? "object-space position"
-                          : a.name == "a_normal" ? "object-space unit normal N"
-                          : a.name == "a_uv"     ? "texture coordinate (u, v); v = 0 is the bottom row of every image"
-                                                 : "xyz: object-space unit tangent T = dP/du; w: handedness, B = w * cross(N, T)";
-    attrs.push_back({{"name", a.name}, {"type", a.glsl_type}, {"location", a.location}, {"meaning", meaning}});
-  }
-  m["attributes"] = attrs;
-  json scene = json::array(), material = json::array();
-  for (const auto& u : first.shader.uniforms) {
-    if (u.scene) {
-      json j = {{"name", u.name}, {"type", u.glsl_type}};
-      for (const auto& d : kSceneDocs)
-        if (u.name == d.name) {
-          j["meaning"] = d.meaning;
-          j["units"] = d.units;
-        }
-      scene.push_back(j);
-      continue;
-    }
-    json j = {{"name", u.name}, {"type", u.glsl_type}, {"node", u.node}, {"param", u.param},
-              {"default", value_json(u.def)}, {"value", value_json(u.value)}};
-    if (u.def.kind == ParamKind::Int) j["range"] = json::array({std::llround(u.min), std::llround(u.max)});
-    else if (u.def.kind != ParamKind::Bool) j["range"] = json::array({u.min, u.max});
-    material.push_back(j);
-  }
-  m["scene_uniforms"] = scene;
-  m["uniforms"] = material;
-  m["samplers"] = p.samplers;
-  m["writes_depth"] = first.shader.writes_depth;
+// 5b. Attributes, the scene's and the material's uniforms (core/codegen/interface), the samplers with their images.
+void interface_part(const Plan& p, json& m) {
+  json i = interface_json(p.first().shader);
+  i["samplers"] = p.samplers;
+  m.update(i);
 }
 
 // 5c. The displacement include and the shadow caster: the function, its uniforms, samplers and height field.
@@ -812,7 +772,7 @@ void build_manifest(Plan& p) {
   m["schema"] = base + ".schema.json";
   m["material"] = {{"name", g.name}, {"source", file}};
   m["targets"] = targets_json(p);
-  interface_json(p, m);
+  interface_part(p, m);
   if (first.include) m["displacement"] = displacement_json(p);
   if (first.shader.displacement)
     m["vertex_displacement"] = {{"node", first.shader.displacement->stage},
