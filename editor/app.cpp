@@ -234,10 +234,7 @@ std::string App::stage_signature() {
       } else {
         std::string text;
         read_file(f, &text, nullptr);
-        std::istringstream in(text);
-        for (std::string l; std::getline(in, l);)
-          if (l.rfind("// @", 0) == 0 || (!l.empty() && !std::isspace((unsigned char)l[0]) && l[0] != '/' && l[0] != '}'))
-            st.declaration += l + "\n";
+        st.declaration = declaration_of(text);
       }
       sig += f.string() + "\n" + st.declaration;
       seen[f] = std::move(st);

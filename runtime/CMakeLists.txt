@@ -27,6 +27,7 @@ add_library(relief_core STATIC
   core/codegen/codegen.cpp
   core/codegen/glsl_check.cpp
   core/codegen/interface.cpp
+  core/codegen/dialect.cpp
   # truth/: CPU references and the exact ground truth
   core/truth/reference.cpp
   core/truth/ground_truth.cpp

@@ -209,7 +209,7 @@ int run_bake_timing(const std::vector<int>& sizes) {
         baked = rep_out.gpu_bakes.empty() ? "on the CPU" : "GPU " + rep_out.gpu_bakes[0];
       }
       std::sort(t.begin(), t.end());
-      std::printf("| %d\u00b2 | %s | %.1f | %s |\n", n, stage, t[2], baked.c_str());
+      std::printf("| %d\u00b2 | %s | %.1f | %s |\n", n, stage.c_str(), t[2], baked.c_str());
       std::fflush(stdout);
     }
   }

@@ -15,6 +15,7 @@
 #include "bake/bake.hpp"
 #include "core/util/atomic_file.hpp"
 #include "core/codegen/codegen.hpp"
+#include "core/codegen/dialect.hpp"
 #include "core/codegen/interface.hpp"
 #include "core/codegen/glsl_check.hpp"
 #include "core/geometry/mesh.hpp"
@@ -145,26 +146,25 @@ bool to_hlsl(const std::vector<uint32_t>& spirv, std::string* out, std::string* 
 
 // The shadow caster around the displacement include: a depth-only pass from the light's view that writes the
 // displaced depth, so that the relief casts its shape into a shadow map.
-std::string caster_version(Target t) {
-  switch (t) {
-    case Target::GLES300: return "#version 300 es\nprecision highp float;\nprecision highp int;\nprecision highp sampler2D;\nprecision highp sampler3D;\n";
-    case Target::Vulkan: return "#version 450\n";
-    default: return "#version 450 core\n";
-  }
+// The target's spelling of the caster's preamble, uniforms and varyings (core/codegen/dialect.hpp), as the
+// material's own shaders have it.
+std::string lines_of(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const auto& l : lines) s += l + "\n";
+  return s;
 }
 
+std::string caster_version(Target t) { return lines_of(Dialect::of(t).preamble()); }
+
 std::string caster_uniforms(Target t) {
-  if (t == Target::Vulkan)
-    return "layout(set = 0, binding = 0, std140) uniform ReliefCaster {\n    mat4 u_model;\n    mat4 u_view_proj;\n"
-           "    mat3 u_normal_matrix;\n    vec4 u_light_pos;\n};\n";
-  return "uniform mat4 u_model;\nuniform mat4 u_view_proj;\nuniform mat3 u_normal_matrix;\nuniform vec4 u_light_pos;\n";
+  return lines_of(Dialect::of(t).uniforms({{"mat4", "u_model"}, {"mat4", "u_view_proj"}, {"mat3", "u_normal_matrix"}, {"vec4", "u_light_pos"}},
+                                          0, 0, "ReliefCaster"));
 }
 
 std::string caster_varyings(Target t, const char* dir) {
   const char* names[][2] = {{"vec3", "v_pos_ws"}, {"vec3", "v_normal_ws"}, {"vec2", "v_uv"}, {"vec4", "v_tangent_ws"}};
   std::string s;
-  for (int i = 0; i < 4; ++i)
-    s += (t == Target::GLES300 ? std::string() : "layout(location = " + std::to_string(i) + ") ") + dir + " " + names[i][0] + " " + names[i][1] + ";\n";
+  for (int i = 0; i < 4; ++i) s += Dialect::of(t).varying(i, dir, names[i][0], names[i][1]) + "\n";
   return s;
 }
 

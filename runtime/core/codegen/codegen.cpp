@@ -8,6 +8,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "core/codegen/dialect.hpp"
 #include "core/util/paths.hpp"
 #include "core/stages/stage_decl.hpp"
 #include "core/model/validate.hpp"
@@ -99,13 +100,12 @@ class NodeEmitter final : public EmitContext {
   std::optional<VertexUV> vertex_uv(const std::string& uv_port) override;
   bool vertex_field(const std::string& field_port) override;
   bool vertex_sampler(const std::string& port) override;
-  void vertex_line(const std::string& code) override;
   bool dense_mesh(int resolution) override;
-  void include_once(const std::string& file) override;
-  void include_instance(const std::string& file, const std::map<std::string, std::string>& renames) override;
+  void include_once(ShaderStage stage, const std::string& file) override;
+  void include_instance(ShaderStage stage, const std::string& file, const std::map<std::string, std::string>& renames) override;
   std::string local(const std::string& base) const override { return base + "_n" + std::to_string(node_.id); }
-  void line(const std::string& code) override;
-  void global(const std::string& code) override;
+  void line(ShaderStage stage, const std::string& code) override;
+  void global(ShaderStage stage, const std::string& code) override;
   void frag_output(const std::string& expr) override;
   void frag_depth(const std::string& expr) override;
   void require(unsigned needs) override;
@@ -118,11 +118,14 @@ class NodeEmitter final : public EmitContext {
 
 class Generator {
  public:
+  // What is assembled from the walk: a material's two shaders (preview), a stage's trace pass (trace), or a
+  // displacement include for the host's own fragment shader (include). One walk; three assemblies.
+  enum class Mode { Preview, Trace, Include };
+
   Generator(const Graph& g, Target t, std::string file, const CodegenOptions& o)
-      : g_(g), target_(t), file_(std::move(file)), opt_(o) {}
-  bool trace() const { return opt_.trace_node >= 0; }
-  bool include() const { return !trace() && opt_.include_node >= 0; }
-  int root() const { return trace() ? opt_.trace_node : include() ? opt_.include_node : -1; }
+      : g_(g), target_(t), dialect_(Dialect::of(t)), file_(std::move(file)), opt_(o),
+        mode_(o.trace_node >= 0 ? Mode::Trace : o.include_node >= 0 ? Mode::Include : Mode::Preview) {}
+  int root() const { return mode_ == Mode::Trace ? opt_.trace_node : mode_ == Mode::Include ? opt_.include_node : -1; }
 
   CodegenResult run() {
     CodegenResult r;
@@ -139,7 +142,7 @@ class Generator {
         d.code = "codegen";
         d.file = file_;
         d.node = root();
-        d.message = trace() ? "trace mode needs a parallax stage"
+        d.message = mode_ == Mode::Trace ? "trace mode needs a parallax stage"
                             : "the displacement include needs a per-pixel parallax stage (not vertex displacement)";
         r.diagnostics.push_back(d);
         return r;
@@ -152,18 +155,18 @@ class Generator {
       const NodeType* t = reg.find(n->type);
       needs_ |= t->needs;
       LineOrigin marker{id, {}, 0};
-      body_.line("    // node " + std::to_string(id) + ": " + t->id, marker);
+      out(ShaderStage::Fragment).body.line("    // node " + std::to_string(id) + ": " + t->id, marker);
       current_node_ = id;
       NodeEmitter e(*this, *n, *t);
       t->emit(e);
     }
     current_node_ = -1;
-    if (trace()) {
+    if (mode_ == Mode::Trace) {
       std::string id = std::to_string(opt_.trace_node);
-      body_.line("    o_color = vec4(n" + id + "_uv, n" + id + "_depth, float(relief_fetch_count));");
+      out(ShaderStage::Fragment).body.line("    o_color = vec4(n" + id + "_uv, n" + id + "_depth, float(relief_fetch_count));");
       needs_ &= ~(kNeedLight | kNeedLightTS);  // no light in trace mode
     }
-    if (include()) emit_include_return();
+    if (mode_ == Mode::Include) emit_include_return();
     for (auto& d : diags_) r.diagnostics.push_back(d);
     if (has_errors(diags_)) return r;
     needs_ = close_needs(needs_);
@@ -184,8 +187,11 @@ class Generator {
     s.nodes = order_;
     s.writes_depth = writes_depth_;
     size_t before = diags_.size();
-    emit_vertex(s);
-    emit_fragment(s);
+    switch (mode_) {
+      case Mode::Preview: assemble_preview(s); break;
+      case Mode::Trace: assemble_trace(s); break;
+      case Mode::Include: assemble_include(s); break;
+    }
     if (diags_.size() > before) {  // a shaders/ file went missing during assembly
       r.diagnostics.insert(r.diagnostics.end(), diags_.begin() + before, diags_.end());
       return r;
@@ -304,44 +310,51 @@ class Generator {
     return true;
   }
 
-  void include_once(const std::string& rel, const Node& n) {
-    for (const auto& [f, id] : shared_files_)
-      if (f == rel) return;
-    shared_files_.push_back({rel, n.id});
+  // The one way a shaders/ file's text enters a shader: its lines without the stage-file header, each with its
+  // origin (the node it belongs to, -1 for the generator's helpers; the file and line).
+  static void copy_lines(Writer& w, const std::vector<std::string>& lines, const std::string& rel, int owner) {
+    int no = 0;
+    for (const auto& l : lines)
+      if (++no, !is_header_line(l)) w.line(l, {owner, rel, no});
+  }
+  void copy_file(Writer& w, const std::string& rel, int owner) {
+    std::vector<std::string> lines;
+    Node who;
+    who.id = owner;
+    if (const Node* n = g_.find(owner)) who = *n;
+    if (load_file(rel, who, &lines)) copy_lines(w, lines, rel, owner);
   }
 
-  void include_instance(const std::string& rel, const std::map<std::string, std::string>& renames, const Node& n) {
+  void include_once(ShaderStage stage, const std::string& rel, const Node& n) {
+    for (const auto& [f, id] : out(stage).shared_files)
+      if (f == rel) return;
+    out(stage).shared_files.push_back({rel, n.id});
+  }
+
+  void include_instance(ShaderStage stage, const std::string& rel, const std::map<std::string, std::string>& renames,
+                        const Node& n) {
     std::vector<std::string> lines;
     if (!load_file(rel, n, &lines)) return;
-    write_instance(globals_, rel, lines, renames, n);
-    instance_includes_[n.id].push_back({rel, renames, std::move(lines)});
+    write_instance(out(stage).globals, rel, lines, renames, n);
+    if (stage == ShaderStage::Fragment) instance_includes_[n.id].push_back({rel, renames, std::move(lines)});
   }
 
   // A stage file with its macro renames around it: only the names the file uses are defined.
-  void write_instance(Writer& out, const std::string& rel, const std::vector<std::string>& lines,
+  void write_instance(Writer& w, const std::string& rel, const std::vector<std::string>& lines,
                       const std::map<std::string, std::string>& renames, const Node& n) {
     LineOrigin o{n.id, {}, 0};
     // Define only the names this file uses, so that the shader holds no trace of unused options.
     std::vector<std::pair<std::string, std::string>> used;
-    for (const auto& [k, v] : renames) {
-      bool found = false;
-      for (const auto& l : lines) {
-        if (is_header_line(l)) continue;  // a stage file's declaration is not code
-        for (size_t pos = l.find(k); pos != std::string::npos && !found; pos = l.find(k, pos + 1)) {
-          auto ident = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
-          bool before = pos > 0 && ident(l[pos - 1]), after = pos + k.size() < l.size() && ident(l[pos + k.size()]);
-          found = !before && !after;
+    for (const auto& [k, v] : renames)
+      for (const auto& l : lines)
+        if (!is_header_line(l) && mentions(l, k)) {  // a stage file's declaration is not code
+          used.push_back({k, v});
+          break;
         }
-        if (found) break;
-      }
-      if (found) used.push_back({k, v});
-    }
-    out.line("// node " + std::to_string(n.id) + ": " + n.type + " (" + rel + ")", o);
-    for (const auto& [k, v] : used) out.line("#define " + k + " " + v, o);
-    int no = 0;
-    for (const auto& l : lines)
-      if (++no, !is_header_line(l)) out.line(l, {n.id, rel, no});
-    for (const auto& [k, v] : used) out.line("#undef " + k, o);
+    w.line("// node " + std::to_string(n.id) + ": " + n.type + " (" + rel + ")", o);
+    for (const auto& [k, v] : used) w.line("#define " + k + " " + v, o);
+    copy_lines(w, lines, rel, n.id);
+    for (const auto& [k, v] : used) w.line("#undef " + k, o);
   }
 
   // The height field behind a node's input, resolved once per (node, port): height node -> its map -> texture.
@@ -405,16 +418,23 @@ class Generator {
                                  "(u_world_per_uv / sqrt(max(abs(u_n" + id + "_tiling.x * u_n" + id + "_tiling.y), 1e-12)))"};
   }
 
+  // The height field behind `field_port`, callable in the vertex shader: its texture's sampler, math.glsl and the
+  // height node's files as the fragment shader got them (the same text in both stages).
   bool vertex_field(const Node& n, const std::string& field_port) {
     const EmitContext::HeightSource* hs = height_source(n, field_port, "vertex displacement");
     if (!hs) return false;
     vertex_height_ = *hs;
+    vertex_sampler(n, hs->sampler);
+    const Node* h = g_.find(hs->height_node);
+    if (auto it = instance_includes_.find(hs->height_node); h && it != instance_includes_.end())
+      for (const auto& inc : it->second) write_instance(out(ShaderStage::Vertex).globals, inc.rel, inc.lines, inc.renames, *h);
     return true;
   }
 
-  void vertex_line(const std::string& code) { vertex_body_.line("    " + code, {current_node_, {}, 0}); }
-  void vertex_sampler(const std::string& name) {
+  // A sampler the vertex shader reads, with math.glsl there.
+  void vertex_sampler(const Node& n, const std::string& name) {
     if (std::find(vertex_samplers_.begin(), vertex_samplers_.end(), name) == vertex_samplers_.end()) vertex_samplers_.push_back(name);
+    include_once(ShaderStage::Vertex, "common/math.glsl", n);
   }
 
   bool dense_mesh(const Node& n, int resolution) {
@@ -428,42 +448,28 @@ class Generator {
     return true;
   }
 
-  void body(const std::string& code) { body_.line("    " + code, {current_node_, {}, 0}); }
-  void global(const std::string& code) { globals_.line(code, {current_node_, {}, 0}); }
-  void frag_output(const std::string& expr) { body("o_color = " + expr + ";"); }
+  void body(ShaderStage stage, const std::string& code) { out(stage).body.line("    " + code, {current_node_, {}, 0}); }
+  void global(ShaderStage stage, const std::string& code) { out(stage).globals.line(code, {current_node_, {}, 0}); }
+  void frag_output(const std::string& expr) { body(ShaderStage::Fragment, "o_color = " + expr + ";"); }
   void frag_depth(const std::string& expr) {
-    body("gl_FragDepth = " + expr + ";");
+    body(ShaderStage::Fragment, "gl_FragDepth = " + expr + ";");
     writes_depth_ = true;
   }
   void require(unsigned n) { needs_ |= n; }
 
  private:
-  bool vulkan() const { return target_ == Target::Vulkan; }
-  bool es() const { return target_ == Target::GLES300; }
+  // What the walk wrote to each shader stage: code in main, code at global scope, shared files.
+  struct StageOut {
+    Writer globals, body;
+    std::vector<std::pair<std::string, int>> shared_files;  // file, node that asked first
+  };
+  StageOut& out(ShaderStage stage) { return out_[stage == ShaderStage::Vertex ? 0 : 1]; }
+  const StageOut& out(ShaderStage stage) const { return out_[stage == ShaderStage::Vertex ? 0 : 1]; }
 
-  void version(Writer& w) const {
-    if (es()) {
-      w.line("#version 300 es");
-      w.line("precision highp float;");
-      w.line("precision highp int;");
-      w.line("precision highp sampler2D;");
-      w.line("precision highp sampler3D;");
-    } else if (vulkan()) {
-      w.line("#version 450");
-    } else {
-      w.line("#version 450 core");
-    }
+  // The first lines of either shader: the dialect's preamble and the generator's mark.
+  void header(Writer& w) const {
+    for (const auto& l : dialect_.preamble()) w.line(l);
     w.line("// Generated by Relief (target " + std::string(to_string(target_)) + "). Do not edit: regenerate.");
-    if (trace()) w.line("#define RELIEF_TRACE_MODE 1");
-  }
-
-  // The clip-space depth convention of the depth offset (docs/EXPORT.md): GL's [-1, 1] unless the host chose
-  // [0, 1] (glClipControl); SPIR-V specializes it, defaulting to Vulkan's (and D3D's) [0, 1].
-  void depth_convention(Writer& w) const {
-    if (vulkan())
-      w.line("layout(constant_id = 0) const bool RELIEF_DEPTH_ZERO_TO_ONE = true;  // false under GL_ARB_gl_spirv without glClipControl");
-    else
-      w.line("const bool RELIEF_DEPTH_ZERO_TO_ONE = false;  // true when the host uses glClipControl(..., GL_ZERO_TO_ONE)");
   }
 
   // Include mode: the tiling of the texcoord node feeding the stage's uv ("" when the stage reads the mesh's uv).
@@ -492,16 +498,16 @@ class Generator {
       return it != n->params.end() && (it->second.kind == ParamKind::Enum ? it->second.str != "off" : it->second.num[0] != 0);
     };
     std::string depth = on("lod_fade") ? p + "faded_depth" : uniform("depth");
-    body_.line("    ReliefDisplacement relief_result;");
-    body_.line("    relief_result.uv = " + p + "uv;");
-    body_.line("    relief_result.depth = " + p + "depth;");
+    out(ShaderStage::Fragment).body.line("    ReliefDisplacement relief_result;");
+    out(ShaderStage::Fragment).body.line("    relief_result.uv = " + p + "uv;");
+    out(ShaderStage::Fragment).body.line("    relief_result.depth = " + p + "depth;");
     // In the mesh's uv units: a texcoord node's tiling divided out (exact for the same tiling along u and v).
     std::string scale = include_uv_scale();
-    body_.line("    relief_result.offset = (" + p + "depth - (1.0 - " + uniform("reference_plane") + ")) * " + depth +
+    out(ShaderStage::Fragment).body.line("    relief_result.offset = (" + p + "depth - (1.0 - " + uniform("reference_plane") + ")) * " + depth +
                " / max(relief_V_ts.z, RELIEF_MIN_VZ)" +
                (scale.empty() ? "" : " / max(0.5 * (abs(" + scale + ".x) + abs(" + scale + ".y)), 1e-20)") + ";");
-    body_.line("    relief_result.shadow = " + std::string(on("self_shadow") ? p + "shadow" : "1.0") + ";");
-    body_.line("    return relief_result;");
+    out(ShaderStage::Fragment).body.line("    relief_result.shadow = " + std::string(on("self_shadow") ? p + "shadow" : "1.0") + ";");
+    out(ShaderStage::Fragment).body.line("    return relief_result;");
   }
 
   std::vector<UniformInfo> scene_uniforms() const {
@@ -513,7 +519,7 @@ class Generator {
       i.scene = true;
       u.push_back(i);
     };
-    if (trace()) {
+    if (mode_ == Mode::Trace) {
       add("u_trace_size", "vec2");
       add("u_trace_uv_offset", "vec2");
       add("u_trace_view", "vec3");
@@ -528,18 +534,15 @@ class Generator {
     return u;
   }
 
-  // Uniform declarations: plain uniforms for GL targets, std140 blocks for Vulkan.
-  void declare_uniforms(Writer& w, const std::vector<UniformInfo>& list, int set, const char* block) const {
-    if (list.empty()) return;
-    if (vulkan()) {
-      // Bindings are unique across sets (scene block 0, material block 1, samplers from 2), so the module also
-      // links under GL_ARB_gl_spirv, which ignores sets.
-      w.line("layout(set = " + std::to_string(set) + ", binding = " + std::to_string(set == 0 ? kSceneBlockBinding : kMaterialBlockBinding) + ", std140) uniform " + block + " {");
-      for (const auto& u : list) w.line("    " + u.glsl_type + " " + u.name + ";");
-      w.line("};");
-    } else {
-      for (const auto& u : list) w.line("uniform " + u.glsl_type + " " + u.name + ";");
-    }
+  // --- declarations, each through the target's dialect ---
+
+  // Scene uniforms in set 0 (block ReliefScene), the material's in set 1 (block ReliefMaterial).
+  void declare_uniforms(Writer& w, const std::vector<UniformInfo>& list, int set) const {
+    std::vector<std::pair<std::string, std::string>> members;
+    for (const auto& u : list) members.push_back({u.glsl_type, u.name});
+    for (const auto& l : dialect_.uniforms(members, set, set == 0 ? kSceneBlockBinding : kMaterialBlockBinding,
+                                           set == 0 ? "ReliefScene" : "ReliefMaterial"))
+      w.line(l);
   }
 
   struct Varying { const char* name; const char* type; unsigned need; };
@@ -554,62 +557,29 @@ class Generator {
 
   void declare_varyings(Writer& w, const char* dir) const {
     int loc = 0;
-    for (const auto& v : varyings()) {
-      std::string layout = es() ? "" : "layout(location = " + std::to_string(loc) + ") ";
-      w.line(layout + dir + " " + v.type + " " + v.name + ";");
-      ++loc;
-    }
+    for (const auto& v : varyings()) w.line(dialect_.varying(loc++, dir, v.type, v.name));
   }
 
   void declare_sampler(Writer& w, const SamplerInfo& smp) const {
-    std::string layout;
-    if (vulkan()) layout = "layout(set = 1, binding = " + std::to_string(smp.binding + kFirstSamplerBinding) + ") ";
-    else if (!es()) layout = "layout(binding = " + std::to_string(smp.binding) + ") ";
-    w.line(layout + "uniform " + std::string(glsl_type(smp.type)) + " " + smp.name + ";");
+    w.line(dialect_.sampler(smp.binding, std::string(glsl_type(smp.type)), smp.name));
   }
 
-  // The vertex shader's globals for stages that write to it: the uniforms its code uses, and the height field a
-  // stage made callable there (vertex_field): its sampler, math.glsl and the height node's files.
-  void emit_vertex_globals(Writer& w) {
-    LineOrigin o{displace_.stage, {}, 0};
-    if (vulkan()) {
-      declare_uniforms(w, uniforms_, 1, "ReliefMaterial");  // the same block as the fragment shader's
-    } else {
-      std::vector<UniformInfo> mine;
-      for (const auto& u : uniforms_)
-        if ((vertex_height_ && u.node == vertex_height_->height_node) || mentions(vertex_body_.code.text, u.name))
-          mine.push_back(u);
-      declare_uniforms(w, mine, 1, "ReliefMaterial");
-    }
-    if (!vertex_samplers_.empty()) {  // samplers a stage reads in the vertex shader itself (vector displacement)
-      for (const auto& smp : samplers_)
-        if (std::find(vertex_samplers_.begin(), vertex_samplers_.end(), smp.name) != vertex_samplers_.end()) declare_sampler(w, smp);
-      if (!vertex_height_) {
-        w.line("#define RELIEF_VERTEX_STAGE 1", o);
-        std::vector<std::string> lines;
-        Node none;
-        if (load_file("common/math.glsl", none, &lines)) {
-          int no = 0;
-          for (const auto& l : lines)
-            if (++no, !is_header_line(l)) w.line(l, {-1, "common/math.glsl", no});
-        }
-      }
-    }
-    if (!vertex_height_) return;
-    const Node* h = g_.find(vertex_height_->height_node);
-    auto it = instance_includes_.find(vertex_height_->height_node);
-    if (!h || it == instance_includes_.end()) return;
-    for (const auto& smp : samplers_)
-      if (smp.name == vertex_height_->sampler) declare_sampler(w, smp);
-    w.line("#define RELIEF_VERTEX_STAGE 1", o);
-    std::vector<std::string> lines;
-    if (load_file("common/math.glsl", *h, &lines)) {
-      int no = 0;
-      for (const auto& l : lines)
-        if (++no, !is_header_line(l)) w.line(l, {-1, "common/math.glsl", no});
-    }
-    // The height node's files as the fragment shader got them (read once: both stages see the same text).
-    for (const auto& inc : it->second) write_instance(w, inc.rel, inc.lines, inc.renames, *h);
+  // The shared files a stage asked for, in order: for the fragment shader, math.glsl and frame.glsl first when the
+  // frame needs them (the others build on them; `helpers` asks for both); they belong to the generator (-1).
+  void shared_files(Writer& w, ShaderStage stage, bool helpers) {
+    const auto& asked = out(stage).shared_files;
+    auto was_asked = [&](const std::string& f) {
+      for (const auto& [name, id] : asked)
+        if (name == f) return true;
+      return false;
+    };
+    std::vector<std::pair<std::string, int>> files;
+    bool fragment = stage == ShaderStage::Fragment;
+    if (was_asked("common/math.glsl") || (fragment && ((needs_ & kNeedNormal) || helpers))) files.push_back({"common/math.glsl", -1});
+    if (was_asked("common/frame.glsl") || (fragment && ((needs_ & kNeedTangent) || helpers))) files.push_back({"common/frame.glsl", -1});
+    for (const auto& entry : asked)
+      if (entry.first != "common/math.glsl" && entry.first != "common/frame.glsl") files.push_back(entry);
+    for (const auto& [rel, id] : files) copy_file(w, rel, id);
   }
 
   static bool mentions(const std::string& text, const std::string& name) {
@@ -621,141 +591,158 @@ class Generator {
     return false;
   }
 
-  void emit_vertex(GeneratedShader& s) {
-    if (include()) return;  // a function for the host's own fragment shader
-    Writer w;
-    version(w);
-    if (trace()) {  // one triangle that covers the viewport
-      w.line("void main() {");
-      w.line("    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));");
-      w.line("    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);");
-      w.line("}");
-      s.vertex = std::move(w.code);
-      return;
+  // --- the preview: the material's vertex and fragment shaders ---
+
+  // What the stages wrote to the vertex shader (vertex displacement): the material uniforms its code names (all of
+  // them for SPIR-V: the fragment shader's block), its samplers, and its files and globals.
+  void vertex_stage_code(Writer& w) {
+    const StageOut& v = out(ShaderStage::Vertex);
+    if (dialect_.uniform_blocks()) {
+      declare_uniforms(w, uniforms_, 1);
+    } else {
+      std::vector<UniformInfo> mine;
+      for (const auto& u : uniforms_)
+        if ((vertex_height_ && u.node == vertex_height_->height_node) || mentions(v.body.code.text, u.name) ||
+            mentions(v.globals.code.text, u.name))
+          mine.push_back(u);
+      declare_uniforms(w, mine, 1);
     }
+    for (const auto& smp : samplers_)
+      if (std::find(vertex_samplers_.begin(), vertex_samplers_.end(), smp.name) != vertex_samplers_.end()) declare_sampler(w, smp);
+    if (v.shared_files.empty() && v.globals.code.lines.empty()) return;
+    w.line("#define RELIEF_VERTEX_STAGE 1", {displace_.stage, {}, 0});
+    shared_files(w, ShaderStage::Vertex, false);
+    w.append(v.globals);
+  }
+
+  void assemble_preview(GeneratedShader& s) {
+    Writer v;
+    header(v);
     auto attr = [&](const char* name, const char* type, int loc) {
-      w.line("layout(location = " + std::to_string(loc) + ") in " + type + " " + name + ";");
+      v.line(dialect_.attribute(loc, type, name));
       s.attributes.push_back({name, type, loc});
     };
     attr("a_position", "vec3", kAttribPosition);
     if (needs_ & kNeedNormal) attr("a_normal", "vec3", kAttribNormal);
     if (needs_ & kNeedUV) attr("a_uv", "vec2", kAttribUV);
     if (needs_ & kNeedTangent) attr("a_tangent", "vec4", kAttribTangent);
-    declare_uniforms(w, scene_uniforms(), 0, "ReliefScene");
-    declare_varyings(w, "out");
-    bool writes = !vertex_body_.code.lines.empty();
-    if (writes) emit_vertex_globals(w);
-    w.line("void main() {");
-    w.line("    vec4 pos_ws = u_model * vec4(a_position, 1.0);");
-    if (writes) w.append(vertex_body_);
-    if (needs_ & kNeedPosition) w.line("    v_pos_ws = pos_ws.xyz;");
-    if (needs_ & kNeedNormal) w.line("    v_normal_ws = u_normal_matrix * a_normal;");
-    if (needs_ & kNeedUV) w.line("    v_uv = a_uv;");
-    if (needs_ & kNeedTangent) w.line("    v_tangent_ws = vec4(mat3(u_model) * a_tangent.xyz, a_tangent.w);");
-    w.line("    gl_Position = u_view_proj * pos_ws;");
-    w.line("}");
-    s.vertex = std::move(w.code);
+    declare_uniforms(v, scene_uniforms(), 0);
+    declare_varyings(v, "out");
+    bool writes = !out(ShaderStage::Vertex).body.code.lines.empty();
+    if (writes) vertex_stage_code(v);
+    v.line("void main() {");
+    v.line("    vec4 pos_ws = u_model * vec4(a_position, 1.0);");
+    if (writes) v.append(out(ShaderStage::Vertex).body);
+    if (needs_ & kNeedPosition) v.line("    v_pos_ws = pos_ws.xyz;");
+    if (needs_ & kNeedNormal) v.line("    v_normal_ws = u_normal_matrix * a_normal;");
+    if (needs_ & kNeedUV) v.line("    v_uv = a_uv;");
+    if (needs_ & kNeedTangent) v.line("    v_tangent_ws = vec4(mat3(u_model) * a_tangent.xyz, a_tangent.w);");
+    v.line("    gl_Position = u_view_proj * pos_ws;");
+    v.line("}");
+    s.vertex = std::move(v.code);
+
+    Writer f;
+    header(f);
+    if (writes_depth_) f.line(dialect_.depth_convention());
+    declare_varyings(f, "in");
+    fragment_declarations(f, true, false);
+    f.line("void main() {");
+    // The builtins of main(), each only when some stage needs it.
+    if (needs_ & kNeedUV) f.line("    vec2 relief_uv = v_uv;");
+    if (needs_ & kNeedNormal) f.line("    vec3 relief_N = relief_safe_normalize(v_normal_ws, vec3(0.0, 0.0, 1.0));");
+    if (needs_ & kNeedTangent) f.line("    mat3 relief_TBN = relief_tangent_frame(relief_N, v_tangent_ws);");
+    if (needs_ & kNeedViewWS) f.line("    vec3 relief_V_ws = relief_safe_normalize(u_camera_pos - v_pos_ws, relief_N);");
+    if (needs_ & kNeedViewTS) f.line("    vec3 relief_V_ts = relief_V_ws * relief_TBN;  // transpose(TBN) * V");
+    if (needs_ & kNeedLight) f.line("    vec3 relief_L = relief_safe_normalize(u_light_dir, relief_N);");
+    if (needs_ & kNeedLightTS) f.line("    vec3 relief_L_ts = relief_L * relief_TBN;");
+    f.append(out(ShaderStage::Fragment).body);
+    f.line("}");
+    s.fragment = std::move(f.code);
   }
 
-  void emit_fragment(GeneratedShader& s) {
-    Writer w;
-    if (include()) {
-      w.line("// Generated by Relief (target " + std::string(to_string(target_)) + ", displacement only). Do not edit: regenerate.");
-      w.line("// Include it after your #version line (and, for GLSL ES, your precision statements): docs/EXPORT.md.");
-      w.line("#define RELIEF_INCLUDE_MODE 1");
-    } else {
-      version(w);
-    }
-    if (writes_depth_ || include()) depth_convention(w);
-    if (!trace() && !include()) declare_varyings(w, "in");
-    if (!include()) declare_uniforms(w, scene_uniforms(), 0, "ReliefScene");
-    declare_uniforms(w, uniforms_, 1, "ReliefMaterial");
-    for (const auto& smp : samplers_) declare_sampler(w, smp);
-    if (!include()) w.line("layout(location = 0) out vec4 o_color;");
-    // Shared helpers: the math and tangent-frame files first (others build on them), then what stages asked for.
-    std::vector<std::pair<std::string, int>> files;
-    auto want = [&](const std::string& f, bool needed) {
-      bool asked = false;
-      for (const auto& [name, id] : shared_files_) asked |= name == f;
-      if (needed || asked) files.push_back({f, -1});
-    };
-    want("common/math.glsl", (needs_ & kNeedNormal) != 0 || include());
-    want("common/frame.glsl", (needs_ & kNeedTangent) != 0 || include());  // include: the host may build its frame with it
-    for (const auto& entry : shared_files_)
-      if (entry.first != "common/math.glsl" && entry.first != "common/frame.glsl") files.push_back(entry);
-    for (const auto& [rel, id] : files) {
-      std::vector<std::string> lines;
-      Node owner;
-      owner.id = id;
-      if (const Node* n = g_.find(id)) owner = *n;
-      if (!load_file(rel, owner, &lines)) continue;
-      int no = 0;
-      // A shared file's lines belong to the node that asked for it first (-1: the generator's own helpers).
-      for (const auto& l : lines)
-        if (++no, !is_header_line(l)) w.line(l, {id, rel, no});
-    }
-    w.append(globals_);
-    if (include()) {
-      w.line("struct ReliefDisplacement {");
-      w.line("    vec2 uv;       // the displaced uv, in the stage's uv (a texcoord node's tiling and offset applied)");
-      w.line("    float depth;   // depth fraction of the hit: 0 the top surface, 1 the floor");
-      w.line("    float offset;  // how far the hit lies behind the polygon along the view ray, in uv units");
-      w.line("    float shadow;  // self-shadowing toward light_ts: 1 lit, 0 shadowed (1 when the stage's is off)");
-      w.line("};");
-      w.line("// uv: the mesh's uv; view_ts and light_ts: unit vectors toward the eye and the light in tangent space");
-      w.line("// (x along +u, y along +v, z the normal); uv_dx, uv_dy: dFdx(uv) and dFdy(uv), taken in uniform control flow.");
-      w.line("ReliefDisplacement relief_displace(vec2 uv, vec3 view_ts, vec3 light_ts, vec2 uv_dx, vec2 uv_dy) {");
-      // The stage sees its uv through a texcoord node's tiling: its gradients scale with it.
-      std::string scale = include_uv_scale();
-      w.line("    relief_include_dx = uv_dx" + (scale.empty() ? "" : " * " + scale) + ";");
-      w.line("    relief_include_dy = uv_dy" + (scale.empty() ? "" : " * " + scale) + ";");
-      w.line("    vec2 relief_uv = uv;");
-      if (needs_ & kNeedNormal) w.line("    vec3 relief_N = vec3(0.0, 0.0, 1.0);");
-      if (needs_ & kNeedTangent) w.line("    mat3 relief_TBN = mat3(1.0);");
-      w.line("    vec3 relief_V_ts = view_ts;");
-      w.line("    vec3 relief_L_ts = light_ts;");
-      w.append(body_);
-      w.line("}");
-      s.fragment = std::move(w.code);
-      return;
-    }
-    w.line("void main() {");
-    if (trace()) {
-      // The plane's frame: tangent space is world space; the view vector is the same for every pixel.
-      w.line("    vec2 relief_uv = (floor(gl_FragCoord.xy) + 0.5) / u_trace_size + u_trace_uv_offset;");
-      if (needs_ & kNeedNormal) w.line("    vec3 relief_N = vec3(0.0, 0.0, 1.0);");
-      if (needs_ & kNeedTangent) w.line("    mat3 relief_TBN = mat3(1.0);");
-      if (needs_ & kNeedViewTS) w.line("    vec3 relief_V_ts = u_trace_view;");
-    } else {
-      emit_prologue(w);
-    }
-    w.append(body_);
-    w.line("}");
-    s.fragment = std::move(w.code);
+  // The fragment shader's uniforms (the scene's unless `scene` is off), samplers, colour output (unless an include),
+  // shared files and the stages' globals.
+  void fragment_declarations(Writer& f, bool scene, bool include) {
+    if (scene) declare_uniforms(f, scene_uniforms(), 0);
+    declare_uniforms(f, uniforms_, 1);
+    for (const auto& smp : samplers_) declare_sampler(f, smp);
+    if (!include) f.line(dialect_.fragment_output("o_color"));
+    shared_files(f, ShaderStage::Fragment, include);  // an include: the host may build its frame with frame.glsl
+    f.append(out(ShaderStage::Fragment).globals);
   }
 
-  // The builtins of main() in the preview path, each only when some stage needs it.
-  void emit_prologue(Writer& w) const {
-    if (needs_ & kNeedUV) w.line("    vec2 relief_uv = v_uv;");
-    if (needs_ & kNeedNormal) w.line("    vec3 relief_N = relief_safe_normalize(v_normal_ws, vec3(0.0, 0.0, 1.0));");
-    if (needs_ & kNeedTangent) w.line("    mat3 relief_TBN = relief_tangent_frame(relief_N, v_tangent_ws);");
-    if (needs_ & kNeedViewWS) w.line("    vec3 relief_V_ws = relief_safe_normalize(u_camera_pos - v_pos_ws, relief_N);");
-    if (needs_ & kNeedViewTS) w.line("    vec3 relief_V_ts = relief_V_ws * relief_TBN;  // transpose(TBN) * V");
-    if (needs_ & kNeedLight) w.line("    vec3 relief_L = relief_safe_normalize(u_light_dir, relief_N);");
-    if (needs_ & kNeedLightTS) w.line("    vec3 relief_L_ts = relief_L * relief_TBN;");
+  // --- the trace: one triangle over the viewport, pixel (i, j) one entry uv (CodegenOptions::trace_node) ---
+
+  void assemble_trace(GeneratedShader& s) {
+    Writer v;
+    header(v);
+    v.line("#define RELIEF_TRACE_MODE 1");
+    v.line("void main() {");
+    v.line("    vec2 p = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));");
+    v.line("    gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);");
+    v.line("}");
+    s.vertex = std::move(v.code);
+
+    Writer f;
+    header(f);
+    f.line("#define RELIEF_TRACE_MODE 1");
+    if (writes_depth_) f.line(dialect_.depth_convention());
+    fragment_declarations(f, true, false);
+    f.line("void main() {");
+    // The plane's frame: tangent space is world space; the view vector is the same for every pixel.
+    f.line("    vec2 relief_uv = (floor(gl_FragCoord.xy) + 0.5) / u_trace_size + u_trace_uv_offset;");
+    if (needs_ & kNeedNormal) f.line("    vec3 relief_N = vec3(0.0, 0.0, 1.0);");
+    if (needs_ & kNeedTangent) f.line("    mat3 relief_TBN = mat3(1.0);");
+    if (needs_ & kNeedViewTS) f.line("    vec3 relief_V_ts = u_trace_view;");
+    f.append(out(ShaderStage::Fragment).body);
+    f.line("}");
+    s.fragment = std::move(f.code);
+  }
+
+  // --- the include: relief_displace() for the host's fragment shader; no vertex shader ---
+
+  void assemble_include(GeneratedShader& s) {
+    Writer f;
+    f.line("// Generated by Relief (target " + std::string(to_string(target_)) + ", displacement only). Do not edit: regenerate.");
+    f.line("// Include it after your #version line (and, for GLSL ES, your precision statements): docs/EXPORT.md.");
+    f.line("#define RELIEF_INCLUDE_MODE 1");
+    f.line(dialect_.depth_convention());
+    fragment_declarations(f, false, true);
+    f.line("struct ReliefDisplacement {");
+    f.line("    vec2 uv;       // the displaced uv, in the stage's uv (a texcoord node's tiling and offset applied)");
+    f.line("    float depth;   // depth fraction of the hit: 0 the top surface, 1 the floor");
+    f.line("    float offset;  // how far the hit lies behind the polygon along the view ray, in uv units");
+    f.line("    float shadow;  // self-shadowing toward light_ts: 1 lit, 0 shadowed (1 when the stage's is off)");
+    f.line("};");
+    f.line("// uv: the mesh's uv; view_ts and light_ts: unit vectors toward the eye and the light in tangent space");
+    f.line("// (x along +u, y along +v, z the normal); uv_dx, uv_dy: dFdx(uv) and dFdy(uv), taken in uniform control flow.");
+    f.line("ReliefDisplacement relief_displace(vec2 uv, vec3 view_ts, vec3 light_ts, vec2 uv_dx, vec2 uv_dy) {");
+    // The stage sees its uv through a texcoord node's tiling: its gradients scale with it.
+    std::string scale = include_uv_scale();
+    f.line("    relief_include_dx = uv_dx" + (scale.empty() ? "" : " * " + scale) + ";");
+    f.line("    relief_include_dy = uv_dy" + (scale.empty() ? "" : " * " + scale) + ";");
+    f.line("    vec2 relief_uv = uv;");
+    if (needs_ & kNeedNormal) f.line("    vec3 relief_N = vec3(0.0, 0.0, 1.0);");
+    if (needs_ & kNeedTangent) f.line("    mat3 relief_TBN = mat3(1.0);");
+    f.line("    vec3 relief_V_ts = view_ts;");
+    f.line("    vec3 relief_L_ts = light_ts;");
+    f.append(out(ShaderStage::Fragment).body);
+    f.line("}");
+    s.fragment = std::move(f.code);
   }
 
   const Graph& g_;
   Target target_;
+  const Dialect& dialect_;
   std::string file_;
   CodegenOptions opt_;
+  Mode mode_;
   std::vector<int> order_;
   std::unordered_set<int> reachable_;
   unsigned needs_ = 0;
   bool writes_depth_ = false;
   int current_node_ = -1;
-  Writer globals_, body_;
-  std::vector<std::pair<std::string, int>> shared_files_;  // file, node that asked first
+  StageOut out_[2];  // vertex, fragment
   std::vector<std::string> included_;
   std::vector<UniformInfo> uniforms_;
   std::vector<SamplerInfo> samplers_;
@@ -770,8 +757,7 @@ class Generator {
   DisplaceInfo displace_{-1, -1, -1, 0};
   std::map<std::pair<int, std::string>, std::optional<EmitContext::HeightSource>> height_sources_;
   std::optional<EmitContext::HeightSource> vertex_height_;  // the field a stage made callable in the vertex shader
-  Writer vertex_body_;                                      // vertex_line() code
-  std::vector<std::string> vertex_samplers_;                // samplers the vertex shader reads directly
+  std::vector<std::string> vertex_samplers_;                // samplers the vertex shader reads
   Diagnostics diags_;
 };
 
@@ -862,17 +848,16 @@ std::optional<EmitContext::VertexUV> NodeEmitter::vertex_uv(const std::string& u
 bool NodeEmitter::vertex_field(const std::string& field_port) { return gen_.vertex_field(node_, field_port); }
 bool NodeEmitter::vertex_sampler(const std::string& port) {
   if (!connected(port)) return false;
-  gen_.vertex_sampler(in(port));
+  gen_.vertex_sampler(node_, in(port));
   return true;
 }
-void NodeEmitter::vertex_line(const std::string& code) { gen_.vertex_line(code); }
 bool NodeEmitter::dense_mesh(int resolution) { return gen_.dense_mesh(node_, resolution); }
-void NodeEmitter::include_once(const std::string& file) { gen_.include_once(file, node_); }
-void NodeEmitter::include_instance(const std::string& file, const std::map<std::string, std::string>& renames) {
-  gen_.include_instance(file, renames, node_);
+void NodeEmitter::include_once(ShaderStage stage, const std::string& file) { gen_.include_once(stage, file, node_); }
+void NodeEmitter::include_instance(ShaderStage stage, const std::string& file, const std::map<std::string, std::string>& renames) {
+  gen_.include_instance(stage, file, renames, node_);
 }
-void NodeEmitter::line(const std::string& code) { gen_.body(code); }
-void NodeEmitter::global(const std::string& code) { gen_.global(code); }
+void NodeEmitter::line(ShaderStage stage, const std::string& code) { gen_.body(stage, code); }
+void NodeEmitter::global(ShaderStage stage, const std::string& code) { gen_.global(stage, code); }
 void NodeEmitter::frag_output(const std::string& expr) { gen_.frag_output(expr); }
 void NodeEmitter::frag_depth(const std::string& expr) { gen_.frag_depth(expr); }
 void NodeEmitter::require(unsigned needs) { gen_.require(needs); }

@@ -69,8 +69,11 @@ struct ParamDesc {
 
 struct NodeType;
 
+// The shader stage an emitter writes to.
+enum class ShaderStage { Vertex, Fragment };
+
 // What a node's emitter sees: expressions for its inputs, names for its outputs and parameters,
-// and places to put helper code. Implemented by codegen.
+// and places to put helper code, each naming the shader stage it goes to. Implemented by codegen.
 class EmitContext {
  public:
   virtual ~EmitContext() = default;
@@ -120,7 +123,7 @@ class EmitContext {
   //  - vertex_uv: the expression of input `uv_port` per vertex (unconnected: the mesh uv; a texcoord node: its
   //    tiling and offset applied) and the world size of one such uv unit; nothing (and an error) otherwise.
   //  - vertex_field: makes the height function behind `field_port` callable there (its sampler, uniforms, files).
-  //  - vertex_line: code in the vertex shader's main after `pos_ws` (world position, vec4) is computed.
+  //  - line(ShaderStage::Vertex, ...): code in the vertex shader's main after `pos_ws` (world position, vec4).
   //  - dense_mesh: the renderer draws the mesh with `resolution` cells along each side; one stage per material.
   struct VertexUV {
     std::string uv, world_per_uv;
@@ -130,19 +133,18 @@ class EmitContext {
   // Declares the sampler feeding `port` (a texture node's) in the vertex shader too, with math.glsl; false with a
   // diagnostic when the port has none. Its name is in(port).
   virtual bool vertex_sampler(const std::string& port) = 0;
-  virtual void vertex_line(const std::string& code) = 0;
   virtual bool dense_mesh(int resolution) = 0;
-  // Includes a file from shaders/ once per shader (shared helpers).
-  virtual void include_once(const std::string& file) = 0;
-  // Includes a file from shaders/ for this node, with macro renames (name -> replacement) around it,
+  // Includes a file from shaders/ once per shader (shared helpers) into `stage`.
+  virtual void include_once(ShaderStage stage, const std::string& file) = 0;
+  // Includes a file from shaders/ for this node into `stage`, with macro renames (name -> replacement) around it,
   // so one stage file serves every instance ("relief_pom" -> "relief_pom_n3").
-  virtual void include_instance(const std::string& file, const std::map<std::string, std::string>& renames) = 0;
+  virtual void include_instance(ShaderStage stage, const std::string& file, const std::map<std::string, std::string>& renames) = 0;
   // A per-node name for a helper: "<base>_n<id>".
   virtual std::string local(const std::string& base) const = 0;
-  // Code in main(), in walk order.
-  virtual void line(const std::string& code) = 0;
-  // Code at global scope, after includes (per-node helper functions).
-  virtual void global(const std::string& code) = 0;
+  // Code in the stage's main(), in walk order.
+  virtual void line(ShaderStage stage, const std::string& code) = 0;
+  // Code at the stage's global scope, after its includes (per-node helper functions).
+  virtual void global(ShaderStage stage, const std::string& code) = 0;
   // Writes the fragment colour (output node only).
   virtual void frag_output(const std::string& expr) = 0;
   // Writes gl_FragDepth (a stage's depth-offset option).

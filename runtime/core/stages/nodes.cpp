@@ -114,7 +114,7 @@ void add_sources(Registry& r) {
   t.cost = "0 fetches";
   t.failure_mode = "none";
   t.emit = [](EmitContext& e) {
-    e.line("vec2 " + e.out("uv") + " = relief_uv * " + e.param("tiling") + " + " + e.param("offset") + ";");
+    e.line(ShaderStage::Fragment, "vec2 " + e.out("uv") + " = relief_uv * " + e.param("tiling") + " + " + e.param("offset") + ";");
   };
   r.add(std::move(t));
 
@@ -131,10 +131,10 @@ void add_sources(Registry& r) {
   t.failure_mode = "implicit derivatives at a displaced uv blur at depth discontinuities";
   t.emit = [](EmitContext& e) {
     std::string v = e.local("texel");
-    e.line("vec4 " + v + " = texture(" + e.in("map") + ", " + e.in("uv") + ");");
-    if (e.used("rgba")) e.line("vec4 " + e.out("rgba") + " = " + v + ";");
-    if (e.used("rgb")) e.line("vec3 " + e.out("rgb") + " = " + v + ".rgb;");
-    if (e.used("r")) e.line("float " + e.out("r") + " = " + v + ".r;");
+    e.line(ShaderStage::Fragment, "vec4 " + v + " = texture(" + e.in("map") + ", " + e.in("uv") + ");");
+    if (e.used("rgba")) e.line(ShaderStage::Fragment, "vec4 " + e.out("rgba") + " = " + v + ";");
+    if (e.used("rgb")) e.line(ShaderStage::Fragment, "vec3 " + e.out("rgb") + " = " + v + ".rgb;");
+    if (e.used("r")) e.line(ShaderStage::Fragment, "float " + e.out("r") + " = " + v + ".r;");
   };
   r.add(std::move(t));
 }
@@ -160,10 +160,10 @@ void add_height(Registry& r) {
   t.cost = "1 fetch per evaluation (callers count their evaluations)";
   t.failure_mode = "NaN texels or values outside [0,1] after scale/bias: sanitized to [0,1], NaN -> 0";
   t.emit = [](EmitContext& e) {
-    e.include_once("common/math.glsl");
+    e.include_once(ShaderStage::Fragment, "common/math.glsl");
     std::string fn = e.out("field");
     std::string tex = e.in("map");
-    e.include_instance("stages/height.glsl",
+    e.include_instance(ShaderStage::Fragment, "stages/height.glsl",
                        {{"RELIEF_HEIGHT_FN", fn},
                         {"RELIEF_HEIGHT_TEXEL_FN", fn + "_texel"},
                         {"RELIEF_HEIGHT_TEX", tex},
@@ -175,7 +175,7 @@ void add_height(Registry& r) {
                         {"RELIEF_HEIGHT_OFFSET", e.param("offset")}});
     if (e.used("height")) {
       std::string uv = e.in("uv");
-      e.line("float " + e.out("height") + " = " + fn + "(" + uv + ", dFdx(" + uv + "), dFdy(" + uv + "));");
+      e.line(ShaderStage::Fragment, "float " + e.out("height") + " = " + fn + "(" + uv + ", dFdx(" + uv + "), dFdy(" + uv + "));");
     }
   };
   r.add(std::move(t));
@@ -200,10 +200,10 @@ void add_shading(Registry& r) {
   t.cost = "0 fetches";
   t.failure_mode = "none";
   t.emit = [](EmitContext& e) {
-    e.include_once("common/math.glsl");
-    e.include_once("stages/shade.glsl");
+    e.include_once(ShaderStage::Fragment, "common/math.glsl");
+    e.include_once(ShaderStage::Fragment, "stages/shade.glsl");
     std::string albedo = e.connected("albedo") ? e.in("albedo") : e.param("base_color");
-    e.line("vec4 " + e.out("color") + " = relief_shade(" + albedo + ", " + e.in("normal") + ", relief_L, relief_V_ws, " +
+    e.line(ShaderStage::Fragment, "vec4 " + e.out("color") + " = relief_shade(" + albedo + ", " + e.in("normal") + ", relief_L, relief_V_ws, " +
            e.param("ambient") + ", " + e.param("specular") + ", " + e.param("shininess") + ", " + e.in("occlusion") + ", " + e.in("shadow") + ");");
   };
   r.add(std::move(t));
@@ -243,21 +243,21 @@ void add_vertex(Registry& r) {
   t.failure_mode = "features smaller than a grid cell are lost (raise resolution); hard mesh edges (the cube) open "
                    "cracks, as each face moves along its own normal";
   t.emit = [](EmitContext& e) {
-    e.include_once("common/math.glsl");
+    e.include_once(ShaderStage::Fragment, "common/math.glsl");
     std::string uv = e.in("uv");
     // The vertex shader: h at the vertex (level 0), and the move along the normal. depth is in the stage's uv
     // units; vertex_uv gives the world size of one of them (through a texcoord node, 1 / tiling mesh uv units).
     auto vuv = e.vertex_uv("uv");
     if (!vuv || !e.vertex_field("field") || !e.dense_mesh(int(e.value("resolution").num[0]))) return;
     e.require(kNeedDisplacement | kNeedNormal | kNeedUV);
-    e.vertex_line("// node " + std::to_string(e.node_id()) + ": vertex displacement along the normal by (1 - h) * depth");
-    e.vertex_line("float relief_h = " + e.in("field") + "(" + vuv->uv + ", vec2(0.0), vec2(0.0));");
-    e.vertex_line("vec3 relief_n = relief_safe_normalize(u_normal_matrix * a_normal, vec3(0.0, 0.0, 1.0));");
-    e.vertex_line("pos_ws.xyz -= relief_n * ((1.0 - relief_h) * " + e.param("depth") + " * " + vuv->world_per_uv + ");");
-    if (e.used("uv")) e.line("vec2 " + e.out("uv") + " = " + uv + ";");
+    e.line(ShaderStage::Vertex, "// node " + std::to_string(e.node_id()) + ": vertex displacement along the normal by (1 - h) * depth");
+    e.line(ShaderStage::Vertex, "float relief_h = " + e.in("field") + "(" + vuv->uv + ", vec2(0.0), vec2(0.0));");
+    e.line(ShaderStage::Vertex, "vec3 relief_n = relief_safe_normalize(u_normal_matrix * a_normal, vec3(0.0, 0.0, 1.0));");
+    e.line(ShaderStage::Vertex, "pos_ws.xyz -= relief_n * ((1.0 - relief_h) * " + e.param("depth") + " * " + vuv->world_per_uv + ");");
+    if (e.used("uv")) e.line(ShaderStage::Fragment, "vec2 " + e.out("uv") + " = " + uv + ";");
     if (e.used("depth"))
-      e.line("float " + e.out("depth") + " = 1.0 - " + e.in("field") + "(" + uv + ", dFdx(" + uv + "), dFdy(" + uv + "));");
-    if (e.used("shadow")) e.line("float " + e.out("shadow") + " = 1.0;");
+      e.line(ShaderStage::Fragment, "float " + e.out("depth") + " = 1.0 - " + e.in("field") + "(" + uv + ", dFdx(" + uv + "), dFdy(" + uv + "));");
+    if (e.used("shadow")) e.line(ShaderStage::Fragment, "float " + e.out("shadow") + " = 1.0;");
   };
   r.add(std::move(t));
 
@@ -284,11 +284,11 @@ void add_vertex(Registry& r) {
     auto vuv = e.vertex_uv("uv");
     if (!vuv || !e.vertex_sampler("map") || !e.dense_mesh(int(e.value("resolution").num[0]))) return;
     e.require(kNeedNormal | kNeedUV);
-    e.vertex_line("// node " + std::to_string(e.node_id()) + ": object-space vector displacement, position += offset");
-    e.vertex_line("vec3 relief_offset_os = textureLod(" + e.in("map") + ", " + vuv->uv + ", 0.0).rgb * " + e.param("scale") +
+    e.line(ShaderStage::Vertex, "// node " + std::to_string(e.node_id()) + ": object-space vector displacement, position += offset");
+    e.line(ShaderStage::Vertex, "vec3 relief_offset_os = textureLod(" + e.in("map") + ", " + vuv->uv + ", 0.0).rgb * " + e.param("scale") +
                   " + " + e.param("bias") + ";");
-    e.vertex_line("pos_ws.xyz += mat3(u_model) * relief_offset_os;");
-    if (e.used("uv")) e.line("vec2 " + e.out("uv") + " = " + e.in("uv") + ";");
+    e.line(ShaderStage::Vertex, "pos_ws.xyz += mat3(u_model) * relief_offset_os;");
+    if (e.used("uv")) e.line(ShaderStage::Fragment, "vec2 " + e.out("uv") + " = " + e.in("uv") + ";");
   };
   r.add(std::move(t));
 }

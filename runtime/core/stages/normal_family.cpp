@@ -58,7 +58,7 @@ std::string followed_depth(EmitContext& e, const std::string& field_port) {
 }
 
 void emit_normal(EmitContext& e, const StageDecl& d, const NodeType& t) {
-  e.include_once("common/math.glsl");
+  e.include_once(ShaderStage::Fragment, "common/math.glsl");
   const PortDesc* field = height_input(d);
   std::map<std::string, std::string> renames;
   if (field) {
@@ -114,15 +114,15 @@ void emit_normal(EmitContext& e, const StageDecl& d, const NodeType& t) {
   // keep their functions' names; the others are instantiated per node, their functions renamed.
   std::string call;
   if (renames.empty()) {
-    for (const auto& f : d.files) e.include_once(f);
+    for (const auto& f : d.files) e.include_once(ShaderStage::Fragment, f);
     expand(d.call, lookup, &call, nullptr);
   } else {
     auto rename = [&](const std::string& f) { return e.local(f); };
     for (const auto& f : d.functions) renames[f] = rename(f);
-    for (const auto& f : d.files) e.include_instance(f, renames);
+    for (const auto& f : d.files) e.include_instance(ShaderStage::Fragment, f, renames);
     expand(rename_idents(d.call, d.functions, rename), lookup, &call, nullptr);
   }
-  e.line("vec3 " + e.out("normal") + " = " + call + ";");
+  e.line(ShaderStage::Fragment, "vec3 " + e.out("normal") + " = " + call + ";");
 }
 
 }  // namespace
@@ -137,15 +137,7 @@ const std::set<std::string>& normal_placeholders() {
 }
 
 NodeType normal_node_type(const StageDecl& d, bool user) {
-  NodeType t;
-  t.id = d.id;
-  t.family = Family::Normal;
-  t.title = d.title;
-  t.doc = d.doc;
-  t.source = d.file;
-  t.user = user;
-  t.cost = d.cost;
-  t.failure_mode = d.failure;
+  NodeType t = declared_node_type(d, user);
   t.inputs = d.inputs;
   t.inputs.push_back({"uv", PortType::Vec2, false, "@uv", "where to evaluate (the displaced uv)"});
   t.outputs = {{"normal", PortType::Vec3, false, "", "world-space normal"}};
@@ -160,8 +152,7 @@ NodeType normal_node_type(const StageDecl& d, bool user) {
   }
   for (const auto& p : d.params) t.params.push_back(p);
   t.needs = needs_of(d);
-  auto decl = std::make_shared<const StageDecl>(d);
-  t.decl = decl;
+  auto decl = t.decl;
   auto self = std::make_shared<NodeType>(t);  // the parameter table the emitter looks names up in
   t.emit = [decl, self](EmitContext& e) { emit_normal(e, *decl, *self); };
   return t;

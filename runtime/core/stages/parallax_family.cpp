@@ -102,7 +102,7 @@ struct TraceBranch {
 // V.z when there are several. Only the branches listed generate code; only their bakes are asked for.
 void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const std::vector<std::string>& frame_functions,
                 const ParamTable& common) {
-  e.include_once("common/math.glsl");
+  e.include_once(ShaderStage::Fragment, "common/math.glsl");
   std::string field = e.in("field");
   const ParamDesc* shadow_p = common.param("self_shadow");
   int shadow = choice_index(*shadow_p, e.value("self_shadow"));
@@ -115,10 +115,10 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
                                               {"dy", p + "dy"}, {"hit_d", e.out("depth")}};
   for (const auto& f : frame_functions) base[f] = e.local(f);
   // Options are separate files, included only when on (include_instance defines only the names a file uses).
-  e.include_instance("stages/trace.glsl", base);
-  if (lod_fade) e.include_instance("stages/trace_lod_fade.glsl", base);
-  if (shadow) e.include_instance("stages/trace_shadow.glsl", base);
-  if (depth_offset) e.include_instance("stages/trace_depth_offset.glsl", base);
+  e.include_instance(ShaderStage::Fragment, "stages/trace.glsl", base);
+  if (lod_fade) e.include_instance(ShaderStage::Fragment, "stages/trace_lod_fade.glsl", base);
+  if (shadow) e.include_instance(ShaderStage::Fragment, "stages/trace_shadow.glsl", base);
+  if (depth_offset) e.include_instance(ShaderStage::Fragment, "stages/trace_depth_offset.glsl", base);
 
   // A branch's value of a parameter: its own setting (or the stage's default) for the stage's parameters, the
   // node's for the common ones.
@@ -172,11 +172,11 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
     if (!d.bake.kind.empty()) {
       int slices = find_bake_kind(d.bake.kind)->volume ? int(value_of(b, "slices").num[0]) : 0;
       EmitContext::BakeRef ref = e.bake(d.bake.kind, "field", slices, d.bake.reads_packed);
-      e.include_once("common/patch.glsl");
+      e.include_once(ShaderStage::Fragment, "common/patch.glsl");
       renames[d.bake.sampler_macro] = ref.sampler;
       renames[d.bake.wrap_macro] = ref.wrap == "clamp" ? "1" : ref.wrap == "mirror" ? "2" : "0";
       renames[d.bake.sampler_macro + "_PACKED"] = ref.packed ? "1" : "0";  // the distance volume's 8-bit form
-      if (!tiling_declared) e.line("vec2 " + p + "tiling = " + ref.tiling + ", " + p + "offset = " + ref.offset + ";");
+      if (!tiling_declared) e.line(ShaderStage::Fragment, "vec2 " + p + "tiling = " + ref.tiling + ", " + p + "offset = " + ref.offset + ";");
       tiling_declared = true;
       local_frame["tiling"] = p + "tiling";
       local_frame["offset"] = p + "offset";
@@ -192,58 +192,58 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
     }
     auto rename = [&](const std::string& f) { return e.local(f) + b.suffix; };
     for (const auto& f : d.functions) renames[f] = rename(f);
-    for (const auto& f : d.files) e.include_instance(f, renames);
+    for (const auto& f : d.files) e.include_instance(ShaderStage::Fragment, f, renames);
     std::string call;
     expand(rename_idents(d.call, d.functions, rename), lookup, &call, nullptr);
     calls.push_back(call);
   }
 
   std::string uv = e.in("uv"), view = e.in("view"), depth = e.param("depth"), ref = e.param("reference_plane");
-  e.line("vec2 " + p + "start, " + p + "delta, " + p + "dx, " + p + "dy;");
+  e.line(ShaderStage::Fragment, "vec2 " + p + "start, " + p + "delta, " + p + "dx, " + p + "dy;");
   std::string depth_expr = depth;
   if (lod_fade) {
     // The fade needs the gradients the setup takes; take them here too (uniform control flow).
     depth_expr = p + "faded_depth";
-    e.line("float " + depth_expr + " = " + depth + " * " + e.local("relief_lod_fade") + "(relief_uv_dx(" + uv +
+    e.line(ShaderStage::Fragment, "float " + depth_expr + " = " + depth + " * " + e.local("relief_lod_fade") + "(relief_uv_dx(" + uv +
            "), relief_uv_dy(" + uv + "), " + e.param("fade_start") + ", " + e.param("fade_range") + ");");
   }
   // The setup takes the uv gradients, so it runs before any branch (derivatives need uniform control flow).
-  e.line(e.local("relief_trace_setup") + "(" + uv + ", " + view + ", " + depth_expr + ", " + ref + ", " + p + "start, " +
+  e.line(ShaderStage::Fragment, e.local("relief_trace_setup") + "(" + uv + ", " + view + ", " + depth_expr + ", " + ref + ", " + p + "start, " +
          p + "delta, " + p + "dx, " + p + "dy);");
-  e.line("float " + e.out("depth") + ";");
+  e.line(ShaderStage::Fragment, "float " + e.out("depth") + ";");
   if (calls.size() == 1) {
-    e.line("vec2 " + e.out("uv") + " = " + calls[0] + ";");
+    e.line(ShaderStage::Fragment, "vec2 " + e.out("uv") + " = " + calls[0] + ";");
   } else {
-    e.line("vec2 " + e.out("uv") + ";");
+    e.line(ShaderStage::Fragment, "vec2 " + e.out("uv") + ";");
     for (size_t i = 0; i < calls.size(); ++i) {
       const Branch& br = *branches[i].branch;
       std::string head = i == 0 ? "if" : "else if";
       std::string what = "// " + br.method + (std::isfinite(br.max_angle) ? ", views within " + glsl_float(br.max_angle) + " deg of the normal" : ", the remaining views");
       if (i + 1 < calls.size())
-        e.line(head + " (" + view + ".z >= " + glsl_float(std::cos(br.max_angle * M_PI / 180.0)) + ") {  " + what);
+        e.line(ShaderStage::Fragment, head + " (" + view + ".z >= " + glsl_float(std::cos(br.max_angle * M_PI / 180.0)) + ") {  " + what);
       else
-        e.line("else {  " + what);
-      e.line("    " + e.out("uv") + " = " + calls[i] + ";");
-      e.line("}");
+        e.line(ShaderStage::Fragment, "else {  " + what);
+      e.line(ShaderStage::Fragment, "    " + e.out("uv") + " = " + calls[i] + ";");
+      e.line(ShaderStage::Fragment, "}");
     }
   }
   if (depth_offset) {
     e.require(kNeedPosition | kNeedViewWS);
     // Taken before any discard: derivatives after a discard are undefined.
-    e.line("float " + p + "world_per_uv = length(dFdx(v_pos_ws)) / max(length(" + p + "dx), 1e-20);");
+    e.line(ShaderStage::Fragment, "float " + p + "world_per_uv = length(dFdx(v_pos_ws)) / max(length(" + p + "dx), 1e-20);");
   }
   if (e.value("silhouette_clip").num[0] != 0)
-    e.line("if (any(lessThan(" + e.out("uv") + ", vec2(0.0))) || any(greaterThan(" + e.out("uv") + ", vec2(1.0)))) discard;");
+    e.line(ShaderStage::Fragment, "if (any(lessThan(" + e.out("uv") + ", vec2(0.0))) || any(greaterThan(" + e.out("uv") + ", vec2(1.0)))) discard;");
   if (depth_offset)
     e.frag_depth(e.local("relief_hit_depth") + "(v_pos_ws, relief_V_ws, " + view + ".z, " + e.out("depth") + ", " + depth +
                  ", " + ref + ", " + p + "world_per_uv, u_view_proj)");
   if (shadow) {
     e.require(kNeedLightTS);
-    e.line("float " + e.out("shadow") + " = " + e.local("relief_self_shadow") + "(" + e.out("uv") + ", " + e.out("depth") +
+    e.line(ShaderStage::Fragment, "float " + e.out("shadow") + " = " + e.local("relief_self_shadow") + "(" + e.out("uv") + ", " + e.out("depth") +
            ", relief_L_ts, " + depth + ", " + e.param("shadow_steps") + ", " + e.param("shadow_softness") + ", " + p +
            "dx, " + p + "dy);");
   } else if (e.used("shadow")) {
-    e.line("float " + e.out("shadow") + " = 1.0;");
+    e.line(ShaderStage::Fragment, "float " + e.out("shadow") + " = 1.0;");
   }
 }
 
@@ -280,21 +280,13 @@ void parallax_frame(NodeType& t, const std::vector<PortDesc>& extra_inputs, cons
 }  // namespace
 
 NodeType parallax_node_type(const StageDecl& d, bool user) {
-  NodeType t;
-  t.id = d.id;
-  t.family = d.family;
-  t.title = d.title;
-  t.doc = d.doc;
-  t.source = d.file;
-  t.user = user;
+  NodeType t = declared_node_type(d, user);
   t.bake = d.bake.kind;
   t.bench = d.bench;
   t.fit = d.fit;
   parallax_frame(t, d.inputs, d.params);
   t.cost = d.cost + "; + shadow_steps with self_shadow";
-  t.failure_mode = d.failure;
-  auto decl = std::make_shared<const StageDecl>(d);
-  t.decl = decl;
+  auto decl = t.decl;
   std::vector<std::string> frame_functions = frame_function_names();
   auto table = std::make_shared<const ParamTable>(ParamTable{t.params});
   t.emit = [decl, frame_functions, table](EmitContext& e) {

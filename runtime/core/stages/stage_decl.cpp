@@ -52,6 +52,16 @@ bool is_header_line(const std::string& line) {
   return i != std::string::npos && line[i] == '@' && i + 1 < line.size() && std::islower(static_cast<unsigned char>(line[i + 1]));
 }
 
+std::string declaration_of(const std::string& text) {
+  std::string out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) {
+    bool top_level = !l.empty() && !std::isspace(static_cast<unsigned char>(l[0])) && l[0] != '/' && l[0] != '}';
+    if (is_header_line(l) || top_level) out += l + "\n";
+  }
+  return out;
+}
+
 bool StageHeader::is_stage() const {
   for (const auto& d : directives)
     if (d.key == "stage") return true;
@@ -535,6 +545,20 @@ std::optional<StageDecl> load_stage_file(const fs::path& file, bool user, Diagno
   read_settings(r, probe);
   if (diags->size() > errors_before) return std::nullopt;
   return r.d;
+}
+
+NodeType declared_node_type(const StageDecl& d, bool user) {
+  NodeType t;
+  t.id = d.id;
+  t.family = d.family;
+  t.title = d.title;
+  t.doc = d.doc;
+  t.cost = d.cost;
+  t.failure_mode = d.failure;
+  t.source = d.file;
+  t.user = user;
+  t.decl = std::make_shared<const StageDecl>(d);
+  return t;
 }
 
 NodeType node_type_from(const StageDecl& d, bool user) {

@@ -50,11 +50,18 @@ struct StageHeader {
 StageHeader read_header(const std::string& text);
 // True for a header line (`// @key ...`): codegen leaves these out of the generated shaders.
 bool is_header_line(const std::string& line);
+// The part of a stage file the registry depends on: its header lines and the lines that open a top-level
+// definition (a function's signature). An edit anywhere else (inside a function's body, a comment) changes only the
+// generated code: the editor rebuilds without reloading the registry.
+std::string declaration_of(const std::string& text);
 
 // Parses and checks the stage file `file` (a path under shaders/, or in a user folder when `user`). Returns
 // no declaration for a file without `@stage`; problems go to `diags` (and then no declaration either).
 std::optional<StageDecl> load_stage_file(const std::filesystem::path& file, bool user, Diagnostics* diags);
 
+// What every stage file's registry entry takes from its declaration whatever its family: id, family, title, doc,
+// cost, failure mode, the file and the declaration itself.
+NodeType declared_node_type(const StageDecl& d, bool user);
 // The registry entry for a declaration, made by its family (parallax_family.cpp, normal_family.cpp): ports, the
 // family's parameters around the stage's own, and the emitter.
 NodeType node_type_from(const StageDecl& d, bool user);
