@@ -107,13 +107,13 @@ bool App::rebuild(const std::string& why) {
   gl::BuildReport rep;
   std::string err;
   // A bake takes seconds on large maps: say so, and draw that frame (with compare figures marked stale) before
-  // the build blocks on it.
+  // the build blocks on it. The build's end replaces the message.
+  std::string baking;
   if (CodegenResult probe = generate(doc.graph(), Target::GLSL450, label); probe.shader && !probe.shader->bakes.empty()) {
     std::vector<std::string> pending = state_.renderers.main->prepare_cache().pending_bakes(doc.graph(), *probe.shader);
     if (!pending.empty() && window_ && !in_frame_) {  // (a rebuild asked for while drawing waits for the bake)
-      std::string what;
-      for (const auto& p : pending) what += (what.empty() ? "" : ", ") + p;
-      state_.log.status("baking " + what + "...");
+      for (const auto& p : pending) baking += (baking.empty() ? "" : ", ") + p;
+      state_.log.status("baking " + baking + "...");
       compare_.invalidate_b();
       draw_frame();
       glfwSwapBuffers(window_);
@@ -155,8 +155,9 @@ bool App::rebuild(const std::string& why) {
     char buf[64];
     std::snprintf(buf, sizeof buf, " (%.0f ms)", ms);
     state_.log.print("build ok: " + why + buf);
-    // A good build answers the error the status bar showed.
-    if (state_.log.status_is_error()) state_.log.status("build ok (" + why + ")");
+    // A good build answers the error the status bar showed, and ends the bake it announced.
+    if (!baking.empty()) state_.log.status("baked " + baking + buf);
+    else if (state_.log.status_is_error()) state_.log.status("build ok (" + why + ")");
   } else {
     b.error = err;
     code_.show_diagnostics();  // show what went wrong

@@ -84,6 +84,7 @@ const std::map<std::string, Script::Command, std::less<>>& Script::commands() {
       {"expect_error", {1, &Script::expect_error, "expect_error NODE: an error is shown on NODE"}},
       {"expect_clean", {0, &Script::expect_clean, "expect_clean: no errors and the last build succeeded"}},
       {"expect_dirty", {1, &Script::expect_dirty, "expect_dirty yes|no: the document has unsaved changes, or not"}},
+      {"expect_status", {1, &Script::expect_status, "expect_status [!]TEXT: the status bar shows TEXT (with !: does not)"}},
       {"expect_same", {2, &Script::expect_same_or_differ, "expect_same A B: two captures are identical"}},
       {"expect_differ", {2, &Script::expect_same_or_differ, "expect_differ A B: two captures differ"}},
       {"expect_palette", {1, &Script::expect_palette, "expect_palette ID: the palette lists the stage"}},
@@ -443,6 +444,15 @@ Script::Next Script::expect_clean(const Args&) {
     for (const auto& i : list)
       if (i.error) return fail("unexpected error on node " + std::to_string(n) + ": " + i.text);
   if (!s_.build.error.empty() || !s_.build.have_program) return fail("the last build failed: " + s_.build.error);
+  return Next::Line;
+}
+
+Script::Next Script::expect_status(const Args& a) {
+  std::string text = a.line.substr(a.line.find(a.words[1]));
+  bool absent = text[0] == '!';
+  if (absent) text = text.substr(1);
+  bool shown = s_.log.status_text().find(text) != std::string::npos;
+  if (shown == absent) return fail("the status bar " + std::string(absent ? "shows" : "does not show") + " \"" + text + "\": " + s_.log.status_text());
   return Next::Line;
 }
 

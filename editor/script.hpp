@@ -89,6 +89,7 @@ class Script {
   Next expect_error(const Args& a);
   Next expect_clean(const Args& a);
   Next expect_dirty(const Args& a);
+  Next expect_status(const Args& a);
   Next expect_same_or_differ(const Args& a);
   Next expect_palette(const Args& a);
 

@@ -257,6 +257,31 @@ run "$mat" --restore yes --script "$work/restore.txt" >"$work/restore.log" 2>&1 
 grep -q '"depth": 0.09' "$mat" || fail "the restored graph was not saved"
 ls "$RELIEF_RECOVERY_DIR"/*.json >/dev/null 2>&1 && fail "the recovery file outlived a clean save"
 
+echo "== a bake's status names each bake once and ends with the build"
+# A dispatch of two sphere branches with different slices bakes two volumes of one node (issue 26, item 8): the
+# status says which, once each, and the build's end replaces "baking ..." (CPU bakes, as on llvmpipe).
+cp "$src/assets/materials/stones_sphere.json" "$work/assets/materials/two.json"
+python3 - "$work/assets/materials/two.json" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+for n in m["nodes"]:
+    if n["type"] == "sphere":
+        n["type"] = "dispatch"
+        n["params"] = {"depth": 0.06}
+        n["branches"] = [{"max_angle": 40, "method": "sphere", "params": {"slices": 16}}, {"method": "sphere", "params": {"slices": 24}}]
+json.dump(m, open(sys.argv[1], "w"), indent=2)
+PY
+cat >"$work/bake.txt" <<'EOF'
+wait 5
+expect_clean
+expect_status !baking
+expect_status baked distance3d 16 slices (node 3), distance3d 24 slices (node 3)
+quit
+EOF
+rm -rf "$RELIEF_CACHE_DIR"
+RELIEF_BAKE=cpu run "$work/assets/materials/two.json" --script "$work/bake.txt" >"$work/bake.log" 2>&1 || { cat "$work/bake.log"; fail "the bake's status is wrong"; }
+grep -q "baking distance3d 16 slices (node 3), distance3d 24 slices (node 3)\.\.\." "$work/bake.log" || { cat "$work/bake.log"; fail "the bake was not announced, each volume once"; }
+
 echo "== bad input: a message naming the file, and an exit code"
 printf '{ "format": 2, "nodes": [ {"id": 1, ' >"$work/bad.json"
 set +e

@@ -333,6 +333,57 @@ TEST(Watcher, WakesItsOwnerWhenAChangeIsReadyAndNotForItsOwnWrites) {
   EXPECT_TRUE(w.take().empty());
 }
 
+TEST(Watcher, AnOwnWriteAnnouncedAfterTheWatcherSawItIsNotReported) {
+  // The editor's Ctrl+S: the file is written, then announced. On a busy machine the watcher can see the write and
+  // make it ready before the announcement; the announcement must still win (issue 26, item 7).
+  fs::path dir = temp_dir("watch-late-expect");
+  fs::path f = dir / "m.json";
+  { std::ofstream(f) << "one\n"; }
+  FileWatcher w(5ms, 20ms, 3ms);
+  std::mutex m;
+  std::condition_variable cv;
+  bool ready = false;
+  w.on_ready([&] {
+    std::lock_guard<std::mutex> lock(m);
+    ready = true;
+    cv.notify_all();
+  });
+  w.watch({f});
+  std::this_thread::sleep_for(50ms);
+  { std::ofstream(f, std::ios::trunc) << "two\n"; }
+  {
+    std::unique_lock<std::mutex> lock(m);
+    ASSERT_TRUE(cv.wait_for(lock, 2s, [&] { return ready; })) << "the watcher never saw the write";
+  }
+  w.expect(f, "two\n");  // late: the change is ready already
+  EXPECT_TRUE(w.take().empty()) << "the owner's own write was reported as a change";
+  // A later write by someone else is still reported.
+  { std::ofstream(f, std::ios::trunc) << "three\n"; }
+  EXPECT_EQ(wait_changes(w).size(), 1u);
+  fs::remove_all(dir);
+}
+
+TEST(Watcher, AFileMovedIntoPlaceChangedWhenItArrivedNotAtItsOldTimeStamp) {
+  // `mv f x; mv x f` with other content, or a file restored from an archive: its modification time is old, but
+  // the change happened now; the editor's "last reload N ms" is measured from changed_at (issue 26, item 9).
+  fs::path dir = temp_dir("watch-old-mtime");
+  fs::path f = dir / "m.json", x = dir / "x.json";
+  { std::ofstream(f) << "one\n"; }
+  FileWatcher w(5ms, 20ms, 3ms);
+  w.watch({f});
+  std::this_thread::sleep_for(50ms);
+  { std::ofstream(x) << "two\n"; }
+  fs::last_write_time(x, fs::file_time_type::clock::now() - std::chrono::hours(24 * 18));
+  auto before = std::chrono::system_clock::now();
+  fs::rename(x, f);
+  std::vector<FileChange> c = wait_changes(w);
+  ASSERT_EQ(c.size(), 1u);
+  double ms = std::chrono::duration<double, std::milli>(std::chrono::system_clock::now() - c[0].changed_at).count();
+  EXPECT_GE(c[0].changed_at, before - 50ms);
+  EXPECT_LT(ms, 2000.0) << "latency measured from the file's old time stamp";
+  fs::remove_all(dir);
+}
+
 TEST(Watcher, SeesEverySaveStyleOnceAndNotItsOwnWrites) {
   fs::path dir = temp_dir("watch");
   fs::path f = dir / "a.glsl";

@@ -154,9 +154,14 @@ std::string bake_key(const Graph& g, const BakeInfo& bi, const std::filesystem::
 std::vector<std::string> PrepareCache::pending_bakes(const Graph& g, const GeneratedShader& s) const {
   std::vector<std::string> out;
   if (gpu_bakes.value_or(false)) return out;  // milliseconds on the GL side: nothing to announce
-  for (const auto& smp : s.samplers)
-    if (smp.bake >= 0 && !bakes.count(bake_key(g, s.bakes[smp.bake], smp.resolved)))
-      out.push_back(s.bakes[smp.bake].kind + " (node " + std::to_string(s.bakes[smp.bake].stage) + ")");
+  for (const auto& smp : s.samplers) {
+    if (smp.bake < 0 || bakes.count(bake_key(g, s.bakes[smp.bake], smp.resolved))) continue;
+    const BakeInfo& b = s.bakes[smp.bake];
+    // Two volumes of one node differ by their slices (a dispatch's sphere branches): say which.
+    std::string what = b.kind + (b.type().volume ? " " + std::to_string(b.slices) + " slices" : "") + " (node " +
+                       std::to_string(b.stage) + ")";
+    if (std::find(out.begin(), out.end(), what) == out.end()) out.push_back(what);
+  }
   return out;
 }
 

@@ -154,6 +154,9 @@ void FileWatcher::expect(const fs::path& path, const std::string& content) {
   s.size = content.size();
   s.mtime = fs::last_write_time(p, ec);
   ++s.generation;
+  // The watcher may have seen the write and made it ready before this announcement (a busy machine): it was the
+  // owner's, so it is no change to report.
+  std::erase_if(ready_, [&](const FileChange& c) { return c.path == p; });
 }
 
 std::vector<FileChange> FileWatcher::take() {
@@ -210,7 +213,11 @@ void FileWatcher::scan_one(const fs::path& p, State& s, std::vector<FileChange>&
       FileChange c;
       c.path = p;
       c.exists = exists;
-      c.changed_at = exists ? to_system(mtime) : system_clock::now() - duration_cast<system_clock::duration>(now - s.last_seen_change);
+      // When it changed: the modification time, kept within what the watcher saw. A file moved or copied into
+      // place keeps an old time stamp (mv, cp -p, an archive), yet it changed no earlier than one poll before
+      // the watcher first saw it, nor later than then.
+      auto seen = system_clock::now() - duration_cast<system_clock::duration>(now - s.last_seen_change);
+      c.changed_at = exists ? std::clamp(to_system(mtime), seen - duration_cast<system_clock::duration>(poll_), seen) : seen;
       out.push_back(c);
     }
   }

@@ -22,8 +22,9 @@ namespace relief {
 struct FileChange {
   std::filesystem::path path;
   bool exists = true;
-  // When the file changed: its modification time when it exists (so latency measured from here includes
-  // the polling and the debounce), else when the deletion was seen.
+  // When the file changed: its modification time when it exists, kept between one poll before the watcher first
+  // saw the change and that moment (a file moved into place keeps an old time stamp), so latency measured from
+  // here includes the polling and the debounce; for a deletion, when it was first seen.
   std::chrono::system_clock::time_point changed_at;
 };
 
@@ -38,7 +39,8 @@ class FileWatcher {
 
   // Replaces the watched set. Files already watched keep their state; new ones start from what is on disk.
   void watch(const std::vector<std::filesystem::path>& files);
-  // The owner wrote `content` to `path` itself: that content becomes the known state, with no report.
+  // The owner wrote `content` to `path` itself: that content becomes the known state, with no report (also when
+  // the watcher saw the write first and holds it ready for take()).
   void expect(const std::filesystem::path& path, const std::string& content);
   // Settled changes since the last call.
   std::vector<FileChange> take();
