@@ -22,6 +22,7 @@
 #include "core/stages/stage_decl.hpp"
 #include "core/model/validate.hpp"
 #include "editor/bars.hpp"
+#include "editor/input_queue.hpp"
 #include "editor/layout.hpp"
 #include "io/image_io.hpp"
 
@@ -349,6 +350,7 @@ bool App::screenshot(const fs::path& path) {
 
 void App::draw_frame() {
   in_frame_ = true;
+  if (window_) feed_queued_input(window_);
   ImGui_NewFrame();
   try {
     Layout layout = Layout::of(ImGui::GetIO().DisplaySize, ImGui::GetFrameHeight());
@@ -393,7 +395,8 @@ bool App::wants_frame() {
     seen_ = seen;
     last_activity_ = now;
   }
-  if (continuous_ || pending_latency_ || fit_.running() || compare_.measure_due() || canvas_.animating()) return true;
+  if (continuous_ || pending_latency_ || fit_.running() || compare_.measure_due() || canvas_.animating() || input_pending())
+    return true;
   const ImGuiIO& io = ImGui::GetIO();
   if (io.WantTextInput || ImGui::IsAnyMouseDown()) return true;
   for (bool k : io.KeysDown)

@@ -15,6 +15,7 @@
 #include "core/model/registry.hpp"
 #include "core/model/validate.hpp"
 #include "editor/app.hpp"
+#include "editor/input_queue.hpp"
 
 void ImGui_NewFrame() {
   ImGui_ImplOpenGL3_NewFrame();
@@ -159,6 +160,7 @@ int main(int argc, char** argv) {
   ImGui::GetStyle().WindowRounding = 0.0f;
   relief::editor::count_window_events(window);  // before the backend, which chains to these
   ImGui_ImplGlfw_InitForOpenGL(window, true);
+  relief::editor::queue_key_input(window);  // taps shorter than a frame still act
   ImGui_ImplOpenGL3_Init("#version 330");
 
   int rc;

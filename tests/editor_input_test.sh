@@ -48,6 +48,16 @@ key ctrl+s; step "Ctrl+S"
 cmp -s "$lib/materials/m.json" "$work/m.orig" || fail "a click after a pointer jump changed the material"
 echo "  ok: the node stayed at $before_pos and nothing was edited"
 
+echo "== short taps: a press and its release inside one frame still act (issue 26, item 18)"
+# xdotool key holds nothing: the key is down for well under a frame. The editor queues input between frames.
+before=$(nodes "$lib/materials/m.json")
+click 385 168; step "select the POM node"
+xdotool key ctrl+c; sleep 0.3; xdotool key ctrl+v; sleep 0.5; xdotool key ctrl+s; step "Ctrl+C, Ctrl+V and Ctrl+S as taps" 1.5
+[ "$(nodes "$lib/materials/m.json")" -eq $((before + 1)) ] || fail "tapped Ctrl+C, Ctrl+V, Ctrl+S did not paste and save a node"
+xdotool key ctrl+z; sleep 0.5; xdotool key ctrl+s; step "Ctrl+Z and Ctrl+S as taps" 1.5
+[ "$(nodes "$lib/materials/m.json")" -eq "$before" ] || fail "tapped Ctrl+Z, Ctrl+S did not undo the paste and save"
+echo "  ok: taps pasted, saved and undid"
+
 echo "== shortcuts"
 key ctrl+z; step "Ctrl+Z with nothing to undo"
 click 385 168; step "select the POM node"
