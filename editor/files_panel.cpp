@@ -281,7 +281,10 @@ bool FilesPanel::paths_allowed_at(const fs::path& target, std::string* why) cons
 bool FilesPanel::copy_textures_beside(const fs::path& target, std::string* error) {
   fs::path dir = fs::absolute(target).parent_path() / "textures";
   std::error_code ec;
-  fs::create_directories(dir, ec);
+  if (fs::create_directories(dir, ec); ec || !fs::is_directory(dir)) {
+    *error = "cannot create the folder " + dir.string() + ": " + (ec ? ec.message() : "a file of that name is in the way");
+    return false;
+  }
   const Graph& g = doc_.graph();
   fs::path lib = library_root(fs::absolute(target).parent_path());
   std::vector<std::tuple<int, std::string, fs::path>> moves;  // node, parameter, the copy
@@ -316,7 +319,7 @@ bool FilesPanel::copy_textures_beside(const fs::path& target, std::string* error
 void FilesPanel::draw_copy_prompt() {
   if (offer_copy_) ImGui::OpenPopup("Textures outside the library");
   if (!ImGui::BeginPopupModal("Textures outside the library", nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
-  ImGui::Text("Saved at %s, some texture paths would leave the material's library,", offer_copy_ ? offer_copy_->c_str() : "");
+  ImGui::Text("Not saved yet: at %s, some texture paths would leave the material's library,", offer_copy_ ? offer_copy_->c_str() : "");
   ImGui::Text("and `relief validate` (and anyone opening the file) would refuse them.");
   // Keys count from the frame after the prompt appeared: the Enter that confirmed the path is not an answer.
   bool keys = !ImGui::IsWindowAppearing();

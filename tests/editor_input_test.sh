@@ -88,6 +88,12 @@ grep -q '"type": "normal_from_height"' "$lib/materials/new.json" || fail "the ne
 mkdir -p "$work/maps"
 cp "$src/assets/textures/smooth_height.png" "$work/maps/hills.png"
 key ctrl+n; type_path "$work/maps/hills.png"; step "Ctrl+N from a height map outside the library"
+mkdir -p "$work/blocked"; : >"$work/blocked/textures"  # a file where the copies' folder would go
+key ctrl+shift+s; type_path "$work/blocked/hills.json"; step "Save as where the textures cannot be copied: copying offered"
+key Return; step "Enter: the copy fails, naming the folder it could not make (issue 26, item 11)"
+grep -q "not saved: cannot create the folder $work/blocked/textures" "$work/editor.log" ||
+  fail "the failed copy did not say which folder it could not make: $(grep 'not saved' "$work/editor.log" | tail -1)"
+[ -e "$work/blocked/hills.json" ] && fail "a material was saved although its textures were not copied"
 key ctrl+s; type_path "$lib/materials/hills.json"; step "saving it there is refused and copying offered"
 [ -e "$lib/materials/hills.json" ] && fail "a material that validate would refuse was saved"
 key Return; step "Enter copies the texture beside the material and saves"
