@@ -249,6 +249,11 @@ void App::poll_stage_folders() {
   double now = now_s();
   if (now - last_stage_poll_ < 0.1) return;
   last_stage_poll_ = now;
+  // A stages/ folder made (or removed) beside the material after it was opened joins (or leaves) the stage folders.
+  if (auto beside = stages_beside(state_.doc.path()); beside != stages_beside_) {
+    if (stages_beside_ || beside) Registry::use_stages_beside(state_.doc.path());
+    stages_beside_ = beside;
+  }
   std::string sig = stage_signature();
   if (stage_signature_.empty()) {
     stage_signature_ = sig;

@@ -90,6 +90,7 @@ class App {
   };
   std::map<std::filesystem::path, StageFileState> stage_files_;  // what stage_signature() last read
   double last_stage_poll_ = 0;
+  std::optional<std::filesystem::path> stages_beside_;  // the material's stages/ folder as last seen
   std::optional<std::chrono::system_clock::time_point> pending_latency_;  // a reload waiting for its frame
   std::string pending_latency_what_;
   double last_reload_ms_ = -1;

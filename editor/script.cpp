@@ -59,6 +59,7 @@ const std::map<std::string, Script::Command, std::less<>>& Script::commands() {
                  "burst N FILE :: OLD => NEW: N rapid saves alternating with the edited file, ending as it was"}},
       {"copy", {2, &Script::copy, "copy SRC DST: SRC dropped in as DST (written beside it, then renamed into place)"}},
       {"remove", {1, &Script::remove, "remove FILE: delete FILE"}},
+      {"mkdir", {1, &Script::make_dir, "mkdir DIR: make the folder DIR (and its parents)"}},
       {"request", {1, &Script::request,
                    "request new|open|quit: as the menu does (asks first when there are unsaved changes)"}},
       {"palette", {0, &Script::palette, "palette [TEXT]: open the stage palette with TEXT in its search box"}},
@@ -280,6 +281,13 @@ Script::Next Script::copy(const Args& a) {
 
 Script::Next Script::remove(const Args& a) {
   fs::remove(a.words[1]);
+  return Next::Line;
+}
+
+Script::Next Script::make_dir(const Args& a) {
+  std::error_code ec;
+  fs::create_directories(a.words[1], ec);
+  if (ec) return fail("mkdir " + a.words[1] + ": " + ec.message());
   return Next::Line;
 }
 

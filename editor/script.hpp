@@ -64,6 +64,7 @@ class Script {
   Next burst(const Args& a);
   Next copy(const Args& a);
   Next remove(const Args& a);
+  Next make_dir(const Args& a);
   // Editing, as the UI does.
   Next request(const Args& a);
   Next palette(const Args& a);

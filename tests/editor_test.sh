@@ -217,6 +217,22 @@ EOF
 run "$mat" --stages "$work/user-stages" --script "$work/userstage.txt" >"$work/userstage.log" 2>&1 || { cat "$work/userstage.log"; fail "the user stage did not work in the editor"; }
 grep -E "stage folders changed|palette has|compare:" "$work/userstage.log" | sed 's/^/  /'
 
+echo "== a stages/ folder made beside the material after the editor started joins the watched folders"
+# EDITOR.md: a stages/ folder beside the material is searched; one made later is too (issue 26, item 6).
+mkdir -p "$work/late/materials"
+cp -r "$work/assets/textures" "$work/late/textures"
+cp "$mat" "$work/late/materials/m.json"
+cat >"$work/late.txt" <<EOF
+wait 5
+expect_clean
+mkdir $work/late/materials/stages
+copy $src/examples/stages/interval.glsl $work/late/materials/stages/interval.glsl
+wait_stage interval
+expect_palette interval
+quit
+EOF
+run "$work/late/materials/m.json" --script "$work/late.txt" >"$work/late.log" 2>&1 || { cat "$work/late.log"; fail "a stages/ folder made after the start was not watched"; }
+
 echo "== killed mid-edit: the next start offers the autosaved graph"
 cat >"$work/edit.txt" <<'EOF'
 set 6 depth 0.09
