@@ -485,7 +485,7 @@ void FilesPanel::draw_path_dialog() {
 void FilesPanel::export_shaders(const fs::path& path) {
   PackageOptions po;
   if (export_target_ > 0) po.targets = {all_package_targets()[export_target_ - 1]};
-  po.basename = doc_.path().empty() ? "material" : doc_.path().stem().string();
+  // The names `relief export` writes (PackageOptions' basename, "material"), whatever the material's file is called.
   // The whole package (docs/EXPORT.md): shaders, textures, bakes as EXR files and the manifest.
   PackageResult r = export_package(doc_.graph(), doc_.path().empty() ? "<unsaved material>" : doc_.path().string(), path, po);
   std::string msg;

@@ -1,5 +1,7 @@
 #include "editor/inspector_panel.hpp"
 
+#include "bench/bench.hpp"
+
 #include <imgui.h>
 
 #include <charconv>
@@ -160,10 +162,9 @@ void InspectorPanel::draw_node_info(int id, const NodeType& t) {
     ImGui::TextUnformatted("branches (by view angle from the normal):");
     double lo = 0;
     for (const auto& b : n->branches) {
-      std::string params;
-      for (const auto& [k, v] : b.params) params += " " + k + "=" + (v.kind == ParamKind::Enum ? v.str : glsl_float(v.num[0]));
       double hi = std::isfinite(b.max_angle) ? b.max_angle : 90;
-      ImGui::BulletText("%g-%g deg: %s%s", lo, hi, b.method.c_str(), params.c_str());
+      // As relief fit prints a setting: ints as ints ("max_steps=32").
+      ImGui::BulletText("%g-%g deg: %s", lo, hi, bench::Setting{b.method, b.params}.label().c_str());
       lo = hi;
     }
     ImGui::TextDisabled("View > Fit to my scene measures and chooses them");

@@ -244,13 +244,18 @@ if [ -n "$by_material" ] && [ "$by_material" = "$by_height" ]; then passes=$((pa
   echo "FAIL trace-material-set-depth:"; echo "  --material: $by_material"; echo "  --height:   $by_height"; fails=$((fails+1)); fi
 check trace-material-exact 0 "exact:" -- "$relief" trace --material "$work/fit/m.json" --method exact --size 16 -o "$work/fit/e.exr"
 check trace-material-depth 2 "the material sets it" -- "$relief" trace --material "$work/fit/m.json" --depth 0.1
-check trace-material-vertex 1 "displaces its mesh" -- "$relief" trace --material "$src/assets/materials/stones_vertex.json"
+check trace-material-vertex 2 "displaces its mesh" -- "$relief" trace --material "$src/assets/materials/stones_vertex.json"
 check bench-depth-alone 2 "goes with --height" -- "$relief" bench --depth 0.1
 check fit-help 0 "--view-angles" -- "$relief" fit --help
 check fit-bad-angles 2 "MIN:MAX" -- "$relief" fit "$work/fit/m.json" --view-angles 80:10
 check fit-bad-method 2 "did you mean pom" -- "$relief" fit "$work/fit/m.json" --methods pomm
+# A valid material the command cannot apply to is a usage error, not a malformed material (issue 26, item 20).
+check fit-vertex 2 "no per-pixel trace to measure" -- "$relief" fit "$src/assets/materials/stones_vertex.json" --view-angles 0:60 --budget 0.5
 check fit-unreachable 6 "best reachable" -- "$relief" fit "$work/fit/m.json" --methods parallax --budget 0.001 \
   --view-angles 30:60 --step 15 --quick --cost fetches --grid 32
+# The candidates table names every setting whole, however long (issue 26, item 20).
+check fit-names-whole 6 "relief max_steps=128 min_steps=64 refine_steps=6 " -- "$relief" fit "$work/fit/m.json" --methods relief \
+  --budget 0.001 --view-angles 30:60 --step 15 --quick --cost fetches --grid 32
 check fit-writes 0 "Checked: .*all within the budget" -- "$relief" fit "$work/fit/m.json" --view-angles 0:60 --budget 0.5 \
   --step 5 --grid 32 --quick --cost fetches --methods pom,pyramidal,sphere -o "$work/fit/fitted.json"
 check fit-validates 0 "valid" -- "$relief" validate "$work/fit/fitted.json"

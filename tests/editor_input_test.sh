@@ -102,7 +102,7 @@ key Return; step "Enter copies the texture beside the material and saves"
 
 echo "== menus"
 menu $FILE 154; type_path "$work/exported"; step "File > Export shaders"
-[ -s "$work/exported/glsl450/hills.frag" ] && [ -s "$work/exported/spirv/hills.frag.spv" ] || fail "the export wrote no shaders"
+[ -s "$work/exported/glsl450/material.frag" ] && [ -s "$work/exported/spirv/material.frag.spv" ] || fail "the export wrote no shaders (named as relief export names them: material.*)"
 menu $FILE 93; step "File > Reload from disk"
 click 1311 85; type_path "$lib/materials/shot.png"; step "the preview's screenshot button asks for a file"
 sleep 0.5; [ -s "$lib/materials/shot.png" ] || fail "the screenshot was not written"

@@ -689,7 +689,10 @@ std::string Fitter::report() const {
        ") where every sampled angle of the band is within the budget\n"
        "(! where the check took it off for part of the band, ok where it was not timed: see Ruled out), else the worst\n"
        "p99 in texels, or (hidden) for hits on hidden surfaces; '-' where it was not measured (gave up); * the choice.\n\n";
-  std::snprintf(line, sizeof line, "%-46s", "setting");
+  // The setting column fits the longest name: a setting is never cut short.
+  int width = 46;
+  for (const auto& c : cands) width = std::max(width, int(c.setting.label().size()));
+  std::snprintf(line, sizeof line, "%-*s", width, "setting");
   r += line;
   for (auto [lo, hi] : cols) {
     std::snprintf(line, sizeof line, " %9s", (fmt("%g", lo) + "-" + fmt("%g", hi)).c_str());
@@ -697,8 +700,7 @@ std::string Fitter::report() const {
   }
   r += "\n";
   for (size_t c = 0; c < cands.size(); ++c) {
-    std::snprintf(line, sizeof line, "%-46s", cands[c].setting.label().substr(0, 46).c_str());
-    r += line;
+    r += cands[c].setting.label() + std::string(width - cands[c].setting.label().size(), ' ');
     for (auto [lo, hi] : cols) {
       bool all_ok = true, any = false, hidden = false, off = false;
       double cost = 0, worst = 0;

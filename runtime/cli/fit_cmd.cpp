@@ -142,7 +142,7 @@ int cmd_fit(const Args& a, const std::vector<std::string>&) {
   bench::MaterialStage ms;
   if (!bench::find_material_stage(g, int(node), &ms, &err)) {
     std::fprintf(stderr, "%s: %s\n", path.c_str(), err.c_str());
-    return kInvalidMaterial;
+    return kUsage;  // a valid material the command cannot apply to as asked (vertex displacement, --node)
   }
   auto img = load_image(g.resolve(ms.texture), &err);
   if (!img) {

@@ -123,7 +123,7 @@ int material_probe(const Args& a, const std::string& material, double node_id, c
   if (int rc = load_graph(material, &g, label)) return rc;
   if (!bench::find_material_stage(g, int(node_id), &ms, &err)) {
     std::fprintf(stderr, "%s: %s\n", material.c_str(), err.c_str());
-    return kInvalidMaterial;
+    return kUsage;  // a valid material the command cannot apply to as asked (vertex displacement, --node)
   }
   Node* st = ms.graph.find(ms.stage);
   if (t && st->type != t->id) swap_node_type(ms.graph, ms.stage, t->id);
@@ -327,7 +327,7 @@ int bench_maps(const Args& a, const std::optional<std::string>& material, const 
     bench::MaterialStage ms;
     if (!bench::find_material_stage(g, int(node), &ms, &err)) {
       std::fprintf(stderr, "%s: %s\n", material->c_str(), err.c_str());
-      return kInvalidMaterial;
+      return kUsage;  // a valid material the command cannot apply to as asked (vertex displacement, --node)
     }
     auto img = load_image(g.resolve(ms.texture), &err);
     if (!img) {
