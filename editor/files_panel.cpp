@@ -401,9 +401,13 @@ void FilesPanel::draw_unsaved_prompt() {
     do_action(pending_action_);
   }
   ImGui::SameLine();
-  if (ImGui::Button("Cancel")) {
+  // Escape is Cancel, from the frame after the prompt appeared (the key that asked is no answer).
+  bool keys = !ImGui::IsWindowAppearing();
+  if (ImGui::Button("Cancel (Esc)") || (keys && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false))) {
     ask_unsaved_ = false;
     ImGui::CloseCurrentPopup();
+    log_.status((pending_action_.rfind("open", 0) == 0 ? std::string("open") : pending_action_) +
+                " cancelled: the unsaved changes are kept");
   }
   ImGui::EndPopup();
 }

@@ -58,6 +58,13 @@ xdotool key ctrl+z; sleep 0.5; xdotool key ctrl+s; step "Ctrl+Z and Ctrl+S as ta
 [ "$(nodes "$lib/materials/m.json")" -eq "$before" ] || fail "tapped Ctrl+Z, Ctrl+S did not undo the paste and save"
 echo "  ok: taps pasted, saved and undid"
 
+echo "== Escape dismisses the unsaved-changes prompt (issue 26, item 19)"
+click 385 168; key ctrl+c; key ctrl+v; step "an unsaved edit (a pasted node)"
+key ctrl+n; step "Ctrl+N with unsaved changes asks first"
+key Escape; step "Escape"
+grep -q "new cancelled: the unsaved changes are kept" "$work/editor.log" || fail "Escape did not cancel the unsaved-changes prompt"
+key ctrl+z; key ctrl+s; step "undo the paste and save"
+
 echo "== shortcuts"
 key ctrl+z; step "Ctrl+Z with nothing to undo"
 click 385 168; step "select the POM node"
