@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <map>
 
+#include "core/model/material_io.hpp"
 #include "core/model/registry.hpp"
 #include "editor/ui.hpp"
 
@@ -101,8 +102,36 @@ struct CanvasPanel::Frame {
   }
 };
 
+namespace {
+// A node's height on the canvas, in graph units (its header and one row per port on its longer side).
+double node_height(const Node& n) {
+  const NodeType* t = Registry::instance().find(n.type);
+  int rows = t ? int(std::max(t->inputs.size(), t->outputs.size())) : 1;
+  return kHeader + std::max(rows, 1) * kRow + 6;
+}
+}  // namespace
+
 void CanvasPanel::paste(const std::string& text) {
-  auto ids = doc_.paste(text, 40, 40);
+  // Just below the copied nodes, clear of every node there already (a second paste goes below the first), so
+  // that the copy never hides the original.
+  double dx = 40, dy = 40;
+  LoadResult clip = parse_material(text, "<clipboard>", doc_.graph().base_dir);
+  if (clip.graph && !clip.graph->nodes.empty()) {
+    double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
+    for (const auto& n : clip.graph->nodes) {
+      x0 = std::min(x0, n.x), y0 = std::min(y0, n.y);
+      x1 = std::max(x1, n.x + kNodeW), y1 = std::max(y1, n.y + node_height(n));
+    }
+    double step = y1 - y0 + 30;
+    for (int k = 1; k <= 50; ++k) {
+      dx = 0, dy = k * step;
+      bool clear = true;
+      for (const auto& n : doc_.graph().nodes)
+        clear &= n.x + kNodeW <= x0 + dx || n.x >= x1 + dx || n.y + node_height(n) <= y0 + dy || n.y >= y1 + dy;
+      if (clear) break;
+    }
+  }
+  auto ids = doc_.paste(text, dx, dy);
   selected_ = std::set<int>(ids.begin(), ids.end());
 }
 
@@ -113,15 +142,12 @@ void CanvasPanel::remove(const std::vector<int>& sel) {
 
 void CanvasPanel::fit_view(ImVec2 size) {
   const Graph& g = doc_.graph();
-  const Registry& reg = Registry::instance();
   double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
   for (const auto& n : g.nodes) {
-    const NodeType* t = reg.find(n.type);
-    int rows = t ? int(std::max(t->inputs.size(), t->outputs.size())) : 1;
     x0 = std::min(x0, n.x);
     y0 = std::min(y0, n.y);
     x1 = std::max(x1, n.x + kNodeW);
-    y1 = std::max(y1, n.y + kHeader + rows * kRow + 6);
+    y1 = std::max(y1, n.y + node_height(n));
   }
   float zx = float(size.x - 40) / float(x1 - x0), zy = float(size.y - 40) / float(y1 - y0);
   zoom_ = std::clamp(std::min(zx, zy), 0.25f, 1.5f);

@@ -54,6 +54,15 @@ before=$(nodes "$lib/materials/m.json")
 click 385 168; step "select the POM node"
 xdotool key ctrl+c; sleep 0.3; xdotool key ctrl+v; sleep 0.5; xdotool key ctrl+s; step "Ctrl+C, Ctrl+V and Ctrl+S as taps" 1.5
 [ "$(nodes "$lib/materials/m.json")" -eq $((before + 1)) ] || fail "tapped Ctrl+C, Ctrl+V, Ctrl+S did not paste and save a node"
+pasted_clear() {  # the newest POM node lies below the original's box, not on it (issue 26, item 19)
+  python3 - "$1" <<'PY'
+import json, sys
+pom = sorted((n for n in json.load(open(sys.argv[1]))["nodes"] if n["type"] == "pom"), key=lambda n: n["id"])
+orig, new = pom[0]["pos"], pom[-1]["pos"]
+sys.exit(0 if len(pom) > 1 and new[1] >= orig[1] + 80 else 1)
+PY
+}
+pasted_clear "$lib/materials/m.json" || fail "the pasted POM node landed on the original"
 xdotool key ctrl+z; sleep 0.5; xdotool key ctrl+s; step "Ctrl+Z and Ctrl+S as taps" 1.5
 [ "$(nodes "$lib/materials/m.json")" -eq "$before" ] || fail "tapped Ctrl+Z, Ctrl+S did not undo the paste and save"
 echo "  ok: taps pasted, saved and undid"
