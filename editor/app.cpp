@@ -317,9 +317,13 @@ void App::handle_file_changes() {
       }
       material_changed = true;
     } else {
-      state_.renderers.main->forget_texture(c.path);
-      state_.renderers.compare->forget_texture(c.path);
-      compare_.forget_height(c.path.string());
+      // A deleted texture stays uploaded: the last good shader keeps drawing with it while the build says what is
+      // missing; a texture that changed (or came back) is read again.
+      if (c.exists) {
+        state_.renderers.main->forget_texture(c.path);
+        state_.renderers.compare->forget_texture(c.path);
+        compare_.forget_height(c.path.string());
+      }
       need_build = true;
     }
   }

@@ -233,6 +233,24 @@ quit
 EOF
 run "$work/late/materials/m.json" --script "$work/late.txt" >"$work/late.log" 2>&1 || { cat "$work/late.log"; fail "a stages/ folder made after the start was not watched"; }
 
+echo "== a deleted texture: the last good shader keeps drawing with it (issue 26, item 12)"
+mkdir -p "$work/del/materials"
+cp -r "$work/assets/textures" "$work/del/textures"
+cp "$mat" "$work/del/materials/m.json"
+cat >"$work/del.txt" <<EOF
+wait 5
+expect_clean
+capture before
+remove $work/del/textures/stones_albedo.png
+wait_reload
+wait 5
+expect_error 3
+capture after
+expect_same before after
+quit
+EOF
+run "$work/del/materials/m.json" --script "$work/del.txt" >"$work/del.log" 2>&1 || { cat "$work/del.log"; fail "a deleted texture changed what the last good shader draws"; }
+
 echo "== killed mid-edit: the next start offers the autosaved graph"
 cat >"$work/edit.txt" <<'EOF'
 set 6 depth 0.09
