@@ -97,6 +97,17 @@ mkdir -p "$work/own-folder" && cp "$src/assets/textures/stones_height.png" "$wor
 check new-into-own-folder 0 "" -- "$relief" new --height "$work/own-folder/h.png" -o "$work/own-folder/material.json"
 check export-into-the-materials-folder 3 "holds other files and no earlier export" -- "$relief" export "$work/own-folder/material.json" -o "$work/own-folder"
 
+# --copy-textures (issue 26, item 3): maps from anywhere are copied into textures/ beside the material, which then
+# validates without --trust-paths; without it the same maps are refused, and nothing is left behind.
+mkdir -p "$work/maps-elsewhere" "$work/copylib/materials"
+cp "$src/assets/textures/stones_height.png" "$src/assets/textures/stones_normal.png" "$work/maps-elsewhere/"
+check new-outside-refused 1 "copy-textures copies the maps" -- "$relief" new --height "$work/maps-elsewhere/stones_height.png" -o "$work/copylib/materials/m.json"
+[ -e "$work/copylib/materials/textures" ] && { echo "FAIL new-outside-refused: it left a textures/ folder"; fails=$((fails+1)); }
+check new-copy-textures 0 "wrote" -- "$relief" new --height "$work/maps-elsewhere/stones_height.png" \
+  --normal "$work/maps-elsewhere/stones_normal.png" --copy-textures -o "$work/copylib/materials/m.json"
+check new-copy-textures-validates 0 "valid" -- "$relief" validate "$work/copylib/materials/m.json"
+check new-copy-textures-copies 0 "stones_normal.png" -- ls "$work/copylib/materials/textures"
+
 # RELIEF_EGL_PLATFORM names a platform or nothing (issue 26, item 14: a bogus value ended in "install Mesa").
 out="$(RELIEF_EGL_PLATFORM=bogus "$relief" render -o "$work/bogus.png" 2>&1)"; rc=$?
 if [ "$rc" -ne 4 ] || ! grep -q "RELIEF_EGL_PLATFORM=bogus: expected device or surfaceless" <<<"$out" || grep -q "install" <<<"$out"; then

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "cli/cli.hpp"
+#include "core/util/atomic_file.hpp"
 #include "core/model/material_io.hpp"
 #include "core/model/new_material.hpp"
 #include "core/model/validate.hpp"
@@ -22,7 +23,9 @@ displaced uv, or grey) -> output. Texture paths are written relative to the mate
 is validated before it is written; an existing file is kept unless --force is given. Exit codes as for every
 command (relief --help).
 
-Options: --depth D (uv units, default 0.05), --name TEXT (default: the height map's file name).
+Options: --depth D (uv units, default 0.05), --name TEXT (default: the height map's file name), --copy-textures
+(copy the maps into textures/ beside the material first, as the editor's Save as offers: the material then
+reads only files inside its own library, whatever folder the maps came from).
 )";
 }  // namespace
 
@@ -69,9 +72,43 @@ int cmd_new(const Args& a, const std::vector<std::string>&) {
     return kIoError;
   }
   fs::path dir = fs::absolute(target, ec).parent_path();
+  // --copy-textures: the maps are copied into textures/ beside the material (an equal file there is reused, another
+  // of the same name gets a new one), and the material reads the copies. A failure later removes what was copied.
+  std::vector<fs::path> copied;
+  auto undo_copies = [&] {
+    for (const auto& c : copied) fs::remove(c, ec);
+  };
+  if (a.has("--copy-textures")) {
+    fs::path tdir = dir / "textures";
+    if (fs::create_directories(tdir, ec); ec || !fs::is_directory(tdir)) {
+      std::fprintf(stderr, "relief new: %s: cannot create the folder: %s\n", tdir.c_str(),
+                   ec ? ec.message().c_str() : "a file of that name is in the way");
+      return kIoError;
+    }
+    std::vector<fs::path*> maps = {&o.height};
+    if (o.normal) maps.push_back(&*o.normal);
+    if (o.albedo) maps.push_back(&*o.albedo);
+    for (fs::path* m : maps) {
+      std::string src_bytes, dst_bytes;
+      read_file(*m, &src_bytes, nullptr);
+      fs::path dst = tdir / m->filename();
+      for (int k = 2; fs::exists(dst, ec) && !(read_file(dst, &dst_bytes, nullptr) && dst_bytes == src_bytes); ++k)
+        dst = tdir / (m->stem().string() + "-" + std::to_string(k) + m->extension().string());
+      if (!fs::exists(dst, ec)) {
+        if (!fs::copy_file(*m, dst, ec)) {
+          std::fprintf(stderr, "relief new: cannot copy %s to %s: %s\n", m->c_str(), dst.c_str(), ec.message().c_str());
+          undo_copies();
+          return kIoError;
+        }
+        copied.push_back(dst);
+      }
+      *m = dst;
+    }
+  }
   auto g = new_material(o, dir, &err);
   if (!g) {
     std::fprintf(stderr, "relief new: %s\n", err.c_str());
+    undo_copies();
     return kUsage;
   }
   // What will be written must load and validate as written, from the file's own folder (the same checks as
@@ -85,18 +122,21 @@ int cmd_new(const Args& a, const std::vector<std::string>&) {
   for (const auto& d : ds) std::fprintf(stderr, "%s\n", format(d).c_str());
   if (int rc = exit_code_for(ds)) {
     if (rc == kInvalidMaterial)
-      std::fprintf(stderr, "relief new: the material would not validate (a map outside %s? see docs/ROBUSTNESS.md)\n",
-                   dir.c_str());
+      std::fprintf(stderr, "relief new: the material would not validate (a map outside %s? --copy-textures copies the "
+                   "maps beside it; see docs/ROBUSTNESS.md)\n", dir.c_str());
+    undo_copies();
     return rc;
   }
   // Missing folders are made, as the editor's Save as makes them.
   fs::create_directories(dir, ec);
   if (ec) {
     std::fprintf(stderr, "relief new: %s: cannot create the folder: %s\n", dir.c_str(), ec.message().c_str());
+    undo_copies();
     return kIoError;
   }
   if (!save_material(*g, target, &err)) {
     std::fprintf(stderr, "relief new: %s\n", err.c_str());
+    undo_copies();
     return kIoError;
   }
   // The hint runs as given: with the path options this material needs, every argument quoted for the shell.
@@ -114,7 +154,7 @@ Command new_command() {
           "  new --height IMG -o M.json     a working material from your own height map (and normal and colour maps)\n",
           kNewHelp,
           {"--height", "--normal", "--albedo", "--method", "--depth", "--name", "-o", "--output"},
-          {"--force"},
+          {"--force", "--copy-textures"},
           cmd_new};
 }
 
