@@ -295,17 +295,9 @@ bool FilesPanel::copy_textures_beside(const fs::path& target, std::string* error
       fs::path rel = src.lexically_relative(lib);
       if (!rel.empty() && *rel.begin() != "..") continue;  // inside the library already
       // The same name with other contents gets a new name (an equal file is reused).
-      auto same = [&](const fs::path& a, const fs::path& b) {
-        std::string x, y;
-        return read_file(a, &x, nullptr) && read_file(b, &y, nullptr) && x == y;
-      };
-      fs::path dst = dir / src.filename();
-      for (int k = 2; fs::exists(dst, ec) && !same(dst, src); ++k)
-        dst = dir / (src.stem().string() + "-" + std::to_string(k) + src.extension().string());
-      if (!fs::exists(dst, ec) && !fs::copy_file(src, dst, ec)) {
-        *error = "cannot copy " + src.string() + " to " + dst.string() + ": " + ec.message();
-        return false;
-      }
+      bool written = false;
+      fs::path dst = copy_into_folder(src, dir, &written, error);
+      if (dst.empty()) return false;
       moves.push_back({n.id, name, dst});
     }
   for (const auto& [node, name, dst] : moves) {

@@ -89,19 +89,14 @@ int cmd_new(const Args& a, const std::vector<std::string>&) {
     if (o.normal) maps.push_back(&*o.normal);
     if (o.albedo) maps.push_back(&*o.albedo);
     for (fs::path* m : maps) {
-      std::string src_bytes, dst_bytes;
-      read_file(*m, &src_bytes, nullptr);
-      fs::path dst = tdir / m->filename();
-      for (int k = 2; fs::exists(dst, ec) && !(read_file(dst, &dst_bytes, nullptr) && dst_bytes == src_bytes); ++k)
-        dst = tdir / (m->stem().string() + "-" + std::to_string(k) + m->extension().string());
-      if (!fs::exists(dst, ec)) {
-        if (!fs::copy_file(*m, dst, ec)) {
-          std::fprintf(stderr, "relief new: cannot copy %s to %s: %s\n", m->c_str(), dst.c_str(), ec.message().c_str());
-          undo_copies();
-          return kIoError;
-        }
-        copied.push_back(dst);
+      bool written = false;
+      fs::path dst = copy_into_folder(*m, tdir, &written, &err);
+      if (dst.empty()) {
+        std::fprintf(stderr, "relief new: %s\n", err.c_str());
+        undo_copies();
+        return kIoError;
       }
+      if (written) copied.push_back(dst);
       *m = dst;
     }
   }

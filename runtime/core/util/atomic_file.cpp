@@ -68,6 +68,25 @@ bool write_file_atomic(const std::filesystem::path& path, std::string_view conte
   return true;
 }
 
+std::filesystem::path copy_into_folder(const std::filesystem::path& src, const std::filesystem::path& dir, bool* written,
+                                       std::string* error) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::string a, b;
+  read_file(src, &a, nullptr);
+  *written = false;
+  fs::path dst = dir / src.filename();
+  for (int k = 2; fs::exists(dst, ec) && !(read_file(dst, &b, nullptr) && a == b); ++k)
+    dst = dir / (src.stem().string() + "-" + std::to_string(k) + src.extension().string());
+  if (fs::exists(dst, ec)) return dst;
+  if (!fs::copy_file(src, dst, ec)) {
+    if (error) *error = "cannot copy " + src.string() + " to " + dst.string() + ": " + ec.message();
+    return {};
+  }
+  *written = true;
+  return dst;
+}
+
 bool read_file(const std::filesystem::path& path, std::string* content, std::string* error) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
