@@ -281,7 +281,7 @@ bool FilesPanel::paths_allowed_at(const fs::path& target, std::string* why) cons
 bool FilesPanel::copy_textures_beside(const fs::path& target, std::string* error) {
   fs::path dir = fs::absolute(target).parent_path() / "textures";
   std::error_code ec;
-  if (fs::create_directories(dir, ec); ec || !fs::is_directory(dir)) {
+  if (fs::create_directories(dir, ec); ec || !fs::is_directory(dir, ec)) {
     *error = "cannot create the folder " + dir.string() + ": " + (ec ? ec.message() : "a file of that name is in the way");
     return false;
   }

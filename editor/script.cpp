@@ -456,7 +456,7 @@ Script::Next Script::expect_clean(const Args&) {
 }
 
 Script::Next Script::expect_status(const Args& a) {
-  std::string text = a.line.substr(a.line.find(a.words[1]));
+  std::string text = a.line.substr(a.line.find(a.words[1], a.line.find(a.words[0]) + a.words[0].size()));
   bool absent = text[0] == '!';
   if (absent) text = text.substr(1);
   bool shown = s_.log.status_text().find(text) != std::string::npos;

@@ -301,10 +301,11 @@ TEST(Watcher, WakesItsOwnerWhenAChangeIsReadyAndNotForItsOwnWrites) {
   fs::path dir = temp_dir("watch-wake");
   fs::path f = dir / "c.glsl";
   { std::ofstream(f) << "one\n"; }
-  FileWatcher w(5ms, 20ms, 3ms);
+  // Declared before the watcher: its thread may still call on_ready while the watcher is being destroyed.
   std::mutex m;
   std::condition_variable cv;
   int wakes = 0;
+  FileWatcher w(5ms, 20ms, 3ms);
   w.on_ready([&] {
     std::lock_guard<std::mutex> lock(m);
     ++wakes;
@@ -339,10 +340,11 @@ TEST(Watcher, AnOwnWriteAnnouncedAfterTheWatcherSawItIsNotReported) {
   fs::path dir = temp_dir("watch-late-expect");
   fs::path f = dir / "m.json";
   { std::ofstream(f) << "one\n"; }
-  FileWatcher w(5ms, 20ms, 3ms);
+  // Declared before the watcher: its thread may still call on_ready while the watcher is being destroyed.
   std::mutex m;
   std::condition_variable cv;
   bool ready = false;
+  FileWatcher w(5ms, 20ms, 3ms);
   w.on_ready([&] {
     std::lock_guard<std::mutex> lock(m);
     ready = true;

@@ -30,14 +30,6 @@ bench::FitCandidate band_candidate(const std::string& method, double cost, std::
 }
 
 // The exit-6 message names the real reason at the worst angle, without GL: hand-made measurements.
-TEST(FitBands, ASettingReadsAsReliefFitWritesIt) {
-  // The inspector shows a dispatch's branches this way: ints as ints, enums by name (issue 26, item 19).
-  bench::Setting s{"pom", {{"max_steps", Value::i(32)}, {"min_steps", Value::i(8)}}};
-  EXPECT_EQ(s.label(), "pom max_steps=32 min_steps=8");
-  bench::Setting r{"relaxed_cone", {{"refine", Value::e("binary")}, {"refine_steps", Value::i(6)}}};
-  EXPECT_EQ(r.label(), "relaxed_cone refine=binary refine_steps=6");
-}
-
 TEST(FitBands, UnreachableNamesTheRealReasonTheAngleAndTheClosestSetting) {
   std::vector<double> angles = {0, 20, 40};
   bench::FitOptions o;
@@ -90,6 +82,14 @@ TEST(FitBands, UnreachableNamesTheRealReasonTheAngleAndTheClosestSetting) {
 
   // Every angle served: nothing to explain.
   EXPECT_FALSE(bench::explain_unreachable({cand("pom", {1, 1, 1})}, angles, o, false, {}));
+}
+
+TEST(FitBands, ASettingReadsAsReliefFitWritesIt) {
+  // The inspector shows a dispatch's branches this way: ints as ints, enums by name (issue 26, item 19).
+  bench::Setting s{"pom", {{"max_steps", Value::i(32)}, {"min_steps", Value::i(8)}}};
+  EXPECT_EQ(s.label(), "pom max_steps=32 min_steps=8");
+  bench::Setting r{"relaxed_cone", {{"refine", Value::e("binary")}, {"refine_steps", Value::i(6)}}};
+  EXPECT_EQ(r.label(), "relaxed_cone refine=binary refine_steps=6");
 }
 
 TEST(FitBands, TheDynamicProgramPicksTheCheapestCoverWithoutGl) {

@@ -360,6 +360,15 @@ TEST_F(UserStages, BrokenNormalStageFilesNameFileAndLine) {
   family.replace(family.find("@family normal"), 14, "@family shade");
   write(dir / "family.glsl", family);
   write(dir / "uv.glsl", stage("bad_n7", "// @input uv vec2 -- again\n", with_id(good_call, "bad_n7")));
+  // A user file of another family cannot take a built-in stage file's id (bump is a normal stage file).
+  write(dir / "takes_bump.glsl", minimal_stage("bump"));
+  // A height field a normal stage reads must be linked.
+  std::string optional_field = stage("bad_n8", "// @input field heightfield -- h\n", with_id(good_call, "bad_n8"));
+  write(dir / "optional_field.glsl", optional_field);
+  // A number compared in a template is GLSL's comparison, as it always was (no enum or bool involved).
+  std::string numeric = minimal_stage("numeric_cmp");
+  numeric.replace(numeric.find("$gain,"), 6, "float($gain==1.0),");
+  write(dir / "numeric.glsl", numeric);
   Diagnostics ds = Registry::reload({dir});
   auto find = [&](const std::string& file, const std::string& text) -> const Diagnostic* {
     for (const auto& d : ds)
@@ -376,12 +385,19 @@ TEST_F(UserStages, BrokenNormalStageFilesNameFileAndLine) {
   EXPECT_NE(find("bench.glsl", "@bench and @fit sweep parallax stages"), nullptr);
   EXPECT_NE(find("family.glsl", "@family shade: stage files declare parallax or normal stages"), nullptr);
   EXPECT_NE(find("uv.glsl", "@input uv: the family has a port of that name"), nullptr);
+  EXPECT_NE(find("takes_bump.glsl", "stage id bump is taken"), nullptr);
+  EXPECT_NE(find("optional_field.glsl", "a height-field input is required"), nullptr);
+  for (const auto& x : ds) EXPECT_NE(fs::path(x.file).filename(), "numeric.glsl") << format(x);
   const Registry& reg = Registry::instance();
   const NodeType* good = reg.find("good_normal");
   ASSERT_NE(good, nullptr);
   EXPECT_EQ(good->family, Family::Normal);
   EXPECT_EQ(good->param("depth"), nullptr);  // no height field: no followed depth
-  for (const char* bad : {"bad_n1", "bad_n2", "bad_n3", "bad_n4", "bad_n5", "bad_n6", "bad_n7"}) EXPECT_EQ(reg.find(bad), nullptr) << bad;
+  for (const char* bad : {"bad_n1", "bad_n2", "bad_n3", "bad_n4", "bad_n5", "bad_n6", "bad_n7", "bad_n8"}) EXPECT_EQ(reg.find(bad), nullptr) << bad;
+  ASSERT_NE(reg.find("bump"), nullptr);
+  EXPECT_EQ(reg.find("bump")->family, Family::Normal);  // still the built-in stage file
+  EXPECT_FALSE(reg.find("bump")->user);
+  ASSERT_NE(reg.find("numeric_cmp"), nullptr);
   // The good one generates valid code: the comparison is a GLSL bool, the file shared (no per-node macros).
   Graph g = test::make_material("pom", test::Normals::NormalMap);
   for (Node& n : g.nodes)

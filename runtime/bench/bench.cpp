@@ -157,7 +157,10 @@ Graph bench_graph(const Setting& s, const HeightMap& map, double depth) {
     if (nt->param("depth")) np["depth"] = Value::f(depth);
     node(4, nt->id, np);
     for (const auto& in : nt->inputs)
-      if (in.required) g.links.push_back({{kHeightNode, "field"}, {4, in.name}});
+      if (in.required && in.type == PortType::HeightField) {
+        g.links.push_back({{kHeightNode, "field"}, {4, in.name}});
+        break;
+      }
     g.links.push_back({{kStageNode, "uv"}, {4, "uv"}});
     g.links.push_back({{4, "normal"}, {5, "normal"}});
   }

@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 
 namespace {
 const char* kNewHelp = R"(Usage: relief new --height IMAGE -o MATERIAL.json [--method ID] [--depth D] [--normal IMAGE]
-                  [--albedo IMAGE] [--name TEXT] [--force]
+                  [--albedo IMAGE] [--name TEXT] [--force] [--copy-textures]
 
 Writes a working material from your own maps: texture -> height -> METHOD (default: the embedded default
 material's stage) -> a normal stage (your normal map, or normals from the height with the same depth) -> shading (your colour map at the
@@ -80,7 +80,7 @@ int cmd_new(const Args& a, const std::vector<std::string>&) {
   };
   if (a.has("--copy-textures")) {
     fs::path tdir = dir / "textures";
-    if (fs::create_directories(tdir, ec); ec || !fs::is_directory(tdir)) {
+    if (fs::create_directories(tdir, ec); ec || !fs::is_directory(tdir, ec)) {
       std::fprintf(stderr, "relief new: %s: cannot create the folder: %s\n", tdir.c_str(),
                    ec ? ec.message().c_str() : "a file of that name is in the way");
       return kIoError;
@@ -88,7 +88,11 @@ int cmd_new(const Args& a, const std::vector<std::string>&) {
     std::vector<fs::path*> maps = {&o.height};
     if (o.normal) maps.push_back(&*o.normal);
     if (o.albedo) maps.push_back(&*o.albedo);
+    fs::path lib = library_root(dir);
     for (fs::path* m : maps) {
+      // A map inside the material's library already stays where it is, as in the editor's offer.
+      fs::path rel = fs::weakly_canonical(*m, ec).lexically_relative(lib);
+      if (!rel.empty() && *rel.begin() != "..") continue;
       bool written = false;
       fs::path dst = copy_into_folder(*m, tdir, &written, &err);
       if (dst.empty()) {

@@ -81,10 +81,11 @@ std::optional<Graph> new_material(const NewMaterialOptions& in, const fs::path& 
     if (error) *error = o.normal ? "no normal stage reads a tangent-space normal map" : "no normal stage reads a height field";
     return std::nullopt;
   }
-  // Its one required input: the normal map's texture, or the height field.
+  // The required input it reads the normal map's texture or the height field through.
+  const PortType want = o.normal ? PortType::Sampler2D : PortType::HeightField;
   const PortDesc* in_port = nullptr;
   for (const auto& p : nt->inputs)
-    if (p.required) in_port = &p;
+    if (p.required && p.type == want && !in_port) in_port = &p;
   int normal;
   if (o.normal) {
     int ntex = node("texture", "normal map", 40, 220, {{"file", Value::tex(rel(*o.normal))}});

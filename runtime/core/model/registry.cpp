@@ -39,8 +39,12 @@ const NodeType* Registry::generated_normal_stage(bool from_map) const {
   for (const NodeType* t : of_family(Family::Normal)) {
     const PortType want = from_map ? PortType::Sampler2D : PortType::HeightField;
     bool reads = false;
-    for (const auto& in : t->inputs) reads |= in.required && in.type == want;
-    if (reads && (!from_map || (t->needs & kNeedTangent))) return t;
+    int required = 0;  // one required input, the one a generated material links
+    for (const auto& in : t->inputs) {
+      reads |= in.required && in.type == want;
+      required += in.required;
+    }
+    if (reads && required == 1 && (!from_map || (t->needs & kNeedTangent))) return t;
   }
   return nullptr;
 }

@@ -2,6 +2,7 @@
 // assembled into the current Registry (model/registry.hpp declares it; this part builds and reloads it).
 #include <algorithm>
 #include <fstream>
+#include <map>
 #include <mutex>
 
 #include "core/model/registry.hpp"
@@ -63,6 +64,10 @@ std::shared_ptr<const Registry> build_registry(const std::vector<fs::path>& user
     for (const auto& f : stage_files_in(dir)) load(f, true);
   std::sort(decls.begin() + builtin_count, decls.end(), by_order);
   const NodeType dispatch = dispatch_node_type();
+  // A built-in stage file's id is its own whatever the family added first: a user file of another family may not
+  // take it (the families are added one after the other).
+  std::map<std::string, fs::path> builtin_ids;
+  for (size_t i = 0; i < builtin_count; ++i) builtin_ids.emplace(decls[i].first.id, decls[i].first.file);
   // The stage files of one family, then (after the parallax ones) the dispatch.
   auto add_stages = [&](Family family) {
     for (auto& [d, user] : decls) {
@@ -70,12 +75,14 @@ std::shared_ptr<const Registry> build_registry(const std::vector<fs::path>& user
       // Every id the C++ node types use is theirs, whether or not it was added yet (output, shade, ...).
       const NodeType* other = r->find(d.id) ? r->find(d.id) : cpp.find(d.id);
       if (!other && d.id == dispatch.id) other = &dispatch;
-      if (other) {
+      auto builtin = builtin_ids.find(d.id);
+      if (other || (user && builtin != builtin_ids.end())) {
         Diagnostic e;
         e.code = "stage-file";
         e.file = d.file.string();
-        e.message = "stage id " + d.id + " is taken already (by " +
-                    (other->source.empty() ? std::string("a built-in node type") : other->source.string()) + "): left out";
+        std::string by = other ? (other->source.empty() ? std::string("a built-in node type") : other->source.string())
+                               : builtin->second.string();
+        e.message = "stage id " + d.id + " is taken already (by " + by + "): left out";
         diags->push_back(e);
         continue;
       }

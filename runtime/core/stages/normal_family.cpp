@@ -65,7 +65,7 @@ void emit_normal(EmitContext& e, const StageDecl& d, const NodeType& t) {
     renames["RELIEF_HEIGHT"] = e.in(field->name);
     renames["RELIEF_HEIGHT_TEXEL"] = e.in(field->name) + "_texel";
   }
-  auto lookup = [&](const std::string& name, std::string* v) {
+  auto plain = [&](const std::string& name, std::string* v) {
     for (const auto& f : kFrame)
       if (name == f.name) {
         *v = f.glsl;
@@ -87,19 +87,16 @@ void emit_normal(EmitContext& e, const StageDecl& d, const NodeType& t) {
       *v = e.connected(name.substr(3)) ? e.in(name.substr(3)) : "";
       return true;
     }
-    std::string param, value;
-    if (split_comparison(name, &param, &value)) {
-      const ParamDesc* pd = t.param(param);
-      if (!pd) return false;
-      *v = value_matches(*pd, e.value(param), value) ? "true" : "false";
-      return true;
-    }
     const ParamDesc* pd = t.param(name);
     if (!pd) return false;
     if (pd->kind == ParamKind::Enum) *v = std::to_string(choice_index(*pd, e.value(name)));
     else if (pd->kind == ParamKind::Bool) *v = e.value(name).num[0] != 0 ? "1" : "0";
     else *v = e.param(name);
     return true;
+  };
+  auto lookup = [&](const std::string& name, std::string* v) {
+    return expand_compared(name, v, [&](const std::string& n) { return t.param(n); },
+                           [&](const std::string& n) { return e.value(n); }, plain);
   };
   for (const auto& [macro, value] : d.defines) {
     Define def = split_define(value);

@@ -137,7 +137,7 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
   for (const TraceBranch& b : branches) {
     const StageDecl& d = *b.decl;
     std::map<std::string, std::string> renames = base, local_frame = frame;
-    auto lookup = [&](const std::string& name, std::string* v) {
+    auto plain = [&](const std::string& name, std::string* v) {
       if (auto it = local_frame.find(name); it != local_frame.end()) {
         *v = it->second;
         return true;
@@ -155,12 +155,6 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
         *v = !b.branch && e.connected(name.substr(3)) ? e.in(name.substr(3)) : "";
         return true;
       }
-      if (std::string cp, cv; split_comparison(name, &cp, &cv)) {
-        const ParamDesc* pd = b.table->param(cp);
-        if (!pd) return false;
-        *v = value_matches(*pd, value_of(b, cp), cv) ? "true" : "false";
-        return true;
-      }
       const ParamDesc* pd = b.table->param(name);
       if (!pd) return false;
       Value val = value_of(b, name);
@@ -168,6 +162,10 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
       else if (pd->kind == ParamKind::Bool) *v = val.num[0] != 0 ? "1" : "0";
       else *v = own(b, name) ? glsl_literal(val) : e.param(name);
       return true;
+    };
+    auto lookup = [&](const std::string& name, std::string* v) {
+      return expand_compared(name, v, [&](const std::string& n) { return b.table->param(n); },
+                             [&](const std::string& n) { return value_of(b, n); }, plain);
     };
     if (!d.bake.kind.empty()) {
       int slices = find_bake_kind(d.bake.kind)->volume ? int(value_of(b, "slices").num[0]) : 0;

@@ -342,6 +342,8 @@ void check_family(StageReader& r) {
     int line = i < r.input_lines.size() ? r.input_lines[i] : r.stage_line;
     if (d.family == Family::Parallax && (in.type == PortType::HeightField || in.required))
       r.error(line, "@input " + in.name + ": a parallax stage's extra inputs are optional values or textures (the height field is the family's `field`)");
+    if (d.family == Family::Normal && in.type == PortType::HeightField && !in.required)
+      r.error(line, "@input " + in.name + ": a height-field input is required (the stage reads it; say `required`)");
     if (in.type == PortType::HeightField && ++height_inputs > 1)
       r.error(line, "@input " + in.name + ": a normal stage takes at most one height field");
     if (in.name == "uv" || (d.family == Family::Parallax && (in.name == "field" || in.name == "view")))
@@ -432,20 +434,8 @@ void check_placeholders(StageReader& r, const NodeType& probe) {
   bool has_field = false;
   for (const auto& in : d.inputs) has_field |= in.type == PortType::HeightField;
   std::string why;  // what is wrong with a comparison placeholder
-  auto known = [&](const std::string& name, std::string* v) {
+  auto plain = [&](const std::string& name, std::string* v) {
     *v = "x";
-    std::string param, value;
-    if (split_comparison(name, &param, &value)) {
-      const ParamDesc* p = probe.param(param);
-      if (!p || (p->kind != ParamKind::Enum && p->kind != ParamKind::Bool)) {
-        why = " ($NAME==VALUE compares an enum or bool parameter)";
-        return false;
-      }
-      bool ok = p->kind == ParamKind::Bool ? value == "true" || value == "false"
-                                           : std::find(p->choices.begin(), p->choices.end(), value) != p->choices.end();
-      if (!ok) why = " (" + value + " is not a value of " + param + ")";
-      return ok;
-    }
     if (normal ? normal_placeholders().count(name) && (name != "depth" || has_field) : parallax_placeholders().count(name) > 0)
       return true;
     if (!normal && (name == "tiling" || name == "offset") && !d.bake.kind.empty()) return true;
@@ -457,6 +447,22 @@ void check_placeholders(StageReader& r, const NodeType& probe) {
         return false;
       }
     return probe.param(name) != nullptr;
+  };
+  // $PARAM==VALUE: an enum's choice or a bool's true/false is checked here; anything else is compared in GLSL.
+  auto known = [&](const std::string& name, std::string* v) {
+    std::string param, value;
+    if (split_comparison(name, &param, &value)) {
+      const ParamDesc* p = probe.param(param);
+      if (p && (p->kind == ParamKind::Enum || p->kind == ParamKind::Bool)) {
+        bool ok = p->kind == ParamKind::Bool ? value == "true" || value == "false"
+                                             : std::find(p->choices.begin(), p->choices.end(), value) != p->choices.end();
+        if (!ok) why = " (" + value + " is not a value of " + param + ")";
+        *v = "x";
+        return ok;
+      }
+      return plain(param, v);
+    }
+    return plain(name, v);
   };
   std::string frame = normal ? std::string("$uv $tbn $geometric_normal $normal_matrix") + (has_field ? " $depth" : "")
                              : "$uv $view $start $delta $dx $dy $hit_d" + std::string(d.bake.kind.empty() ? "" : " $tiling $offset");

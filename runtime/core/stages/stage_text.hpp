@@ -37,9 +37,26 @@ Define split_define(const std::string& value);
 // Whether a parameter's value is the text of a @define's condition.
 bool value_matches(const ParamDesc& p, const Value& v, const std::string& text);
 
-// A comparison placeholder, `$PARAM==VALUE` (an enum's choice or a bool's true/false): the GLSL literal `true`
-// or `false`. Splits `name` into the parameter and the value; false when `name` is no comparison.
+// A comparison placeholder, `$PARAM==VALUE`. Splits `name` into the parameter and the value; false when `name` is
+// no comparison.
 bool split_comparison(const std::string& name, std::string* param, std::string* value);
+
+// One placeholder through `plain` (the family's lookup of $name), with comparisons: `$PARAM==VALUE` of an enum or
+// bool parameter is decided now (the GLSL literal `true` or `false`); of anything else, the placeholder is expanded
+// and compared in GLSL as written (`$max_steps==4` reads `32==4`, as it always did).
+template <class Plain, class Param, class ValueOf>
+bool expand_compared(const std::string& name, std::string* v, const Param& param, const ValueOf& value_of, const Plain& plain) {
+  std::string p, cv;
+  if (!split_comparison(name, &p, &cv)) return plain(name, v);
+  const ParamDesc* pd = param(p);
+  if (pd && (pd->kind == ParamKind::Enum || pd->kind == ParamKind::Bool)) {
+    *v = value_matches(*pd, value_of(p), cv) ? "true" : "false";
+    return true;
+  }
+  if (!plain(p, v)) return false;
+  *v += "==" + cv;
+  return true;
+}
 
 // Expands `$name` / `$in.name` / `$connected.name` / `$name==value` through `lookup`; returns false (and the bad
 // name) when a placeholder is unknown.

@@ -73,8 +73,8 @@ std::filesystem::path copy_into_folder(const std::filesystem::path& src, const s
   namespace fs = std::filesystem;
   std::error_code ec;
   std::string a, b;
-  read_file(src, &a, nullptr);
   *written = false;
+  if (!read_file(src, &a, error)) return {};
   fs::path dst = dir / src.filename();
   for (int k = 2; fs::exists(dst, ec) && !(read_file(dst, &b, nullptr) && a == b); ++k)
     dst = dir / (src.stem().string() + "-" + std::to_string(k) + src.extension().string());
