@@ -20,7 +20,7 @@ const char* kHelp = R"(Usage: relief convert-normals IN.png --to object|tangent 
 
 Converts a normal map (RGB = n * 0.5 + 0.5; tangent space with OpenGL green) between tangent space and object
 space over the uv layout of one of Relief's meshes, with the frame the generated fragment shader builds: an
-object-space map made this way renders like the original with the normal_map_object stage (docs/FRAMES.md).
+object-space map made this way renders like the original with the object-space normal map stage (docs/FRAMES.md).
 Texels several places of the mesh share (repeated or mirrored uvs: the cube's faces, the torus's three repeats)
 cannot hold one object-space normal for all of them: the command counts them and warns. Default --bits 16.
 )";
