@@ -15,8 +15,8 @@ const char* kBakeHelp = R"(Usage: relief bake MATERIAL [--no-cache]
        relief bake --timing N[,N...]
 
 Runs every bake that the stages reachable from the material's output need (each stage file's @bake: a max
-pyramid, a distance volume, a cone map), through the cache ($RELIEF_CACHE_DIR, else ~/.cache/relief), and prints what it made, how
-long it took, its memory and the cache file. A material with no such stage bakes nothing.
+pyramid, a distance volume, a cone map), through the cache ($RELIEF_CACHE_DIR, else ~/.cache/relief), and
+prints what it made, how long it took, its memory and the cache file. A material with no such stage bakes nothing.
 --no-cache bakes again without reading or writing the cache. --timing bakes every kind (distance volume with 32
 slices) for a synthetic N x N height map of each size (no cache) and prints the times, for docs/BAKING.md.
 )";
