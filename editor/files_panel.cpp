@@ -281,10 +281,6 @@ bool FilesPanel::paths_allowed_at(const fs::path& target, std::string* why) cons
 bool FilesPanel::copy_textures_beside(const fs::path& target, std::string* error) {
   fs::path dir = fs::absolute(target).parent_path() / "textures";
   std::error_code ec;
-  if (fs::create_directories(dir, ec); ec || !fs::is_directory(dir, ec)) {
-    *error = "cannot create the folder " + dir.string() + ": " + (ec ? ec.message() : "a file of that name is in the way");
-    return false;
-  }
   const Graph& g = doc_.graph();
   fs::path lib = library_root(fs::absolute(target).parent_path());
   std::vector<std::tuple<int, std::string, fs::path>> moves;  // node, parameter, the copy
@@ -292,8 +288,7 @@ bool FilesPanel::copy_textures_beside(const fs::path& target, std::string* error
     for (const auto& [name, v] : n.params) {
       if (v.kind != ParamKind::Texture || v.str.empty()) continue;
       fs::path src = fs::weakly_canonical(g.resolve(v.str), ec);
-      fs::path rel = src.lexically_relative(lib);
-      if (!rel.empty() && *rel.begin() != "..") continue;  // inside the library already
+      if (path_inside(src, lib)) continue;  // inside the library already
       // The same name with other contents gets a new name (an equal file is reused).
       bool written = false;
       fs::path dst = copy_into_folder(src, dir, &written, error);

@@ -152,15 +152,11 @@ Graph bench_graph(const Setting& s, const HeightMap& map, double depth) {
   node(6, "output");
   g.links = {{{1, "tex"}, {kHeightNode, "map"}}, {{kHeightNode, "field"}, {kStageNode, "field"}}, {{5, "color"}, {6, "color"}}};
   // Normals from the same height field at the hit, as a material made by relief new has them.
-  if (const NodeType* nt = Registry::instance().generated_normal_stage(false)) {
+  if (const Registry::GeneratedNormal ns = Registry::instance().generated_normal_stage(false); ns.type) {
     std::map<std::string, Value> np;
-    if (nt->param("depth")) np["depth"] = Value::f(depth);
-    node(4, nt->id, np);
-    for (const auto& in : nt->inputs)
-      if (in.required && in.type == PortType::HeightField) {
-        g.links.push_back({{kHeightNode, "field"}, {4, in.name}});
-        break;
-      }
+    if (ns.type->param("depth")) np["depth"] = Value::f(depth);
+    node(4, ns.type->id, np);
+    g.links.push_back({{kHeightNode, "field"}, {4, ns.input}});
     g.links.push_back({{kStageNode, "uv"}, {4, "uv"}});
     g.links.push_back({{4, "normal"}, {5, "normal"}});
   }

@@ -80,19 +80,12 @@ int cmd_new(const Args& a, const std::vector<std::string>&) {
   };
   if (a.has("--copy-textures")) {
     fs::path tdir = dir / "textures";
-    if (fs::create_directories(tdir, ec); ec || !fs::is_directory(tdir, ec)) {
-      std::fprintf(stderr, "relief new: %s: cannot create the folder: %s\n", tdir.c_str(),
-                   ec ? ec.message().c_str() : "a file of that name is in the way");
-      return kIoError;
-    }
     std::vector<fs::path*> maps = {&o.height};
     if (o.normal) maps.push_back(&*o.normal);
     if (o.albedo) maps.push_back(&*o.albedo);
     fs::path lib = library_root(dir);
     for (fs::path* m : maps) {
-      // A map inside the material's library already stays where it is, as in the editor's offer.
-      fs::path rel = fs::weakly_canonical(*m, ec).lexically_relative(lib);
-      if (!rel.empty() && *rel.begin() != "..") continue;
+      if (path_inside(*m, lib)) continue;  // inside the material's library already: it stays, as in the editor's offer
       bool written = false;
       fs::path dst = copy_into_folder(*m, tdir, &written, &err);
       if (dst.empty()) {

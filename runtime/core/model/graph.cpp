@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "core/util/atomic_file.hpp"
 #include "core/util/paths.hpp"
 #include "core/model/registry.hpp"
 
@@ -47,18 +48,6 @@ std::filesystem::path Graph::resolve(const std::string& texture_path) const {
   return (base_dir / p).lexically_normal();
 }
 
-namespace {
-// p inside dir (both made absolute, symbolic links resolved as far as they exist)?
-bool inside(const std::filesystem::path& p, const std::filesystem::path& dir) {
-  std::error_code ec;
-  auto a = std::filesystem::weakly_canonical(p, ec);
-  if (ec) return false;
-  auto b = std::filesystem::weakly_canonical(dir, ec);
-  if (ec) return false;
-  auto rel = a.lexically_relative(b);
-  return !rel.empty() && *rel.begin() != "..";
-}
-}  // namespace
 
 bool Graph::texture_allowed(const std::string& texture_path, std::string* why) const {
   if (!texture_root) return true;
@@ -68,7 +57,7 @@ bool Graph::texture_allowed(const std::string& texture_path, std::string* why) c
     return false;
   }
   std::filesystem::path resolved = resolve(texture_path);
-  if (inside(resolved, *texture_root) || inside(resolved, resource_dirs().assets)) return true;
+  if (path_inside(resolved, *texture_root) || path_inside(resolved, resource_dirs().assets)) return true;
   if (why) *why = "the path " + texture_path + " leaves the material's folder " + texture_root->string() +
                   " (its library: the nearest folder with a .relief-library file, the parent of a materials/ folder, "
                   "or --root DIR; --trust-paths allows any path)";

@@ -76,26 +76,21 @@ std::optional<Graph> new_material(const NewMaterialOptions& in, const fs::path& 
   int shade = node("shade", "", 860, 160);
   int out = node("output", "", 1060, 160);
   link(shade, "color", out, "color");
-  const NodeType* nt = Registry::instance().generated_normal_stage(o.normal.has_value());
-  if (!nt) {
+  const Registry::GeneratedNormal ns = Registry::instance().generated_normal_stage(o.normal.has_value());
+  if (!ns.type) {
     if (error) *error = o.normal ? "no normal stage reads a tangent-space normal map" : "no normal stage reads a height field";
     return std::nullopt;
   }
-  // The required input it reads the normal map's texture or the height field through.
-  const PortType want = o.normal ? PortType::Sampler2D : PortType::HeightField;
-  const PortDesc* in_port = nullptr;
-  for (const auto& p : nt->inputs)
-    if (p.required && p.type == want && !in_port) in_port = &p;
   int normal;
   if (o.normal) {
     int ntex = node("texture", "normal map", 40, 220, {{"file", Value::tex(rel(*o.normal))}});
-    normal = node(nt->id, "", 640, 220);
-    link(ntex, "tex", normal, in_port->name.c_str());
+    normal = node(ns.type->id, "", 640, 220);
+    link(ntex, "tex", normal, ns.input.c_str());
   } else {
     std::map<std::string, Value> p;
-    if (nt->param("depth")) p["depth"] = Value::f(o.depth);
-    normal = node(nt->id, "", 640, 220, p);
-    link(h, "field", normal, in_port->name.c_str());
+    if (ns.type->param("depth")) p["depth"] = Value::f(o.depth);
+    normal = node(ns.type->id, "", 640, 220, p);
+    link(h, "field", normal, ns.input.c_str());
   }
   link(s, "uv", normal, "uv");
   link(normal, "normal", shade, "normal");

@@ -35,18 +35,18 @@ std::vector<const NodeType*> Registry::of_family(Family f) const {
   return out;
 }
 
-const NodeType* Registry::generated_normal_stage(bool from_map) const {
+Registry::GeneratedNormal Registry::generated_normal_stage(bool from_map) const {
+  const PortType want = from_map ? PortType::Sampler2D : PortType::HeightField;
   for (const NodeType* t : of_family(Family::Normal)) {
-    const PortType want = from_map ? PortType::Sampler2D : PortType::HeightField;
-    bool reads = false;
+    const PortDesc* reads = nullptr;
     int required = 0;  // one required input, the one a generated material links
     for (const auto& in : t->inputs) {
-      reads |= in.required && in.type == want;
+      if (in.required && in.type == want) reads = &in;
       required += in.required;
     }
-    if (reads && required == 1 && (!from_map || (t->needs & kNeedTangent))) return t;
+    if (reads && required == 1 && (!from_map || (t->needs & kNeedTangent))) return {t, reads->name};
   }
-  return nullptr;
+  return {};
 }
 
 std::optional<fs::path> stages_beside(const fs::path& material) {

@@ -225,8 +225,13 @@ class Registry {
   std::vector<const NodeType*> of_family(Family f) const;
   // The normal stage a generated material uses (relief new, the bench's graphs): the first, in registry order
   // (built-in stage files by @order, then the user's) whose one required input is a height field, or, with
-  // `from_map`, a tangent-space normal texture (a sampler input and the tangent frame). Null when there is none.
-  const NodeType* generated_normal_stage(bool from_map) const;
+  // `from_map`, a tangent-space normal texture (a sampler input and the tangent frame), with that input. Null when
+  // there is none.
+  struct GeneratedNormal {
+    const NodeType* type = nullptr;
+    std::string input;  // the required input a generated material links
+  };
+  GeneratedNormal generated_normal_stage(bool from_map) const;
   void add(NodeType t);
   // Stage ids whose files did not load, with the first problem ("FILE:LINE: message").
   const std::map<std::string, std::string>& broken() const { return broken_; }

@@ -89,24 +89,13 @@ void emit_normal(EmitContext& e, const StageDecl& d, const NodeType& t) {
     }
     const ParamDesc* pd = t.param(name);
     if (!pd) return false;
-    if (pd->kind == ParamKind::Enum) *v = std::to_string(choice_index(*pd, e.value(name)));
-    else if (pd->kind == ParamKind::Bool) *v = e.value(name).num[0] != 0 ? "1" : "0";
-    else *v = e.param(name);
+    *v = param_placeholder(*pd, e.value(name), [&] { return e.param(name); });
     return true;
   };
-  auto lookup = [&](const std::string& name, std::string* v) {
-    return expand_compared(name, v, [&](const std::string& n) { return t.param(n); },
-                           [&](const std::string& n) { return e.value(n); }, plain);
-  };
-  for (const auto& [macro, value] : d.defines) {
-    Define def = split_define(value);
-    if (!def.cond_param.empty()) {
-      const ParamDesc* cp = t.param(def.cond_param);
-      if (!cp || !value_matches(*cp, e.value(def.cond_param), def.cond_value)) continue;
-    }
-    std::string v;
-    if (expand(def.tpl, lookup, &v, nullptr) && !v.empty()) renames[macro] = v;
-  }
+  auto param = [&](const std::string& n) { return t.param(n); };
+  auto value = [&](const std::string& n) { return e.value(n); };
+  auto lookup = [&](const std::string& name, std::string* v) { return expand_compared(name, v, param, value, plain); };
+  expand_defines(d.defines, param, value, lookup, &renames);
   // Files that depend on nothing per node (no height field, no macro) are shared by every node of the stage and
   // keep their functions' names; the others are instantiated per node, their functions renamed.
   std::string call;
@@ -149,9 +138,8 @@ NodeType normal_node_type(const StageDecl& d, bool user) {
   }
   for (const auto& p : d.params) t.params.push_back(p);
   t.needs = needs_of(d);
-  auto decl = t.decl;
-  auto self = std::make_shared<NodeType>(t);  // the parameter table the emitter looks names up in
-  t.emit = [decl, self](EmitContext& e) { emit_normal(e, *decl, *self); };
+  auto self = std::make_shared<const NodeType>(t);  // the declaration and the parameter table the emitter reads
+  t.emit = [self](EmitContext& e) { emit_normal(e, *self->decl, *self); };
   return t;
 }
 

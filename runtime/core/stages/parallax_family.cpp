@@ -158,15 +158,12 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
       const ParamDesc* pd = b.table->param(name);
       if (!pd) return false;
       Value val = value_of(b, name);
-      if (pd->kind == ParamKind::Enum) *v = std::to_string(choice_index(*pd, val));
-      else if (pd->kind == ParamKind::Bool) *v = val.num[0] != 0 ? "1" : "0";
-      else *v = own(b, name) ? glsl_literal(val) : e.param(name);
+      *v = param_placeholder(*pd, val, [&] { return own(b, name) ? glsl_literal(val) : e.param(name); });
       return true;
     };
-    auto lookup = [&](const std::string& name, std::string* v) {
-      return expand_compared(name, v, [&](const std::string& n) { return b.table->param(n); },
-                             [&](const std::string& n) { return value_of(b, n); }, plain);
-    };
+    auto param = [&](const std::string& n) { return b.table->param(n); };
+    auto value = [&](const std::string& n) { return value_of(b, n); };
+    auto lookup = [&](const std::string& name, std::string* v) { return expand_compared(name, v, param, value, plain); };
     if (!d.bake.kind.empty()) {
       int slices = find_bake_kind(d.bake.kind)->volume ? int(value_of(b, "slices").num[0]) : 0;
       EmitContext::BakeRef ref = e.bake(d.bake.kind, "field", slices, d.bake.reads_packed);
@@ -179,15 +176,7 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
       local_frame["tiling"] = p + "tiling";
       local_frame["offset"] = p + "offset";
     }
-    for (const auto& [macro, value] : d.defines) {
-      Define def = split_define(value);
-      if (!def.cond_param.empty()) {
-        const ParamDesc* cp = b.table->param(def.cond_param);
-        if (!cp || !value_matches(*cp, value_of(b, def.cond_param), def.cond_value)) continue;
-      }
-      std::string v;
-      if (expand(def.tpl, lookup, &v, nullptr) && !v.empty()) renames[macro] = v;
-    }
+    expand_defines(d.defines, param, value, lookup, &renames);
     auto rename = [&](const std::string& f) { return e.local(f) + b.suffix; };
     for (const auto& f : d.functions) renames[f] = rename(f);
     for (const auto& f : d.files) e.include_instance(ShaderStage::Fragment, f, renames);

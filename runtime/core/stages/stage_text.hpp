@@ -4,6 +4,7 @@
 #pragma once
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -36,6 +37,15 @@ struct Define {
 Define split_define(const std::string& value);
 // Whether a parameter's value is the text of a @define's condition.
 bool value_matches(const ParamDesc& p, const Value& v, const std::string& text);
+
+// A parameter as a placeholder: an enum's choice index, a bool's 1 or 0, else `numeric()` (a uniform or a
+// literal; called only then, as it may declare a uniform).
+template <class Numeric>
+std::string param_placeholder(const ParamDesc& p, const Value& v, const Numeric& numeric) {
+  if (p.kind == ParamKind::Enum) return std::to_string(choice_index(p, v));
+  if (p.kind == ParamKind::Bool) return v.num[0] != 0 ? "1" : "0";
+  return numeric();
+}
 
 // A comparison placeholder, `$PARAM==VALUE`. Splits `name` into the parameter and the value; false when `name` is
 // no comparison.
@@ -92,6 +102,22 @@ bool expand(const std::string& tpl, const Lookup& lookup, std::string* out, std:
   }
   *out = r;
   return true;
+}
+
+// The @define macros that apply (no condition, or its parameter has that value) and expand to something, each
+// into `renames` (the macro's name to its text). `param` and `value_of` find a parameter and its value by name.
+template <class Param, class ValueOf, class Lookup>
+void expand_defines(const std::vector<std::pair<std::string, std::string>>& defines, const Param& param,
+                    const ValueOf& value_of, const Lookup& lookup, std::map<std::string, std::string>* renames) {
+  for (const auto& [macro, value] : defines) {
+    Define def = split_define(value);
+    if (!def.cond_param.empty()) {
+      const ParamDesc* cp = param(def.cond_param);
+      if (!cp || !value_matches(*cp, value_of(def.cond_param), def.cond_value)) continue;
+    }
+    std::string v;
+    if (expand(def.tpl, lookup, &v, nullptr) && !v.empty()) (*renames)[macro] = v;
+  }
 }
 
 }  // namespace relief::stage_text

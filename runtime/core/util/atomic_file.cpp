@@ -68,12 +68,26 @@ bool write_file_atomic(const std::filesystem::path& path, std::string_view conte
   return true;
 }
 
+bool path_inside(const std::filesystem::path& p, const std::filesystem::path& dir) {
+  std::error_code ec;
+  auto a = std::filesystem::weakly_canonical(p, ec);
+  if (ec) return false;
+  auto b = std::filesystem::weakly_canonical(dir, ec);
+  if (ec) return false;
+  auto rel = a.lexically_relative(b);
+  return !rel.empty() && *rel.begin() != "..";
+}
+
 std::filesystem::path copy_into_folder(const std::filesystem::path& src, const std::filesystem::path& dir, bool* written,
                                        std::string* error) {
   namespace fs = std::filesystem;
   std::error_code ec;
   std::string a, b;
   *written = false;
+  if (fs::create_directories(dir, ec); ec || !fs::is_directory(dir, ec)) {
+    if (error) *error = "cannot create the folder " + dir.string() + ": " + (ec ? ec.message() : "a file of that name is in the way");
+    return {};
+  }
   if (!read_file(src, &a, error)) return {};
   fs::path dst = dir / src.filename();
   for (int k = 2; fs::exists(dst, ec) && !(read_file(dst, &b, nullptr) && a == b); ++k)
