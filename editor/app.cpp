@@ -398,8 +398,11 @@ void App::guarded(const char* what, F&& f) {
 // progress (tens of milliseconds on llvmpipe).
 bool App::wants_frame() {
   double now = now_s();
-  std::array<uint64_t, 5> seen = {g_window_events.load(std::memory_order_relaxed), state_.doc.revision(),
-                                  uint64_t(state_.build.builds), uint64_t(reload_events_), state_.log.lines()};
+  // A compare measurement counts as activity: its new heatmaps and figures change the layout, and ImGui needs a
+  // few frames to settle it (drawing only the one frame left old text behind the right heatmap).
+  std::array<uint64_t, 6> seen = {g_window_events.load(std::memory_order_relaxed), state_.doc.revision(),
+                                  uint64_t(state_.build.builds), uint64_t(reload_events_), state_.log.lines(),
+                                  compare_.measurements()};
   if (seen != seen_) {
     seen_ = seen;
     last_activity_ = now;

@@ -96,7 +96,7 @@ class App {
   double last_reload_ms_ = -1;
   int reload_events_ = 0;  // completed reloads (ok or failed), for scripts
   bool continuous_ = false;  // draw every frame (--frames, scripts, RELIEF_EDITOR_CONTINUOUS=1)
-  std::array<uint64_t, 5> seen_{};  // what the last activity check saw: events, revision, builds, reloads, log
+  std::array<uint64_t, 6> seen_{};  // what the last activity check saw: events, revision, builds, reloads, log, compare measurements
   double last_activity_ = 0;
 
   CanvasPanel canvas_;

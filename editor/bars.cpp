@@ -59,7 +59,10 @@ void draw_status_bar(const Rect& r, const Document& doc, const Log& log, double 
   }
   ImGui::TextDisabled("| %zu files watched |", files_watched);
   ImGui::SameLine();
-  ImGui::TextColored(log.status_is_error() ? ImVec4(1, 0.5f, 0.5f, 1) : ImVec4(0.75f, 0.75f, 0.8f, 1), "%s", log.status_text().c_str());
+  // One line: a message of several (a glslang error with its notes) shows its first and says how many follow.
+  std::string line = log.status_line();
+  ImGui::TextColored(log.status_is_error() ? ImVec4(1, 0.5f, 0.5f, 1) : ImVec4(0.75f, 0.75f, 0.8f, 1), "%s", line.c_str());
+  if (line != log.status_text() && ImGui::IsItemHovered()) ImGui::SetTooltip("%s", log.status_text().c_str());
   ImGui::End();
   ImGui::PopStyleVar();
 }

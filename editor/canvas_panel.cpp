@@ -353,11 +353,28 @@ void CanvasPanel::draw_links(Frame& f) {
     float dx = std::max(40.0f * zoom_, std::fabs(b.x - a.x) * 0.5f);
     f.dl->AddBezierCubic(a, a + ImVec2(dx, 0), b - ImVec2(dx, 0), b, col, thick);
   };
+  links_under_nodes_.clear();
   for (const auto& l : g.links) {
     if (!g.find(l.from.node) || !g.find(l.to.node)) continue;
     bool sel = selected_.count(l.from.node) || selected_.count(l.to.node);
     ImU32 c = port_color(f.port_type(l.from, true));
-    bezier(f.pin_pos(l.from, true), f.pin_pos(l.to, false), sel ? IM_COL32_WHITE : c, (sel ? 3.0f : 2.0f) * std::max(zoom_, 0.6f));
+    ImVec2 a = f.pin_pos(l.from, true), b = f.pin_pos(l.to, false);
+    bezier(a, b, sel ? IM_COL32_WHITE : c, (sel ? 3.0f : 2.0f) * std::max(zoom_, 0.6f));
+    // A link drawn under a node it does not join is hidden there (the script's expect_links_clear reads these).
+    float dx = std::max(40.0f * zoom_, std::fabs(b.x - a.x) * 0.5f);
+    ImVec2 p1 = a + ImVec2(dx, 0), p2 = b - ImVec2(dx, 0);
+    for (const auto& [id, gm] : f.geoms) {
+      if (id == l.from.node || id == l.to.node || gm.max.x <= gm.min.x) continue;
+      bool under = false;
+      for (int i = 1; i < 32 && !under; ++i) {
+        float t = float(i) / 32, u = 1 - t;
+        ImVec2 q = a * (u * u * u) + p1 * (3 * u * u * t) + p2 * (3 * u * t * t) + b * (t * t * t);
+        under = q.x > gm.min.x + 2 && q.x < gm.max.x - 2 && q.y > gm.min.y + 2 && q.y < gm.max.y - 2;
+      }
+      if (under)
+        links_under_nodes_.push_back("the link " + std::to_string(l.from.node) + "." + l.from.port + " -> " + std::to_string(l.to.node) +
+                                     "." + l.to.port + " runs under node " + std::to_string(id));
+    }
   }
   if (!dragging_link_) return;
   ImVec2 p = f.pin_pos(link_from_, link_from_output_);
@@ -442,28 +459,62 @@ void CanvasPanel::draw_nodes(Frame& f) {
 void CanvasPanel::draw_palette() {
   if (open_palette_) {
     ImGui::OpenPopup("palette");
+    palette_logged_ = false;
     std::snprintf(palette_filter_, sizeof palette_filter_, "%s", palette_prefill_.c_str());
     palette_prefill_.clear();
     open_palette_ = false;
   }
+  // The list scrolls under its search box where the stages would not fit the window (a long user stage folder,
+  // a small window): the palette never reaches past the window's edge.
+  const ImVec2 display = ImGui::GetIO().DisplaySize;
+  ImGui::SetNextWindowSizeConstraints(ImVec2(0, 0), ImVec2(display.x - 16, std::max(120.0f, display.y - 16)));
   if (!ImGui::BeginPopup("palette")) return;
   if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
   bool enter = ImGui::InputTextWithHint("##filter", "search stages...", palette_filter_, sizeof palette_filter_,
                                         ImGuiInputTextFlags_EnterReturnsTrue);
   std::string filter = palette_filter_;
-  std::string chosen;
+  struct Row {
+    std::string text, id, tip;
+    bool header = false;
+  };
+  std::vector<Row> rows;
   std::string last_family;
+  float widest = ImGui::CalcTextSize("search stages...").x;
   for (const auto& t : Registry::instance().types()) {
     if (t->has_branches) continue;  // a dispatch comes from the Fit panel (its branches are the fit's choice)
     std::string family(to_string(t->family));
     if (!filter.empty() && !icontains(t->id, filter) && !icontains(t->title, filter) && !icontains(family, filter)) continue;
     if (family != last_family) {
-      ImGui::TextDisabled("%s", family.c_str());
+      rows.push_back({family, "", "", true});
       last_family = family;
     }
     std::string label = "  " + t->title + "  (" + t->id + ")" + (t->user ? "  [user]" : "");
-    if (ImGui::Selectable(label.c_str()) || (enter && chosen.empty())) chosen = t->id;
-    if (ImGui::IsItemHovered() && !t->doc.empty()) ImGui::SetTooltip("%s\ncost: %s", t->doc.c_str(), t->cost.c_str());
+    widest = std::max(widest, ImGui::CalcTextSize(label.c_str()).x);
+    rows.push_back({label, t->id, t->doc.empty() ? "" : t->doc + "\ncost: " + t->cost, false});
+  }
+  const ImGuiStyle& style = ImGui::GetStyle();
+  float line = ImGui::GetTextLineHeightWithSpacing();
+  float room = display.y - 16 - 2 * style.WindowPadding.y - ImGui::GetFrameHeightWithSpacing();
+  float list_h = std::max(3 * line, std::min(line * float(rows.size()) + style.ItemSpacing.y, room));
+  std::string chosen;
+  ImGui::BeginChild("##stages", ImVec2(widest + style.ScrollbarSize + 2 * style.FramePadding.x, list_h));
+  for (const Row& r : rows) {
+    if (r.header) {
+      ImGui::TextDisabled("%s", r.text.c_str());
+      continue;
+    }
+    if (ImGui::Selectable(r.text.c_str()) || (enter && chosen.empty())) chosen = r.id;
+    if (ImGui::IsItemHovered() && !r.tip.empty()) ImGui::SetTooltip("%s", r.tip.c_str());
+  }
+  ImGui::EndChild();
+  // Where it lies, once ImGui has placed it (the input test checks that it stays inside the window).
+  ImVec2 pos = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
+  if (!palette_logged_ && !ImGui::IsWindowAppearing()) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "palette: %.0fx%.0f at %.0f,%.0f in a %.0fx%.0f window (%zu rows)", size.x, size.y, pos.x, pos.y,
+                  display.x, display.y, rows.size());
+    log_.print(buf);
+    palette_logged_ = true;
   }
   if (!chosen.empty()) {
     int id = doc_.add_node(chosen, palette_pos_.x, palette_pos_.y);

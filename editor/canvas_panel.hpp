@@ -33,6 +33,7 @@ class CanvasPanel {
   }
   void prefill_palette(const std::string& text) { palette_prefill_ = text; }  // scripted runs
 
+  const std::vector<std::string>& links_under_nodes() const { return links_under_nodes_; }
  private:
   struct Frame;  // this frame's geometry and what is under the mouse (canvas_panel.cpp)
   void fit_view(ImVec2 size);
@@ -65,6 +66,8 @@ class CanvasPanel {
   bool open_palette_ = false;
   glm::vec2 palette_pos_{0.0f};
   char palette_filter_[64] = "";
+  std::vector<std::string> links_under_nodes_;  // last frame: links drawn under a node they do not join
+  bool palette_logged_ = false;  // its place printed once per opening
   std::string palette_prefill_;  // scripted runs: the palette's search text
   std::string refusal_;          // why the last link was refused, shown on the canvas for a while
   double refusal_until_ = 0;

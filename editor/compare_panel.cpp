@@ -157,6 +157,7 @@ void ComparePanel::update() {
   if (!measure_due_ || t - last_measure_time_ < 0.3) return;
   measure_due_ = false;
   measure_state_done_ = state;
+  ++measurements_;  // the editor draws on for a moment after (App::wants_frame), so no frame of the old figures stays
   measure(fetch_measure_, doc_.graph(), stage, false, 32);
   if (on) {
     Graph b = doc_.graph();

@@ -44,6 +44,7 @@ class ComparePanel {
   void update();
   // A measurement is waiting for the settle time: the loop keeps drawing frames until it has run.
   bool measure_due() const { return measure_due_; }
+  uint64_t measurements() const { return measurements_; }  // how many measurements have been made
   void draw_heatmaps();  // under the preview, in its window
 
   const Measure& fetch_measure() const { return fetch_measure_; }
@@ -65,6 +66,7 @@ class ComparePanel {
   double last_measure_time_ = 0;
   std::string measure_state_seen_, measure_state_done_;
   bool measure_due_ = false;
+  uint64_t measurements_ = 0;
   std::map<std::string, Image> height_images_;  // by path: the ground truth's height fields
 };
 

@@ -53,7 +53,7 @@ bool FitPanel::start(double min_angle, double max_angle, double budget, bool qui
     log_.status("Fit: " + err, true);
     return false;
   }
-  bench::FitOptions o = quick ? bench::quick_fit_options() : bench::FitOptions{};
+  bench::FitOptions o = quick ? bench::first_pass_fit_options() : bench::FitOptions{};
   o.min_angle = min_angle;
   o.max_angle = max_angle;
   o.budget = budget;
@@ -64,6 +64,10 @@ bool FitPanel::start(double min_angle, double max_angle, double budget, bool qui
   stage_ = ms.stage;
   fit_ = std::make_unique<bench::Fitter>(g, ms, *img, [](const fs::path& p, std::string* e) { return load_image(p, e); }, o);
   started_ = now_s();
+  last_update_end_ = 0;
+  busy_at_start_ = 0;
+  wall_per_busy_ = 1.5;
+  estimate_logged_ = false;
   open = true;
   log_.print("fit: started on node " + std::to_string(stage_) + " (" + std::to_string(fit_->result().candidates.size()) +
              " settings, " + std::to_string(fit_->result().angles.size()) + " angles)");
@@ -77,8 +81,11 @@ void FitPanel::cancel() {
 
 void FitPanel::update() {
   if (!running()) return;
-  // A few milliseconds a frame keep the editor responsive; each step is a handful of traces or one timing.
-  double until = now_s() + 0.03;
+  // The fit's steps share the time with the editor's frames: each frame gives them twice what the frame itself
+  // took (between 30 and 250 ms), so the fit runs at about two thirds of its own speed and the editor still answers.
+  double t0 = now_s();
+  double frame = last_update_end_ > 0 ? t0 - last_update_end_ : 0.03;
+  double until = t0 + std::clamp(2 * frame, 0.03, 0.25);
   GLint fbo = 0, viewport[4];
   glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &fbo);
   glGetIntegerv(GL_VIEWPORT, viewport);
@@ -90,14 +97,43 @@ void FitPanel::update() {
     }
   glBindFramebuffer(GL_FRAMEBUFFER, GLuint(fbo));
   glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
+  last_update_end_ = now_s();
+  // How the editor's wall time compares with the fit's own (its frames take the rest).
+  double wall = now_s() - started_, busy = fit_->elapsed_s() - busy_at_start_;
+  if (busy > 0.5) wall_per_busy_ = std::max(1.0, wall / busy);
+  char buf[160];
+  if (!estimate_logged_ && fit_->estimate_ready()) {
+    std::snprintf(buf, sizeof buf, "fit: estimated %.0f s in all (%.0f s so far)", now_s() - started_ + wall_left(),
+                  now_s() - started_);
+    log_.print(buf);
+    estimate_logged_ = true;
+  }
   if (finished()) {
-    char buf[128];
-    std::snprintf(buf, sizeof buf, "fit: done in %.1f s, %zu band(s), mean cost %.2f", now_s() - started_,
-                  fit_->result().bands.size(), fit_->result().cost);
+    const auto& r = fit_->result();
+    std::snprintf(buf, sizeof buf, "fit: done in %.1f s, %zu band(s), mean cost %.2f%s", now_s() - started_, r.bands.size(), r.cost,
+                  r.fully_checked ? ", fully checked" : ", checked quickly");
     log_.print(buf);
     log_.print(fit_->report());
-    log_.status("Fit done: Apply puts the choice in the material");
+    log_.status(r.fully_checked ? "Fit done: Apply puts the choice in the material"
+                                : "Fit done (first pass): Apply puts the choice in the material; Full check checks it every degree");
   }
+}
+
+double FitPanel::wall_left() const {
+  if (!fit_) return 0;
+  return fit_->remaining_s() * wall_per_busy_;
+}
+
+bool FitPanel::check_fully() {
+  if (!fit_ || !fit_->check_fully()) return false;
+  started_ = now_s();
+  busy_at_start_ = fit_->elapsed_s();
+  last_update_end_ = 0;
+  estimate_logged_ = true;  // the check's estimate is on its button
+  char buf[128];
+  std::snprintf(buf, sizeof buf, "fit: full check started (about %.0f s)", fit_->remaining_s() * wall_per_busy_);
+  log_.print(buf);
+  return true;
 }
 
 bool FitPanel::apply() {
@@ -139,7 +175,10 @@ void FitPanel::draw() {
   ImGui::SetNextItemWidth(120);
   ImGui::InputFloat("budget (texels, p99)", &budget_, 0.05f, 0.5f, "%.3f");
   budget_ = std::clamp(budget_, 1e-3f, 1e4f);
-  ImGui::Checkbox("quick (coarser sampling)", &quick_);
+  ImGui::Checkbox("quick first pass", &quick_);
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("every 2 deg, a 32x32 grid, 4 azimuths, a small cost frame and a quick check (under a minute on\n"
+                      "llvmpipe for a 512x512 map); the full check is a second step. Off: relief fit's full sampling.");
   ImGui::SameLine();
   ImGui::Checkbox("cost = fetches", &by_fetches_);
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("cheapest by height fetches per pixel instead of timed frames");
@@ -152,9 +191,17 @@ void FitPanel::draw() {
     if (ImGui::Button("Cancel")) cancel();
   }
   if (fit_) {
-    char overlay[160];
-    std::snprintf(overlay, sizeof overlay, "%.0f%%  %s", 100 * fit_->progress(), fit_->status().c_str());
+    char overlay[200];
+    double left = wall_left();
+    if (running() && fit_->estimate_ready())
+      std::snprintf(overlay, sizeof overlay, "%.0f%%  %s  (about %.0f s left)", 100 * fit_->progress(), fit_->status().c_str(), left);
+    else
+      std::snprintf(overlay, sizeof overlay, "%.0f%%  %s", 100 * fit_->progress(), fit_->status().c_str());
+    // A dark fill under white text (ImGui's default fill is yellow, on which white cannot be read).
+    ImGui::PushStyleColor(ImGuiCol_PlotHistogram, ImVec4(0.18f, 0.42f, 0.70f, 1.0f));
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 1, 1, 1));
     ImGui::ProgressBar(float(fit_->progress()), ImVec2(-1, 0), overlay);
+    ImGui::PopStyleColor(2);
   }
   if (!error_.empty()) ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%s", error_.c_str());
   if (finished()) {
@@ -167,6 +214,18 @@ void FitPanel::draw() {
                           r.single_cost, fit_->options().cost_by_fetches ? " fetches" : "x");
     if (ImGui::Button("Apply")) apply();
     if (ImGui::IsItemHovered()) ImGui::SetTooltip("replace the material's stage with the choice (one undo step)");
+    if (!r.fully_checked) {
+      ImGui::SameLine();
+      char label[96];
+      std::snprintf(label, sizeof label, "Full check (about %.0f s)", fit_->full_check_estimate_s() * wall_per_busy_);
+      if (ImGui::Button(label)) check_fully();
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("the first pass checked halfway between its angles at its own azimuths; the full check traces the\n"
+                          "fitted material every degree, at twice the azimuths, with a finer grid, and fits again if it misses");
+    } else {
+      ImGui::SameLine();
+      ImGui::TextDisabled("fully checked");
+    }
   }
   if (fit_ && (finished() || fit_->result().bands.empty())) draw_plot(ImGui::GetContentRegionAvail().x, 260);
   if (finished() && ImGui::CollapsingHeader("Report")) {

@@ -53,6 +53,7 @@ void InspectorPanel::draw_summary() {
   ImGui::TextDisabled("%s", doc_.path().empty() ? "untitled" : doc_.path().c_str());
   ImGui::Text("%zu nodes, %zu links; undo steps: %zu", g.nodes.size(), g.links.size(), doc_.history_size());
   ImGui::TextDisabled("Select one node to edit its parameters.");
+  type_box_logged_ = -1;  // the next node shown prints its type box again
 }
 
 void InspectorPanel::draw_type_box(int id, const Node& n, const NodeType* t) {
@@ -60,8 +61,21 @@ void InspectorPanel::draw_type_box(int id, const Node& n, const NodeType* t) {
   // parallax stages and vertex displacement are one family (same ports).
   auto family = [](const NodeType* x) { return x->displaces() ? Family::Parallax : x->family; };
   if (family(t) == Family::Parallax || t->family == Family::Normal) {
+    // As wide as the longest type it offers (never cut short), within the panel.
+    float widest = 0;
+    for (const auto& o : Registry::instance().types())
+      if (family(o.get()) == family(t) && !o->has_branches) widest = std::max(widest, ImGui::CalcTextSize(o->id.c_str()).x);
     ImGui::SameLine();
-    ImGui::SetNextItemWidth(150);
+    float width = widest + ImGui::GetFrameHeight() + 2 * ImGui::GetStyle().FramePadding.x;
+    ImGui::SetNextItemWidth(std::min(width, std::max(80.0f, ImGui::GetContentRegionAvail().x)));
+    if (id != type_box_logged_) {  // printed once per node shown (the input test reads it)
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "inspector: node %d's type box is %.0f px for types up to %.0f px wide (%s)", id,
+                    std::min(width, std::max(80.0f, ImGui::GetContentRegionAvail().x)), widest,
+                    width <= ImGui::GetContentRegionAvail().x ? "whole" : "cut by the panel");
+      log_.print(buf);
+      type_box_logged_ = id;
+    }
     if (ImGui::BeginCombo("##type", n.type.c_str())) {
       for (const auto& o : Registry::instance().types())
         if (family(o.get()) == family(t) && !o->has_branches && ImGui::Selectable(o->id.c_str(), o->id == n.type)) {

@@ -24,6 +24,7 @@ class InspectorPanel {
   const Selection& selected_;
   const BuildState& build_;
   Log& log_;
+  int type_box_logged_ = -1;  // the node whose type box width was last printed
 };
 
 }  // namespace relief::editor

@@ -107,7 +107,9 @@ void PreviewPanel::draw(const Rect& r) {
                                        ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse);
   draw_toolbar();
   ImVec2 avail = ImGui::GetContentRegionAvail();
-  float heat_h = compare_.on ? std::min(150.0f, avail.y * 0.4f) : 0.0f;
+  // The heatmaps' row holds its figures whole: six lines of text (with the "stale" line) at least.
+  float text_h = 6 * ImGui::GetTextLineHeightWithSpacing() + 2 * ImGui::GetStyle().ItemSpacing.y;
+  float heat_h = compare_.on ? std::max(text_h, std::min(150.0f, avail.y * 0.4f)) : 0.0f;
   ImVec2 img_size(std::max(16.0f, avail.x), std::max(16.0f, avail.y - heat_h));
   render(int(img_size.x), int(img_size.y));
   ImVec2 p = ImGui::GetCursorScreenPos();

@@ -74,6 +74,7 @@ const std::map<std::string, Script::Command, std::less<>>& Script::commands() {
                "fit MIN MAX BUDGET [quick|full] [time|fetches] [ID,ID...]: start the Fit panel's fit (quick, time, every stage)"}},
       {"wait_fit", {0, &Script::wait_fit, "wait_fit: until the fit is done; fails when it fails"}},
       {"apply_fit", {0, &Script::apply_fit, "apply_fit: the Fit panel's Apply"}},
+      {"full_check", {0, &Script::full_check, "full_check: the Fit panel's Full check after a quick first pass (wait_fit waits for it)"}},
       {"screenshot", {1, &Script::screenshot, "screenshot PNG: the window to PNG at the end of this frame"}},
       {"capture", {1, &Script::capture, "capture TAG: grab the preview's pixels"}},
       {"expect_asking", {0, &Script::expect_asking, "expect_asking: the unsaved-changes prompt is showing"}},
@@ -84,6 +85,9 @@ const std::map<std::string, Script::Command, std::less<>>& Script::commands() {
       {"expect_param", {3, &Script::expect_param, "expect_param NODE PARAM VALUE: the parameter is VALUE"}},
       {"expect_error", {1, &Script::expect_error, "expect_error NODE: an error is shown on NODE"}},
       {"expect_clean", {0, &Script::expect_clean, "expect_clean: no errors and the last build succeeded"}},
+      {"expect_links_clear", {0, &Script::expect_links_clear, "expect_links_clear: no link is drawn under a node it does not join"}},
+      {"expect_status_line", {1, &Script::expect_status_line,
+                              "expect_status_line TEXT: the status bar's one line (first line and a count of the rest) holds TEXT"}},
       {"expect_dirty", {1, &Script::expect_dirty, "expect_dirty yes|no: the document has unsaved changes, or not"}},
       {"expect_status", {1, &Script::expect_status, "expect_status [!]TEXT: the status bar shows TEXT (with !: does not)"}},
       {"expect_same", {2, &Script::expect_same_or_differ, "expect_same A B: two captures are identical"}},
@@ -376,6 +380,12 @@ Script::Next Script::wait_fit(const Args&) {
   return Next::Line;
 }
 
+Script::Next Script::full_check(const Args&) {
+  if (!t_.fit.check_fully()) return fail("no quick first pass to check fully");
+  fit_frames_ = 0;
+  return Next::Frame;
+}
+
 Script::Next Script::apply_fit(const Args&) {
   if (!t_.fit.apply()) return fail("no fit to apply");
   return Next::Frame;
@@ -444,6 +454,22 @@ Script::Next Script::expect_error(const Args& a) {
   for (const auto& i : s_.build.issues[node]) found |= i.error;
   if (!found) return fail("expected an error on node " + a.words[1]);
   s_.log.print("script: node " + a.words[1] + " shows: " + s_.build.issues[node].front().text);
+  return Next::Line;
+}
+
+Script::Next Script::expect_links_clear(const Args&) {
+  const auto& under = t_.canvas.links_under_nodes();
+  if (!under.empty()) return fail(under.front() + (under.size() > 1 ? " (and " + std::to_string(under.size() - 1) + " more)" : ""));
+  s_.log.print("script: links clear of the nodes");
+  return Next::Line;
+}
+
+Script::Next Script::expect_status_line(const Args& a) {
+  std::string text = a.line.substr(a.line.find(a.words[1], a.line.find(a.words[0]) + a.words[0].size()));
+  std::string line = s_.log.status_line();
+  if (line.find('\n') != std::string::npos) return fail("the status line has a line break: " + line);
+  if (line.find(text) == std::string::npos) return fail("the status line is \"" + line + "\", not with \"" + text + "\"");
+  s_.log.print("script: status line: " + line);
   return Next::Line;
 }
 

@@ -78,6 +78,9 @@ class Script {
   Next fit(const Args& a);
   Next wait_fit(const Args& a);
   Next apply_fit(const Args& a);
+  Next full_check(const Args& a);
+  Next expect_links_clear(const Args& a);
+  Next expect_status_line(const Args& a);
   Next screenshot(const Args& a);
   Next capture(const Args& a);
   // Checks.

@@ -53,6 +53,8 @@ class Log {
   void print(const std::string& text) const;
   void status(const std::string& text, bool error = false);
   const std::string& status_text() const { return status_; }
+  // What the one-line status bar shows: the first line, and how many more there are (the whole text is its tooltip).
+  std::string status_line() const;
   bool status_is_error() const { return status_error_; }
   uint64_t lines() const { return lines_; }  // lines printed so far: something happened that a frame may show
 

@@ -116,6 +116,21 @@ key Return; step "Enter copies the texture beside the material and saves"
 [ -s "$lib/materials/textures/hills.png" ] || fail "the texture was not copied into materials/textures"
 "$relief" validate "$lib/materials/hills.json" >"$work/validate.log" 2>&1 || { cat "$work/validate.log"; fail "the saved material does not validate"; }
 
+echo "== the stage palette stays inside the window, with many user stages (issue 26, item 19)"
+mkdir -p "$work/many"
+for i in $(seq 1 24); do sed "s/interval/interval$i/g" "$src/examples/stages/interval.glsl" >"$work/many/interval$i.glsl"; done
+mv "$work/many" "$lib/materials/stages"; sleep 2
+xdotool mousemove 600 470; sleep 0.3; key Tab; step "Tab over the canvas opens the palette" 1.2
+line=$(grep "palette: " "$work/editor.log" | tail -1)
+python3 - "$line" <<'PY' || fail "the palette does not fit the window: $line"
+import re, sys
+m = re.search(r"palette: (\d+)x(\d+) at (-?\d+),(-?\d+) in a (\d+)x(\d+) window \((\d+) rows\)", sys.argv[1])
+w, h, x, y, W, H, rows = map(int, m.groups())
+sys.exit(0 if rows > 50 and x >= 0 and y >= 0 and x + w <= W and y + h <= H else 1)
+PY
+echo "  ok: $line"
+key Escape; step "Escape closes the palette"
+rm -rf "$lib/materials/stages"; sleep 1.5
 echo "== menus"
 menu $FILE 154; type_path "$work/exported"; step "File > Export shaders"
 [ -s "$work/exported/glsl450/material.frag" ] && [ -s "$work/exported/spirv/material.frag.spv" ] || fail "the export wrote no shaders (named as relief export names them: material.*)"

@@ -70,6 +70,7 @@ wait_reload
 capture c
 expect_same b c
 expect_error 9
+expect_status_line node 9
 edit recreate $SHADERS/stages/shade.glsl :: return vec4(c.bgr, 1.0) +; => return vec4(c, 1.0);
 wait_reload
 capture d
@@ -173,6 +174,8 @@ echo "== the Fit panel: measure, apply (one undo step), undo"
 cat >"$work/fit.txt" <<'EOF'
 fit 0 60 0.5 quick fetches pom,pyramidal
 wait_fit
+full_check
+wait_fit
 wait 2
 apply_fit
 wait 3
@@ -185,7 +188,26 @@ quit
 EOF
 run --script "$work/fit.txt" >"$work/fit.log" 2>&1 || { cat "$work/fit.log"; fail "the Fit panel failed"; }
 grep -q "fit: applied to node" "$work/fit.log" || fail "the fit was not applied"
+# The first pass (quick) prints its estimate, checks quickly, and the full check follows as its own step (issue 26, item 17).
+grep -q "fit: estimated [0-9]* s in all" "$work/fit.log" || fail "the fit printed no estimate"
+grep -q "checked quickly" "$work/fit.log" || fail "the first pass was not a quick one"
+grep -q "fit: full check started" "$work/fit.log" || fail "the full check did not start"
+grep -q "fully checked" "$work/fit.log" || fail "the full check did not finish"
 grep "fit: done\|fit: applied" "$work/fit.log" | sed 's/^/  /'
+
+echo "== relief new's layout: no link runs under a node it does not join (issue 26, item 19)"
+for extra in "" "--normal $src/assets/textures/stones_normal.png --albedo $src/assets/textures/stones_albedo.png"; do
+  rm -rf "$work/new"
+  # shellcheck disable=SC2086
+  "$relief" new --height "$src/assets/textures/stones_height.png" $extra --copy-textures -o "$work/new/material.json" >/dev/null ||
+    fail "relief new failed"
+  nid=$(python3 -c 'import json,sys; print(next(n["id"] for n in json.load(open(sys.argv[1]))["nodes"] if n["type"].startswith("normal")))' "$work/new/material.json")
+  printf 'wait 4\nexpect_links_clear\nselect %s\nwait 3\nquit\n' "$nid" >"$work/links.txt"
+  run "$work/new/material.json" --script "$work/links.txt" >"$work/links.log" 2>&1 || { cat "$work/links.log"; fail "a link runs under a node in relief new's layout ($extra)"; }
+  # The normal stage (normal_from_height or normal_map): its type box shows every normal type whole.
+  grep -q "node $nid's type box .* (whole)" "$work/links.log" || fail "the type box cuts types short: $(grep 'type box' "$work/links.log")"
+done
+echo "  ok: links clear of the nodes, with and without normal and colour maps; the type box shows normal_from_height whole"
 
 echo "== a user stage dropped into a watched stage folder: palette, render, trace and compare against the exact"
 mkdir -p "$work/user-stages"

@@ -3,7 +3,9 @@
 // dispatch generates only its branches, and the branches' rules in material files.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "bench/fit.hpp"
 #include "core/codegen/codegen.hpp"
@@ -248,6 +250,65 @@ struct BlockFit {
     return o;
   }();
 };
+
+// The editor's first pass: a quick check, then the full check as a second step; both move the bar with the clock,
+// and the estimate the fit gives once every candidate was measured at the first angle is right within a factor 2.
+TEST_F(Fit, AQuickCheckThenTheFullCheckAndAnEstimateWithinAFactorOfTwo) {
+  BlockFit b;
+  b.o.full_check = false;
+  b.o.cost_by_fetches = false;  // timed: the estimate covers the cost frames too
+  b.o.timing = bench::quick_options();
+  b.o.timing.warmup = 1;
+  b.o.timing.frames = 2;
+  b.o.timing.software = true;  // glFinish and a clock, on any device
+  bench::MaterialStage ms;
+  std::string err;
+  ASSERT_TRUE(bench::find_material_stage(b.g, -1, &ms, &err)) << err;
+  bench::Fitter fit(b.g, ms, b.map, loader_of(b.map), b.o);
+  double estimate = -1, last = 0;
+  EXPECT_FALSE(fit.check_fully());  // nothing to check before the fit
+  while (!fit.done()) {
+    ASSERT_TRUE(fit.step(&err)) << err;
+    EXPECT_GE(fit.progress(), last);
+    if (!fit.done()) EXPECT_LT(fit.progress(), 1.0);
+    last = fit.progress();
+    EXPECT_GE(fit.remaining_s(), 0.0);
+    if (estimate < 0 && fit.estimate_ready()) estimate = fit.elapsed_s() + fit.remaining_s();
+  }
+  EXPECT_DOUBLE_EQ(fit.progress(), 1.0);
+  EXPECT_EQ(fit.remaining_s(), 0.0);
+  ASSERT_GT(estimate, 0.0) << "the fit never had an estimate";
+  double took = fit.elapsed_s();
+  std::printf("first pass: estimated %.2f s, took %.2f s\n", estimate, took);
+  EXPECT_GE(estimate, took / 2) << fit.report();
+  EXPECT_LE(estimate, took * 2) << fit.report();
+  EXPECT_FALSE(fit.result().fully_checked);
+  EXPECT_NE(fit.report().find("Checked quickly"), std::string::npos) << fit.report();
+  // The quick check traced halfway between the sampled angles at the fit's own azimuths.
+  for (const auto& c : fit.result().checks)
+    EXPECT_NE(std::find(b.o.azimuths.begin(), b.o.azimuths.end(), c.azimuth), b.o.azimuths.end()) << c.azimuth;
+
+  double full_estimate = fit.full_check_estimate_s();
+  EXPECT_GT(full_estimate, 0.0);
+  ASSERT_TRUE(fit.check_fully());
+  EXPECT_FALSE(fit.done());
+  EXPECT_LT(fit.progress(), 0.5);  // the second step's own bar starts again
+  double start = fit.elapsed_s();
+  last = 0;
+  while (!fit.done()) {
+    ASSERT_TRUE(fit.step(&err)) << err;
+    EXPECT_GE(fit.progress(), last);
+    last = fit.progress();
+  }
+  std::printf("full check: estimated %.2f s, took %.2f s in %d rounds\n", full_estimate, fit.elapsed_s() - start, fit.result().rounds);
+  EXPECT_TRUE(fit.result().fully_checked);
+  EXPECT_NE(fit.report().find("\nChecked: the fitted material"), std::string::npos) << fit.report();
+  bool halfway_azimuth = false;
+  for (const auto& c : fit.result().checks) halfway_azimuth |= std::fmod(c.azimuth, 90.0) != 0;
+  EXPECT_TRUE(halfway_azimuth) << "the full check traced no azimuth between the fit's";
+  for (const auto& c : fit.result().checks) EXPECT_TRUE(c.ok) << c.angle << " deg, azimuth " << c.azimuth;
+  EXPECT_FALSE(fit.check_fully());  // done: nothing more to check
+}
 
 TEST_F(Fit, SharpWallsGetPomHeadOnAndTheExactStageAtGrazingViews) {
   BlockFit b;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <chrono>
 #include <cstdio>
 #include <limits>
 #include <set>
@@ -48,6 +49,16 @@ FitOptions quick_fit_options() {
   return o;
 }
 
+FitOptions first_pass_fit_options() {
+  FitOptions o = quick_fit_options();
+  o.step = 2;
+  o.cost_step = 20;
+  o.timing.warmup = 2;
+  o.timing.frames = 5;
+  o.full_check = false;
+  return o;
+}
+
 double budget_at(const FitOptions& o, double angle) {
   if (o.budget_px > 0 && o.texel_density > 0)
     return o.budget_px * o.texel_density / std::max(std::cos(angle * M_PI / 180.0), std::cos(89.0 * M_PI / 180.0));
@@ -79,6 +90,10 @@ Fitter::Fitter(const Graph& material, const MaterialStage& stage, const Image& h
   for (double a = opt_.min_angle; a < opt_.max_angle - 1e-9; a += std::max(opt_.cost_step, 1.0)) cost_angles_.push_back(a);
   cost_angles_.push_back(opt_.max_angle);
   plane_ = screen_plane(opt_.timing.width, opt_.timing.height, height_);
+  if (!opt_.cost_by_fetches) phase_ = Phase::Timing;  // the floor pass first (timing_step)
+  exact_s_.assign(result_.angles.size(), 0.0);
+  compile_each_s_.assign(result_.candidates.size(), 0.0);
+  measure_s_.assign(result_.candidates.size(), std::vector<double>(result_.angles.size(), 0.0));
 }
 
 Fitter::~Fitter() = default;
@@ -101,30 +116,266 @@ std::vector<Setting> Fitter::candidate_settings() const {
   return out;
 }
 
+// The time model. Every step is timed (step()); what is left is predicted from those times:
+// - compiles: the mean compile so far;
+// - the error phase: at each sampled angle still to come, the exact hits (the last angle's time) and every candidate
+//   still measured (its own last measurement);
+// - the cost frames: the floor pass's frame time plus, per pixel, the candidate's mean fetches times a traced fetch's
+//   time (the slope of the error phase's measurement times against the fetches they traced), scaled by how the
+//   timed steps so far compared with that prediction;
+// - the check: per angle, the exact hits and the serving candidate's trace at the nearest sampled angle, scaled by
+//   the rays the check traces there against the fit's, and by how the checked angles so far compared.
+// progress() is elapsed / (elapsed + remaining) of the current step (the fit, or the full check after it).
 double Fitter::progress() const {
-  // Never backwards: a check that sends the fit back to choosing keeps the bar where it was.
-  reported_ = std::max(reported_, phase_progress());
+  if (phase_ == Phase::Done) return reported_ = 1.0;
+  double elapsed = busy_s_ - segment_start_s_, left = remaining_s();
+  double p = elapsed + left > 0 ? elapsed / (elapsed + left) : 0.0;
+  // Until every candidate was measured once the model guesses: the compiles move the bar over their usual share.
+  if (!estimate_ready() && segment_start_s_ == 0)
+    p = 0.1 * double(tracers_.size()) / double(std::max<size_t>(1, result_.candidates.size()));
+  // Never backwards (a check that sends the fit back to choosing keeps the bar where it was), never 1 before done.
+  reported_ = std::max(reported_, std::min(p, 0.99));
   return reported_;
 }
 
-double Fitter::phase_progress() const {
-  // By phase, each its share of a typical run's time, and linear within it.
-  size_t C = result_.candidates.size(), K = result_.angles.size();
-  auto frac = [](double done, double total) { return total > 0 ? std::clamp(done / total, 0.0, 1.0) : 1.0; };
-  double timing_share = opt_.cost_by_fetches ? 0.0 : 0.35;
-  double compile = 0.05, error = 0.5, verify = 0.1, timing = timing_share;
-  double sum = compile + error + timing + verify;
-  compile /= sum, error /= sum, timing /= sum, verify /= sum;
-  switch (phase_) {
-    case Phase::Compile: return compile * frac(double(cursor_), double(C));
-    case Phase::Error: return compile + error * frac(double(cursor_) * (C + 1) + double(sub_), double(K) * (C + 1));
-    case Phase::Timing: return compile + error + timing * frac(double(cursor_), double(C + 1));
-    case Phase::Choose: return compile + error + timing;
+namespace {
+double ratio_or_one(double done, double predicted) {
+  return done > 0 && predicted > 0 ? std::clamp(done / predicted, 0.1, 10.0) : 1.0;
+}
+}  // namespace
+
+void Fitter::record_step(Phase phase, size_t cursor, size_t sub, double s, double predicted) {
+  const size_t C = result_.candidates.size(), K = result_.angles.size();
+  switch (phase) {
+    case Phase::Compile:
+      if (cursor < C) compile_s_ += s, ++compiles_, compile_each_s_[cursor] = s;
+      break;
+    case Phase::Error:
+      if (cursor >= K) break;
+      if (sub == 0) exact_s_[cursor] = s;
+      else if (sub - 1 < C && result_.candidates[sub - 1].measured[cursor]) measure_s_[sub - 1][cursor] = s;
+      if (sub == C) fit_per_fetch();
+      break;
+    case Phase::Timing:
+      if (predicted > 0) timing_done_s_ += s, timing_predicted_s_ += predicted;
+      if (cursor == 0 && sub + 1 == cost_angles_.size() && !floor_ms_.empty()) {
+        double frames = std::max(1, opt_.timing.warmup + opt_.timing.frames);
+        floor_frame_s_ = 0;
+        for (double ms : floor_ms_) floor_frame_s_ += ms * 1e-3;
+        floor_frame_s_ /= double(floor_ms_.size());
+        // A frame on a device whose timer reads the GPU alone is shorter than the step: take the step's own time.
+        floor_frame_s_ = std::max(floor_frame_s_, s / frames);
+      }
+      break;
     case Phase::Verify:
-      return compile + error + timing + verify * 0.99 * frac(double(cursor_), double(verify_angles_.size() + 1));
-    case Phase::Done: return 1.0;
+      if (predicted > 0) verify_done_s_ += s, verify_predicted_s_ += predicted;
+      break;
+    default:
+      break;
   }
-  return 1.0;
+}
+
+// A measurement's work that does not trace (the exact comparison, the readback): the intercept of the least-squares
+// line of the measurements' times against the fetches they traced. What is left of a candidate's measurement is its
+// traced rays' time, which predicts its cost frames (a pixel of a cost frame runs what a traced ray runs).
+void Fitter::fit_per_fetch() {
+  const auto& cands = result_.candidates;
+  double rays = double(opt_.grid) * opt_.grid * double(opt_.azimuths.size());
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, lowest = kInf;
+  for (size_t c = 0; c < cands.size(); ++c)
+    for (size_t k = 0; k < result_.angles.size(); ++k)
+      if (cands[c].measured[k] && measure_s_[c][k] > 0 && !first_of_several(c, k)) {
+        double x = cands[c].at[k].fetches * rays, y = measure_s_[c][k];
+        n += 1, sx += x, sy += y, sxx += x * x, sxy += x * y;
+        lowest = std::min(lowest, y);
+      }
+  if (n < 2) return;
+  double var = n * sxx - sx * sx;
+  double slope = var > 0 ? (n * sxy - sx * sy) / var : 0;
+  double intercept = (sy - slope * sx) / n;
+  // Never more than the cheapest measurement (its rays take some time too).
+  measure_overhead_s_ = std::clamp(intercept, 0.0, 0.9 * lowest);
+}
+
+// A candidate's first measurement includes what a CPU rasteriser compiles at a program's first draw: once there
+// are others, the model leaves it out.
+bool Fitter::first_of_several(size_t c, size_t k) const {
+  const auto& m = measure_s_[c];
+  size_t first = 0;
+  while (first < m.size() && !(m[first] > 0)) ++first;
+  if (k != first) return false;
+  for (size_t j = first + 1; j < m.size(); ++j)
+    if (m[j] > 0) return true;
+  return false;
+}
+
+double Fitter::ray_s(size_t c) const {
+  double rays = double(opt_.grid) * opt_.grid * double(opt_.azimuths.size());
+  double sum = 0;
+  int n = 0;
+  for (size_t k = 0; k < result_.angles.size(); ++k)
+    if (measure_s_[c][k] > 0 && !first_of_several(c, k)) sum += measure_s_[c][k], ++n;
+  if (!n) return 0;
+  return std::max(0.0, sum / n - measure_overhead_s_) / rays;
+}
+
+double Fitter::measured_s(size_t c, size_t k) const {
+  const auto& m = measure_s_[c];
+  for (size_t d = 0; d < m.size(); ++d) {
+    if (k >= d && m[k - d] > 0 && !first_of_several(c, k - d)) return m[k - d];
+    if (k + d < m.size() && m[k + d] > 0 && !first_of_several(c, k + d)) return m[k + d];
+  }
+  // Not measured yet: the mean of the others' measurements at the nearest measured angle, else a guess.
+  double sum = 0;
+  int n = 0;
+  for (const auto& other : measure_s_)
+    for (double x : other)
+      if (x > 0) sum += x, ++n;
+  return n ? sum / n : 0.01;
+}
+
+double Fitter::error_left_s() const {
+  const auto& cands = result_.candidates;
+  const size_t K = result_.angles.size(), C = cands.size();
+  double last_exact = 0.05;
+  for (double x : exact_s_)
+    if (x > 0) last_exact = x;
+  bool compiling = tracers_.size() < C || phase_ == Phase::Compile;
+  size_t from = phase_ == Phase::Error ? cursor_ : compiling ? 0 : K;
+  double left = 0;
+  for (size_t k = from; k < K; ++k) {
+    size_t first = k == from && phase_ == Phase::Error ? sub_ : 0;
+    if (first == 0) left += last_exact;
+    for (size_t c = first == 0 ? 0 : first - 1; c < C; ++c) {
+      bool active = compiling ? cands[c].ruled_out.empty() : tracers_[c] && !gave_up_[c];
+      if (active) left += measured_s(c, k);
+    }
+  }
+  return left;
+}
+
+double Fitter::timing_unit_s(size_t cursor, size_t sub) const {
+  (void)sub;
+  double frames = std::max(1, opt_.timing.warmup + opt_.timing.frames);
+  double pixels = double(opt_.timing.width) * opt_.timing.height;
+  if (cursor == 0) return floor_frame_s_ > 0 ? frames * floor_frame_s_ : 0;
+  if (cursor > result_.candidates.size()) return 0;
+  return frames * (floor_frame_s_ + pixels * ray_s(cursor - 1));
+}
+
+double Fitter::timing_left_s() const {
+  if (opt_.cost_by_fetches) return 0;
+  const auto& cands = result_.candidates;
+  const double angles = double(cost_angles_.size());
+  bool in_timing = phase_ == Phase::Timing;
+  double left = 0;
+  if (floor_ms_.empty()) left += (angles - (in_timing && cursor_ == 0 ? double(sub_) : 0)) * timing_unit_s(0, 0);
+  for (size_t c = 0; c < cands.size(); ++c) {
+    if (in_timing && c + 1 < cursor_) continue;
+    bool timed = std::any_of(cands[c].cost.begin(), cands[c].cost.end(), [](double x) { return x > 0; });
+    if (timed || !cands[c].ruled_out.empty()) continue;
+    // Before the error phase ends, a candidate still measured may yet be within the budget somewhere.
+    bool compiling = tracers_.size() < cands.size() || phase_ == Phase::Compile;
+    bool will = cands[c].any_ok() || compiling || (phase_ == Phase::Error && tracers_[c] && !gave_up_[c]);
+    // One that another setting of its stage matches so far will not be timed (rule_out_matched, at the phase's end).
+    if (!will || (phase_ == Phase::Error && matched_by(c) >= 0)) continue;
+    double n = in_timing && c + 1 == cursor_ ? angles - double(sub_) : angles;
+    left += n * timing_unit_s(c + 1, 0);
+  }
+  return left * ratio_or_one(timing_done_s_, timing_predicted_s_);
+}
+
+double Fitter::verify_angle_s(double angle, int candidate, bool full) const {
+  const auto& angles = result_.angles;
+  size_t k = 0;
+  for (size_t i = 0; i < angles.size(); ++i)
+    if (std::abs(angles[i] - angle) < std::abs(angles[k] - angle)) k = i;
+  double exact = 0;
+  for (size_t d = 0; d < exact_s_.size() && exact == 0; ++d) {
+    if (k >= d && exact_s_[k - d] > 0) exact = exact_s_[k - d];
+    else if (k + d < exact_s_.size() && exact_s_[k + d] > 0) exact = exact_s_[k + d];
+  }
+  double trace = candidate >= 0 ? measured_s(size_t(candidate), k) : 0;
+  double g = verify_grid(full);
+  double scale = (g * g * double(verify_azimuths(full).size())) / (double(opt_.grid) * opt_.grid * double(opt_.azimuths.size()));
+  return (exact + trace) * scale;
+}
+
+double Fitter::verify_left_s(bool full, size_t from) const {
+  std::vector<double> planned;
+  std::vector<int> owner;
+  const auto& cands = result_.candidates;
+  if (phase_ == Phase::Verify && full == opt_.full_check) {
+    planned = verify_angles_;
+    for (int o : verify_owner_) owner.push_back(result_.bands[size_t(o)].candidate);
+  } else {
+    planned = check_angles(full);
+    for (double a : planned) {
+      int serve = -1;
+      for (const auto& b : result_.bands)
+        if (a >= b.lo - 1e-9 && a <= b.hi + 1e-9) serve = b.candidate;
+      if (serve < 0) {
+        // Not chosen yet: the candidate with the fewest fetches within the budget at the nearest sampled angle.
+        size_t k = 0;
+        for (size_t i = 0; i < result_.angles.size(); ++i)
+          if (std::abs(result_.angles[i] - a) < std::abs(result_.angles[k] - a)) k = i;
+        for (size_t c = 0; c < cands.size(); ++c)
+          if (cands[c].ok[k] && (serve < 0 || cands[c].at[k].fetches < cands[size_t(serve)].at[k].fetches)) serve = int(c);
+      }
+      owner.push_back(serve);
+    }
+    from = 0;
+  }
+  // The fitted material's compile: a dispatch compiles each of its branches' stages.
+  double left = 0;
+  if (from == 0) {
+    std::set<int> stages(owner.begin(), owner.end());
+    for (int c : stages) left += c >= 0 && compile_each_s_[size_t(c)] > 0 ? compile_each_s_[size_t(c)] : 0.15;
+  }
+  for (size_t i = from; i < planned.size(); ++i) left += verify_angle_s(planned[i], owner[i], full);
+  return left * ratio_or_one(verify_done_s_, verify_predicted_s_);
+}
+
+double Fitter::remaining_s() const {
+  const size_t C = result_.candidates.size();
+  double compile_each = compiles_ ? compile_s_ / double(compiles_) : 0.15;
+  // The floor pass is timed first, then the candidates compiled: both come before the error phase.
+  bool compiling = tracers_.size() < C || phase_ == Phase::Compile;
+  switch (phase_) {
+    case Phase::Done: return 0;
+    case Phase::Verify: return verify_left_s(opt_.full_check, cursor_);
+    case Phase::Choose: return verify_left_s(opt_.full_check, 0);
+    default: break;
+  }
+  double left = 0;
+  if (compiling) left += double(C - tracers_.size()) * compile_each;
+  if (compiling || phase_ == Phase::Error) left += error_left_s();
+  return left + timing_left_s() + verify_left_s(opt_.full_check, 0);
+}
+
+bool Fitter::estimate_ready() const {
+  bool compiling = tracers_.size() < result_.candidates.size() || phase_ == Phase::Compile;
+  // After two angles: a CPU rasteriser compiles a program at its first draw, so the first measurements run long.
+  return !compiling && !(phase_ == Phase::Error && cursor_ < 2);
+}
+
+double Fitter::full_check_estimate_s() const {
+  if (phase_ != Phase::Done || result_.fully_checked) return 0;
+  return verify_left_s(true, 0);
+}
+
+bool Fitter::check_fully() {
+  if (phase_ != Phase::Done || result_.fully_checked || result_.bands.empty()) return false;
+  opt_.full_check = true;
+  segment_start_s_ = busy_s_;
+  reported_ = 0;
+  verify_cache_.clear();
+  verify_done_s_ = verify_predicted_s_ = 0;
+  plan_checks();
+  ++result_.rounds;
+  phase_ = Phase::Verify;
+  cursor_ = 0;
+  return true;
 }
 
 std::string Fitter::status() const {
@@ -140,13 +391,32 @@ std::string Fitter::status() const {
                        std::to_string(result_.candidates.size()) + ")"
                  : "timing";
     case Phase::Choose: return "choosing";
-    case Phase::Verify: return "checking the fitted material between and across its thresholds";
+    case Phase::Verify:
+      return std::string(opt_.full_check ? "checking the fitted material fully" : "checking the fitted material quickly") +
+             " between and across its thresholds" +
+             (cursor_ > 0 ? " (" + std::to_string(std::min(cursor_, verify_angles_.size())) + "/" + std::to_string(verify_angles_.size()) + ")" : "");
     case Phase::Done: return "done";
   }
   return "";
 }
 
 bool Fitter::step(std::string* error) {
+  // Each step is timed: the time model (remaining_s) rests on what the steps took.
+  const Phase phase = phase_;
+  const size_t cursor = cursor_, sub = sub_;
+  double predicted = 0;
+  if (phase == Phase::Timing && !opt_.cost_by_fetches) predicted = timing_unit_s(cursor, sub);
+  if (phase == Phase::Verify && cursor > 0 && cursor - 1 < verify_angles_.size())
+    predicted = verify_angle_s(verify_angles_[cursor - 1], result_.bands[size_t(verify_owner_[cursor - 1])].candidate, opt_.full_check);
+  auto t0 = std::chrono::steady_clock::now();
+  bool ok = advance(error);
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  busy_s_ += s;
+  record_step(phase, cursor, sub, s, predicted);
+  return ok;
+}
+
+bool Fitter::advance(std::string* error) {
   switch (phase_) {
     case Phase::Compile: return compile_step();
     case Phase::Error: return error_step(error);
@@ -187,25 +457,28 @@ bool Fitter::compile_step() {
 
 // A setting that another setting of the same stage matches everywhere (within the budget wherever it is, with no
 // more fetches there) costs at least as much: it is not timed.
+int Fitter::matched_by(size_t i) const {
+  const auto& cands = result_.candidates;
+  const auto& angles = result_.angles;
+  if (!cands[i].any_ok() || !cands[i].ruled_out.empty()) return -1;
+  for (size_t j = 0; j < cands.size(); ++j) {
+    if (i == j || cands[j].setting.method != cands[i].setting.method || !cands[j].ruled_out.empty()) continue;
+    bool covers = true, fewer = false;
+    for (size_t k = 0; k < angles.size() && covers; ++k) {
+      if (!cands[i].ok[k]) continue;
+      covers = cands[j].ok[k] && cands[j].at[k].fetches <= cands[i].at[k].fetches;
+      fewer |= cands[j].at[k].fetches < cands[i].at[k].fetches;
+    }
+    if (covers && (fewer || j < i)) return int(j);
+  }
+  return -1;
+}
+
 void Fitter::rule_out_matched() {
   auto& cands = result_.candidates;
-  const auto& angles = result_.angles;
-  for (size_t i = 0; i < cands.size(); ++i) {
-    if (!cands[i].any_ok() || !cands[i].ruled_out.empty()) continue;
-    for (size_t j = 0; j < cands.size(); ++j) {
-      if (i == j || cands[j].setting.method != cands[i].setting.method || !cands[j].ruled_out.empty()) continue;
-      bool covers = true, fewer = false;
-      for (size_t k = 0; k < angles.size() && covers; ++k) {
-        if (!cands[i].ok[k]) continue;
-        covers = cands[j].ok[k] && cands[j].at[k].fetches <= cands[i].at[k].fetches;
-        fewer |= cands[j].at[k].fetches < cands[i].at[k].fetches;
-      }
-      if (covers && (fewer || j < i)) {
-        cands[i].ruled_out = "matched by " + cands[j].setting.label() + " with fewer fetches wherever it is within the budget";
-        break;
-      }
-    }
-  }
+  for (size_t i = 0; i < cands.size(); ++i)
+    if (int j = matched_by(i); j >= 0)
+      cands[i].ruled_out = "matched by " + cands[size_t(j)].setting.label() + " with fewer fetches wherever it is within the budget";
 }
 
 // The error phase: at each sampled angle, the exact hits per azimuth, then each candidate measured against them.
@@ -266,8 +539,8 @@ bool Fitter::error_step(std::string* error) {
   return true;
 }
 
-// The cost phase: the floor pass, then each candidate within the budget somewhere, timed at the cost angles and
-// interpolated between them (or costed by fetches).
+// The cost phase: the floor pass, then each candidate within the budget somewhere, timed at the cost angles (one
+// angle a step) and interpolated between them (or costed by fetches).
 bool Fitter::timing_step(std::string* error) {
   auto& cands = result_.candidates;
   const auto& angles = result_.angles;
@@ -280,50 +553,62 @@ bool Fitter::timing_step(std::string* error) {
     return true;
   }
   if (!renderer_) renderer_ = std::make_unique<gl::Renderer>(loader_);
-  if (cursor_ == 0 && !floor_ms_.empty()) cursor_ = 1;  // timed in an earlier round
+  if (cursor_ == 0 && !floor_ms_.empty() && sub_ == 0) cursor_ = 1;  // timed in an earlier round
+  auto time_at = [&](size_t i, double* ms) {
+    return renderer_->time_frames(frame_options(opt_.timing, plane_, view_vector(cost_angles_[i], opt_.azimuths[0])),
+                                  opt_.timing.warmup, opt_.timing.frames, opt_.timing.software, ms, error);
+  };
   if (cursor_ == 0) {
-    floor_ms_.assign(cost_angles_.size(), 0.0);
-    if (!renderer_->set_material(floor_graph(), "floor", error, no_check)) return false;
-    for (size_t i = 0; i < cost_angles_.size(); ++i)
-      if (!renderer_->time_frames(frame_options(opt_.timing, plane_, view_vector(cost_angles_[i], opt_.azimuths[0])),
-                                  opt_.timing.warmup, opt_.timing.frames, opt_.timing.software, &floor_ms_[i], error))
-        return false;
-    ++cursor_;
+    if (sub_ == 0) {
+      timing_ms_.assign(cost_angles_.size(), 0.0);
+      if (!renderer_->set_material(floor_graph(), "floor", error, no_check)) return false;
+    }
+    if (!time_at(sub_, &timing_ms_[sub_])) return false;
+    if (++sub_ == cost_angles_.size()) {
+      floor_ms_ = timing_ms_;
+      ++cursor_;
+      sub_ = 0;
+      // The fit's first step: the floor's frame time is what the time model predicts the cost frames from.
+      if (tracers_.empty()) phase_ = Phase::Compile, cursor_ = 0;
+    }
     return true;
   }
   size_t ci = cursor_ - 1;
-  if (ci < cands.size()) {
-    FitCandidate& c = cands[ci];
-    bool timed = std::any_of(c.cost.begin(), c.cost.end(), [](double x) { return x > 0; });
-    if (c.any_ok() && c.ruled_out.empty() && !timed) {
-      Graph g = with_setting(material_, stage_.stage, c.setting);
-      if (!renderer_->set_material(g, "fit:" + c.setting.label(), error, no_check)) return false;
-      std::vector<double> timed(cost_angles_.size());
-      for (size_t i = 0; i < cost_angles_.size(); ++i) {
-        double ms = 0;
-        if (!renderer_->time_frames(frame_options(opt_.timing, plane_, view_vector(cost_angles_[i], opt_.azimuths[0])),
-                                    opt_.timing.warmup, opt_.timing.frames, opt_.timing.software, &ms, error))
-          return false;
-        timed[i] = floor_ms_[i] > 0 ? ms / floor_ms_[i] : ms;
-      }
-      // Piecewise linear between the timed angles.
-      for (size_t k = 0; k < angles.size(); ++k) {
-        double a = angles[k];
-        size_t i = 0;
-        while (i + 1 < cost_angles_.size() && cost_angles_[i + 1] < a) ++i;
-        if (i + 1 >= cost_angles_.size()) {
-          c.cost[k] = timed.back();
-        } else {
-          double t = (a - cost_angles_[i]) / std::max(cost_angles_[i + 1] - cost_angles_[i], 1e-9);
-          c.cost[k] = timed[i] + std::clamp(t, 0.0, 1.0) * (timed[i + 1] - timed[i]);
-        }
-        c.cost[k] = std::max(c.cost[k], 1e-6);
-      }
-    }
+  if (ci >= cands.size()) {
+    phase_ = Phase::Choose;
+    return true;
+  }
+  FitCandidate& c = cands[ci];
+  bool timed = std::any_of(c.cost.begin(), c.cost.end(), [](double x) { return x > 0; });
+  if (!c.any_ok() || !c.ruled_out.empty() || timed) {
     ++cursor_;
     return true;
   }
-  phase_ = Phase::Choose;
+  if (sub_ == 0) {
+    timing_ms_.assign(cost_angles_.size(), 0.0);
+    Graph g = with_setting(material_, stage_.stage, c.setting);
+    if (!renderer_->set_material(g, "fit:" + c.setting.label(), error, no_check)) return false;
+  }
+  double ms = 0;
+  if (!time_at(sub_, &ms)) return false;
+  timing_ms_[sub_] = floor_ms_[sub_] > 0 ? ms / floor_ms_[sub_] : ms;
+  if (++sub_ < cost_angles_.size()) return true;
+  // Piecewise linear between the timed angles.
+  const std::vector<double>& ratio = timing_ms_;
+  for (size_t k = 0; k < angles.size(); ++k) {
+    double a = angles[k];
+    size_t i = 0;
+    while (i + 1 < cost_angles_.size() && cost_angles_[i + 1] < a) ++i;
+    if (i + 1 >= cost_angles_.size()) {
+      c.cost[k] = ratio.back();
+    } else {
+      double t = (a - cost_angles_[i]) / std::max(cost_angles_[i + 1] - cost_angles_[i], 1e-9);
+      c.cost[k] = ratio[i] + std::clamp(t, 0.0, 1.0) * (ratio[i + 1] - ratio[i]);
+    }
+    c.cost[k] = std::max(c.cost[k], 1e-6);
+  }
+  ++cursor_;
+  sub_ = 0;
   return true;
 }
 
@@ -516,35 +801,46 @@ bool Fitter::choose(std::string* error) {
   result_.bands = choice->bands;
   result_.single = choice->single;
   result_.single_cost = choice->single_cost;
-  // Where to check the fitted material: between the sampled angles (halfway, and at least every degree), and
-  // just either side of each threshold.
-  verify_angles_.clear();
-  verify_owner_.clear();
-  std::vector<double> v;
-  for (size_t k = 0; k + 1 < K; ++k) {
-    int parts = std::max(1, int(std::ceil(angles[k + 1] - angles[k] - 1e-9)));
+  plan_checks();
+  result_.checks.clear();
+  ++result_.rounds;
+  return true;
+}
+
+// Where the fitted material is checked: between the sampled angles (halfway; fully, at least every degree), and
+// just either side of each threshold of the current choice.
+std::vector<double> Fitter::check_angles(bool full) const {
+  const auto& angles = result_.angles;
+  const auto& bands = result_.bands;
+  std::vector<double> v, out;
+  for (size_t k = 0; k + 1 < angles.size(); ++k) {
+    int parts = full ? std::max(1, int(std::ceil(angles[k + 1] - angles[k] - 1e-9))) : 1;
     for (int i = 0; i < parts; ++i) v.push_back(angles[k] + (angles[k + 1] - angles[k]) * (i + 0.5) / parts);
   }
-  for (size_t b = 0; b + 1 < result_.bands.size(); ++b) {
-    v.push_back(result_.bands[b].hi - 0.01);
-    v.push_back(result_.bands[b].hi + 0.01);
+  for (size_t b = 0; b + 1 < bands.size(); ++b) {
+    v.push_back(bands[b].hi - 0.01);
+    v.push_back(bands[b].hi + 0.01);
   }
   std::sort(v.begin(), v.end());
   for (double a : v) {
     if (a < opt_.min_angle || a > opt_.max_angle) continue;
     // An angle on a threshold is the shader's float compare's to settle: the checks 0.01 either side cover it.
     bool on_threshold = false;
-    for (size_t b = 0; b + 1 < result_.bands.size(); ++b)
-      on_threshold |= std::abs(a - result_.bands[b].hi) < 0.005;
-    if (on_threshold) continue;
+    for (size_t b = 0; b + 1 < bands.size(); ++b) on_threshold |= std::abs(a - bands[b].hi) < 0.005;
+    if (!on_threshold) out.push_back(a);
+  }
+  return out;
+}
+
+void Fitter::plan_checks() {
+  verify_angles_ = check_angles(opt_.full_check);
+  verify_owner_.clear();
+  for (double a : verify_angles_) {
     int owner = 0;
-    while (owner + 1 < int(result_.bands.size()) && a > result_.bands[owner].hi) ++owner;
-    verify_angles_.push_back(a);
+    while (owner + 1 < int(result_.bands.size()) && a > result_.bands[size_t(owner)].hi) ++owner;
     verify_owner_.push_back(owner);
   }
   result_.checks.clear();
-  ++result_.rounds;
-  return true;
 }
 
 bool Fitter::verify_step(std::string* error) {
@@ -568,10 +864,10 @@ bool Fitter::verify_step(std::string* error) {
       return true;
     }
     size_t first = result_.checks.size();
-    for (double az : verify_azimuths()) {
+    for (double az : verify_azimuths(opt_.full_check)) {
       glm::dvec3 V = view_vector(a, az);
       Measurement mm;
-      if (!measure(*verify_tracer_, stage_, sampler_, verify_grid(), V, &mm, error)) return false;
+      if (!measure(*verify_tracer_, stage_, sampler_, verify_grid(opt_.full_check), V, &mm, error)) return false;
       FitVerification f;
       f.angle = a;
       f.azimuth = az;
@@ -622,15 +918,18 @@ bool Fitter::verify_step(std::string* error) {
     }
     phase_ = untimed && !opt_.cost_by_fetches ? Phase::Timing : Phase::Choose;
     cursor_ = 1;
+    sub_ = 0;
     return true;
   }
+  result_.fully_checked = opt_.full_check;
   phase_ = Phase::Done;
   return true;
 }
 
-// The check samples what the fit did not: azimuths halfway between the fit's too, and a finer grid of rays.
-std::vector<double> Fitter::verify_azimuths() const {
+// The full check samples what the fit did not: azimuths halfway between the fit's too, and a finer grid of rays.
+std::vector<double> Fitter::verify_azimuths(bool full) const {
   std::vector<double> az = opt_.azimuths;
+  if (!full) return az;
   std::sort(az.begin(), az.end());
   std::vector<double> out;
   for (size_t i = 0; i < az.size(); ++i) {
@@ -641,7 +940,7 @@ std::vector<double> Fitter::verify_azimuths() const {
   return out;
 }
 
-int Fitter::verify_grid() const { return std::min(128, opt_.grid + opt_.grid / 2); }
+int Fitter::verify_grid(bool full) const { return full ? std::min(128, opt_.grid + opt_.grid / 2) : opt_.grid; }
 
 Graph Fitter::single() const {
   if (result_.single < 0) return material_;
@@ -758,11 +1057,15 @@ std::string Fitter::report() const {
       all &= f.ok;
       if (f.p99 / f.budget > worst) worst = f.p99 / f.budget, wa = f.angle, wz = f.azimuth;
     }
+    const bool full = result_.fully_checked;
     std::snprintf(line, sizeof line,
-                  "\nChecked: the fitted material traced at %zu angles between the sampled ones and 0.01 deg either side of each "
-                  "threshold, %zu azimuths (the fit's and those halfway between), a finer grid of rays: %s; worst p99 %.0f%% of the "
-                  "budget (%g deg, azimuth %g)%s\n",
-                  result_.checks.size() / std::max<size_t>(1, verify_azimuths().size()), verify_azimuths().size(),
+                  full ? "\nChecked: the fitted material traced at %zu angles between the sampled ones and 0.01 deg either side of each "
+                         "threshold, %zu azimuths (the fit's and those halfway between), a finer grid of rays: %s; worst p99 %.0f%% of the "
+                         "budget (%g deg, azimuth %g)%s\n"
+                       : "\nChecked quickly: the fitted material traced at %zu angles halfway between the sampled ones and 0.01 deg either "
+                         "side of each threshold, the fit's %zu azimuths and grid: %s; worst p99 %.0f%% of the budget (%g deg, azimuth "
+                         "%g)%s. The full check (every degree, more azimuths, a finer grid) is still to run.\n",
+                  result_.checks.size() / std::max<size_t>(1, verify_azimuths(full).size()), verify_azimuths(full).size(),
                   all ? "all within the budget" : "MISSES", 100 * worst, wa, wz,
                   result_.rounds > 1 ? (", after " + std::to_string(result_.rounds) + " rounds").c_str() : "");
     r += line;

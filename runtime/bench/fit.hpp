@@ -37,8 +37,16 @@ struct FitOptions {
   // What "cheapest" means: the timed frame cost (default), or the mean height fetches per pixel the trace
   // counted (deterministic; for a device whose timer cannot be trusted, and for tests).
   bool cost_by_fetches = false;
+  // How the fitted material is checked between the sampled angles: fully (at least every degree, the fit's
+  // azimuths and those halfway between, a 1.5x finer grid), or quickly (halfway between the sampled angles and
+  // either side of each threshold, at the fit's own azimuths and grid). A quick check can be followed by the full
+  // one (Fitter::check_fully).
+  bool full_check = true;
 };
 FitOptions quick_fit_options();  // a 32x32 grid, 4 azimuths, a 320x180 cost frame
+// The editor's first pass: quick_fit_options sampled every 2 deg, costs timed every 20 deg with fewer frames, and a
+// quick check; the full check is a second step (Fitter::check_fully). About 3x faster than --quick.
+FitOptions first_pass_fit_options();
 
 // The texel budget at a view angle (the screen-space budget converted, else the texel budget).
 double budget_at(const FitOptions& o, double angle);
@@ -80,6 +88,7 @@ struct FitResult {
   std::vector<FitVerification> checks;   // the fitted material traced between and across the thresholds
   std::vector<FitVerification> misses;   // every check that missed, over all rounds (what took settings off)
   int rounds = 0;                         // choose/verify rounds
+  bool fully_checked = false;             // the last check was the full one (FitOptions::full_check)
 };
 
 // The band choice, a pure dynamic program (no GL; tested on its own): the cheapest cover of the sampled `angles` by
@@ -113,7 +122,21 @@ class Fitter {
   // budget that no candidate meets at some angle (the message names the best reachable error).
   bool step(std::string* error);
   bool done() const { return phase_ == Phase::Done; }
+  // After a fit with a quick check: the full check of the fitted material, as a second step (step() until done()
+  // again). What it finds takes settings off and the choice is made again, as in the fit. False when there is
+  // nothing to do (not done, or already fully checked).
+  bool check_fully();
+  // Progress and time, of the current step (the fit, or the full check after it). Seconds are the fit's own work
+  // (the time step() took, not what a caller does between steps). remaining_s() is estimated from what the steps
+  // so far took (docs/FITTING.md, "Time"), and progress() is elapsed / (elapsed + remaining), so the bar moves
+  // with the clock; it never goes back, and reaches 1 only when done.
   double progress() const;             // 0..1
+  double elapsed_s() const { return busy_s_; }
+  double remaining_s() const;
+  // The estimate rests on measured steps (every candidate compiled and measured at the first sampled angle).
+  bool estimate_ready() const;
+  // The full check's estimated time, before it runs (0 when it is not to be had).
+  double full_check_estimate_s() const;
   std::string status() const;          // what the current step does
   const FitResult& result() const { return result_; }
   const FitOptions& options() const { return opt_; }
@@ -131,15 +154,39 @@ class Fitter {
   bool compile_step();
   bool error_step(std::string* error);
   void rule_out_matched();
+  int matched_by(size_t i) const;  // the setting of the same stage that matches candidate i (-1: none)
   bool timing_step(std::string* error);
   bool choose(std::string* error);
   bool unreachable(std::string* error, bool checked) const;
   bool verify_step(std::string* error);
+  void plan_checks();
   std::vector<Setting> candidate_settings() const;
-  std::vector<double> verify_azimuths() const;
-  double phase_progress() const;
+  std::vector<double> verify_azimuths(bool full) const;
+  int verify_grid(bool full) const;
+  std::vector<double> check_angles(bool full) const;
+  // The time model (seconds of step()): what is left of each phase, from the measured steps.
+  double error_left_s() const;
+  double timing_left_s() const;
+  double verify_left_s(bool full, size_t from) const;
+  double verify_angle_s(double angle, int candidate, bool full) const;
+  double measured_s(size_t c, size_t k) const;  // candidate c's measurement at sampled angle k (or its nearest)
+  double timing_unit_s(size_t cursor, size_t sub) const;  // one cost angle of the floor (0) or candidate cursor-1
+  void record_step(Phase phase, size_t cursor, size_t sub, double seconds, double predicted);
+  void fit_per_fetch();
+  bool advance(std::string* error);
   mutable double reported_ = 0;
-  int verify_grid() const;
+  double busy_s_ = 0, segment_start_s_ = 0;
+  double compile_s_ = 0;                          // all compiles so far
+  size_t compiles_ = 0;
+  std::vector<double> exact_s_;                   // per sampled angle: the exact hits' time (0: not yet)
+  std::vector<std::vector<double>> measure_s_;    // per candidate, per sampled angle: its measurement's time
+  double measure_overhead_s_ = 0;                 // a measurement's time that does not trace (fit_per_fetch)
+  double ray_s(size_t c) const;
+  bool first_of_several(size_t c, size_t k) const;                   // a traced ray's time for candidate c (its measurements, less the overhead)
+  std::vector<double> compile_each_s_;            // per candidate: its compile's time
+  double timing_done_s_ = 0, timing_predicted_s_ = 0;  // the timing phase so far, and what the model said it would take
+  double verify_done_s_ = 0, verify_predicted_s_ = 0;
+  double floor_frame_s_ = 0;
 
   Graph material_;
   MaterialStage stage_;
@@ -156,6 +203,7 @@ class Fitter {
   std::unique_ptr<gl::Tracer> verify_tracer_;
   std::vector<double> cost_angles_, floor_ms_;
   std::vector<char> gave_up_;  // per candidate: measured no further
+  std::vector<double> timing_ms_;  // the candidate being timed, per cost angle
   std::vector<double> verify_angles_;
   std::vector<int> verify_owner_;  // band index per verify angle
   std::map<std::pair<double, int>, std::vector<FitVerification>> verify_cache_;  // (angle, candidate) -> checks

@@ -54,6 +54,8 @@ names the best reachable error.
   --cost time|fetches    what cheapest means: the timed frame cost (default) or the mean height fetches
                          per pixel the trace counts (deterministic, for a device whose timer is not trusted)
   --quick                a smaller grid, fewer azimuths and a 320x180 cost frame (as relief bench --quick)
+  --first-pass           the editor's first pass: --quick sampled every 2 deg, costs timed every 20 deg and a
+                         quick check (halfway between the sampled angles, the fit's azimuths and grid)
 
 The cost frame is 1920x1080 on a GPU, 640x360 on a CPU rasteriser (llvmpipe), 320x180 with --quick.
 )";
@@ -79,8 +81,9 @@ int cmd_fit(const Args& a, const std::vector<std::string>&) {
     std::fprintf(stderr, "relief fit: needs one MATERIAL (relief fit --help)\n");
     return kUsage;
   }
-  bool quick = a.has("--quick");
-  bench::FitOptions o = quick ? bench::quick_fit_options() : bench::FitOptions{};
+  bool first_pass = a.has("--first-pass");
+  bool quick = a.has("--quick") || first_pass;
+  bench::FitOptions o = first_pass ? bench::first_pass_fit_options() : quick ? bench::quick_fit_options() : bench::FitOptions{};
   if (auto v = a.get("--view-angles")) {
     size_t colon = v->find(':');
     double lo, hi;
@@ -169,18 +172,23 @@ int cmd_fit(const Args& a, const std::vector<std::string>&) {
   auto t0 = std::chrono::steady_clock::now();
   std::string last;
   int last_pct = -1;
+  bool estimated = false;
   while (!fit.done()) {
     if (!fit.step(&err)) {
       std::printf("\n%s\n", fit.report().c_str());  // what was measured, and ruled out, before it stopped
       std::fprintf(stderr, "relief fit: %s: %s\n", path.c_str(), err.c_str());
       return err.rfind("no stage or setting meets", 0) == 0 || err.rfind("no cover", 0) == 0 ? kUnreachable : kShaderError;
     }
+    double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!estimated && fit.estimate_ready()) {
+      // Once every candidate was compiled and measured at the first angle, the time model has what it needs.
+      std::fprintf(stderr, "relief fit: estimated %.0f s in all (%.0f s so far)\n", s + fit.remaining_s(), s);
+      estimated = true;
+    }
     int pct = int(100 * fit.progress());
     std::string st = fit.status();
     if (st != last || pct >= last_pct + 10) {
-      double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      double left = fit.progress() > 0.02 ? s / fit.progress() * (1 - fit.progress()) : 0;
-      std::fprintf(stderr, "[%3d%%, %.0f s, ~%.0f s left] %s\n", pct, s, left, st.c_str());
+      std::fprintf(stderr, "[%3d%%, %.0f s, ~%.0f s left] %s\n", pct, s, fit.remaining_s(), st.c_str());
       last = st;
       last_pct = pct;
     }
@@ -208,7 +216,7 @@ Command fit_command() {
           kFitHelp,
           {"--view-angles", "--budget", "--budget-px", "--texel-density", "--azimuths", "--step", "--grid", "--max-branches",
            "--methods", "--node", "--cost", "-o", "--output"},
-          {"--quick"},
+          {"--quick", "--first-pass"},
           cmd_fit};
 }
 

@@ -68,13 +68,15 @@ std::optional<Graph> new_material(const NewMaterialOptions& in, const fs::path& 
     return n.id;
   };
   auto link = [&](int a, const char* ap, int b, const char* bp) { g.links.push_back({{a, ap}, {b, bp}}); };
+  // Laid out so that no link runs under a node it does not join (the editor's expect_links_clear checks it): the
+  // height fetch sits below the displacing stage, so its links to the normal stage pass beneath it.
   int htex = node("texture", "height map", 40, 40, {{"file", Value::tex(rel(o.height))}});
-  int h = node("height", "", 240, 40);
+  int h = node("height", "", 240, 160);
   int s = node(o.method, "", 440, 40, {{"depth", Value::f(o.depth)}});
   link(htex, "tex", h, "map");
   link(h, "field", s, "field");
-  int shade = node("shade", "", 860, 160);
-  int out = node("output", "", 1060, 160);
+  int shade = node("shade", "", 880, 40);
+  int out = node("output", "", 1080, 40);
   link(shade, "color", out, "color");
   const Registry::GeneratedNormal ns = Registry::instance().generated_normal_stage(o.normal.has_value());
   if (!ns.type) {
