@@ -66,6 +66,7 @@ App::App(GLFWwindow* window, Options opt)
   state_.log.quiet = opt_.quiet;
   state_.requests.screenshot = opt_.screenshot;
   continuous_ = opt_.frames >= 0 || opt_.script || std::getenv("RELIEF_EDITOR_CONTINUOUS");
+  trace_idle_ = std::getenv("RELIEF_EDITOR_TRACE_IDLE") != nullptr;
   // A settled file change wakes a sleeping loop at once.
   watcher_.on_ready([] { glfwPostEmptyEvent(); });
   Renderers& r = state_.renderers;
@@ -444,12 +445,21 @@ int App::run() {
     guarded("fitting", [&] { fit_.update(); });
     guarded("applying the edit", [&] { apply_changes(); });
     guarded("autosaving", [&] { files_.autosave(); });
+    bool was_idle = idle;
     idle = !wants_frame();
+    if (idle && !was_idle && trace_idle_) {
+      // RELIEF_EDITOR_TRACE_IDLE: when the editor goes to sleep, and how long after the last compare measurement
+      // (the input test checks that it keeps drawing while ImGui settles the new figures).
+      state_.log.print("idle after frame " + std::to_string(state_.log.frame) + "; the last compare measurement at frame " +
+                       std::to_string(measured_frame_));
+      seen_[4] = state_.log.lines();  // this line is not activity
+    }
     if (idle) continue;
     draw_frame();
 
     int& frame = state_.log.frame;
     ++frame;
+    if (compare_.measurements() != measurements_seen_) measurements_seen_ = compare_.measurements(), measured_frame_ = frame;
     bool last = opt_.frames >= 0 && frame >= opt_.frames;
     if ((last && req.screenshot) || req.screenshot_now) {
       screenshot(*req.screenshot);

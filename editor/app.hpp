@@ -96,6 +96,9 @@ class App {
   double last_reload_ms_ = -1;
   int reload_events_ = 0;  // completed reloads (ok or failed), for scripts
   bool continuous_ = false;  // draw every frame (--frames, scripts, RELIEF_EDITOR_CONTINUOUS=1)
+  bool trace_idle_ = false;            // RELIEF_EDITOR_TRACE_IDLE: log when the editor goes to sleep
+  uint64_t measurements_seen_ = 0;     // compare measurements made, as of the last frame drawn
+  int measured_frame_ = -1;            // the frame in which the last one was made
   std::array<uint64_t, 6> seen_{};  // what the last activity check saw: events, revision, builds, reloads, log, compare measurements
   double last_activity_ = 0;
 

@@ -516,6 +516,8 @@ void CanvasPanel::draw_palette() {
     log_.print(buf);
     palette_logged_ = true;
   }
+  // Escape closes it (its search box would otherwise only give up the keyboard).
+  if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) ImGui::CloseCurrentPopup();
   if (!chosen.empty()) {
     int id = doc_.add_node(chosen, palette_pos_.x, palette_pos_.y);
     if (id >= 0) selected_ = {id};

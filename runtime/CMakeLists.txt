@@ -17,6 +17,7 @@ add_library(relief_core STATIC
   core/model/new_material.cpp
   core/model/validate.cpp
   # stages/: the node types (C++ and stage files) and the registry's library
+  core/stages/loop_bounds.cpp
   core/stages/stage_decl.cpp
   core/stages/nodes.cpp
   core/stages/library.cpp

@@ -12,6 +12,7 @@ add_executable(relief_tests_core
   test_bake.cpp
   test_document.cpp
   test_robustness.cpp
+  test_loop_bounds.cpp
 )
 target_link_libraries(relief_tests_core PRIVATE relief_core relief_bake relief_io relief_export GTest::gtest_main)
 target_compile_definitions(relief_tests_core PRIVATE RELIEF_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
@@ -62,16 +63,21 @@ target_compile_definitions(relief_tests_fuzz_regressions PRIVATE RELIEF_TEST_DIR
 gtest_discover_tests(relief_tests_fuzz_regressions DISCOVERY_TIMEOUT 60)
 if(RELIEF_FUZZ)
   set(RELIEF_FUZZ_SECONDS 60 CACHE STRING "Seconds each fuzzer runs in the test suite")
-  foreach(target material codegen image)
+  foreach(target material codegen image stage_file)
     add_executable(fuzz_${target} fuzz/fuzz_${target}.cpp)
     target_link_libraries(fuzz_${target} PRIVATE relief_fuzz_targets)
     target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
     set(seeds ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/material)
+    set(seconds ${RELIEF_FUZZ_SECONDS})
     if(target STREQUAL "image")
       set(seeds ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/image)
+    elseif(target STREQUAL "stage_file")
+      # Stage files: the shipped and example stages and the hostile ones; half the time (a small, fast target).
+      set(seeds ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/stage_file)
+      math(EXPR seconds "(${RELIEF_FUZZ_SECONDS} + 1) / 2")
     endif()
     add_test(NAME fuzz_${target} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.sh $<TARGET_FILE:fuzz_${target}>
-             ${target} ${seeds} ${RELIEF_FUZZ_SECONDS})
+             ${target} ${seeds} ${seconds})
     set_tests_properties(fuzz_${target} PROPERTIES TIMEOUT 900)
   endforeach()
 endif()

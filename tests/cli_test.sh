@@ -177,6 +177,18 @@ check user-stage-trace 0 "interval vs exact .*" -- "$relief" --stages "$stages" 
 check user-stage-render 0 "rendered" -- "$relief" --stages "$stages" render --size 96x96 --method interval -o "$work/interval.png"
 check user-stage-env 0 "interval  \[parallax\]" -- env RELIEF_STAGES="$stages" "$relief" methods
 check user-stage-unknown-without 2 "not a parallax stage" -- "$relief" render --method interval -o "$work/interval.png"
+# relief-gpu-bench reads --stages and RELIEF_STAGES as relief does (issue 29, part 5): a material with the user
+# stage is timed; without its folder the stage is unknown; a folder that is not one is refused.
+gpubench="$(dirname "$relief")/relief-gpu-bench"
+"$relief" new --height "$src/assets/textures/stones_height.png" --copy-textures -o "$work/gb/m.json" >/dev/null
+sed -i 's/"type": "pom"/"type": "interval"/' "$work/gb/m.json"
+check gpu-bench-raw 0 "" -- "$relief" --stages "$stages" bench --material "$work/gb/m.json" --write-raw "$work/gb/raw"
+check gpu-bench-stages 0 "^\| 60 \| [0-9.]+" -- "$gpubench" --stages "$stages" --time "$work/gb/m.json" --textures "$work/gb/raw" \
+  --angles 60:60:10 --out "$work/gb/out"
+check gpu-bench-env 0 "^\| 60 \| [0-9.]+" -- env RELIEF_STAGES="$stages" "$gpubench" --time "$work/gb/m.json" --textures "$work/gb/raw" \
+  --angles 60:60:10 --out "$work/gb/out2"
+check gpu-bench-without 1 "no parallax stage" -- "$gpubench" --time "$work/gb/m.json" --textures "$work/gb/raw" --angles 60:60:10 --out "$work/gb/out3"
+check gpu-bench-not-a-folder 2 "--stages .*: not a folder" -- "$gpubench" --stages "$work/nope" --bake-timing 8
 mkdir -p "$work/bad-stages"
 printf '// @stage broken_one\n// @title t\n// @cost 1\n// @failure none\n// @call relief_x($start)\n// @colour red\n' >"$work/bad-stages/b.glsl"
 check user-stage-broken 0 "b.glsl:6: unknown directive @colour" -- "$relief" --stages "$work/bad-stages" methods

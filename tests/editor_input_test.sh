@@ -17,7 +17,7 @@ mkdir -p "$lib/materials" "$lib/textures"
 cp "$src"/assets/textures/stones_*.png "$lib/textures/"
 cp "$src/assets/materials/default.json" "$lib/materials/m.json"
 cd "$work"
-"$editor" "$lib/materials/m.json" --autosave-ms 300 >"$work/editor.log" 2>&1 &
+RELIEF_EDITOR_TRACE_IDLE=1 "$editor" "$lib/materials/m.json" --autosave-ms 300 >"$work/editor.log" 2>&1 &
 editor_pid=$!
 xdotool search --sync --onlyvisible --name '^Relief' >/dev/null 2>&1 || fail "no editor window"
 sleep 2
@@ -116,6 +116,19 @@ key Return; step "Enter copies the texture beside the material and saves"
 [ -s "$lib/materials/textures/hills.png" ] || fail "the texture was not copied into materials/textures"
 "$relief" validate "$lib/materials/hills.json" >"$work/validate.log" 2>&1 || { cat "$work/validate.log"; fail "the saved material does not validate"; }
 
+echo "== compare mode: the editor draws on while the new figures settle (issue 26, item 10)"
+# Drawing only the one frame of a measurement left old text behind the right heatmap until the mouse moved.
+menu $VIEW 36; sleep 5; step "View > Compare two methods, measured"
+line=$(grep "idle after frame" "$work/editor.log" | tail -1)
+python3 - "$line" <<'PY' || fail "the editor slept right after the compare measurement: $line"
+import re, sys
+m = re.search(r"idle after frame (\d+); the last compare measurement at frame (-?\d+)", sys.argv[1])
+idle, measured = int(m.group(1)), int(m.group(2))
+sys.exit(0 if measured >= 0 and idle - measured >= 3 else 1)
+PY
+echo "  ok: $line"
+menu $VIEW 36; step "View > Compare off"
+
 echo "== the stage palette stays inside the window, with many user stages (issue 26, item 19)"
 mkdir -p "$work/many"
 for i in $(seq 1 24); do sed "s/interval/interval$i/g" "$src/examples/stages/interval.glsl" >"$work/many/interval$i.glsl"; done
@@ -129,7 +142,11 @@ w, h, x, y, W, H, rows = map(int, m.groups())
 sys.exit(0 if rows > 50 and x >= 0 and y >= 0 and x + w <= W and y + h <= H else 1)
 PY
 echo "  ok: $line"
+n_before=$(grep -c "palette: " "$work/editor.log")
 key Escape; step "Escape closes the palette"
+key Tab; step "Tab opens it again" 1.2
+[ "$(grep -c "palette: " "$work/editor.log")" -gt "$n_before" ] || fail "Escape did not close the palette (Tab did not open it anew)"
+key Escape; step "Escape closes it again"
 rm -rf "$lib/materials/stages"; sleep 1.5
 echo "== menus"
 menu $FILE 154; type_path "$work/exported"; step "File > Export shaders"

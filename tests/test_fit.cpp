@@ -270,7 +270,9 @@ TEST_F(Fit, AQuickCheckThenTheFullCheckAndAnEstimateWithinAFactorOfTwo) {
   while (!fit.done()) {
     ASSERT_TRUE(fit.step(&err)) << err;
     EXPECT_GE(fit.progress(), last);
-    if (!fit.done()) EXPECT_LT(fit.progress(), 1.0);
+    if (!fit.done()) {
+      EXPECT_LT(fit.progress(), 1.0);
+    }
     last = fit.progress();
     EXPECT_GE(fit.remaining_s(), 0.0);
     if (estimate < 0 && fit.estimate_ready()) estimate = fit.elapsed_s() + fit.remaining_s();

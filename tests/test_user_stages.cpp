@@ -413,3 +413,81 @@ TEST_F(UserStages, BrokenNormalStageFilesNameFileAndLine) {
   EXPECT_TRUE(check_shader(*r.shader).ok);
   fs::remove_all(dir);
 }
+
+// A user stage cannot make a loop unbounded (issue 29, part 4): a `while` loop and a loop with a bound computed at
+// run time are refused at their lines; a loop bounded by a parameter's @define runs at most the parameter's
+// declared maximum (the trace's own fetch count), and the generated code clamps the bound to the declared range, so
+// that a host setting the uniform past it cannot raise it (Relief itself refuses such a value).
+TEST_F(UserStages, AUserStageCannotMakeALoopUnbounded) {
+  fs::path dir = temp_dir("loops");
+  auto stage = [](const std::string& id, const std::string& loop) {
+    return "// @stage " + id + "\n// @title Loops\n// @cost n fetches\n// @failure none\n// @functions relief_" + id +
+           "\n// @param steps int 8 1 64 -- fetches\n// @define RELIEF_" + id + "_STEPS $steps\n// @call relief_" + id +
+           "($start, $delta, $dx, $dy, $hit_d)\n"
+           "vec2 relief_" + id + "(vec2 start, vec2 delta, vec2 dx, vec2 dy, out float hit_d) {\n"
+           "    float h = 0.0;\n" + loop +
+           "    hit_d = 1.0 - h;\n"
+           "    return start - hit_d * delta;\n}\n";
+  };
+  write(dir / "hostile.glsl", stage("hostile", "    while (h >= -1.0) h -= RELIEF_HEIGHT(start, dx, dy);\n"));
+  write(dir / "runtime_bound.glsl", stage("runtime_bound", "    int n = int(RELIEF_HEIGHT(start, dx, dy) * 1e9);\n"
+                                                           "    for (int i = 0; i < n; ++i) h += 1e-9;\n"));
+  write(dir / "bounded.glsl", stage("bounded", "    for (int i = 0; i < RELIEF_bounded_STEPS; ++i) h = max(h, RELIEF_HEIGHT(start - 0.01 * float(i) * delta, dx, dy));\n"));
+  Diagnostics ds = Registry::reload({dir});
+  auto at = [&](const std::string& file) -> const Diagnostic* {
+    for (const auto& d : ds)
+      if (fs::path(d.file).filename() == file) return &d;
+    return nullptr;
+  };
+  const Diagnostic* d = at("hostile.glsl");
+  ASSERT_NE(d, nullptr);
+  EXPECT_EQ(d->line, 11);
+  EXPECT_NE(format(*d).find("hostile.glsl:11: ") , std::string::npos) << format(*d);
+  EXPECT_NE(d->message.find("`while` loop"), std::string::npos) << d->message;
+  d = at("runtime_bound.glsl");
+  ASSERT_NE(d, nullptr);
+  EXPECT_EQ(d->line, 12);
+  EXPECT_EQ(at("bounded.glsl"), nullptr) << format(*at("bounded.glsl"));
+  const Registry& reg = Registry::instance();
+  EXPECT_EQ(reg.find("hostile"), nullptr);
+  EXPECT_EQ(reg.find("runtime_bound"), nullptr);
+  ASSERT_NE(reg.find("bounded"), nullptr);
+
+  // The bound is the parameter's declared range, in the generated code too.
+  Graph g = test::make_material("bounded", test::Normals::FromHeight);
+  CodegenResult r = generate(g, Target::GLSL450, "loops.json");
+  ASSERT_TRUE(r.shader);
+  EXPECT_NE(r.shader->fragment.text.find(", 1, 64)"), std::string::npos) << "no clamp of the loop's bound";
+  EXPECT_TRUE(check_shader(*r.shader).ok);
+
+  // Traced at the declared maximum it fetches 64 times; a value past it is refused before any shader runs.
+  std::string err;
+  auto img = load_image(test::texture("stones_height.png"), &err);
+  ASSERT_TRUE(img) << err;
+  auto loader = [](const fs::path& p, std::string* e) { return load_image(p, e); };
+  for (int steps : {64, 100000}) {
+    SCOPED_TRACE(steps);
+    test::Builder b;
+    int out = b.node("output"), shade = b.node("shade");
+    b.link(shade, "color", out, "color");
+    int tex = b.node("texture", {{"file", Value::tex(test::texture("stones_height.png").string())}});
+    int h = b.node("height");
+    int s = b.node("bounded", {{"depth", Value::f(0.05)}, {"steps", Value::i(steps)}});
+    b.link(tex, "tex", h, "map").link(h, "field", s, "field");
+    bench::MaterialStage probe;
+    ASSERT_TRUE(bench::find_material_stage(b.g, s, &probe, &err)) << err;
+    gl::Tracer tracer(loader);
+    bool built = tracer.set_stage(probe.graph, probe.stage, "test", &err, false);
+    if (steps > 64) {
+      EXPECT_FALSE(built);
+      EXPECT_NE(err.find("parameter steps: 100000 is outside [1, 64]"), std::string::npos) << err;
+      continue;
+    }
+    ASSERT_TRUE(built) << err;
+    bench::Measurement m;
+    ASSERT_TRUE(bench::measure(tracer, probe, probe.sampler(*img), 8, view_vector(60, 30), &m, &err)) << err;
+    EXPECT_LE(m.metrics.fetches, 64.0 + 1e-9) << "steps " << steps;
+    EXPECT_GE(m.metrics.fetches, 64.0 - 1e-9) << "steps " << steps;
+  }
+  fs::remove_all(dir);
+}

@@ -88,13 +88,16 @@ struct HeightMap {
   double reference = 1.0;
 };
 
+// The azimuth of a single view when none is given: relief bench's cases and relief trace's default agree.
+constexpr double kDefaultAzimuth = 30;
+
 struct Options {
   bool quick = false;
   int grid = 128;                    // entry points per side for the error
   int width = 1920, height = 1080;   // the cost frame
   int warmup = 10, frames = 50;
   std::vector<double> angles = {0, 30, 60, 80, 85, 89};
-  double azimuth = 30;
+  double azimuth = kDefaultAzimuth;
   double depth = 0.05;
   bool software = false;             // time with glFinish + clock (llvmpipe)
 };

@@ -31,6 +31,8 @@
 #include "bench/bench.hpp"
 #include "bench/fit.hpp"
 #include "core/model/material_io.hpp"
+#include "core/model/registry.hpp"
+#include "core/util/diagnostics.hpp"
 #include "core/util/paths.hpp"
 #include "core/util/raw_image.hpp"
 #include "bake/bake.hpp"
@@ -43,11 +45,13 @@ namespace fs = std::filesystem;
 namespace {
 
 const char* kUsage =
-    "Usage: relief-gpu-bench --maps RAWDIR --out DIR [--quick]\n"
+    "Usage: relief-gpu-bench [--stages DIR]... --maps RAWDIR --out DIR [--quick]\n"
     "       relief-gpu-bench --sizes N,N... --out DIR [--quick]\n"
     "       relief-gpu-bench --bake-timing N,N...\n"
     "       relief-gpu-bench --fit MATERIAL --textures RAWDIR [--view-angles MIN:MAX] [--budget TEXELS] [--quick] [-o FITTED.json] [--single-out ONE.json]\n"
-    "       relief-gpu-bench --time MATERIAL[,MATERIAL...] --textures RAWDIR [--angles MIN:MAX:STEP] --out DIR\n";
+    "       relief-gpu-bench --time MATERIAL[,MATERIAL...] --textures RAWDIR [--angles MIN:MAX:STEP] --out DIR\n"
+    "--stages DIR (repeatable) and RELIEF_STAGES (':'-separated) add user stage folders, as for relief: their stages\n"
+    "are timed with their @bench settings in the sweeps, and can be fitted and timed by material.\n";
 
 std::string now_utc() {
   std::time_t now = std::time(nullptr);
@@ -311,7 +315,7 @@ int run_time(const std::vector<std::string>& materials, const std::string& textu
     if (!renderer.set_material(relief::bench::floor_graph(), "floor", &err, no_check)) return 5;
     for (size_t i = 0; i < angles.size(); ++i) {
       double t;
-      if (!renderer.time_frames(relief::bench::frame_options(opt, plane, relief::view_vector(angles[i], 30)), opt.warmup,
+      if (!renderer.time_frames(relief::bench::frame_options(opt, plane, relief::view_vector(angles[i], relief::bench::kDefaultAzimuth)), opt.warmup,
                                 opt.frames, opt.software, &t, &err))
         return 5;
       floor_ms[i] = std::min(floor_ms[i], t);
@@ -376,6 +380,7 @@ int main(int argc, char** argv) {
   double budget = 0.5;
   bool quick = false;
   std::string command = "relief-gpu-bench";
+  std::vector<fs::path> stage_dirs = relief::Registry::stage_dirs_from_environment();
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     command += " " + a;
@@ -387,7 +392,8 @@ int main(int argc, char** argv) {
     };
     std::string b;
     bool ok = true;
-    if (a == "--maps") ok = value(&maps_dir);
+    if (a == "--stages") ok = value(&b) && (stage_dirs.push_back(b), true);
+    else if (a == "--maps") ok = value(&maps_dir);
     else if (a == "--sizes") ok = value(&sizes_arg);
     else if (a == "--bake-timing") ok = value(&bake_timing);
     else if (a == "--out") ok = value(&out_dir);
@@ -406,6 +412,15 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  for (const auto& d : stage_dirs) {
+    std::error_code ec;
+    if (!fs::is_directory(d, ec)) {
+      std::fprintf(stderr, "relief-gpu-bench: --stages %s: not a folder\n", d.c_str());
+      return 2;
+    }
+  }
+  // The registry with the user's stage folders; a stage file with a problem is reported and left out.
+  for (const auto& d : relief::Registry::reload(stage_dirs)) std::fprintf(stderr, "%s\n", relief::format(d).c_str());
   if (!fit.empty() && !textures.empty()) {
     relief::bench::FitOptions o = quick ? relief::bench::quick_fit_options() : relief::bench::FitOptions{};
     o.budget = budget;

@@ -51,15 +51,7 @@ Exit codes:
 int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 1, argv + argc);
   // Global options may come before or after the command.
-  std::vector<std::filesystem::path> stage_dirs;
-  if (const char* e = std::getenv("RELIEF_STAGES"); e && *e) {
-    std::string list = e;
-    for (size_t a = 0, b; a <= list.size(); a = b + 1) {
-      b = list.find(':', a);
-      if (b == std::string::npos) b = list.size();
-      if (b > a) stage_dirs.push_back(list.substr(a, b - a));
-    }
-  }
+  std::vector<std::filesystem::path> stage_dirs = relief::Registry::stage_dirs_from_environment();
  for (size_t i = 0; i < args.size();) {
     if (args[i] == "--trust-paths") {
       relief::set_trust_texture_paths(true);

@@ -46,7 +46,7 @@ reference plane. The entry points are in the stage's uv (a texcoord node's tilin
 out: the trace covers one unit square of the stage's uv). --node picks the stage when there are several.
 
 Options: --set NAME=VALUE sets a stage parameter (repeatable), e.g. --set max_steps=64.
-Defaults: --depth 0.05, --view-angle 60, --azimuth 0, --size 256, --wrap repeat.
+Defaults: --depth 0.05, --view-angle 60, --azimuth 30 (relief bench's), --size 256, --wrap repeat.
 )";
 
 // --set NAME=VALUE for stage type t, into params; false (and a message) for a bad one.
@@ -218,7 +218,7 @@ int cmd_trace(const Args& a, const std::vector<std::string>&) {
         std::fprintf(stderr, "relief trace: %s: the material sets it (its stage's depth, its texture's wrap)\n", o);
         return kUsage;
       }
-  double depth = 0.05, angle = 60, azimuth = 0, size = 256, node_id = -1;
+  double depth = 0.05, angle = 60, azimuth = bench::kDefaultAzimuth, size = 256, node_id = -1;
   if (!read_numbers(a, "trace", {{"--depth", &depth, 0, 10}, {"--view-angle", &angle, 0, 90}, {"--azimuth", &azimuth, -360, 360},
                                   {"--size", &size, 1, 4096}, {"--node", &node_id, 1, 1e9}}))
     return kUsage;

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +12,8 @@
 #include "core/codegen/glsl_check.hpp"
 #include "core/model/material_io.hpp"
 #include "core/model/validate.hpp"
+#include "core/stages/loop_bounds.hpp"
+#include "core/stages/stage_decl.hpp"
 #include "io/image_io.hpp"
 
 namespace fs = std::filesystem;
@@ -84,6 +87,23 @@ void image(const uint8_t* data, size_t size) {
   }
   if (img->width <= 0 || img->height <= 0 || img->channels < 1 || img->channels > 4) fail("loaded image has a bad shape");
   if (img->pixels.size() != size_t(img->width) * img->height * img->channels) fail("pixel count does not match");
+}
+
+void stage_file(const uint8_t* data, size_t size) {
+  std::string text(reinterpret_cast<const char*>(data), size);
+  (void)read_header(text);
+  (void)declaration_of(text);
+  stage_loops::Names names;
+  stage_loops::collect_constants(text, &names.constants);
+  names.constants["RELIEF_TEST_CAP"] = 64;
+  names.params["RELIEF_TEST_STEPS"] = {1, 256};
+  auto a = stage_loops::check(text, names);
+  auto b = stage_loops::check(text, names);
+  long lines = 1 + long(std::count(text.begin(), text.end(), '\n'));
+  if (a.size() != b.size()) std::abort();
+  for (const auto& p : a)
+    if (p.line < 1 || p.line > lines || p.message.empty()) std::abort();
+  if (a.empty() && !stage_loops::check("float relief_fuzz_pad = 1.0;\n" + text, names).empty()) std::abort();
 }
 
 }  // namespace relief::fuzz

@@ -17,5 +17,9 @@ void codegen(const uint8_t* data, size_t size);
 // load_image on arbitrary bytes under several extensions; what loads has a sane size and finite pixels
 // (or NaN/Inf only where the file format carries floats).
 void image(const uint8_t* data, size_t size);
+// A user stage file's text through the header reader and the loop check (core/stages/loop_bounds.hpp): no
+// crash, every problem on a line of the text, the same problems twice, and a text it accepts keeps being
+// accepted with a harmless line added before it (the check reads structure, not positions).
+void stage_file(const uint8_t* data, size_t size);
 
 }  // namespace relief::fuzz

@@ -43,3 +43,9 @@ TEST(FuzzRegressions, ImageInputsLoadOrAreRefusedWithAMessage) {
   int n = replay(kDir / "corpus" / "image", relief::fuzz::image) + replay(kDir / "regressions" / "image", relief::fuzz::image);
   EXPECT_GT(n, 5);
 }
+
+TEST(FuzzRegressions, StageFilesPassTheLoopCheckOrNameTheirLine) {
+  int n = replay(kDir / "corpus" / "stage_file", relief::fuzz::stage_file) +
+          replay(kDir / "regressions" / "stage_file", relief::fuzz::stage_file);
+  EXPECT_GT(n, 5);
+}

@@ -212,6 +212,8 @@ class Registry {
   // found in stage files, each naming file and line; a stage file with an error is left out, the rest load.
   static Diagnostics reload(const std::vector<std::filesystem::path>& user_dirs);
   static Diagnostics reload();  // with the same folders (a stage file changed)
+  // The user stage folders RELIEF_STAGES names (':'-separated), as relief and relief-gpu-bench read them.
+  static std::vector<std::filesystem::path> stage_dirs_from_environment();
   static const std::vector<std::filesystem::path>& user_dirs();
   // Adds the `stages/` folder beside a material to the user folders (a reload when it is new). Returns the
   // problems of that folder's stage files.

@@ -1,6 +1,7 @@
 // The registry's library: the C++ node types, the stage files of shaders/stages/ and of the user stage folders,
 // assembled into the current Registry (model/registry.hpp declares it; this part builds and reloads it).
 #include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -140,6 +141,19 @@ Diagnostics Registry::reload(const std::vector<fs::path>& user_dirs) {
   s.generation = resource_generation();
   s.all.push_back(build(s.user_dirs, &s.diagnostics));
   return s.diagnostics;
+}
+
+std::vector<fs::path> Registry::stage_dirs_from_environment() {
+  std::vector<fs::path> out;
+  const char* e = std::getenv("RELIEF_STAGES");
+  if (!e || !*e) return out;
+  std::string list = e;
+  for (size_t a = 0, b; a <= list.size(); a = b + 1) {
+    b = list.find(':', a);
+    if (b == std::string::npos) b = list.size();
+    if (b > a) out.push_back(list.substr(a, b - a));
+  }
+  return out;
 }
 
 Diagnostics Registry::reload() {

@@ -96,6 +96,7 @@ void emit_normal(EmitContext& e, const StageDecl& d, const NodeType& t) {
   auto value = [&](const std::string& n) { return e.value(n); };
   auto lookup = [&](const std::string& name, std::string* v) { return expand_compared(name, v, param, value, plain); };
   expand_defines(d.defines, param, value, lookup, &renames);
+  clamp_loop_bounds(d.loop_bounds, &renames);
   // Files that depend on nothing per node (no height field, no macro) are shared by every node of the stage and
   // keep their functions' names; the others are instantiated per node, their functions renamed.
   std::string call;

@@ -177,6 +177,7 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
       local_frame["offset"] = p + "offset";
     }
     expand_defines(d.defines, param, value, lookup, &renames);
+    clamp_loop_bounds(d.loop_bounds, &renames);
     auto rename = [&](const std::string& f) { return e.local(f) + b.suffix; };
     for (const auto& f : d.functions) renames[f] = rename(f);
     for (const auto& f : d.files) e.include_instance(ShaderStage::Fragment, f, renames);

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/stages/loop_bounds.hpp"
 #include "core/stages/normal_family.hpp"
 #include "core/stages/parallax_family.hpp"
 #include "core/stages/stage_text.hpp"
@@ -380,6 +381,48 @@ void check_declaration(StageReader& r, const NodeType& probe) {
   }
 }
 
+// A user stage's loops (its own file and the @uses files beside it; shaders/ files are Relief's): each bounded by
+// a constant or a parameter's declared range (core/stages/loop_bounds.hpp). A problem in a @uses file names that file.
+void check_loops(StageReader& r, const std::vector<std::pair<fs::path, int>>& files) {
+  if (!r.user) return;
+  const fs::path shaders = fs::weakly_canonical(resource_dirs().shaders);
+  auto inside_shaders = [&](const fs::path& p) {
+    auto rel = p.lexically_relative(shaders);
+    return !rel.empty() && *rel.begin() != "..";
+  };
+  stage_loops::Names names;
+  std::error_code ec;
+  for (auto it = fs::directory_iterator(shaders / "common", ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    std::string t;
+    if (it->path().extension() == ".glsl" && read_text(it->path(), &t)) stage_loops::collect_constants(t, &names.constants);
+  }
+  std::vector<std::pair<fs::path, std::string>> texts;
+  for (const auto& [p, line] : files) {
+    std::string t;
+    if (p == r.abs) t = r.text;
+    else if (!read_text(p, &t)) continue;
+    stage_loops::collect_constants(t, &names.constants);
+    if (p == r.abs || !inside_shaders(p)) texts.push_back({p, t});
+  }
+  for (const auto& [macro, value] : r.d.defines) {
+    std::string tpl = trim(split_define(value).tpl);
+    const ParamDesc* pd = tpl.size() > 1 && tpl[0] == '$' ? r.d.param(tpl.substr(1)) : nullptr;
+    if (pd && pd->kind == ParamKind::Int) names.params[macro] = {long(pd->min), long(pd->max)};
+  }
+  for (const auto& [p, t] : texts) {
+    std::vector<std::string> used;
+    for (const auto& pr : stage_loops::check(t, names, &used)) {
+      Diagnostic e;
+      e.code = "stage-file";
+      e.file = p.string();
+      e.line = pr.line;
+      e.message = pr.message;
+      r.diags->push_back(e);
+    }
+    for (const auto& m : used) r.d.loop_bounds[m] = names.params[m];
+  }
+}
+
 void read_files(StageReader& r) {
   StageDecl& d = r.d;
   const fs::path& abs = r.abs;
@@ -415,6 +458,7 @@ void read_files(StageReader& r) {
     if (bk && bk->volume && body.find(d.bake.sampler_macro + "_PACKED") != std::string::npos) d.bake.reads_packed = true;
     d.files.push_back(include_name(p));
   }
+  check_loops(r, files);
   for (const auto& [f, where] : defined)
     if (!declared.count(f))
       error(0, "function " + f + " (" + where + ") is not listed in @functions of its file: list it, so that each node gets its own copy");

@@ -23,6 +23,9 @@ struct StageDecl {
   std::vector<ParamDesc> params;          // the stage's own parameters (the family adds the common ones)
   std::vector<PortDesc> inputs;           // @input: a parallax stage's extra optional ones, a normal stage's all but uv
   std::vector<std::pair<std::string, std::string>> defines;  // macro -> template (@define)
+  // @define macros of one int parameter that a user stage's loops use as a bound (core/stages/loop_bounds.hpp):
+  // macro -> the parameter's declared range, which the generated code clamps the macro to.
+  std::map<std::string, std::pair<long, long>> loop_bounds;
   std::string call;                       // template of the hit-uv expression (@call)
   struct Bake {
     std::string kind;                     // maxpyramid, distance3d, conemap, relaxedcone; empty: none

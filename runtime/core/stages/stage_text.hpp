@@ -120,4 +120,12 @@ void expand_defines(const std::vector<std::pair<std::string, std::string>>& defi
   }
 }
 
+// A @define macro that a user stage's loop is bounded by (StageDecl::loop_bounds) stays within its parameter's
+// declared range in the generated code: a host that sets the uniform cannot raise the loop's bound.
+inline void clamp_loop_bounds(const std::map<std::string, std::pair<long, long>>& bounds, std::map<std::string, std::string>* renames) {
+  for (const auto& [macro, range] : bounds)
+    if (auto it = renames->find(macro); it != renames->end())
+      it->second = "clamp(" + it->second + ", " + std::to_string(range.first) + ", " + std::to_string(range.second) + ")";
+}
+
 }  // namespace relief::stage_text

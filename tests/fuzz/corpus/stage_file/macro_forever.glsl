@@ -1,0 +1,2 @@
+#define FOREVER for (;;)
+float f() { FOREVER { } return 0.0; }
