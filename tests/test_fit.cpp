@@ -255,6 +255,9 @@ struct BlockFit {
 // and the estimate the fit gives once every candidate was measured at the first angle is right within a factor 2.
 TEST_F(Fit, AQuickCheckThenTheFullCheckAndAnEstimateWithinAFactorOfTwo) {
   BlockFit b;
+  // Stages of one setting each, so that what the fit times is what it measures (a ladder of steps is mostly ruled
+  // out as matched at the end of the error phase, which the estimate does not foresee on a map this small).
+  b.o.methods = {"cone", "relaxed_cone"};
   b.o.full_check = false;
   b.o.cost_by_fetches = false;  // timed: the estimate covers the cost frames too
   b.o.timing = bench::quick_options();

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "bench/bench.hpp"
 #include "core/codegen/codegen.hpp"
@@ -12,7 +13,9 @@
 #include "core/truth/ground_truth.hpp"
 #include "core/model/material_io.hpp"
 #include "core/model/registry.hpp"
+#include "core/model/validate.hpp"
 #include "core/stages/stage_decl.hpp"
+#include "core/util/hash.hpp"
 #include "gl/renderer.hpp"
 #include "gl_fixture.hpp"
 #include "helpers.hpp"
@@ -489,5 +492,71 @@ TEST_F(UserStages, AUserStageCannotMakeALoopUnbounded) {
     EXPECT_LE(m.metrics.fetches, 64.0 + 1e-9) << "steps " << steps;
     EXPECT_GE(m.metrics.fetches, 64.0 - 1e-9) << "steps " << steps;
   }
+  fs::remove_all(dir);
+}
+
+// A @call that does not fit its function (a wrong argument count) loads (the header cannot know), and glslang's
+// error names the stage file's @call line, not only a generated line (issue 29, part 3).
+TEST_F(UserStages, ACallErrorNamesTheStageFilesCallLine) {
+  fs::path dir = temp_dir("call-arity");
+  std::string text = minimal_stage("arity");
+  text.replace(text.find("($start, $delta, $gain, $dx, $dy, $hit_d)"), 41, "($start, $delta, $dx, $dy, $hit_d)");
+  write(dir / "arity.glsl", text);
+  ASSERT_TRUE(Registry::reload({dir}).empty());
+  Graph g = test::make_material("arity", test::Normals::FromHeight);
+  CodegenResult r = generate(g, Target::GLSL450, "arity.json");
+  ASSERT_TRUE(r.shader);
+  ShaderCheck c = check_shader(*r.shader);
+  EXPECT_FALSE(c.ok);
+  bool named = false;
+  for (const auto& d : c.diagnostics) {
+    if (d.severity != "error") continue;
+    named |= fs::path(d.file).filename() == "arity.glsl" && d.file_line == 7;  // the @call line
+    EXPECT_NE(format_with_context(d, *r.shader).find("arity.glsl:7"), std::string::npos) << format_with_context(d, *r.shader);
+  }
+  EXPECT_TRUE(named) << "no error named arity.glsl:7";
+  fs::remove_all(dir);
+}
+
+// A material records the user stage files it uses (path and content hash), so that a stage missing or changed
+// since it was saved is reported as such (issue 29, part 3).
+TEST_F(UserStages, AMaterialRecordsItsUserStagesAndSaysWhenOneIsMissingOrChanged) {
+  fs::path dir = temp_dir("records");
+  fs::create_directories(dir / "stages");
+  write(dir / "stages" / "rec.glsl", minimal_stage("rec_stage"));
+  ASSERT_TRUE(Registry::reload({dir / "stages"}).empty());
+  Graph g = test::make_material("rec_stage", test::Normals::FromHeight);
+  g.base_dir = dir;
+  std::string text = serialize_material(g);
+  auto j = nlohmann::json::parse(text);
+  ASSERT_TRUE(j.contains("stages")) << text;
+  EXPECT_EQ(j["stages"].size(), 1u) << "only user stages are recorded";
+  EXPECT_EQ(j["stages"]["rec_stage"]["file"], "stages/rec.glsl");
+  EXPECT_EQ(j["stages"]["rec_stage"]["hash"], content_hash(minimal_stage("rec_stage")));
+  LoadResult lr = parse_material(text, "m.json", dir);
+  ASSERT_TRUE(lr.graph);
+  EXPECT_EQ(serialize_material(*lr.graph), text);  // it round-trips
+  auto has = [](const Diagnostics& ds, const std::string& code, const std::string& text, Diagnostic::Severity sev) {
+    for (const auto& d : ds)
+      if (d.code == code && d.severity == sev && d.message.find(text) != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_FALSE(has(validate(*lr.graph, "m.json"), "stage-changed", "", Diagnostic::Severity::Warning));
+
+  // Changed since: a warning that names both.
+  write(dir / "stages" / "rec.glsl", minimal_stage("rec_stage") + "// edited after the save\n");
+  ASSERT_TRUE(Registry::reload({dir / "stages"}).empty());
+  Diagnostics ds = validate(*lr.graph, "m.json");
+  EXPECT_TRUE(has(ds, "stage-changed", "differs from the one this material was saved with (stages/rec.glsl, fnv1a64:",
+                  Diagnostic::Severity::Warning)) << (ds.empty() ? "" : format(ds[0]));
+
+  // Missing: an error that says the material was saved with it, and where stages are looked for.
+  Registry::reload({});
+  ds = validate(*lr.graph, "m.json");
+  EXPECT_TRUE(has(ds, "unknown-node-type", "the user stage \"rec_stage\" this material was saved with (stages/rec.glsl) is not loaded",
+                  Diagnostic::Severity::Error)) << (ds.empty() ? "" : format(ds[0]));
+  EXPECT_TRUE(has(ds, "unknown-node-type", "--stages DIR or RELIEF_STAGES", Diagnostic::Severity::Error));
+  // Saved again without the stage loaded, the record stays.
+  EXPECT_NE(serialize_material(*lr.graph).find("\"rec_stage\": {"), std::string::npos);
   fs::remove_all(dir);
 }

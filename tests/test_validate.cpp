@@ -52,6 +52,10 @@ TEST(Validate, UnknownNodeType) {
   g.nodes[2].type = "warp_drive";
   std::string msg = expect_error(g, "unknown-node-type", g.nodes[2].id);
   EXPECT_NE(msg.find("warp_drive"), std::string::npos);
+  // It names the folders searched and how to add a stage (issue 29, part 3).
+  EXPECT_NE(msg.find("stages (Relief's)"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("// @stage warp_drive"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("--stages DIR or RELIEF_STAGES"), std::string::npos) << msg;
 }
 
 TEST(Validate, MissingRequiredInput) {

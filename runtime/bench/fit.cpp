@@ -277,8 +277,9 @@ double Fitter::timing_left_s() const {
     // Before the error phase ends, a candidate still measured may yet be within the budget somewhere.
     bool compiling = tracers_.size() < cands.size() || phase_ == Phase::Compile;
     bool will = cands[c].any_ok() || compiling || (phase_ == Phase::Error && tracers_[c] && !gave_up_[c]);
-    // One that another setting of its stage matches so far will not be timed (rule_out_matched, at the phase's end).
-    if (!will || (phase_ == Phase::Error && matched_by(c) >= 0)) continue;
+    // Counted even where another setting of its stage matches it so far: early angles match most of a ladder of
+    // steps, grazing ones few (predicting from the early angles halved the estimate on 512^2 maps).
+    if (!will) continue;
     double n = in_timing && c + 1 == cursor_ ? angles - double(sub_) : angles;
     left += n * timing_unit_s(c + 1, 0);
   }

@@ -105,6 +105,7 @@ class NodeEmitter final : public EmitContext {
   void include_instance(ShaderStage stage, const std::string& file, const std::map<std::string, std::string>& renames) override;
   std::string local(const std::string& base) const override { return base + "_n" + std::to_string(node_.id); }
   void line(ShaderStage stage, const std::string& code) override;
+  void line_from(ShaderStage stage, const std::string& code, const std::string& file, int file_line) override;
   void global(ShaderStage stage, const std::string& code) override;
   void frag_output(const std::string& expr) override;
   void frag_depth(const std::string& expr) override;
@@ -448,7 +449,9 @@ class Generator {
     return true;
   }
 
-  void body(ShaderStage stage, const std::string& code) { out(stage).body.line("    " + code, {current_node_, {}, 0}); }
+  void body(ShaderStage stage, const std::string& code, const std::string& file = {}, int file_line = 0) {
+    out(stage).body.line("    " + code, {current_node_, file, file_line});
+  }
   void global(ShaderStage stage, const std::string& code) { out(stage).globals.line(code, {current_node_, {}, 0}); }
   void frag_output(const std::string& expr) { body(ShaderStage::Fragment, "o_color = " + expr + ";"); }
   void frag_depth(const std::string& expr) {
@@ -857,6 +860,9 @@ void NodeEmitter::include_instance(ShaderStage stage, const std::string& file, c
   gen_.include_instance(stage, file, renames, node_);
 }
 void NodeEmitter::line(ShaderStage stage, const std::string& code) { gen_.body(stage, code); }
+void NodeEmitter::line_from(ShaderStage stage, const std::string& code, const std::string& file, int file_line) {
+  gen_.body(stage, code, file, file_line);
+}
 void NodeEmitter::global(ShaderStage stage, const std::string& code) { gen_.global(stage, code); }
 void NodeEmitter::frag_output(const std::string& expr) { gen_.frag_output(expr); }
 void NodeEmitter::frag_depth(const std::string& expr) { gen_.frag_depth(expr); }

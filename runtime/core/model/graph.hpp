@@ -50,6 +50,13 @@ struct Graph {
   std::string name;
   std::vector<Node> nodes;
   std::vector<Link> links;
+  // The user stage files the material was saved with, by node type: where the file was (relative to the material's
+  // folder when inside it) and its content_hash. Read from the file's "stages"; written again for the user stages its
+  // nodes use (serialize_material), so a stage that is missing or changed since is reported as such (validate).
+  struct StageRecord {
+    std::string file, hash;
+  };
+  std::map<std::string, StageRecord> stages;
   // Folder that texture paths are relative to (the material file's folder). Not saved.
   std::filesystem::path base_dir;
   // For a material read from a file (untrusted): texture paths must resolve inside this folder or inside

@@ -6,6 +6,7 @@
 #include <cstdlib>
 
 #include <cmath>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "core/util/atomic_file.hpp"
@@ -334,6 +335,24 @@ static std::optional<Node> read_node(const json& jn, const std::string& where, R
   return n;
 }
 
+namespace {
+// "stages": {"TYPE": {"file": "...", "hash": "fnv1a64:..."}}: the user stage files the material was saved with.
+void read_stage_records(const json& js, Graph* g, Reader& r) {
+  if (!js.is_object()) {
+    r.error("stages", "expected an object of stage types, got " + json_kind(js));
+    return;
+  }
+  for (auto it = js.begin(); it != js.end(); ++it) {
+    const json& v = it.value();
+    if (!v.is_object() || !v.contains("file") || !v["file"].is_string() || !v.contains("hash") || !v["hash"].is_string() || v.size() != 2) {
+      r.error("stages." + it.key(), "expected {\"file\": \"...\", \"hash\": \"...\"}, got " + v.dump());
+      continue;
+    }
+    g->stages[it.key()] = {v["file"].get<std::string>(), v["hash"].get<std::string>()};
+  }
+}
+}  // namespace
+
 LoadResult parse_material(const std::string& text, const std::string& file_label,
                           const std::filesystem::path& base_dir) {
   LoadResult result;
@@ -376,7 +395,7 @@ LoadResult parse_material(const std::string& text, const std::string& file_label
   }
   if (format == 1) upgrade_1_to_2(doc);
 
-  static const char* kTopFields[] = {"format", "name", "nodes", "links"};
+  static const char* kTopFields[] = {"format", "name", "nodes", "links", "stages"};
   for (auto it = doc.begin(); it != doc.end(); ++it) {
     bool known = false;
     for (const char* f : kTopFields) known |= it.key() == f;
@@ -425,6 +444,7 @@ LoadResult parse_material(const std::string& text, const std::string& file_label
       }
     }
   }
+  if (doc.contains("stages")) read_stage_records(doc["stages"], &g, r);
   result.graph = std::move(g);
   return result;
 }
@@ -516,6 +536,25 @@ std::string serialize_material(const Graph& g) {
   for (const Link& l : g.links)
     links.push_back(json{{"from", json::array({l.from.node, l.from.port})}, {"to", json::array({l.to.node, l.to.port})}});
   doc["links"] = links;
+  // The user stage files its nodes use (a dispatch's branches too), as loaded now; a type no stage file declares
+  // keeps what the material recorded for it.
+  std::set<std::string> used;
+  for (const Node& n : g.nodes) {
+    used.insert(n.type);
+    for (const Branch& b : n.branches) used.insert(b.method);
+  }
+  json stages = json::object();
+  for (const auto& type : used) {
+    const NodeType* t = reg.find(type);
+    if (t && t->user && !t->source_hash.empty()) {
+      std::filesystem::path rel = g.base_dir.empty() ? std::filesystem::path() : t->source.lexically_relative(g.base_dir);
+      bool inside = !rel.empty() && *rel.begin() != "..";
+      stages[type] = json{{"file", inside ? rel.generic_string() : t->source.generic_string()}, {"hash", t->source_hash}};
+    } else if (auto it = g.stages.find(type); !t && it != g.stages.end()) {
+      stages[type] = json{{"file", it->second.file}, {"hash", it->second.hash}};
+    }
+  }
+  if (!stages.empty()) doc["stages"] = stages;
   return doc.dump(2) + "\n";
 }
 

@@ -143,6 +143,11 @@ class EmitContext {
   virtual std::string local(const std::string& base) const = 0;
   // Code in the stage's main(), in walk order.
   virtual void line(ShaderStage stage, const std::string& code) = 0;
+  // The same, its origin a line of a stage file (a @call): glslang's errors on it name that file and line.
+  virtual void line_from(ShaderStage stage, const std::string& code, const std::string& file, int file_line) {
+    (void)file, (void)file_line;
+    line(stage, code);
+  }
   // Code at the stage's global scope, after its includes (per-node helper functions).
   virtual void global(ShaderStage stage, const std::string& code) = 0;
   // Writes the fragment colour (output node only).
@@ -183,6 +188,7 @@ struct NodeType {
   // Declared in a stage file: the file (absolute), whether it came from a user stage folder, and the rest
   // of its declaration. Empty for the node types written in C++.
   std::filesystem::path source;
+  std::string source_hash;  // the file's content_hash (core/util/hash.hpp): what a material records for a user stage
   bool user = false;
   std::shared_ptr<const StageDecl> decl;
   std::string bake;                   // the structure it traces ("maxpyramid", ...), empty for none

@@ -8,6 +8,7 @@
 
 #include "core/model/registry.hpp"
 #include "core/model/rules.hpp"
+#include "core/util/paths.hpp"
 #include "core/util/suggest.hpp"
 
 namespace relief {
@@ -99,6 +100,17 @@ struct Checker {
 
 }  // namespace
 
+namespace {
+// Where a stage type is looked for, and how to add one (a type no stage file declares).
+std::string where_stages_are(const std::string& type) {
+  std::string searched = (resource_dirs().shaders / "stages").string() + " (Relief's)";
+  for (const auto& d : Registry::user_dirs()) searched += ", " + d.string();
+  return "no stage file in " + searched + " declares it (relief methods lists the types). A user stage is a .glsl file " +
+         "whose header says // @stage " + type + ", in a folder given by --stages DIR or RELIEF_STAGES, or in a stages/ " +
+         "folder beside the material (docs/STAGES.md)";
+}
+}  // namespace
+
 Diagnostics validate(const Graph& g, const std::string& file, const ValidateOptions& opt) {
   Checker c{g, file, {}};
   const Registry& reg = Registry::instance();
@@ -115,12 +127,22 @@ Diagnostics validate(const Graph& g, const std::string& file, const ValidateOpti
       std::vector<std::string> ids;
       for (const auto& x : reg.types()) ids.push_back(x->id);
       auto broken = reg.broken().find(n.type);
+      auto recorded = g.stages.find(n.type);
       c.add("unknown-node-type", &n, "",
             broken != reg.broken().end()
                 ? "node type \"" + n.type + "\" did not load from its stage file: " + broken->second
-                : "unknown node type \"" + n.type + "\"" + did_you_mean(n.type, ids) + " (relief methods lists the types)");
+            : recorded != g.stages.end()
+                ? "the user stage \"" + n.type + "\" this material was saved with (" + recorded->second.file +
+                      ") is not loaded: " + where_stages_are(n.type)
+                : "unknown node type \"" + n.type + "\"" + did_you_mean(n.type, ids) + "; " + where_stages_are(n.type));
       continue;
     }
+    // A user stage whose file changed since the material was saved: the material may no longer render as it did.
+    if (auto recorded = g.stages.find(n.type); t->user && recorded != g.stages.end() && recorded->second.hash != t->source_hash)
+      c.add("stage-changed", &n, "",
+            "the user stage \"" + n.type + "\" (" + t->source.string() + ") differs from the one this material was saved with (" +
+                recorded->second.file + ", " + recorded->second.hash + "); save the material to record this one",
+            Diagnostic::Severity::Warning);
     for (const auto& problem : check_branches(n, *t)) c.add(problem.code, &n, "", problem.message, Diagnostic::Severity::Error, problem.port);
     if (t->id == "output" && ++outputs == 2) c.add("duplicate-output", &n, "", "a material has one output node");
     for (const auto& [name, v] : n.params) {

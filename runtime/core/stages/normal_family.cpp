@@ -109,7 +109,8 @@ void emit_normal(EmitContext& e, const StageDecl& d, const NodeType& t) {
     for (const auto& f : d.files) e.include_instance(ShaderStage::Fragment, f, renames);
     expand(rename_idents(d.call, d.functions, rename), lookup, &call, nullptr);
   }
-  e.line(ShaderStage::Fragment, "vec3 " + e.out("normal") + " = " + call + ";");
+  // Its origin is the @call line: glslang's errors on the call (a wrong argument count) name the stage file's line.
+  e.line_from(ShaderStage::Fragment, "vec3 " + e.out("normal") + " = " + call + ";", d.files.back(), d.call_line);
 }
 
 }  // namespace

@@ -133,6 +133,7 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
     return e.value(name);
   };
   std::vector<std::string> calls;
+  std::vector<std::pair<std::string, int>> call_origins;  // each call's @call line: glslang's errors there name it
   bool tiling_declared = false;
   for (const TraceBranch& b : branches) {
     const StageDecl& d = *b.decl;
@@ -184,6 +185,7 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
     std::string call;
     expand(rename_idents(d.call, d.functions, rename), lookup, &call, nullptr);
     calls.push_back(call);
+    call_origins.push_back({d.files.back(), d.call_line});
   }
 
   std::string uv = e.in("uv"), view = e.in("view"), depth = e.param("depth"), ref = e.param("reference_plane");
@@ -200,7 +202,7 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
          p + "delta, " + p + "dx, " + p + "dy);");
   e.line(ShaderStage::Fragment, "float " + e.out("depth") + ";");
   if (calls.size() == 1) {
-    e.line(ShaderStage::Fragment, "vec2 " + e.out("uv") + " = " + calls[0] + ";");
+    e.line_from(ShaderStage::Fragment, "vec2 " + e.out("uv") + " = " + calls[0] + ";", call_origins[0].first, call_origins[0].second);
   } else {
     e.line(ShaderStage::Fragment, "vec2 " + e.out("uv") + ";");
     for (size_t i = 0; i < calls.size(); ++i) {
@@ -211,7 +213,7 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
         e.line(ShaderStage::Fragment, head + " (" + view + ".z >= " + glsl_float(std::cos(br.max_angle * M_PI / 180.0)) + ") {  " + what);
       else
         e.line(ShaderStage::Fragment, "else {  " + what);
-      e.line(ShaderStage::Fragment, "    " + e.out("uv") + " = " + calls[i] + ";");
+      e.line_from(ShaderStage::Fragment, "    " + e.out("uv") + " = " + calls[i] + ";", call_origins[i].first, call_origins[i].second);
       e.line(ShaderStage::Fragment, "}");
     }
   }

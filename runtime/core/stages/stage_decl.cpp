@@ -14,6 +14,7 @@
 #include "core/stages/normal_family.hpp"
 #include "core/stages/parallax_family.hpp"
 #include "core/stages/stage_text.hpp"
+#include "core/util/hash.hpp"
 #include "core/util/paths.hpp"
 
 namespace relief {
@@ -297,6 +298,7 @@ const std::vector<DirectiveRule>& directive_rules() {
       {"call", true, [](StageReader& r, const std::string& v, int line) {
          r.d.call = v;
          r.call_line = line;
+         r.d.call_line = line;
        }},
       {"bake", true, read_bake},
       {"bench", false, [](StageReader& r, const std::string& v, int line) { r.bench_lines.push_back({v, line}); }},
@@ -586,6 +588,7 @@ std::optional<StageDecl> load_stage_file(const fs::path& file, bool user, Diagno
   r.h = read_header(r.text);
   if (!r.h.is_stage()) return std::nullopt;
   r.d.file = r.abs;
+  r.d.hash = content_hash(r.text);
   read_directives(r);
   if (!r.stage_line) return std::nullopt;
   NodeType probe = node_type_from(r.d, user);
@@ -606,6 +609,7 @@ NodeType declared_node_type(const StageDecl& d, bool user) {
   t.cost = d.cost;
   t.failure_mode = d.failure;
   t.source = d.file;
+  t.source_hash = d.hash;
   t.user = user;
   t.decl = std::make_shared<const StageDecl>(d);
   return t;

@@ -18,6 +18,7 @@ struct StageDecl {
   Family family = Family::Parallax;       // @family: parallax or normal
   int order = 1000;                       // registry (and listing) order; ties by id
   std::filesystem::path file;             // the declaring file, absolute
+  std::string hash;                       // its content's hash (content_hash), recorded by materials that use it
   std::vector<std::string> files;         // include names in include order: its @uses, then the file itself
   std::vector<std::string> functions;     // every function those files define, renamed per node
   std::vector<ParamDesc> params;          // the stage's own parameters (the family adds the common ones)
@@ -27,6 +28,7 @@ struct StageDecl {
   // macro -> the parameter's declared range, which the generated code clamps the macro to.
   std::map<std::string, std::pair<long, long>> loop_bounds;
   std::string call;                       // template of the hit-uv expression (@call)
+  int call_line = 0;                      // the @call line in the file (the generated call's origin)
   struct Bake {
     std::string kind;                     // maxpyramid, distance3d, conemap, relaxedcone; empty: none
     std::string sampler_macro, wrap_macro;
