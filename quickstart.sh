@@ -15,7 +15,8 @@ packages=(build-essential cmake pkg-config
   libglfw3-dev libglm-dev libopenimageio-dev glslang-dev glslang-tools libimgui-dev nlohmann-json3-dev
   libegl-dev libgl-dev libgtest-dev xvfb xdotool libegl-mesa0 libgl1-mesa-dri gnuplot-nox fonts-dejavu-core
   clang libclang-rt-14-dev
-  spirv-tools spirv-cross libspirv-cross-c-shared-dev python3-jsonschema chromium)
+  spirv-tools spirv-cross libspirv-cross-c-shared-dev python3-jsonschema chromium
+  libvulkan-dev mesa-vulkan-drivers)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -183,7 +183,7 @@ void ComparePanel::draw_heatmaps() {
     else {
       ImGui::Text("mean %.3f  p95 %.3f", m.metrics.mean, m.metrics.p95);
       ImGui::Text("max %.2f texels", m.metrics.max);
-      ImGui::Text("hidden surface %.1f%%", 100.0 * m.metrics.wrong_surface);
+      ImGui::Text("hidden surface %.1f%%  no hit %.1f%%", 100.0 * m.metrics.wrong_surface, 100.0 * m.metrics.no_hit);
       ImGui::Text("%.1f fetches/pixel", m.metrics.fetches);
     }
     ImGui::EndGroup();

@@ -430,9 +430,9 @@ Script::Next Script::expect_compare(const Args&) {
     char buf[300];
     std::snprintf(buf, sizeof buf,
                   "compare: %s vs exact (%dx%d rays, view %g deg, azimuth %g deg): mean %.4f p95 %.4f max %.3f texels, "
-                  "hidden %.2f%%, %.1f fetches",
+                  "hidden %.2f%%, no hit %.2f%%, %.1f fetches",
                   m->method.c_str(), m->rays, m->rays, m->view_angle, m->azimuth, m->metrics.mean, m->metrics.p95,
-                  m->metrics.max, 100 * m->metrics.wrong_surface, m->metrics.fetches);
+                  m->metrics.max, 100 * m->metrics.wrong_surface, 100 * m->metrics.no_hit, m->metrics.fetches);
     s_.log.print(buf);
   }
   return Next::Line;

@@ -93,9 +93,15 @@ add_test(NAME bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.
 add_executable(relief-export-host export_host/host.cpp)
 target_compile_definitions(relief-export-host PRIVATE GL_GLEXT_PROTOTYPES)
 target_link_libraries(relief-export-host PRIVATE OpenGL::OpenGL OpenGL::EGL nlohmann_json::nlohmann_json PkgConfig::OIIO)
+# The same package's SPIR-V target through Vulkan, headless (Mesa's lavapipe where there is no GPU): export_test.sh's
+# 6th argument. libvulkan-dev and mesa-vulkan-drivers are in quickstart.sh's packages.
+find_package(Vulkan REQUIRED)
+add_executable(relief-export-vk-host export_host/vk_host.cpp)
+target_link_libraries(relief-export-vk-host PRIVATE Vulkan::Vulkan nlohmann_json::nlohmann_json PkgConfig::OIIO)
+set(export_vk_host $<TARGET_FILE:relief-export-vk-host>)
 find_program(SPIRV_VAL spirv-val REQUIRED)
 add_test(NAME export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_test.sh $<TARGET_FILE:relief> $<TARGET_FILE:relief-export-host>
-                             ${GLSLANG_VALIDATOR} ${SPIRV_VAL} ${PROJECT_SOURCE_DIR})
+                             ${GLSLANG_VALIDATOR} ${SPIRV_VAL} ${PROJECT_SOURCE_DIR} ${export_vk_host})
 set(RELIEF_NODE_MODULES ${PROJECT_SOURCE_DIR}/.node/node_modules CACHE PATH "npm modules holding three (the three.js target's test)")
 add_test(NAME export_threejs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/threejs_test.sh $<TARGET_FILE:relief> ${RELIEF_NODE_MODULES}
                                      ${PROJECT_SOURCE_DIR})

@@ -3,12 +3,13 @@
 # default and a material outside the repository with its own texture are exported, moved to another folder (the
 # source material and textures out of reach), and rendered there by relief-export-host, a host written only
 # against the package (GL 4.5, OpenGL ES 3.0, SPIR-V through GL_ARB_gl_spirv); each image must match `relief
-# render`'s (mean absolute difference under 1/255 away from the mesh's edges), and each shadow caster must write
+# render`'s (mean absolute difference at most 0.01/255 away from the mesh's edges), and each shadow caster must write
 # depths on the height field. spirv-val takes every module, glslangValidator every GLSL, include and HLSL file,
 # and every manifest validates against docs/export-manifest.schema.json.
-# Usage: export_test.sh RELIEF HOST GLSLANG_VALIDATOR SPIRV_VAL SOURCE_DIR
+# Usage: export_test.sh RELIEF HOST GLSLANG_VALIDATOR SPIRV_VAL SOURCE_DIR [VK_HOST]
+# (VK_HOST: relief-export-vk-host, which draws the SPIR-V target through Vulkan; left out where Vulkan is not found.)
 set -u
-relief="$1"; host="$2"; validator="$3"; spirv_val="$4"; src="$5"
+relief="$1"; host="$2"; validator="$3"; spirv_val="$4"; src="$5"; vkhost="${6:-}"
 work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT
 export RELIEF_CACHE_DIR="$work/cache"
 fails=0; passes=0
@@ -16,7 +17,7 @@ fail() { echo "FAIL $*"; fails=$((fails+1)); }
 run() {  # run NAME command...: passes when the command exits 0; prints its output either way
   local name="$1"; shift
   local out
-  if out="$("$@" 2>&1)"; then passes=$((passes+1)); echo "$out" | grep -E "matches|caster|valid" | sed "s/^/  $name: /"
+  if out="$("$@" 2>&1)"; then passes=$((passes+1)); echo "$out" | grep -E "matches|caster|valid|loosened manifests rejected" | sed "s/^/  $name: /"
   else fail "$name: $*"; echo "$out" | tail -20; fi
 }
 
@@ -77,6 +78,7 @@ for m in "${materials[@]}"; do
   run "host-$name-glsl450" "$host" "$pkg" --target glsl450 -o "$work/host-$name-glsl450.png" --compare "$work/ref-$name.png" "${casters[@]}"
   run "host-$name-gles300" "$host" "$pkg" --target gles300 -o "$work/host-$name-gles300.png" --compare "$work/ref-$name.png"
   run "host-$name-spirv" "$host" "$pkg" --target spirv -o "$work/host-$name-spirv.png" --compare "$work/ref-$name.png" "${casters[@]}"
+  [ -n "$vkhost" ] && run "host-$name-vulkan" "$vkhost" "$pkg" -o "$work/host-$name-vulkan.png" --compare "$work/ref-$name.png"
   for f in "$pkg"/spirv/*.spv; do run "spirv-val-$name-$(basename "$f")" "$spirv_val" "$f"; done
   for t in glsl450 gles300; do
     for f in "$pkg/$t"/*.vert "$pkg/$t"/*.frag; do run "glslang-$name-$t-$(basename "$f")" "$validator" "$f"; done
@@ -99,6 +101,13 @@ for m in "${materials[@]}"; do
     run "glslang-hlsl-$name-$(basename "$f")" "$validator" -D -V -e main -S "$stage" "$f" -o "$work/x.spv"
   done
 done
+
+# The schema is strict: each loosened copy of a manifest (a format that does not exist, a value of the wrong type, an
+# attribute elsewhere, a caster without its section, ...) is rejected at that field (issue 29, part 1).
+if [ -d "$work/moved/stones_sphere" ]; then
+  run "schema-rejects-each-loosened-manifest" /usr/bin/python3 "$src/tests/manifest_schema_test.py" \
+    "$src/docs/export-manifest.schema.json" "$work/moved/stones_sphere/material.json"
+else fail "schema-rejects-each-loosened-manifest: no stones_sphere package"; fi
 
 # The checks can fail: a manifest without its conventions, and a host comparing against another material's image.
 pkg="$work/moved/steps_pyramidal"

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Traces a (fitted) material with `relief trace --material` at every angle of a range and several azimuths
-# and checks its p99 hit error, hidden surfaces and non-finite results against a budget.
+# and checks its p99 hit error, rays that missed their first surface (hidden surface or no hit, as the fit counts
+# them) and non-finite results against a budget.
 # Usage: fit_check.sh RELIEF MATERIAL BUDGET MIN MAX STEP "AZIMUTHS" SIZE
 # Prints one line per view that misses and a summary; exits 1 when any view misses.
 set -u
@@ -12,6 +13,8 @@ for a in $(seq "$lo" "$step" "$hi"); do
       echo "trace failed at $a deg, azimuth $z:"; echo "$out"; exit 1; }
     p99="$(echo "$out" | sed -n 's/.*p99 \([0-9.]*\),.*/\1/p')"
     hidden="$(echo "$out" | sed -n 's/.*hidden surface \([0-9.]*\)%.*/\1/p')"
+    nohit="$(echo "$out" | sed -n 's/.*no hit \([0-9.]*\)%.*/\1/p')"
+    hidden="$(awk -v h="$hidden" -v m="$nohit" 'BEGIN { print h + m }')"
     nonfinite="$(echo "$out" | sed -n 's/.*non-finite \([0-9.]*\)%.*/\1/p')"
     views=$((views + 1))
     if awk -v p="$p99" -v w="$worst" 'BEGIN { exit !(p > w) }'; then worst="$p99"; worst_at="$a deg, azimuth $z"; fi

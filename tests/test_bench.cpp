@@ -61,6 +61,44 @@ TEST(BenchMetrics, AHitBehindARidgeIsOnAHiddenSurface) {
   EXPECT_TRUE(rises_above(h, {0.6, 0.5}, V, 0.1, e.d, 0.8));
 }
 
+TEST(BenchMetrics, ARayThatMissedItsFirstSurfaceCountsOnceBeThatTheFloorOrAHiddenSurface) {
+  // A wall (h = 1) between u = 0.40 and 0.45 on a floor at h = 0.2; one ray entering at u = 0.5, toward -u. It
+  // hits the wall first (d* about 0.14); a stage that steps over the wall ends on the floor behind it (d = 0.8) or
+  // runs to the end of the ray (d = 1, or 1 - 1e-5 after float rounding).
+  const int w = 200;
+  Image hm(w, 1, 1);
+  for (int x = 0; x < w; ++x) hm.at(x, 0, 0) = (x >= 80 && x < 90) ? 1.0f : 0.2f;
+  HeightSampler h;
+  h.image = &hm;
+  h.wrap = "clamp";
+  const double depth = 0.1;
+  glm::dvec3 V(std::sin(1.3), 0.0, std::cos(1.3));
+  auto exact = exact_grid(h, 1, V, depth);
+  ASSERT_LT(exact[0].d, 0.2);
+  glm::dvec2 delta = depth * glm::dvec2(V.x, V.y) / V.z;
+  auto hit_at = [&](double d) {
+    Image img(1, 1, 4);
+    glm::dvec2 uv = glm::dvec2(0.5, 0.5) - d * delta;
+    img.at(0, 0, 0) = float(uv.x), img.at(0, 0, 1) = float(uv.y), img.at(0, 0, 2) = float(d), img.at(0, 0, 3) = 1.0f;
+    return bench::compare(img, exact, h, V, depth);
+  };
+  for (double d : {1.0, 1.0 - 1e-5, 1.0 - 1.0 / 8192}) {  // the floor band: d >= 1 - 2^-12
+    bench::Metrics m = hit_at(d);
+    EXPECT_EQ(m.no_hit, 1.0) << d;
+    EXPECT_EQ(m.wrong_surface, 0.0) << d;
+    EXPECT_EQ(m.missed(), 1.0) << d;
+  }
+  bench::Metrics behind = hit_at(0.8);
+  EXPECT_EQ(behind.wrong_surface, 1.0);
+  EXPECT_EQ(behind.no_hit, 0.0);
+  EXPECT_EQ(behind.missed(), 1.0);
+  // On the wall, a little off along the ray: imprecise, not missed.
+  bench::Metrics close = hit_at(exact[0].d + 0.001);
+  EXPECT_EQ(close.missed(), 0.0);
+  EXPECT_GT(close.max, 0.0);
+  EXPECT_NEAR(bench::kFloorBand, 256.0 * 16.0 / double(1 << 24), 0.0);
+}
+
 TEST(BenchMetrics, ParetoKeepsOnlyUndominatedSettings) {
   std::vector<bench::Case> cases;
   auto add = [&](const char* m, double cost, double p95) {

@@ -560,3 +560,140 @@ TEST_F(UserStages, AMaterialRecordsItsUserStagesAndSaysWhenOneIsMissingOrChanged
   EXPECT_NE(serialize_material(*lr.graph).find("\"rec_stage\": {"), std::string::npos);
   fs::remove_all(dir);
 }
+
+// The texel helpers of docs/STAGES.md ("Helpers"): one texel of a level at an integer coordinate (wrapped as the
+// texture wraps), a level's size, the level count and where a uv falls in a level's texels, each used by a test
+// stage and checked against the image and its mips computed here; a material that names none of them has no
+// helper code (issue 29, part 3).
+TEST_F(UserStages, TheTexelHelpersFetchOneTexelOfALevelWrappedAsTheTexture) {
+  fs::path dir = temp_dir("texels");
+  write(dir / "texels.glsl",
+        "// @stage texels\n// @title Texel helpers\n// @cost 1 fetch\n// @failure none\n// @functions relief_texels_test\n"
+        "// @param level int 0 0 15 -- the mip level read\n"
+        "// @param shift int 0 -64 64 -- texels added to x before the fetch\n"
+        "// @call relief_texels_test($uv, $level, $shift, $hit_d)\n"
+        "vec2 relief_texels_test(vec2 uv, int level, int shift, out float hit_d) {\n"
+        "    ivec2 t = ivec2(floor(RELIEF_HEIGHT_COORD(uv, level))) + ivec2(shift, 0);\n"
+        "    hit_d = 1.0 - RELIEF_HEIGHT_FETCH(t, level);\n"
+        "    ivec2 s = RELIEF_HEIGHT_SIZE(level);\n"
+        "    return vec2(float(s.x) + 1000.0 * float(RELIEF_HEIGHT_LEVELS()), float(s.y));\n"
+        "}\n");
+  ASSERT_TRUE(Registry::reload({dir}).empty());
+
+  // An 8x4 map of distinct heights and its mips, 2x2 means down to 1x1 (what glGenerateMipmap makes of floats).
+  std::vector<Image> mips{Image(8, 4, 1)};
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 8; ++x) mips[0].at(x, y, 0) = float(1 + x + 8 * y) / 64.0f;
+  while (mips.back().width > 1 || mips.back().height > 1) {
+    const Image& a = mips.back();
+    Image b(std::max(1, a.width / 2), std::max(1, a.height / 2), 1);
+    for (int y = 0; y < b.height; ++y)
+      for (int x = 0; x < b.width; ++x) {
+        double sum = 0;
+        int n = 0;
+        for (int dy = 0; dy < 2; ++dy)
+          for (int dx = 0; dx < 2; ++dx)
+            if (2 * x + dx < a.width && 2 * y + dy < a.height) sum += a.at(2 * x + dx, 2 * y + dy, 0), ++n;
+        b.at(x, y, 0) = float(sum / n);
+      }
+    mips.push_back(b);
+  }
+  ASSERT_EQ(mips.size(), 4u);
+  fs::path map = dir / "map.exr";
+  std::string err;
+  ASSERT_TRUE(save_exr(map, mips[0], {}, &err)) << err;
+  auto loader = [](const fs::path& p, std::string* e) { return load_image(p, e); };
+  // Where texel t of a level of size n lands under each wrap (GL's rules).
+  auto wrapped = [](int t, int n, const std::string& wrap) {
+    if (wrap == "clamp") return std::clamp(t, 0, n - 1);
+    int period = wrap == "mirror" ? 2 * n : n;
+    int r = ((t % period) + period) % period;
+    return r < n ? r : period - 1 - r;
+  };
+  const int n = 8;
+  for (const std::string wrap : {"repeat", "clamp", "mirror"})
+    for (int level : {0, 1, 3})
+      for (int shift : {0, -3, 11}) {
+        SCOPED_TRACE(wrap + ", level " + std::to_string(level) + ", shift " + std::to_string(shift));
+        test::Builder b;
+        int out = b.node("output"), shade = b.node("shade");
+        b.link(shade, "color", out, "color");
+        int tex = b.node("texture", {{"file", Value::tex(map.string())}, {"wrap", Value::e(wrap)}});
+        int h = b.node("height");
+        int s = b.node("texels", {{"level", Value::i(level)}, {"shift", Value::i(shift)}});
+        b.link(tex, "tex", h, "map").link(h, "field", s, "field");
+        gl::Tracer tracer(loader);
+        ASSERT_TRUE(tracer.set_stage(b.g, s, "test", &err)) << err;
+        Image hits;
+        ASSERT_TRUE(tracer.run(n, glm::vec3(0, 0, 1), &hits, &err)) << err;
+        const Image& m = mips[size_t(level)];
+        for (int j = 0; j < n; ++j)
+          for (int i = 0; i < n; ++i) {
+            double u = (i + 0.5) / n, v = (j + 0.5) / n;
+            int tx = wrapped(int(std::floor(u * m.width)) + shift, m.width, wrap), ty = int(std::floor(v * m.height));
+            ASSERT_NEAR(1.0 - hits.at(i, j, 2), m.at(tx, ty, 0), 1e-6) << "entry " << i << "," << j;
+            ASSERT_EQ(hits.at(i, j, 0), float(m.width + 1000 * 4));  // the level's size and the level count
+            ASSERT_EQ(hits.at(i, j, 1), float(m.height));
+            ASSERT_EQ(hits.at(i, j, 3), 1.0f);  // one fetch, counted
+          }
+      }
+
+  // In a material, the generated code holds the helpers and is valid on every target.
+  for (Target t : {Target::GLSL450, Target::GLES300, Target::Vulkan}) {
+    CodegenResult r = generate(test::make_material("texels", test::Normals::FromHeight), t, "texels.json");
+    for (const auto& d : r.diagnostics) ADD_FAILURE() << format(d);
+    ASSERT_TRUE(r.shader);
+    EXPECT_NE(r.shader->fragment.text.find("relief_texels_fetch_n"), std::string::npos);
+    ShaderCheck c = check_shader(*r.shader);
+    for (const auto& d : c.diagnostics) ADD_FAILURE() << d.stage << ":" << d.line << ": " << d.message;
+    EXPECT_TRUE(c.ok);
+  }
+  // A material whose stages name no helper generates none.
+  Graph plain = test::make_material("pom", test::Normals::FromHeight);
+  CodegenResult r = generate(plain, Target::GLSL450, "pom.json");
+  ASSERT_TRUE(r.shader);
+  EXPECT_EQ(r.shader->fragment.text.find("relief_texels"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// The `relief` stage's end (the line through the last bracket's ends) against Bevy's rule (the last bracket's
+// midpoint, tests/stages/bevy_relief.glsl) at equal fetches, on every bench map, where the linear search
+// brackets the first crossing (30-80 deg at the default 8/32 steps; docs/BENCHMARKS.md has 0-89 deg) (issue 29,
+// part 7).
+TEST_F(UserStages, TheReliefStageEndsCloserThanBevysMidpointAtEqualFetches) {
+  ASSERT_TRUE(Registry::reload({fs::path(RELIEF_TEST_DIR) / "stages"}).empty());
+  auto loader = [](const fs::path& p, std::string* e) { return load_image(p, e); };
+  std::string err;
+  for (const char* map : {"smooth", "spikes", "steps", "noise", "npot"}) {
+    fs::path file = test::texture(std::string(map) + "_height.png");
+    auto img = load_image(file, &err);
+    ASSERT_TRUE(img) << err;
+    for (double angle : {30.0, 60.0, 80.0}) {
+      bench::Metrics m[2];
+      int k = 0;
+      for (const char* stage : {"relief", "bevy_relief"}) {
+        test::Builder b;
+        int out = b.node("output"), shade = b.node("shade");
+        b.link(shade, "color", out, "color");
+        int tex = b.node("texture", {{"file", Value::tex(file.string())}});
+        int h = b.node("height");
+        int s = b.node(stage, {{"depth", Value::f(0.05)}});
+        b.link(tex, "tex", h, "map").link(h, "field", s, "field");
+        bench::MaterialStage probe;
+        ASSERT_TRUE(bench::find_material_stage(b.g, s, &probe, &err)) << err;
+        gl::Tracer tracer(loader);
+        ASSERT_TRUE(tracer.set_stage(probe.graph, probe.stage, "test", &err)) << err;
+        bench::Measurement mm;
+        ASSERT_TRUE(bench::measure(tracer, probe, probe.sampler(*img), 32, view_vector(angle, 30), &mm, &err)) << err;
+        m[k++] = mm.metrics;
+      }
+      SCOPED_TRACE(std::string(map) + " at " + std::to_string(angle) + " deg");
+      EXPECT_NEAR(m[0].fetches, m[1].fetches, 1e-9);  // equal fetches
+      EXPECT_LE(m[0].p95, m[1].p95);
+      EXPECT_LE(m[0].mean, m[1].mean);
+      if (m[1].p95 > 1e-3) {
+        EXPECT_LT(m[0].p95, 0.5 * m[1].p95);  // not merely equal where Bevy's end is off
+      }
+    }
+  }
+}

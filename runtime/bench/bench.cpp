@@ -228,8 +228,7 @@ Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const Heig
       double texels = glm::length((uv - e.uv) * size);
       err.push_back(texels);
       glm::dvec2 uv0 = glm::dvec2((i + 0.5) / n, (j + 0.5) / n) + shift;
-      if (d >= 1.0 - 1e-6 && e.d < 1.0 - 1e-3 && texels > 1.0) ++miss;
-      else if (d > e.d && texels > 1.0 && rises_above(h, uv0, V, depth, e.d, d)) ++wrong;
+      if (texels > 1.0 && d > e.d && rises_above(h, uv0, V, depth, e.d, d)) ++(d >= 1.0 - kFloorBand ? miss : wrong);
     }
   double total = double(n) * n;
   m.non_finite = bad / total;

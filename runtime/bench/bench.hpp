@@ -21,12 +21,23 @@ struct RenderOptions;
 
 namespace relief::bench {
 
+// The floor band: a stage's hit at d >= 1 - kFloorBand is "at the floor" (d = 1, h = 0). A stage computes d in
+// float: each operation rounds by at most 2^-24 relative, and a ray's d comes out of at most RELIEF_STEP_CAP (256)
+// steps of a few (at most 16) roundings each, so a d meant to be 1 lies within 256 * 16 * 2^-24 = 2^-12 of it.
+constexpr double kFloorBand = 1.0 / 4096.0;
+
+// One rule for a ray that missed its first surface (docs/BENCHMARKS.md, "Missed surfaces"): its hit is more
+// than a texel from the exact first intersection, beyond it along the ray (d > d_exact), and the field rises
+// above the ray somewhere between the two (it went through or behind a feature). Such a ray counts once: as
+// `no_hit` where its hit is in the floor band (it found nothing before the floor), else as `wrong_surface`.
 struct Metrics {
   double mean = 0, p95 = 0, p99 = 0, max = 0;  // hit-uv error in texels
-  double wrong_surface = 0;  // fraction of entry points whose hit lies on a hidden (non-first) surface
-  double no_hit = 0;         // fraction that ran to the floor without finding the first surface
+  double wrong_surface = 0;  // fraction of entry points that missed the first surface and hit a hidden one
+  double no_hit = 0;         // fraction that missed the first surface and ran to the floor (the floor band)
   double non_finite = 0;     // fraction with a NaN or Inf in the result
   double fetches = 0;        // mean height fetches per pixel, counted by the shader
+  // Every ray that missed its first surface, either way: what the fit refuses.
+  double missed() const { return wrong_surface + no_hit; }
 };
 
 // gpu: N x N x 4 (u, v, d, fetches) from the Tracer; exact: exact_grid for the same rays (shifted by entry_shift

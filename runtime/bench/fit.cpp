@@ -530,7 +530,7 @@ bool Fitter::error_step(std::string* error) {
       worst.fetches = fetches / double(opt_.azimuths.size());
       c.at[cursor_] = worst;
       c.measured[cursor_] = 1;
-      c.ok[cursor_] = worst.p99 <= budget_at(opt_, a) && worst.wrong_surface == 0 && worst.non_finite == 0;
+      c.ok[cursor_] = worst.p99 <= budget_at(opt_, a) && worst.missed() == 0 && worst.non_finite == 0;
     }
     ++sub_;
     return true;
@@ -617,7 +617,7 @@ bool Fitter::timing_step(std::string* error) {
 // check left in place either). The message names the angle, the best setting there and the best reachable budget.
 std::optional<std::string> explain_unreachable(const std::vector<FitCandidate>& cands, const std::vector<double>& angles,
                                                const FitOptions& o, bool checked, const std::vector<FitVerification>& misses) {
-  auto clean = [](const Metrics& m) { return m.wrong_surface == 0 && m.non_finite == 0; };
+  auto clean = [](const Metrics& m) { return m.missed() == 0 && m.non_finite == 0; };
   // The worst sampled angle no setting serves: the one whose best clean p99 is largest (none clean: worst of all).
   double worst_best = -1;
   int worst = -1;
@@ -645,9 +645,9 @@ std::optional<std::string> explain_unreachable(const std::vector<FitCandidate>& 
     if (clean(m)) {
       if (!closest || m.p99 < closest->at[k].p99) closest = &c;
     } else {
-      any_hidden |= m.wrong_surface > 0;
+      any_hidden |= m.missed() > 0;
       any_finite_fail |= m.non_finite > 0;
-      if (!least_hidden || m.wrong_surface + m.non_finite < least_hidden->at[k].wrong_surface + least_hidden->at[k].non_finite)
+      if (!least_hidden || m.missed() + m.non_finite < least_hidden->at[k].missed() + least_hidden->at[k].non_finite)
         least_hidden = &c;
     }
   }
@@ -671,7 +671,7 @@ std::optional<std::string> explain_unreachable(const std::vector<FitCandidate>& 
     const Metrics& m = least_hidden->at[size_t(worst)];
     reason = std::string("every setting lands rays on ") +
              (any_hidden && !any_finite_fail ? "hidden surfaces" : !any_hidden ? "non-finite results" : "hidden surfaces or non-finite results") +
-             " at " + where + "; the fewest: " + least_hidden->setting.label() + " (" + fmt("%.2f", 100 * m.wrong_surface) +
+             " at " + where + "; the fewest: " + least_hidden->setting.label() + " (" + fmt("%.2f", 100 * m.missed()) +
              "% hidden, " + fmt("%.2f", 100 * m.non_finite) + "% non-finite)";
   } else {
     reason = "no stage or setting meets the budget (p99 <= " + fmt("%.3g", budget) + " texels, no hidden surface, all finite) at " +
@@ -700,6 +700,7 @@ bool Fitter::unreachable(std::string* error, bool checked) const {
   auto why = explain_unreachable(result_.candidates, result_.angles, opt_, checked, result_.misses);
   if (!why) return true;
   *error = *why;
+  unreachable_ = true;
   return false;
 }
 
@@ -785,7 +786,7 @@ bool Fitter::choose(std::string* error) {
       if (c.measured[k] && !c.ok[k]) {
         const Metrics& m = c.at[k];
         c.ruled_out = m.non_finite > 0   ? "non-finite results at " + fmt("%g", angles[k]) + " deg"
-                      : m.wrong_surface > 0 ? "hidden surfaces (" + fmt("%.2f", 100 * m.wrong_surface) + "% of rays) at " +
+                      : m.missed() > 0 ? "hidden surfaces (" + fmt("%.2f", 100 * m.missed()) + "% of rays) at " +
                                                   fmt("%g", angles[k]) + " deg"
                                             : "p99 " + fmt("%.3g", m.p99) + " texels at " + fmt("%g", angles[k]) + " deg";
         break;
@@ -796,6 +797,7 @@ bool Fitter::choose(std::string* error) {
     if (!unreachable(error, true)) return false;
     *error = "no cover of " + fmt("%g", opt_.min_angle) + "-" + fmt("%g", opt_.max_angle) + " deg with at most " +
              std::to_string(B) + " bands meets the budget at every sampled angle (more branches, --max-branches, may)";
+    unreachable_ = true;
     return false;
   }
   result_.cost = choice->cost;
@@ -874,7 +876,7 @@ bool Fitter::verify_step(std::string* error) {
       f.azimuth = az;
       f.p99 = mm.metrics.p99;
       f.budget = budget_at(opt_, a);
-      f.wrong_surface = mm.metrics.wrong_surface;
+      f.wrong_surface = mm.metrics.missed();
       f.non_finite = mm.metrics.non_finite;
       f.setting = result_.candidates[size_t(result_.bands[verify_owner_[vi]].candidate)].setting.label();
       f.ok = f.p99 <= f.budget && f.wrong_surface == 0 && f.non_finite == 0;
@@ -1014,7 +1016,7 @@ std::string Fitter::report() const {
         any = true;
         all_ok &= cands[c].ok[k] != 0;
         off |= cands[c].off[k] != 0;
-        hidden |= cands[c].at[k].wrong_surface > 0 || cands[c].at[k].non_finite > 0;
+        hidden |= cands[c].at[k].missed() > 0 || cands[c].at[k].non_finite > 0;
         cost += cands[c].cost[k];
         worst = std::max(worst, cands[c].at[k].p99);
         ++n;

@@ -73,7 +73,7 @@ struct FitBand {
 
 struct FitVerification {
   double angle = 0, azimuth = 0, p99 = 0, budget = 0;
-  double wrong_surface = 0, non_finite = 0;  // fractions of the rays
+  double wrong_surface = 0, non_finite = 0;  // fractions of the rays (wrong_surface: Metrics::missed, the floor too)
   std::string setting;                       // the setting that served this view
   bool ok = false;
 };
@@ -122,6 +122,9 @@ class Fitter {
   // budget that no candidate meets at some angle (the message names the best reachable error).
   bool step(std::string* error);
   bool done() const { return phase_ == Phase::Done; }
+  // After step() failed: whether it failed because no setting meets the budget at some angle (relief fit's exit 6),
+  // as opposed to a shader or driver error.
+  bool budget_unreachable() const { return unreachable_; }
   // After a fit with a quick check: the full check of the fitted material, as a second step (step() until done()
   // again). What it finds takes settings off and the choice is made again, as in the fit. False when there is
   // nothing to do (not done, or already fully checked).
@@ -175,6 +178,7 @@ class Fitter {
   void fit_per_fetch();
   bool advance(std::string* error);
   mutable double reported_ = 0;
+  mutable bool unreachable_ = false;  // budget_unreachable()
   double busy_s_ = 0, segment_start_s_ = 0;
   double compile_s_ = 0;                          // all compiles so far
   size_t compiles_ = 0;

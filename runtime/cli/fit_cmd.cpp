@@ -177,7 +177,7 @@ int cmd_fit(const Args& a, const std::vector<std::string>&) {
     if (!fit.step(&err)) {
       std::printf("\n%s\n", fit.report().c_str());  // what was measured, and ruled out, before it stopped
       std::fprintf(stderr, "relief fit: %s: %s\n", path.c_str(), err.c_str());
-      return err.rfind("no stage or setting meets", 0) == 0 || err.rfind("no cover", 0) == 0 ? kUnreachable : kShaderError;
+      return fit.budget_unreachable() ? kUnreachable : kShaderError;
     }
     double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (!estimated && fit.estimate_ready()) {

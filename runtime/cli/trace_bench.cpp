@@ -35,8 +35,9 @@ Runs stage ID's generated GLSL (the code a material uses) for the N x N entry po
 uv0 = ((i + 0.5) / N, (j + 0.5) / N) with one tangent-space view vector
 V = (sin t cos p, sin t sin p, cos t) (t = view angle from the normal, p = azimuth from +u toward +v), and
 prints its error against the ground truth (the first intersection with the bilinear height field): mean,
-p95, p99 and max hit error in texels of the height texture as the field samples it, hidden surfaces, misses,
-non-finite results and height fetches per pixel. With -o it writes a float EXR with channels
+p95, p99 and max hit error in texels of the height texture as the field samples it; the rays that missed
+their first surface (more than a texel beyond it, past a rise of the field), as "hidden surface" or, ending
+within 2^-12 of the floor, "no hit"; non-finite results and height fetches per pixel. With -o it writes a float EXR with channels
 u0 v0 vx vy vz u v d (hit uv and depth fraction d; OpenEXR sorts channels by name, so look them up by name:
 the attribute relief:channel_order keeps this order). `--method exact` writes the CPU ground truth.
 

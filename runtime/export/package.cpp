@@ -454,7 +454,10 @@ bool gather_bake(Plan& p, const SamplerInfo& smp, json& j) {
     j["color_space"] = "linear";
     j["format"] = {{"file", "openexr"}, {"channels", channels}, {"used_channels", used}, {"channel_names", names}, {"sample", "float32"},
                    {"gl_internal_format", channels == 1 ? "R32F" : channels == 2 ? "RG32F" : channels == 3 ? "RGB32F" : "RGBA32F"},
+                   // ES 3.0 has the same float formats; read with texelFetch they need no filtering and no mips
+                   {"gles_internal_format", channels == 1 ? "R32F" : channels == 2 ? "RG32F" : channels == 3 ? "RGB32F" : "RGBA32F"},
                    {"width", br.image.width}, {"height", br.image.height / layers}};
+    if (channels == 3) j["format"]["pad_alpha"] = 1.0;  // as for images: the alpha a four-channel texture adds
     j["filter"] = {{"min", "nearest"}, {"mag", "nearest"}};
     j["mips"] = "none";  // one level, read with texelFetch
     j["wrap"] = "clamp";
@@ -533,6 +536,9 @@ bool gather_image(Plan& p, const SamplerInfo& smp, json& j) {
                  {"gl_internal_format", as_exr ? kFloat[channels - 1] : bits > 8 ? kUnorm16[channels - 1] : kUnorm8[channels - 1]},
                  {"gles_internal_format", as_exr || bits > 8 ? (channels == 3 ? "RGBA32F" : kFloat[channels - 1]) : kUnorm8[channels - 1]},
                  {"width", info->width}, {"height", info->height}};
+  // Where a texture holds more channels than the file (three channels as RGBA32F under ES, or RGBA8 where a
+  // Vulkan device samples no RGB8): the alpha added, as GL reads a missing alpha.
+  if (channels == 3) j["format"]["pad_alpha"] = 1.0;
   if (channels == 1) j["format"]["swizzle"] = "rrr1";  // a one-channel image reads as grey: r, g and b the value, a 1
   j["filter"] = {{"min", "linear_mipmap_linear"}, {"mag", "linear"}};
   j["mips"] = "generate";  // the full chain from level 0, as glGenerateMipmap makes it; fetched with textureGrad
@@ -598,10 +604,20 @@ json targets_json(const Plan& p) {
       shaders_of(*find_built(Target::GLSL450), tn, "");
       t["language"] = "GLSL 4.50 core: plain uniforms, samplers on texture units (layout(binding))";
       t["clip_depth"] = "[-1, 1] (GL's default); set RELIEF_DEPTH_ZERO_TO_ONE true in the shaders under glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE)";
+      t["reference_needs"] = {{"api", "OpenGL 4.5 core"}, {"extensions", json::array()},
+                              {"why", "the reference scene's 4-sample RGBA32F target, R16 and float textures and their mips are core"}};
     } else if (pt == PackageTarget::GLES300) {
       shaders_of(*find_built(Target::GLES300), tn, "");
       t["language"] = "GLSL ES 3.00 (OpenGL ES 3.0, WebGL2): plain uniforms; samplers have no binding: set each sampler uniform to its unit";
       t["clip_depth"] = "[-1, 1]";
+      t["reference_needs"] = {
+          {"api", "OpenGL ES 3.0"},
+          {"extensions", json::array({"GL_EXT_color_buffer_float", "GL_OES_texture_float_linear"})},
+          {"why", "GL_EXT_color_buffer_float: the reference scene renders into RGBA32F with 4 samples (a float colour buffer, "
+                  "multisampled: check glGetInternalformativ(GL_RENDERBUFFER, GL_RGBA32F, GL_SAMPLES) lists 4) and generating "
+                  "the mips of a float texture renders into it; GL_OES_texture_float_linear: the 16-bit and float images go up as "
+                  "R32F..RGBA32F (gles_internal_format) and are sampled with linear filtering and mips. Without them draw into "
+                  "RGBA8 and store those images as 8 bits: the image then differs from relief render's"}};
     } else if (pt == PackageTarget::SPIRV) {
       const Built& vk = *find_built(Target::Vulkan);
       shaders_of(vk, tn, ".spv");
@@ -621,6 +637,14 @@ json targets_json(const Plan& p) {
                                                                 "unless glClipControl selects GL_ZERO_TO_ONE"}}});
       add_blocks(t, vk);
       t["clip_depth"] = "RELIEF_DEPTH_ZERO_TO_ONE (specialization constant 0)";
+      t["reference_needs"] = {
+          {"api", "Vulkan 1.0, or OpenGL 4.5 with GL_ARB_gl_spirv (core in 4.6)"},
+          {"extensions", json::array({"GL_ARB_gl_spirv (under OpenGL only)"})},
+          {"why", "under OpenGL the modules load through glShaderBinary and glSpecializeShader. In Vulkan the formats the "
+                  "samplers name must be sampled with linear filtering, and three-channel ones (R8G8B8, R16G16B16, "
+                  "R32G32B32) are optional there: pad them to four channels with pad_alpha; R16_UNORM where the device "
+                  "filters it, else R32_SFLOAT. Vulkan's clip depth is [0, 1]: the reference's GL matrices go in with "
+                  "z' = (z + w) / 2 (docs/EXPORT.md, SPIR-V)"}};
     } else if (pt == PackageTarget::HLSL) {
       t["vertex"] = tn + "/" + base + ".vert.hlsl";
       t["fragment"] = tn + "/" + base + ".frag.hlsl";
@@ -648,6 +672,43 @@ void interface_part(const Plan& p, json& m) {
   json i = interface_json(p.first().shader);
   i["samplers"] = p.samplers;
   m.update(i);
+}
+
+// 5c'. The shadow caster: the program's own sampler units, its uniforms by name with where the reference scene
+// holds each value, and the shadow reference scene: a directional light over the plane and an orthographic map
+// around it, in which the depths the caster writes, unprojected, lie on the height field (tests/export_test.sh's
+// caster check).
+json shadow_caster_json(const json& samplers) {
+  glm::vec3 L = glm::normalize(glm::vec3(-0.5f, -0.3f, 0.81f));
+  glm::mat4 view = glm::lookAt(3.0f * L, glm::vec3(0.0f), glm::vec3(0, 1, 0));
+  glm::mat4 proj = glm::ortho(-1.2f, 1.2f, -1.2f, 1.2f, 1.0f, 5.0f);
+  const char* ref = "displacement.shadow_caster.reference.";
+  auto u = [&](const char* name, const char* type, const char* meaning, std::string where) {
+    return json{{"name", name}, {"type", type}, {"meaning", meaning}, {"reference", where}};
+  };
+  return {
+      {"note", "a depth-only program around the displacement include (the targets' shadow_vertex and shadow_fragment)"},
+      {"samplers", samplers},
+      {"uniforms", json::array({u("u_model", "mat4", "object to world, as the material's", "model"),
+                                u("u_view_proj", "mat4", "the light's world to clip: its projection * view", std::string(ref) + "view_proj"),
+                                u("u_normal_matrix", "mat3", "transpose(inverse(mat3(u_model)))", "normal_matrix"),
+                                u("u_light_pos", "vec4", "w = 0: the unit direction toward a directional light; w = 1: the light's position",
+                                  std::string(ref) + "light_pos")})},
+      {"material_uniforms", "displacement.uniforms: set each to its `value` in uniforms (the SPIR-V caster: shadow_blocks)"},
+      {"reference", {{"map_size", 512},
+                     {"depth_format", "DEPTH_COMPONENT32F"},
+                     {"clear_depth", 1.0},
+                     {"light_direction", vec_json(L)},
+                     {"light_pos", json::array({L.x, L.y, L.z, 0.0f})},
+                     {"view", mat_json(view)},
+                     {"projection", mat_json(proj)},
+                     {"view_proj", mat_json(proj * view)},
+                     {"projection_kind", "orthographic, half-size 1.2 around the plane, near 1, far 5, from 3 * light_direction "
+                                         "looking at the origin, up +y (glm::lookAt, glm::ortho): clip depth [-1, 1]"},
+                     {"check", "draw the reference mesh with the caster into a map_size x map_size depth target cleared to "
+                               "clear_depth, no colour; each texel with depth < 1, unprojected through the inverse of view_proj, "
+                               "lies on the height field (displacement.height_field): within 3% of the depth for over 80% of the "
+                               "texels on the plane, none below its floor"}}}};
 }
 
 // 5c. The displacement include and the shadow caster: the function, its uniforms, samplers and height field.
@@ -698,8 +759,7 @@ json displacement_json(const Plan& p) {
       {"samplers", ds},
       {"height_field", height},
       {"silhouette_clip", displace_clip},
-      {"shadow_caster_uniforms", json::array({"u_model", "u_view_proj (the light's)", "u_normal_matrix",
-                                              "u_light_pos (w = 0: direction toward a directional light; w = 1: a light's position)"})}};
+      {"shadow_caster", shadow_caster_json(ds)}};
 }
 
 // 5d. The conventions a host must follow.

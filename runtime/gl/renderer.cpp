@@ -69,13 +69,19 @@ void GpuMesh::draw() const {
 }
 
 namespace {
-// Float textures of 1-4 channels: internal format and pixel format by channel count.
+// Textures of 1-4 channels: internal format by precision and channel count, and pixel format by channel count.
 constexpr GLenum kFloatInternal[] = {GL_R32F, GL_RG32F, GL_RGB32F, GL_RGBA32F};
+constexpr GLenum kUnorm8Internal[] = {GL_R8, GL_RG8, GL_RGB8, GL_RGBA8};
+constexpr GLenum kUnorm16Internal[] = {GL_R16, GL_RG16, GL_RGB16, GL_RGBA16};
 constexpr GLenum kFloatFormat[] = {GL_RED, GL_RG, GL_RGB, GL_RGBA};
 }  // namespace
 
+// In the image's own precision (Image::bits: what the export's manifest states as gl_internal_format), so that the
+// mips glGenerateTextureMipmap makes are a host's: an 8-bit image's mips are rounded to 8 bits. The float pixels
+// go up as GL_FLOAT; GL rounds them to the nearest UNORM value, which for values read from an 8- or 16-bit file
+// is the file's own.
 Texture upload_texture(const Image& img, const std::string& wrap) {
-  const GLenum* kInternal = kFloatInternal;
+  const GLenum* kInternal = img.bits == 8 ? kUnorm8Internal : img.bits == 16 ? kUnorm16Internal : kFloatInternal;
   const GLenum* kFormat = kFloatFormat;
   int c = std::clamp(img.channels, 1, 4);
   Texture t = make_texture(GL_TEXTURE_2D);

@@ -195,6 +195,10 @@ std::optional<Image> load_image(const std::filesystem::path& path, std::string* 
                 ", over the limit of " + std::to_string(limits.max_side) + " per side and " +
                 std::to_string(limits.max_pixels) + " pixels");
   Image img(spec.width, spec.height, spec.nchannels);
+  // The export's rule (package.cpp): OpenEXR and float files as float, other files as 8 or 16 bits a channel.
+  bool is_float = format == "openexr" || spec.format.basetype == OIIO::TypeDesc::FLOAT ||
+                  spec.format.basetype == OIIO::TypeDesc::HALF || spec.format.basetype == OIIO::TypeDesc::DOUBLE;
+  img.bits = is_float ? 32 : spec.format.size() > 1 ? 16 : 8;
   std::vector<float> rows(img.pixels.size());
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, rows.data()))
     return fail("cannot decode the image (truncated or corrupt): " + oiio_error(in->geterror()));

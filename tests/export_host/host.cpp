@@ -7,7 +7,7 @@
 //   relief-export-host PACKAGE --target glsl450|gles300|spirv -o OUT.png [--compare REF.png] [--caster | --flat-caster]
 // (--flat-caster: the caster check's control, with the displacement's offset taken out; GLSL targets only).
 //
-// Exit status: 0 when the image matches (mean absolute difference under 1/255 away from the mesh's edges) and the
+// Exit status: 0 when the image matches (mean absolute difference at most 0.01/255 away from the mesh's edges) and the
 // caster check passes, 1 when not, 2 on a usage or setup error.
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
@@ -240,6 +240,17 @@ GLuint upload_texture(const fs::path& root, const json& s, bool es) {
   return t;
 }
 
+// The value at a dotted path of keys ("camera.view_proj") inside `root`; a missing key is a setup error naming it.
+const json& at_path(const json& root, const std::string& path, const fs::path& manifest) {
+  const json* v = &root;
+  std::stringstream keys(path);
+  for (std::string k; std::getline(keys, k, '.');) {
+    if (!v->is_object() || !v->contains(k)) die(manifest.string() + ": no " + path + " (key " + k + ")");
+    v = &(*v)[k];
+  }
+  return *v;
+}
+
 struct Scene {
   std::vector<float> model, view_proj, normal_matrix, camera_pos, light_dir;
   float world_per_uv = 1;
@@ -395,9 +406,9 @@ int main(int argc, char** argv) {
                 compile(GL_FRAGMENT_SHADER, read_text(root / T["fragment"].get<std::string>()), T["fragment"]), target);
   }
   glUseProgram(prog);
-  std::map<std::string, std::vector<float>> values = {{"u_model", sc.model},           {"u_view_proj", sc.view_proj},
-                                                      {"u_normal_matrix", sc.normal_matrix}, {"u_camera_pos", sc.camera_pos},
-                                                      {"u_light_dir", sc.light_dir},   {"u_world_per_uv", {sc.world_per_uv}}};
+  // Each scene uniform's value from where its `reference` key says the reference scene holds it.
+  std::map<std::string, std::vector<float>> values;
+  for (const auto& u : m["scene_uniforms"]) values[u["name"]] = numbers(at_path(m["reference"], u["reference"].get<std::string>(), manifest_path));
   for (const auto& u : m["uniforms"]) values[u["name"]] = numbers(u["value"]);
   if (spirv) {
     for (const auto& b : T["blocks"]) make_block(b, values);
@@ -497,8 +508,8 @@ int main(int argc, char** argv) {
         ++counted;
       }
     double mean = sum / std::max(1L, counted);
-    bool ok = mean < 1.0 / 255.0;
-    std::printf("%s: mean |difference| %.3f/255 over %ld pixels (%ld edge pixels left out), max %.1f/255, %ld over 8/255: %s\n",
+    bool ok = mean <= 0.01 / 255.0;  // issue 29: what relief render samples is what the manifest states
+    std::printf("%s: mean |difference| %.4f/255 over %ld pixels (%ld edge pixels left out), max %.1f/255, %ld over 8/255: %s\n",
                 target.c_str(), mean * 255.0, counted, edge, worst * 255.0, over, ok ? "matches" : "DIFFERS");
     if (!ok) status = 1;
   }
@@ -525,43 +536,29 @@ int main(int argc, char** argv) {
                    compile(GL_FRAGMENT_SHADER, frag, T["shadow_fragment"]), "caster");
     }
     glUseProgram(cprog);
-    // Light toward (-0.5, -0.3, 0.81): an orthographic box of half-size 1.2 around the plane, looking down -L.
-    float L[3] = {-0.5f, -0.3f, 0.81f};
-    float ln = std::sqrt(L[0] * L[0] + L[1] * L[1] + L[2] * L[2]);
-    for (float& x : L) x /= ln;
-    // Light frame: z = L, x = normalize(cross(up, z)), y = cross(z, x); view = rows (x, y, z) with the eye at 3L.
-    float up[3] = {0, 1, 0};
-    float X[3] = {up[1] * L[2] - up[2] * L[1], up[2] * L[0] - up[0] * L[2], up[0] * L[1] - up[1] * L[0]};
-    float xn = std::sqrt(X[0] * X[0] + X[1] * X[1] + X[2] * X[2]);
-    for (float& x : X) x /= xn;
-    float Y[3] = {L[1] * X[2] - L[2] * X[1], L[2] * X[0] - L[0] * X[2], L[0] * X[1] - L[1] * X[0]};
-    float eye[3] = {3 * L[0], 3 * L[1], 3 * L[2]};
-    auto dot3 = [](const float* a, const float* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
-    float s = 1.0f / 1.2f, nearp = 1.0f, farp = 5.0f;
-    // ortho * view, column-major. View space: x = X.(p - eye), y = Y.(p - eye), z = L.(p - eye) (negative in front);
-    // clip = (s x, s y, -2/(f-n) z - (f+n)/(f-n), 1).
-    std::vector<float> vp(16, 0.0f);
-    for (int c = 0; c < 3; ++c) {
-      vp[c * 4 + 0] = s * X[c];
-      vp[c * 4 + 1] = s * Y[c];
-      vp[c * 4 + 2] = -2.0f / (farp - nearp) * L[c];
-    }
-    vp[12] = -s * dot3(X, eye);
-    vp[13] = -s * dot3(Y, eye);
-    vp[14] = 2.0f / (farp - nearp) * dot3(L, eye) - (farp + nearp) / (farp - nearp);
-    vp[15] = 1.0f;
+    // The shadow reference scene the manifest states (displacement.shadow_caster.reference): the light's view-projection,
+    // the map's size and depth format; the caster's uniforms from where each one's `reference` key points.
+    const json& C = D["shadow_caster"];
+    const json& CR = C["reference"];
+    std::vector<float> vp = numbers(CR["view_proj"]);
+    const int S = CR["map_size"].get<int>();
+    if (CR["depth_format"] != "DEPTH_COMPONENT32F" && CR["depth_format"] != "DEPTH_COMPONENT24")
+      die(manifest_path.string() + ": displacement.shadow_caster.reference.depth_format: unknown " + CR["depth_format"].dump());
+    GLenum depth_format = CR["depth_format"] == "DEPTH_COMPONENT32F" ? GL_DEPTH_COMPONENT32F : GL_DEPTH_COMPONENT24;
     std::map<std::string, std::vector<float>> cvalues = values;
-    cvalues["u_view_proj"] = vp;
-    cvalues["u_light_pos"] = {L[0], L[1], L[2], 0.0f};
+    for (const auto& u : C["uniforms"]) {
+      std::string where = u["reference"];
+      const std::string prefix = "displacement.";
+      cvalues[u["name"]] = numbers(where.rfind(prefix, 0) == 0 ? at_path(D, where.substr(prefix.size()), manifest_path)
+                                                                 : at_path(m["reference"], where, manifest_path));
+    }
     if (spirv) {
       for (const auto& b : T["shadow_blocks"]) make_block(b, cvalues);
     } else {
-      for (const char* nm : {"u_model", "u_view_proj", "u_normal_matrix"})
-        set_uniform(cprog, nm, nm == std::string("u_normal_matrix") ? "mat3" : "mat4", cvalues[nm]);
-      set_uniform(cprog, "u_light_pos", "vec4", cvalues["u_light_pos"]);
+      for (const auto& u : C["uniforms"]) set_uniform(cprog, u["name"], u["type"], cvalues.at(u["name"]));
       for (const auto& u : m["uniforms"]) set_uniform(cprog, u["name"], u["type"], values.at(u["name"]));
     }
-    for (const auto& ds : D["samplers"]) {
+    for (const auto& ds : C["samplers"]) {  // the caster program's own units
       int unit = spirv ? ds["spirv_binding"].get<int>() : ds["gl_unit"].get<int>();
       glActiveTexture(GL_TEXTURE0 + unit);
       GLuint tex = textures.at(ds["name"]);
@@ -571,14 +568,13 @@ int main(int argc, char** argv) {
       glBindTexture(is3d ? GL_TEXTURE_3D : GL_TEXTURE_2D, tex);
       if (!spirv) glUniform1i(glGetUniformLocation(cprog, ds["name"].get<std::string>().c_str()), unit);
     }
-    const int S = 512;
     GLuint sfbo, sdepth;
     glGenFramebuffers(1, &sfbo);
     glBindFramebuffer(GL_FRAMEBUFFER, sfbo);
     glActiveTexture(GL_TEXTURE0 + 31);  // a unit no sampler uses: binding the map elsewhere would replace a sampler's texture
     glGenTextures(1, &sdepth);
     glBindTexture(GL_TEXTURE_2D, sdepth);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT32F, S, S, 0, GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
+    glTexImage2D(GL_TEXTURE_2D, 0, GLint(depth_format), S, S, 0, GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, sdepth, 0);
     GLenum none = GL_NONE;
     glDrawBuffers(1, &none);

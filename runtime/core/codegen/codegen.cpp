@@ -103,6 +103,7 @@ class NodeEmitter final : public EmitContext {
   bool dense_mesh(int resolution) override;
   void include_once(ShaderStage stage, const std::string& file) override;
   void include_instance(ShaderStage stage, const std::string& file, const std::map<std::string, std::string>& renames) override;
+  bool file_mentions(const std::string& file, const std::string& name) override;
   std::string local(const std::string& base) const override { return base + "_n" + std::to_string(node_.id); }
   void line(ShaderStage stage, const std::string& code) override;
   void line_from(ShaderStage stage, const std::string& code, const std::string& file, int file_line) override;
@@ -340,6 +341,14 @@ class Generator {
     if (stage == ShaderStage::Fragment) instance_includes_[n.id].push_back({rel, renames, std::move(lines)});
   }
 
+  bool file_mentions(const std::string& rel, const std::string& name, const Node& n) {
+    std::vector<std::string> lines;
+    if (!load_file(rel, n, &lines)) return false;
+    for (const auto& l : lines)
+      if (!is_header_line(l) && mentions(l, name)) return true;
+    return false;
+  }
+
   // A stage file with its macro renames around it: only the names the file uses are defined.
   void write_instance(Writer& w, const std::string& rel, const std::vector<std::string>& lines,
                       const std::map<std::string, std::string>& renames, const Node& n) {
@@ -381,6 +390,13 @@ class Generator {
       hs->wrap = g_.param(*tex, "wrap") ? g_.param(*tex, "wrap")->str : "repeat";
       hs->tiling = "u_n" + hid + "_tiling";
       hs->offset = "u_n" + hid + "_offset";
+      hs->scale = "u_n" + hid + "_scale";
+      hs->bias = "u_n" + hid + "_bias";
+      static const char* const kChannels[] = {"r", "g", "b", "a"};
+      if (const Value* c = g_.param(*h, "channel"))
+        for (int k = 0; k < 4; ++k)
+          if (c->str == kChannels[k]) hs->channel = k;
+      if (const Value* inv = g_.param(*h, "invert")) hs->invert = inv->num[0] != 0;
       hs->file = file->str;
     }
     auto& slot = height_sources_[key];
@@ -856,6 +872,7 @@ bool NodeEmitter::vertex_sampler(const std::string& port) {
 }
 bool NodeEmitter::dense_mesh(int resolution) { return gen_.dense_mesh(node_, resolution); }
 void NodeEmitter::include_once(ShaderStage stage, const std::string& file) { gen_.include_once(stage, file, node_); }
+bool NodeEmitter::file_mentions(const std::string& file, const std::string& name) { return gen_.file_mentions(file, name, node_); }
 void NodeEmitter::include_instance(ShaderStage stage, const std::string& file, const std::map<std::string, std::string>& renames) {
   gen_.include_instance(stage, file, renames, node_);
 }

@@ -12,14 +12,18 @@ struct Doc {
   const char* name;
   const char* meaning;
   const char* units;
+  const char* reference;  // where the export's reference scene holds its value: a path of keys in `reference`
 };
 constexpr Doc kSceneDocs[] = {
-    {"u_model", "object to world: world position = u_model * vec4(a_position, 1)", "world units"},
-    {"u_view_proj", "world to clip space: projection * view (column vectors, column-major)", "clip space"},
-    {"u_normal_matrix", "transpose(inverse(mat3(u_model))): object to world for normals", "none"},
-    {"u_camera_pos", "the eye's position; the view vector is normalize(u_camera_pos - world position), toward the eye", "world units"},
-    {"u_light_dir", "unit vector from the surface toward a directional light (not the light's travel direction)", "unit vector, world space"},
-    {"u_world_per_uv", "world units per uv unit of the mesh: sqrt(world area / uv area) (vertex displacement's depth scale)", "world units per uv unit"},
+    {"u_model", "object to world: world position = u_model * vec4(a_position, 1)", "world units", "model"},
+    {"u_view_proj", "world to clip space: projection * view (column vectors, column-major)", "clip space", "camera.view_proj"},
+    {"u_normal_matrix", "transpose(inverse(mat3(u_model))): object to world for normals", "none", "normal_matrix"},
+    {"u_camera_pos", "the eye's position; the view vector is normalize(u_camera_pos - world position), toward the eye", "world units",
+     "camera.eye"},
+    {"u_light_dir", "unit vector from the surface toward a directional light (not the light's travel direction)", "unit vector, world space",
+     "light.direction"},
+    {"u_world_per_uv", "world units per uv unit of the mesh: sqrt(world area / uv area) (vertex displacement's depth scale)",
+     "world units per uv unit", "world_per_uv"},
 };
 
 const char* attribute_meaning(const std::string& name) {
@@ -57,6 +61,7 @@ json interface_json(const GeneratedShader& s) {
         if (u.name == d.name) {
           j["meaning"] = d.meaning;
           j["units"] = d.units;
+          j["reference"] = d.reference;
         }
       scene.push_back(j);
       continue;

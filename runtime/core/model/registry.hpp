@@ -113,6 +113,9 @@ class EmitContext {
     std::string sampler;         // the texture's sampler
     std::string wrap;            // repeat | clamp | mirror
     std::string tiling, offset;  // the height node's tiling and offset uniforms
+    std::string scale, bias;     // the height node's scale and bias uniforms
+    int channel = 0;             // the texture channel holding the height (r, g, b, a: 0..3)
+    bool invert = false;         // the height node's invert
     std::string file;            // the texture parameter as written in the material
   };
   virtual const HeightSource* height_source(const std::string& field_port) = 0;
@@ -134,6 +137,8 @@ class EmitContext {
   // diagnostic when the port has none. Its name is in(port).
   virtual bool vertex_sampler(const std::string& port) = 0;
   virtual bool dense_mesh(int resolution) = 0;
+  // Whether a file from shaders/ (or a user stage's file) names `name` in its code, outside its header.
+  virtual bool file_mentions(const std::string& file, const std::string& name) = 0;
   // Includes a file from shaders/ once per shader (shared helpers) into `stage`.
   virtual void include_once(ShaderStage stage, const std::string& file) = 0;
   // Includes a file from shaders/ for this node into `stage`, with macro renames (name -> replacement) around it,

@@ -64,6 +64,7 @@ void emit_normal(EmitContext& e, const StageDecl& d, const NodeType& t) {
   if (field) {
     renames["RELIEF_HEIGHT"] = e.in(field->name);
     renames["RELIEF_HEIGHT_TEXEL"] = e.in(field->name) + "_texel";
+    if (!add_height_texels(e, field->name, d.files, &renames)) return;
   }
   auto plain = [&](const std::string& name, std::string* v) {
     for (const auto& f : kFrame)

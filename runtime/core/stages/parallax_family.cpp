@@ -114,6 +114,9 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
   std::map<std::string, std::string> frame = {{"start", p + "start"}, {"delta", p + "delta"}, {"dx", p + "dx"},
                                               {"dy", p + "dy"}, {"hit_d", e.out("depth")}};
   for (const auto& f : frame_functions) base[f] = e.local(f);
+  std::vector<std::string> stage_files;  // every branch's files: the texel helpers are included once per node
+  for (const TraceBranch& b : branches) stage_files.insert(stage_files.end(), b.decl->files.begin(), b.decl->files.end());
+  if (!add_height_texels(e, "field", stage_files, &base)) return;
   // Options are separate files, included only when on (include_instance defines only the names a file uses).
   e.include_instance(ShaderStage::Fragment, "stages/trace.glsl", base);
   if (lod_fade) e.include_instance(ShaderStage::Fragment, "stages/trace_lod_fade.glsl", base);

@@ -153,4 +153,35 @@ bool value_matches(const ParamDesc& p, const Value& v, const std::string& text) 
   return parse_num(text, &x) && v.num[0] == x;
 }
 
+bool add_height_texels(EmitContext& e, const std::string& field_port, const std::vector<std::string>& files,
+                       std::map<std::string, std::string>* renames) {
+  static const char* const kHelpers[][2] = {{"RELIEF_HEIGHT_FETCH", "relief_texels_fetch"},
+                                            {"RELIEF_HEIGHT_SIZE", "relief_texels_size"},
+                                            {"RELIEF_HEIGHT_LEVELS", "relief_texels_levels"},
+                                            {"RELIEF_HEIGHT_COORD", "relief_texels_coord"}};
+  bool named = false;
+  for (const auto& f : files)
+    for (const auto& h : kHelpers) named = named || e.file_mentions(f, h[0]);
+  if (!named) return true;
+  const EmitContext::HeightSource* hs = e.height_source(field_port);
+  if (!hs) return false;
+  std::map<std::string, std::string> own = {
+      {"RELIEF_TEXELS_TEX", hs->sampler},
+      {"RELIEF_TEXELS_CHANNEL", std::to_string(hs->channel)},
+      {"RELIEF_TEXELS_INVERT", hs->invert ? "1" : "0"},
+      {"RELIEF_TEXELS_SCALE", hs->scale},
+      {"RELIEF_TEXELS_BIAS", hs->bias},
+      {"RELIEF_TEXELS_TILING", hs->tiling},
+      {"RELIEF_TEXELS_OFFSET", hs->offset},
+      {"RELIEF_TEXELS_WRAP", hs->wrap == "clamp" ? "1" : hs->wrap == "mirror" ? "2" : "0"},
+      {"RELIEF_TEXELS_WRAP_FN", e.local("relief_texels_wrap")}};
+  for (const auto& h : kHelpers) {
+    std::string fn = e.local(h[1]);
+    own[std::string("RELIEF_TEXELS_") + (h[0] + 14) + "_FN"] = fn;  // RELIEF_HEIGHT_FETCH -> RELIEF_TEXELS_FETCH_FN
+    (*renames)[h[0]] = fn;
+  }
+  e.include_instance(ShaderStage::Fragment, "stages/height_texels.glsl", own);
+  return true;
+}
+
 }  // namespace relief::stage_text

@@ -128,4 +128,12 @@ inline void clamp_loop_bounds(const std::map<std::string, std::pair<long, long>>
       it->second = "clamp(" + it->second + ", " + std::to_string(range.first) + ", " + std::to_string(range.second) + ")";
 }
 
+// The texel helpers a stage's code may name (RELIEF_HEIGHT_FETCH, _SIZE, _LEVELS, _COORD; docs/STAGES.md,
+// "Helpers") on the height field behind input `field_port`: when one of `files` names one, includes
+// stages/height_texels.glsl for this node and adds the macros to `renames`; otherwise adds nothing, so the shader
+// holds no helper it does not call. False (the generator reported why) when a helper is named but the input has no
+// height field fed by a texture.
+bool add_height_texels(EmitContext& e, const std::string& field_port, const std::vector<std::string>& files,
+                       std::map<std::string, std::string>* renames);
+
 }  // namespace relief::stage_text

@@ -137,15 +137,32 @@ struct Ray {
     float t_new = glm::dot(N, glm::vec3(uv0 - uv, -z)) / std::max(glm::dot(N, V), kMinVzF);
     return std::clamp(t_new, -(1.0f - reference) * depth / vz, reference * depth / vz);
   }
-  // binary.glsl's relief_bisect.
-  float bisect(float lo, float hi, int m) const {
+  // binary.glsl's relief_bisect_bracket: halves [lo, hi] m times, keeping f at both ends.
+  void bisect(float& lo, float& flo, float& hi, float& fhi, int m) const {
     m = std::clamp(m, 0, 32);
     for (int i = 0; i < m; ++i) {
       float mid = 0.5f * (lo + hi);
-      if (f(mid) >= 0.0f) hi = mid;
-      else lo = mid;
+      float fm = f(mid);
+      if (fm >= 0.0f) {
+        hi = mid;
+        fhi = fm;
+      } else {
+        lo = mid;
+        flo = fm;
+      }
     }
+  }
+  // binary.glsl's relief_bisect: the end below.
+  float bisect(float lo, float hi, int m) const {
+    float flo = -1.0f, fhi = 0.0f;
+    bisect(lo, flo, hi, fhi, m);
     return hi;
+  }
+  // POM's rule: where the line through the bracket's ends crosses f = 0 (pom.glsl, relief.glsl).
+  static float line_crossing(float da, float fa, float db, float fb) {
+    float denom = fb - fa;
+    float s = denom > 1e-7f ? -fa / denom : 1.0f;
+    return mixf(da, db, std::clamp(s, 0.0f, 1.0f));
   }
   CpuHit from_t(float t) const {
     CpuHit hit;
@@ -193,15 +210,15 @@ const std::map<std::string, Reference>& references() {
        [](const Ray& r) {
          float da, fa, db, fb;
          r.linear_search(r.steps(), da, fa, db, fb);
-         float denom = fb - fa;
-         float s = denom > 1e-7f ? -fa / denom : 1.0f;
-         return r.at_d(db > da ? mixf(da, db, std::clamp(s, 0.0f, 1.0f)) : db);
+         return r.at_d(db > da ? Ray::line_crossing(da, fa, db, fb) : db);
        }},
       {"relief",
        [](const Ray& r) {
          float da, fa, db, fb;
          r.linear_search(r.steps(), da, fa, db, fb);
-         return r.at_d(fb >= 0.0f && db > da ? r.bisect(da, db, int(r.P("refine_steps"))) : db);
+         if (!(fb >= 0.0f && db > da)) return r.at_d(db);
+         r.bisect(da, fa, db, fb, int(r.P("refine_steps")));
+         return r.at_d(Ray::line_crossing(da, fa, db, fb));
        }},
       {"binary",
        [](const Ray& r) {

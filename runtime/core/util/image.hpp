@@ -9,6 +9,10 @@ namespace relief {
 struct Image {
   int width = 0, height = 0, channels = 0;
   std::vector<float> pixels;  // width * height * channels
+  // The precision the image is stored and sampled in: 8 or 16 (unsigned normalised integers, as a PNG holds them),
+  // 32 (float: OpenEXR, HDR, and every image made in memory). The renderer uploads it in that format, which is
+  // what the export's manifest states (gl_internal_format), so that Relief samples what a host samples.
+  int bits = 32;
 
   Image() = default;
   Image(int w, int h, int c) : width(w), height(h), channels(c), pixels(size_t(w) * h * c, 0.0f) {}

@@ -1,5 +1,6 @@
-// Raw float images ("RELIEFRAW 1\nW H C\n" then W*H*C little-endian floats, rows in GL order): how height
-// maps travel to the GPU machine, whose binaries carry no image library.
+// Raw float images ("RELIEFRAW 1\nW H C BITS\n" then W*H*C little-endian floats, rows in GL order; BITS is
+// Image::bits, the precision the texture is sampled in, 32 when absent): how height maps travel to the GPU
+// machine, whose binaries carry no image library.
 #pragma once
 #include <filesystem>
 #include <optional>
