@@ -187,7 +187,7 @@ check gpu-bench-stages 0 "^\| 60 \| [0-9.]+" -- "$gpubench" --stages "$stages" -
   --angles 60:60:10 --out "$work/gb/out"
 check gpu-bench-env 0 "^\| 60 \| [0-9.]+" -- env RELIEF_STAGES="$stages" "$gpubench" --time "$work/gb/m.json" --textures "$work/gb/raw" \
   --angles 60:60:10 --out "$work/gb/out2"
-check gpu-bench-without 1 "no parallax stage" -- "$gpubench" --time "$work/gb/m.json" --textures "$work/gb/raw" --angles 60:60:10 --out "$work/gb/out3"
+check gpu-bench-without 1 "unknown node type .interval.*--stages DIR" -- "$gpubench" --time "$work/gb/m.json" --textures "$work/gb/raw" --angles 60:60:10 --out "$work/gb/out3"
 check gpu-bench-not-a-folder 2 "--stages .*: not a folder" -- "$gpubench" --stages "$work/nope" --bake-timing 8
 mkdir -p "$work/bad-stages"
 printf '// @stage broken_one\n// @title t\n// @cost 1\n// @failure none\n// @call relief_x($start)\n// @colour red\n' >"$work/bad-stages/b.glsl"

@@ -32,6 +32,7 @@
 #include "bench/fit.hpp"
 #include "core/model/material_io.hpp"
 #include "core/model/registry.hpp"
+#include "core/model/validate.hpp"
 #include "core/util/diagnostics.hpp"
 #include "core/util/paths.hpp"
 #include "core/util/raw_image.hpp"
@@ -67,10 +68,18 @@ relief::gl::ImageLoader raw_loader(const fs::path& dir) {
   };
 }
 
+// The material, validated as relief validates it (a type no stage declares is named, with the folders searched and
+// how to add one); its textures are not looked for, since they travel as raw files beside it.
 std::optional<relief::Graph> load(const std::string& path) {
   relief::LoadResult r = relief::load_material(path);
   for (const auto& d : r.diagnostics) std::fprintf(stderr, "%s\n", relief::format(d).c_str());
   if (!r.graph || relief::has_errors(r.diagnostics)) return std::nullopt;
+  relief::ValidateOptions vo;
+  vo.check_textures = false;
+  relief::Diagnostics v = relief::validate(*r.graph, path, vo);
+  for (const auto& d : v)
+    if (d.severity == relief::Diagnostic::Severity::Error) std::fprintf(stderr, "%s\n", relief::format(d).c_str());
+  if (relief::has_errors(v)) return std::nullopt;
   return r.graph;
 }
 
