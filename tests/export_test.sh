@@ -7,7 +7,8 @@
 # depths on the height field. spirv-val takes every module, glslangValidator every GLSL, include and HLSL file,
 # and every manifest validates against docs/export-manifest.schema.json.
 # Usage: export_test.sh RELIEF HOST GLSLANG_VALIDATOR SPIRV_VAL SOURCE_DIR [VK_HOST]
-# (VK_HOST: relief-export-vk-host, which draws the SPIR-V target through Vulkan; left out where Vulkan is not found.)
+# (VK_HOST: relief-export-vk-host, which draws the SPIR-V target through Vulkan; CMake requires Vulkan for the tests.
+# Called without it, the script leaves the Vulkan host out.)
 set -u
 relief="$1"; host="$2"; validator="$3"; spirv_val="$4"; src="$5"; vkhost="${6:-}"
 work="$(mktemp -d)"; trap 'rm -rf "$work"' EXIT

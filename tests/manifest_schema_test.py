@@ -124,10 +124,30 @@ def _(m):
               lambda t: True, "GLSL target")["reference_needs"]
 
 
+@case("a caster uniform pointing at another value", "reference")
+def _(m):
+    first(m["displacement"]["shadow_caster"]["uniforms"], lambda u: u["name"] == "u_view_proj", "u_view_proj")["reference"] = \
+        "reference.camera.view_proj"
+
+
 @case("a filter with an extra key", "filter")
 def _(m):
     m["samplers"][0]["filter"]["anisotropy"] = 16
 
+
+# Loosened in no way: what the export writes for other files must stay valid (an OpenEXR of half floats has
+# bits 16 and goes up as R32F, like every EXR).
+accepted = []
+
+
+def half_exr(m):
+    s = first(m["samplers"], lambda s: "bits" in s["format"], "image sampler")
+    s["format"].update({"file": "openexr", "bits": 16, "channels": 1, "gl_internal_format": "R32F",
+                        "gles_internal_format": "R32F", "swizzle": "rrr1"})
+    s["format"].pop("pad_alpha", None)
+
+
+accepted.append(("a half-float OpenEXR image", half_exr))
 
 base = errors(manifest)
 if base:
@@ -149,5 +169,14 @@ for what, mutate, field in cases:
         fails += 1
     else:
         print(f"rejects {what}: {'/'.join(map(str, named[0].absolute_path))}")
+for what, mutate in accepted:
+    m = copy.deepcopy(manifest)
+    mutate(m)
+    es = errors(m)
+    if es:
+        print(f"FAIL rejected a valid manifest: {what}: {'/'.join(map(str, es[0].absolute_path))}: {es[0].message[:160]}")
+        fails += 1
+    else:
+        print(f"accepts {what}")
 print(f"manifest schema: {len(cases) - fails} of {len(cases)} loosened manifests rejected")
 sys.exit(1 if fails else 0)

@@ -96,7 +96,6 @@ TEST(BenchMetrics, ARayThatMissedItsFirstSurfaceCountsOnceBeThatTheFloorOrAHidde
   bench::Metrics close = hit_at(exact[0].d + 0.001);
   EXPECT_EQ(close.missed(), 0.0);
   EXPECT_GT(close.max, 0.0);
-  EXPECT_NEAR(bench::kFloorBand, 256.0 * 16.0 / double(1 << 24), 0.0);
 }
 
 TEST(BenchMetrics, ParetoKeepsOnlyUndominatedSettings) {

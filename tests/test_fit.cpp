@@ -214,7 +214,7 @@ TEST_F(Fit, FlatSurfaceIsExactForEveryStageAndTakesTheFewestFetches) {
     for (size_t k = 0; k < res.angles.size(); ++k) {
       ASSERT_TRUE(c.measured[k]) << c.setting.label() << " at " << res.angles[k] << " deg";
       EXPECT_LE(c.at[k].p99, o.budget) << c.setting.label() << " at " << res.angles[k] << " deg";
-      EXPECT_EQ(c.at[k].wrong_surface, 0.0) << c.setting.label() << " at " << res.angles[k] << " deg";
+      EXPECT_EQ(c.at[k].missed(), 0.0) << c.setting.label() << " at " << res.angles[k] << " deg";
     }
   }
   ASSERT_EQ(res.bands.size(), 1u);
@@ -373,7 +373,7 @@ TEST_F(Fit, FittedDispatchStaysWithinTheBudgetAcrossItsSeams) {
       bench::Measurement m;
       ASSERT_TRUE(bench::measure(tracer, ms, h, grid, view_vector(a, az), &m, &err)) << err;
       EXPECT_LE(m.metrics.p99, b.o.budget) << a << " deg, azimuth " << az;
-      EXPECT_EQ(m.metrics.wrong_surface, 0.0) << a << " deg, azimuth " << az;
+      EXPECT_EQ(m.metrics.missed(), 0.0) << a << " deg, azimuth " << az;
       EXPECT_EQ(m.metrics.non_finite, 0.0) << a << " deg, azimuth " << az;
     }
 }

@@ -674,8 +674,8 @@ void interface_part(const Plan& p, json& m) {
   m.update(i);
 }
 
-// 5c'. The shadow caster: the program's own sampler units, its uniforms by name with where the reference scene
-// holds each value, and the shadow reference scene: a directional light over the plane and an orthographic map
+// 5c'. The shadow caster: the program's own sampler units, its uniforms by name with where the manifest holds each
+// value (a path of keys from its root), and the shadow reference scene: a directional light over the plane and an orthographic map
 // around it, in which the depths the caster writes, unprojected, lie on the height field (tests/export_test.sh's
 // caster check).
 json shadow_caster_json(const json& samplers) {
@@ -689,9 +689,9 @@ json shadow_caster_json(const json& samplers) {
   return {
       {"note", "a depth-only program around the displacement include (the targets' shadow_vertex and shadow_fragment)"},
       {"samplers", samplers},
-      {"uniforms", json::array({u("u_model", "mat4", "object to world, as the material's", "model"),
+      {"uniforms", json::array({u("u_model", "mat4", "object to world, as the material's", "reference.model"),
                                 u("u_view_proj", "mat4", "the light's world to clip: its projection * view", std::string(ref) + "view_proj"),
-                                u("u_normal_matrix", "mat3", "transpose(inverse(mat3(u_model)))", "normal_matrix"),
+                                u("u_normal_matrix", "mat3", "transpose(inverse(mat3(u_model)))", "reference.normal_matrix"),
                                 u("u_light_pos", "vec4", "w = 0: the unit direction toward a directional light; w = 1: the light's position",
                                   std::string(ref) + "light_pos")})},
       {"material_uniforms", "displacement.uniforms: set each to its `value` in uniforms (the SPIR-V caster: shadow_blocks)"},

@@ -546,12 +546,8 @@ int main(int argc, char** argv) {
       die(manifest_path.string() + ": displacement.shadow_caster.reference.depth_format: unknown " + CR["depth_format"].dump());
     GLenum depth_format = CR["depth_format"] == "DEPTH_COMPONENT32F" ? GL_DEPTH_COMPONENT32F : GL_DEPTH_COMPONENT24;
     std::map<std::string, std::vector<float>> cvalues = values;
-    for (const auto& u : C["uniforms"]) {
-      std::string where = u["reference"];
-      const std::string prefix = "displacement.";
-      cvalues[u["name"]] = numbers(where.rfind(prefix, 0) == 0 ? at_path(D, where.substr(prefix.size()), manifest_path)
-                                                                 : at_path(m["reference"], where, manifest_path));
-    }
+    for (const auto& u : C["uniforms"])  // each value where its `reference` (a path from the manifest's root) says
+      cvalues[u["name"]] = numbers(at_path(m, u["reference"].get<std::string>(), manifest_path));
     if (spirv) {
       for (const auto& b : T["shadow_blocks"]) make_block(b, cvalues);
     } else {
