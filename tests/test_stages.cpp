@@ -315,3 +315,42 @@ TEST_F(Stages, PrecomputedStagesMatchTheExactIntersection) {
     }
   }
 }
+
+TEST_F(Stages, ExactStagesAreWatertightOnTheThinMaps) {
+  // Issue 28: single-texel spikes (some meeting at a corner) and one-texel walls at every orientation. A float
+  // trace used to round away a contact the double-precision ground truth has, a ray that only touches a spike's
+  // corner, and walk on to a hidden surface: texels at 89 deg, azimuth 30, 128^2 rays, depth 0.05 held one such
+  // ray for every exact stage on llvmpipe. The conservative tests (common/patch.glsl) take such a contact: no
+  // ray may end on a hidden surface or on the floor past one, and 99% stay within 0.05 texel.
+  struct View { float theta, azimuth; int n; };
+  const std::vector<View> views = {{89.0f, 30.0f, 128}, {79.5f, 45.0f, 48}, {85.0f, 75.0f, 48}, {60.0f, 0.0f, 48}};
+  for (const char* map : {"texels_height.png", "walls_height.png"}) {
+    std::string err;
+    auto img = load_image(test::texture(map), &err);
+    ASSERT_TRUE(img) << err;
+    for (const auto& stage : test::kParallaxStages) {
+      if (!test::is_baked(stage)) continue;
+      StageGraph sg = stage_graph(stage, test::texture(map), {{"depth", Value::f(0.05)}});
+      gl::Tracer tracer(load);
+      ASSERT_TRUE(tracer.set_stage(sg.g, sg.stage, "test", &err)) << err;
+      HeightSampler H = HeightSampler::from_graph(sg.g, sg.height, &*img);
+      for (const View& v : views) {
+        if (test::light_run() && v.n < 128 && std::string(map) == "walls_height.png") continue;
+        glm::dvec3 V = view_vector(double(v.theta), double(v.azimuth));
+        Image out;
+        ASSERT_TRUE(tracer.run(v.n, glm::vec3(V), &out, &err)) << err;
+        auto exact = exact_grid(H, v.n, V, 0.05);
+        int close = 0, missed = 0, n = v.n;
+        for (int k = 0; k < n * n; ++k) {
+          glm::dvec2 uv(out.pixels[k * 4], out.pixels[k * 4 + 1]), uv0((k % n + 0.5) / n, (k / n + 0.5) / n);
+          double texels = glm::length((uv - exact[k].uv) * glm::dvec2(img->width, img->height));
+          close += texels <= 0.05;
+          missed += texels > 1.0 && out.pixels[k * 4 + 2] > exact[k].d &&
+                    rises_above(H, uv0, V, 0.05, exact[k].d, out.pixels[k * 4 + 2]);
+        }
+        EXPECT_GE(close, int(0.99 * n * n)) << stage << " " << map << " " << v.theta << " " << v.azimuth;
+        EXPECT_EQ(missed, 0) << stage << " " << map << " " << v.theta << " " << v.azimuth;
+      }
+    }
+  }
+}

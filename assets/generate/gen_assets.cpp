@@ -244,6 +244,61 @@ int main(int argc, char** argv) {
     ok &= write(dir, "noise_height.png", h, 16);
     ok &= write(dir, "noise_normal.png", normal_map(h, 0.05), 8);
   }
+  // texels: single-texel spikes on a flat floor, some touching at a corner: the sharpest feature a height map
+  // holds, where a float trace can slip past a spike's corner that the exact (double) intersection hits.
+  {
+    const int size = 256;
+    Rng r{31};
+    Image h = make(size, size, [](double, double) { return 0.05; });
+    for (int i = 0; i < 900; ++i) {
+      int x = int(r.next() * size) % size, y = int(r.next() * size) % size;
+      float top = float(0.3 + 0.7 * r.next());
+      h.at(x, y, 0) = top;
+      if (i % 5 == 0) h.at((x + 1) % size, (y + 1) % size, 0) = top;  // a diagonal pair: two spikes meeting at a corner
+    }
+    ok &= write(dir, "texels_height.png", h, 16);
+    ok &= write(dir, "texels_normal.png", normal_map(h, 0.05), 8);
+  }
+  // walls: one-texel-wide walls at every orientation (0 to 165 degrees in steps of 15, two walls each), drawn
+  // one texel per step along the major axis, so slanted walls join diagonally: rays can pass between two
+  // texels that touch at a corner only where the bilinear saddle between them is low enough.
+  {
+    const int size = 256;
+    Rng r{37};
+    Image h = make(size, size, [](double, double) { return 0.05; });
+    for (int k = 0; k < 24; ++k) {
+      double a = kPi * (k / 2) / 12.0, cx = r.next() * size, cy = r.next() * size, len = 60 + 80 * r.next();
+      float top = float(0.5 + 0.5 * r.next());
+      double dx = std::cos(a), dy = std::sin(a), major = std::max(std::abs(dx), std::abs(dy));
+      int n = int(len * major);
+      for (int s = -n / 2; s <= n / 2; ++s) {
+        int x = int(std::floor(cx + s * dx / major)), y = int(std::floor(cy + s * dy / major));
+        h.at(((x % size) + size) % size, ((y % size) + size) % size, 0) = top;
+      }
+    }
+    ok &= write(dir, "walls_height.png", h, 16);
+    ok &= write(dir, "walls_normal.png", normal_map(h, 0.05), 8);
+  }
+  // bricks: 512^2 running-bond bricks with vertical edges, 3-texel mortar joints and a few chips of single texels:
+  // a sharp-edged user map at 16 bits, for the watertight check of the exact stages (docs/FITTING.md).
+  {
+    const int size = 512, bw = 64, bh = 32, joint = 3;
+    Rng r{41};
+    std::vector<double> top(size_t(size / bw) * (size / bh));
+    for (double& t : top) t = 0.7 + 0.25 * r.next();
+    Image h(size, size, 1);
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) {
+        int row = y / bh, xs = (x + (row % 2) * (bw / 2)) % size;
+        bool mortar = (y % bh) < joint || (xs % bw) < joint;
+        h.at(x, y, 0) = float(mortar ? 0.1 : top[size_t(row) * (size / bw) + xs / bw]);
+      }
+    for (int i = 0; i < 400; ++i) {  // chips: single texels knocked down, or left standing in a joint
+      int x = int(r.next() * size) % size, y = int(r.next() * size) % size;
+      h.at(x, y, 0) = h.at(x, y, 0) > 0.5f ? 0.35f : 0.6f;
+    }
+    ok &= write(dir, "bricks_height.png", h, 16);
+  }
   // npot: 317 x 193, smooth rings with a step: non-power-of-two sizes and odd aspect.
   {
     Image h = make(317, 193, [&](double u, double v) {

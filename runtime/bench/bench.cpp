@@ -1,6 +1,7 @@
 #include "bench/bench.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -212,7 +213,7 @@ Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const Heig
   std::vector<double> err;
   err.reserve(size_t(n) * n);
   double fetches = 0;
-  int wrong = 0, miss = 0, bad = 0;
+  int wrong = 0, miss = 0, bad = 0, early = 0;
   glm::dvec2 size = 1.0 / glm::dvec2(h.texel_size());
   glm::dvec2 shift = entry_shift(V, depth, reference);
   for (int j = 0; j < n; ++j)
@@ -229,11 +230,13 @@ Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const Heig
       err.push_back(texels);
       glm::dvec2 uv0 = glm::dvec2((i + 0.5) / n, (j + 0.5) / n) + shift;
       if (texels > 1.0 && d > e.d && rises_above(h, uv0, V, depth, e.d, d)) ++(d >= 1.0 - kFloorBand ? miss : wrong);
+      if (texels > 1.0 && d < e.d) ++early;
     }
   double total = double(n) * n;
   m.non_finite = bad / total;
   m.wrong_surface = wrong / total;
   m.no_hit = miss / total;
+  m.early = early / total;
   m.fetches = fetches / total;
   if (!err.empty()) {
     double sum = 0;
@@ -332,15 +335,22 @@ bool height_of_stage(const Graph& g, int stage, int* height_node, std::string* t
   return true;
 }
 
-bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vector<Setting>& settings,
-         std::vector<Case>* out, std::string* error, const std::function<void(const std::string&)>& progress) {
-  auto loader = [&](const fs::path& p, std::string* err) -> std::optional<Image> {
+namespace {
+// The bench graphs' textures ("mem-<map.name>") from the maps in memory.
+gl::ImageLoader map_loader(const std::vector<HeightMap>& maps) {
+  return [&maps](const fs::path& p, std::string* err) -> std::optional<Image> {
     std::string name = p.filename().string();
     for (const auto& m : maps)
       if (name == "mem-" + m.name) return m.image;
     if (err) *err = "no such height map in the benchmark: " + name;
     return std::nullopt;
   };
+}
+}  // namespace
+
+bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vector<Setting>& settings,
+         std::vector<Case>* out, std::string* error, const std::function<void(const std::string&)>& progress) {
+  gl::ImageLoader loader = map_loader(maps);
   CodegenOptions no_files;
   no_files.check_textures = false;
   gl::Renderer renderer(loader);
@@ -403,6 +413,87 @@ bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vect
     }
   }
   return true;
+}
+
+bool exact_check(const std::vector<HeightMap>& maps, const std::vector<Setting>& settings, const std::vector<double>& angles,
+                 const std::vector<double>& azimuths, int grid, double depth, std::vector<CheckRow>* out, std::string* error,
+                 const std::function<void(const std::string&)>& progress) {
+  gl::Tracer tracer(map_loader(maps));
+  for (const auto& map : maps) {
+    Graph probe = bench_graph(Setting{}, map, depth);
+    HeightSampler h = HeightSampler::from_graph(probe, kHeightNode, &map.image);
+    MaterialStage surface;
+    surface.depth = depth;
+    surface.reference = map.reference;
+    std::map<std::pair<double, double>, std::vector<ExactHit>> exact;
+    for (double a : angles)
+      for (double az : azimuths) exact[{a, az}] = exact_for(surface, h, grid, view_vector(a, az));
+    for (const auto& s : settings) {
+      const NodeType* type = Registry::instance().find(s.method);
+      if (!type || type->bake.empty()) continue;  // the exact stages are those that trace a bake
+      Graph g = bench_graph(s, map, depth);
+      MaterialStage ms;
+      if (!find_material_stage(g, kStageNode, &ms, error)) return false;
+      std::string why;
+      if (!tracer.set_stage(ms.graph, ms.stage, "check:" + s.label(), &why, false)) {
+        if (progress) progress("skipped " + s.label() + " on " + map.name + ": " + why);
+        continue;
+      }
+      double hidden = 0, early = 0;
+      for (double a : angles)
+        for (double az : azimuths) {
+          Measurement mm;
+          if (!measure(tracer, ms, h, grid, view_vector(a, az), &mm, error, &exact[{a, az}])) return false;
+          out->push_back({s, map.name, a, az, mm.metrics});
+          hidden += mm.metrics.missed();
+          early += mm.metrics.early;
+        }
+      if (progress) {
+        char line[256];
+        double rays = double(grid) * grid;
+        std::snprintf(line, sizeof line, "%-40s %-8s %zu views: %.0f rays missed their first surface, %.0f stopped early",
+                      s.label().c_str(), map.name.c_str(), angles.size() * azimuths.size(), hidden * rays, early * rays);
+        progress(line);
+      }
+    }
+  }
+  return true;
+}
+
+bool write_check(const fs::path& dir, const std::vector<CheckRow>& rows, const std::string& header, int grid,
+                 std::string* error) {
+  std::ostringstream csv, md;
+  csv << "method,setting,map,angle,azimuth,p99,max,wrong_surface,no_hit,early,non_finite\n";
+  double rays = double(grid) * grid;
+  std::map<std::string, std::array<double, 5>> sum;  // views, hidden surface, no hit, early, worst p99
+  std::vector<std::string> order;
+  for (const auto& r : rows) {
+    const Metrics& m = r.metrics;
+    char line[320];
+    std::snprintf(line, sizeof line, "%s,\"%s\",%s,%g,%g,%.6f,%.6f,%.8f,%.8f,%.8f,%.8f\n", r.setting.method.c_str(),
+                  r.setting.label().c_str(), r.map.c_str(), r.angle, r.azimuth, m.p99, m.max, m.wrong_surface, m.no_hit,
+                  m.early, m.non_finite);
+    csv << line;
+    std::string key = r.setting.label();
+    if (!sum.count(key)) order.push_back(key), sum[key] = {0, 0, 0, 0, 0};
+    auto& t = sum[key];
+    t[0] += 1;
+    t[1] += std::round(m.wrong_surface * rays);
+    t[2] += std::round(m.no_hit * rays);
+    t[3] += std::round(m.early * rays);
+    t[4] = std::max(t[4], m.p99);
+  }
+  md << header << "\n\n| setting | views | rays on hidden surfaces | no hit | stopped early | worst p99 (texels) |\n|---|---|---|---|---|---|\n";
+  for (const auto& k : order) {
+    const auto& t = sum[k];
+    char line[320];
+    std::snprintf(line, sizeof line, "| %s | %.0f | %.0f | %.0f | %.0f of %.0f | %.4f |\n", k.c_str(), t[0], t[1], t[2], t[3],
+                  t[0] * rays, t[4]);
+    md << line;
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  return write_file_atomic(dir / "check.csv", csv.str(), error) && write_file_atomic(dir / "check.md", md.str(), error);
 }
 
 std::vector<Summary> summarize(const std::vector<Case>& cases) {

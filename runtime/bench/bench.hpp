@@ -35,6 +35,10 @@ struct Metrics {
   double wrong_surface = 0;  // fraction of entry points that missed the first surface and hit a hidden one
   double no_hit = 0;         // fraction that missed the first surface and ran to the floor (the floor band)
   double non_finite = 0;     // fraction with a NaN or Inf in the result
+  // Fraction that stopped more than a texel before the first surface: in an exact stage, a ray that passes
+  // within float's resolution of a crease or a spike's corner and is taken as touching it (the stage errs to
+  // the near side; docs/CONVENTIONS.md, "Watertight in float"). Counted in the errors too.
+  double early = 0;
   double fetches = 0;        // mean height fetches per pixel, counted by the shader
   // Every ray that missed its first surface, either way: what the fit refuses.
   double missed() const { return wrong_surface + no_hit; }
@@ -138,6 +142,22 @@ gl::RenderOptions frame_options(const Options& opt, const Mesh& plane, glm::dvec
 // Runs the sweep on the current GL context. `progress` gets one line per case.
 bool run(const Options& opt, const std::vector<HeightMap>& maps, const std::vector<Setting>& settings,
          std::vector<Case>* out, std::string* error, const std::function<void(const std::string&)>& progress = {});
+
+// The watertight check (relief-gpu-bench --exact-check): each exact setting (a stage that traces a bake) traced on each
+// map at every (angle, azimuth) on a grid of entry points, errors only (no timing). One row per case.
+struct CheckRow {
+  Setting setting;
+  std::string map;
+  double angle = 0, azimuth = 0;
+  Metrics metrics;
+};
+bool exact_check(const std::vector<HeightMap>& maps, const std::vector<Setting>& settings, const std::vector<double>& angles,
+                 const std::vector<double>& azimuths, int grid, double depth, std::vector<CheckRow>* out, std::string* error,
+                 const std::function<void(const std::string&)>& progress = {});
+// The rows as CSV (method,setting,map,angle,azimuth,p99,max,wrong_surface,no_hit,early,non_finite) and a summary
+// in Markdown: per setting, the rays on hidden surfaces, with no hit and stopped early, summed over every case.
+bool write_check(const std::filesystem::path& dir, const std::vector<CheckRow>& rows, const std::string& header,
+                 int grid, std::string* error);
 
 // Angle bands for the Pareto fronts.
 std::string angle_band(double angle);

@@ -20,6 +20,7 @@ enum Exit : int {
   kNoGpuContext = 4,     // no headless OpenGL context could be created
   kShaderError = 5,      // glslang or the driver rejected a generated shader
   kUnreachable = 6,      // relief fit: no setting meets the budget at some angle
+  kCheckFailed = 7,      // relief bench --exact-check: an exact stage missed a first surface
 };
 
 struct Args {

@@ -4,6 +4,11 @@
 //
 //   relief-gpu-bench --maps RAWDIR --out DIR [--quick]
 //       the sweep of relief bench over the raw height maps
+//   relief-gpu-bench --exact-check --maps RAWDIR --out DIR [--check-angles A,A...] [--azimuths A,A...] [--grid N]
+//                    [--depth D]
+//       the watertight check: every exact stage (the size sweep's settings) traced on each raw map at every angle
+//       and azimuth against the ground truth; writes DIR/check.csv and check.md (rays on hidden surfaces, with no
+//       hit, stopped early)
 //   relief-gpu-bench --bake-timing N,N...
 //       every bake of an N x N generated map (the size sweep's) on the GPU (compute shaders) and on this machine's
 //       CPU cores, with the GPU result checked against the CPU's; prints a table
@@ -48,6 +53,7 @@ namespace {
 const char* kUsage =
     "Usage: relief-gpu-bench [--stages DIR]... --maps RAWDIR --out DIR [--quick]\n"
     "       relief-gpu-bench --sizes N,N... --out DIR [--quick]\n"
+    "       relief-gpu-bench --exact-check --maps RAWDIR --out DIR [--check-angles A,A...] [--azimuths A,A...] [--grid N] [--depth D]\n"
     "       relief-gpu-bench --bake-timing N,N...\n"
     "       relief-gpu-bench --fit MATERIAL --textures RAWDIR [--view-angles MIN:MAX] [--budget TEXELS] [--quick] [-o FITTED.json] [--single-out ONE.json]\n"
     "       relief-gpu-bench --time MATERIAL[,MATERIAL...] --textures RAWDIR [--angles MIN:MAX:STEP] --out DIR\n"
@@ -83,22 +89,32 @@ std::optional<relief::Graph> load(const std::string& path) {
   return r.graph;
 }
 
-int run_sweep(const std::string& maps_dir, const std::vector<int>& sizes, const std::string& out_dir, bool quick,
-              const std::string& command) {
-  std::vector<relief::bench::HeightMap> maps;
-  for (int n : sizes) maps.push_back({"size" + std::to_string(n), relief::bench::sweep_map(n)});
-  if (!maps_dir.empty())
-  for (const auto& e : fs::directory_iterator(maps_dir)) {
+// Every RAWDIR/*.raw as a height map named by its stem, the maps sorted by name; false (and a message) on a bad file.
+bool read_raw_maps(const std::string& dir, std::vector<relief::bench::HeightMap>* maps) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
     if (e.path().extension() != ".raw") continue;
     std::string err;
     auto img = relief::load_raw(e.path(), &err);
     if (!img) {
       std::fprintf(stderr, "%s\n", err.c_str());
-      return 3;
+      return false;
     }
-    maps.push_back({e.path().stem().string(), *img});
+    maps->push_back({e.path().stem().string(), *img});
   }
-  std::sort(maps.begin(), maps.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+  if (ec) {
+    std::fprintf(stderr, "relief-gpu-bench: %s: %s\n", dir.c_str(), ec.message().c_str());
+    return false;
+  }
+  std::sort(maps->begin(), maps->end(), [](const auto& a, const auto& b) { return a.name < b.name; });
+  return true;
+}
+
+int run_sweep(const std::string& maps_dir, const std::vector<int>& sizes, const std::string& out_dir, bool quick,
+              const std::string& command) {
+  std::vector<relief::bench::HeightMap> maps;
+  for (int n : sizes) maps.push_back({"size" + std::to_string(n), relief::bench::sweep_map(n)});
+  if (!maps_dir.empty() && !read_raw_maps(maps_dir, &maps)) return 3;
   std::string err;
   auto ctx = relief::gl::HeadlessContext::create(&err);
   if (!ctx) {
@@ -124,6 +140,47 @@ int run_sweep(const std::string& maps_dir, const std::vector<int>& sizes, const 
   if (!sizes.empty()) relief::bench::plot_sizes(out_dir, &err);
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("%zu cases in %.0f s on %s; results in %s\n", cases.size(), s, p.device.c_str(), out_dir.c_str());
+  return 0;
+}
+
+std::vector<double> number_list(const std::string& s) {
+  std::vector<double> out;
+  std::stringstream ss(s);
+  for (std::string t; std::getline(ss, t, ',');) {
+    char* end = nullptr;
+    double v = std::strtod(t.c_str(), &end);
+    if (t.empty() || *end || !std::isfinite(v)) return {};
+    out.push_back(v);
+  }
+  return out;
+}
+
+int run_exact_check(const std::string& maps_dir, const std::string& out_dir, const std::vector<double>& angles,
+                    const std::vector<double>& azimuths, int grid, double depth, const std::string& command) {
+  std::vector<relief::bench::HeightMap> maps;
+  if (!read_raw_maps(maps_dir, &maps)) return 3;
+  std::string err;
+  auto ctx = relief::gl::HeadlessContext::create(&err);
+  if (!ctx) {
+    std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+    return 4;
+  }
+  std::vector<relief::bench::CheckRow> rows;
+  auto t0 = std::chrono::steady_clock::now();
+  if (!relief::bench::exact_check(maps, relief::bench::sweep_settings(), angles, azimuths, grid, depth, &rows, &err,
+                                  [](const std::string& l) { std::printf("%s\n", l.c_str()); std::fflush(stdout); })) {
+    std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+    return 5;
+  }
+  char header[512];
+  std::snprintf(header, sizeof header, "`%s` on %s / %s, %s: %dx%d rays per view, depth %g", command.c_str(),
+                ctx->renderer().c_str(), ctx->version().c_str(), now_utc().c_str(), grid, grid, depth);
+  if (!relief::bench::write_check(out_dir, rows, header, grid, &err)) {
+    std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+    return 3;
+  }
+  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("%zu cases in %.0f s; %s/check.md\n", rows.size(), s, out_dir.c_str());
   return 0;
 }
 
@@ -386,8 +443,9 @@ int main(int argc, char** argv) {
   // Textures come from the raw folder by file stem: where a material's paths point does not matter here.
   relief::set_trust_texture_paths(true);
   std::string bake_timing, sizes_arg, maps_dir, out_dir, fit, time, textures, out_file, single_out, view_angles = "0:80", angles = "0:80:5";
-  double budget = 0.5;
-  bool quick = false;
+  std::string check_angles = "0,30,45,60,70,75,79.5,80,85,89", azimuths = "0,30,45,60,75";
+  double budget = 0.5, depth = 0.05, grid = 128;
+  bool quick = false, exact_check = false;
   std::string command = "relief-gpu-bench";
   std::vector<fs::path> stage_dirs = relief::Registry::stage_dirs_from_environment();
   for (int i = 1; i < argc; ++i) {
@@ -415,6 +473,11 @@ int main(int argc, char** argv) {
     else if (a == "--angles") ok = value(&angles);
     else if (a == "--budget") ok = value(&b) && (budget = std::atof(b.c_str())) > 0;
     else if (a == "--quick") quick = true;
+    else if (a == "--exact-check") exact_check = true;
+    else if (a == "--check-angles") ok = value(&check_angles);
+    else if (a == "--azimuths") ok = value(&azimuths);
+    else if (a == "--grid") ok = value(&b) && (grid = std::atof(b.c_str())) >= 1 && grid <= 1024;
+    else if (a == "--depth") ok = value(&b) && (depth = std::atof(b.c_str())) > 0 && depth <= 10;
     else ok = false;
     if (!ok) {
       std::fputs(kUsage, stderr);
@@ -430,6 +493,14 @@ int main(int argc, char** argv) {
   }
   // The registry with the user's stage folders; a stage file with a problem is reported and left out.
   for (const auto& d : relief::Registry::reload(stage_dirs)) std::fprintf(stderr, "%s\n", relief::format(d).c_str());
+  if (exact_check) {
+    std::vector<double> an = number_list(check_angles), az = number_list(azimuths);
+    if (maps_dir.empty() || out_dir.empty() || an.empty() || az.empty()) {
+      std::fputs(kUsage, stderr);
+      return 2;
+    }
+    return run_exact_check(maps_dir, out_dir, an, az, int(grid), depth, command);
+  }
   if (!fit.empty() && !textures.empty()) {
     relief::bench::FitOptions o = quick ? relief::bench::quick_fit_options() : relief::bench::FitOptions{};
     o.budget = budget;

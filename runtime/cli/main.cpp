@@ -44,6 +44,7 @@ Exit codes:
   4  no headless OpenGL context (install libegl-mesa0 libgl1-mesa-dri, or a GPU driver)
   5  a generated shader was rejected by glslang or the driver
   6  relief fit: no setting meets the budget at some view angle (the message names the best reachable)
+  7  relief bench --exact-check: an exact stage put a ray on a hidden surface (check.md names it)
 )";
 
 }  // namespace

@@ -37,7 +37,9 @@ V = (sin t cos p, sin t sin p, cos t) (t = view angle from the normal, p = azimu
 prints its error against the ground truth (the first intersection with the bilinear height field): mean,
 p95, p99 and max hit error in texels of the height texture as the field samples it; the rays that missed
 their first surface (more than a texel beyond it, past a rise of the field), as "hidden surface" or, ending
-within 2^-12 of the floor, "no hit"; non-finite results and height fetches per pixel. With -o it writes a float EXR with channels
+within 2^-12 of the floor, "no hit"; those that stopped more than a texel short of it ("stopped early": for an exact
+stage, a near miss within float's resolution taken as a contact, docs/CONVENTIONS.md section 8); non-finite
+results, height fetches per pixel, and the ray with the largest error. With -o it writes a float EXR with channels
 u0 v0 vx vy vz u v d (hit uv and depth fraction d; OpenEXR sorts channels by name, so look them up by name:
 the attribute relief:channel_order keeps this order). `--method exact` writes the CPU ground truth.
 
@@ -196,9 +198,20 @@ int trace_stage(const bench::MaterialStage& ms, const HeightSampler& hs, int n, 
   const bench::Metrics& m = mm.metrics;
   std::printf("%s vs exact (%dx%d rays, view %g deg, azimuth %g deg, depth %g) on %s:\n"
               "  hit error in texels: mean %.4f, p95 %.4f, p99 %.4f, max %.4f\n"
-              "  hidden surface %.2f%%, no hit %.2f%%, non-finite %.2f%%, %.2f height fetches per pixel\n",
+              "  hidden surface %.2f%%, no hit %.2f%%, stopped early %.3f%%, non-finite %.2f%%, %.2f height fetches per pixel\n",
               stage_type.c_str(), n, n, angle, azimuth, depth, ctx->renderer().c_str(), m.mean, m.p95, m.p99, m.max,
-              100 * m.wrong_surface, 100 * m.no_hit, 100 * m.non_finite, m.fetches);
+              100 * m.wrong_surface, 100 * m.no_hit, 100 * m.early, 100 * m.non_finite, m.fetches);
+  // The ray with the largest error, so that a miss can be traced again alone.
+  size_t worst = 0;
+  for (size_t k = 1; k < mm.error.size(); ++k)
+    if (mm.error[k] > mm.error[worst]) worst = k;
+  if (!mm.error.empty() && mm.error[worst] > 0) {
+    int wi = int(worst % n), wj = int(worst / n);
+    const ExactHit& e = mm.exact[worst];
+    std::printf("  worst ray: entry (%d, %d) uv0 (%.6f, %.6f): stage uv (%.6f, %.6f) d %.6f, exact uv (%.6f, %.6f) d %.6f\n",
+                wi, wj, (wi + 0.5) / n, (wj + 0.5) / n, hits.at(wi, wj, 0), hits.at(wi, wj, 1), hits.at(wi, wj, 2),
+                e.uv.x, e.uv.y, e.d);
+  }
   return kOk;
 }
 
@@ -291,7 +304,7 @@ prints a line with its place in the sweep and the time left.
 
   --material M     sweep that material's height field (its height node's channel, invert, scale/bias,
                    tiling and offset, its texture's wrap, its stage's depth and reference plane) instead
-                   of the shipped maps (smooth, spikes, steps, noise, npot)
+                   of the shipped maps (smooth, spikes, steps, noise, npot, texels, walls)
   --height IMAGE   sweep this height map (red channel as is, repeat wrap) at --depth D (default 0.05)
   --sizes N,N...   the map-size sweep: generated maps of N x N texels (the same relief at every size, with
                    spikes down to one texel wide), POM 32 and 64 and every exact stage, at 30, 60, 80 and
@@ -301,6 +314,11 @@ prints a line with its place in the sweep and the time left.
   --write-raw DIR  only write the height maps (with --material: every texture it uses) as raw floats for
                    relief-gpu-bench, and stop
   --plot DIR       only (re)make DIR/pareto.png from DIR/results.csv
+  --exact-check    instead of the sweep, the watertight check of the exact stages (those that trace a bake):
+                   each traced on the maps at 0, 30, 45, 60, 70, 75, 79.5, 80, 85 and 89 deg and azimuths 0,
+                   30, 45, 60 and 75 (--quick: 60, 80, 89 and 30, 75), 128x128 rays on a GPU (48x48 on a CPU,
+                   32x32 with --quick); writes DIR/check.csv and check.md: rays on hidden surfaces, with no hit
+                   and stopped early, per stage (docs/CONVENTIONS.md, section 8)
 )";
 }  // namespace
 
@@ -361,7 +379,7 @@ int bench_maps(const Args& a, const std::optional<std::string>& material, const 
     for (int n : sizes) maps.push_back({"size" + std::to_string(n), bench::sweep_map(n)});
   } else {
     // The quick sweep keeps the maps that differ most (smooth, thin spikes, sharp steps).
-    std::vector<const char*> names = {"smooth", "spikes", "steps", "noise", "npot"};
+    std::vector<const char*> names = {"smooth", "spikes", "steps", "noise", "npot", "texels", "walls"};
     if (quick && !a.get("--write-raw")) names = {"smooth", "spikes", "steps"};
     for (const char* name : names) {
       auto path = resource_dirs().assets / "textures" / (std::string(name) + "_height.png");
@@ -402,6 +420,18 @@ int write_raw_maps(const fs::path& raw, const std::vector<bench::HeightMap>& map
   return kOk;
 }
 
+}  // namespace
+
+namespace {
+// What a bench result records of its run: the command line, the device and the date.
+bench::Provenance provenance(const std::vector<std::string>& argv, const gl::HeadlessContext& ctx) {
+  std::time_t now = std::time(nullptr);
+  char date[64];
+  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+  std::string command = "relief bench";
+  for (const auto& s : argv) command += " " + s;
+  return {command, ctx.renderer() + " / " + ctx.version(), date};
+}
 }  // namespace
 
 int cmd_bench(const Args& a, const std::vector<std::string>& argv) {
@@ -452,6 +482,30 @@ int cmd_bench(const Args& a, const std::vector<std::string>& argv) {
     std::fprintf(stderr, "relief bench: %s\n", err.c_str());
     return kNoGpuContext;
   }
+  if (a.has("--exact-check")) {
+    std::vector<double> angles = {0, 30, 45, 60, 70, 75, 79.5, 80, 85, 89}, azimuths = {0, 30, 45, 60, 75};
+    if (quick) angles = {60, 80, 89}, azimuths = {30, 75};
+    int grid = quick ? 32 : ctx->is_software() ? 48 : 128;
+    std::vector<bench::CheckRow> rows;
+    if (!bench::exact_check(maps, bench::sweep_settings(), angles, azimuths, grid, depth, &rows, &err,
+                            [](const std::string& l) { std::printf("%s\n", l.c_str()); std::fflush(stdout); })) {
+      std::fprintf(stderr, "relief bench: %s\n", err.c_str());
+      return kShaderError;
+    }
+    bench::Provenance p = provenance(argv, *ctx);
+    char depth_text[32];
+    std::snprintf(depth_text, sizeof depth_text, "%g", depth);
+    std::string header = "`" + p.command + "` on " + p.device + ", " + p.date + ": " + std::to_string(grid) + "x" +
+                         std::to_string(grid) + " rays per view, depth " + depth_text;
+    if (!bench::write_check(out, rows, header, grid, &err)) {
+      std::fprintf(stderr, "relief bench: %s\n", err.c_str());
+      return kIoError;
+    }
+    double missed = 0;
+    for (const auto& r : rows) missed += r.metrics.missed();
+    std::printf("wrote %s/check.csv, check.md\n", out.c_str());
+    return missed > 0 ? kCheckFailed : kOk;
+  }
   bench::Options opt = !sizes.empty() ? bench::sweep_options(quick) : quick ? bench::quick_options() : bench::Options{};
   opt.software = ctx->is_software();
   opt.depth = depth;
@@ -462,12 +516,7 @@ int cmd_bench(const Args& a, const std::vector<std::string>& argv) {
     std::fprintf(stderr, "relief bench: %s\n", err.c_str());
     return kShaderError;
   }
-  std::time_t now = std::time(nullptr);
-  char date[64];
-  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
-  std::string command = "relief bench";
-  for (const auto& s : argv) command += " " + s;
-  bench::Provenance p{command, ctx->renderer() + " / " + ctx->version(), date};
+  bench::Provenance p = provenance(argv, *ctx);
   if (!bench::write_results(out, cases, p, &err)) {
     std::fprintf(stderr, "relief bench: %s\n", err.c_str());
     return kIoError;
@@ -505,7 +554,7 @@ Command bench_command() {
           "                                 (--material M.json or --height IMG: on your height field)\n",
           kBenchHelp,
           {"--out", "--write-raw", "--plot", "--material", "--node", "--height", "--depth", "--sizes"},
-          {"--quick"},
+          {"--quick", "--exact-check"},
           cmd_bench};
 }
 

@@ -43,7 +43,9 @@ float relief_cone_move(vec2 p, float z, ivec2 cell, vec3 c[4], vec2 dp) {
         }
         best = max(best, s);
     }
-    return best;
+    // Watertight in float: the move ends a little short of the cone's boundary (where the surface may be), by a
+    // relative 2^-16 and RELIEF_PATCH_EPS in depth, so that rounding never carries the ray past it.
+    return max(best * (1.0 - 1.0 / 65536.0) - RELIEF_PATCH_EPS, 0.0);
 }
 
 // Where the ray leaves `cell` (in d), and which side: x when tx <= ty.

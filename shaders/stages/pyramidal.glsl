@@ -93,13 +93,16 @@ vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_
         if (inside && L > 0) {
             RELIEF_COUNT_FETCH();
             float bound = texelFetch(RELIEF_PYRAMID, ivec2(node.x, rowL + node.y), 0).r;
-            float d_b = 1.0 - bound;  // the ray is at the node's maximum height here
-            if (!(d_b >= d_exit && d_exit < 1.0)) {
+            // The ray is at the node's maximum height here; the node is passed over only where the ray stays
+            // above it by RELIEF_PATCH_EPS (watertight in float: a rounded exit never skips a node it touches).
+            float d_b = 1.0 - bound;
+            if (!(d_b >= d_exit + RELIEF_PATCH_EPS && d_exit < 1.0)) {
                 // Descend to the child holding p(d). If the ray is already below the bound where it entered,
                 // the carried cell is the right one (re-deriving it from a boundary point could pick the cell
-                // just left and stall); otherwise move down to where the ray meets the bound.
+                // just left and stall); otherwise move down to where the ray meets the bound, at most to the
+                // node's exit (with the margin the bound can lie just past it).
                 if (d_b > d) {
-                    d = d_b;
+                    d = min(d_b, d_exit);
                     cell = clamp(ivec2(floor(p0 + d * dp)), lo, hi - 1);
                 }
                 L -= 1;
