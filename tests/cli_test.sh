@@ -269,10 +269,19 @@ check trace-material-exact 0 "exact:" -- "$relief" trace --material "$work/fit/m
 check trace-material-depth 2 "the material sets it" -- "$relief" trace --material "$work/fit/m.json" --depth 0.1
 check trace-material-vertex 2 "displaces its mesh" -- "$relief" trace --material "$src/assets/materials/stones_vertex.json"
 check bench-depth-alone 2 "goes with --height" -- "$relief" bench --depth 0.1
-# The watertight check (issue 28, part 2): every exact stage on the single-texel spikes, none through a surface.
-check bench-exact-check 0 "relaxed_cone .* 0 rays missed their first surface" -- "$relief" bench --exact-check --quick \
-  --height "$src/assets/textures/texels_height.png" --out "$work/exact"
-check bench-exact-check-md 0 "^\| pyramidal \| 6 \| 0 \| 0 \|" -- cat "$work/exact/check.md"
+# The watertight check (issue 28, part 2): every exact stage on the single-texel spikes, none through a surface,
+# at the view where the stage files before it lost a ray that touches a spike's corner.
+check bench-exact-check 0 "relaxed_cone .* 0 rays missed their first surface" -- "$relief" bench --exact-check \
+  --height "$src/assets/textures/texels_height.png" --check-angles 89,80 --azimuths 30 --grid 128 --out "$work/exact"
+check bench-exact-check-md 0 "^\| pyramidal \| 2 \| 0 \| 0 \|" -- cat "$work/exact/check.md"
+# A stage that misses: the patch test made to find nothing, so the exact stages end on the floor; the check says so
+# and exits 7.
+mkdir -p "$work/leaky" && cp -r "$src/shaders/." "$work/leaky/"
+sed -i 's/^float relief_patch_hit(\(.*\)) {$/&\n    return -1.0;/' "$work/leaky/common/patch.glsl"
+check bench-exact-check-fails 7 "the check failed" -- env RELIEF_SHADERS="$work/leaky" "$relief" bench --exact-check --quick \
+  --height "$src/assets/textures/texels_height.png" --out "$work/exact-leaky"
+check bench-exact-check-bad-grid 2 "--grid 1.5: expected a whole number" -- "$relief" bench --exact-check --grid 1.5 \
+  --height "$src/assets/textures/texels_height.png" --out "$work/exact-bad"
 check fit-help 0 "--view-angles" -- "$relief" fit --help
 check fit-bad-angles 2 "MIN:MAX" -- "$relief" fit "$work/fit/m.json" --view-angles 80:10
 check fit-bad-method 2 "did you mean pom" -- "$relief" fit "$work/fit/m.json" --methods pomm

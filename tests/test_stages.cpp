@@ -320,7 +320,7 @@ TEST_F(Stages, ExactStagesAreWatertightOnTheThinMaps) {
   // Issue 28: single-texel spikes (some meeting at a corner) and one-texel walls at every orientation. A float
   // trace used to round away a contact the double-precision ground truth has, a ray that only touches a spike's
   // corner, and walk on to a hidden surface: texels at 89 deg, azimuth 30, 128^2 rays, depth 0.05 held one such
-  // ray for every exact stage on llvmpipe. The conservative tests (common/patch.glsl) take such a contact: no
+  // ray for pyramidal and for sphere on llvmpipe (this test failed on those stage files). The conservative tests (common/patch.glsl) take such a contact: no
   // ray may end on a hidden surface or on the floor past one, and 99% stay within 0.05 texel.
   struct View { float theta, azimuth; int n; };
   const std::vector<View> views = {{89.0f, 30.0f, 128}, {79.5f, 45.0f, 48}, {85.0f, 75.0f, 48}, {60.0f, 0.0f, 48}};

@@ -437,6 +437,9 @@ bool exact_check(const std::vector<HeightMap>& maps, const std::vector<Setting>&
       std::string why;
       if (!tracer.set_stage(ms.graph, ms.stage, "check:" + s.label(), &why, false)) {
         if (progress) progress("skipped " + s.label() + " on " + map.name + ": " + why);
+        CheckRow r{s, map.name};
+        r.skipped = why.empty() ? "the stage could not be set up" : why;
+        out->push_back(r);
         continue;
       }
       double hidden = 0, early = 0;
@@ -460,14 +463,26 @@ bool exact_check(const std::vector<HeightMap>& maps, const std::vector<Setting>&
   return true;
 }
 
+bool check_passed(const std::vector<CheckRow>& rows) {
+  for (const auto& r : rows)
+    if (!r.skipped.empty() || r.metrics.missed() > 0) return false;
+  return true;
+}
+
 bool write_check(const fs::path& dir, const std::vector<CheckRow>& rows, const std::string& header, int grid,
                  std::string* error) {
   std::ostringstream csv, md;
   csv << "method,setting,map,angle,azimuth,p99,max,wrong_surface,no_hit,early,non_finite\n";
   double rays = double(grid) * grid;
   std::map<std::string, std::array<double, 5>> sum;  // views, hidden surface, no hit, early, worst p99
-  std::vector<std::string> order;
+  std::vector<std::string> order, skipped;
   for (const auto& r : rows) {
+    if (!r.skipped.empty()) {
+      std::string why = r.skipped;
+      std::replace(why.begin(), why.end(), '\n', ' ');
+      skipped.push_back("- " + r.setting.label() + " on " + r.map + ": " + why);
+      continue;
+    }
     const Metrics& m = r.metrics;
     char line[320];
     std::snprintf(line, sizeof line, "%s,\"%s\",%s,%g,%g,%.6f,%.6f,%.8f,%.8f,%.8f,%.8f\n", r.setting.method.c_str(),
@@ -490,6 +505,10 @@ bool write_check(const fs::path& dir, const std::vector<CheckRow>& rows, const s
     std::snprintf(line, sizeof line, "| %s | %.0f | %.0f | %.0f | %.0f of %.0f | %.4f |\n", k.c_str(), t[0], t[1], t[2], t[3],
                   t[0] * rays, t[4]);
     md << line;
+  }
+  if (!skipped.empty()) {
+    md << "\nSkipped (the check fails: these were not traced):\n\n";
+    for (const auto& l : skipped) md << l << "\n";
   }
   std::error_code ec;
   fs::create_directories(dir, ec);

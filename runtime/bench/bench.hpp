@@ -150,12 +150,16 @@ struct CheckRow {
   std::string map;
   double angle = 0, azimuth = 0;
   Metrics metrics;
+  std::string skipped;  // why the device could not run the setting on this map (no views then): a failed check
 };
+// True when every row ran and no ray missed its first surface.
+bool check_passed(const std::vector<CheckRow>& rows);
 bool exact_check(const std::vector<HeightMap>& maps, const std::vector<Setting>& settings, const std::vector<double>& angles,
                  const std::vector<double>& azimuths, int grid, double depth, std::vector<CheckRow>* out, std::string* error,
                  const std::function<void(const std::string&)>& progress = {});
 // The rows as CSV (method,setting,map,angle,azimuth,p99,max,wrong_surface,no_hit,early,non_finite) and a summary
-// in Markdown: per setting, the rays on hidden surfaces, with no hit and stopped early, summed over every case.
+// in Markdown: per setting, the rays on hidden surfaces, with no hit and stopped early, summed over every case, and
+// the settings that were skipped, with the reason.
 bool write_check(const std::filesystem::path& dir, const std::vector<CheckRow>& rows, const std::string& header,
                  int grid, std::string* error);
 

@@ -8,7 +8,7 @@
 //                    [--depth D]
 //       the watertight check: every exact stage (the size sweep's settings) traced on each raw map at every angle
 //       and azimuth against the ground truth; writes DIR/check.csv and check.md (rays on hidden surfaces, with no
-//       hit, stopped early)
+//       hit, stopped early); exits 7 if a ray missed its first surface or a stage could not run
 //   relief-gpu-bench --bake-timing N,N...
 //       every bake of an N x N generated map (the size sweep's) on the GPU (compute shaders) and on this machine's
 //       CPU cores, with the GPU result checked against the CPU's; prints a table
@@ -180,8 +180,10 @@ int run_exact_check(const std::string& maps_dir, const std::string& out_dir, con
     return 3;
   }
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("%zu cases in %.0f s; %s/check.md\n", rows.size(), s, out_dir.c_str());
-  return 0;
+  bool passed = relief::bench::check_passed(rows);
+  std::printf("%zu cases in %.0f s; %s/check.md%s\n", rows.size(), s, out_dir.c_str(),
+              passed ? "" : ": the check failed (a ray missed its first surface, or a stage was skipped)");
+  return passed ? 0 : 7;
 }
 
 int run_bake_timing(const std::vector<int>& sizes) {

@@ -318,7 +318,9 @@ prints a line with its place in the sweep and the time left.
                    each traced on the maps at 0, 30, 45, 60, 70, 75, 79.5, 80, 85 and 89 deg and azimuths 0,
                    30, 45, 60 and 75 (--quick: 60, 80, 89 and 30, 75), 128x128 rays on a GPU (48x48 on a CPU,
                    32x32 with --quick); writes DIR/check.csv and check.md: rays on hidden surfaces, with no hit
-                   and stopped early, per stage (docs/CONVENTIONS.md, section 8)
+                   and stopped early, per stage (docs/CONVENTIONS.md, section 8); exits 7 if a ray missed its first
+                   surface or a stage could not run. --check-angles A,A..., --azimuths A,A... and --grid N set the
+                   views and the rays per side
 )";
 }  // namespace
 
@@ -485,9 +487,32 @@ int cmd_bench(const Args& a, const std::vector<std::string>& argv) {
   if (a.has("--exact-check")) {
     std::vector<double> angles = {0, 30, 45, 60, 70, 75, 79.5, 80, 85, 89}, azimuths = {0, 30, 45, 60, 75};
     if (quick) angles = {60, 80, 89}, azimuths = {30, 75};
-    int grid = quick ? 32 : ctx->is_software() ? 48 : 128;
+    double grid = quick ? 32 : ctx->is_software() ? 48 : 128;
+    // --check-angles A,A... and --azimuths A,A...: the views; --grid N: rays per side.
+    auto list = [&](const char* name, double lo, double hi, std::vector<double>* v) {
+      auto text = a.get(name);
+      if (!text) return true;
+      v->clear();
+      std::stringstream ss(*text);
+      for (std::string t; std::getline(ss, t, ',');) {
+        double x = 0;
+        if (!parse_number(t, &x) || x < lo || x > hi) {
+          std::fprintf(stderr, "relief bench: %s %s: expected a comma-separated list of numbers in [%g, %g]\n", name,
+                       text->c_str(), lo, hi);
+          return false;
+        }
+        v->push_back(x);
+      }
+      return !v->empty();
+    };
+    if (!list("--check-angles", 0, 90, &angles) || !list("--azimuths", -360, 360, &azimuths)) return kUsage;
+    if (!read_numbers(a, "bench", {{"--grid", &grid, 1, 1024}})) return kUsage;
+    if (grid != std::floor(grid)) {
+      std::fprintf(stderr, "relief bench: --grid %g: expected a whole number\n", grid);
+      return kUsage;
+    }
     std::vector<bench::CheckRow> rows;
-    if (!bench::exact_check(maps, bench::sweep_settings(), angles, azimuths, grid, depth, &rows, &err,
+    if (!bench::exact_check(maps, bench::sweep_settings(), angles, azimuths, int(grid), depth, &rows, &err,
                             [](const std::string& l) { std::printf("%s\n", l.c_str()); std::fflush(stdout); })) {
       std::fprintf(stderr, "relief bench: %s\n", err.c_str());
       return kShaderError;
@@ -495,16 +520,16 @@ int cmd_bench(const Args& a, const std::vector<std::string>& argv) {
     bench::Provenance p = provenance(argv, *ctx);
     char depth_text[32];
     std::snprintf(depth_text, sizeof depth_text, "%g", depth);
-    std::string header = "`" + p.command + "` on " + p.device + ", " + p.date + ": " + std::to_string(grid) + "x" +
-                         std::to_string(grid) + " rays per view, depth " + depth_text;
-    if (!bench::write_check(out, rows, header, grid, &err)) {
+    std::string header = "`" + p.command + "` on " + p.device + ", " + p.date + ": " + std::to_string(int(grid)) + "x" +
+                         std::to_string(int(grid)) + " rays per view, depth " + depth_text;
+    if (!bench::write_check(out, rows, header, int(grid), &err)) {
       std::fprintf(stderr, "relief bench: %s\n", err.c_str());
       return kIoError;
     }
-    double missed = 0;
-    for (const auto& r : rows) missed += r.metrics.missed();
-    std::printf("wrote %s/check.csv, check.md\n", out.c_str());
-    return missed > 0 ? kCheckFailed : kOk;
+    bool passed = bench::check_passed(rows);
+    std::printf("wrote %s/check.csv, check.md%s\n", out.c_str(),
+                passed ? "" : ": the check failed (a ray missed its first surface, or a stage was skipped)");
+    return passed ? kOk : kCheckFailed;
   }
   bench::Options opt = !sizes.empty() ? bench::sweep_options(quick) : quick ? bench::quick_options() : bench::Options{};
   opt.software = ctx->is_software();
@@ -553,7 +578,8 @@ Command bench_command() {
           "  bench [--quick] [--out DIR]    sweep methods x parameters x height maps x view angles: error and cost\n"
           "                                 (--material M.json or --height IMG: on your height field)\n",
           kBenchHelp,
-          {"--out", "--write-raw", "--plot", "--material", "--node", "--height", "--depth", "--sizes"},
+          {"--out", "--write-raw", "--plot", "--material", "--node", "--height", "--depth", "--sizes", "--check-angles",
+           "--azimuths", "--grid"},
           {"--quick", "--exact-check"},
           cmd_bench};
 }

@@ -43,9 +43,10 @@ float relief_patch_hit(vec4 h, ivec2 cell, vec2 p0, vec2 dp, float d, float d_ex
     float S = max(d_exit - d, 0.0);
     // A clear miss, without solving or dividing: a bound on g's largest value on [0, S] (its larger end, plus
     // |A| S^2 / 4 for a downward parabola, which bulges at most that far above its chord) is below -eps by more
-    // than the expanded quadratic's rounding. Most cells a ray crosses end here.
+    // than the rounding of A, B and C (eps again: C cancels to a few ulps of 1) and of the expanded quadratic.
+    // Most cells a ray crosses end here.
     float gS = (A * S + B) * S + C;
-    if (max(C, gS) + max(-A, 0.0) * S * S * 0.25 < -eps - 9.5367432e-7 * (abs(C) + abs(B) * S + abs(A) * S * S))
+    if (max(C, gS) + max(-A, 0.0) * S * S * 0.25 < -2.0 * eps - 9.5367432e-7 * (abs(C) + abs(B) * S + abs(A) * S * S))
         return -1.0;
     float s = -1.0;
     if (abs(A) < 1e-12 * max(abs(B), 1e-30)) {
@@ -59,17 +60,16 @@ float relief_patch_hit(vec4 h, ivec2 cell, vec2 p0, vec2 dp, float d, float d_ex
             s = min(r1, r2) >= 0.0 ? min(r1, r2) : max(r1, r2);
         }
     }
-    if (s >= 0.0 && s <= S) return d + s;
-    // No root on the segment in float: the gap at the exit, evaluated from the corner heights there (not from
-    // the expanded quadratic, whose terms cancel), and at a downward parabola's top.
-    vec2 qe = p0 + d_exit * dp - vec2(cell);
-    float ge = mix(mix(h.x, h.y, qe.x), mix(h.z, h.w, qe.x), qe.y) + d_exit - 1.0;
-    if (ge >= -eps) return d + (s >= 0.0 ? min(s, S) : S);
+    if (s >= 0.0 && s <= S) return min(d + s, d_exit);
+    // No root on the segment in float: a near miss at a downward parabola's top (the earlier point), then at the
+    // exit, there from the corner heights (not from the expanded quadratic, whose terms cancel).
     if (A < 0.0) {
         float sv = -B / (2.0 * A);
-        if (sv > 0.0 && sv < S && C - B * B / (4.0 * A) >= -eps) return d + sv;
+        if (sv > 0.0 && sv < S && C - B * B / (4.0 * A) >= -eps) return min(d + sv, d_exit);
     }
-    return -1.0;
+    vec2 qe = p0 + d_exit * dp - vec2(cell);
+    float ge = mix(mix(h.x, h.y, qe.x), mix(h.z, h.w, qe.x), qe.y) + d_exit - 1.0;
+    return ge >= -eps ? d_exit : -1.0;
 }
 
 // Repeat maps: keep the walked cell in the first period by moving the ray's origin by whole periods.

@@ -78,6 +78,9 @@ vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_
     }
     float d = 0.0;
     hit_d = 1.0;
+    // The node test's float margin (docs/CONVENTIONS.md section 8): the height margin, and the across margin for
+    // the largest coordinate on the ray's path at a slope of one per texel. One value per ray.
+    float node_margin = RELIEF_PATCH_EPS + RELIEF_RAY_EPS * (1.0 + max(abs(p0.x) + abs(dp.x), abs(p0.y) + abs(dp.y)));
     int cap = clamp(max_iterations, 1, RELIEF_PYR_ITER_CAP);
     for (int it = 0; it < RELIEF_PYR_ITER_CAP; ++it) {
         if (it >= cap) { hit_d = d; break; }  // the bound: stop short, never past the first hit
@@ -94,9 +97,9 @@ vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_
             RELIEF_COUNT_FETCH();
             float bound = texelFetch(RELIEF_PYRAMID, ivec2(node.x, rowL + node.y), 0).r;
             // The ray is at the node's maximum height here; the node is passed over only where the ray stays
-            // above it by RELIEF_PATCH_EPS (watertight in float: a rounded exit never skips a node it touches).
+            // above it by node_margin (watertight in float: a rounded exit never skips a node it touches).
             float d_b = 1.0 - bound;
-            if (!(d_b >= d_exit + RELIEF_PATCH_EPS && d_exit < 1.0)) {
+            if (!(d_b >= d_exit + node_margin && d_exit < 1.0)) {
                 // Descend to the child holding p(d). If the ray is already below the bound where it entered,
                 // the carried cell is the right one (re-deriving it from a boundary point could pick the cell
                 // just left and stall); otherwise move down to where the ray meets the bound, at most to the
