@@ -265,6 +265,12 @@ by_material="$("$relief" trace --material "$work/fit/m.json" --set depth=0.1 --v
 by_height="$("$relief" trace --height "$work/fit/maps/h.png" --method pom --depth 0.1 --view-angle 70 --size 32 2>&1 | grep -E "hit error|hidden")"
 if [ -n "$by_material" ] && [ "$by_material" = "$by_height" ]; then passes=$((passes+1)); else
   echo "FAIL trace-material-set-depth:"; echo "  --material: $by_material"; echo "  --height:   $by_height"; fails=$((fails+1)); fi
+# The error in pixels: the same rays at 4 texels per pixel are a quarter of the pixels at 1 (the texels unchanged).
+px1="$("$relief" trace --material "$work/fit/m.json" --view-angle 63 --size 16 2>&1 | sed -n 's/.*in pixels.*mean \([0-9.]*\),.*/\1/p')"
+px4="$("$relief" trace --material "$work/fit/m.json" --view-angle 63 --size 16 --texel-density 4 2>&1 | sed -n 's/.*in pixels (a plane at 4 texels per pixel): mean \([0-9.]*\),.*/\1/p')"
+if [ -n "$px1" ] && [ -n "$px4" ] && awk -v a="$px1" -v b="$px4" 'BEGIN { exit !(a > 0 && (b * 4 - a) < 0.0005 && (a - b * 4) < 0.0005) }'; then
+  passes=$((passes+1)); else echo "FAIL trace-texel-density: mean $px1 px at 1 texel/px, $px4 px at 4"; fails=$((fails+1)); fi
+check trace-texel-density-bad 2 "texel-density" -- "$relief" trace --material "$work/fit/m.json" --texel-density 0
 check trace-material-exact 0 "exact:" -- "$relief" trace --material "$work/fit/m.json" --method exact --size 16 -o "$work/fit/e.exr"
 check trace-material-depth 2 "the material sets it" -- "$relief" trace --material "$work/fit/m.json" --depth 0.1
 check trace-material-vertex 2 "displaces its mesh" -- "$relief" trace --material "$src/assets/materials/stones_vertex.json"

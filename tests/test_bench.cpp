@@ -42,6 +42,33 @@ TEST(BenchMetrics, ZeroForTheExactAnswerAndKnownForAShift) {
   EXPECT_NEAR(bench::compare(bad, exact, h, V, 0.05).non_finite, 1.0 / 256, 1e-9);
 }
 
+// The error in pixels (relief trace --texel-density): through the footprint of a pixel on a plane at T texels per
+// pixel seen along V. Along the view a pixel spans T / cos(t) texels (foreshortened), across it T.
+TEST(BenchMetrics, PixelErrorsFollowThePixelsFootprint) {
+  Image hm(64, 32, 1);  // not square: a texel is 1/64 of u and 1/32 of v
+  for (float& v : hm.pixels) v = 0.5f;
+  HeightSampler h;
+  h.image = &hm;
+  const double t = 60.0 * M_PI / 180.0, az = 30.0 * M_PI / 180.0;
+  glm::dvec3 V(std::sin(t) * std::cos(az), std::sin(t) * std::sin(az), std::cos(t));
+  glm::dvec2 along(std::cos(az), std::sin(az)), across(-along.y, along.x), texel(1.0 / 64, 1.0 / 32);
+  for (double T : {0.25, 1.0, 4.0}) {
+    glm::dmat2 J = bench::plane_footprint(h, V, T);
+    // 4 texels along the view: 4 cos(t) / T pixels; 4 texels across: 4 / T.
+    EXPECT_NEAR(bench::pixels_of(J, 4.0 * along * texel), 4.0 * std::cos(t) / T, 1e-9) << T;
+    EXPECT_NEAR(bench::pixels_of(J, 4.0 * across * texel), 4.0 / T, 1e-9) << T;
+  }
+  EXPECT_TRUE(std::isinf(bench::pixels_of(glm::dmat2(0.0), {1e-3, 0})));
+  // compare() reports them beside the texels: a shift of two texels along u at azimuth 0, t = 60 deg.
+  glm::dvec3 V0(std::sin(t), 0.0, std::cos(t));
+  auto exact = exact_grid(h, 8, V0, 0.05);
+  glm::dmat2 J = bench::plane_footprint(h, V0, 1.0);
+  bench::Metrics m = bench::compare(hits_from(exact, 8, {2.0 / 64, 0}), exact, h, V0, 0.05, 1.0, &J);
+  EXPECT_NEAR(m.mean, 2.0, 1e-3);
+  EXPECT_NEAR(m.mean_px, 1.0, 1e-3);
+  EXPECT_NEAR(m.max_px, 1.0, 1e-3);
+}
+
 TEST(BenchMetrics, AHitBehindARidgeIsOnAHiddenSurface) {
   // Floor at h = 0.2 with a tall wall (h = 1) between u = 0.40 and 0.45: a ray entering at u = 0.6 and
   // travelling toward -u hits the wall first; a hit on the floor beyond the wall is on a hidden surface.

@@ -164,6 +164,37 @@ TEST_F(GpuBake, ConeAndRelaxedConeMapsMatchTheCpuBakers) {
   RecordProperty("worst_relative_difference", std::to_string(worst));
 }
 
+// The bakes read the height texture the renderer uploaded (level 0, in the image's own precision: 8- and 16-bit
+// images as UNORM), not the CPU's image: bit for bit the CPU pyramid of the image the texture was made from.
+TEST_F(GpuBake, BakesReadTheUploadedHeightTexture) {
+  for (int bits : {8, 16, 32}) {
+    Image img = field(37, 23, 0), other = field(37, 23, 1);
+    const double q = bits == 8 ? 255.0 : 65535.0;
+    for (Image* m : {&img, &other}) {
+      m->bits = bits;
+      if (bits < 32)
+        for (float& v : m->pixels) v = float(std::round(v * q) / q);  // what the file held
+    }
+    HeightSampler s = sampler(img, "repeat"), so = sampler(other, "repeat");
+    gl::Texture tex = gl::upload_texture(other, "repeat");  // not s.image: the bake must follow the texture
+    BakeInfo info;
+    info.kind = "maxpyramid";
+    gl::GpuBakeResult r;
+    std::string err;
+    ASSERT_TRUE(gl::gpu_bake(info, s, tex.id(), &r, &err)) << err;
+    Image g = gl::read_back(r), want = bake_max_pyramid(so, 2), image_pyramid = bake_max_pyramid(s, 2);
+    ASSERT_EQ(g.pixels.size(), want.pixels.size());
+    EXPECT_EQ(differing_pixels(g, want), 0u) << bits << "-bit";
+    EXPECT_GT(differing_pixels(g, image_pyramid), 0u) << bits << "-bit: the bake read the image, not the texture";
+    info.kind = "relaxedcone";  // its top comes from the pyramid's root on the device
+    ASSERT_TRUE(gl::gpu_bake(info, s, tex.id(), &r, &err)) << err;
+    Image rg = gl::read_back(r), rcpu = bake_relaxed_cone_map(so, 2);
+    ASSERT_EQ(rg.pixels.size(), rcpu.pixels.size());
+    for (size_t p = 0; p < rg.pixels.size(); ++p)
+      ASSERT_LE(std::abs(double(rg.pixels[p]) - rcpu.pixels[p]), 1e-5 * std::max(1.0, std::abs(double(rcpu.pixels[p])))) << bits << "-bit, value " << p;
+  }
+}
+
 TEST_F(GpuBake, AnUnknownKindIsRefused) {
   Image img = field(4, 4, 0);
   HeightSampler s = sampler(img, "repeat");

@@ -89,8 +89,6 @@ Mapped mapped_grid(const HeightSampler& s, int threads) {
 
 }  // namespace
 
-std::vector<float> mapped_heights(const HeightSampler& h, int threads) { return mapped_grid(h, threads).v; }
-
 PyramidLayout pyramid_layout(int W, int H) {
   PyramidLayout p{{W}, {H}, {1 + H}};
   while (p.w.back() > 1 || p.h.back() > 1) {

@@ -69,9 +69,6 @@ Image bake_cone_map(const HeightSampler& h, int threads = 0);
 // O(W H) with a constant of 8 kRelaxedReach samples at most, plus the cone map.
 inline constexpr int kRelaxedReach = 16;
 Image bake_relaxed_cone_map(const HeightSampler& h, int threads = 0);
-// The mapped texel heights every baker starts from (channel, invert, scale and bias applied, clamped to [0, 1],
-// NaN as 0): W x H, row-major. The GPU bakers (gl/gpu_bake.hpp) upload exactly these.
-std::vector<float> mapped_heights(const HeightSampler& h, int threads = 0);
 // Bakes `info` from the height node's mapping over `source` (the texture's image), through the cache.
 bool bake(const BakeInfo& info, const HeightSampler& h, BakeResult* out, std::string* error, bool use_cache = true);
 

@@ -206,12 +206,28 @@ gl::RenderOptions frame_options(const Options& opt, const Mesh& plane, glm::dvec
   return ro;
 }
 
+glm::dmat2 plane_footprint(const HeightSampler& h, glm::dvec3 V, double density) {
+  glm::dvec2 t(h.texel_size());
+  double len = glm::length(glm::dvec2(V));
+  glm::dvec2 along = len > 1e-12 ? glm::dvec2(V) / len : glm::dvec2(1, 0), across(-along.y, along.x);
+  double vz = std::max(std::abs(V.z), 1e-4);
+  return glm::dmat2(density * across * t, density / vz * along * t);
+}
+
+double pixels_of(const glm::dmat2& J, glm::dvec2 duv) {
+  double det = J[0][0] * J[1][1] - J[1][0] * J[0][1];
+  if (!(std::abs(det) > 0)) return INFINITY;
+  glm::dvec2 s(J[1][1] * duv.x - J[1][0] * duv.y, -J[0][1] * duv.x + J[0][0] * duv.y);
+  return glm::length(s) / std::abs(det);
+}
+
 Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const HeightSampler& h, glm::dvec3 V, double depth,
-                double reference) {
+                double reference, const glm::dmat2* footprint) {
   Metrics m;
   int n = gpu.width;
-  std::vector<double> err;
+  std::vector<double> err, err_px;
   err.reserve(size_t(n) * n);
+  if (footprint) err_px.reserve(size_t(n) * n);
   double fetches = 0;
   int wrong = 0, miss = 0, bad = 0, early = 0;
   glm::dvec2 size = 1.0 / glm::dvec2(h.texel_size());
@@ -228,6 +244,7 @@ Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const Heig
       }
       double texels = glm::length((uv - e.uv) * size);
       err.push_back(texels);
+      if (footprint) err_px.push_back(pixels_of(*footprint, uv - e.uv));
       glm::dvec2 uv0 = glm::dvec2((i + 0.5) / n, (j + 0.5) / n) + shift;
       if (texels > 1.0 && d > e.d && rises_above(h, uv0, V, depth, e.d, d)) ++(d >= 1.0 - kFloorBand ? miss : wrong);
       if (texels > 1.0 && d < e.d) ++early;
@@ -238,14 +255,18 @@ Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const Heig
   m.no_hit = miss / total;
   m.early = early / total;
   m.fetches = fetches / total;
-  if (!err.empty()) {
+  // Mean, p95, p99 and max of the errors (left 0 when there are none).
+  auto summarize = [](std::vector<double>& e, double* mean, double* p95, double* p99, double* max) {
+    if (e.empty()) return;
     double sum = 0;
-    for (double x : err) sum += x;
-    m.mean = sum / err.size();
-    m.max = *std::max_element(err.begin(), err.end());
-    m.p95 = percentile(err, 0.95);
-    m.p99 = percentile(err, 0.99);
-  }
+    for (double x : e) sum += x;
+    *mean = sum / e.size();
+    *max = *std::max_element(e.begin(), e.end());
+    *p95 = percentile(e, 0.95);
+    *p99 = percentile(e, 0.99);
+  };
+  summarize(err, &m.mean, &m.p95, &m.p99, &m.max);
+  summarize(err_px, &m.mean_px, &m.p95_px, &m.p99_px, &m.max_px);
   return m;
 }
 
@@ -255,16 +276,20 @@ std::vector<ExactHit> exact_for(const MaterialStage& s, const HeightSampler& h, 
 
 bool measure(gl::Tracer& tracer, const MaterialStage& s, const HeightSampler& h, int n, glm::dvec3 V, Measurement* m,
              std::string* error, const std::vector<ExactHit>* exact) {
+  m->footprint = plane_footprint(h, V, s.texel_density);
   if (!tracer.run(n, glm::vec3(V), &m->hits, error)) return false;
   m->exact = exact ? *exact : exact_for(s, h, n, V);
-  m->metrics = compare(m->hits, m->exact, h, V, s.depth, s.reference);
+  m->metrics = compare(m->hits, m->exact, h, V, s.depth, s.reference, &m->footprint);
   m->error.assign(size_t(n) * n, 0.0);
+  m->error_px.assign(size_t(n) * n, 0.0);
   glm::dvec2 size = 1.0 / glm::dvec2(h.texel_size());
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       glm::dvec2 uv(m->hits.at(i, j, 0), m->hits.at(i, j, 1));
       double e = glm::length((uv - m->exact[size_t(j) * n + i].uv) * size);
       m->error[size_t(j) * n + i] = std::isfinite(e) ? e : INFINITY;
+      double p = pixels_of(m->footprint, uv - glm::dvec2(m->exact[size_t(j) * n + i].uv));
+      m->error_px[size_t(j) * n + i] = std::isfinite(p) ? p : INFINITY;
     }
   return true;
 }

@@ -40,14 +40,25 @@ struct Metrics {
   // the near side; docs/CONVENTIONS.md, "Watertight in float"). Counted in the errors too.
   double early = 0;
   double fetches = 0;        // mean height fetches per pixel, counted by the shader
+  // The hit-uv error in screen pixels: the uv error through the inverse of the pixel's uv footprint (the
+  // footprint compare() was given; without one, 0).
+  double mean_px = 0, p95_px = 0, p99_px = 0, max_px = 0;
   // Every ray that missed its first surface, either way: what the fit refuses.
   double missed() const { return wrong_surface + no_hit; }
 };
 
 // gpu: N x N x 4 (u, v, d, fetches) from the Tracer; exact: exact_grid for the same rays (shifted by entry_shift
 // for a polygon at `reference`). Errors in texels of the height texture as the field samples it (its tiling).
+// footprint: the uv per screen pixel along x and y (columns) the rays stand for, for the errors in pixels.
 Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const HeightSampler& h, glm::dvec3 V, double depth,
-                double reference = 1.0);
+                double reference = 1.0, const glm::dmat2* footprint = nullptr);
+
+// The footprint of a pixel on a plane at `density` texels per pixel (1: the bench's frame), seen along V: across the
+// view, `density` texels of h per pixel; along it, density / V.z (the plane foreshortened). Columns: the uv per
+// pixel along the screen's x (across) and y (along the view's direction on the plane).
+glm::dmat2 plane_footprint(const HeightSampler& h, glm::dvec3 V, double density);
+// Pixels per uv along each uv direction through a footprint: |J^-1 duv|, +inf where J is singular.
+double pixels_of(const glm::dmat2& footprint, glm::dvec2 duv);
 
 // The one probe: a material's displacement as every measurement sees it (the editor's compare mode, `relief
 // trace`, the bench and the fit): its parallax node (a stage or a dispatch), the height node and texture behind
@@ -57,6 +68,9 @@ struct MaterialStage {
   int stage = -1, height_node = -1, texture_node = -1;
   std::string texture;      // the height texture parameter as written (graph.resolve finds the file)
   double depth = 0.05, reference = 1.0;
+  // The texels of the height map per screen pixel, on a plane seen face on, that a traced ray stands for
+  // (`relief trace --texel-density`): the errors in pixels are measured through that pixel's footprint.
+  double texel_density = 1.0;
   // The height field the ground truth reads: the height node's parameters and its texture's wrap over `image`.
   HeightSampler sampler(const Image& image) const { return HeightSampler::from_graph(graph, height_node, &image); }
   // Depth and reference plane read again from the stage node (after --set or an edit changed them).
@@ -83,6 +97,8 @@ struct Measurement {
   std::vector<ExactHit> exact;   // the ground truth for the same rays
   Metrics metrics;
   std::vector<double> error;     // per ray (row-major, j * n + i), texels; +inf where the result is not finite
+  std::vector<double> error_px;  // the same in screen pixels (MaterialStage::texel_density's footprint)
+  glm::dmat2 footprint{0.0};     // the rays' footprint: uv per pixel (plane_footprint)
 };
 bool measure(gl::Tracer& tracer, const MaterialStage& s, const HeightSampler& h, int n, glm::dvec3 V, Measurement* out,
              std::string* error, const std::vector<ExactHit>* exact = nullptr);

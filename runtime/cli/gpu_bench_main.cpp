@@ -195,24 +195,35 @@ int run_bake_timing(const std::vector<int>& sizes) {
   }
   std::printf("Device: %s / %s; %s; CPU: %u threads\n\n", ctx->renderer().c_str(), ctx->version().c_str(), now_utc().c_str(),
               std::thread::hardware_concurrency());
-  std::printf("| map | bake | GPU (ms, best of 3) | of which CPU side: heights mapped and uploaded (ms) | of which the device's dispatches (ms, timer query) | GPU first (ms) | shader compile (ms, first) | CPU (ms) | max difference |\n|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| map | bake | GPU, from the uploaded height texture (ms, best of 3) | of which the CPU side before the dispatches (ms) | of which submitted by (ms) | the device's dispatches (ms, timer query) | GPU, uploading the image first (ms, best of 3) | GPU first, from the texture (ms) | shader compile (ms, first) | CPU (ms) | max difference |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (int n : sizes) {
     relief::Image img = relief::bench::sweep_map(n);
     relief::HeightSampler h;
     h.image = &img;
+    // The texture the renderer samples and bakes from, uploaded before the bakes as the renderer does.
+    relief::gl::Texture tex = relief::gl::upload_texture(img, h.wrap);
+    glFinish();
     for (const relief::BakeKind& kind : relief::bake_kinds()) {
       relief::BakeInfo info;
       info.kind = kind.name;
       info.slices = 16;
-      double first = 0, best = 1e30, compile = 0, prepare = 0, device = 0;
+      double first = 0, best = 1e30, compile = 0, prepare = 0, submit = 0, device = 0, with_upload = 1e30;
       relief::gl::GpuBakeResult r;
-      for (int rep = 0; rep < 3; ++rep) {
-        if (!relief::gl::gpu_bake(info, h, &r, &err)) {
+      // The two paths in turn, so that both see the device in the same state (its clocks fall while the CPU
+      // column runs); the first run compiles the programs and is reported apart.
+      for (int rep = 0; rep < 4; ++rep) {
+        relief::gl::GpuBakeResult u;
+        if (!relief::gl::gpu_bake(info, h, tex.id(), &r, &err) || !relief::gl::gpu_bake(info, h, &u, &err)) {
           std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
           return 5;
         }
-        if (rep == 0) first = r.milliseconds, compile = r.compile_milliseconds;
-        if (r.milliseconds < best) best = r.milliseconds, prepare = r.prepare_milliseconds, device = r.gpu_milliseconds;
+        if (rep == 0) {
+          first = r.milliseconds, compile = r.compile_milliseconds;
+          continue;
+        }
+        if (r.milliseconds < best)
+          best = r.milliseconds, prepare = r.prepare_milliseconds, submit = r.submit_milliseconds, device = r.gpu_milliseconds;
+        with_upload = std::min(with_upload, u.milliseconds);
       }
       relief::Image g = relief::gl::read_back(r);
       relief::BakeResult cpu;
@@ -227,8 +238,8 @@ int run_bake_timing(const std::vector<int>& sizes) {
       }
       size_t differing = 0;
       for (size_t p = 0; p < g.pixels.size() && p < cpu.image.pixels.size(); ++p) differing += g.pixels[p] != cpu.image.pixels[p];
-      std::printf("| %d\u00b2 | %s | %.2f | %.2f | %.2f | %.1f | %.1f | %.0f | %.2g (relative), %zu of %zu values differ |\n", n, kind.name, best,
-                  prepare, device, first, compile, cpu.milliseconds, diff, differing, g.pixels.size());
+      std::printf("| %d\u00b2 | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f | %.1f | %.0f | %.2g (relative), %zu of %zu values differ |\n",
+                  n, kind.name, best, prepare, submit, device, with_upload, first, compile, cpu.milliseconds, diff, differing, g.pixels.size());
       std::fflush(stdout);
     }
   }

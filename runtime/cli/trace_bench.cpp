@@ -27,15 +27,17 @@ namespace fs = std::filesystem;
 namespace {
 
 const char* kTraceHelp = R"(Usage: relief trace --height IMAGE --depth S --method ID [--set NAME=VALUE ...]
-                    --view-angle DEG --azimuth DEG --size N [--wrap repeat|clamp|mirror] [-o hits.exr]
+                    --view-angle DEG --azimuth DEG --size N [--wrap repeat|clamp|mirror] [--texel-density T] [-o hits.exr]
        relief trace --material M.json [--node ID] [--method exact] [--set NAME=VALUE ...]
-                    --view-angle DEG --azimuth DEG --size N [-o hits.exr]
+                    --view-angle DEG --azimuth DEG --size N [--texel-density T] [-o hits.exr]
 
 Runs stage ID's generated GLSL (the code a material uses) for the N x N entry points
 uv0 = ((i + 0.5) / N, (j + 0.5) / N) with one tangent-space view vector
 V = (sin t cos p, sin t sin p, cos t) (t = view angle from the normal, p = azimuth from +u toward +v), and
 prints its error against the ground truth (the first intersection with the bilinear height field): mean,
-p95, p99 and max hit error in texels of the height texture as the field samples it; the rays that missed
+p95, p99 and max hit error in texels of the height texture as the field samples it, and in screen pixels
+for a plane at --texel-density T texels per pixel seen head-on (default 1, the bench's frame: the uv error
+through the inverse of the pixel's uv footprint, foreshortened by the view angle); the rays that missed
 their first surface (more than a texel beyond it, past a rise of the field), as "hidden surface" or, ending
 within 2^-12 of the floor, "no hit"; those that stopped more than a texel short of it ("stopped early": for an exact
 stage, a near miss within float's resolution taken as a contact, docs/CONVENTIONS.md section 8); non-finite
@@ -49,7 +51,7 @@ reference plane. The entry points are in the stage's uv (a texcoord node's tilin
 out: the trace covers one unit square of the stage's uv). --node picks the stage when there are several.
 
 Options: --set NAME=VALUE sets a stage parameter (repeatable), e.g. --set max_steps=64.
-Defaults: --depth 0.05, --view-angle 60, --azimuth 30 (relief bench's), --size 256, --wrap repeat.
+Defaults: --depth 0.05, --view-angle 60, --azimuth 30 (relief bench's), --size 256, --wrap repeat, --texel-density 1.
 )";
 
 // --set NAME=VALUE for stage type t, into params; false (and a message) for a bad one.
@@ -198,9 +200,10 @@ int trace_stage(const bench::MaterialStage& ms, const HeightSampler& hs, int n, 
   const bench::Metrics& m = mm.metrics;
   std::printf("%s vs exact (%dx%d rays, view %g deg, azimuth %g deg, depth %g) on %s:\n"
               "  hit error in texels: mean %.4f, p95 %.4f, p99 %.4f, max %.4f\n"
+              "  hit error in pixels (a plane at %g texels per pixel): mean %.4f, p95 %.4f, p99 %.4f, max %.4f\n"
               "  hidden surface %.2f%%, no hit %.2f%%, stopped early %.3f%%, non-finite %.2f%%, %.2f height fetches per pixel\n",
               stage_type.c_str(), n, n, angle, azimuth, depth, ctx->renderer().c_str(), m.mean, m.p95, m.p99, m.max,
-              100 * m.wrong_surface, 100 * m.no_hit, 100 * m.early, 100 * m.non_finite, m.fetches);
+              ms.texel_density, m.mean_px, m.p95_px, m.p99_px, m.max_px, 100 * m.wrong_surface, 100 * m.no_hit, 100 * m.early, 100 * m.non_finite, m.fetches);
   // The ray with the largest error, so that a miss can be traced again alone.
   size_t worst = 0;
   for (size_t k = 1; k < mm.error.size(); ++k)
@@ -232,9 +235,9 @@ int cmd_trace(const Args& a, const std::vector<std::string>&) {
         std::fprintf(stderr, "relief trace: %s: the material sets it (its stage's depth, its texture's wrap)\n", o);
         return kUsage;
       }
-  double depth = 0.05, angle = 60, azimuth = bench::kDefaultAzimuth, size = 256, node_id = -1;
+  double depth = 0.05, angle = 60, azimuth = bench::kDefaultAzimuth, size = 256, node_id = -1, density = 1;
   if (!read_numbers(a, "trace", {{"--depth", &depth, 0, 10}, {"--view-angle", &angle, 0, 90}, {"--azimuth", &azimuth, -360, 360},
-                                  {"--size", &size, 1, 4096}, {"--node", &node_id, 1, 1e9}}))
+                                  {"--size", &size, 1, 4096}, {"--node", &node_id, 1, 1e9}, {"--texel-density", &density, 1e-3, 1e3}}))
     return kUsage;
   std::string wrap = a.get("--wrap").value_or("repeat");
   if (wrap != "repeat" && wrap != "clamp" && wrap != "mirror") {
@@ -254,6 +257,7 @@ int cmd_trace(const Args& a, const std::vector<std::string>&) {
     if (int rc = height_probe(a, *height, method.value_or(""), t, exact, depth, wrap, &ms)) return rc;
   }
   depth = ms.depth;
+  ms.texel_density = density;
   std::string stage_type = exact ? "exact" : ms.graph.find(ms.stage)->type;
   if (!exact && print_errors(validate(ms.graph, label))) return material ? kInvalidMaterial : kUsage;
   auto img = load_image(ms.graph.resolve(ms.texture), &err);
@@ -567,8 +571,8 @@ Command trace_command() {
           "                                 run one stage (or the exact ground truth) for a grid of entry points\n"
           "  trace --material M.json        the same for a material's own displacement, as generated\n",
           kTraceHelp,
-          {"--height", "--material", "--node", "--depth", "--method", "--set", "--view-angle", "--azimuth", "--size", "--wrap", "-o",
-           "--output"},
+          {"--height", "--material", "--node", "--depth", "--method", "--set", "--view-angle", "--azimuth", "--size", "--wrap",
+           "--texel-density", "-o", "--output"},
           {},
           cmd_trace};
 }

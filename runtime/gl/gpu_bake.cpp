@@ -9,16 +9,22 @@
 #include <vector>
 
 #include "bake/bake.hpp"
+#include "gl/renderer.hpp"
 
 namespace relief::gl {
 
 namespace {
 
-// Every baker's preamble: the mapped heights (an SSBO), their size and wrap, and the CPU baker's helpers.
-// `precise` keeps the compiler from fusing or reordering what the CPU bakers compute step by step.
+// Every baker's preamble: the height texture the renderer samples (level 0 by texelFetch: no filter, no wrap),
+// read through the height node's mapping (channel, invert, scale, bias, sanitized as the CPU's mapped_heights
+// does it), its size and wrap, and the CPU baker's helpers. `precise` keeps the compiler from fusing or
+// reordering what the CPU bakers compute step by step.
 const char* kCommon = R"(#version 430
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
-layout(std430, binding = 0) readonly buffer Heights { float hts[]; };
+uniform sampler2D u_src;
+uniform int u_channel;
+uniform bool u_invert;
+uniform float u_scale, u_bias;
 uniform ivec2 u_size;
 uniform int u_mode;  // 0 repeat, 1 clamp, 2 mirror
 int wrap_index(int i, int n, int mode) {
@@ -29,7 +35,13 @@ int wrap_index(int i, int n, int mode) {
     }
     return i >= 0 ? i % n : (n - 1) - ((-1 - i) % n);
 }
-float at(int i, int j) { return hts[wrap_index(j, u_size.y, u_mode) * u_size.x + wrap_index(i, u_size.x, u_mode)]; }
+float mapped(ivec2 t) {
+    float v = texelFetch(u_src, t, 0)[u_channel];
+    if (u_invert) v = 1.0 - v;
+    precise float m = v * u_scale + u_bias;
+    return m >= 0.0 ? min(m, 1.0) : 0.0;  // NaN -> 0
+}
+float at(int i, int j) { return mapped(ivec2(wrap_index(i, u_size.x, u_mode), wrap_index(j, u_size.y, u_mode))); }
 float cell_max(int i, int j) { return max(max(at(i, j), at(i + 1, j)), max(at(i, j + 1), at(i + 1, j + 1))); }
 )";
 
@@ -41,7 +53,7 @@ uniform int u_levels;
 void main() {
     ivec2 t = ivec2(gl_GlobalInvocationID.xy);
     if (t.x >= u_size.x || t.y >= u_size.y) return;
-    imageStore(u_out, ivec2(t.x, 1 + t.y), vec4(hts[t.y * u_size.x + t.x]));
+    imageStore(u_out, ivec2(t.x, 1 + t.y), vec4(at(t.x, t.y)));
     imageStore(u_out, ivec2(t.x, u_row0 + t.y), vec4(cell_max(t.x, t.y)));
     if (t == ivec2(0)) {
         imageStore(u_out, ivec2(0, 0), vec4(float(u_size.x)));
@@ -135,7 +147,7 @@ void main() {
     ivec3 v = ivec3(gl_GlobalInvocationID);
     if (v.x >= u_size.x || v.y >= u_size.y || v.z >= u_slices) return;
     imageStore(u_out, v, vec4(float(distance_at(v))));
-    if (v.z == 0) imageStore(u_out, ivec3(v.xy, u_slices), vec4(hts[v.y * u_size.x + v.x]));
+    if (v.z == 0) imageStore(u_out, ivec3(v.xy, u_slices), vec4(at(v.x, v.y)));
 }
 )";
 
@@ -150,7 +162,7 @@ void main() {
         if (4 * v.z + c < u_slices) dists[c] = uint(distance_at(ivec3(v.xy, 4 * v.z + c)));
     imageStore(u_out, v, dists);
     if (v.z == 0) {
-        uint bits = floatBitsToUint(hts[v.y * u_size.x + v.x]);
+        uint bits = floatBitsToUint(at(v.x, v.y));
         imageStore(u_out, ivec3(v.xy, layers), uvec4(bits & 255u, (bits >> 8) & 255u, (bits >> 16) & 255u, bits >> 24));
     }
 }
@@ -244,9 +256,10 @@ void main() {
 // both use the same cosines).
 const char* kRelaxed = R"(
 uniform sampler2D u_cone;
+uniform sampler2D u_pyr;  // its root: the highest texel (the CPU baker's top)
+uniform ivec2 u_root;
 layout(rgba32f, binding = 0) uniform writeonly image2D u_out;
 uniform vec2 u_dir[8];
-uniform float u_top;
 uniform ivec2 u_origin;
 float surface(float x, float y) {
     float fx = floor(x), fy = floor(y);
@@ -261,6 +274,7 @@ void main() {
     if (t.x >= u_size.x || t.y >= u_size.y) return;
     vec2 cone = texelFetch(u_cone, t, 0).rg;
     float ht = cone.r, conservative = cone.g;
+    float u_top = max(texelFetch(u_pyr, u_root, 0).r, 0.0);
     float worst = 0.0;
     for (int k = 0; k < 8; ++k) {
         float running_min = 1e30;
@@ -309,10 +323,26 @@ std::optional<Program> compute_program(const std::string& body, std::string* err
 
 GLint loc(const Program& p, const char* name) { return glGetUniformLocation(p.id(), name); }
 
-void common_uniforms(const Program& p, int W, int H, int mode) {
+// The height texture's unit during a bake (the bakes' own textures take 0 and 1).
+constexpr int kSourceUnit = 2;
+
+// The height map a bake reads: its size and wrap, and the height node's mapping of its texture.
+struct Source {
+  int W = 0, H = 0, mode = 0;
+  int channel = 0;
+  bool invert = false;
+  float scale = 1.0f, bias = 0.0f;
+};
+
+void common_uniforms(const Program& p, const Source& src) {
   glUseProgram(p.id());
-  glUniform2i(loc(p, "u_size"), W, H);
-  glUniform1i(loc(p, "u_mode"), mode);
+  glUniform2i(loc(p, "u_size"), src.W, src.H);
+  glUniform1i(loc(p, "u_mode"), src.mode);
+  glUniform1i(loc(p, "u_src"), kSourceUnit);
+  glUniform1i(loc(p, "u_channel"), src.channel);
+  glUniform1i(loc(p, "u_invert"), src.invert ? 1 : 0);
+  glUniform1f(loc(p, "u_scale"), src.scale);
+  glUniform1f(loc(p, "u_bias"), src.bias);
 }
 
 void dispatch2(int w, int h) { glDispatchCompute(GLuint((w + 7) / 8), GLuint((h + 7) / 8), 1); }
@@ -340,7 +370,8 @@ struct Programs {
   std::optional<Program> base, level, cone, relaxed, top, px, py, pyp;
 };
 
-void bake_pyramid(const Programs& prog, const PyramidLayout& lay, int W, int H, int mode, Texture* out) {
+void bake_pyramid(const Programs& prog, const PyramidLayout& lay, const Source& src, Texture* out) {
+  const int W = src.W, H = src.H;
   const std::optional<Program>&base = prog.base, &level = prog.level;
   const int levels = lay.levels(), OW = std::max(W, 4), rows = lay.rows();
   *out = make_texture(GL_TEXTURE_2D);
@@ -348,11 +379,11 @@ void bake_pyramid(const Programs& prog, const PyramidLayout& lay, int W, int H, 
   float zero = 0.0f;
   glClearTexImage(out->id(), 0, GL_RED, GL_FLOAT, &zero);
   glBindImageTexture(0, out->id(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32F);
-  common_uniforms(*base, W, H, mode);
+  common_uniforms(*base, src);
   glUniform1i(loc(*base, "u_row0"), lay.row[0]);
   glUniform1i(loc(*base, "u_levels"), levels);
   dispatch2(W, H);
-  common_uniforms(*level, W, H, mode);
+  common_uniforms(*level, src);
   for (int l = 1; l < levels; ++l) {
     glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     glUniform2i(loc(*level, "u_child"), lay.w[l - 1], lay.h[l - 1]);
@@ -394,13 +425,14 @@ bool default_gpu_bakes() {
 }
 
 // The cone map (and the relaxed one) from the max pyramid `pyr`, into r (two or three channels).
-void bake_cone_maps(const Programs& prog, const PyramidLayout& lay, BakeKind::Id kind, int W, int H, int mode,
-                    const std::vector<float>& heights, const Texture& pyr, GpuBakeResult& r) {
+void bake_cone_maps(const Programs& prog, const PyramidLayout& lay, BakeKind::Id kind, const Source& src, const Texture& pyr,
+                    GpuBakeResult& r) {
+  const int W = src.W, H = src.H;
   const std::optional<Program>& cone = prog.cone;
   Texture ct = make_texture(GL_TEXTURE_2D);
   glTextureStorage2D(ct.id(), 1, GL_RG32F, W, H);
   data_texture_params(ct, false);
-  common_uniforms(*cone, W, H, mode);
+  common_uniforms(*cone, src);
   const int levels = lay.levels();
   std::vector<GLint> rows(16, 0), sizes(32, 0);
   for (int l = 0; l < levels && l < 16; ++l) rows[l] = lay.row[l], sizes[2 * l] = lay.w[l], sizes[2 * l + 1] = lay.h[l];
@@ -420,30 +452,32 @@ void bake_cone_maps(const Programs& prog, const PyramidLayout& lay, BakeKind::Id
     Texture rt = make_texture(GL_TEXTURE_2D);
     glTextureStorage2D(rt.id(), 1, GL_RGBA32F, W, H);
     data_texture_params(rt, false);
-    common_uniforms(*relaxed, W, H, mode);
+    common_uniforms(*relaxed, src);
     GLfloat dirs[16];
     for (int k = 0; k < 8; ++k) {  // as the CPU baker computes them
       float ang = 6.2831853f * k / 8;
       dirs[2 * k] = std::cos(ang);
       dirs[2 * k + 1] = std::sin(ang);
     }
-    float top = 0.0f;
-    for (float x : heights) top = std::max(top, x);
     glUniform2fv(loc(*relaxed, "u_dir"), 8, dirs);
-    glUniform1f(loc(*relaxed, "u_top"), top);
+    glUniform2i(loc(*relaxed, "u_root"), 0, lay.row[levels - 1]);
     glUniform1i(loc(*relaxed, "u_cone"), 0);
+    glUniform1i(loc(*relaxed, "u_pyr"), 1);
     glBindTextureUnit(0, ct.id());
+    glBindTextureUnit(1, pyr.id());
     glBindImageTexture(0, rt.id(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
     dispatch_tiles(*relaxed, W, H);
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
     r.texture = std::move(rt);
     r.channels = 3;
+    glBindTextureUnit(1, 0);
   }
   glBindTextureUnit(0, 0);
 }
 
-// The distance volume (float or 8-bit form) from the mapped heights bound at storage buffer 0, into r.
-void bake_distance(const Programs& prog, const BakeInfo& info, int W, int H, int mode, GpuBakeResult& r) {
+// The distance volume (float or 8-bit form) from the height texture, into r.
+void bake_distance(const Programs& prog, const BakeInfo& info, const Source& src, GpuBakeResult& r) {
+  const int W = src.W, H = src.H;
   const int S = BakeKind::clamp_slices(info.slices);
   const std::optional<Program>&top = prog.top, &px = prog.px, &py = info.packed ? prog.pyp : prog.py;
   std::vector<float> bottoms(S);
@@ -453,14 +487,14 @@ void bake_distance(const Programs& prog, const BakeInfo& info, int W, int H, int
   glNamedBufferStorage(tb.id(), GLsizeiptr(size_t(W) * H * sizeof(GLint)), nullptr, 0);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, bb.id());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, tb.id());
-  common_uniforms(*top, W, H, mode);
+  common_uniforms(*top, src);
   glUniform1i(loc(*top, "u_slices"), S);
   dispatch2(W, H);
   glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
   Texture g = make_texture(GL_TEXTURE_3D);
   glTextureStorage3D(g.id(), 1, GL_R8UI, W, H, S);
   glBindImageTexture(0, g.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R8UI);
-  common_uniforms(*px, W, H, mode);
+  common_uniforms(*px, src);
   glUniform1i(loc(*px, "u_slices"), S);
   glDispatchCompute(GLuint((W + 7) / 8), GLuint((H + 7) / 8), GLuint(S));
   glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
@@ -471,7 +505,7 @@ void bake_distance(const Programs& prog, const BakeInfo& info, int W, int H, int
   data_texture_params(vol, true);
   glBindImageTexture(0, g.id(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R8UI);
   glBindImageTexture(1, vol.id(), 0, GL_TRUE, 0, GL_WRITE_ONLY, info.packed ? GL_RGBA8UI : GL_R32F);
-  common_uniforms(*py, W, H, mode);
+  common_uniforms(*py, src);
   glUniform1i(loc(*py, "u_slices"), S);
   glDispatchCompute(GLuint((W + 7) / 8), GLuint((H + 7) / 8), GLuint(info.packed ? layers - 1 : S));
   glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT);
@@ -483,6 +517,10 @@ void bake_distance(const Programs& prog, const BakeInfo& info, int W, int H, int
 }
 
 bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GpuBakeResult* out, std::string* error) {
+  return gpu_bake(info, h, 0, out, error);
+}
+
+bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GLuint height_texture, GpuBakeResult* out, std::string* error) {
   if (!gpu_bakes_available()) {
     if (error) *error = "the GL context is older than 4.5 (compute shaders and direct state access)";
     return false;
@@ -494,18 +532,26 @@ bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GpuBakeResult* out, 
   }
   const BakeKind::Id kind = bk->id;
   const bool cone = kind == BakeKind::ConeMap || kind == BakeKind::RelaxedCone;
-  const int W = h.image->width, H = h.image->height, mode = wrap_mode(h.wrap);
+  const int W = h.image->width, H = h.image->height;
+  Source src;
+  src.W = W;
+  src.H = H;
+  src.mode = wrap_mode(h.wrap);
+  src.channel = std::clamp(std::min(h.channel, h.image->channels - 1), 0, 3);
+  src.invert = h.invert;
+  src.scale = h.scale;
+  src.bias = h.bias;
   errors();  // what other code left queued is not this bake's
+  const bool pyramid = bk->needs_pyramid;
   GLint64 max_block = 0;
   glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &max_block);
-  if (GLint64(W) * H * 4 > max_block) {
+  if (!pyramid && GLint64(W) * H * 4 > max_block) {  // the distance volume's column tops
     if (error) *error = "the height map (" + std::to_string(W) + "x" + std::to_string(H) + ") is larger than the device's shader storage block";
     return false;
   }
   // The programs first, timed apart: drivers cache compiled shaders, so a session pays this once or never.
   auto tc = std::chrono::steady_clock::now();
   Programs prog;
-  const bool pyramid = bk->needs_pyramid;
   auto need = [&](std::optional<Program>& p, const std::string& body) { return (p = compute_program(body, error)).has_value(); };
   if (pyramid && !(need(prog.base, kPyramidBase) && need(prog.level, kPyramidLevel))) return false;
   if (cone && !need(prog.cone, kCone)) return false;
@@ -519,33 +565,38 @@ bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GpuBakeResult* out, 
     return false;
   }
   auto t0 = std::chrono::steady_clock::now();
-  const std::vector<float> heights = mapped_heights(h);
-  Buffer hb = storage(heights.data(), heights.size() * sizeof(float));
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, hb.id());
+  // Without the renderer's texture, the image goes up as the renderer would upload it (its own precision).
+  Texture own;
+  if (!height_texture) {
+    own = upload_texture(*h.image, h.wrap);
+    height_texture = own.id();
+  }
   GpuBakeResult r;
   r.prepare_milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   Query timer = make_query(GL_TIME_ELAPSED);
   glBeginQuery(GL_TIME_ELAPSED, timer.id());
   r.width = W;
   r.height = H;
+  glBindTextureUnit(kSourceUnit, height_texture);
   if (pyramid) {
     Texture pyr;
-    bake_pyramid(prog, lay, W, H, mode, &pyr);
+    bake_pyramid(prog, lay, src, &pyr);
     data_texture_params(pyr, false);
     if (kind == BakeKind::MaxPyramid) {
       r.texture = std::move(pyr);
       r.width = std::max(W, 4);
       r.height = lay.rows();
     } else {
-      bake_cone_maps(prog, lay, kind, W, H, mode, heights, pyr, r);
+      bake_cone_maps(prog, lay, kind, src, pyr, r);
     }
   } else {
-    bake_distance(prog, info, W, H, mode, r);
+    bake_distance(prog, info, src, r);
   }
   glBindImageTexture(0, 0, 0, GL_FALSE, 0, GL_READ_ONLY, GL_R32F);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, 0);
+  glBindTextureUnit(kSourceUnit, 0);
   glUseProgram(0);
   glEndQuery(GL_TIME_ELAPSED);
+  r.submit_milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   glFinish();
   r.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   GLuint64 ns = 0;

@@ -1,6 +1,7 @@
 // The bakers of runtime/bake/bake.hpp as GL compute shaders: the max pyramid, the distance volume, the cone map
-// and the relaxed cone map, made on the GL device from the same mapped heights and written straight into the
-// texture a material samples (the layout and format of upload_data_texture, except that the relaxed cone map is
+// and the relaxed cone map, made on the GL device from the height texture the renderer samples (level 0, mapped
+// through the height node on the device: no CPU pass over the heights, no second upload) and written straight
+// into the texture a material samples (the layout and format of upload_data_texture, except that the relaxed cone map is
 // RGBA32F: RGB32F is no image format). Needs GL 4.3 compute shaders on the current context.
 //
 // Same results as the CPU bakers: the pyramid and the distance volume bit for bit (maxima, integer distances);
@@ -27,13 +28,18 @@ struct GpuBakeResult {
   Texture texture;     // ready to sample (texelFetch)
   int width = 0, height = 0, depth = 1, channels = 1;  // of the structure (a packed volume: S + 1 layers)
   bool packed = false;  // a distance volume in its 8-bit form (BakeInfo::packed)
-  double milliseconds = 0;          // mapping and upload of the heights, the dispatches and glFinish
-  double prepare_milliseconds = 0;  // of which: mapping the heights and handing them to the driver (CPU)
-  double gpu_milliseconds = -1;     // of which: the device's time for the dispatches (timer query; -1: none)
+  double milliseconds = 0;          // the CPU side below, the dispatches and glFinish
+  double prepare_milliseconds = 0;  // of which the CPU side: buffers, and the image's upload where no texture was given
+  double submit_milliseconds = 0;   // of which: until every command was handed to the driver (the rest: waiting)
+  double gpu_milliseconds = -1;     // the device's time for the dispatches (timer query; -1: none)
   double compile_milliseconds = 0;  // compiling the bake's compute shaders (before the above)
 };
 
 // Bakes `info` (maxpyramid, distance3d with info.slices, conemap, relaxedcone) for `h` on the current context.
+// `height_texture` is h.image as upload_texture made it (gl/renderer.hpp: the image in its own precision, so that
+// level 0 holds what the material samples); h gives the mapping, the wrap and the size. Without one (0), the
+// image is uploaded so first.
+bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GLuint height_texture, GpuBakeResult* out, std::string* error);
 bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GpuBakeResult* out, std::string* error);
 
 // The texture read back as the CPU baker's Image (layers stacked in the rows; the relaxed map's three channels).

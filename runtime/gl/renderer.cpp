@@ -142,6 +142,13 @@ std::pair<uintmax_t, long long> file_signature(const std::filesystem::path& p) {
   return {size, ec ? 0 : (long long)t.time_since_epoch().count()};
 }
 
+// A texture's key in the GL cache: with the file's size and time, so that a changed file is a new texture even if
+// nobody called forget().
+std::string texture_key(const std::filesystem::path& resolved, const std::string& wrap) {
+  auto [size, mtime] = file_signature(resolved);
+  return resolved.string() + "|" + wrap + "|" + std::to_string(size) + "|" + std::to_string(mtime);
+}
+
 }  // namespace
 
 std::string bake_key(const Graph& g, const BakeInfo& bi, const std::filesystem::path& resolved) {
@@ -292,6 +299,7 @@ bool prepare_material(const Graph& g, const std::string& file, const CodegenOpti
         } else if (cache.gpu_bakes.value_or(false)) {
           if (!image(smp.resolved, bi.texture_node, &ps.source)) return false;
           ps.gpu_bake = true;
+          ps.source_key = texture_key(smp.resolved, bi.wrap);
           ps.height = HeightSampler::from_graph(g, bi.height_node, ps.source.get());
           ps.depth = bi.layers();
           cache.bake_depths[ps.key] = ps.depth;
@@ -314,9 +322,7 @@ bool prepare_material(const Graph& g, const std::string& file, const CodegenOpti
         ps.depth = cache.bake_depths[ps.key];
       }
     } else {
-      // With the file's size and time: a changed file is a new texture even if nobody called forget().
-      auto [size, mtime] = file_signature(smp.resolved);
-      ps.key = smp.resolved.string() + "|" + smp.wrap + "|" + std::to_string(size) + "|" + std::to_string(mtime);
+      ps.key = texture_key(smp.resolved, smp.wrap);
       if (!(uploaded && uploaded(ps.key)) && !image(smp.resolved, smp.node, &ps.image)) return false;
     }
     p.samplers.push_back(std::move(ps));
@@ -363,9 +369,19 @@ bool upload_material(PreparedMaterial prepared, const std::string& file, Texture
         if (report) report->error_node = ps.bake.stage;
         return false;
       } else if (ps.gpu_bake) {
+        // From the height map's texture: the one this material samples, or one the cache holds, or uploaded here
+        // and kept for the texture sampler (if any) and the next bake of the same map.
+        if (!textures.count(ps.source_key)) {
+          if (auto c = cache.find(ps.source_key); c != cache.end()) {
+            textures[ps.source_key] = std::move(c->second);
+            cache.erase(c);
+          } else {
+            textures[ps.source_key] = upload_texture(*ps.source, ps.bake.wrap);
+          }
+        }
         GpuBakeResult r;
         std::string err;
-        if (gpu_bake(ps.bake, ps.height, &r, &err)) {
+        if (gpu_bake(ps.bake, ps.height, textures[ps.source_key].id(), &r, &err)) {
           textures[ps.key] = std::move(r.texture);
           if (report) {
             char line[128];

@@ -139,6 +139,7 @@ struct PreparedMaterial {
     // A bake left to the GL side (PrepareCache::gpu_bakes): from which height map.
     bool gpu_bake = false;
     std::shared_ptr<const Image> source;  // the height map `height` reads
+    std::string source_key;               // its texture's key in the GL cache: the bake reads it there
     HeightSampler height;
   };
   std::vector<Sampler> samplers;
