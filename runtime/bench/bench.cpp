@@ -276,20 +276,17 @@ std::vector<ExactHit> exact_for(const MaterialStage& s, const HeightSampler& h, 
 
 bool measure(gl::Tracer& tracer, const MaterialStage& s, const HeightSampler& h, int n, glm::dvec3 V, Measurement* m,
              std::string* error, const std::vector<ExactHit>* exact) {
-  m->footprint = plane_footprint(h, V, s.texel_density);
+  const glm::dmat2 footprint = plane_footprint(h, V, s.texel_density);
   if (!tracer.run(n, glm::vec3(V), &m->hits, error)) return false;
   m->exact = exact ? *exact : exact_for(s, h, n, V);
-  m->metrics = compare(m->hits, m->exact, h, V, s.depth, s.reference, &m->footprint);
+  m->metrics = compare(m->hits, m->exact, h, V, s.depth, s.reference, &footprint);
   m->error.assign(size_t(n) * n, 0.0);
-  m->error_px.assign(size_t(n) * n, 0.0);
   glm::dvec2 size = 1.0 / glm::dvec2(h.texel_size());
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       glm::dvec2 uv(m->hits.at(i, j, 0), m->hits.at(i, j, 1));
       double e = glm::length((uv - m->exact[size_t(j) * n + i].uv) * size);
       m->error[size_t(j) * n + i] = std::isfinite(e) ? e : INFINITY;
-      double p = pixels_of(m->footprint, uv - glm::dvec2(m->exact[size_t(j) * n + i].uv));
-      m->error_px[size_t(j) * n + i] = std::isfinite(p) ? p : INFINITY;
     }
   return true;
 }

@@ -97,8 +97,6 @@ struct Measurement {
   std::vector<ExactHit> exact;   // the ground truth for the same rays
   Metrics metrics;
   std::vector<double> error;     // per ray (row-major, j * n + i), texels; +inf where the result is not finite
-  std::vector<double> error_px;  // the same in screen pixels (MaterialStage::texel_density's footprint)
-  glm::dmat2 footprint{0.0};     // the rays' footprint: uv per pixel (plane_footprint)
 };
 bool measure(gl::Tracer& tracer, const MaterialStage& s, const HeightSampler& h, int n, glm::dvec3 V, Measurement* out,
              std::string* error, const std::vector<ExactHit>* exact = nullptr);

@@ -16,8 +16,8 @@ namespace relief::gl {
 namespace {
 
 // Every baker's preamble: the height texture the renderer samples (level 0 by texelFetch: no filter, no wrap),
-// read through the height node's mapping (channel, invert, scale, bias, sanitized as the CPU's mapped_heights
-// does it), its size and wrap, and the CPU baker's helpers. `precise` keeps the compiler from fusing or
+// read through the height node's mapping (channel, invert, scale, bias, sanitized as the CPU bakers'
+// mapped_grid does it), its size and wrap, and the CPU baker's helpers. `precise` keeps the compiler from fusing or
 // reordering what the CPU bakers compute step by step.
 const char* kCommon = R"(#version 430
 layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
@@ -274,12 +274,12 @@ void main() {
     if (t.x >= u_size.x || t.y >= u_size.y) return;
     vec2 cone = texelFetch(u_cone, t, 0).rg;
     float ht = cone.r, conservative = cone.g;
-    float u_top = max(texelFetch(u_pyr, u_root, 0).r, 0.0);
+    float top = max(texelFetch(u_pyr, u_root, 0).r, 0.0);
     float worst = 0.0;
     for (int k = 0; k < 8; ++k) {
         float running_min = 1e30;
         for (float l = 1.0; l <= RELIEF_RELAXED_REACH; l += 1.0) {
-            precise float reachable = (u_top - ht) / l;
+            precise float reachable = (top - ht) / l;
             if (reachable <= worst) break;
             precise float sx = float(t.x) + l * u_dir[k].x, sy = float(t.y) + l * u_dir[k].y;
             precise float g = (surface(sx, sy) - ht) / l;

@@ -29,7 +29,7 @@ struct GpuBakeResult {
   int width = 0, height = 0, depth = 1, channels = 1;  // of the structure (a packed volume: S + 1 layers)
   bool packed = false;  // a distance volume in its 8-bit form (BakeInfo::packed)
   double milliseconds = 0;          // the CPU side below, the dispatches and glFinish
-  double prepare_milliseconds = 0;  // of which the CPU side: buffers, and the image's upload where no texture was given
+  double prepare_milliseconds = 0;  // of which the CPU side before the dispatches: the image's upload where no texture was given
   double submit_milliseconds = 0;   // of which: until every command was handed to the driver (the rest: waiting)
   double gpu_milliseconds = -1;     // the device's time for the dispatches (timer query; -1: none)
   double compile_milliseconds = 0;  // compiling the bake's compute shaders (before the above)
