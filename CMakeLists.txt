@@ -27,6 +27,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 # SPIRV-Cross (its C API): the export's HLSL target, cross-compiled from the SPIR-V.
 pkg_check_modules(SPIRV_CROSS REQUIRED IMPORTED_TARGET spirv-cross-c-shared)
+# tinygltf (libtinygltf-dev): glTF 2.0 scenes. Its header is compiled into relief_io with the image decoders off
+# (io/scene_io.cpp), so nothing of it is needed at run time.
+find_path(TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
 
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)

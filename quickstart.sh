@@ -16,7 +16,7 @@ packages=(build-essential cmake pkg-config
   libegl-dev libgl-dev libgtest-dev xvfb xdotool libegl-mesa0 libgl1-mesa-dri gnuplot-nox fonts-dejavu-core
   clang libclang-rt-14-dev
   spirv-tools spirv-cross libspirv-cross-c-shared-dev python3-jsonschema chromium
-  libvulkan-dev mesa-vulkan-drivers)
+  libvulkan-dev mesa-vulkan-drivers libtinygltf-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -38,6 +38,12 @@ if [ ! -f .node/node_modules/three/build/three.module.js ]; then
   echo "quickstart: installing three@0.187.0 from npm into .node/"
   mkdir -p .node
   npm install --prefix .node --no-audit --no-fund --silent three@0.187.0 >/dev/null
+fi
+# The scene test's references (tests/scene_test.sh): the reference MikkTSpace (WebAssembly) and Khronos's glTF validator.
+if [ ! -f .node/node_modules/mikktspace/package.json ] || [ ! -f .node/node_modules/gltf-validator/package.json ]; then
+  echo "quickstart: installing mikktspace@1.1.1 and gltf-validator@2.0.0-dev.3.10 from npm into .node/"
+  mkdir -p .node
+  npm install --prefix .node --no-audit --no-fund --silent mikktspace@1.1.1 gltf-validator@2.0.0-dev.3.10 >/dev/null
 fi
 
 jobs="$(nproc 2>/dev/null || echo 2)"
@@ -64,7 +70,7 @@ if [ "$mode" = test ]; then
   fi
   echo "quickstart: the suite again under AddressSanitizer and UndefinedBehaviorSanitizer, and the fuzzers"
   ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1 RELIEF_TEST_LIGHT=1 exec ctest --test-dir build-san --output-on-failure \
-    -j"$jobs" -E '^(bench_quick|editor_input)$'
+    -j"$jobs" -E '^(bench_quick|editor_input|editor_scene)$'
 fi
 
 mkdir -p out

@@ -8,7 +8,7 @@ set(RELIEF_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/Relief)
 
 install(TARGETS relief relief-editor RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT runtime)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/shaders DESTINATION ${CMAKE_INSTALL_DATADIR}/relief COMPONENT runtime)
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/assets/materials ${PROJECT_SOURCE_DIR}/assets/textures
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/assets/materials ${PROJECT_SOURCE_DIR}/assets/textures ${PROJECT_SOURCE_DIR}/assets/scenes
         DESTINATION ${CMAKE_INSTALL_DATADIR}/relief/assets COMPONENT runtime)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/stages DESTINATION ${CMAKE_INSTALL_DATADIR}/relief/examples COMPONENT runtime)
 set(RELIEF_DOC_DIR ${CMAKE_INSTALL_DATADIR}/doc/relief)

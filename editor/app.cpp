@@ -58,9 +58,9 @@ App::App(GLFWwindow* window, Options opt)
       inspector_(state_.doc, state_.selected, state_.build, state_.log),
       code_(state_.selected, state_.build),
       compare_(state_.doc, state_.selected, state_.build, state_.renderers, state_.view, state_.log),
-      preview_(state_.doc, state_.build, state_.renderers, state_.view, state_.requests, compare_),
+      preview_(state_.doc, state_.build, state_.renderers, state_.view, state_.requests, compare_, state_.scene, state_.log),
       files_(state_.doc, state_.log, state_.requests, opt_.restore, opt_.autosave_ms,
-             {[this] { opened(); }, [this] { saved(); }}),
+             {[this] { opened(); }, [this] { saved(); }, [this](const fs::path& p) { open_scene(p); }}),
       fit_(state_.doc, state_.log),
       script_(state_, {files_, canvas_, preview_, compare_, fit_, reload_events_}) {
   state_.log.quiet = opt_.quiet;
@@ -274,6 +274,13 @@ void App::poll_stage_folders() {
   ++reload_events_;
 }
 
+void App::open_scene(const fs::path& path) {
+  int before = state_.scene.loads;
+  state_.scene.load(path, state_.log);
+  if (state_.scene.loads != before) preview_.frame_scene();
+  ++reload_events_;
+}
+
 void App::reload_material_from_disk() {
   Document& doc = state_.doc;
   std::string& disk_error = state_.build.disk_error;
@@ -430,6 +437,8 @@ int App::run() {
   } else {
     files_.open_default();
   }
+  // A scene that cannot be read leaves the editor on the built-in meshes, with the reason in the status bar.
+  if (opt_.scene) open_scene(*opt_.scene);
   bool idle = false;
   while (!req.quit) {
     // Asleep, the loop wakes for input, for the watcher, and every 100 ms for the stage folders and autosave.
@@ -441,6 +450,9 @@ int App::run() {
     }
     guarded("reloading a changed file", [&] { handle_file_changes(); });
     guarded("reloading the stage folders", [&] { poll_stage_folders(); });
+    guarded("reloading the scene", [&] {
+      if (state_.scene.poll(state_.log)) ++reload_events_;
+    });
     guarded("a script command", [&] { script_.step(); });
     guarded("fitting", [&] { fit_.update(); });
     guarded("applying the edit", [&] { apply_changes(); });

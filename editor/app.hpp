@@ -35,6 +35,7 @@ void count_window_events(GLFWwindow* window);
 
 struct Options {
   std::optional<std::filesystem::path> material;
+  std::optional<std::filesystem::path> scene;  // --scene: the preview's scene
   int frames = -1;                         // quit after this many frames (-1: run until closed)
   std::optional<std::filesystem::path> screenshot;  // written after the last frame
   std::optional<std::filesystem::path> script;
@@ -54,6 +55,7 @@ class App {
   // What the files panel's opening and saving mean for the build and the watcher.
   void opened();
   void saved();
+  void open_scene(const std::filesystem::path& path);  // --scene, File > Open scene...
 
   // Building and hot reload.
   void apply_changes();  // the document changed: uniforms only, or a rebuild

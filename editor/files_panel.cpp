@@ -227,6 +227,8 @@ void FilesPanel::draw_menu() {
   if (ImGui::MenuItem("Save as...", "Ctrl+Shift+S")) ask_save_as();
   if (ImGui::MenuItem("Export shaders...")) ask_path("export", fs::current_path() / "exported");
   ImGui::Separator();
+  if (ImGui::MenuItem("Open scene...")) ask_path("scene", fs::current_path() / "");
+  ImGui::Separator();
   if (ImGui::MenuItem("Quit")) request("quit");
   ImGui::EndMenu();
 }
@@ -406,6 +408,7 @@ void FilesPanel::draw_path_dialog() {
                      : path_action_ == "save_as"    ? "Save material as"
                      : path_action_ == "screenshot" ? "Save the window as PNG"
                      : path_action_ == "new"        ? "New material from a height map (PNG, TIFF, EXR)"
+                     : path_action_ == "scene"      ? "Open a glTF 2.0 scene for the preview (.gltf, .glb)"
                                                     : "Export shaders into folder";
   ImGui::Text("%s", what);
   ImGui::SetNextItemWidth(520);
@@ -424,7 +427,8 @@ void FilesPanel::draw_path_dialog() {
     if (ImGui::Selectable("..")) std::snprintf(path_buf_, sizeof path_buf_, "%s/", dir.parent_path().c_str());
     std::vector<fs::path> entries;
     for (const auto& e : fs::directory_iterator(dir, ec))
-      if (e.is_directory(ec) || (!images && e.path().extension() == ".json") ||
+      if (e.is_directory(ec) || (path_action_ == "scene" && (e.path().extension() == ".gltf" || e.path().extension() == ".glb")) ||
+          (!images && path_action_ != "scene" && e.path().extension() == ".json") ||
           (images && (e.path().extension() == ".png" || e.path().extension() == ".exr" || e.path().extension() == ".tif" ||
                       e.path().extension() == ".tiff")))
         entries.push_back(e.path());
@@ -460,6 +464,8 @@ void FilesPanel::draw_path_dialog() {
       log_.status("screenshot: " + path.string());
     } else if (path_action_ == "new") {
       new_from_height(path);
+    } else if (path_action_ == "scene") {
+      if (hooks_.open_scene) hooks_.open_scene(path);
     } else {
       export_shaders(path);
     }

@@ -17,6 +17,7 @@ class FilesPanel {
   struct Hooks {
     std::function<void()> opened;  // a material was opened or a new one made: before recovery is looked for
     std::function<void()> saved;   // the document was written to its path: before it is remembered as recent
+    std::function<void(const std::filesystem::path&)> open_scene;  // File > Open scene...: a glTF file for the preview
   };
   // restore: what to do with an autosaved graph (ask, yes, no); autosave_ms: the autosave interval.
   FilesPanel(Document& doc, Log& log, Requests& requests, std::string restore, int autosave_ms, Hooks hooks);

@@ -48,6 +48,8 @@ Options:
   --stages DIR        a folder of user stage files (docs/STAGES.md), watched: a stage dropped in appears in the
                       palette; repeatable. A `stages/` folder beside the material is searched and watched too
   --trust-paths       let materials read textures outside their own folder (refused otherwise)
+  --scene S.gltf      preview on a glTF 2.0 scene (.gltf or .glb) through its cameras, watched for changes; also
+                      File > Open scene... (docs/SCENES.md)
   --quiet             no log on stdout
 
 Exit codes: 0 success, 1 the material cannot be read or a script check failed, 2 bad arguments,
@@ -100,6 +102,7 @@ int main(int argc, char** argv) {
         }
         stage_dirs.push_back(d);
       }
+      else if (a == "--scene") opt.scene = value();
       else if (a == "--quiet") opt.quiet = true;
       else if (a == "--trust-paths") relief::set_trust_texture_paths(true);
       else if (!a.empty() && a[0] == '-') {

@@ -37,8 +37,9 @@ bool PreviewTarget::resize(int width, int height) {
 }
 
 PreviewPanel::PreviewPanel(const Document& doc, const BuildState& build, Renderers& renderers, gl::RenderOptions& view,
-                           Requests& requests, ComparePanel& compare)
-    : doc_(doc), build_(build), renderers_(renderers), view_(view), requests_(requests), compare_(compare) {
+                           Requests& requests, ComparePanel& compare, SceneView& scene, Log& log)
+    : doc_(doc), build_(build), renderers_(renderers), view_(view), requests_(requests), compare_(compare), scene_(scene),
+      log_(log) {
   std::string renderer;
   if (const GLubyte* r = glGetString(GL_RENDERER)) renderer = reinterpret_cast<const char*>(r);
   software_ = renderer.find("llvmpipe") != std::string::npos || renderer.find("softpipe") != std::string::npos;
@@ -58,6 +59,16 @@ void PreviewPanel::render(int w, int h) {
   view_.width = target_.w;
   view_.height = target_.h;
   view_.clear = false;
+  // The scene, through its camera or the orbit camera; else the built-in mesh.
+  view_.view_proj.reset();
+  view_.eye.reset();
+  view_.scene = nullptr;
+  if (scene_.on && scene_.scene) {
+    view_.scene = &*scene_.scene;
+    const auto& cams = scene_.scene->cameras;
+    if (scene_.camera >= 0)
+      gl::use_scene_camera(view_, scene_.camera < static_cast<int>(cams.size()) ? cams[scene_.camera] : scene_.scene->framing_camera());
+  }
   int stage = compare_.measured_stage();
   if (compare_.on && stage >= 0) compare_.prepare_b(stage);
   glBindFramebuffer(GL_FRAMEBUFFER, target_.fbo.id());
@@ -122,10 +133,44 @@ void PreviewPanel::draw(const Rect& r) {
   ImGui::End();
 }
 
+void PreviewPanel::frame_scene() {
+  if (!scene_.scene) return;
+  glm::vec3 lo, hi;
+  scene_.scene->bounds(&lo, &hi);
+  view_.camera.target = (lo + hi) * 0.5f;
+  view_.camera.distance = std::clamp(glm::length(hi - lo) * 0.5f / std::sin(glm::radians(view_.camera.fov_deg) * 0.5f), 0.3f, 500.0f);
+}
+
 void PreviewPanel::draw_toolbar() {
-  int mesh = int(view_.mesh);
+  // The mesh: one of the built-in four, or the loaded scene.
+  bool have_scene = scene_.scene.has_value();
+  int mesh = scene_.on && have_scene ? 4 : int(view_.mesh);
+  const char* meshes[] = {kMeshes[0], kMeshes[1], kMeshes[2], kMeshes[3], "scene"};
   ImGui::SetNextItemWidth(80);
-  if (ImGui::Combo("##mesh", &mesh, kMeshes, 4)) view_.mesh = MeshKind(mesh);
+  if (ImGui::Combo("##mesh", &mesh, meshes, have_scene ? 5 : 4)) {
+    scene_.on = mesh == 4;
+    if (mesh < 4) view_.mesh = MeshKind(mesh);
+  }
+  if (scene_.on && have_scene) {
+    // Its cameras, and the orbit camera (framed on the scene when picked).
+    const auto& cams = scene_.scene->cameras;
+    std::string current = scene_.camera < 0 ? "orbit" : cams.empty() ? "framing" : cams[std::min<size_t>(scene_.camera, cams.size() - 1)].name;
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(110);
+    if (ImGui::BeginCombo("##camera", current.c_str())) {
+      int before = scene_.camera;
+      if (ImGui::Selectable("orbit", scene_.camera < 0) && scene_.camera >= 0) {
+        scene_.camera = -1;
+        frame_scene();
+      }
+      if (cams.empty() && ImGui::Selectable("framing", scene_.camera >= 0)) scene_.camera = 0;
+      for (int i = 0; i < static_cast<int>(cams.size()); ++i)
+        if (ImGui::Selectable((cams[i].name + "##cam" + std::to_string(i)).c_str(), scene_.camera == i)) scene_.camera = i;
+      if (scene_.camera != before)
+        log_.print("preview camera: " + std::string(scene_.camera < 0 ? "orbit" : cams.empty() ? "framing" : cams[scene_.camera].name));
+      ImGui::EndCombo();
+    }
+  }
   ImGui::SameLine();
   ImGui::Checkbox("wire", &view_.wireframe);
   ImGui::SameLine();
@@ -163,6 +208,24 @@ void PreviewPanel::handle_camera(bool hovered) {
     if (!down) on = false;
     return on && !pressed && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0);
   };
+  bool scene_camera = scene_.on && scene_.scene && scene_.camera >= 0;
+  if (scene_camera && hovered && (ImGui::IsMouseClicked(ImGuiMouseButton_Left) || ImGui::IsMouseClicked(ImGuiMouseButton_Right) ||
+                                  ImGui::IsMouseClicked(ImGuiMouseButton_Middle) || io.MouseWheel != 0.0f)) {
+    // A scene camera stays where the file put it: moving the view takes the orbit camera, from the scene's camera.
+    const auto& cams = scene_.scene->cameras;
+    SceneCamera c = scene_.camera < static_cast<int>(cams.size()) ? cams[scene_.camera] : scene_.scene->framing_camera();
+    glm::vec3 eye = c.eye(), fwd = -glm::vec3(c.world[2]);
+    glm::vec3 lo, hi;
+    scene_.scene->bounds(&lo, &hi);
+    float dist = std::max(glm::dot((lo + hi) * 0.5f - eye, fwd), 0.3f);
+    view_.camera.target = eye + fwd * dist;
+    view_.camera.distance = dist;
+    glm::vec3 back = -fwd;
+    view_.camera.view_angle_deg = glm::degrees(std::acos(std::clamp(back.z, -1.0f, 1.0f)));
+    view_.camera.azimuth_deg = glm::degrees(std::atan2(back.y, back.x));
+    scene_.camera = -1;
+    log_.print("preview camera: orbit, from " + c.name);
+  }
   if (drag(orbiting_, {ImGuiMouseButton_Left})) {
     view_.camera.azimuth_deg -= io.MouseDelta.x * 0.4f;
     view_.camera.view_angle_deg = std::clamp(view_.camera.view_angle_deg - io.MouseDelta.y * 0.3f, 0.0f, 89.9f);
@@ -174,7 +237,7 @@ void PreviewPanel::handle_camera(bool hovered) {
     view_.camera.target += (-io.MouseDelta.x * right + io.MouseDelta.y * up) * s;
   }
   if (hovered && io.MouseWheel != 0.0f)
-    view_.camera.distance = std::clamp(view_.camera.distance * std::pow(0.9f, io.MouseWheel), 0.3f, 20.0f);
+    view_.camera.distance = std::clamp(view_.camera.distance * std::pow(0.9f, io.MouseWheel), 0.3f, scene_.on ? 500.0f : 20.0f);
 }
 
 void PreviewPanel::draw_overlay(ImVec2 p, ImVec2 img_size) {

@@ -1,4 +1,4 @@
-// The preview: the material on the chosen mesh, orbit/pan/zoom camera, light, tiling and wireframe, the
+// The preview: the material on the chosen mesh or the user's scene (through its cameras or the orbit camera), orbit/pan/zoom camera, light, tiling and wireframe, the
 // overlay (frame time, fetches per pixel) and, in compare mode, method B in the right half with the heatmaps
 // below.
 #pragma once
@@ -22,8 +22,9 @@ struct PreviewTarget {
 class PreviewPanel {
  public:
   PreviewPanel(const Document& doc, const BuildState& build, Renderers& renderers, gl::RenderOptions& view,
-               Requests& requests, ComparePanel& compare);
+               Requests& requests, ComparePanel& compare, SceneView& scene, Log& log);
   void draw(const Rect& r);
+  void frame_scene();  // the orbit camera around the loaded scene's bounds
   std::vector<unsigned char> pixels() const;  // the last preview drawn, RGBA8 (scripted comparisons)
 
  private:
@@ -38,6 +39,8 @@ class PreviewPanel {
   gl::RenderOptions& view_;
   Requests& requests_;
   ComparePanel& compare_;
+  SceneView& scene_;
+  Log& log_;
 
   PreviewTarget target_;
   float light_azimuth_ = -140.0f, light_elevation_ = 45.0f;

@@ -13,6 +13,7 @@
 #include "core/edit/document.hpp"
 #include "gl/gl.hpp"
 #include "gl/renderer.hpp"
+#include "core/geometry/scene.hpp"
 
 namespace relief::editor {
 
@@ -77,6 +78,25 @@ struct Requests {
   }
 };
 
+// The user's scene in the preview (File > Open scene..., --scene): the last good load, watched for changes.
+struct SceneView {
+  std::filesystem::path path;
+  std::optional<Scene> scene;  // the last scene that loaded; a failed reload keeps it
+  std::string error;           // why the last load failed (empty when it loaded)
+  bool on = false;             // the preview draws the scene (else the built-in mesh)
+  int camera = 0;              // -1: the orbit camera; else one of scene->cameras (the framing camera when it has none)
+  int loads = 0;               // successful loads (the preview frames the orbit camera on each new path)
+  // Loads `p`; on failure the scene shown stays and the status line says why (naming the file and the mesh).
+  bool load(const std::filesystem::path& p, Log& log);
+  // Reloads when the file's size or time changed (at most every 0.25 s); true when something changed.
+  bool poll(Log& log);
+
+ private:
+  uintmax_t size_ = 0;
+  long long mtime_ = 0;
+  double last_poll_ = 0;
+};
+
 struct EditorState {
   Document doc;
   Selection selected;
@@ -85,6 +105,7 @@ struct EditorState {
   gl::RenderOptions view;  // the preview's camera, mesh, tiling, light and wireframe; compare mode's view angle
   Log log;
   Requests requests;
+  SceneView scene;
 };
 
 }  // namespace relief::editor

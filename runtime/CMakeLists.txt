@@ -35,6 +35,8 @@ add_library(relief_core STATIC
   # geometry/: meshes and tangent frames
   core/geometry/mesh.cpp
   core/geometry/frames.cpp
+  core/geometry/tangents.cpp
+  core/geometry/scene.cpp
   # edit/: the editor's document (undo, recovery) and file watcher
   core/edit/document.cpp
   core/edit/watch.cpp
@@ -77,13 +79,14 @@ target_compile_definitions(relief_gl PUBLIC GL_GLEXT_PROTOTYPES)
 target_link_libraries(relief_gl PUBLIC relief_core relief_bake OpenGL::OpenGL OpenGL::EGL)
 
 # Benchmarks: ground truth comparisons and frame timings. Core and GL only, so the GPU machine can run it.
-add_library(relief_bench STATIC bench/bench.cpp bench/fit.cpp)
+add_library(relief_bench STATIC bench/bench.cpp bench/fit.cpp bench/scene_stats.cpp)
 target_include_directories(relief_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(relief_bench PUBLIC relief_gl)
 
 # Image files through OpenImageIO, kept beside the core so that the core and GL stay small.
-add_library(relief_io STATIC io/image_io.cpp)
+add_library(relief_io STATIC io/image_io.cpp io/scene_io.cpp)
 target_include_directories(relief_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(relief_io SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIR})
 target_link_libraries(relief_io PUBLIC relief_core PRIVATE PkgConfig::OIIO)
 
 # The export package (docs/EXPORT.md): every target, the textures, the bakes as EXR files and the manifest.
@@ -116,7 +119,7 @@ target_link_libraries(relief_export PUBLIC relief_core relief_bake relief_io PRI
 
 # The command-line tool: a thin front end over the libraries.
 add_executable(relief cli/main.cpp cli/commands.cpp cli/trace_bench.cpp cli/bake_cmd.cpp cli/new_cmd.cpp cli/fit_cmd.cpp
-               cli/frames_cmd.cpp)
+               cli/frames_cmd.cpp cli/scene_cmd.cpp)
 target_compile_definitions(relief PRIVATE RELIEF_VERSION="${PROJECT_VERSION}")
 target_link_libraries(relief PRIVATE relief_gl relief_io relief_bench relief_export)
 

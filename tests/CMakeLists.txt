@@ -13,13 +13,15 @@ add_executable(relief_tests_core
   test_document.cpp
   test_robustness.cpp
   test_loop_bounds.cpp
+  test_scene.cpp
 )
 target_link_libraries(relief_tests_core PRIVATE relief_core relief_bake relief_io relief_export GTest::gtest_main)
 target_compile_definitions(relief_tests_core PRIVATE RELIEF_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 gtest_discover_tests(relief_tests_core DISCOVERY_TIMEOUT 60)
 
 # Tests on a real headless GL context (Mesa's llvmpipe where there is no GPU).
-add_executable(relief_tests_gl test_gl.cpp test_stages.cpp test_bench.cpp test_user_stages.cpp test_fit.cpp test_frames.cpp test_gpu_bake.cpp)
+add_executable(relief_tests_gl test_gl.cpp test_stages.cpp test_bench.cpp test_user_stages.cpp test_fit.cpp test_frames.cpp test_gpu_bake.cpp
+               test_scene_stats.cpp)
 target_link_libraries(relief_tests_gl PRIVATE relief_gl relief_io relief_bench GTest::gtest_main)
 target_compile_definitions(relief_tests_gl PRIVATE RELIEF_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 gtest_discover_tests(relief_tests_gl DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)
@@ -48,6 +50,10 @@ if(TARGET relief-editor)
   add_test(NAME editor_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editor_input_test.sh $<TARGET_FILE:relief-editor>
            $<TARGET_FILE:relief> ${PROJECT_SOURCE_DIR})
   set_tests_properties(editor_input PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+  # A glTF scene with real X input: its cameras, the orbit camera, hot reload, File > Open scene.
+  add_test(NAME editor_scene COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editor_scene_test.sh $<TARGET_FILE:relief-editor>
+           ${PROJECT_SOURCE_DIR})
+  set_tests_properties(editor_scene PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
   # Left alone it sleeps (no frames, next to no CPU) and a saved shader still wakes it.
   add_test(NAME editor_idle COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editor_idle_test.sh $<TARGET_FILE:relief-editor> ${PROJECT_SOURCE_DIR})
   set_tests_properties(editor_idle PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
@@ -105,3 +111,7 @@ add_test(NAME export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/export_test.sh $<T
 set(RELIEF_NODE_MODULES ${PROJECT_SOURCE_DIR}/.node/node_modules CACHE PATH "npm modules holding three (the three.js target's test)")
 add_test(NAME export_threejs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/threejs_test.sh $<TARGET_FILE:relief> ${RELIEF_NODE_MODULES}
                                      ${PROJECT_SOURCE_DIR})
+# glTF scenes from another writer: the validator, the loader's messages, tangents against the reference MikkTSpace,
+# rendering through the scene's cameras.
+add_test(NAME scene COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scene_test.sh $<TARGET_FILE:relief> ${RELIEF_NODE_MODULES}
+                            ${PROJECT_SOURCE_DIR})

@@ -175,7 +175,7 @@ menu $FILE 135; type_path "$lib/materials/m.json"; step "File > Save as onto an 
 key Escape; step "Escape keeps the existing file"
 cmp -s "$lib/materials/m.json" "$work/m.before" || fail "Save as replaced an existing file without asking"
 menu $FILE 36; sleep 0.5; key Escape; step "File > New (cancelled)"
-menu $FILE 177
+menu $FILE 200  # File > Quit, below File > Open scene...
 for _ in $(seq 50); do kill -0 "$editor_pid" 2>/dev/null || break; sleep 0.1; done
 if kill -0 "$editor_pid" 2>/dev/null; then fail "File > Quit did not quit"; fi
 wait "$editor_pid"; rc=$?; editor_pid=""

@@ -682,6 +682,8 @@ bool read_cases(const fs::path& dir, std::vector<Case>* cases, std::string* erro
   return true;
 }
 
+}  // namespace
+
 bool run_gnuplot(const fs::path& scratch, const std::string& script_text, std::string* error) {
   std::string script = (scratch / "plot.gnuplot").string();
   std::ofstream(script) << script_text;
@@ -695,7 +697,6 @@ bool run_gnuplot(const fs::path& scratch, const std::string& script_text, std::s
   }
   return true;
 }
-}  // namespace
 
 bool plot(const fs::path& dir, std::string* error) {
   std::vector<Case> cases;

@@ -206,6 +206,9 @@ struct Provenance {
 bool write_results(const std::filesystem::path& dir, const std::vector<Case>& cases, const Provenance& p,
                    std::string* error);  // results.csv, results.json, results.md
 // Runs gnuplot on dir/results.csv to make dir/pareto.png (one panel per angle band). False if gnuplot fails.
+// Runs gnuplot on `script_text` (written into `scratch`, which is removed after); false with the reason when gnuplot
+// fails or is missing.
+bool run_gnuplot(const std::filesystem::path& scratch, const std::string& script_text, std::string* error);
 bool plot(const std::filesystem::path& dir, std::string* error);
 // The size sweep's view of dir/results.csv: dir/sizes.md (cost and p95 error against map size, per angle) and
 // dir/sizes.png (cost against size, a panel per angle, a line per setting). False if the CSV holds no

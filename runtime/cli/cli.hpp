@@ -90,5 +90,7 @@ Command bench_command();
 Command fit_command();
 Command bake_command();
 Command convert_normals_command();
+Command scene_command();
+Command scene_stats_command();
 
 }  // namespace relief::cli

@@ -19,6 +19,7 @@
 #include "gl/context.hpp"
 #include "gl/renderer.hpp"
 #include "io/image_io.hpp"
+#include "io/scene_io.hpp"
 
 namespace relief::cli {
 
@@ -199,6 +200,10 @@ Options:
   --fov DEG             vertical field of view, 1..150 (default 45)
   --method ID           replace the material's parallax stage with stage ID (relief methods lists them)
   --samples N           MSAA samples, 1..16 (default 4)
+  --scene S.gltf        draw the material on every mesh of a glTF 2.0 scene (.gltf or .glb) instead of --mesh,
+                        seen through its camera (docs/SCENES.md)
+  --camera NAME         the scene's camera to look through (default: the first; a framing camera when the scene
+                        has none). Without --size the image takes the camera's aspect ratio, 1024 pixels wide.
 )";
 
 }  // namespace
@@ -250,6 +255,35 @@ int cmd_render(const Args& a, const std::vector<std::string>&) {
   }
   if (a.get("--samples")) samples = samples_f;
   opt.samples = static_cast<int>(samples);
+  std::optional<Scene> scene;
+  std::optional<SceneCamera> camera;
+  if (auto sp = a.get("--scene")) {
+    for (const char* o : {"--mesh", "--view-angle", "--azimuth", "--distance", "--fov"})
+      if (a.get(o)) {
+        std::fprintf(stderr, "relief render: %s places the orbit camera or picks a built-in mesh; with --scene, pick one of "
+                             "the scene's cameras with --camera\n", o);
+        return kUsage;
+      }
+    scene.emplace();
+    if (!load_scene(*sp, &*scene, &err)) {
+      std::fprintf(stderr, "relief render: %s\n", err.c_str());
+      return kIoError;
+    }
+    for (const auto& w : scene->warnings) std::fprintf(stderr, "relief render: %s: %s\n", sp->c_str(), w.c_str());
+    std::string name = a.get("--camera").value_or("");
+    camera = scene->camera(name);
+    if (!camera) {
+      std::fprintf(stderr, "relief render: %s: no camera named \"%s\"; it has %s\n", sp->c_str(), name.c_str(),
+                   scene->camera_names().c_str());
+      return kUsage;
+    }
+    if (!a.get("--size") && camera->aspect) opt.height = std::clamp(int(std::lround(opt.width / *camera->aspect)), 1, 16384);
+    opt.scene = &*scene;
+    gl::use_scene_camera(opt, *camera);
+  } else if (a.get("--camera")) {
+    std::fprintf(stderr, "relief render: --camera picks one of a scene's cameras: give the scene with --scene\n");
+    return kUsage;
+  }
 
   Graph g;
   std::string label;
@@ -281,6 +315,12 @@ int cmd_render(const Args& a, const std::vector<std::string>&) {
   if (!save_png(out, img, &err)) {
     std::fprintf(stderr, "relief render: %s\n", err.c_str());
     return kIoError;
+  }
+  if (scene) {
+    std::printf("rendered %s -> %s (%dx%d, scene %s: %zu meshes, %ld triangles, camera \"%s\") on %s\n", label.c_str(),
+                fs::absolute(out).lexically_normal().c_str(), opt.width, opt.height, scene->file.c_str(), scene->draws.size(),
+                scene->triangles(), camera->name.c_str(), ctx->renderer().c_str());
+    return kOk;
   }
   std::printf("rendered %s -> %s (%dx%d, %s, view %.0f deg, azimuth %.0f deg) on %s\n", label.c_str(),
               fs::absolute(out).lexically_normal().c_str(), opt.width, opt.height, std::string(to_string(opt.mesh)).c_str(),
@@ -504,7 +544,8 @@ Command render_command() {
   return {"render",
           "  render [MATERIAL] -o OUT.png   render a material headlessly (the embedded default when none is given)\n",
           kRenderHelp,
-          {"-o", "--output", "--size", "--mesh", "--view-angle", "--azimuth", "--distance", "--fov", "--method", "--samples"},
+          {"-o", "--output", "--size", "--mesh", "--view-angle", "--azimuth", "--distance", "--fov", "--method", "--samples",
+           "--scene", "--camera"},
           {},
           cmd_render};
 }

@@ -108,7 +108,8 @@ namespace relief::cli {
 const std::vector<Command>& commands() {
   static const std::vector<Command> kCommands = {new_command(),   render_command(), validate_command(), export_command(),
                                                  graph_command(), methods_command(), trace_command(),   bench_command(),
-                                                 fit_command(),   bake_command(),   convert_normals_command()};
+                                                 fit_command(),   bake_command(),   convert_normals_command(),
+                                                 scene_command(),   scene_stats_command()};
   return kCommands;
 }
 

@@ -38,6 +38,12 @@ glm::mat4 Camera::projection(float aspect) const {
   return ReferenceScene::perspective(fov_deg, aspect);
 }
 
+void use_scene_camera(RenderOptions& opt, const SceneCamera& camera) {
+  float aspect = float(std::max(1, opt.width)) / float(std::max(1, opt.height));
+  opt.view_proj = camera.projection(aspect) * camera.view();
+  opt.eye = camera.eye();
+}
+
 GpuMesh GpuMesh::upload(const Mesh& m) {
   GpuMesh g;
   g.world_per_uv_ = relief::world_per_uv(m);
@@ -476,6 +482,9 @@ struct Renderer::State {
   TextureCache textures;
   std::optional<BuiltMaterial> material;
   std::map<std::tuple<MeshKind, float, int>, GpuMesh> meshes;  // by kind, uv scale and density (0: the usual)
+  uint64_t scene_id = 0;                                 // the scene scene_meshes hold
+  float scene_uv_scale = 1.0f;
+  std::vector<GpuMesh> scene_meshes;
   Program wire;                                          // the wireframe overlay
   GLint wire_vp = -1;
 };
@@ -551,12 +560,30 @@ bool Renderer::draw(const RenderOptions& opt, const GpuMesh* custom, std::string
   int detail = mat.shader.displacement ? std::clamp(mat.shader.displacement->resolution, 8, 2048) : 0;
   auto key = std::make_tuple(opt.mesh, uv_scale, detail);
   auto mit = s_->meshes.find(key);
-  if (!custom && mit == s_->meshes.end()) {
+  if (!custom && !opt.scene && mit == s_->meshes.end()) {
     Mesh m = detail ? make_dense_mesh(opt.mesh, detail) : make_mesh(opt.mesh);
     for (auto& v : m.vertices) v.uv *= uv_scale;
     mit = s_->meshes.emplace(key, GpuMesh::upload(m)).first;
   }
-  const GpuMesh& mesh = custom ? *custom : mit->second;
+  const GpuMesh* single = nullptr;
+  if (opt.scene) {
+    if (s_->scene_id != opt.scene->id || s_->scene_uv_scale != uv_scale || s_->scene_meshes.size() != opt.scene->meshes.size()) {
+      s_->scene_meshes.clear();
+      for (const auto& sm : opt.scene->meshes) {
+        if (uv_scale == 1.0f) {
+          s_->scene_meshes.push_back(GpuMesh::upload(sm.mesh));
+        } else {
+          Mesh m = sm.mesh;
+          for (auto& v : m.vertices) v.uv *= uv_scale;
+          s_->scene_meshes.push_back(GpuMesh::upload(m));
+        }
+      }
+      s_->scene_id = opt.scene->id;
+      s_->scene_uv_scale = uv_scale;
+    }
+  } else {
+    single = custom ? custom : &mit->second;
+  }
 
   glViewport(0, 0, w, h);
   glEnable(GL_DEPTH_TEST);
@@ -571,24 +598,40 @@ bool Renderer::draw(const RenderOptions& opt, const GpuMesh* custom, std::string
 
   GLuint prog = mat.program.id();
   glUseProgram(prog);
-  glm::mat4 model(1.0f);
   glm::mat4 vp = opt.view_proj ? *opt.view_proj : opt.camera.projection(float(w) / float(h)) * opt.camera.view();
-  glm::mat3 nmat = glm::transpose(glm::inverse(glm::mat3(model)));
   glm::vec3 eye = opt.eye ? *opt.eye : opt.camera.eye();
   glm::vec3 light = glm::normalize(opt.light_dir);
   auto loc = [&](const char* n) {
     auto it = mat.locations.find(n);
     return it == mat.locations.end() ? -1 : it->second;
   };
-  if (GLint l = loc("u_model"); l >= 0) glProgramUniformMatrix4fv(prog, l, 1, GL_FALSE, glm::value_ptr(model));
   if (GLint l = loc("u_view_proj"); l >= 0) glProgramUniformMatrix4fv(prog, l, 1, GL_FALSE, glm::value_ptr(vp));
-  if (GLint l = loc("u_normal_matrix"); l >= 0) glProgramUniformMatrix3fv(prog, l, 1, GL_FALSE, glm::value_ptr(nmat));
   if (GLint l = loc("u_camera_pos"); l >= 0) glProgramUniform3fv(prog, l, 1, glm::value_ptr(eye));
   if (GLint l = loc("u_light_dir"); l >= 0) glProgramUniform3fv(prog, l, 1, glm::value_ptr(light));
-  if (GLint l = loc("u_world_per_uv"); l >= 0) glProgramUniform1f(prog, l, mesh.world_per_uv());
   mat.bind_textures();
-  mesh.draw();
-  if (opt.wireframe) draw_wire(mesh, vp);
+  auto draw_mesh = [&](const GpuMesh& mesh, const glm::mat4& model) {
+    glm::mat3 nmat = glm::transpose(glm::inverse(glm::mat3(model)));
+    // A mirroring transform (negative determinant) turns the triangles' winding: glTF says to flip it back.
+    glFrontFace(glm::determinant(glm::mat3(model)) < 0.0f ? GL_CW : GL_CCW);
+    if (GLint l = loc("u_model"); l >= 0) glProgramUniformMatrix4fv(prog, l, 1, GL_FALSE, glm::value_ptr(model));
+    if (GLint l = loc("u_normal_matrix"); l >= 0) glProgramUniformMatrix3fv(prog, l, 1, GL_FALSE, glm::value_ptr(nmat));
+    if (GLint l = loc("u_world_per_uv"); l >= 0) glProgramUniform1f(prog, l, mesh.world_per_uv());
+    mesh.draw();
+  };
+  if (single) {
+    draw_mesh(*single, glm::mat4(1.0f));
+  } else {
+    for (const auto& d : opt.scene->draws)
+      if (d.mesh >= 0 && d.mesh < static_cast<int>(s_->scene_meshes.size())) draw_mesh(s_->scene_meshes[d.mesh], d.model);
+  }
+  glFrontFace(GL_CCW);
+  if (opt.wireframe) {
+    if (single) draw_wire(*single, vp);
+    else
+      for (const auto& d : opt.scene->draws)
+        if (d.mesh >= 0 && d.mesh < static_cast<int>(s_->scene_meshes.size()))
+          draw_wire(s_->scene_meshes[d.mesh], vp * d.model);
+  }
   glUseProgram(0);
   return true;
 }

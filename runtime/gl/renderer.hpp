@@ -16,6 +16,7 @@
 #include "core/codegen/glsl_check.hpp"
 #include "core/util/image.hpp"
 #include "core/geometry/mesh.hpp"
+#include "core/geometry/scene.hpp"
 #include "core/model/reference_scene.hpp"
 #include "gl/gl.hpp"
 
@@ -42,6 +43,9 @@ struct RenderOptions {
   int width = ReferenceScene::kWidth, height = ReferenceScene::kHeight;
   MeshKind mesh = MeshKind::Plane;
   const Mesh* custom_mesh = nullptr;  // drawn instead of `mesh` when set (tests of degenerate frames)
+  // Drawn instead of either when set: every mesh of the scene with its model matrix (uploaded once per Scene::id).
+  // The camera is still `camera` unless view_proj and eye are set (scene_camera_options does that).
+  const Scene* scene = nullptr;
   std::optional<glm::mat4> view_proj;  // replaces the camera's (the benchmark's screen-filling plane)
   std::optional<glm::vec3> eye;        // replaces the camera's position
   Camera camera;
@@ -52,6 +56,9 @@ struct RenderOptions {
   bool wireframe = false;  // the mesh's triangles drawn over the material
   bool clear = true;       // clear colour and depth first (off: draw into a region the caller cleared)
 };
+
+// view_proj and eye from one of the scene's cameras, for an image of opt's size.
+void use_scene_camera(RenderOptions& opt, const SceneCamera& camera);
 
 class GpuMesh {
  public:
