@@ -354,3 +354,39 @@ TEST_F(Stages, ExactStagesAreWatertightOnTheThinMaps) {
     }
   }
 }
+
+TEST_F(Stages, ExactStagesTakeAContactAtTheEntryBesideAPlateausEdge) {
+  // A 32^2 map with a plateau at height 1 over texels 8..23 on a floor at 0. A ray entering on the plateau's edge
+  // texel centre meets the surface at its entry (d = 0). The corner cone of the floor texel beside it is as wide as
+  // the slope between them, so it touched the entry on its boundary and `cone` and `relaxed_cone` moved the ray away
+  // over the slope to the floor (16 of 1024 rays at 20 degrees, azimuth 180: "no hit", 1.16 texels off).
+  Image img(32, 32, 1);
+  for (int j = 0; j < 32; ++j)
+    for (int i = 0; i < 32; ++i) img.pixels[j * 32 + i] = (i >= 8 && i <= 23 && j >= 8 && j <= 23) ? 1.0f : 0.0f;
+  fs::path file = temp_exr("plateau32", img);
+  for (const auto& stage : test::kParallaxStages) {
+    if (!test::is_baked(stage)) continue;
+    std::string err;
+    StageGraph sg = stage_graph(stage, file, {{"depth", Value::f(0.1)}});
+    gl::Tracer tracer(load);
+    ASSERT_TRUE(tracer.set_stage(sg.g, sg.stage, "test", &err)) << err;
+    HeightSampler H = HeightSampler::from_graph(sg.g, sg.height, &img);
+    for (float azimuth : {180.0f, 0.0f, 90.0f}) {
+      const int n = 32;
+      glm::dvec3 V = view_vector(20.0f, azimuth);
+      Image out;
+      ASSERT_TRUE(tracer.run(n, glm::vec3(V), &out, &err)) << err;
+      auto exact = exact_grid(H, n, V, 0.1);
+      int at_entry = 0, off = 0;
+      for (int k = 0; k < n * n; ++k) {
+        glm::dvec2 uv(out.pixels[k * 4], out.pixels[k * 4 + 1]);
+        double texels = glm::length((uv - exact[k].uv) * 32.0);
+        at_entry += exact[k].d == 0.0;
+        if (texels > 0.05) ++off;
+      }
+      EXPECT_GT(at_entry, 0) << "the map has rays that meet the surface at their entry";
+      EXPECT_EQ(off, 0) << stage << " azimuth " << azimuth;
+    }
+  }
+  fs::remove(file);
+}

@@ -32,6 +32,7 @@ vec2 relief_cone(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_itera
         vec2 p = p0 + d * dp;
         vec3 c[4];
         relief_cone_corners(cell, size, c, false);
+        if (it == 0 && relief_cone_enters_on_surface(p, cell, c)) { hit_d = 0.0; break; }
         float best = relief_cone_move(p, 1.0 - d, cell, c, dp);
         if (relief_cone_advance(d, cell, p0, dp, size, c, best, hit_d)) break;
     }

@@ -1,5 +1,5 @@
 // @functions relief_cone_texel relief_cone_move relief_cone_cell_exit relief_cone_start relief_cone_corners
-// @functions relief_cone_next_cell relief_cone_walk relief_cone_advance
+// @functions relief_cone_next_cell relief_cone_walk relief_cone_advance relief_cone_enters_on_surface
 #define RELIEF_CONE_ITER_CAP 8192
 
 // Shared by `cone` and `relaxed_cone`: the cone map's texels, the furthest move a ray point may make inside
@@ -48,6 +48,14 @@ float relief_cone_move(vec2 p, float z, ivec2 cell, vec3 c[4], vec2 dp) {
     return max(best * (1.0 - 1.0 / 65536.0) - RELIEF_PATCH_EPS, 0.0);
 }
 
+// Whether the ray enters on the surface: the cell's bilinear patch at the entry point p (d = 0) reaches the top
+// plane. Such a ray's first intersection is its entry, but a corner's cone may still hold p on its boundary (a cone
+// as wide as the slope beside a plateau touches the plateau's edge) and move the ray away over the slope; so the
+// entry is tested before the first move, from the corners already read.
+bool relief_cone_enters_on_surface(vec2 p, ivec2 cell, vec3 c[4]) {
+    vec2 f = clamp(p - vec2(cell), 0.0, 1.0);
+    return mix(mix(c[0].x, c[1].x, f.x), mix(c[2].x, c[3].x, f.x), f.y) >= 1.0 - RELIEF_PATCH_EPS;
+}
 // Where the ray leaves `cell` (in d), and which side: x when tx <= ty.
 float relief_cone_cell_exit(vec2 p0, vec2 dp, ivec2 cell, out bool along_x) {
     float tx = dp.x > 0.0 ? (float(cell.x + 1) - p0.x) / dp.x : (dp.x < 0.0 ? (float(cell.x) - p0.x) / dp.x : 1e30);

@@ -57,6 +57,7 @@ vec2 relief_relaxed_cone(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int m
         float z = 1.0 - d;
         vec3 c[4];
         relief_cone_corners(cell, size, c, true);
+        if (it == 0 && relief_cone_enters_on_surface(p, cell, c)) { hit_d = 0.0; break; }
         float best = relief_cone_move(p, z, cell, c, dp);
         if (best * max(len, 1.0) < 1.0 && it >= next_try) {
             // Less than a texel of progress: try the relaxed jump.
