@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "core/model/registry.hpp"
 #include "editor/ui.hpp"
@@ -67,7 +68,20 @@ void PreviewPanel::render(int w, int h) {
     view_.scene = &*scene_.scene;
     const auto& cams = scene_.scene->cameras;
     if (scene_.camera >= 0)
-      gl::use_scene_camera(view_, scene_.camera < static_cast<int>(cams.size()) ? cams[scene_.camera] : scene_.scene->framing_camera());
+      gl::use_scene_camera(view_, scene_.camera < static_cast<int>(cams.size()) ? cams[scene_.camera] : scene_.framing);
+    else {
+      // The orbit camera with near and far planes from the scene's size (the built-in meshes' fixed ones clip a
+      // room away).
+      glm::vec3 lo, hi;
+      scene_.scene->bounds(&lo, &hi);
+      float radius = std::max(glm::length(hi - lo) * 0.5f, 1e-3f);
+      float to_centre = glm::length(view_.camera.eye() - (lo + hi) * 0.5f);
+      float znear = std::max(0.005f * radius, to_centre - 1.5f * radius), zfar = to_centre + 1.5f * radius;
+      znear = std::min(znear, zfar * 0.5f);
+      float aspect = float(std::max(1, target_.w)) / float(std::max(1, target_.h));
+      view_.view_proj = glm::perspective(glm::radians(view_.camera.fov_deg), aspect, znear, zfar) * view_.camera.view();
+      view_.eye = view_.camera.eye();
+    }
   }
   int stage = compare_.measured_stage();
   if (compare_.on && stage >= 0) compare_.prepare_b(stage);
@@ -209,11 +223,14 @@ void PreviewPanel::handle_camera(bool hovered) {
     return on && !pressed && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0);
   };
   bool scene_camera = scene_.on && scene_.scene && scene_.camera >= 0;
-  if (scene_camera && hovered && (ImGui::IsMouseClicked(ImGuiMouseButton_Left) || ImGui::IsMouseClicked(ImGuiMouseButton_Right) ||
-                                  ImGui::IsMouseClicked(ImGuiMouseButton_Middle) || io.MouseWheel != 0.0f)) {
-    // A scene camera stays where the file put it: moving the view takes the orbit camera, from the scene's camera.
+  // A drag begun on the preview (orbiting_, panning_: set at its press) that moves; a plain click moves nothing.
+  bool dragging = (orbiting_ || panning_) && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0);
+  if (scene_camera && ((hovered && io.MouseWheel != 0.0f) || dragging)) {
+    // A scene camera stays where the file put it: a drag or the wheel takes the orbit camera, from where the scene's
+    // camera stands, with its field of view.
     const auto& cams = scene_.scene->cameras;
-    SceneCamera c = scene_.camera < static_cast<int>(cams.size()) ? cams[scene_.camera] : scene_.scene->framing_camera();
+    SceneCamera c = scene_.camera < static_cast<int>(cams.size()) ? cams[scene_.camera] : scene_.framing;
+    view_.camera.fov_deg = std::clamp(glm::degrees(c.yfov), 1.0f, 150.0f);
     glm::vec3 eye = c.eye(), fwd = -glm::vec3(c.world[2]);
     glm::vec3 lo, hi;
     scene_.scene->bounds(&lo, &hi);

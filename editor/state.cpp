@@ -48,29 +48,59 @@ bool file_stamp(const std::filesystem::path& p, uintmax_t* size, long long* mtim
 }
 }  // namespace
 
+// The scene file and its external buffers, as one stamp (sizes and times summed).
+std::pair<uintmax_t, long long> SceneView::stamp(const std::filesystem::path& p, const std::vector<std::string>& files) {
+  uintmax_t size = 0;
+  long long mtime = 0;
+  std::vector<std::filesystem::path> all{p};
+  for (const auto& f : files) all.push_back(f);
+  for (const auto& f : all) {
+    uintmax_t s = 0;
+    long long t = 0;
+    if (file_stamp(f, &s, &t)) size += s, mtime += t;
+  }
+  return {size, mtime};
+}
+
 bool SceneView::load(const std::filesystem::path& p, Log& log) {
-  file_stamp(p, &size_, &mtime_);
   bool new_path = p != path;
-  path = p;
   Scene s;
   std::string err;
   auto t0 = now_s();
   if (!load_scene(p, &s, &err)) {
     error = err;
+    // A reload of the scene shown that failed: wait for the next change. A new file that failed: keep watching the
+    // scene shown.
+    if (!new_path || path.empty()) {
+      path = p;
+      stamp_ = stamp(p, scene ? scene->files : std::vector<std::string>{});
+    }
     log.status("scene not loaded: " + err + (scene ? " (the preview keeps the last one that loaded)" : ""), true);
     return false;
   }
   double ms = (now_s() - t0) * 1e3;
   error.clear();
   for (const auto& w : s.warnings) log.print("scene: " + w);
-  if (new_path || !scene) camera = s.cameras.empty() ? -1 : 0;
-  if (camera >= static_cast<int>(s.cameras.size())) camera = s.cameras.empty() ? -1 : 0;
+  // The camera by name across reloads (the file may reorder or drop cameras); the first one for a new file.
+  std::string keep = !new_path && scene && camera >= 0 && camera < static_cast<int>(scene->cameras.size())
+                         ? scene->cameras[camera].name : "";
+  bool orbit = !new_path && scene && camera < 0;
+  camera = s.cameras.empty() ? -1 : 0;
+  if (orbit) camera = -1;
+  for (int i = 0; i < static_cast<int>(s.cameras.size()) && !keep.empty(); ++i)
+    if (s.cameras[i].name == keep) camera = i;
+  bool fresh = new_path || !scene;
+  path = p;
+  stamp_ = stamp(p, s.files);
   char buf[256];
-  std::snprintf(buf, sizeof buf, "scene %s: %zu meshes, %ld triangles, %zu cameras (loaded in %.0f ms)", p.filename().c_str(),
+  std::snprintf(buf, sizeof buf, "scene %s: %zu draws, %ld triangles, %zu cameras (loaded in %.0f ms)", p.filename().c_str(),
                 s.draws.size(), s.triangles(), s.cameras.size(), ms);
+  framing = s.framing_camera();
   scene = std::move(s);
-  on = true;
-  ++loads;
+  if (fresh) {
+    on = true;  // a reload leaves the preview on whatever mesh it shows
+    ++loads;
+  }
   log.status(buf);
   return true;
 }
@@ -80,9 +110,8 @@ bool SceneView::poll(Log& log) {
   double now = now_s();
   if (now - last_poll_ < 0.25) return false;
   last_poll_ = now;
-  uintmax_t size = 0;
-  long long mtime = 0;
-  if (!file_stamp(path, &size, &mtime) || (size == size_ && mtime == mtime_)) return false;
+  auto st = stamp(path, scene ? scene->files : std::vector<std::string>{});
+  if (st == stamp_) return false;
   log.print("scene file changed: reloading " + path.string());
   load(path, log);
   return true;

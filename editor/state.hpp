@@ -85,15 +85,18 @@ struct SceneView {
   std::string error;           // why the last load failed (empty when it loaded)
   bool on = false;             // the preview draws the scene (else the built-in mesh)
   int camera = 0;              // -1: the orbit camera; else one of scene->cameras (the framing camera when it has none)
-  int loads = 0;               // successful loads (the preview frames the orbit camera on each new path)
-  // Loads `p`; on failure the scene shown stays and the status line says why (naming the file and the mesh).
+  int loads = 0;               // loads of a new file (the preview frames the orbit camera on each)
+  SceneCamera framing;         // the scene's framing camera (computed once per load)
+  // Loads `p`; on failure the scene shown stays and the status line says why (naming the file and the mesh). A reload
+  // keeps the camera by name and the preview's mesh choice.
   bool load(const std::filesystem::path& p, Log& log);
-  // Reloads when the file's size or time changed (at most every 0.25 s); true when something changed.
+  // Reloads when the file or one of its external buffers changed size or time (at most every 0.25 s); true when
+  // something changed.
   bool poll(Log& log);
 
  private:
-  uintmax_t size_ = 0;
-  long long mtime_ = 0;
+  static std::pair<uintmax_t, long long> stamp(const std::filesystem::path& p, const std::vector<std::string>& files);
+  std::pair<uintmax_t, long long> stamp_{0, 0};
   double last_poll_ = 0;
 };
 

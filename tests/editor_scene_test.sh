@@ -31,11 +31,14 @@ differs() { cmp -s "$work/$1.png" "$work/$2.png" && fail "$2 looks the same as $
 # Geometry at 1600x900: the camera list beside the mesh list; its items (orbit, eye, overview, grazing) 19 px apart.
 CAMERAS_X=1077; CAMERAS_Y=60; OVERVIEW_Y=118
 
-grep -q 'scene room.gltf: 6 meshes, 1276 triangles, 3 cameras' "$work/editor.log" || fail "--scene did not load the room"
+grep -q 'scene room.gltf: 6 draws, 1276 triangles, 3 cameras' "$work/editor.log" || fail "--scene did not load the room"
 shot eye; step "--scene: the first camera"
 click $CAMERAS_X $CAMERAS_Y; sleep 0.8; click $CAMERAS_X $OVERVIEW_Y; step "the camera list: overview" 1.5
 grep -q 'preview camera: overview' "$work/editor.log" || fail "the camera list did not pick the overview camera"
 shot overview; differs eye overview
+click 1200 330; step "a plain click on the preview" 1
+grep -q 'preview camera: orbit' "$work/editor.log" && fail "a plain click left the scene's camera"
+echo "  ok: a plain click keeps the scene's camera"
 xdotool mousemove 1200 330; sleep 0.3; xdotool mousedown 1
 for i in $(seq 1 10); do xdotool mousemove $((1200 + i * 12)) $((330 + i * 3)); sleep 0.12; done
 xdotool mouseup 1; step "a drag on the preview: the orbit camera, from the overview" 1.5
@@ -57,10 +60,9 @@ echo '{ broken' >"$work/sc/room.gltf"; step "the scene file broken on disk" 2
 grep -q 'scene not loaded: .*room.gltf: not a readable glTF 2.0 file.*keeps the last one' "$work/editor.log" ||
   fail "a broken scene file was not reported"
 shot broken
-cmp -s "$work/reloaded.png" "$work/broken.png" || echo "  (the status line changed; the preview kept the scene)"
 
 click 22 10; sleep 0.5; click 34 177; type_path "$work/sc/blobs.glb"; step "File > Open scene... blobs.glb" 2
-grep -q 'scene blobs.glb: 2 meshes, 4608 triangles, 0 cameras' "$work/editor.log" || fail "File > Open scene did not load blobs.glb"
+grep -q 'scene blobs.glb: 2 draws, 4608 triangles, 0 cameras' "$work/editor.log" || fail "File > Open scene did not load blobs.glb"
 shot blobs; differs reloaded blobs
 click 22 10; sleep 0.5; click 34 200; sleep 2
 if kill -0 "$editor_pid" 2>/dev/null; then fail "File > Quit did not quit"; fi

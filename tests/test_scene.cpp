@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "core/geometry/tangents.hpp"
@@ -186,6 +188,7 @@ TEST(Scene, TangentsFromTheFileAreKeptAndStripsBecomeTriangles) {
     if (std::fabs(p.x) + std::fabs(p.z) < 1e-3f) continue;  // the poles (the file writes +x there)
     glm::vec3 want = glm::normalize(glm::vec3(p.z, 0.0f, -p.x));
     ASSERT_GT(glm::dot(glm::vec3(v.tangent), want), 0.9999f);
+    ASSERT_EQ(v.tangent.w, 1.0f);  // the file's w
   }
   // The floor mesh's second primitive: a strip of 6 vertices is 4 triangles, all wound to face glTF +y.
   const SceneMesh* strip = nullptr;
@@ -199,6 +202,60 @@ TEST(Scene, TangentsFromTheFileAreKeptAndStripsBecomeTriangles) {
     glm::vec3 fn = glm::cross(vs[ix[t + 1]].position - vs[ix[t]].position, vs[ix[t + 2]].position - vs[ix[t]].position);
     EXPECT_GT(fn.y, 0.0f) << "triangle " << t / 3;
   }
+}
+
+TEST(Scene, AMirroringNodeKeepsTheBitangentTheImageOfTheFilesOne) {
+  Scene s;
+  std::string err;
+  ASSERT_TRUE(load_scene(scene_file("tangents.gltf"), &s, &err)) << err;
+  const SceneDraw* plain = draw_of(s, "panel");
+  const SceneDraw* mirrored = draw_of(s, "panel_mirrored");
+  ASSERT_TRUE(plain && mirrored);
+  ASSERT_NE(plain->mesh, mirrored->mesh);  // its own copy
+  const Mesh& a = s.meshes[plain->mesh].mesh;
+  const Mesh& b = s.meshes[mirrored->mesh].mesh;
+  EXPECT_NE(s.meshes[mirrored->mesh].name.find("mirrored by its node"), std::string::npos);
+  ASSERT_EQ(a.vertices.size(), b.vertices.size());
+  EXPECT_LT(glm::determinant(glm::mat3(mirrored->model)), 0.0f);
+  glm::mat3 m(mirrored->model), nm = glm::transpose(glm::inverse(m));
+  for (size_t i = 0; i < a.vertices.size(); ++i) {
+    const Vertex &va = a.vertices[i], &vb = b.vertices[i];
+    EXPECT_EQ(vb.tangent.w, -va.tangent.w);
+    // The frame the shader builds for the mirrored draw: its bitangent is the image of the file's bitangent.
+    glm::vec3 n = glm::normalize(nm * vb.normal), t = glm::normalize(m * glm::vec3(vb.tangent));
+    glm::vec3 bit = vb.tangent.w * glm::cross(n, t);
+    glm::vec3 want = glm::normalize(m * (va.tangent.w * glm::cross(va.normal, glm::vec3(va.tangent))));
+    ASSERT_GT(glm::dot(bit, want), 0.999f) << "vertex " << i;
+  }
+}
+
+TEST(Scene, HostileOffsetsAndSharedNodesAreRefused) {
+  // An accessor offset near 2^64 (a sum would wrap past the buffer's start), and a node listed twice as a child.
+  std::string good = scene_file("room_embedded.gltf");
+  std::string text;
+  {
+    std::ifstream in(good);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  auto write = [&](const std::string& name, const std::string& body) {
+    std::string path = (test::scene_dir() / name).string();
+    std::ofstream(path) << body;
+    return path;
+  };
+  std::string wrap = text;
+  size_t at = wrap.find("\"componentType\"");
+  ASSERT_NE(at, std::string::npos);
+  wrap.insert(at, "\"byteOffset\": 18446744073709551604, ");
+  Scene s;
+  std::string err;
+  EXPECT_FALSE(load_scene(write("bad_offset.gltf", wrap), &s, &err));
+  EXPECT_NE(err.find("bad_offset.gltf"), std::string::npos) << err;
+  std::string twice = text;
+  at = twice.find("\"children\": [");
+  ASSERT_NE(at, std::string::npos);
+  twice.insert(at + std::string("\"children\": [").size(), "1, ");
+  EXPECT_FALSE(load_scene(write("bad_twice.gltf", twice), &s, &err));
+  EXPECT_NE(err.find("is reached twice"), std::string::npos) << err;
 }
 
 TEST(Scene, BadScenesNameTheFileAndWhatIsWrong) {
@@ -232,7 +289,7 @@ TEST(Scene, BadScenesNameTheFileAndWhatIsWrong) {
   SceneLimits lim;
   lim.max_triangles = 1100;
   EXPECT_FALSE(load_scene(scene_file("room.gltf"), &s, &err, lim));
-  EXPECT_NE(err.find("the scene has more than 1100 triangles"), std::string::npos) << err;
+  EXPECT_NE(err.find("the scene would have more than 1100"), std::string::npos) << err;
 }
 
 TEST(Tangents, DegenerateAndUnusedVerticesStayFinite) {

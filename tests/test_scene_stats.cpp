@@ -6,7 +6,12 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "bench/scene_stats.hpp"
+#include "core/model/material_io.hpp"
+#include "gl/renderer.hpp"
 #include "gl_fixture.hpp"
+#include "io/image_io.hpp"
+#include "io/scene_io.hpp"
+#include "scene_files.hpp"
 
 namespace relief {
 namespace {
@@ -81,6 +86,42 @@ TEST_F(SceneStatsTest, AGrazingViewHasItsAngleAndAStretchedFootprint) {
   for (long c : st.angle.counts) total += c;
   EXPECT_EQ(total, st.covered);
   EXPECT_GE(st.angle_p50, 75.0);
+}
+
+TEST_F(SceneStatsTest, TheRenderCoversWhatTheStatisticsCountThroughEveryCamera) {
+  // relief render --scene's path (RenderOptions::scene, use_scene_camera) against the statistics' own rasterisation:
+  // the same pixels covered, through each of the room's cameras, and a camera turned away covers none.
+  Scene s;
+  std::string err;
+  ASSERT_TRUE(load_scene(test::scene_file("room.gltf"), &s, &err)) << err;
+  LoadResult def = load_default_material();
+  ASSERT_TRUE(def.graph);
+  gl::Renderer r([](const std::filesystem::path& p, std::string* e) { return load_image(p, e); });
+  ASSERT_TRUE(r.set_material(*def.graph, "default", &err)) << err;
+  const int w = 96, h = 72;
+  for (const auto& cam : s.cameras) {
+    gl::RenderOptions opt;
+    opt.width = w;
+    opt.height = h;
+    opt.samples = 1;
+    opt.scene = &s;
+    gl::use_scene_camera(opt, cam);
+    Image img;
+    ASSERT_TRUE(r.render(opt, &img, &err)) << err;
+    long covered = 0;
+    for (int i = 0; i < w * h; ++i) covered += img.pixels[size_t(i) * 4 + 3] > 0.5f;
+    bench::ScenePixels px;
+    ASSERT_TRUE(bench::scene_pixels(s, cam, w, h, glm::vec2(512.0f), &px, &err)) << err;
+    EXPECT_GT(covered, w * h / 2) << cam.name;
+    // The material's depth offset and silhouettes move a few edge pixels; the rest agree.
+    EXPECT_NEAR(double(covered), double(px.covered), 0.03 * w * h) << cam.name;
+  }
+  SceneCamera away = s.cameras.front();
+  away.world = away.world * glm::rotate(glm::mat4(1.0f), glm::radians(180.0f), glm::vec3(0, 1, 0));
+  away.world[3] = glm::vec4(0.0f, -40.0f, 1.0f, 1.0f);  // outside the room, looking out
+  bench::ScenePixels px;
+  ASSERT_TRUE(bench::scene_pixels(s, away, w, h, glm::vec2(512.0f), &px, &err)) << err;
+  EXPECT_EQ(px.covered, 0);
 }
 
 }  // namespace

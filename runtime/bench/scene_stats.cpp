@@ -57,8 +57,11 @@ void main() {
   vec3 V = normalize(u_camera_pos - v_pos);
   float vz = clamp(dot(V, N), -1.0, 1.0);
   vec2 dx = dFdx(v_uv) * u_texels_per_uv, dy = dFdy(v_uv) * u_texels_per_uv;
-  float area = abs(dx.x * dy.y - dx.y * dy.x);
-  o_stats = vec4(degrees(acos(vz)), sqrt(area), max(length(dx), length(dy)), 1.0);
+  float det = dx.x * dy.y - dx.y * dy.x;
+  // J's larger singular value: the footprint's long axis, whichever way it lies on the screen.
+  float a = dot(dx, dx) + dot(dy, dy);
+  float smax = sqrt(0.5 * (a + sqrt(max(a * a - 4.0 * det * det, 0.0))));
+  o_stats = vec4(degrees(acos(vz)), sqrt(abs(det)), smax, 1.0);
 }
 )";
 

@@ -17,7 +17,7 @@ struct ScenePixels {
   // Per pixel, row 0 at the bottom (GL's order); NaN where no triangle covers the pixel.
   std::vector<float> angle_deg;  // acos(V_ts.z) of the frame the generated fragment shader builds, in degrees
   std::vector<float> footprint;  // texels per pixel: sqrt(|det J|) of the texel coordinates' screen Jacobian J
-  std::vector<float> stretch;    // the longer axis of J (texels along the pixel's most foreshortened direction)
+  std::vector<float> stretch;    // J's larger singular value: the footprint's long axis, in texels
   long covered = 0;
 };
 

@@ -317,7 +317,7 @@ int cmd_render(const Args& a, const std::vector<std::string>&) {
     return kIoError;
   }
   if (scene) {
-    std::printf("rendered %s -> %s (%dx%d, scene %s: %zu meshes, %ld triangles, camera \"%s\") on %s\n", label.c_str(),
+    std::printf("rendered %s -> %s (%dx%d, scene %s: %zu draws, %ld triangles, camera \"%s\") on %s\n", label.c_str(),
                 fs::absolute(out).lexically_normal().c_str(), opt.width, opt.height, scene->file.c_str(), scene->draws.size(),
                 scene->triangles(), camera->name.c_str(), ctx->renderer().c_str());
     return kOk;

@@ -629,8 +629,11 @@ bool Renderer::draw(const RenderOptions& opt, const GpuMesh* custom, std::string
     if (single) draw_wire(*single, vp);
     else
       for (const auto& d : opt.scene->draws)
-        if (d.mesh >= 0 && d.mesh < static_cast<int>(s_->scene_meshes.size()))
+        if (d.mesh >= 0 && d.mesh < static_cast<int>(s_->scene_meshes.size())) {
+          glFrontFace(glm::determinant(glm::mat3(d.model)) < 0.0f ? GL_CW : GL_CCW);  // culled as the draw was
           draw_wire(s_->scene_meshes[d.mesh], vp * d.model);
+        }
+    glFrontFace(GL_CCW);
   }
   glUseProgram(0);
   return true;

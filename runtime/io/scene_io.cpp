@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -133,21 +134,22 @@ struct Loader {
     const tinygltf::Buffer& b = model.buffers[v.buffer];
     *stride = v.byteStride ? v.byteStride : elem;
     if (*stride < elem) return fail(where, acc + ": byte stride " + std::to_string(*stride) + " is below the element size");
-    // In 64-bit sizes: count * stride fits for any count under the limits.
-    unsigned long long need = a.count ? (unsigned long long)a.byteOffset + (a.count - 1) * (unsigned long long)*stride + elem : 0;
-    if (need > v.byteLength)
-      return fail(where, acc + " needs " + std::to_string(need) + " bytes of buffer view " + std::to_string(a.bufferView) +
-                             ", which has " + std::to_string(v.byteLength));
-    if ((unsigned long long)v.byteOffset + v.byteLength > b.data.size())
+    // By subtraction, so that no offset from the file (any 64-bit value) can wrap a sum: the view within its buffer,
+    // then the accessor's elements within the view. count * stride fits 64 bits for any count under the limits.
+    if (v.byteOffset > b.data.size() || v.byteLength > b.data.size() - v.byteOffset)
       return fail(where, "buffer view " + std::to_string(a.bufferView) + " runs past the end of buffer " +
                              std::to_string(v.buffer) + " (" + std::to_string(b.data.size()) + " bytes" +
                              (b.data.empty() ? ": missing or empty" : "") + ")");
+    unsigned long long span = a.count ? (a.count - 1) * (unsigned long long)*stride + elem : 0;
+    if (a.byteOffset > v.byteLength || span > v.byteLength - a.byteOffset)
+      return fail(where, acc + " at offset " + std::to_string(a.byteOffset) + " needs " + std::to_string(span) +
+                             " bytes of buffer view " + std::to_string(a.bufferView) + ", which has " + std::to_string(v.byteLength));
     *base = b.data.data() + v.byteOffset + a.byteOffset;
     return true;
   }
 
   // One primitive as a triangle mesh.
-  bool primitive(int mesh_index, int prim_index, SceneMesh* out) {
+  bool primitive(int mesh_index, int prim_index, long budget, SceneMesh* out) {
     const tinygltf::Mesh& gm = model.meshes[mesh_index];
     const tinygltf::Primitive& p = gm.primitives[prim_index];
     std::string where = "mesh \"" + gm.name + "\" (" + std::to_string(mesh_index) + "), primitive " + std::to_string(prim_index);
@@ -170,7 +172,8 @@ struct Loader {
     size_t n = pos.size() / 3;
     if (!read(iuv, TINYGLTF_TYPE_VEC2, 2, true, where, "TEXCOORD_0", &uv)) return false;
     if (inrm >= 0 && !read(inrm, TINYGLTF_TYPE_VEC3, 3, false, where, "NORMAL", &nrm)) return false;
-    if (itan >= 0 && !read(itan, TINYGLTF_TYPE_VEC4, 4, false, where, "TANGENT", &tan)) return false;
+    // Without normals glTF says to ignore the tangents too: they belong to normals the flat ones replace.
+    if (itan >= 0 && inrm >= 0 && !read(itan, TINYGLTF_TYPE_VEC4, 4, false, where, "TANGENT", &tan)) return false;
     auto same_count = [&](const std::vector<float>& v, int comps, const char* what) {
       return v.empty() || v.size() / comps == n ? true : fail(where, std::string(what) + " has " + std::to_string(v.size() / comps) +
                                                                       " elements, POSITION " + std::to_string(n));
@@ -186,6 +189,15 @@ struct Loader {
     for (size_t i = 0; i < idx.size(); ++i)
       if (idx[i] >= n)
         return fail(where, "index " + std::to_string(i) + " is " + std::to_string(idx[i]) + ", past the " + std::to_string(n) + " vertices");
+    // The triangles this primitive makes, against what is left of the scene's budget, before any is built; and the
+    // vertices flat normals would make of them.
+    long triangles = mode == TINYGLTF_MODE_TRIANGLES ? long(idx.size() / 3) : std::max(0L, long(idx.size()) - 2);
+    if (triangles > budget)
+      return fail(where, "has " + std::to_string(triangles) + " triangles: the scene would have more than " +
+                             std::to_string(limits.max_triangles));
+    if (inrm < 0 && 3 * triangles > limits.max_vertices)
+      return fail(where, "has no normals: its " + std::to_string(triangles) + " flat-shaded triangles would need " +
+                             std::to_string(3 * triangles) + " vertices, over the limit of " + std::to_string(limits.max_vertices));
     std::vector<uint32_t> tri;
     if (mode == TINYGLTF_MODE_TRIANGLES) {
       if (idx.size() % 3) return fail(where, std::to_string(idx.size()) + " indices are not a whole number of triangles");
@@ -270,26 +282,45 @@ struct Loader {
   }
 
   bool nodes(const std::vector<int>& roots, Scene* s) {
-    std::map<std::pair<int, int>, int> loaded;  // (mesh, primitive) -> Scene::meshes index
-    std::set<int> on_path;
+    std::map<std::tuple<int, int, bool>, int> loaded;  // (mesh, primitive, mirrored) -> Scene::meshes index
+    std::set<int> on_path, visited;
     std::function<bool(int, const glm::mat4&, int)> walk = [&](int ni, const glm::mat4& parent, int depth) -> bool {
       std::string where = "node " + std::to_string(ni);
       if (ni < 0 || ni >= static_cast<int>(model.nodes.size())) return fail(where, "does not exist");
       const tinygltf::Node& nd = model.nodes[ni];
       if (!nd.name.empty()) where += " \"" + nd.name + "\"";
-      if (on_path.count(ni) || depth > 256) return fail(where, "is its own ancestor (the node hierarchy has a cycle)");
+      if (on_path.count(ni)) return fail(where, "is its own ancestor (the node hierarchy has a cycle)");
+      // glTF gives a node one parent: a node reached twice would be walked again with each of its subtrees.
+      if (visited.count(ni)) return fail(where, "is reached twice (a child of two nodes, or of a scene twice): glTF nodes have one parent");
+      if (depth > 1024) return fail(where, "is more than 1024 nodes deep");
+      visited.insert(ni);
       glm::mat4 world = parent * local(nd);
       for (int i = 0; i < 16; ++i)
         if (!std::isfinite(glm::value_ptr(world)[i])) return fail(where, "has a transform that is not finite");
       if (nd.mesh >= 0) {
         if (nd.mesh >= static_cast<int>(model.meshes.size())) return fail(where, "names mesh " + std::to_string(nd.mesh) + ", which does not exist");
         const tinygltf::Mesh& gm = model.meshes[nd.mesh];
+        // A mirroring transform turns cross(N, T) over: such a draw gets its own copy of the mesh with w negated, so
+        // that B = w cross(N, T) stays the image of the bitangent (the renderer flips the winding for it).
+        bool mirrored = glm::determinant(glm::mat3(world)) < 0.0f;
         for (int pi = 0; pi < static_cast<int>(gm.primitives.size()); ++pi) {
-          auto key = std::make_pair(nd.mesh, pi);
+          auto key = std::make_tuple(nd.mesh, pi, mirrored);
           auto it = loaded.find(key);
           if (it == loaded.end()) {
             SceneMesh sm;
-            if (!primitive(nd.mesh, pi, &sm)) return false;
+            auto plain = loaded.find(std::make_tuple(nd.mesh, pi, !mirrored));
+            if (plain != loaded.end()) {
+              sm = s->meshes[plain->second];
+            } else if (!primitive(nd.mesh, pi, limits.max_triangles - s->triangles(), &sm)) {
+              return false;
+            }
+            if (mirrored) {
+              sm.name += " (mirrored by its node)";
+              for (auto& v : sm.mesh.vertices) v.tangent.w = -v.tangent.w;
+            } else if (plain != loaded.end()) {
+              sm.name = sm.name.substr(0, sm.name.rfind(" (mirrored by its node)"));
+              for (auto& v : sm.mesh.vertices) v.tangent.w = -v.tangent.w;
+            }
             it = loaded.emplace(key, static_cast<int>(s->meshes.size())).first;
             s->meshes.push_back(std::move(sm));
           }
@@ -375,6 +406,16 @@ bool load_scene(const std::filesystem::path& path, Scene* out, std::string* erro
   s.file = file;
   s.id = ++serial;
   Loader l{model, limits, file, error};
+  // A required extension changes what the data means (compressed or quantised geometry): refused unless it only
+  // concerns what Relief does not read (materials, textures, lights).
+  for (const auto& ext : model.extensionsRequired) {
+    bool harmless = ext.rfind("KHR_materials_", 0) == 0 || ext == "KHR_texture_transform" || ext == "KHR_texture_basisu" ||
+                    ext == "EXT_texture_webp" || ext == "KHR_lights_punctual";
+    if (!harmless) return l.fail("extensionsRequired", "\"" + ext + "\" is not supported by Relief (geometry it would decode)");
+  }
+  // The files the scene reads besides itself (external buffers): a change to them is a change to the scene.
+  for (const auto& b : model.buffers)
+    if (!b.uri.empty() && b.uri.rfind("data:", 0) != 0) s.files.push_back((path.parent_path() / b.uri).lexically_normal().string());
   std::vector<int> roots;
   int si = model.defaultScene >= 0 ? model.defaultScene : 0;
   if (si < static_cast<int>(model.scenes.size())) roots = model.scenes[si].nodes;

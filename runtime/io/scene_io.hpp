@@ -8,8 +8,8 @@
 namespace relief {
 
 struct SceneLimits {
-  long max_vertices = 20'000'000;   // per primitive, and the scene's triangles over every draw
-  long max_triangles = 20'000'000;
+  long max_vertices = 20'000'000;   // per primitive, after flat normals split its triangles' corners
+  long max_triangles = 20'000'000;  // over the scene's meshes
   int max_draws = 100'000;
 };
 

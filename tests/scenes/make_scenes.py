@@ -9,7 +9,8 @@ Good scenes (y up, as glTF):
                   "grazing"); no tangents and no normals on the box (flat normals)
   room_embedded.gltf  the same with the buffer as a data: URI
   room.glb        the same as one binary file
-  tangents.gltf   the room's meshes with tangents written (the sphere's analytic frame) and one strip primitive
+  tangents.gltf   the room's meshes with tangents written (the sphere's analytic frame), one strip primitive and the
+                  panel placed again by a mirroring node (scale -1 along x)
   blobs.glb       two lumpy tori with irregular triangulations and warped uvs, one with u mirrored over half its ring
   big.glb         a grid of about N triangles (default 100000), for the load-time check
 Bad scenes (each names what is wrong in its file name):
@@ -328,6 +329,9 @@ def main():
     strip = w.primitive(strip_pos, [0, 0, 0, 1, 0.5, 0, 0.5, 1, 1, 0, 1, 1], [0, 1, 2, 3, 4, 5],
                         [0, 1, 0] * 6, None, mode=5)
     doc["meshes"][0]["primitives"].append(strip)
+    # the mirrored panel placed a second time through a mirroring node (scale -1 along x)
+    doc["nodes"].append({"name": "panel_mirrored", "mesh": 2, "translation": [-2.5, 0.2, -4.9], "scale": [-1, 1, 1]})
+    doc["nodes"][0]["children"].append(len(doc["nodes"]) - 1)
     write_gltf(os.path.join(out, "tangents.gltf"), doc, w.bin)
     w = Writer()
     meshes = []

@@ -46,6 +46,7 @@ struct Scene {
   std::vector<SceneDraw> draws;
   std::vector<SceneCamera> cameras;
   std::vector<std::string> warnings;  // what was read past (orthographic cameras)
+  std::vector<std::string> files;     // the external files it read besides `file` (buffers)
   long triangles() const;     // over every draw
   // World-space bounds of every draw (a unit box at the origin when empty).
   void bounds(glm::vec3* lo, glm::vec3* hi) const;
