@@ -72,8 +72,7 @@ void PreviewPanel::render(int w, int h) {
     else {
       // The orbit camera with near and far planes from the scene's size (the built-in meshes' fixed ones clip a
       // room away).
-      glm::vec3 lo, hi;
-      scene_.scene->bounds(&lo, &hi);
+      const glm::vec3 &lo = scene_.lo, &hi = scene_.hi;
       float radius = std::max(glm::length(hi - lo) * 0.5f, 1e-3f);
       float to_centre = glm::length(view_.camera.eye() - (lo + hi) * 0.5f);
       float znear = std::max(0.005f * radius, to_centre - 1.5f * radius), zfar = to_centre + 1.5f * radius;
@@ -149,8 +148,7 @@ void PreviewPanel::draw(const Rect& r) {
 
 void PreviewPanel::frame_scene() {
   if (!scene_.scene) return;
-  glm::vec3 lo, hi;
-  scene_.scene->bounds(&lo, &hi);
+  const glm::vec3 &lo = scene_.lo, &hi = scene_.hi;
   view_.camera.target = (lo + hi) * 0.5f;
   view_.camera.distance = std::clamp(glm::length(hi - lo) * 0.5f / std::sin(glm::radians(view_.camera.fov_deg) * 0.5f), 0.3f, 500.0f);
 }
@@ -232,8 +230,7 @@ void PreviewPanel::handle_camera(bool hovered) {
     SceneCamera c = scene_.camera < static_cast<int>(cams.size()) ? cams[scene_.camera] : scene_.framing;
     view_.camera.fov_deg = std::clamp(glm::degrees(c.yfov), 1.0f, 150.0f);
     glm::vec3 eye = c.eye(), fwd = -glm::vec3(c.world[2]);
-    glm::vec3 lo, hi;
-    scene_.scene->bounds(&lo, &hi);
+    const glm::vec3 &lo = scene_.lo, &hi = scene_.hi;
     float dist = std::max(glm::dot((lo + hi) * 0.5f - eye, fwd), 0.3f);
     view_.camera.target = eye + fwd * dist;
     view_.camera.distance = dist;

@@ -96,6 +96,7 @@ bool SceneView::load(const std::filesystem::path& p, Log& log) {
   std::snprintf(buf, sizeof buf, "scene %s: %zu draws, %ld triangles, %zu cameras (loaded in %.0f ms)", p.filename().c_str(),
                 s.draws.size(), s.triangles(), s.cameras.size(), ms);
   framing = s.framing_camera();
+  s.bounds(&lo, &hi);
   scene = std::move(s);
   if (fresh) {
     on = true;  // a reload leaves the preview on whatever mesh it shows

@@ -86,7 +86,8 @@ struct SceneView {
   bool on = false;             // the preview draws the scene (else the built-in mesh)
   int camera = 0;              // -1: the orbit camera; else one of scene->cameras (the framing camera when it has none)
   int loads = 0;               // loads of a new file (the preview frames the orbit camera on each)
-  SceneCamera framing;         // the scene's framing camera (computed once per load)
+  SceneCamera framing;         // the scene's framing camera and world bounds (computed once per load, not per frame)
+  glm::vec3 lo{-1.0f}, hi{1.0f};
   // Loads `p`; on failure the scene shown stays and the status line says why (naming the file and the mesh). A reload
   // keeps the camera by name and the preview's mesh choice.
   bool load(const std::filesystem::path& p, Log& log);

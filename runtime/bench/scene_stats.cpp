@@ -120,7 +120,7 @@ bool scene_pixels(const Scene& scene, const SceneCamera& camera, int w, int h, g
   for (const auto& d : scene.draws) {
     if (d.mesh < 0 || d.mesh >= static_cast<int>(meshes.size())) continue;
     glm::mat3 nmat = glm::transpose(glm::inverse(glm::mat3(d.model)));
-    glFrontFace(glm::determinant(glm::mat3(d.model)) < 0.0f ? GL_CW : GL_CCW);
+    glFrontFace(mirrors(d.model) ? GL_CW : GL_CCW);
     glProgramUniformMatrix4fv(p, lm, 1, GL_FALSE, glm::value_ptr(d.model));
     glProgramUniformMatrix3fv(p, ln, 1, GL_FALSE, glm::value_ptr(nmat));
     meshes[d.mesh].draw();

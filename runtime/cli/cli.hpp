@@ -54,6 +54,8 @@ struct NumberOption {
   bool whole = false;
 };
 bool read_numbers(const Args& a, const char* command, std::initializer_list<NumberOption> options);
+// --size WxH, when given, into *w and *h (each 1..max); false after printing "relief COMMAND: --size S: expected ...".
+bool read_size(const Args& a, const char* command, int max, int* w, int* h);
 
 // The one exit code for a material's diagnostics, for every command (docs/CLI.md): 1 for a malformed or
 // invalid material, 3 when the only errors are files that cannot be read, 0 when there are no errors.

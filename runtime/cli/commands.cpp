@@ -89,6 +89,21 @@ bool parse_number(const std::string& s, double* v) {
   }
 }
 
+bool read_size(const Args& a, const char* command, int max, int* w, int* h) {
+  auto s = a.get("--size");
+  if (!s) return true;
+  int pw = 0, ph = 0;
+  char x = 0;
+  std::istringstream in(*s);
+  if (!(in >> pw >> x >> ph) || x != 'x' || pw < 1 || ph < 1 || pw > max || ph > max || !in.eof()) {
+    std::fprintf(stderr, "relief %s: --size %s: expected WxH with 1..%d, e.g. 1280x720\n", command, s->c_str(), max);
+    return false;
+  }
+  *w = pw;
+  *h = ph;
+  return true;
+}
+
 bool read_numbers(const Args& a, const char* command, std::initializer_list<NumberOption> options) {
   for (const auto& o : options)
     if (auto v = a.get(o.name)) {
@@ -216,17 +231,7 @@ int cmd_render(const Args& a, const std::vector<std::string>&) {
   }
   gl::RenderOptions opt;
   std::string out = a.get("-o").value_or(a.get("--output").value_or("render.png"));
-  if (auto s = a.get("--size")) {
-    int w = 0, h = 0;
-    char x = 0;
-    std::istringstream in(*s);
-    if (!(in >> w >> x >> h) || x != 'x' || w < 1 || h < 1 || w > 16384 || h > 16384 || !in.eof()) {
-      std::fprintf(stderr, "relief render: --size %s: expected WxH with 1..16384, e.g. 1280x720\n", s->c_str());
-      return kUsage;
-    }
-    opt.width = w;
-    opt.height = h;
-  }
+  if (!read_size(a, "render", 16384, &opt.width, &opt.height)) return kUsage;
   if (auto m = a.get("--mesh")) {
     auto k = mesh_kind_from_string(*m);
     if (!k) {

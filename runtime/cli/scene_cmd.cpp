@@ -3,7 +3,6 @@
 #include <cstdio>
 #include <fstream>
 #include <filesystem>
-#include <sstream>
 #include <string>
 
 #include <chrono>
@@ -136,15 +135,8 @@ int cmd_scene_stats(const Args& a, const std::vector<std::string>&) {
     std::fputs(kStatsHelp, stderr);
     return kUsage;
   }
-  int w = 1024, h = 0;
-  if (auto s = a.get("--size")) {
-    char x = 0;
-    std::istringstream in(*s);
-    if (!(in >> w >> x >> h) || x != 'x' || w < 1 || h < 1 || w > 8192 || h > 8192 || !in.eof()) {
-      std::fprintf(stderr, "relief scene-stats: --size %s: expected WxH with 1..8192, e.g. 1280x720\n", s->c_str());
-      return kUsage;
-    }
-  }
+  int w = 1024, h = 0;  // h 0: from the camera's aspect
+  if (!read_size(a, "scene-stats", 8192, &w, &h)) return kUsage;
   double texels_override = 0;
   if (!read_numbers(a, "scene-stats", {{"--texels-per-uv", &texels_override, 1e-3, 1e7}})) return kUsage;
   glm::vec2 texels_per_uv{static_cast<float>(texels_override)};

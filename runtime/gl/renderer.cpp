@@ -611,8 +611,7 @@ bool Renderer::draw(const RenderOptions& opt, const GpuMesh* custom, std::string
   mat.bind_textures();
   auto draw_mesh = [&](const GpuMesh& mesh, const glm::mat4& model) {
     glm::mat3 nmat = glm::transpose(glm::inverse(glm::mat3(model)));
-    // A mirroring transform (negative determinant) turns the triangles' winding: glTF says to flip it back.
-    glFrontFace(glm::determinant(glm::mat3(model)) < 0.0f ? GL_CW : GL_CCW);
+    glFrontFace(mirrors(model) ? GL_CW : GL_CCW);  // a mirrored draw's winding turned back, as glTF says
     if (GLint l = loc("u_model"); l >= 0) glProgramUniformMatrix4fv(prog, l, 1, GL_FALSE, glm::value_ptr(model));
     if (GLint l = loc("u_normal_matrix"); l >= 0) glProgramUniformMatrix3fv(prog, l, 1, GL_FALSE, glm::value_ptr(nmat));
     if (GLint l = loc("u_world_per_uv"); l >= 0) glProgramUniform1f(prog, l, mesh.world_per_uv());
@@ -630,7 +629,7 @@ bool Renderer::draw(const RenderOptions& opt, const GpuMesh* custom, std::string
     else
       for (const auto& d : opt.scene->draws)
         if (d.mesh >= 0 && d.mesh < static_cast<int>(s_->scene_meshes.size())) {
-          glFrontFace(glm::determinant(glm::mat3(d.model)) < 0.0f ? GL_CW : GL_CCW);  // culled as the draw was
+          glFrontFace(mirrors(d.model) ? GL_CW : GL_CCW);  // culled as the draw was
           draw_wire(s_->scene_meshes[d.mesh], vp * d.model);
         }
     glFrontFace(GL_CCW);

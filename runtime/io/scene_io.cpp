@@ -302,7 +302,7 @@ struct Loader {
         const tinygltf::Mesh& gm = model.meshes[nd.mesh];
         // A mirroring transform turns cross(N, T) over: such a draw gets its own copy of the mesh with w negated, so
         // that B = w cross(N, T) stays the image of the bitangent (the renderer flips the winding for it).
-        bool mirrored = glm::determinant(glm::mat3(world)) < 0.0f;
+        bool mirrored = mirrors(world);
         for (int pi = 0; pi < static_cast<int>(gm.primitives.size()); ++pi) {
           auto key = std::make_tuple(nd.mesh, pi, mirrored);
           auto it = loaded.find(key);

@@ -21,6 +21,10 @@ struct SceneMesh {
   bool generated_tangents = false;  // the file had none: generate_tangents made them
 };
 
+// Whether a model-to-world transform mirrors (negative determinant): it turns the triangles' winding and cross(N, T)
+// over, which the renderer (front face) and the loader (the tangents' w) undo.
+inline bool mirrors(const glm::mat4& model) { return glm::determinant(glm::mat3(model)) < 0.0f; }
+
 struct SceneDraw {
   int mesh = 0;               // into Scene::meshes
   std::string node;           // the node that places it
