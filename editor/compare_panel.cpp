@@ -14,20 +14,6 @@ namespace fs = std::filesystem;
 
 namespace relief::editor {
 
-namespace {
-
-void heat_color(double texels, float* rgb) {
-  // log scale: 0.01 texel (and less) dark blue, 1 texel yellow-green, 10 texels (and more) red.
-  double t = std::clamp((std::log10(std::max(texels, 1e-4)) + 2.0) / 3.0, 0.0, 1.0);
-  const float stops[5][3] = {{0.05f, 0.05f, 0.35f}, {0.1f, 0.45f, 0.8f}, {0.2f, 0.8f, 0.4f}, {0.95f, 0.85f, 0.2f}, {0.9f, 0.15f, 0.1f}};
-  double s = t * 4.0;
-  int i = std::min(3, int(s));
-  float f = float(s - i);
-  for (int c = 0; c < 3; ++c) rgb[c] = stops[i][c] * (1 - f) + stops[i + 1][c] * f;
-}
-
-}  // namespace
-
 glm::vec3 ComparePanel::view_vector() const {
   return glm::vec3(relief::view_vector(view_.camera.view_angle_deg, view_.camera.azimuth_deg));
 }
@@ -125,7 +111,7 @@ bool ComparePanel::measure(Measure& m, const Graph& graph, int stage, bool with_
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       double e = mm.error[size_t(j) * n + i];
-      heat_color(std::isfinite(e) ? e : 1e3, &heat.at(i, j, 0));
+      bench::heat_color(std::isfinite(e) ? e : 1e3, &heat.at(i, j, 0));
     }
   m.heat = gl::upload_texture(heat, "clamp");
   glTextureParameteri(m.heat.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);

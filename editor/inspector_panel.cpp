@@ -173,12 +173,21 @@ void InspectorPanel::draw_node_info(int id, const NodeType& t) {
   if (const Node* n = g.find(id); n && !n->branches.empty()) {
     // A dispatch's branches (made by the Fit panel or written in the file): read here, refit to change them.
     ImGui::Separator();
-    ImGui::TextUnformatted("branches (by view angle from the normal):");
+    ImGui::TextUnformatted("branches (by footprint, then view angle from the normal):");
     double lo = 0;
     for (const auto& b : n->branches) {
-      double hi = std::isfinite(b.max_angle) ? b.max_angle : 90;
       // As relief fit prints a setting: ints as ints ("max_steps=32").
-      ImGui::BulletText("%g-%g deg: %s", lo, hi, bench::Setting{b.method, b.params}.label().c_str());
+      std::string label = bench::Setting{b.method, b.params}.label();
+      if (!std::isnan(b.min_texels)) {
+        // A footprint branch: minified pixels, at any angle (or up to its own).
+        if (std::isfinite(b.max_angle))
+          ImGui::BulletText(">= %g texels/px, 0-%g deg: %s", b.min_texels, b.max_angle, label.c_str());
+        else
+          ImGui::BulletText(">= %g texels/px: %s", b.min_texels, label.c_str());
+        continue;
+      }
+      double hi = std::isfinite(b.max_angle) ? b.max_angle : 90;
+      ImGui::BulletText("%g-%g deg: %s", lo, hi, label.c_str());
       lo = hi;
     }
     ImGui::TextDisabled("View > Fit to my scene measures and chooses them");

@@ -79,7 +79,7 @@ target_compile_definitions(relief_gl PUBLIC GL_GLEXT_PROTOTYPES)
 target_link_libraries(relief_gl PUBLIC relief_core relief_bake OpenGL::OpenGL OpenGL::EGL)
 
 # Benchmarks: ground truth comparisons and frame timings. Core and GL only, so the GPU machine can run it.
-add_library(relief_bench STATIC bench/bench.cpp bench/fit.cpp bench/scene_stats.cpp)
+add_library(relief_bench STATIC bench/bench.cpp bench/fit.cpp bench/scene_stats.cpp bench/scene_trace.cpp bench/scene_fit.cpp)
 target_include_directories(relief_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(relief_bench PUBLIC relief_gl)
 

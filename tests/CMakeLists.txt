@@ -21,7 +21,7 @@ gtest_discover_tests(relief_tests_core DISCOVERY_TIMEOUT 60)
 
 # Tests on a real headless GL context (Mesa's llvmpipe where there is no GPU).
 add_executable(relief_tests_gl test_gl.cpp test_stages.cpp test_bench.cpp test_user_stages.cpp test_fit.cpp test_frames.cpp test_gpu_bake.cpp
-               test_scene_stats.cpp)
+               test_scene_stats.cpp test_scene_trace.cpp)
 target_link_libraries(relief_tests_gl PRIVATE relief_gl relief_io relief_bench GTest::gtest_main)
 target_compile_definitions(relief_tests_gl PRIVATE RELIEF_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 gtest_discover_tests(relief_tests_gl DISCOVERY_TIMEOUT 60 PROPERTIES RUN_SERIAL TRUE)

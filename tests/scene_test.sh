@@ -113,5 +113,78 @@ assert sum(g['angle_histogram']['counts'][14:]) > sum(o['angle_histogram']['coun
 out="$("$relief" scene-stats --scene "$work/room.gltf" --camera nope 2>&1)"; rc=$?
 [ "$rc" -eq 2 ] && [[ "$out" == *'(or all)'* ]] && pass "scene-stats-unknown-camera" || fail "scene-stats-unknown-camera: $out"
 
+# A texcoord node's tiling in front of the stage: twice the tiling, twice the texels per pixel (scene-stats reads the
+# stage's uv), and the scene trace enters there too.
+cp "$src/assets/textures/steps_height.png" "$work/"
+python3 -c "
+import json
+m = json.load(open('$src/assets/materials/steps_pom.json'))
+m['nodes'][0]['params']['file'] = 'steps_height.png'
+json.dump(m, open('$work/pom.json', 'w'))
+m['nodes'].append({'id': 20, 'type': 'texcoord', 'params': {'tiling': [2, 2]}})
+m['links'].append({'from': [20, 'uv'], 'to': [3, 'uv']})
+json.dump(m, open('$work/pom_tiled.json', 'w'))
+"
+"$relief" scene-stats "$work/pom.json" --scene "$work/room.gltf" --size 160x120 -o "$work/s1" >/dev/null 2>&1
+"$relief" scene-stats "$work/pom_tiled.json" --scene "$work/room.gltf" --size 160x120 -o "$work/s2" >/dev/null 2>&1
+python3 -c "
+import json
+a = json.load(open('$work/s1/scene_stats.json'))['cameras'][0]['footprint_p50']
+b = json.load(open('$work/s2/scene_stats.json'))['cameras'][0]['footprint_p50']
+assert abs(b / a - 2.0) < 0.02, (a, b)
+" && pass "scene-stats-tiling" || fail "scene-stats-tiling"
+
+# The error in pixels on the scene: every camera traced (the same covered pixels as scene-stats), an error image per
+# camera, the exact stage's error far below 8-step POM's; the options a scene decides are refused.
+"$relief" trace --material "$work/pom.json" --set min_steps=8 --set max_steps=8 --scene "$work/room.gltf" --camera all \
+  --size 160x120 -o "$work/trace" >"$work/out.txt" 2>&1 &&
+"$relief" trace --material "$src/assets/materials/stones_sphere.json" --scene "$work/room.gltf" --camera all --size 160x120 \
+  -o "$work/trace_exact" >>"$work/out.txt" 2>&1 &&
+"$relief" trace --material "$work/pom_tiled.json" --scene "$work/room.gltf" --size 160x120 -o "$work/trace_tiled" >>"$work/out.txt" 2>&1
+if [ $? -eq 0 ] && python3 -c "
+import json, struct
+pom = json.load(open('$work/trace/scene_trace.json'))
+exact = json.load(open('$work/trace_exact/scene_trace.json'))
+stats = json.load(open('$work/stats/scene_stats.json'))
+assert [c['camera'] for c in pom['cameras']] == ['eye', 'overview', 'grazing']
+for p, e, s in zip(pom['cameras'], exact['cameras'], stats['cameras']):
+    assert p['covered'] == e['covered'] == s['covered'], (p['covered'], s['covered'])
+    assert 0 < p['p95_px'] <= p['p99_px'] <= p['max_px'], p
+    assert e['p99_px'] < 0.01 and e['hidden_surface_px'] == 0 and e['non_finite'] == 0, e
+    assert p['p99_px'] > 10 * e['p99_px'], (p['p99_px'], e['p99_px'])
+    png = open('$work/trace/' + p['image'], 'rb').read(24)
+    assert png[:8] == b'\\x89PNG\\r\\n\\x1a\\n' and struct.unpack('>II', png[16:24]) == (160, 120), png
+tiled = json.load(open('$work/trace_tiled/scene_trace.json'))['cameras'][0]
+assert tiled['covered'] == pom['cameras'][0]['covered'] and tiled['p99_px'] > 0
+"; then pass "trace-scene"; else fail "trace-scene"; cat "$work/out.txt"; fi
+for bad in "--view-angle 30" "--azimuth 10" "--texel-density 2" "--method exact"; do
+  out="$("$relief" trace --material "$work/pom.json" --scene "$work/room.gltf" $bad 2>&1)"; rc=$?
+  [ "$rc" -eq 2 ] && [[ "$out" == *"${bad%% *}"* ]] && pass "trace-scene-refuses ${bad%% *}" || fail "trace-scene-refuses $bad: $out"
+done
+out="$("$relief" trace --material "$work/pom.json" --scene "$work/room.gltf" --camera nope 2>&1)"; rc=$?
+[ "$rc" -eq 2 ] && [[ "$out" == *'(or all)'* ]] && pass "trace-scene-unknown-camera" || fail "trace-scene-unknown-camera: $out"
+out="$("$relief" trace --material "$work/pom.json" --camera eye 2>&1)"; rc=$?
+[ "$rc" -eq 2 ] && [[ "$out" == *'needs --scene'* ]] && pass "trace-camera-needs-scene" || fail "trace-camera-needs-scene: $out"
+
+# The scene fit: within the budget at every camera (its check), the fitted material written, valid, and traced again on
+# the scene within the budget; without --budget-px, or with a texel budget, it is refused.
+if "$relief" fit "$work/pom.json" --scene "$work/room.gltf" --camera all --size 120x90 --budget-px 0.5 \
+     --methods parallax,pom,pyramidal -o "$work/fitted.json" >"$work/fit.txt" 2>&1 &&
+   grep -q "within the budget at every camera" "$work/fit.txt" && grep -q "scene fit / single" "$work/fit.txt" &&
+   "$relief" validate "$work/fitted.json" >/dev/null 2>&1 &&
+   "$relief" trace --material "$work/fitted.json" --scene "$work/room.gltf" --camera all --size 120x90 -o "$work/fit_trace" \
+     >>"$work/fit.txt" 2>&1 && python3 -c "
+import json
+t = json.load(open('$work/fit_trace/scene_trace.json'))
+for c in t['cameras']:
+    assert c['p99_px'] <= 0.5 and c['hidden_surface_px'] == 0 and c['no_hit_px'] == 0 and c['non_finite'] == 0, c
+m = json.load(open('$work/fitted.json'))
+assert any(n['type'] == 'dispatch' for n in m['nodes']), [n['type'] for n in m['nodes']]
+"; then pass "fit-scene"; else fail "fit-scene"; cat "$work/fit.txt"; fi
+out="$("$relief" fit "$work/pom.json" --scene "$work/room.gltf" 2>&1)"; rc=$?
+[ "$rc" -eq 2 ] && [[ "$out" == *'--budget-px'* ]] && pass "fit-scene-needs-budget-px" || fail "fit-scene-needs-budget-px: $out"
+out="$("$relief" fit "$work/pom.json" --scene "$work/room.gltf" --budget-px 0.5 --budget 1 2>&1)"; rc=$?
+[ "$rc" -eq 2 ] && [[ "$out" == *'--budget:'* ]] && pass "fit-scene-refuses-texel-budget" || fail "fit-scene-refuses-texel-budget: $out"
+
 echo "scene_test: $passes passed, $fails failed"
 [ "$fails" -eq 0 ]

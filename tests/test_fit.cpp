@@ -483,6 +483,61 @@ TEST(Dispatch, GeneratesOnlyItsBranchesAndTheirBakes) {
   EXPECT_NE(r2.shader->fragment.text.find("_b1("), std::string::npos);
 }
 
+// A footprint branch (min_texels): Branch{max_angle, method, params, min_texels}.
+Branch footprint_branch(double min_texels, double max_angle, const std::string& method, std::map<std::string, Value> params = {}) {
+  Branch b{max_angle, method, std::move(params)};
+  b.min_texels = min_texels;
+  return b;
+}
+
+TEST(Dispatch, AFootprintBranchGeneratesItsTestAndOnlyItsStages) {
+  Graph g = dispatch_material({footprint_branch(2, NAN, "parallax"),
+                               {40, "pom", {{"min_steps", Value::i(8)}, {"max_steps", Value::i(8)}}},
+                               {NAN, "pyramidal", {}}});
+  for (Target t : {Target::GLSL450, Target::GLES300, Target::Vulkan}) {
+    CodegenResult r = generate(g, t, "dispatch");
+    ASSERT_TRUE(r.shader) << (r.diagnostics.empty() ? "" : format(r.diagnostics[0]));
+    const std::string& fs = r.shader->fragment.text;
+    // The pixel's texels from the setup's gradients, tested first; then the angle.
+    size_t texels = fs.find("texels >= " + glsl_float(2.0));
+    size_t angle = fs.find(".z >= " + glsl_float(std::cos(40 * M_PI / 180)));
+    ASSERT_NE(texels, std::string::npos) << to_string(t);
+    ASSERT_NE(angle, std::string::npos);
+    EXPECT_LT(texels, angle);
+    EXPECT_NE(fs.find("_texel();"), std::string::npos);
+    EXPECT_NE(fs.find("relief_parallax"), std::string::npos);
+    for (const char* other : {"relief_cone", "relief_relaxed", "relief_sphere", "relief_secant", "relief_binary", "relief_relief"})
+      EXPECT_EQ(fs.find(other), std::string::npos) << other << " is not a branch but generated code";
+    EXPECT_TRUE(check_shader(*r.shader).ok) << to_string(t);
+  }
+  // Both conditions on one branch: one test with both.
+  Graph both = dispatch_material({footprint_branch(4, 60, "parallax"), {NAN, "pom", {}}});
+  CodegenResult rb = generate(both, Target::GLSL450, "dispatch");
+  ASSERT_TRUE(rb.shader);
+  EXPECT_NE(rb.shader->fragment.text.find("texels >= " + glsl_float(4.0) + " && "), std::string::npos);
+  EXPECT_TRUE(check_shader(*rb.shader).ok);
+  // Without a footprint branch no footprint is computed: the angle-only dispatch is as it was.
+  Graph plain = dispatch_material({{50, "pom", {}}, {NAN, "relief", {}}});
+  CodegenResult rp = generate(plain, Target::GLSL450, "dispatch");
+  ASSERT_TRUE(rp.shader);
+  EXPECT_EQ(rp.shader->fragment.text.find("texels"), std::string::npos);
+}
+
+TEST(Dispatch, FootprintBranchRulesNameTheField) {
+  auto problems = [](std::vector<Branch> b) {
+    std::string all;
+    for (const auto& d : validate(dispatch_material(std::move(b)), "m.json"))
+      if (d.severity == Diagnostic::Severity::Error) all += d.field + ": " + d.message + "\n";
+    return all;
+  };
+  EXPECT_EQ(problems({footprint_branch(2, 50, "pom"), footprint_branch(2, NAN, "pyramidal"), {40, "pom", {}}, {NAN, "pyramidal", {}}}), "");
+  EXPECT_NE(problems({footprint_branch(0, NAN, "pom"), {NAN, "pyramidal", {}}}).find("branches[0].min_texels"), std::string::npos);
+  EXPECT_NE(problems({footprint_branch(-1, NAN, "pom"), {NAN, "pyramidal", {}}}).find("above 0"), std::string::npos);
+  EXPECT_NE(problems({{40, "pom", {}}, footprint_branch(2, NAN, "pom"), {NAN, "pyramidal", {}}}).find("come first"), std::string::npos);
+  EXPECT_NE(problems({{40, "pom", {}}, footprint_branch(2, NAN, "pyramidal")}).find("branches[1].min_texels"), std::string::npos);
+  EXPECT_NE(problems({footprint_branch(2, 95, "pom"), {NAN, "pyramidal", {}}}).find("branches[0].max_angle"), std::string::npos);
+}
+
 TEST(Dispatch, BranchRulesNameTheField) {
   auto problems = [](std::vector<Branch> b) {
     std::string all;
@@ -529,6 +584,20 @@ TEST(Dispatch, BranchesRoundTripThroughTheMaterialFile) {
   LoadResult rb = parse_material(bad, "m.json", g.base_dir);
   bool named = false;
   for (const auto& d : rb.diagnostics) named |= d.field.find("branches[0].max_angle") != std::string::npos;
+  EXPECT_TRUE(named);
+  // A footprint branch keeps its min_texels; a bad one is named.
+  Graph f = dispatch_material({footprint_branch(2.5, 50, "parallax"), {NAN, "pyramidal", {}}});
+  std::string ftext = serialize_material(f);
+  EXPECT_NE(ftext.find("\"min_texels\": 2.5"), std::string::npos);
+  LoadResult rf = parse_material(ftext, "m.json", f.base_dir);
+  ASSERT_TRUE(rf.graph);
+  for (const auto& n : f.nodes)
+    if (n.type == "dispatch") EXPECT_EQ(rf.graph->find(n.id)->branches, n.branches);
+  std::string fbad = ftext;
+  fbad.replace(fbad.find("\"min_texels\": 2.5"), 17, "\"min_texels\": true");
+  LoadResult rfb = parse_material(fbad, "m.json", f.base_dir);
+  named = false;
+  for (const auto& d : rfb.diagnostics) named |= d.field.find("branches[0].min_texels") != std::string::npos;
   EXPECT_TRUE(named);
 }
 

@@ -221,40 +221,42 @@ double pixels_of(const glm::dmat2& J, glm::dvec2 duv) {
   return glm::length(s) / std::abs(det);
 }
 
-Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const HeightSampler& h, glm::dvec3 V, double depth,
-                double reference, const glm::dmat2* footprint) {
+MetricsTally::Ray MetricsTally::add(glm::dvec2 uv, double d, double fetches, const ExactHit& e, const HeightSampler& h,
+                                     glm::dvec2 uv0, glm::dvec3 V, double depth, const glm::dmat2* footprint,
+                                     bool seen_misses) {
+  ++rays_;
+  fetches_ += fetches;
+  Ray r;
+  if (!std::isfinite(uv.x) || !std::isfinite(uv.y) || !std::isfinite(d)) {
+    ++bad_;
+    r.kind = Kind::NonFinite;
+    r.texels = r.pixels = INFINITY;
+    return r;
+  }
+  r.texels = glm::length((uv - e.uv) / glm::dvec2(h.texel_size()));
+  err_.push_back(r.texels);
+  if (footprint) err_px_.push_back(r.pixels = pixels_of(*footprint, uv - e.uv));
+  const bool far = r.texels > 1.0 && (!seen_misses || !footprint || r.pixels > 1.0);
+  if (far && d > e.d && rises_above(h, uv0, V, depth, e.d, d)) {
+    bool floor = d >= 1.0 - kFloorBand;
+    ++(floor ? miss_ : wrong_);
+    r.kind = floor ? Kind::NoHit : Kind::Hidden;
+  }
+  if (far && d < e.d) {
+    ++early_;
+    r.kind = Kind::Early;
+  }
+  return r;
+}
+
+Metrics MetricsTally::finish() {
   Metrics m;
-  int n = gpu.width;
-  std::vector<double> err, err_px;
-  err.reserve(size_t(n) * n);
-  if (footprint) err_px.reserve(size_t(n) * n);
-  double fetches = 0;
-  int wrong = 0, miss = 0, bad = 0, early = 0;
-  glm::dvec2 size = 1.0 / glm::dvec2(h.texel_size());
-  glm::dvec2 shift = entry_shift(V, depth, reference);
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      const ExactHit& e = exact[size_t(j) * n + i];
-      glm::dvec2 uv(gpu.at(i, j, 0), gpu.at(i, j, 1));
-      double d = gpu.at(i, j, 2);
-      fetches += gpu.at(i, j, 3);
-      if (!std::isfinite(uv.x) || !std::isfinite(uv.y) || !std::isfinite(d)) {
-        ++bad;
-        continue;
-      }
-      double texels = glm::length((uv - e.uv) * size);
-      err.push_back(texels);
-      if (footprint) err_px.push_back(pixels_of(*footprint, uv - e.uv));
-      glm::dvec2 uv0 = glm::dvec2((i + 0.5) / n, (j + 0.5) / n) + shift;
-      if (texels > 1.0 && d > e.d && rises_above(h, uv0, V, depth, e.d, d)) ++(d >= 1.0 - kFloorBand ? miss : wrong);
-      if (texels > 1.0 && d < e.d) ++early;
-    }
-  double total = double(n) * n;
-  m.non_finite = bad / total;
-  m.wrong_surface = wrong / total;
-  m.no_hit = miss / total;
-  m.early = early / total;
-  m.fetches = fetches / total;
+  double total = std::max<double>(1.0, double(rays_));
+  m.non_finite = bad_ / total;
+  m.wrong_surface = wrong_ / total;
+  m.no_hit = miss_ / total;
+  m.early = early_ / total;
+  m.fetches = fetches_ / total;
   // Mean, p95, p99 and max of the errors (left 0 when there are none).
   auto summarize = [](std::vector<double>& e, double* mean, double* p95, double* p99, double* max) {
     if (e.empty()) return;
@@ -265,9 +267,33 @@ Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const Heig
     *p95 = percentile(e, 0.95);
     *p99 = percentile(e, 0.99);
   };
-  summarize(err, &m.mean, &m.p95, &m.p99, &m.max);
-  summarize(err_px, &m.mean_px, &m.p95_px, &m.p99_px, &m.max_px);
+  summarize(err_, &m.mean, &m.p95, &m.p99, &m.max);
+  summarize(err_px_, &m.mean_px, &m.p95_px, &m.p99_px, &m.max_px);
   return m;
+}
+
+void heat_color(double error, float* rgb) {
+  double t = std::clamp((std::log10(std::max(error, 1e-4)) + 2.0) / 3.0, 0.0, 1.0);
+  const float stops[5][3] = {{0.05f, 0.05f, 0.35f}, {0.1f, 0.45f, 0.8f}, {0.2f, 0.8f, 0.4f}, {0.95f, 0.85f, 0.2f}, {0.9f, 0.15f, 0.1f}};
+  double s = t * 4.0;
+  int i = std::min(3, int(s));
+  float f = float(s - i);
+  for (int c = 0; c < 3; ++c) rgb[c] = stops[i][c] * (1 - f) + stops[i + 1][c] * f;
+}
+
+Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const HeightSampler& h, glm::dvec3 V, double depth,
+                double reference, const glm::dmat2* footprint, std::vector<double>* per_ray) {
+  int n = gpu.width;
+  MetricsTally tally;
+  glm::dvec2 shift = entry_shift(V, depth, reference);
+  if (per_ray) per_ray->assign(size_t(n) * n, 0.0);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      double e = tally.add({gpu.at(i, j, 0), gpu.at(i, j, 1)}, gpu.at(i, j, 2), gpu.at(i, j, 3), exact[size_t(j) * n + i], h,
+                           glm::dvec2((i + 0.5) / n, (j + 0.5) / n) + shift, V, depth, footprint).texels;
+      if (per_ray) (*per_ray)[size_t(j) * n + i] = e;
+    }
+  return tally.finish();
 }
 
 std::vector<ExactHit> exact_for(const MaterialStage& s, const HeightSampler& h, int n, glm::dvec3 V) {
@@ -279,15 +305,7 @@ bool measure(gl::Tracer& tracer, const MaterialStage& s, const HeightSampler& h,
   const glm::dmat2 footprint = plane_footprint(h, V, s.texel_density);
   if (!tracer.run(n, glm::vec3(V), &m->hits, error)) return false;
   m->exact = exact ? *exact : exact_for(s, h, n, V);
-  m->metrics = compare(m->hits, m->exact, h, V, s.depth, s.reference, &footprint);
-  m->error.assign(size_t(n) * n, 0.0);
-  glm::dvec2 size = 1.0 / glm::dvec2(h.texel_size());
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      glm::dvec2 uv(m->hits.at(i, j, 0), m->hits.at(i, j, 1));
-      double e = glm::length((uv - m->exact[size_t(j) * n + i].uv) * size);
-      m->error[size_t(j) * n + i] = std::isfinite(e) ? e : INFINITY;
-    }
+  m->metrics = compare(m->hits, m->exact, h, V, s.depth, s.reference, &footprint, &m->error);
   return true;
 }
 
@@ -326,6 +344,18 @@ bool find_material_stage(const Graph& g, int node, MaterialStage* out, std::stri
   }
   const Link* tl = g.link_into({m.height_node, "map"});
   m.texture_node = tl ? tl->from.node : -1;
+  if (const Link* ul = g.link_into({s.id, "uv"})) {
+    const Node* un = g.find(ul->from.node);
+    if (un && un->type == "texcoord") {
+      const Value* tiling = g.param(*un, "tiling");
+      const Value* offset = g.param(*un, "offset");
+      if (tiling) m.uv_scale = {tiling->num[0], tiling->num[1]};
+      if (offset) m.uv_offset = {offset->num[0], offset->num[1]};
+    } else {
+      m.uv_problem = "node " + std::to_string(s.id) + " (" + s.type + ") takes its uv from node " + std::to_string(ul->from.node) +
+                     (un ? " (" + un->type + ")" : "") + ", not from the mesh's uv or a texcoord node";
+    }
+  }
   m.graph = probe_graph(g, s.id);
   m.read_surface();
   *out = std::move(m);

@@ -47,11 +47,35 @@ struct Metrics {
   double missed() const { return wrong_surface + no_hit; }
 };
 
+// The metrics of a set of traced rays, taken one ray at a time (compare() and the scene trace share it).
+class MetricsTally {
+ public:
+  // Behind: never added; what the scene trace marks for a pixel seen from behind its shading normal.
+  enum class Kind : unsigned char { Ok = 1, Early, Hidden, NoHit, NonFinite, Behind };
+  struct Ray {
+    Kind kind = Kind::Ok;
+    double texels = 0, pixels = 0;  // the hit's error (pixels: 0 without a footprint); +inf when not finite
+  };
+  // One ray: its traced hit (uv, d) and fetches, its exact hit, its entry (uv0, on the surface the ground truth reads:
+  // shifted for the reference plane) and view vector; `footprint` the uv per screen pixel along x and y (columns) for
+  // the error in pixels, or nullptr. A miss (or an early stop) is an error of more than a texel; with `seen_misses`
+  // (a scene's pixels) also of more than a pixel: a miss inside a minified pixel is not one the pixel shows.
+  Ray add(glm::dvec2 uv, double d, double fetches, const ExactHit& exact, const HeightSampler& h, glm::dvec2 uv0,
+          glm::dvec3 V, double depth, const glm::dmat2* footprint, bool seen_misses = false);
+  Metrics finish();  // over every ray added
+
+ private:
+  std::vector<double> err_, err_px_;
+  double fetches_ = 0;
+  long rays_ = 0, wrong_ = 0, miss_ = 0, bad_ = 0, early_ = 0;
+};
+
 // gpu: N x N x 4 (u, v, d, fetches) from the Tracer; exact: exact_grid for the same rays (shifted by entry_shift
 // for a polygon at `reference`). Errors in texels of the height texture as the field samples it (its tiling).
-// footprint: the uv per screen pixel along x and y (columns) the rays stand for, for the errors in pixels.
+// footprint: the uv per screen pixel along x and y (columns) the rays stand for, for the errors in pixels. per_ray:
+// each ray's error in texels (row-major, +inf where the result is not finite).
 Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const HeightSampler& h, glm::dvec3 V, double depth,
-                double reference = 1.0, const glm::dmat2* footprint = nullptr);
+                double reference = 1.0, const glm::dmat2* footprint = nullptr, std::vector<double>* per_ray = nullptr);
 
 // The footprint of a pixel on a plane at `density` texels per pixel (1: the bench's frame), seen along V: across the
 // view, `density` texels of h per pixel; along it, density / V.z (the plane foreshortened). Columns: the uv per
@@ -71,6 +95,10 @@ struct MaterialStage {
   // The texels of the height map per screen pixel, on a plane seen face on, that a traced ray stands for
   // (`relief trace --texel-density`): the errors in pixels are measured through that pixel's footprint.
   double texel_density = 1.0;
+  // How the mesh's uv reaches the stage's uv input (a scene's pixels enter there): directly, or through a texcoord
+  // node's tiling and offset (uv * uv_scale + uv_offset). uv_problem: why it cannot be followed (another node feeds it).
+  glm::dvec2 uv_scale{1.0}, uv_offset{0.0};
+  std::string uv_problem;
   // The height field the ground truth reads: the height node's parameters and its texture's wrap over `image`.
   HeightSampler sampler(const Image& image) const { return HeightSampler::from_graph(graph, height_node, &image); }
   // Depth and reference plane read again from the stage node (after --set or an edit changed them).
@@ -176,6 +204,10 @@ bool exact_check(const std::vector<HeightMap>& maps, const std::vector<Setting>&
 // the settings that were skipped, with the reason.
 bool write_check(const std::filesystem::path& dir, const std::vector<CheckRow>& rows, const std::string& header,
                  int grid, std::string* error);
+
+// An error's colour in heat images (the editor's compare mode, relief trace --scene): on a log scale, 0.01 (and less)
+// dark blue, 1 yellow-green, 10 (and more) red.
+void heat_color(double error, float* rgb);
 
 // Angle bands for the Pareto fronts.
 std::string angle_band(double angle);

@@ -13,11 +13,9 @@
 namespace relief::bench {
 
 namespace {
-
 constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
 
-// g with node `stage` running setting s: the method and its own parameters change, the rest stays (an extra input
-// of the stage it replaced, a slope stage's normal map, goes).
 Graph with_setting(const Graph& g, int stage, const Setting& s) {
   Graph out = g;
   Node* n = out.find(stage);
@@ -30,6 +28,36 @@ Graph with_setting(const Graph& g, int stage, const Setting& s) {
   drop_links_into_missing_inputs(out, stage);
   return out;
 }
+
+Graph with_branches(const Graph& g, int stage, std::vector<Branch> branches) {
+  if (branches.size() == 1) return with_setting(g, stage, {branches[0].method, branches[0].params});
+  Setting dispatch;
+  for (const auto& t : Registry::instance().types())
+    if (t->has_branches) dispatch.method = t->id;
+  Graph out = with_setting(g, stage, dispatch);
+  if (Node* n = out.find(stage)) n->branches = std::move(branches);
+  return out;
+}
+
+std::vector<Setting> fit_settings(const std::vector<std::string>& methods) {
+  std::vector<Setting> out;
+  std::set<std::string> seen;
+  for (const NodeType* t : Registry::instance().of_family(Family::Parallax)) {
+    if (!t->single_stage()) continue;
+    if (!methods.empty() && std::find(methods.begin(), methods.end(), t->id) == methods.end()) continue;
+    std::vector<Setting> mine;
+    if (!t->fit.empty())
+      for (const auto& b : t->fit) mine.push_back({t->id, b.params});
+    else
+      for (const auto& b : t->bench) mine.push_back({t->id, b.params});
+    if (mine.empty()) mine.push_back({t->id, {}});
+    for (auto& s : mine)
+      if (seen.insert(s.label()).second) out.push_back(std::move(s));
+  }
+  return out;
+}
+
+namespace {
 
 std::string fmt(const char* f, double a) {
   char b[64];
@@ -98,23 +126,7 @@ Fitter::Fitter(const Graph& material, const MaterialStage& stage, const Image& h
 
 Fitter::~Fitter() = default;
 
-std::vector<Setting> Fitter::candidate_settings() const {
-  std::vector<Setting> out;
-  std::set<std::string> seen;
-  for (const NodeType* t : Registry::instance().of_family(Family::Parallax)) {
-    if (!t->single_stage()) continue;
-    if (!opt_.methods.empty() && std::find(opt_.methods.begin(), opt_.methods.end(), t->id) == opt_.methods.end()) continue;
-    std::vector<Setting> mine;
-    if (!t->fit.empty())
-      for (const auto& b : t->fit) mine.push_back({t->id, b.params});
-    else
-      for (const auto& b : t->bench) mine.push_back({t->id, b.params});
-    if (mine.empty()) mine.push_back({t->id, {}});
-    for (auto& s : mine)
-      if (seen.insert(s.label()).second) out.push_back(std::move(s));
-  }
-  return out;
-}
+std::vector<Setting> Fitter::candidate_settings() const { return fit_settings(opt_.methods); }
 
 // The time model. Every step is timed (step()); what is left is predicted from those times:
 // - compiles: the mean compile so far;
@@ -954,21 +966,16 @@ Graph Fitter::fitted() const {
   const auto& bands = result_.bands;
   if (bands.empty()) return material_;
   const auto& cands = result_.candidates;
-  if (bands.size() == 1) return with_setting(material_, stage_.stage, cands[bands[0].candidate].setting);
-  Setting dispatch;
-  for (const auto& t : Registry::instance().types())
-    if (t->has_branches) dispatch.method = t->id;
-  Graph g = with_setting(material_, stage_.stage, dispatch);
-  Node* n = g.find(stage_.stage);
+  std::vector<Branch> branches;
   for (size_t b = 0; b < bands.size(); ++b) {
     Branch br;
     const Setting& s = cands[bands[b].candidate].setting;
     br.method = s.method;
     br.params = s.params;
     if (b + 1 < bands.size()) br.max_angle = bands[b].hi;
-    n->branches.push_back(br);
+    branches.push_back(br);
   }
-  return g;
+  return with_branches(material_, stage_.stage, std::move(branches));
 }
 
 std::string Fitter::report() const {

@@ -51,6 +51,15 @@ FitOptions first_pass_fit_options();
 // The texel budget at a view angle (the screen-space budget converted, else the texel budget).
 double budget_at(const FitOptions& o, double angle);
 
+// The settings a fit tries: every single-stage parallax stage's `@fit` settings (else its `@bench` ones, else its
+// defaults), only the stages in `methods` when it is not empty.
+std::vector<Setting> fit_settings(const std::vector<std::string>& methods);
+// g with node `stage` running setting s: the method and its own parameters change, the rest stays (an extra input
+// of the stage it replaced, a slope stage's normal map, goes).
+Graph with_setting(const Graph& g, int stage, const Setting& s);
+// g with node `stage` a dispatch of `branches` (one branch: that branch's setting as a plain stage).
+Graph with_branches(const Graph& g, int stage, std::vector<Branch> branches);
+
 struct FitCandidate {
   Setting setting;
   std::vector<Metrics> at;     // per sampled angle: worst p99/p95/max, hidden, non-finite over the azimuths; mean fetches

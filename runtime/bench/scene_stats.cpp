@@ -7,12 +7,14 @@
 #include <fstream>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include <glm/gtc/type_ptr.hpp>
 
 #include "gl/gl.hpp"
 #include "gl/renderer.hpp"
 #include "bench/bench.hpp"
+#include "core/util/paths.hpp"
 
 namespace relief::bench {
 
@@ -40,30 +42,40 @@ void main() {
 }
 )";
 
-// The frame as relief_tangent_frame builds it (shaders/lib), the view as the generated main() does.
-const char* kFragment = R"(#version 450 core
+// Each pixel's ray, with the frame and view vector the generated main() builds (math.glsl and frame.glsl are
+// prepended: the generator's own helpers): the stage's uv, V in tangent space, and the uv's screen derivatives.
+const char* kFragment = R"(
 in vec3 v_pos;
 in vec3 v_normal;
 in vec4 v_tangent;
 in vec2 v_uv;
 uniform vec3 u_camera_pos;
-uniform vec2 u_texels_per_uv;
-layout(location = 0) out vec4 o_stats;
+uniform vec4 u_uv_transform;
+layout(location = 0) out vec4 o_uv;
+layout(location = 1) out vec4 o_view;
+layout(location = 2) out vec4 o_duv;
 void main() {
-  vec3 N = normalize(v_normal);
-  vec3 t = v_tangent.xyz - N * dot(N, v_tangent.xyz);
-  vec3 T = dot(t, t) > 1e-20 ? normalize(t) : normalize(abs(N.z) < 0.999 ? cross(vec3(0, 0, 1), N) : cross(vec3(1, 0, 0), N));
-  vec3 B = (v_tangent.w < 0.0 ? -1.0 : 1.0) * cross(N, T);
-  vec3 V = normalize(u_camera_pos - v_pos);
-  float vz = clamp(dot(V, N), -1.0, 1.0);
-  vec2 dx = dFdx(v_uv) * u_texels_per_uv, dy = dFdy(v_uv) * u_texels_per_uv;
-  float det = dx.x * dy.y - dx.y * dy.x;
-  // J's larger singular value: the footprint's long axis, whichever way it lies on the screen.
-  float a = dot(dx, dx) + dot(dy, dy);
-  float smax = sqrt(0.5 * (a + sqrt(max(a * a - 4.0 * det * det, 0.0))));
-  o_stats = vec4(degrees(acos(vz)), sqrt(abs(det)), smax, 1.0);
+  vec2 uv = v_uv * u_uv_transform.xy + u_uv_transform.zw;
+  vec3 N = relief_safe_normalize(v_normal, vec3(0.0, 0.0, 1.0));
+  mat3 TBN = relief_tangent_frame(N, v_tangent);
+  vec3 V = relief_safe_normalize(u_camera_pos - v_pos, N);
+  o_uv = vec4(uv, 1.0, 0.0);
+  o_view = vec4(V * TBN, 0.0);
+  o_duv = vec4(dFdx(uv), dFdy(uv));
 }
 )";
+
+bool read_helper(const char* rel, std::string* out, std::string* error) {
+  std::ifstream in(resource_dirs().shaders / rel);
+  if (!in) {
+    if (error) *error = "shader file " + (resource_dirs().shaders / rel).string() + " not found (is --shaders pointing at Relief's shaders/?)";
+    return false;
+  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  *out += ss.str() + "\n";
+  return true;
+}
 
 double percentile(std::vector<float> v, double q) {
   if (v.empty()) return 0.0;
@@ -75,25 +87,32 @@ double percentile(std::vector<float> v, double q) {
 }  // namespace
 
 bool scene_pixels(const Scene& scene, const SceneCamera& camera, int w, int h, glm::vec2 texels_per_uv, ScenePixels* out,
-                  std::string* error) {
+                  std::string* error, const UvTransform& uvt) {
   w = std::max(1, w);
   h = std::max(1, h);
-  std::string log;
+  std::string log, fragment = "#version 450 core\n";
+  if (!read_helper("common/math.glsl", &fragment, error) || !read_helper("common/frame.glsl", &fragment, error)) return false;
+  fragment += kFragment;
   auto vs = gl::compile_shader(GL_VERTEX_SHADER, kVertex, &log);
-  auto fs = vs ? gl::compile_shader(GL_FRAGMENT_SHADER, kFragment, &log) : std::nullopt;
+  auto fs = vs ? gl::compile_shader(GL_FRAGMENT_SHADER, fragment, &log) : std::nullopt;
   auto prog = fs ? gl::link_program(*vs, *fs, &log) : std::nullopt;
   if (!prog) {
-    if (error) *error = "the scene statistics shader did not build: " + log;
+    if (error) *error = "the scene's pixel shader did not build: " + log;
     return false;
   }
   gl::Framebuffer fbo = gl::make_framebuffer();
-  gl::Renderbuffer color = gl::make_renderbuffer(), depth = gl::make_renderbuffer();
-  glNamedRenderbufferStorage(color.id(), GL_RGBA32F, w, h);
+  gl::Renderbuffer depth = gl::make_renderbuffer();
+  gl::Renderbuffer color[3] = {gl::make_renderbuffer(), gl::make_renderbuffer(), gl::make_renderbuffer()};
+  const GLenum attachments[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+  for (int k = 0; k < 3; ++k) {
+    glNamedRenderbufferStorage(color[k].id(), GL_RGBA32F, w, h);
+    glNamedFramebufferRenderbuffer(fbo.id(), attachments[k], GL_RENDERBUFFER, color[k].id());
+  }
   glNamedRenderbufferStorage(depth.id(), GL_DEPTH_COMPONENT24, w, h);
-  glNamedFramebufferRenderbuffer(fbo.id(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color.id());
   glNamedFramebufferRenderbuffer(fbo.id(), GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth.id());
+  glNamedFramebufferDrawBuffers(fbo.id(), 3, attachments);
   if (glCheckNamedFramebufferStatus(fbo.id(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-    if (error) *error = "the scene statistics framebuffer is incomplete";
+    if (error) *error = "the scene's pixel framebuffer is incomplete";
     return false;
   }
   std::vector<gl::GpuMesh> meshes;
@@ -103,7 +122,7 @@ bool scene_pixels(const Scene& scene, const SceneCamera& camera, int w, int h, g
   glm::vec3 eye = camera.eye();
   glProgramUniformMatrix4fv(p, glGetUniformLocation(p, "u_view_proj"), 1, GL_FALSE, glm::value_ptr(vp));
   glProgramUniform3fv(p, glGetUniformLocation(p, "u_camera_pos"), 1, glm::value_ptr(eye));
-  glProgramUniform2fv(p, glGetUniformLocation(p, "u_texels_per_uv"), 1, glm::value_ptr(texels_per_uv));
+  glProgramUniform4f(p, glGetUniformLocation(p, "u_uv_transform"), uvt.scale.x, uvt.scale.y, uvt.offset.x, uvt.offset.y);
   GLint lm = glGetUniformLocation(p, "u_model"), ln = glGetUniformLocation(p, "u_normal_matrix");
   glBindFramebuffer(GL_FRAMEBUFFER, fbo.id());
   glViewport(0, 0, w, h);
@@ -113,9 +132,10 @@ bool scene_pixels(const Scene& scene, const SceneCamera& camera, int w, int h, g
   glDepthFunc(GL_LESS);
   glEnable(GL_CULL_FACE);
   glCullFace(GL_BACK);
-  glClearColor(0.0f, 0.0f, 0.0f, 0.0f);
-  glClearDepth(1.0);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  const float zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  for (int k = 0; k < 3; ++k) glClearNamedFramebufferfv(fbo.id(), GL_COLOR, k, zero);
+  const float far_depth = 1.0f;
+  glClearNamedFramebufferfv(fbo.id(), GL_DEPTH, 0, &far_depth);
   glUseProgram(p);
   for (const auto& d : scene.draws) {
     if (d.mesh < 0 || d.mesh >= static_cast<int>(meshes.size())) continue;
@@ -127,9 +147,14 @@ bool scene_pixels(const Scene& scene, const SceneCamera& camera, int w, int h, g
   }
   glFrontFace(GL_CCW);
   glUseProgram(0);
-  std::vector<float> px(size_t(w) * h * 4);
+  std::vector<float> px[3];
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, px.data());
+  for (int k = 0; k < 3; ++k) {
+    px[k].resize(size_t(w) * h * 4);
+    glNamedFramebufferReadBuffer(fbo.id(), attachments[k]);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, px[k].data());
+  }
+  glNamedFramebufferReadBuffer(fbo.id(), GL_COLOR_ATTACHMENT0);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   std::string err = gl::errors();
   if (!err.empty()) {
@@ -140,14 +165,26 @@ bool scene_pixels(const Scene& scene, const SceneCamera& camera, int w, int h, g
   r.width = w;
   r.height = h;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  r.angle_deg.assign(size_t(w) * h, nan);
-  r.footprint.assign(size_t(w) * h, nan);
-  r.stretch.assign(size_t(w) * h, nan);
-  for (size_t i = 0; i < size_t(w) * h; ++i) {
-    if (px[4 * i + 3] < 0.5f) continue;
-    r.angle_deg[i] = px[4 * i];
-    r.footprint[i] = px[4 * i + 1];
-    r.stretch[i] = px[4 * i + 2];
+  const size_t count = size_t(w) * h;
+  r.angle_deg.assign(count, nan);
+  r.footprint.assign(count, nan);
+  r.stretch.assign(count, nan);
+  r.rays.assign(count, PixelRay{});
+  r.covered_mask.assign(count, 0);
+  for (size_t i = 0; i < count; ++i) {
+    if (px[0][4 * i + 2] < 0.5f) continue;
+    PixelRay& ray = r.rays[i];
+    ray.uv = {px[0][4 * i], px[0][4 * i + 1]};
+    ray.view = {px[1][4 * i], px[1][4 * i + 1], px[1][4 * i + 2]};
+    ray.dx = {px[2][4 * i], px[2][4 * i + 1]};
+    ray.dy = {px[2][4 * i + 2], px[2][4 * i + 3]};
+    // The texel coordinates' Jacobian J = diag(texels_per_uv) [dx dy]: its area's root and its larger singular value.
+    glm::dvec2 jx = glm::dvec2(ray.dx) * glm::dvec2(texels_per_uv), jy = glm::dvec2(ray.dy) * glm::dvec2(texels_per_uv);
+    double det = jx.x * jy.y - jx.y * jy.x, a = glm::dot(jx, jx) + glm::dot(jy, jy);
+    r.angle_deg[i] = float(glm::degrees(std::acos(std::clamp(double(ray.view.z), -1.0, 1.0))));
+    r.footprint[i] = float(std::sqrt(std::abs(det)));
+    r.stretch[i] = float(std::sqrt(0.5 * (a + std::sqrt(std::max(a * a - 4.0 * det * det, 0.0)))));
+    r.covered_mask[i] = 1;
     ++r.covered;
   }
   *out = std::move(r);

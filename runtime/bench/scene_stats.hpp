@@ -12,20 +12,36 @@
 
 namespace relief::bench {
 
+// A covered pixel's ray as the generated fragment shader sees it: the stage's entry uv, the tangent-space view
+// vector and the uv's screen derivatives (what its fetches' textureGrad gets).
+struct PixelRay {
+  glm::vec2 uv{0.0f};
+  glm::vec3 view{0.0f, 0.0f, 1.0f};
+  glm::vec2 dx{0.0f}, dy{0.0f};  // dFdx(uv), dFdy(uv): the uv per pixel along the screen's x and y
+};
+
 struct ScenePixels {
   int width = 0, height = 0;
   // Per pixel, row 0 at the bottom (GL's order); NaN where no triangle covers the pixel.
   std::vector<float> angle_deg;  // acos(V_ts.z) of the frame the generated fragment shader builds, in degrees
   std::vector<float> footprint;  // texels per pixel: sqrt(|det J|) of the texel coordinates' screen Jacobian J
   std::vector<float> stretch;    // J's larger singular value: the footprint's long axis, in texels
+  std::vector<PixelRay> rays;    // per pixel (meaningful where covered)
+  std::vector<unsigned char> covered_mask;  // 1 where a triangle covers the pixel
   long covered = 0;
 };
 
-// Rasterises the scene through `camera` at w x h (one sample per pixel), `texels_per_uv` the height map's texels per
-// uv unit (its size times the height node's tiling). The frame is built as the generated shader builds it: the
-// interpolated normal and tangent, T made orthogonal to N, B = w * cross(N, T), V toward the eye.
+// How the mesh's uv becomes the stage's uv: a texcoord node's tiling and offset (uv * scale + offset).
+struct UvTransform {
+  glm::vec2 scale{1.0f}, offset{0.0f};
+};
+
+// Rasterises the scene through `camera` at w x h (one sample per pixel), the mesh's uv turned into the stage's by
+// `uv`, `texels_per_uv` the height map's texels per unit of the stage's uv (its size times the height node's tiling).
+// The frame is built by the generated shader's own code (shaders/common/frame.glsl): the interpolated normal and
+// tangent, T made orthogonal to N, B = w * cross(N, T), V toward the eye.
 bool scene_pixels(const Scene& scene, const SceneCamera& camera, int w, int h, glm::vec2 texels_per_uv, ScenePixels* out,
-                  std::string* error);
+                  std::string* error, const UvTransform& uv = {});
 
 struct Histogram {
   std::vector<double> edges;  // bins [edges[i], edges[i + 1])

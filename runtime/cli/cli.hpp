@@ -8,6 +8,7 @@
 
 #include "core/util/diagnostics.hpp"
 #include "core/model/graph.hpp"
+#include "core/geometry/scene.hpp"
 
 namespace relief::cli {
 
@@ -56,6 +57,10 @@ struct NumberOption {
 bool read_numbers(const Args& a, const char* command, std::initializer_list<NumberOption> options);
 // --size WxH, when given, into *w and *h (each 1..max); false after printing "relief COMMAND: --size S: expected ...".
 bool read_size(const Args& a, const char* command, int max, int* w, int* h);
+
+// --camera NAME|all of a loaded scene (NAME empty: its first camera, or the framing camera when it has none; all:
+// every camera) into *out; false after printing "relief COMMAND: FILE: no camera named ...".
+bool pick_cameras(const relief::Scene& s, const std::string& name, const char* command, std::vector<relief::SceneCamera>* out);
 
 // The one exit code for a material's diagnostics, for every command (docs/CLI.md): 1 for a malformed or
 // invalid material, 3 when the only errors are files that cannot be read, 0 when there are no errors.

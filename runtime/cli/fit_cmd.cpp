@@ -6,6 +6,9 @@
 #include <sstream>
 
 #include "bench/fit.hpp"
+#include "bench/scene_fit.hpp"
+#include "gl/renderer.hpp"
+#include "io/scene_io.hpp"
 #include "cli/cli.hpp"
 #include "core/model/graph_edit.hpp"
 #include "core/model/material_io.hpp"
@@ -58,6 +61,21 @@ names the best reachable error.
                          quick check (halfway between the sampled angles, the fit's azimuths and grid)
 
 The cost frame is 1920x1080 on a GPU, 640x360 on a CPU rasteriser (llvmpipe), 320x180 with --quick.
+
+On a scene: relief fit MATERIAL --scene S.gltf [--camera NAME|all] --budget-px PX [--size WxH] [--compare] [-o F.json]
+traces every candidate at every pixel each camera covers (its own uv, view vector and uv derivatives, as
+relief trace --scene does) and chooses, for that scene, a footprint branch for the minified pixels (at least
+0.5, 1, 2, 4 or 8 texels of the height map per pixel, whichever is cheapest) and view-angle bands for the
+other pixels, each served by the setting that keeps every camera's p99 error in pixels within PX there, with
+no hidden surface and all finite, at the least cost over the pixels it serves: each setting's render of the
+scene timed through each camera against a floor pass, its time above the floor shared among the pixels by
+their height fetches (--cost fetches: the fetches alone, deterministic). The fitted
+material is then traced as generated at every camera (the check), and the scene is rendered through every
+camera and timed against a floor pass in the same run: the scene fit and the single cheapest setting within
+the budget at every pixel; with --compare also today's angle-only fit (this command without --scene, over
+0 to the largest angle the cameras see, at PX pixels for a surface at 1 texel per pixel; its options
+--quick, --azimuths, --step, --grid apply), traced on the scene too. --size: the traced and timed image
+(default 320 wide with the camera's aspect). docs/SCENES.md, "The scene fit".
 )";
 
 std::vector<double> parse_list(const std::string& s, bool* ok) {
@@ -71,6 +89,160 @@ std::vector<double> parse_list(const std::string& s, bool* ok) {
   }
   if (out.empty()) *ok = false;
   return out;
+}
+
+bool time_scene(gl::Renderer& r, const Graph& g, const std::string& name, const Scene& scene, const SceneCamera& cam, int w, int h,
+                bool software, double* ms, std::string* err) {
+  return bench::time_scene_render(r, g, name, scene, cam, w, h, software ? 3 : 10, software ? 9 : 50, software, ms, err);
+}
+
+// --scene: the scene fit, its check, and the timed comparison.
+int fit_on_scene(const Args& a, const std::string& path, const Graph& g, const bench::MaterialStage& ms, const Image& img,
+                 gl::HeadlessContext& ctx, bench::FitOptions angle_options) {
+  std::string err;
+  for (const char* o : {"--budget", "--texel-density", "--first-pass"})
+    if (a.get(o) || a.has(o)) {
+      std::fprintf(stderr, "relief fit: %s: with --scene the budget is --budget-px, each pixel's footprint the scene's own\n", o);
+      return kUsage;
+    }
+  if (!a.get("--budget-px")) {
+    std::fprintf(stderr, "relief fit: --scene needs --budget-px PX (the p99 hit error in screen pixels)\n");
+    return kUsage;
+  }
+  if (!ms.uv_problem.empty()) {
+    std::fprintf(stderr, "relief fit: %s: %s\n", path.c_str(), ms.uv_problem.c_str());
+    return kUsage;
+  }
+  bench::SceneFitOptions o;
+  o.budget_px = angle_options.budget_px;
+  o.max_branches = angle_options.max_branches;
+  o.methods = angle_options.methods;
+  o.cost_by_time = !angle_options.cost_by_fetches;
+  o.software = ctx.is_software();
+  int w = 320, h = 0;
+  if (!read_size(a, "fit", 4096, &w, &h)) return kUsage;
+  Scene scene;
+  if (!load_scene(*a.get("--scene"), &scene, &err)) {
+    std::fprintf(stderr, "relief fit: %s\n", err.c_str());
+    return kIoError;
+  }
+  std::vector<SceneCamera> cams;
+  if (!pick_cameras(scene, a.get("--camera").value_or(""), "fit", &cams)) return kUsage;
+  const glm::vec2 ts = ms.sampler(img).texel_size();
+  const bench::UvTransform uv{glm::vec2(ms.uv_scale), glm::vec2(ms.uv_offset)};
+  std::vector<bench::SceneView> views;
+  std::vector<std::pair<int, int>> sizes;
+  double widest = 0;
+  for (const auto& c : cams) {
+    int ch = h > 0 ? h : std::max(1, int(std::lround(w / c.aspect.value_or(4.0f / 3.0f))));
+    bench::SceneView v;
+    v.camera = c.name;
+    if (!bench::scene_pixels(scene, c, w, ch, glm::vec2(1.0f / ts.x, 1.0f / ts.y), &v.px, &err, uv)) {
+      std::fprintf(stderr, "relief fit: camera \"%s\": %s\n", c.name.c_str(), err.c_str());
+      return kShaderError;
+    }
+    for (size_t i = 0; i < v.px.angle_deg.size(); ++i)
+      if (v.px.covered_mask[i] && v.px.angle_deg[i] < 90.0f) widest = std::max(widest, double(v.px.angle_deg[i]));
+    views.push_back(std::move(v));
+    sizes.push_back({w, ch});
+  }
+  o.scene = &scene;
+  o.cameras = cams;
+  auto loader = [](const fs::path& p, std::string* e) { return load_image(p, e); };
+  std::printf("relief fit %s --scene %s on %s: %zu camera(s) at %dx%d, budget %g px\n", path.c_str(), scene.file.c_str(),
+              ctx.renderer().c_str(), cams.size(), w, sizes[0].second, o.budget_px);
+  std::fflush(stdout);
+  auto t0 = std::chrono::steady_clock::now();
+  bench::SceneFitResult r;
+  bool unreachable = false;
+  bool fitted_ok = bench::fit_scene(g, ms, img, loader, views, o, &r, &err, &unreachable,
+                                    [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
+  double fit_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!fitted_ok) {
+    std::fprintf(stderr, "relief fit: %s: %s\n", path.c_str(), err.c_str());
+    return unreachable ? kUnreachable : kShaderError;
+  }
+  std::printf("\n%s\nFit: %.0f s.\n", bench::scene_fit_report(r, views, o).c_str(), fit_s);
+  // The comparison, timed in one run per camera: the floor pass, the scene fit, the single setting and (--compare)
+  // today's angle-only fit.
+  struct Entry {
+    std::string name;
+    Graph graph;
+    std::vector<double> ms, p99_px;
+    std::vector<long> missed;
+  };
+  std::vector<Entry> entries = {{"scene fit", bench::scene_fitted(g, ms, r), {}, {}, {}}};
+  if (r.single >= 0) entries.push_back({"single: " + r.candidates[r.single].setting.label(), bench::scene_single(g, ms, r), {}, {}, {}});
+  if (a.has("--compare")) {
+    angle_options.min_angle = 0;
+    angle_options.max_angle = std::clamp(std::ceil(widest), 1.0, 89.0);
+    angle_options.texel_density = 1;
+    angle_options.timing.software = ctx.is_software();
+    bench::Fitter fit(g, ms, img, loader, angle_options);
+    std::fprintf(stderr, "relief fit: the angle-only fit over 0-%g deg at %g px for 1 texel per pixel...\n", angle_options.max_angle,
+                 o.budget_px);
+    while (!fit.done())
+      if (!fit.step(&err)) {
+        std::fprintf(stderr, "relief fit: the angle-only fit for the comparison: %s\n", err.c_str());
+        break;
+      }
+    if (fit.done()) entries.push_back({"angle-only fit", fit.fitted(), {}, {}, {}});
+  }
+  gl::Renderer renderer(loader);
+  for (size_t c = 0; c < cams.size(); ++c) {
+    double floor_ms = 0;
+    if (!time_scene(renderer, bench::floor_graph(), "floor", scene, cams[c], sizes[c].first, sizes[c].second, ctx.is_software(),
+                    &floor_ms, &err)) {
+      std::fprintf(stderr, "relief fit: timing the floor pass: %s\n", err.c_str());
+      return kShaderError;
+    }
+    for (auto& e : entries) {
+      double t = 0;
+      if (!time_scene(renderer, e.graph, e.name, scene, cams[c], sizes[c].first, sizes[c].second, ctx.is_software(), &t, &err)) {
+        std::fprintf(stderr, "relief fit: timing %s: %s\n", e.name.c_str(), err.c_str());
+        return kShaderError;
+      }
+      e.ms.push_back(floor_ms > 0 ? t / floor_ms : 0.0);
+      // Its error on the same pixels (the scene fit's is its check).
+      bench::MaterialStage probe;
+      gl::Tracer tracer(loader);
+      bench::SceneTrace st;
+      if (bench::find_material_stage(e.graph, ms.stage, &probe, &err) &&
+          tracer.set_stage(probe.graph, probe.stage, e.name, &err, false, true) &&
+          bench::trace_scene(tracer, probe, probe.sampler(img), views[c].px, &st, &err, &views[c].exact)) {
+        e.p99_px.push_back(st.metrics.p99_px);
+        e.missed.push_back(st.hidden + st.no_hit + st.non_finite);
+      } else {
+        e.p99_px.push_back(NAN);
+        e.missed.push_back(-1);
+      }
+    }
+  }
+  std::printf("\nComparison (frame time of the scene's render / a floor pass timed in the same run, per camera; p99 in pixels):\n");
+  for (const auto& e : entries) {
+    std::printf("  %-40s", e.name.c_str());
+    for (size_t c = 0; c < cams.size(); ++c)
+      std::printf("  %s %.2fx p99 %.3g px%s", cams[c].name.c_str(), e.ms[c], e.p99_px[c], e.missed[c] > 0 ? " (missed surfaces)" : "");
+    std::printf("\n");
+  }
+  for (size_t k = 1; k < entries.size(); ++k) {
+    double ratio = 0;
+    for (size_t c = 0; c < cams.size(); ++c) ratio += entries[0].ms[c] / std::max(1e-9, entries[k].ms[c]);
+    std::printf("  scene fit / %s: %.2fx (mean over the cameras)\n", entries[k].name.c_str(), ratio / double(cams.size()));
+  }
+  std::printf("Device: %s / %s.\n", ctx.renderer().c_str(), ctx.version().c_str());
+  auto out = a.get("-o") ? a.get("-o") : a.get("--output");
+  if (out) {
+    Graph fitted = entries[0].graph;
+    fs::path target = fs::absolute(*out);
+    rebase_textures(fitted, target.parent_path());
+    if (!save_material(fitted, target, &err)) {
+      std::fprintf(stderr, "relief fit: %s\n", err.c_str());
+      return kIoError;
+    }
+    std::printf("wrote %s\n", out->c_str());
+  }
+  return r.check_passed ? kOk : kUnreachable;
 }
 
 }  // namespace
@@ -101,7 +273,7 @@ int cmd_fit(const Args& a, const std::vector<std::string>&) {
                                {"--grid", &grid, 4, 512, true}, {"--max-branches", &branches, 1, 8, true},
                                {"--node", &node, 1, 1e9, true}}))
     return kUsage;
-  if ((o.budget_px > 0) != (o.texel_density > 0)) {
+  if (!a.get("--scene") && (o.budget_px > 0) != (o.texel_density > 0)) {
     std::fprintf(stderr, "relief fit: --budget-px and --texel-density go together\n");
     return kUsage;
   }
@@ -158,6 +330,7 @@ int cmd_fit(const Args& a, const std::vector<std::string>&) {
     return kNoGpuContext;
   }
   o.timing.software = ctx->is_software();
+  if (a.get("--scene")) return fit_on_scene(a, path, g, ms, *img, *ctx, o);
   if (o.timing.software && !quick) {
     // A CPU rasteriser: a smaller cost frame, more of them for a steadier median.
     o.timing.width = 640;
@@ -212,11 +385,13 @@ int cmd_fit(const Args& a, const std::vector<std::string>&) {
 Command fit_command() {
   return {"fit",
           "  fit MATERIAL --view-angles MIN:MAX --budget TEXELS [-o FITTED.json]\n"
-          "                                 the cheapest stage, or per-pixel dispatch by view angle, within the budget\n",
+          "                                 the cheapest stage, or per-pixel dispatch by view angle, within the budget\n"
+          "  fit MATERIAL --scene S.gltf --budget-px PX [-o FITTED.json]\n"
+          "                                 the same for the pixels a scene's cameras see (footprint and angle branches)\n",
           kFitHelp,
           {"--view-angles", "--budget", "--budget-px", "--texel-density", "--azimuths", "--step", "--grid", "--max-branches",
-           "--methods", "--node", "--cost", "-o", "--output"},
-          {"--quick", "--first-pass"},
+           "--methods", "--node", "--cost", "--scene", "--camera", "--size", "-o", "--output"},
+          {"--quick", "--first-pass", "--compare"},
           cmd_fit};
 }
 

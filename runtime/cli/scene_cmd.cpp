@@ -123,8 +123,9 @@ none) and reports over the pixels the meshes cover:
     (octave bins), and the fraction of pixels that are minified (more than one texel per pixel) or both grazing
     (70 degrees or more) and magnified: where an exact stage's work shows;
   - the coverage.
-The texels per uv come from MATERIAL's height map (its size times the height node's tiling; the embedded default
-when none is given), or from --texels-per-uv N. Default --size: 1024 wide with the camera's aspect (4:3 when it has
+The texels per pixel come from MATERIAL's height map as its stage reads it (the map's size times the height node's
+tiling, times a texcoord node's tiling in front of the stage; the embedded default material when none is given), or
+from --texels-per-uv N texels per unit of the mesh's uv. Default --size: 1024 wide with the camera's aspect (4:3 when it has
 none). -o DIR writes scene_stats.json (the numbers) and scene_stats.png (the histograms, gnuplot).
 )";
 }  // namespace
@@ -140,6 +141,7 @@ int cmd_scene_stats(const Args& a, const std::vector<std::string>&) {
   double texels_override = 0;
   if (!read_numbers(a, "scene-stats", {{"--texels-per-uv", &texels_override, 1e-3, 1e7}})) return kUsage;
   glm::vec2 texels_per_uv{static_cast<float>(texels_override)};
+  bench::UvTransform uv;  // the material's texcoord tiling and offset in front of its stage
   std::string label = "--texels-per-uv";
   if (!a.get("--texels-per-uv")) {
     Graph g;
@@ -156,8 +158,14 @@ int cmd_scene_stats(const Args& a, const std::vector<std::string>&) {
       std::fprintf(stderr, "relief scene-stats: %s: %s\n", label.c_str(), err.c_str());
       return kIoError;
     }
+    if (!ms.uv_problem.empty()) {
+      std::fprintf(stderr, "relief scene-stats: %s: %s (or give --texels-per-uv N)\n", label.c_str(), ms.uv_problem.c_str());
+      return kUsage;
+    }
     glm::vec2 ts = ms.sampler(*img).texel_size();
     texels_per_uv = glm::vec2(1.0f / ts.x, 1.0f / ts.y);
+    uv.scale = glm::vec2(ms.uv_scale);
+    uv.offset = glm::vec2(ms.uv_offset);
   }
   Scene s;
   if (!load_scene(*a.get("--scene"), &s, &err)) {
@@ -165,14 +173,7 @@ int cmd_scene_stats(const Args& a, const std::vector<std::string>&) {
     return kIoError;
   }
   std::vector<SceneCamera> cams;
-  std::string name = a.get("--camera").value_or("");
-  if (name == "all") cams = s.cameras.empty() ? std::vector<SceneCamera>{s.framing_camera()} : s.cameras;
-  else if (auto c = s.camera(name)) cams.push_back(*c);
-  else {
-    std::fprintf(stderr, "relief scene-stats: %s: no camera named \"%s\"; it has %s (or all)\n", s.file.c_str(), name.c_str(),
-                 s.camera_names().c_str());
-    return kUsage;
-  }
+  if (!pick_cameras(s, a.get("--camera").value_or(""), "scene-stats", &cams)) return kUsage;
   auto ctx = gl::HeadlessContext::create(&err);
   if (!ctx) {
     std::fprintf(stderr, "relief scene-stats: %s\n", err.c_str());
@@ -186,7 +187,7 @@ int cmd_scene_stats(const Args& a, const std::vector<std::string>&) {
   for (const auto& c : cams) {
     int ch = h > 0 ? h : std::max(1, int(std::lround(w / c.aspect.value_or(4.0f / 3.0f))));
     bench::ScenePixels px;
-    if (!bench::scene_pixels(s, c, w, ch, texels_per_uv, &px, &err)) {
+    if (!bench::scene_pixels(s, c, w, ch, texels_per_uv, &px, &err, uv)) {
       std::fprintf(stderr, "relief scene-stats: %s\n", err.c_str());
       return kShaderError;
     }
@@ -219,6 +220,19 @@ int cmd_scene_stats(const Args& a, const std::vector<std::string>&) {
     std::printf("wrote %s/scene_stats.json and scene_stats.png\n", dir->c_str());
   }
   return kOk;
+}
+
+bool pick_cameras(const Scene& s, const std::string& name, const char* command, std::vector<SceneCamera>* out) {
+  if (name == "all") {
+    *out = s.cameras.empty() ? std::vector<SceneCamera>{s.framing_camera()} : s.cameras;
+  } else if (auto c = s.camera(name)) {
+    *out = {*c};
+  } else {
+    std::fprintf(stderr, "relief %s: %s: no camera named \"%s\"; it has %s (or all)\n", command, s.file.c_str(), name.c_str(),
+                 s.camera_names().c_str());
+    return false;
+  }
+  return true;
 }
 
 Command scene_stats_command() {

@@ -19,6 +19,11 @@
 #include "gl/context.hpp"
 #include "gl/renderer.hpp"
 #include "io/image_io.hpp"
+#include "io/scene_io.hpp"
+#include "bench/scene_trace.hpp"
+#include "bench/scene_fit.hpp"
+#include "core/util/atomic_file.hpp"
+#include <nlohmann/json.hpp>
 
 namespace relief::cli {
 
@@ -30,6 +35,7 @@ const char* kTraceHelp = R"(Usage: relief trace --height IMAGE --depth S --metho
                     --view-angle DEG --azimuth DEG --size N [--wrap repeat|clamp|mirror] [--texel-density T] [-o hits.exr]
        relief trace --material M.json [--node ID] [--method exact] [--set NAME=VALUE ...]
                     --view-angle DEG --azimuth DEG --size N [--texel-density T] [-o hits.exr]
+       relief trace --material M.json --scene S.gltf [--camera NAME|all] [--size WxH] [--method ID] [--set ...] [--time] [-o DIR]
 
 Runs stage ID's generated GLSL (the code a material uses) for the N x N entry points
 uv0 = ((i + 0.5) / N, (j + 0.5) / N) with one tangent-space view vector
@@ -49,6 +55,19 @@ the attribute relief:channel_order keeps this order). `--method exact` writes th
 dispatch), its height node (channel, invert, scale/bias, tiling, offset), the texture's wrap, its depth and
 reference plane. The entry points are in the stage's uv (a texcoord node's tiling in front of it is left
 out: the trace covers one unit square of the stage's uv). --node picks the stage when there are several.
+
+On a scene (--scene S.gltf [--camera NAME|all] [--size WxH] [-o DIR]), every pixel the scene's meshes cover is
+one ray: its own entry uv (the mesh's, through a texcoord node's tiling in front of the stage), its tangent-space
+view vector and its uv derivatives (what the stage's fetches use, as the render's do), traced by the stage and by
+the ground truth. The hit error is reported in screen pixels, |J^-1 (uv - uv_exact)| with J = [dFdx(uv) dFdy(uv)]
+the pixel's own uv Jacobian, and in texels, over the covered pixels: mean, p95, p99 and max, with the hidden-surface,
+no-hit, stopped-early and non-finite counts and the worst pixel. Pixels seen from behind their shading normal
+(V.z <= 0: a smooth mesh's silhouette, where no height field is seen from above) are counted and left out. -o DIR writes DIR/scene_trace.json and an error
+image per camera, DIR/trace_<camera>.png (error in pixels on a log scale: 0.01 or less dark blue, 1 yellow-green,
+10 or more red; hidden surface magenta, no hit cyan, non-finite white; seen from behind mid grey, uncovered dark grey). Default --size: 640
+wide with the camera's aspect (4:3 when it has none); the first camera by default, the framing camera when the
+scene has none. --time also renders the material (the stage as traced, with its own options) through each camera
+and reports its frame time against a floor pass timed in the same run. docs/SCENES.md, "Error in pixels".
 
 Options: --set NAME=VALUE sets a stage parameter (repeatable), e.g. --set max_steps=64.
 Defaults: --depth 0.05, --view-angle 60, --azimuth 30 (relief bench's), --size 256, --wrap repeat, --texel-density 1.
@@ -119,8 +138,9 @@ int trace_method(const std::string& method, const NodeType** t) {
 }
 
 // The probe of a material's stage (--material), its method swapped by --method and its parameters set by --set.
+// `full`: the material itself with the same stage (what --time renders).
 int material_probe(const Args& a, const std::string& material, double node_id, const NodeType* t, bool exact,
-                   bench::MaterialStage* out, std::string* label) {
+                   bench::MaterialStage* out, std::string* label, Graph* full) {
   const Registry& reg = Registry::instance();
   std::string err;
   bench::MaterialStage& ms = *out;
@@ -135,6 +155,11 @@ int material_probe(const Args& a, const std::string& material, double node_id, c
   if (!exact && !read_sets(a, *reg.find(st->type), &st->params)) return kUsage;
   // --set may change the surface's depth or reference plane: the ground truth follows.
   ms.read_surface();
+  *full = g;
+  if (Node* fn = full->find(ms.stage)) {
+    *fn = *st;
+    drop_links_into_missing_inputs(*full, ms.stage);
+  }
   return kOk;
 }
 
@@ -218,6 +243,127 @@ int trace_stage(const bench::MaterialStage& ms, const HeightSampler& hs, int n, 
   return kOk;
 }
 
+// --scene: the stage traced for every covered pixel of each camera, its error in screen pixels.
+int trace_on_scene(const Args& a, const bench::MaterialStage& ms, const HeightSampler& hs, const std::string& label,
+                   const std::string& stage_type, const Graph& full_material) {
+  std::string err;
+  if (!ms.uv_problem.empty()) {
+    std::fprintf(stderr, "relief trace: %s: %s\n", label.c_str(), ms.uv_problem.c_str());
+    return kUsage;
+  }
+  int w = 640, h = 0;  // h 0: from the camera's aspect
+  if (!read_size(a, "trace", 4096, &w, &h)) return kUsage;
+  Scene scene;
+  if (!load_scene(*a.get("--scene"), &scene, &err)) {
+    std::fprintf(stderr, "relief trace: %s\n", err.c_str());
+    return kIoError;
+  }
+  for (const auto& warning : scene.warnings) std::fprintf(stderr, "relief trace: %s: %s\n", scene.file.c_str(), warning.c_str());
+  std::vector<SceneCamera> cams;
+  if (!pick_cameras(scene, a.get("--camera").value_or(""), "trace", &cams)) return kUsage;
+  auto ctx = gl::HeadlessContext::create(&err);
+  if (!ctx) {
+    std::fprintf(stderr, "relief trace: %s\n", err.c_str());
+    return kNoGpuContext;
+  }
+  gl::Tracer tracer([](const fs::path& path, std::string* e) { return load_image(path, e); });
+  if (!tracer.set_stage(ms.graph, ms.stage, label, &err, true, true)) {
+    std::fprintf(stderr, "%s\n", err.c_str());
+    return kShaderError;
+  }
+  auto dir = a.get("-o") ? a.get("-o") : a.get("--output");
+  if (dir) {
+    std::error_code ec;
+    fs::create_directories(*dir, ec);
+  }
+  const glm::vec2 ts = hs.texel_size();
+  const bench::UvTransform uv{glm::vec2(ms.uv_scale), glm::vec2(ms.uv_offset)};
+  nlohmann::json j = {{"material", label}, {"scene", scene.file}, {"stage", stage_type}, {"depth", ms.depth}, {"renderer", ctx->renderer()}};
+  // --time: the material as a whole (the stage as traced, with its options), rendered through each camera.
+  std::unique_ptr<gl::Renderer> timer;
+  Graph timed_material = full_material;
+  if (a.has("--time")) timer = std::make_unique<gl::Renderer>([](const fs::path& path, std::string* e) { return load_image(path, e); });
+  for (const auto& c : cams) {
+    int ch = h > 0 ? h : std::max(1, int(std::lround(w / c.aspect.value_or(4.0f / 3.0f))));
+    bench::ScenePixels px;
+    bench::SceneTrace t;
+    nlohmann::json cj_extra = nlohmann::json::object();
+    auto t0 = std::chrono::steady_clock::now();
+    if (!bench::scene_pixels(scene, c, w, ch, glm::vec2(1.0f / ts.x, 1.0f / ts.y), &px, &err, uv) ||
+        !bench::trace_scene(tracer, ms, hs, px, &t, &err)) {
+      std::fprintf(stderr, "relief trace: camera \"%s\": %s\n", c.name.c_str(), err.c_str());
+      return kShaderError;
+    }
+    double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const bench::Metrics& m = t.metrics;
+    std::printf("%s vs exact on camera \"%s\" (%dx%d, %ld covered pixels, depth %g) on %s, %.1f s:\n"
+                "  hit error in pixels: mean %.4f, p95 %.4f, p99 %.4f, max %.4f\n"
+                "  hit error in texels: mean %.4f, p95 %.4f, p99 %.4f, max %.4f\n"
+                "  hidden surface %ld px (%.3f%%), no hit %ld px (%.3f%%), stopped early %ld px (%.3f%%), non-finite %ld px (%.3f%%), "
+                "%.2f height fetches per pixel\n",
+                stage_type.c_str(), c.name.c_str(), w, ch, t.covered, ms.depth, ctx->renderer().c_str(), secs, m.mean_px, m.p95_px,
+                m.p99_px, m.max_px, m.mean, m.p95, m.p99, m.max, t.hidden, 100 * m.wrong_surface, t.no_hit, 100 * m.no_hit, t.early,
+                100 * m.early, t.non_finite, 100 * m.non_finite, m.fetches);
+    if (t.behind > 0)
+      std::printf("  %ld px seen from behind their shading normal (a smooth mesh's silhouette): not measured\n", t.behind);
+    if (timer) {
+      // The whole material's render of the scene through this camera, against a floor pass in the same run.
+      double floor_ms = 0, ms_frame = 0;
+      bool soft = ctx->is_software();
+      int warmup = soft ? 3 : 10, frames = soft ? 9 : 50;
+      if (!bench::time_scene_render(*timer, bench::floor_graph(), "floor", scene, c, w, ch, warmup, frames, soft, &floor_ms, &err) ||
+          !bench::time_scene_render(*timer, timed_material, label, scene, c, w, ch, warmup, frames, soft, &ms_frame, &err)) {
+        std::fprintf(stderr, "relief trace: timing camera \"%s\": %s\n", c.name.c_str(), err.c_str());
+        return kShaderError;
+      }
+      std::printf("  frame time %.3f ms, %.2fx a floor pass (%.3f ms) in the same run\n", ms_frame, ms_frame / floor_ms, floor_ms);
+      cj_extra = {{"frame_ms", ms_frame}, {"floor_ms", floor_ms}, {"cost", ms_frame / floor_ms}};
+    }
+    nlohmann::json cj = {{"camera", c.name},       {"width", w},           {"height", ch},          {"covered", t.covered},
+                         {"behind", t.behind},     {"hidden_surface_px", t.hidden}, {"no_hit_px", t.no_hit},
+                         {"mean_px", m.mean_px},   {"p95_px", m.p95_px},   {"p99_px", m.p99_px},    {"max_px", m.max_px},
+                         {"mean", m.mean},         {"p95", m.p95},         {"p99", m.p99},          {"max", m.max},
+                         {"hidden_surface", m.wrong_surface}, {"no_hit", m.no_hit}, {"early", m.early},
+                         {"non_finite", m.non_finite}, {"fetches", m.fetches}};
+    if (t.worst >= 0) {
+      size_t i = size_t(t.worst);
+      int x = int(i % w), y = int(i / w);
+      const bench::PixelRay& r = px.rays[i];
+      const ExactHit& e = t.exact[i];
+      std::printf("  worst pixel: (%d, %d) from the bottom left, entry uv (%.6f, %.6f), view angle %.2f deg: stage uv (%.6f, %.6f) "
+                  "d %.6f, exact uv (%.6f, %.6f) d %.6f, %.3f px, %.3f texels\n",
+                  x, y, r.uv.x, r.uv.y, px.angle_deg[i], t.hits.at(x, y, 0), t.hits.at(x, y, 1), t.hits.at(x, y, 2), e.uv.x, e.uv.y,
+                  e.d, t.error_px[i], t.error_texels[i]);
+      cj["worst"] = {{"x", x}, {"y", y}, {"uv0", {r.uv.x, r.uv.y}}, {"view_ts", {r.view.x, r.view.y, r.view.z}},
+                     {"stage_uv", {t.hits.at(x, y, 0), t.hits.at(x, y, 1)}}, {"exact_uv", {e.uv.x, e.uv.y}},
+                     {"error_px", t.error_px[i]}, {"error_texels", t.error_texels[i]}};
+    }
+    if (dir) {
+      // One file per camera, its name kept to safe characters.
+      std::string stem;
+      for (char ch2 : c.name) stem += std::isalnum(static_cast<unsigned char>(ch2)) || ch2 == '-' || ch2 == '_' ? ch2 : '_';
+      fs::path png = fs::path(*dir) / ("trace_" + (stem.empty() ? std::string("camera") : stem) + ".png");
+      const Image img = bench::error_image(t);  // rows in GL order, as save_png takes them
+      if (!save_png(png, img, &err)) {
+        std::fprintf(stderr, "relief trace: %s\n", err.c_str());
+        return kIoError;
+      }
+      cj["image"] = png.filename().string();
+      std::printf("  wrote %s\n", png.c_str());
+    }
+    for (auto it = cj_extra.begin(); it != cj_extra.end(); ++it) cj[it.key()] = it.value();
+    j["cameras"].push_back(cj);
+  }
+  if (dir) {
+    if (!write_file_atomic(fs::path(*dir) / "scene_trace.json", j.dump(1) + "\n", &err)) {
+      std::fprintf(stderr, "relief trace: %s\n", err.c_str());
+      return kIoError;
+    }
+    std::printf("wrote %s/scene_trace.json\n", dir->c_str());
+  }
+  return kOk;
+}
+
 }  // namespace
 
 int cmd_trace(const Args& a, const std::vector<std::string>&) {
@@ -229,6 +375,26 @@ int cmd_trace(const Args& a, const std::vector<std::string>&) {
     std::fprintf(stderr, "relief trace: needs --height IMAGE --method ID, or --material M.json (relief trace --help)\n");
     return kUsage;
   }
+  const bool on_scene = a.get("--scene").has_value();
+  if (on_scene) {
+    for (const char* o : {"--view-angle", "--azimuth", "--texel-density"})
+      if (a.get(o)) {
+        std::fprintf(stderr, "relief trace: %s: with --scene every pixel's ray comes from the scene's camera\n", o);
+        return kUsage;
+      }
+    if (a.has("--time") && !material) {
+      std::fprintf(stderr, "relief trace: --time renders a material: give --material M.json\n");
+      return kUsage;
+    }
+    if (method && *method == "exact") {
+      std::fprintf(stderr, "relief trace: --method exact: on a scene the ground truth is what each stage is measured against; "
+                           "pick a stage\n");
+      return kUsage;
+    }
+  } else if (a.get("--camera") || a.has("--time")) {
+    std::fprintf(stderr, "relief trace: %s: needs --scene S.gltf\n", a.get("--camera") ? "--camera" : "--time");
+    return kUsage;
+  }
   if (material)
     for (const char* o : {"--depth", "--wrap"})
       if (a.get(o)) {
@@ -237,7 +403,8 @@ int cmd_trace(const Args& a, const std::vector<std::string>&) {
       }
   double depth = 0.05, angle = 60, azimuth = bench::kDefaultAzimuth, size = 256, node_id = -1, density = 1;
   if (!read_numbers(a, "trace", {{"--depth", &depth, 0, 10}, {"--view-angle", &angle, 0, 90}, {"--azimuth", &azimuth, -360, 360},
-                                  {"--size", &size, 1, 4096}, {"--node", &node_id, 1, 1e9}, {"--texel-density", &density, 1e-3, 1e3}}))
+                                  {"--node", &node_id, 1, 1e9}, {"--texel-density", &density, 1e-3, 1e3}}) ||
+      (!on_scene && !read_numbers(a, "trace", {{"--size", &size, 1, 4096}})))  // a scene's --size is WxH
     return kUsage;
   std::string wrap = a.get("--wrap").value_or("repeat");
   if (wrap != "repeat" && wrap != "clamp" && wrap != "mirror") {
@@ -251,8 +418,9 @@ int cmd_trace(const Args& a, const std::vector<std::string>&) {
     if (int rc = trace_method(*method, &t)) return rc;
   bench::MaterialStage ms;
   std::string label = "relief trace";
+  Graph full_material;
   if (material) {
-    if (int rc = material_probe(a, *material, node_id, t, exact, &ms, &label)) return rc;
+    if (int rc = material_probe(a, *material, node_id, t, exact, &ms, &label, &full_material)) return rc;
   } else {
     if (int rc = height_probe(a, *height, method.value_or(""), t, exact, depth, wrap, &ms)) return rc;
   }
@@ -265,8 +433,9 @@ int cmd_trace(const Args& a, const std::vector<std::string>&) {
     std::fprintf(stderr, "relief trace: %s\n", err.c_str());
     return kIoError;
   }
-  glm::dvec3 V = view_vector(angle, azimuth);
   HeightSampler hs = ms.sampler(*img);
+  if (on_scene) return trace_on_scene(a, ms, hs, label, stage_type, full_material);
+  glm::dvec3 V = view_vector(angle, azimuth);
   Image result(n, n, 8);
   auto put = [&](int i, int j, double u, double v, double d) {
     double vals[8] = {(i + 0.5) / n, (j + 0.5) / n, V.x, V.y, V.z, u, v, d};
@@ -569,11 +738,13 @@ Command trace_command() {
   return {"trace",
           "  trace --height IMG --method ID -o hits.exr\n"
           "                                 run one stage (or the exact ground truth) for a grid of entry points\n"
-          "  trace --material M.json        the same for a material's own displacement, as generated\n",
+          "  trace --material M.json        the same for a material's own displacement, as generated\n"
+          "  trace --material M.json --scene S.gltf\n"
+          "                                 every pixel a scene's camera sees, its error in screen pixels\n",
           kTraceHelp,
           {"--height", "--material", "--node", "--depth", "--method", "--set", "--view-angle", "--azimuth", "--size", "--wrap",
-           "--texel-density", "-o", "--output"},
-          {},
+           "--texel-density", "--scene", "--camera", "-o", "--output"},
+          {"--time"},
           cmd_trace};
 }
 

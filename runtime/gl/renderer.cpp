@@ -732,7 +732,8 @@ bool Renderer::time_frames(const RenderOptions& opt, int warmup, int frames, boo
 
 Tracer::Tracer(ImageLoader loader) : loader_(std::move(loader)) {}
 
-bool Tracer::set_stage(const Graph& g, int node, const std::string& file, std::string* error, bool check_textures) {
+bool Tracer::set_stage(const Graph& g, int node, const std::string& file, std::string* error, bool check_textures,
+                       bool given_rays) {
   Graph copy = g;
   if (Node* n = copy.find(node)) {
     n->params["depth_offset"] = Value::b(false);
@@ -742,41 +743,75 @@ bool Tracer::set_stage(const Graph& g, int node, const std::string& file, std::s
   CodegenOptions opt;
   opt.trace_node = node;
   opt.check_textures = check_textures;
+  opt.trace_given_rays = given_rays;
   BuiltMaterial built;
   if (!build_material(copy, file, opt, loader_, prep_, cache_, &built, error)) return false;
   built_ = std::move(built);
   ready_ = true;
+  given_rays_ = given_rays;
   return true;
 }
 
 bool Tracer::run(int n, const glm::vec3& view, Image* out, std::string* error, glm::vec2 uv_offset) {
-  if (!ready_) {
-    if (error) *error = "no stage is set";
+  if (!ready_ || given_rays_) {
+    if (error) *error = ready_ ? "the stage was set for given rays (run_rays)" : "no stage is set";
     return false;
   }
   n = std::clamp(n, 1, 8192);
-  Framebuffer fbo = make_framebuffer();
-  Renderbuffer color = make_renderbuffer();
-  glNamedRenderbufferStorage(color.id(), GL_RGBA32F, n, n);
-  glNamedFramebufferRenderbuffer(fbo.id(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color.id());
-  VertexArray vao = make_vertex_array();
-  glBindFramebuffer(GL_FRAMEBUFFER, fbo.id());
-  glViewport(0, 0, n, n);
-  glDisable(GL_DEPTH_TEST);
-  glDisable(GL_CULL_FACE);
   GLuint prog = built_.program.id();
-  glUseProgram(prog);
   glProgramUniform2f(prog, built_.locations["u_trace_size"], float(n), float(n));
   glProgramUniform2f(prog, built_.locations["u_trace_uv_offset"], uv_offset.x, uv_offset.y);
   glProgramUniform3f(prog, built_.locations["u_trace_view"], view.x, view.y, view.z);
+  return draw_pass(n, n, out, error);
+}
+
+bool Tracer::run_rays(const Image& rays, Image* out, std::string* error) {
+  if (!ready_ || !given_rays_) {
+    if (error) *error = ready_ ? "the stage was set for a grid of entry points (run)" : "no stage is set";
+    return false;
+  }
+  if (rays.channels != 4 || rays.width % 3 != 0 || rays.width < 3 || rays.height < 1) {
+    if (error) *error = "the rays are not a (3 w) x h x 4 image";
+    return false;
+  }
+  GLint max_size = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
+  if (rays.width > max_size || rays.height > max_size) {
+    if (error) *error = "the rays (" + std::to_string(rays.width / 3) + " x " + std::to_string(rays.height) +
+                        ") exceed the device's texture size (" + std::to_string(max_size) + " texels, 3 per ray)";
+    return false;
+  }
+  Texture tex = make_texture(GL_TEXTURE_2D);
+  glTextureStorage2D(tex.id(), 1, GL_RGBA32F, rays.width, rays.height);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTextureSubImage2D(tex.id(), 0, 0, 0, rays.width, rays.height, GL_RGBA, GL_FLOAT, rays.pixels.data());
+  glTextureParameteri(tex.id(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTextureParameteri(tex.id(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glBindTextureUnit(GLuint(built_.shader.samplers.size()), tex.id());  // CodegenOptions::trace_given_rays
+  bool ok = draw_pass(rays.width / 3, rays.height, out, error);
+  glBindTextureUnit(GLuint(built_.shader.samplers.size()), 0);
+  return ok;
+}
+
+bool Tracer::draw_pass(int w, int h, Image* out, std::string* error) {
+  Framebuffer fbo = make_framebuffer();
+  Renderbuffer color = make_renderbuffer();
+  glNamedRenderbufferStorage(color.id(), GL_RGBA32F, w, h);
+  glNamedFramebufferRenderbuffer(fbo.id(), GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color.id());
+  VertexArray vao = make_vertex_array();
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo.id());
+  glViewport(0, 0, w, h);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glUseProgram(built_.program.id());
   built_.bind_textures();
   glBindVertexArray(vao.id());
   glDrawArrays(GL_TRIANGLES, 0, 3);
   glBindVertexArray(0);
   glUseProgram(0);
-  Image img(n, n, 4);
+  Image img(w, h, 4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, n, n, GL_RGBA, GL_FLOAT, img.pixels.data());
+  glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, img.pixels.data());
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   std::string err = errors();
   if (!err.empty()) {

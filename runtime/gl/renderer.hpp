@@ -198,16 +198,21 @@ class Renderer {
 };
 
 // Runs one parallax stage of a material in trace mode (see CodegenOptions::trace_node): for an N x N grid of
-// entry points and one tangent-space view vector, the hit uv, depth fraction d and the height fetches.
-// The options that need a mesh and a camera (depth offset, silhouette clip, self-shadowing) are switched
-// off for the trace.
+// entry points and one tangent-space view vector, or for given rays (a scene's pixels), the hit uv, depth
+// fraction d and the height fetches. The options that need a mesh and a camera (depth offset, silhouette clip,
+// self-shadowing) are switched off for the trace.
 class Tracer {
  public:
   explicit Tracer(ImageLoader loader);
-  bool set_stage(const Graph& g, int node, const std::string& file, std::string* error, bool check_textures = true);
+  // given_rays: the stage traces run_rays' rays (CodegenOptions::trace_given_rays) instead of run's grid.
+  bool set_stage(const Graph& g, int node, const std::string& file, std::string* error, bool check_textures = true,
+                 bool given_rays = false);
   void set_param(int node, const std::string& param, const Value& v) { built_.set_param(node, param, v); }
   // out: N x N x 4 floats (u, v, d, fetches).
   bool run(int n, const glm::vec3& view, Image* out, std::string* error, glm::vec2 uv_offset = glm::vec2(0.0f));
+  // rays: (3 w) x h x 4 floats, ray (x, y) in texels 3x + 0 (entry uv), 3x + 1 (tangent-space view vector) and 3x + 2
+  // (the entry uv's dFdx in .xy, dFdy in .zw); out: w x h x 4 floats (u, v, d, fetches).
+  bool run_rays(const Image& rays, Image* out, std::string* error);
   const GeneratedShader& shader() const { return built_.shader; }
 
  private:
@@ -215,7 +220,9 @@ class Tracer {
   PrepareCache prep_;
   TextureCache cache_;
   BuiltMaterial built_;
-  bool ready_ = false;
+  bool ready_ = false, given_rays_ = false;
+  // Draws the fullscreen triangle into a w x h RGBA32F target with the program's uniforms set, and reads it back.
+  bool draw_pass(int w, int h, Image* out, std::string* error);
 };
 
 // The render is premultiplied over a transparent black clear (alpha 0 where the mesh does not cover);

@@ -36,14 +36,15 @@ float relief_sanitize_height(float h) {
     return (h >= 0.0) ? min(h, 1.0) : 0.0;
 }
 
-// Gradients of the entry uv for textureGrad inside loops, taken once in uniform control flow. In trace mode
-// (relief trace, the stability tests) there are no neighbouring pixels to difference, and a vertex shader
-// (vertex displacement) has no derivatives: both fetch level 0.
-#if defined(RELIEF_TRACE_MODE) || defined(RELIEF_VERTEX_STAGE)
+// Gradients of the entry uv for textureGrad inside loops, taken once in uniform control flow. A vertex shader
+// (vertex displacement) has no derivatives: it fetches level 0.
+#if defined(RELIEF_VERTEX_STAGE)
 vec2 relief_uv_dx(vec2 uv) { return vec2(0.0); }
 vec2 relief_uv_dy(vec2 uv) { return vec2(0.0); }
-#elif defined(RELIEF_INCLUDE_MODE)
-// The displacement-only include: the gradients the host passed to relief_displace.
+#elif defined(RELIEF_INCLUDE_MODE) || defined(RELIEF_TRACE_MODE)
+// The displacement-only include: the gradients the host passed to relief_displace. Trace mode (relief trace, the
+// stability tests) has no neighbouring pixels to difference: a grid of entry points keeps them 0 (level 0), a scene's
+// traced pixel sets its own (CodegenOptions::trace_given_rays).
 vec2 relief_include_dx = vec2(0.0), relief_include_dy = vec2(0.0);
 vec2 relief_uv_dx(vec2 uv) { return relief_include_dx; }
 vec2 relief_uv_dy(vec2 uv) { return relief_include_dy; }

@@ -539,6 +539,7 @@ class Generator {
       u.push_back(i);
     };
     if (mode_ == Mode::Trace) {
+      if (opt_.trace_given_rays) return u;  // each ray read from u_trace_rays
       add("u_trace_size", "vec2");
       add("u_trace_uv_offset", "vec2");
       add("u_trace_view", "vec3");
@@ -664,7 +665,7 @@ class Generator {
     header(f);
     if (writes_depth_) f.line(dialect_.depth_convention());
     declare_varyings(f, "in");
-    fragment_declarations(f, true, false);
+    fragment_declarations(f, true, false, false);
     f.line("void main() {");
     // The builtins of main(), each only when some stage needs it.
     if (needs_ & kNeedUV) f.line("    vec2 relief_uv = v_uv;");
@@ -681,12 +682,14 @@ class Generator {
 
   // The fragment shader's uniforms (the scene's unless `scene` is off), samplers, colour output (unless an include),
   // shared files and the stages' globals.
-  void fragment_declarations(Writer& f, bool scene, bool include) {
+  // `helpers`: math.glsl and frame.glsl whether or not a stage asked (an include: the host may build its frame with
+  // frame.glsl; a trace of given rays sets math.glsl's gradients).
+  void fragment_declarations(Writer& f, bool scene, bool include, bool helpers) {
     if (scene) declare_uniforms(f, scene_uniforms(), 0);
     declare_uniforms(f, uniforms_, 1);
     for (const auto& smp : samplers_) declare_sampler(f, smp);
     if (!include) f.line(dialect_.fragment_output("o_color"));
-    shared_files(f, ShaderStage::Fragment, include);  // an include: the host may build its frame with frame.glsl
+    shared_files(f, ShaderStage::Fragment, helpers);
     f.append(out(ShaderStage::Fragment).globals);
   }
 
@@ -706,13 +709,24 @@ class Generator {
     header(f);
     f.line("#define RELIEF_TRACE_MODE 1");
     if (writes_depth_) f.line(dialect_.depth_convention());
-    fragment_declarations(f, true, false);
+    fragment_declarations(f, true, false, opt_.trace_given_rays);
+    if (opt_.trace_given_rays) f.line(dialect_.sampler(int(samplers_.size()), "sampler2D", "u_trace_rays"));
     f.line("void main() {");
-    // The plane's frame: tangent space is world space; the view vector is the same for every pixel.
-    f.line("    vec2 relief_uv = (floor(gl_FragCoord.xy) + 0.5) / u_trace_size + u_trace_uv_offset;");
+    if (opt_.trace_given_rays) {
+      // Each pixel's own ray (CodegenOptions::trace_given_rays): entry uv, view vector and the uv's screen derivatives.
+      f.line("    ivec2 relief_ray = ivec2(3 * int(gl_FragCoord.x), int(gl_FragCoord.y));");
+      f.line("    vec2 relief_uv = texelFetch(u_trace_rays, relief_ray, 0).xy;");
+      f.line("    vec4 relief_ray_duv = texelFetch(u_trace_rays, relief_ray + ivec2(2, 0), 0);");
+      f.line("    relief_include_dx = relief_ray_duv.xy;");
+      f.line("    relief_include_dy = relief_ray_duv.zw;");
+      if (needs_ & kNeedViewTS) f.line("    vec3 relief_V_ts = texelFetch(u_trace_rays, relief_ray + ivec2(1, 0), 0).xyz;");
+    } else {
+      // The plane's frame: tangent space is world space; the view vector is the same for every pixel.
+      f.line("    vec2 relief_uv = (floor(gl_FragCoord.xy) + 0.5) / u_trace_size + u_trace_uv_offset;");
+      if (needs_ & kNeedViewTS) f.line("    vec3 relief_V_ts = u_trace_view;");
+    }
     if (needs_ & kNeedNormal) f.line("    vec3 relief_N = vec3(0.0, 0.0, 1.0);");
     if (needs_ & kNeedTangent) f.line("    mat3 relief_TBN = mat3(1.0);");
-    if (needs_ & kNeedViewTS) f.line("    vec3 relief_V_ts = u_trace_view;");
     f.append(out(ShaderStage::Fragment).body);
     f.line("}");
     s.fragment = std::move(f.code);
@@ -726,7 +740,7 @@ class Generator {
     f.line("// Include it after your #version line (and, for GLSL ES, your precision statements): docs/EXPORT.md.");
     f.line("#define RELIEF_INCLUDE_MODE 1");
     f.line(dialect_.depth_convention());
-    fragment_declarations(f, false, true);
+    fragment_declarations(f, false, true, true);
     f.line("struct ReliefDisplacement {");
     f.line("    vec2 uv;       // the displaced uv, in the stage's uv (a texcoord node's tiling and offset applied)");
     f.line("    float depth;   // depth fraction of the hit: 0 the top surface, 1 the floor");

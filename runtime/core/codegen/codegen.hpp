@@ -111,6 +111,11 @@ struct CodegenOptions {
   // the view vector u_trace_view (tangent space, the plane's frame), fetching level 0, and writing
   // (hit u, hit v, hit d, height fetches) to o_color.
   int trace_node = -1;
+  // Trace mode with given rays (relief trace --scene): pixel (x, y) reads its own ray from the RGBA32F texture
+  // u_trace_rays, 3 texels per ray at (3x + k, y): k = 0 the entry uv (.xy), k = 1 the tangent-space view vector
+  // (.xyz), k = 2 the entry uv's screen derivatives (dFdx in .xy, dFdy in .zw), which its fetches use as the render's
+  // do. Its texture unit is the one past the material's samplers: GeneratedShader::samplers.size().
+  bool trace_given_rays = false;
   // Include mode (the displacement-only export, docs/EXPORT.md): walk from this parallax node and write, instead of
   // a shader, a fragment-shader include (no #version, no main) defining `ReliefDisplacement relief_displace(uv,
   // view_ts, light_ts, uv_dx, uv_dy)` with the node's uniforms and samplers. GeneratedShader::vertex stays empty.

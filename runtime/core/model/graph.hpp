@@ -13,15 +13,20 @@
 namespace relief {
 
 // One branch of a per-pixel dispatch node (type "dispatch"): a parallax stage with its own settings, run where
-// the view is within `max_angle` degrees of the normal (V.z >= cos(max_angle)) and no earlier branch took it.
-// The last branch has no limit (NaN) and takes every remaining (more grazing) view.
+// the view is within `max_angle` degrees of the normal (V.z >= cos(max_angle)), and the pixel sees at least
+// `min_texels` texels when that is set, and no earlier branch took it. Footprint branches come first; the last
+// branch has no limit (NaN) and takes every remaining (more grazing) view.
 struct Branch {
   double max_angle = std::numeric_limits<double>::quiet_NaN();  // degrees from the normal; NaN: no limit (last)
   std::string method;                   // a parallax stage id
   std::map<std::string, Value> params;  // that stage's own parameters set here (others take the default)
+  // Texels of the height map per screen pixel (sqrt |det| of the texel coordinates' screen Jacobian) at or above which
+  // the branch serves a pixel: minified pixels. NaN: any footprint. A pixel takes the first branch whose conditions
+  // hold.
+  double min_texels = std::numeric_limits<double>::quiet_NaN();
   bool operator==(const Branch& o) const {
-    return method == o.method && params == o.params &&
-           (max_angle == o.max_angle || (max_angle != max_angle && o.max_angle != o.max_angle));
+    auto same = [](double a, double b) { return a == b || (a != a && b != b); };
+    return method == o.method && params == o.params && same(max_angle, o.max_angle) && same(min_texels, o.min_texels);
   }
 };
 

@@ -140,7 +140,7 @@ void upgrade_1_to_2(json& doc) {
   doc["format"] = 2;
 }
 
-// A dispatch node's "branches": [{"max_angle": DEG, "method": ID, "params": {...}}, ..., {"method": ID}].
+// A dispatch node's "branches": [{"min_texels": T, "max_angle": DEG, "method": ID, "params": {...}}, ..., {"method": ID}].
 // Shapes are checked here; what the values mean (known stages, ranges, order) is validation's.
 void read_branches(const json& j, const std::string& where, Node& n, Reader& r) {
   if (!j.is_array()) {
@@ -162,6 +162,9 @@ void read_branches(const json& j, const std::string& where, Node& n, Reader& r) 
       if (k == "max_angle") {
         if (it->is_number()) b.max_angle = it->get<double>();
         else r.error(w + ".max_angle", "expected a number of degrees, got " + json_kind(*it), n.id, n.type), ok = false;
+      } else if (k == "min_texels") {
+        if (it->is_number()) b.min_texels = it->get<double>();
+        else r.error(w + ".min_texels", "expected a number of texels per pixel, got " + json_kind(*it), n.id, n.type), ok = false;
       } else if (k == "method") {
         if (it->is_string()) b.method = it->get<std::string>();
         else r.error(w + ".method", "expected a stage id, got " + json_kind(*it), n.id, n.type), ok = false;
@@ -181,7 +184,7 @@ void read_branches(const json& j, const std::string& where, Node& n, Reader& r) 
           else b.params[p.key()] = *v;
         }
       } else {
-        r.error(w + "." + k, "unknown field \"" + k + "\" (a branch has max_angle, method and params)", n.id, n.type);
+        r.error(w + "." + k, "unknown field \"" + k + "\" (a branch has min_texels, max_angle, method and params)", n.id, n.type);
         ok = false;
       }
     }
@@ -515,6 +518,7 @@ std::string serialize_material(const Graph& g) {
       json branches = json::array();
       for (const Branch& b : n.branches) {
         json jb = json::object();
+        if (std::isfinite(b.min_texels)) jb["min_texels"] = b.min_texels;
         if (std::isfinite(b.max_angle)) jb["max_angle"] = b.max_angle;
         jb["method"] = b.method;
         const NodeType* bt = reg.find(b.method);

@@ -140,6 +140,19 @@ std::vector<RuleProblem> check_branches(const Node& n, const NodeType& t) {
       }
     }
     bool final = i + 1 == n.branches.size();
+    if (!std::isnan(b.min_texels)) {
+      // A footprint branch (minified pixels): before the angle branches, with any view angle limit of its own.
+      if (final)
+        add("bad-branches", w + ".min_texels", "the last branch takes every remaining pixel: leave min_texels out (it is " +
+                                                   glsl_float(b.min_texels) + ")");
+      else if (!(b.min_texels > 0) || !std::isfinite(b.min_texels) || b.min_texels > 1e6)
+        add("bad-branches", w + ".min_texels", "expected texels per pixel above 0 (at most 1e6), got " + glsl_float(b.min_texels));
+      else if (i > 0 && std::isnan(n.branches[i - 1].min_texels))
+        add("bad-branches", w + ".min_texels", "branches with min_texels come first, before the view-angle branches");
+      if (!final && !std::isnan(b.max_angle) && !(b.max_angle > 0 && b.max_angle < 90))
+        add("bad-branches", w + ".max_angle", "expected degrees above 0 and below 90, got " + glsl_float(b.max_angle));
+      continue;
+    }
     if (final) {
       if (std::isfinite(b.max_angle) && b.max_angle < 90)
         add("bad-branches", w + ".max_angle", "the last branch takes every remaining view: leave max_angle out (it is " +

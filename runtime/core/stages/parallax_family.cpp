@@ -208,12 +208,28 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
     e.line_from(ShaderStage::Fragment, "vec2 " + e.out("uv") + " = " + calls[0] + ";", call_origins[0].first, call_origins[0].second);
   } else {
     e.line(ShaderStage::Fragment, "vec2 " + e.out("uv") + ";");
+    // A footprint condition (a branch's min_texels) reads the pixel's texels of the height map: sqrt |det J| of the
+    // texel coordinates' screen Jacobian J = [dx dy] / texel, from the gradients the setup took. Only when a branch asks.
+    bool footprint = false;
+    for (const auto& b : branches) footprint |= !std::isnan(b.branch->min_texels);
+    if (footprint) {
+      e.line(ShaderStage::Fragment, "vec2 " + p + "texel = " + field + "_texel();");
+      e.line(ShaderStage::Fragment, "float " + p + "texels = sqrt(abs(" + p + "dx.x * " + p + "dy.y - " + p + "dx.y * " + p + "dy.x) / (" + p +
+             "texel.x * " + p + "texel.y));  // height-map texels per pixel");
+    }
     for (size_t i = 0; i < calls.size(); ++i) {
       const Branch& br = *branches[i].branch;
       std::string head = i == 0 ? "if" : "else if";
-      std::string what = "// " + br.method + (std::isfinite(br.max_angle) ? ", views within " + glsl_float(br.max_angle) + " deg of the normal" : ", the remaining views");
-      if (i + 1 < calls.size())
-        e.line(ShaderStage::Fragment, head + " (" + view + ".z >= " + glsl_float(std::cos(br.max_angle * M_PI / 180.0)) + ") {  " + what);
+      bool by_angle = std::isfinite(br.max_angle), by_texels = !std::isnan(br.min_texels);
+      std::string what = "// " + br.method;
+      if (by_texels) what += ", pixels of " + glsl_float(br.min_texels) + " texels or more";
+      if (by_angle) what += std::string(by_texels ? " and" : ",") + " views within " + glsl_float(br.max_angle) + " deg of the normal";
+      if (!by_angle && !by_texels) what += ", the remaining views";
+      std::vector<std::string> conds;
+      if (by_texels) conds.push_back(p + "texels >= " + glsl_float(br.min_texels));
+      if (by_angle) conds.push_back(view + ".z >= " + glsl_float(std::cos(br.max_angle * M_PI / 180.0)));
+      if (i + 1 < calls.size() && !conds.empty())
+        e.line(ShaderStage::Fragment, head + " (" + (conds.size() == 2 ? conds[0] + " && " + conds[1] : conds[0]) + ") {  " + what);
       else
         e.line(ShaderStage::Fragment, "else {  " + what);
       e.line_from(ShaderStage::Fragment, "    " + e.out("uv") + " = " + calls[i] + ";", call_origins[i].first, call_origins[i].second);
@@ -293,10 +309,12 @@ NodeType dispatch_node_type() {
   t.id = "dispatch";
   t.family = Family::Parallax;
   t.has_branches = true;
-  t.title = "Per-pixel dispatch by view angle";
+  t.title = "Per-pixel dispatch by view angle and footprint";
   t.doc = "Runs a cheap stage where the view is steep and a more accurate one where it grazes: its branches (written by "
-          "relief fit, or by hand) each name a parallax stage, its settings and the largest view angle it serves. Only "
-          "the branches listed generate code, and only their bakes run.";
+          "relief fit, or by hand) each name a parallax stage, its settings and the largest view angle it serves; a branch "
+          "may instead (or also) serve the pixels that see at least min_texels texels of the height map (minified "
+          "pixels, where an error of a texel is a fraction of a pixel). A pixel takes the first branch whose conditions "
+          "hold. Only the branches listed generate code, and only their bakes run.";
   t.cost = "the cost of the branch the pixel's view angle selects (one branch per pixel), plus one compare per branch";
   t.failure_mode = "each branch's own; a threshold set where the cheaper branch is already off shows as a seam";
   parallax_frame(t, {}, {});

@@ -164,17 +164,27 @@ bool rises_above(const HeightSampler& s, glm::dvec2 uv0, glm::dvec3 V, double de
   return false;
 }
 
-std::vector<ExactHit> exact_grid(const HeightSampler& s, int n, glm::dvec3 V, double depth, int threads, glm::dvec2 shift) {
-  std::vector<ExactHit> out(size_t(n) * n);
+std::vector<ExactHit> exact_rays(const HeightSampler& s, const std::vector<EntryRay>& rays, double depth, int threads) {
+  std::vector<ExactHit> out(rays.size());
   int t = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
+  // Interleaved chunks: neighbouring rays cost alike (a grazing band of a scene, a grid row), so every thread gets
+  // some of each.
+  constexpr size_t kChunk = 64;
   std::vector<std::thread> pool;
   for (int w = 0; w < t; ++w)
     pool.emplace_back([&, w] {
-      for (int j = w; j < n; j += t)
-        for (int i = 0; i < n; ++i) out[size_t(j) * n + i] = exact_hit(s, glm::dvec2((i + 0.5) / n, (j + 0.5) / n) + shift, V, depth);
+      for (size_t c = size_t(w) * kChunk; c < rays.size(); c += size_t(t) * kChunk)
+        for (size_t k = c; k < std::min(rays.size(), c + kChunk); ++k) out[k] = exact_hit(s, rays[k].uv0, rays[k].V, depth);
     });
   for (auto& th : pool) th.join();
   return out;
+}
+
+std::vector<ExactHit> exact_grid(const HeightSampler& s, int n, glm::dvec3 V, double depth, int threads, glm::dvec2 shift) {
+  std::vector<EntryRay> rays(size_t(n) * n);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) rays[size_t(j) * n + i] = {glm::dvec2((i + 0.5) / n, (j + 0.5) / n) + shift, V};
+  return exact_rays(s, rays, depth, threads);
 }
 
 }  // namespace relief

@@ -31,6 +31,14 @@ ExactHit dense_hit(const HeightSampler& h, glm::dvec2 uv0, glm::dvec3 V, double 
 bool rises_above(const HeightSampler& h, glm::dvec2 uv0, glm::dvec3 V, double depth, double d_from, double d_to,
                  int per_texel = 4);
 
+// A ray's entry on the surface and its view vector (tangent space, toward the eye).
+struct EntryRay {
+  glm::dvec2 uv0{0.0};
+  glm::dvec3 V{0.0, 0.0, 1.0};
+};
+// exact_hit for each ray, on `threads` threads (0: all cores), in the rays' order.
+std::vector<ExactHit> exact_rays(const HeightSampler& h, const std::vector<EntryRay>& rays, double depth, int threads = 0);
+
 // exact_hit for the grid uv0 = ((i + 0.5) / n, (j + 0.5) / n) + shift, row-major, on `threads` threads (0: all
 // cores). The shift moves the rays' entry for a polygon below the top surface: entry_shift.
 std::vector<ExactHit> exact_grid(const HeightSampler& h, int n, glm::dvec3 V, double depth, int threads = 0,
