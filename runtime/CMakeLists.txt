@@ -37,6 +37,7 @@ add_library(relief_core STATIC
   core/geometry/frames.cpp
   core/geometry/tangents.cpp
   core/geometry/scene.cpp
+  core/geometry/scene_raw.cpp
   # edit/: the editor's document (undo, recovery) and file watcher
   core/edit/document.cpp
   core/edit/watch.cpp

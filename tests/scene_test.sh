@@ -186,5 +186,9 @@ out="$("$relief" fit "$work/pom.json" --scene "$work/room.gltf" 2>&1)"; rc=$?
 out="$("$relief" fit "$work/pom.json" --scene "$work/room.gltf" --budget-px 0.5 --budget 1 2>&1)"; rc=$?
 [ "$rc" -eq 2 ] && [[ "$out" == *'--budget:'* ]] && pass "fit-scene-refuses-texel-budget" || fail "fit-scene-refuses-texel-budget: $out"
 
+# The raw scene for the GPU machine: written, and a file that is not a scene is refused by name.
+"$relief" scene "$work/room.gltf" --write-raw "$work/room.rscene" >/dev/null 2>&1 && [ -s "$work/room.rscene" ] &&
+  head -c 14 "$work/room.rscene" | grep -q "RELIEFSCENE 1" && pass "scene-write-raw" || fail "scene-write-raw"
+
 echo "scene_test: $passes passed, $fails failed"
 [ "$fails" -eq 0 ]

@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <unistd.h>
 #include <fstream>
 #include <iterator>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "core/geometry/scene_raw.hpp"
 #include "core/geometry/tangents.hpp"
 #include "io/scene_io.hpp"
 #include "scene_files.hpp"
@@ -290,6 +293,59 @@ TEST(Scene, BadScenesNameTheFileAndWhatIsWrong) {
   lim.max_triangles = 1100;
   EXPECT_FALSE(load_scene(scene_file("room.gltf"), &s, &err, lim));
   EXPECT_NE(err.find("the scene would have more than 1100"), std::string::npos) << err;
+}
+
+TEST(Scene, TheRawFileHoldsTheSceneAsLoadedAndRefusesADamagedOne) {
+  // What relief-gpu-bench --scene reads: every vertex, index, draw and camera as loaded, bit for bit.
+  Scene s;
+  std::string err;
+  ASSERT_TRUE(load_scene(test::scene_file("room.gltf"), &s, &err)) << err;
+  auto dir = std::filesystem::temp_directory_path() / ("relief-raw-scene-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto path = dir / "room.rscene";
+  ASSERT_TRUE(save_raw_scene(path, s, &err)) << err;
+  Scene r;
+  ASSERT_TRUE(load_raw_scene(path, &r, &err)) << err;
+  ASSERT_EQ(r.meshes.size(), s.meshes.size());
+  for (size_t m = 0; m < s.meshes.size(); ++m) {
+    EXPECT_EQ(r.meshes[m].name, s.meshes[m].name);
+    ASSERT_EQ(r.meshes[m].mesh.vertices.size(), s.meshes[m].mesh.vertices.size());
+    EXPECT_EQ(r.meshes[m].mesh.indices, s.meshes[m].mesh.indices);
+    EXPECT_EQ(std::memcmp(r.meshes[m].mesh.vertices.data(), s.meshes[m].mesh.vertices.data(),
+                          s.meshes[m].mesh.vertices.size() * sizeof(Vertex)), 0);
+  }
+  ASSERT_EQ(r.draws.size(), s.draws.size());
+  for (size_t d = 0; d < s.draws.size(); ++d) {
+    EXPECT_EQ(r.draws[d].mesh, s.draws[d].mesh);
+    EXPECT_EQ(r.draws[d].node, s.draws[d].node);
+    EXPECT_EQ(r.draws[d].model, s.draws[d].model);
+  }
+  ASSERT_EQ(r.cameras.size(), s.cameras.size());
+  for (size_t c = 0; c < s.cameras.size(); ++c) {
+    EXPECT_EQ(r.cameras[c].name, s.cameras[c].name);
+    EXPECT_EQ(r.cameras[c].world, s.cameras[c].world);
+    EXPECT_EQ(r.cameras[c].yfov, s.cameras[c].yfov);
+    EXPECT_EQ(r.cameras[c].aspect, s.cameras[c].aspect);
+    EXPECT_EQ(r.cameras[c].zfar, s.cameras[c].zfar);
+  }
+  EXPECT_NE(r.id, s.id);  // a renderer uploads it as a scene of its own
+  // Cut short, or not one: refused, the file named.
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  for (size_t keep : {bytes.size() - 1, bytes.size() / 2, size_t(20)}) {
+    std::ofstream(dir / "cut.rscene", std::ios::binary) << bytes.substr(0, keep);
+    Scene bad;
+    EXPECT_FALSE(load_raw_scene(dir / "cut.rscene", &bad, &err)) << keep;
+    EXPECT_NE(err.find("cut.rscene"), std::string::npos) << err;
+  }
+  std::ofstream(dir / "other.rscene") << "RELIEFRAW 1\n";
+  Scene bad;
+  EXPECT_FALSE(load_raw_scene(dir / "other.rscene", &bad, &err));
+  EXPECT_NE(err.find("not a raw scene"), std::string::npos) << err;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Tangents, DegenerateAndUnusedVerticesStayFinite) {

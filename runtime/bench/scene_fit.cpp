@@ -265,7 +265,10 @@ Graph scene_single(const Graph& material, const MaterialStage& stage, const Scen
 
 bool time_scene_render(gl::Renderer& r, const Graph& g, const std::string& name, const Scene& scene, const SceneCamera& camera,
                        int w, int h, int warmup, int frames, bool software, double* ms, std::string* error) {
-  if (!r.set_material(g, name, error)) return false;
+  // Textures come through the loader (raw files on the GPU machine): they are read, not looked for.
+  CodegenOptions no_check;
+  no_check.check_textures = false;
+  if (!r.set_material(g, name, error, no_check)) return false;
   gl::RenderOptions ro;
   ro.width = w;
   ro.height = h;
@@ -421,6 +424,81 @@ bool fit_scene(const Graph& material, const MaterialStage& stage, const Image& h
     r.check.push_back(std::move(t));
   }
   *out = std::move(r);
+  return true;
+}
+
+bool compare_on_scene(std::vector<SceneEntry>& entries, const std::vector<SceneView>& views, const SceneFitOptions& o,
+                      const MaterialStage& stage, const Image& height, const gl::ImageLoader& loader, std::string* error) {
+  if (!o.scene || o.cameras.size() != views.size()) {
+    if (error) *error = "the comparison needs the scene and one camera per view";
+    return false;
+  }
+  gl::Renderer renderer(loader);
+  std::string err;
+  for (size_t v = 0; v < views.size(); ++v) {
+    double floor_ms = 0;
+    if (!time_scene_frame(renderer, floor_graph(), "floor", o, v, views[v].px, &floor_ms, &err)) {
+      if (error) *error = "timing the floor pass: " + err;
+      return false;
+    }
+    for (auto& e : entries) {
+      double ms = 0;
+      if (!time_scene_frame(renderer, e.graph, e.name, o, v, views[v].px, &ms, &err)) {
+        if (error) *error = "timing " + e.name + ": " + err;
+        return false;
+      }
+      e.cost.push_back(floor_ms > 0 ? ms / floor_ms : 0.0);
+      MaterialStage probe;
+      gl::Tracer tracer(loader);
+      SceneTrace t;
+      if (find_material_stage(e.graph, stage.stage, &probe, &err) && tracer.set_stage(probe.graph, probe.stage, e.name, &err, false, true) &&
+          trace_scene(tracer, probe, probe.sampler(height), views[v].px, &t, &err, views[v].exact.empty() ? nullptr : &views[v].exact)) {
+        e.p99_px.push_back(t.metrics.p99_px);
+        e.missed.push_back(t.hidden + t.no_hit + t.non_finite);
+      } else {
+        e.p99_px.push_back(NAN);
+        e.missed.push_back(-1);
+      }
+    }
+  }
+  return true;
+}
+
+std::string comparison_report(const std::vector<SceneEntry>& entries, const std::vector<SceneView>& views) {
+  std::string s = "| material |";
+  for (const auto& v : views) s += " " + v.camera + ": x floor | p99 px |";
+  s += "\n|---|";
+  for (size_t v = 0; v < views.size(); ++v) s += "---|---|";
+  s += "\n";
+  for (const auto& e : entries) {
+    s += "| " + e.name + " |";
+    for (size_t v = 0; v < views.size() && v < e.cost.size(); ++v)
+      s += " " + fmt("%.2f", e.cost[v]) + " | " + fmt("%.3g", e.p99_px[v]) +
+           (e.missed[v] > 0 ? " (" + std::to_string(e.missed[v]) + " missed)" : e.missed[v] < 0 ? " (not traced)" : "") + " |";
+    s += "\n";
+  }
+  for (size_t k = 1; k < entries.size(); ++k) {
+    double ratio = 0;
+    for (size_t v = 0; v < views.size(); ++v) ratio += entries[0].cost[v] / std::max(1e-9, entries[k].cost[v]);
+    s += "\n" + entries[0].name + " / " + entries[k].name + ": " + fmt("%.2f", ratio / double(views.size())) + "x (the mean over the cameras)";
+  }
+  return s + "\n";
+}
+
+bool angle_only_fit(const Graph& material, const MaterialStage& stage, const Image& height, const gl::ImageLoader& loader,
+                    FitOptions o, const std::vector<SceneView>& views, double budget_px, Graph* out, std::string* error) {
+  double widest = 0;
+  for (const auto& v : views)
+    for (size_t i = 0; i < v.px.angle_deg.size(); ++i)
+      if (measured(v.px, i)) widest = std::max(widest, double(v.px.angle_deg[i]));
+  o.min_angle = 0;
+  o.max_angle = std::clamp(std::ceil(widest), 1.0, 89.0);
+  o.budget_px = budget_px;
+  o.texel_density = 1;
+  Fitter fit(material, stage, height, loader, o);
+  while (!fit.done())
+    if (!fit.step(error)) return false;
+  *out = fit.fitted();
   return true;
 }
 

@@ -87,6 +87,24 @@ bool fit_scene(const Graph& material, const MaterialStage& stage, const Image& h
 bool time_scene_render(gl::Renderer& r, const Graph& g, const std::string& name, const Scene& scene, const SceneCamera& camera,
                        int w, int h, int warmup, int frames, bool software, double* ms, std::string* error);
 
+// One material of the timed comparison on a scene, per camera: its frame time over the floor pass's in the same run,
+// and its error on the same pixels.
+struct SceneEntry {
+  std::string name;
+  Graph graph;
+  std::vector<double> cost, p99_px;
+  std::vector<long> missed;  // rays on hidden surfaces, with no hit or not finite (-1: it could not be traced)
+};
+// Renders each entry through every view's camera (o.scene, o.cameras, o.software, o.warmup, o.frames) after a floor
+// pass, and traces it on the view's pixels (their ground truth reused).
+bool compare_on_scene(std::vector<SceneEntry>& entries, const std::vector<SceneView>& views, const SceneFitOptions& o,
+                      const MaterialStage& stage, const Image& height, const gl::ImageLoader& loader, std::string* error);
+std::string comparison_report(const std::vector<SceneEntry>& entries, const std::vector<SceneView>& views);
+// Today's angle-only fit (relief fit without --scene) for the same budget and range: 0 to the largest view angle the
+// views see (at most 89), at budget_px pixels for a surface at 1 texel per pixel, with `o`'s sampling and grid.
+bool angle_only_fit(const Graph& material, const MaterialStage& stage, const Image& height, const gl::ImageLoader& loader,
+                    FitOptions o, const std::vector<SceneView>& views, double budget_px, Graph* out, std::string* error);
+
 // The material with the choice in place of its stage (a dispatch when it has several branches).
 Graph scene_fitted(const Graph& material, const MaterialStage& stage, const SceneFitResult& r);
 // The material with the single cheapest stage (the source material when there is none).

@@ -91,11 +91,6 @@ std::vector<double> parse_list(const std::string& s, bool* ok) {
   return out;
 }
 
-bool time_scene(gl::Renderer& r, const Graph& g, const std::string& name, const Scene& scene, const SceneCamera& cam, int w, int h,
-                bool software, double* ms, std::string* err) {
-  return bench::time_scene_render(r, g, name, scene, cam, w, h, software ? 3 : 10, software ? 9 : 50, software, ms, err);
-}
-
 // --scene: the scene fit, its check, and the timed comparison.
 int fit_on_scene(const Args& a, const std::string& path, const Graph& g, const bench::MaterialStage& ms, const Image& img,
                  gl::HeadlessContext& ctx, bench::FitOptions angle_options) {
@@ -132,7 +127,6 @@ int fit_on_scene(const Args& a, const std::string& path, const Graph& g, const b
   const bench::UvTransform uv{glm::vec2(ms.uv_scale), glm::vec2(ms.uv_offset)};
   std::vector<bench::SceneView> views;
   std::vector<std::pair<int, int>> sizes;
-  double widest = 0;
   for (const auto& c : cams) {
     int ch = h > 0 ? h : std::max(1, int(std::lround(w / c.aspect.value_or(4.0f / 3.0f))));
     bench::SceneView v;
@@ -141,8 +135,6 @@ int fit_on_scene(const Args& a, const std::string& path, const Graph& g, const b
       std::fprintf(stderr, "relief fit: camera \"%s\": %s\n", c.name.c_str(), err.c_str());
       return kShaderError;
     }
-    for (size_t i = 0; i < v.px.angle_deg.size(); ++i)
-      if (v.px.covered_mask[i] && v.px.angle_deg[i] < 90.0f) widest = std::max(widest, double(v.px.angle_deg[i]));
     views.push_back(std::move(v));
     sizes.push_back({w, ch});
   }
@@ -165,71 +157,25 @@ int fit_on_scene(const Args& a, const std::string& path, const Graph& g, const b
   std::printf("\n%s\nFit: %.0f s.\n", bench::scene_fit_report(r, views, o).c_str(), fit_s);
   // The comparison, timed in one run per camera: the floor pass, the scene fit, the single setting and (--compare)
   // today's angle-only fit.
-  struct Entry {
-    std::string name;
-    Graph graph;
-    std::vector<double> ms, p99_px;
-    std::vector<long> missed;
-  };
-  std::vector<Entry> entries = {{"scene fit", bench::scene_fitted(g, ms, r), {}, {}, {}}};
+  std::vector<bench::SceneEntry> entries = {{"scene fit", bench::scene_fitted(g, ms, r), {}, {}, {}}};
   if (r.single >= 0) entries.push_back({"single: " + r.candidates[r.single].setting.label(), bench::scene_single(g, ms, r), {}, {}, {}});
   if (a.has("--compare")) {
-    angle_options.min_angle = 0;
-    angle_options.max_angle = std::clamp(std::ceil(widest), 1.0, 89.0);
-    angle_options.texel_density = 1;
     angle_options.timing.software = ctx.is_software();
-    bench::Fitter fit(g, ms, img, loader, angle_options);
-    std::fprintf(stderr, "relief fit: the angle-only fit over 0-%g deg at %g px for 1 texel per pixel...\n", angle_options.max_angle,
-                 o.budget_px);
-    while (!fit.done())
-      if (!fit.step(&err)) {
-        std::fprintf(stderr, "relief fit: the angle-only fit for the comparison: %s\n", err.c_str());
-        break;
-      }
-    if (fit.done()) entries.push_back({"angle-only fit", fit.fitted(), {}, {}, {}});
+    std::fprintf(stderr, "relief fit: the angle-only fit for the comparison...\n");
+    Graph angle_only;
+    if (bench::angle_only_fit(g, ms, img, loader, angle_options, views, o.budget_px, &angle_only, &err))
+      entries.push_back({"angle-only fit", angle_only, {}, {}, {}});
+    else
+      std::fprintf(stderr, "relief fit: the angle-only fit for the comparison: %s\n", err.c_str());
   }
-  gl::Renderer renderer(loader);
-  for (size_t c = 0; c < cams.size(); ++c) {
-    double floor_ms = 0;
-    if (!time_scene(renderer, bench::floor_graph(), "floor", scene, cams[c], sizes[c].first, sizes[c].second, ctx.is_software(),
-                    &floor_ms, &err)) {
-      std::fprintf(stderr, "relief fit: timing the floor pass: %s\n", err.c_str());
-      return kShaderError;
-    }
-    for (auto& e : entries) {
-      double t = 0;
-      if (!time_scene(renderer, e.graph, e.name, scene, cams[c], sizes[c].first, sizes[c].second, ctx.is_software(), &t, &err)) {
-        std::fprintf(stderr, "relief fit: timing %s: %s\n", e.name.c_str(), err.c_str());
-        return kShaderError;
-      }
-      e.ms.push_back(floor_ms > 0 ? t / floor_ms : 0.0);
-      // Its error on the same pixels (the scene fit's is its check).
-      bench::MaterialStage probe;
-      gl::Tracer tracer(loader);
-      bench::SceneTrace st;
-      if (bench::find_material_stage(e.graph, ms.stage, &probe, &err) &&
-          tracer.set_stage(probe.graph, probe.stage, e.name, &err, false, true) &&
-          bench::trace_scene(tracer, probe, probe.sampler(img), views[c].px, &st, &err, &views[c].exact)) {
-        e.p99_px.push_back(st.metrics.p99_px);
-        e.missed.push_back(st.hidden + st.no_hit + st.non_finite);
-      } else {
-        e.p99_px.push_back(NAN);
-        e.missed.push_back(-1);
-      }
-    }
+  o.warmup = ctx.is_software() ? 3 : 10;
+  o.frames = ctx.is_software() ? 9 : 50;
+  if (!bench::compare_on_scene(entries, views, o, ms, img, loader, &err)) {
+    std::fprintf(stderr, "relief fit: %s\n", err.c_str());
+    return kShaderError;
   }
-  std::printf("\nComparison (frame time of the scene's render / a floor pass timed in the same run, per camera; p99 in pixels):\n");
-  for (const auto& e : entries) {
-    std::printf("  %-40s", e.name.c_str());
-    for (size_t c = 0; c < cams.size(); ++c)
-      std::printf("  %s %.2fx p99 %.3g px%s", cams[c].name.c_str(), e.ms[c], e.p99_px[c], e.missed[c] > 0 ? " (missed surfaces)" : "");
-    std::printf("\n");
-  }
-  for (size_t k = 1; k < entries.size(); ++k) {
-    double ratio = 0;
-    for (size_t c = 0; c < cams.size(); ++c) ratio += entries[0].ms[c] / std::max(1e-9, entries[k].ms[c]);
-    std::printf("  scene fit / %s: %.2fx (mean over the cameras)\n", entries[k].name.c_str(), ratio / double(cams.size()));
-  }
+  std::printf("\nComparison: each material's render of the scene through every camera, frame time / a floor pass timed in the same\n"
+              "run, and its p99 error in pixels on the same pixels:\n\n%s", bench::comparison_report(entries, views).c_str());
   std::printf("Device: %s / %s.\n", ctx.renderer().c_str(), ctx.version().c_str());
   auto out = a.get("-o") ? a.get("-o") : a.get("--output");
   if (out) {

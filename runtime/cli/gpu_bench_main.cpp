@@ -19,6 +19,11 @@
 //                    [-o FITTED.json] [--single-out ONE.json]
 //       relief fit on this device (the material's textures read from RAWDIR/<stem>.raw); --single-out writes the
 //       material with the cheapest one setting that meets the budget over the whole range
+//   relief-gpu-bench --fit MATERIAL --textures RAWDIR --scene F.rscene --budget-px PX [--width W] [--compare] [--quick]
+//                    [--out DIR]
+//       relief fit --scene on this device: the scene (`relief scene S.gltf --write-raw F.rscene`) fitted through each
+//       of its cameras at W pixels wide (default 320), costs by timed renders, the check, and the timed comparison with
+//       the single cheapest setting and (--compare) the angle-only fit; writes DIR/scene_fit.md and the materials
 //   relief-gpu-bench --time MATERIAL[,MATERIAL...] --textures RAWDIR [--angles MIN:MAX:STEP] --out DIR
 //       each material's full shader timed on the screen-filling plane at every angle, as a ratio to the floor
 //       pass timed in the same run; writes DIR/time.md and DIR/time.csv
@@ -35,6 +40,8 @@
 
 #include "bench/bench.hpp"
 #include "bench/fit.hpp"
+#include "bench/scene_fit.hpp"
+#include "core/geometry/scene_raw.hpp"
 #include "core/model/material_io.hpp"
 #include "core/model/registry.hpp"
 #include "core/model/validate.hpp"
@@ -57,6 +64,7 @@ const char* kUsage =
     "       relief-gpu-bench --bake-timing N,N...\n"
     "       relief-gpu-bench --fit MATERIAL --textures RAWDIR [--view-angles MIN:MAX] [--budget TEXELS] [--quick] [-o FITTED.json] [--single-out ONE.json]\n"
     "       relief-gpu-bench --time MATERIAL[,MATERIAL...] --textures RAWDIR [--angles MIN:MAX:STEP] --out DIR\n"
+    "       relief-gpu-bench --fit MATERIAL --textures RAWDIR --scene F.rscene --budget-px PX [--width W] [--compare] [--quick] [--out DIR]\n"
     "--stages DIR (repeatable) and RELIEF_STAGES (':'-separated) add user stage folders, as for relief: their stages\n"
     "are timed with their @bench settings in the sweeps, and can be fitted and timed by material.\n";
 
@@ -299,27 +307,126 @@ int run_bake_timing(const std::vector<int>& sizes) {
   return 0;
 }
 
-int run_fit(const std::string& material, const std::string& textures, relief::bench::FitOptions o, const std::string& out,
-            const std::string& single_out) {
-  auto g = load(material);
-  if (!g) return 1;
-  relief::bench::MaterialStage ms;
+// What a fit starts from: the material, its probe, its height map (from the raw folder) and a GL context.
+struct FitInputs {
+  std::optional<relief::Graph> graph;
+  relief::bench::MaterialStage stage;
+  std::optional<relief::Image> height;
+  std::unique_ptr<relief::gl::HeadlessContext> ctx;
+  relief::gl::ImageLoader loader;
+};
+// 0, or the exit code after the message.
+int fit_inputs(const std::string& material, const std::string& textures, FitInputs* in) {
+  in->graph = load(material);
+  if (!in->graph) return 1;
   std::string err;
-  if (!relief::bench::find_material_stage(*g, -1, &ms, &err)) {
+  if (!relief::bench::find_material_stage(*in->graph, -1, &in->stage, &err)) {
     std::fprintf(stderr, "%s: %s\n", material.c_str(), err.c_str());
     return 1;
   }
-  auto loader = raw_loader(textures);
-  auto img = loader(g->resolve(ms.texture), &err);
-  if (!img) {
+  in->loader = raw_loader(textures);
+  in->height = in->loader(in->graph->resolve(in->stage.texture), &err);
+  if (!in->height) {
     std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
     return 3;
   }
-  auto ctx = relief::gl::HeadlessContext::create(&err);
-  if (!ctx) {
+  in->ctx = relief::gl::HeadlessContext::create(&err);
+  if (!in->ctx) {
     std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
     return 4;
   }
+  return 0;
+}
+
+// --fit MATERIAL --scene F.rscene: the scene fit on this device (costs by time), its check, and the timed comparison
+// with the single cheapest setting and (--compare) today's angle-only fit, every camera of the raw scene.
+int run_scene_fit(const std::string& material, const std::string& textures, const std::string& scene_file, double budget_px,
+                  int w, relief::bench::FitOptions angle_options, bool compare, const std::string& out_dir, const std::string& command) {
+  namespace bench = relief::bench;
+  FitInputs in;
+  if (int rc = fit_inputs(material, textures, &in)) return rc;
+  const relief::bench::MaterialStage& ms = in.stage;
+  const relief::gl::ImageLoader& loader = in.loader;
+  std::string err;
+  if (!ms.uv_problem.empty()) {
+    std::fprintf(stderr, "%s: %s\n", material.c_str(), ms.uv_problem.c_str());
+    return 1;
+  }
+  relief::Scene scene;
+  if (!relief::load_raw_scene(scene_file, &scene, &err)) {
+    std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+    return 3;
+  }
+  bench::SceneFitOptions o;
+  o.budget_px = budget_px;
+  o.cost_by_time = true;
+  o.software = in.ctx->is_software();
+  o.warmup = o.software ? 3 : 10;
+  o.frames = o.software ? 9 : 50;
+  o.scene = &scene;
+  o.cameras = scene.cameras.empty() ? std::vector<relief::SceneCamera>{scene.framing_camera()} : scene.cameras;
+  const glm::vec2 ts = ms.sampler(*in.height).texel_size();
+  std::vector<bench::SceneView> views;
+  for (const auto& c : o.cameras) {
+    bench::SceneView v;
+    v.camera = c.name;
+    int h = std::max(1, int(std::lround(w / c.aspect.value_or(4.0f / 3.0f))));
+    if (!bench::scene_pixels(scene, c, w, h, glm::vec2(1.0f / ts.x, 1.0f / ts.y), &v.px, &err,
+                             {glm::vec2(ms.uv_scale), glm::vec2(ms.uv_offset)})) {
+      std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+      return 5;
+    }
+    views.push_back(std::move(v));
+  }
+  auto t0 = std::chrono::steady_clock::now();
+  bench::SceneFitResult r;
+  bool unreachable = false;
+  if (!bench::fit_scene(*in.graph, ms, *in.height, loader, views, o, &r, &err, &unreachable,
+                        [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); })) {
+    std::fprintf(stderr, "relief-gpu-bench: %s: %s\n", material.c_str(), err.c_str());
+    return unreachable ? 6 : 5;
+  }
+  double fit_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::vector<bench::SceneEntry> entries = {{"scene fit", bench::scene_fitted(*in.graph, ms, r), {}, {}, {}}};
+  if (r.single >= 0) entries.push_back({"single: " + r.candidates[r.single].setting.label(), bench::scene_single(*in.graph, ms, r), {}, {}, {}});
+  if (compare) {
+    angle_options.timing.software = o.software;
+    if (!o.software && !angle_options.timing.quick) angle_options.timing.warmup = 5, angle_options.timing.frames = 15;
+    relief::Graph angle_only;
+    if (bench::angle_only_fit(*in.graph, ms, *in.height, loader, angle_options, views, budget_px, &angle_only, &err))
+      entries.push_back({"angle-only fit", angle_only, {}, {}, {}});
+    else
+      std::fprintf(stderr, "relief-gpu-bench: the angle-only fit: %s\n", err.c_str());
+  }
+  if (!bench::compare_on_scene(entries, views, o, ms, *in.height, loader, &err)) {
+    std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+    return 5;
+  }
+  std::string text = "# " + command + "\n\nDevice: " + in.ctx->renderer() + " / " + in.ctx->version() + "; " + now_utc() + "; fit " +
+                     std::to_string(int(fit_s)) + " s, " + std::to_string(w) + " pixels wide.\n\n```\n" +
+                     bench::scene_fit_report(r, views, o) + "```\n\n" + bench::comparison_report(entries, views);
+  std::fputs(text.c_str(), stdout);
+  if (!out_dir.empty()) {
+    fs::create_directories(out_dir);
+    std::ofstream(fs::path(out_dir) / "scene_fit.md") << text;
+    for (size_t k = 0; k < entries.size(); ++k) {
+      std::string name = k == 0 ? "fitted.json" : k == 1 && r.single >= 0 ? "single.json" : "angle_only.json";
+      if (!relief::save_material(entries[k].graph, fs::path(out_dir) / name, &err)) std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
+    }
+  }
+  return r.check_passed ? 0 : 6;
+}
+
+int run_fit(const std::string& material, const std::string& textures, relief::bench::FitOptions o, const std::string& out,
+            const std::string& single_out) {
+  FitInputs in;
+  if (int rc = fit_inputs(material, textures, &in)) return rc;
+  auto& g = in.graph;
+  auto& ms = in.stage;
+  auto& img = in.height;
+  auto& ctx = in.ctx;
+  auto& loader = in.loader;
+  std::string err;
   o.timing.software = ctx->is_software();
   if (!o.timing.software && !o.timing.quick) o.timing.warmup = 5, o.timing.frames = 15;  // 1920x1080 timer queries
   relief::bench::Fitter fit(*g, ms, *img, loader, o);
@@ -456,6 +563,9 @@ int main(int argc, char** argv) {
   // Textures come from the raw folder by file stem: where a material's paths point does not matter here.
   relief::set_trust_texture_paths(true);
   std::string bake_timing, sizes_arg, maps_dir, out_dir, fit, time, textures, out_file, single_out, view_angles = "0:80", angles = "0:80:5";
+  std::string scene_file;
+  double budget_px = 0, scene_width = 320;
+  bool compare = false;
   std::string check_angles = "0,30,45,60,70,75,79.5,80,85,89", azimuths = "0,30,45,60,75";
   double budget = 0.5, depth = 0.05, grid = 128;
   bool quick = false, exact_check = false;
@@ -486,6 +596,10 @@ int main(int argc, char** argv) {
     else if (a == "--angles") ok = value(&angles);
     else if (a == "--budget") ok = value(&b) && (budget = std::atof(b.c_str())) > 0;
     else if (a == "--quick") quick = true;
+    else if (a == "--scene") ok = value(&scene_file);
+    else if (a == "--budget-px") ok = value(&b) && (budget_px = std::atof(b.c_str())) > 0;
+    else if (a == "--width") ok = value(&b) && (scene_width = std::atof(b.c_str())) >= 16 && scene_width <= 4096;
+    else if (a == "--compare") compare = true;
     else if (a == "--exact-check") exact_check = true;
     else if (a == "--check-angles") ok = value(&check_angles);
     else if (a == "--azimuths") ok = value(&azimuths);
@@ -513,6 +627,14 @@ int main(int argc, char** argv) {
       return 2;
     }
     return run_exact_check(maps_dir, out_dir, an, az, int(grid), depth, command);
+  }
+  if (!fit.empty() && !textures.empty() && !scene_file.empty()) {
+    if (budget_px <= 0) {
+      std::fputs(kUsage, stderr);
+      return 2;
+    }
+    relief::bench::FitOptions o = quick ? relief::bench::quick_fit_options() : relief::bench::FitOptions{};
+    return run_scene_fit(fit, textures, scene_file, budget_px, int(scene_width), o, compare, out_dir, command);
   }
   if (!fit.empty() && !textures.empty()) {
     relief::bench::FitOptions o = quick ? relief::bench::quick_fit_options() : relief::bench::FitOptions{};

@@ -64,7 +64,9 @@ the pixel's own uv Jacobian, and in texels, over the covered pixels: mean, p95, 
 no-hit, stopped-early and non-finite counts and the worst pixel. Pixels seen from behind their shading normal
 (V.z <= 0: a smooth mesh's silhouette, where no height field is seen from above) are counted and left out. -o DIR writes DIR/scene_trace.json and an error
 image per camera, DIR/trace_<camera>.png (error in pixels on a log scale: 0.01 or less dark blue, 1 yellow-green,
-10 or more red; hidden surface magenta, no hit cyan, non-finite white; seen from behind mid grey, uncovered dark grey). Default --size: 640
+10 or more red; hidden surface magenta, no hit cyan, non-finite white; seen from behind mid grey, uncovered dark grey).
+For a dispatch it also prints each branch's share of the covered pixels and writes DIR/branches_<camera>.png, a
+colour per branch in the branches' order (orange, sky blue, green, yellow, blue, vermilion, pink, grey). Default --size: 640
 wide with the camera's aspect (4:3 when it has none); the first camera by default, the framing camera when the
 scene has none. --time also renders the material (the stage as traced, with its own options) through each camera
 and reports its frame time against a floor pass timed in the same run. docs/SCENES.md, "Error in pixels".
@@ -306,6 +308,42 @@ int trace_on_scene(const Args& a, const bench::MaterialStage& ms, const HeightSa
                 100 * m.early, t.non_finite, 100 * m.non_finite, m.fetches);
     if (t.behind > 0)
       std::printf("  %ld px seen from behind their shading normal (a smooth mesh's silhouette): not measured\n", t.behind);
+    // A dispatch: which branch each pixel takes (the generated test's rule: the first branch whose footprint and view
+    // angle conditions hold), as shares and an image.
+    std::vector<double> branch_shares;
+    Image branch_img;
+    if (const Node* sn = ms.graph.find(ms.stage); sn && !sn->branches.empty()) {
+      static const float palette[8][3] = {{0.90f, 0.60f, 0.00f}, {0.35f, 0.70f, 0.90f}, {0.00f, 0.60f, 0.50f}, {0.95f, 0.90f, 0.25f},
+                                          {0.00f, 0.45f, 0.70f}, {0.80f, 0.40f, 0.00f}, {0.80f, 0.60f, 0.70f}, {0.60f, 0.60f, 0.60f}};
+      branch_shares.assign(sn->branches.size(), 0.0);
+      branch_img = Image(w, ch, 3);
+      long measured = 0;
+      for (size_t i = 0; i < px.rays.size(); ++i) {
+        float* rgb = &branch_img.pixels[3 * i];
+        rgb[0] = rgb[1] = rgb[2] = 0.12f;
+        if (!px.covered_mask[i]) continue;
+        size_t b = 0;
+        for (; b + 1 < sn->branches.size(); ++b) {
+          const Branch& br = sn->branches[b];
+          bool texels_ok = std::isnan(br.min_texels) || px.footprint[i] >= br.min_texels;
+          bool angle_ok = !std::isfinite(br.max_angle) || px.rays[i].view.z >= std::cos(br.max_angle * M_PI / 180.0);
+          if (texels_ok && angle_ok) break;
+        }
+        branch_shares[b] += 1;
+        ++measured;
+        for (int k = 0; k < 3; ++k) rgb[k] = palette[b % 8][k];
+      }
+      nlohmann::json shares = nlohmann::json::array();
+      std::printf("  branches:");
+      for (size_t b = 0; b < branch_shares.size(); ++b) {
+        branch_shares[b] /= std::max(1L, measured);
+        const Branch& br = sn->branches[b];
+        std::printf("%s %s %.1f%%", b ? "," : "", bench::Setting{br.method, br.params}.label().c_str(), 100 * branch_shares[b]);
+        shares.push_back({{"method", bench::Setting{br.method, br.params}.label()}, {"share", branch_shares[b]}});
+      }
+      std::printf(" of the covered pixels\n");
+      cj_extra["branches"] = shares;
+    }
     if (timer) {
       // The whole material's render of the scene through this camera, against a floor pass in the same run.
       double floor_ms = 0, ms_frame = 0;
@@ -350,6 +388,15 @@ int trace_on_scene(const Args& a, const bench::MaterialStage& ms, const HeightSa
       }
       cj["image"] = png.filename().string();
       std::printf("  wrote %s\n", png.c_str());
+      if (!branch_shares.empty()) {
+        fs::path bpng = fs::path(*dir) / ("branches_" + (stem.empty() ? std::string("camera") : stem) + ".png");
+        if (!save_png(bpng, branch_img, &err)) {
+          std::fprintf(stderr, "relief trace: %s\n", err.c_str());
+          return kIoError;
+        }
+        cj["branch_image"] = bpng.filename().string();
+        std::printf("  wrote %s\n", bpng.c_str());
+      }
     }
     for (auto it = cj_extra.begin(); it != cj_extra.end(); ++it) cj[it.key()] = it.value();
     j["cameras"].push_back(cj);
