@@ -169,7 +169,7 @@ out="$("$relief" trace --material "$work/pom.json" --camera eye 2>&1)"; rc=$?
 # The scene fit: within the budget at every camera (its check), the fitted material written, valid, and traced again on
 # the scene within the budget; without --budget-px, or with a texel budget, it is refused.
 if "$relief" fit "$work/pom.json" --scene "$work/room.gltf" --camera all --size 120x90 --budget-px 0.5 \
-     --methods parallax,pom,pyramidal -o "$work/fitted.json" >"$work/fit.txt" 2>&1 &&
+     --methods parallax,pom,pyramidal --cost fetches -o "$work/fitted.json" >"$work/fit.txt" 2>&1 &&
    grep -q "within the budget at every camera" "$work/fit.txt" && grep -q "scene fit / single" "$work/fit.txt" &&
    "$relief" validate "$work/fitted.json" >/dev/null 2>&1 &&
    "$relief" trace --material "$work/fitted.json" --scene "$work/room.gltf" --camera all --size 120x90 -o "$work/fit_trace" \
@@ -185,6 +185,8 @@ out="$("$relief" fit "$work/pom.json" --scene "$work/room.gltf" 2>&1)"; rc=$?
 [ "$rc" -eq 2 ] && [[ "$out" == *'--budget-px'* ]] && pass "fit-scene-needs-budget-px" || fail "fit-scene-needs-budget-px: $out"
 out="$("$relief" fit "$work/pom.json" --scene "$work/room.gltf" --budget-px 0.5 --budget 1 2>&1)"; rc=$?
 [ "$rc" -eq 2 ] && [[ "$out" == *'--budget:'* ]] && pass "fit-scene-refuses-texel-budget" || fail "fit-scene-refuses-texel-budget: $out"
+out="$("$relief" fit "$work/pom.json" --budget 1 --compare 2>&1)"; rc=$?
+[ "$rc" -eq 2 ] && [[ "$out" == *'needs --scene'* ]] && pass "fit-compare-needs-scene" || fail "fit-compare-needs-scene: $out"
 
 # The raw scene for the GPU machine: written, and a file that is not a scene is refused by name.
 "$relief" scene "$work/room.gltf" --write-raw "$work/room.rscene" >/dev/null 2>&1 && [ -s "$work/room.rscene" ] &&

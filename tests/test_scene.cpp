@@ -341,6 +341,20 @@ TEST(Scene, TheRawFileHoldsTheSceneAsLoadedAndRefusesADamagedOne) {
     EXPECT_FALSE(load_raw_scene(dir / "cut.rscene", &bad, &err)) << keep;
     EXPECT_NE(err.find("cut.rscene"), std::string::npos) << err;
   }
+  // A camera no loader would take (a field of view of 0), and a count past what the file holds.
+  {
+    Scene b = s;
+    b.cameras[0].yfov = 0.0f;
+    ASSERT_TRUE(save_raw_scene(dir / "lens.rscene", b, &err)) << err;
+    Scene bad;
+    EXPECT_FALSE(load_raw_scene(dir / "lens.rscene", &bad, &err));
+    EXPECT_NE(err.find("lens.rscene"), std::string::npos) << err;
+    std::string huge = bytes;
+    const uint32_t lots = 0xFFFFFFF0u;
+    huge.replace(14, 4, reinterpret_cast<const char*>(&lots), 4);  // the mesh count, right after the header line
+    std::ofstream(dir / "huge.rscene", std::ios::binary) << huge;
+    EXPECT_FALSE(load_raw_scene(dir / "huge.rscene", &bad, &err));
+  }
   std::ofstream(dir / "other.rscene") << "RELIEFRAW 1\n";
   Scene bad;
   EXPECT_FALSE(load_raw_scene(dir / "other.rscene", &bad, &err));

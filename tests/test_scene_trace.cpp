@@ -65,7 +65,7 @@ TEST_F(SceneTraceTest, GivenRaysTraceAsTheGridDoes) {
   gl::Tracer grid(loader_of(map)), given(loader_of(map));
   ASSERT_TRUE(grid.set_stage(ms.graph, ms.stage, "grid", &err, false)) << err;
   ASSERT_TRUE(given.set_stage(ms.graph, ms.stage, "given", &err, false, true)) << err;
-  const int n = 24;
+  const int n = 32;  // (i + 0.5) / n exact in float on every device, as the given rays compute it here
   const glm::vec3 V(view_vector(70.0, 30.0));
   Image a, b;
   ASSERT_TRUE(grid.run(n, V, &a, &err)) << err;
@@ -182,6 +182,19 @@ TEST_F(SceneTraceTest, PixelsSeenFromBehindTheirNormalAreCountedAndLeftOut) {
     EXPECT_FALSE(std::isfinite(t.error_px[i]));  // NaN: not measured
     EXPECT_FLOAT_EQ(img.pixels[3 * i], 0.4f);
   }
+  // A mesh with one uv everywhere: no uv footprint, so no error in pixels; its pixels are counted and left out too.
+  Scene flat;
+  Mesh fm = make_plane(4, 2.0f);
+  for (auto& v : fm.vertices) v.uv = glm::vec2(0.3f, 0.6f);
+  flat.meshes.push_back({"flat", fm, false});
+  flat.draws.push_back({0, "flat", glm::mat4(1.0f)});
+  bench::ScenePixels fpx;
+  ASSERT_TRUE(bench::scene_pixels(flat, camera_at({0, 0, 3}, {0, 0, 0}, glm::radians(40.0f)), 32, 32, glm::vec2(64.0f), &fpx, &err)) << err;
+  bench::SceneTrace ft;
+  ASSERT_TRUE(bench::trace_scene(given, ms, h, fpx, &ft, &err)) << err;
+  EXPECT_GT(fpx.covered, 0);
+  EXPECT_EQ(ft.flat, fpx.covered);
+  EXPECT_EQ(ft.metrics.max_px, 0.0);  // nothing measured: no error, and no inf
 }
 
 // A view of n pixels, pixel i at angle[i] degrees and footprint[i] texels per pixel, all covered and seen from above.
@@ -196,7 +209,11 @@ bench::SceneView synthetic_view(const std::string& name, const std::vector<float
   v.px.stretch = footprint;
   v.px.covered_mask.assign(n, 1);
   v.px.rays.resize(n);
-  for (int i = 0; i < n; ++i) v.px.rays[i].view = glm::vec3(view_vector(angle[i], 0.0));
+  for (int i = 0; i < n; ++i) {
+    v.px.rays[i].view = glm::vec3(view_vector(angle[i], 0.0));
+    v.px.rays[i].dx = {1e-3f, 0.0f};  // a uv that moves across the pixel (traced() measures only those)
+    v.px.rays[i].dy = {0.0f, 1e-3f};
+  }
   v.px.covered = n;
   return v;
 }
@@ -208,11 +225,10 @@ bench::SceneTrace synthetic_trace(const bench::SceneView& v, Error error, Hidden
   int n = v.px.width;
   t.width = n;
   t.height = 1;
-  t.hits = Image(n, 1, 4);
+  t.fetches.assign(n, fetches);
   for (int i = 0; i < n; ++i) {
     t.kind.push_back(hidden(i) ? bench::MetricsTally::Kind::Hidden : bench::MetricsTally::Kind::Ok);
     t.error_px.push_back(error(i));
-    t.hits.at(i, 0, 3) = fetches;
   }
   return t;
 }

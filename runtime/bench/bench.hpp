@@ -50,8 +50,9 @@ struct Metrics {
 // The metrics of a set of traced rays, taken one ray at a time (compare() and the scene trace share it).
 class MetricsTally {
  public:
-  // Behind: never added; what the scene trace marks for a pixel seen from behind its shading normal.
-  enum class Kind : unsigned char { Ok = 1, Early, Hidden, NoHit, NonFinite, Behind };
+  // Behind, Flat: never added; what the scene trace marks for a pixel seen from behind its shading normal, and for
+  // one whose uv does not move across it.
+  enum class Kind : unsigned char { Ok = 1, Early, Hidden, NoHit, NonFinite, Behind, Flat };
   struct Ray {
     Kind kind = Kind::Ok;
     double texels = 0, pixels = 0;  // the hit's error (pixels: 0 without a footprint); +inf when not finite

@@ -22,7 +22,7 @@ double p99_of(std::vector<float>& e) {
   return e[k];
 }
 
-bool measured(const ScenePixels& px, size_t i) { return px.covered_mask[i] && px.rays[i].view.z > 0.0f; }
+bool measured(const ScenePixels& px, size_t i) { return traced(px, i); }
 
 bool bad(MetricsTally::Kind k) {
   return k == MetricsTally::Kind::Hidden || k == MetricsTally::Kind::NoHit || k == MetricsTally::Kind::NonFinite;
@@ -53,7 +53,7 @@ GroupStats group_stats(const SceneFitCandidate& c, const std::vector<SceneView>&
       double fetches = 0;
       long n = 0;
       for (size_t i = 0; i < group[v].size(); ++i)
-        if (group[v][i] >= 0) fetches += t.hits.pixels[4 * i + 3], ++n;
+        if (group[v][i] >= 0) fetches += t.fetches[i], ++n;
       per_fetch = fetches > 0 ? std::max(0.0, c.above_floor[v]) * double(n) / fetches : 0.0;
     }
     for (size_t i = 0; i < group[v].size(); ++i) {
@@ -61,8 +61,8 @@ GroupStats group_stats(const SceneFitCandidate& c, const std::vector<SceneView>&
       if (g < 0) continue;
       errors[g].push_back(t.error_px[i]);
       s.bad[g] += bad(t.kind[i]);
-      s.fetches[g] += t.hits.pixels[4 * i + 3];
-      s.cost[g] += t.hits.pixels[4 * i + 3] * per_fetch;
+      s.fetches[g] += t.fetches[i];
+      s.cost[g] += t.fetches[i] * per_fetch;
       ++s.pixels[g];
     }
     for (int g = 0; g < groups; ++g)
@@ -92,6 +92,10 @@ std::optional<SceneChoice> choose_scene(const std::vector<SceneFitCandidate>& ca
   if (single_cost_out) *single_cost_out = 0;
   if (total == 0) {
     if (why) *why = "no camera sees a pixel of the scene from above its surface";
+    return std::nullopt;
+  }
+  if (std::none_of(cands.begin(), cands.end(), [&](const SceneFitCandidate& c) { return usable(c, views.size()); })) {
+    if (why) *why = "no candidate setting could be traced here";
     return std::nullopt;
   }
   std::vector<double> thresholds = {0.0};
@@ -315,8 +319,12 @@ bool fit_scene(const Graph& material, const MaterialStage& stage, const Image& h
           break;
         }
         if (v.exact.empty()) v.exact = std::move(t.exact);
+        // What the choice reads per pixel: the error in pixels, the kind and the fetches.
         t.exact = {};
         t.error_texels = {};
+        t.fetches.resize(t.kind.size());
+        for (size_t i = 0; i < t.fetches.size(); ++i) t.fetches[i] = t.hits.pixels[4 * i + 3];
+        t.hits = {};
         cand.traces.push_back(std::move(t));
       }
     }

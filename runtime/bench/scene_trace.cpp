@@ -8,6 +8,13 @@
 
 namespace relief::bench {
 
+bool traced(const ScenePixels& px, size_t i) {
+  if (!px.covered_mask[i] || !(px.rays[i].view.z > 0.0f)) return false;
+  const PixelRay& r = px.rays[i];
+  double det = double(r.dx.x) * r.dy.y - double(r.dx.y) * r.dy.x;
+  return std::isfinite(det) && det != 0.0;
+}
+
 Image ray_image(const ScenePixels& px) {
   Image rays(3 * px.width, px.height, 4);
   for (int y = 0; y < px.height; ++y)
@@ -39,9 +46,10 @@ bool trace_scene(gl::Tracer& tracer, const MaterialStage& s, const HeightSampler
   t.kind.assign(count, MetricsTally::Kind(0));
   for (size_t i = 0; i < count; ++i) {
     if (!px.covered_mask[i]) continue;
-    if (!(px.rays[i].view.z > 0.0f)) {
-      t.kind[i] = MetricsTally::Kind::Behind;
-      ++t.behind;
+    if (!traced(px, i)) {
+      bool behind = !(px.rays[i].view.z > 0.0f);
+      t.kind[i] = behind ? MetricsTally::Kind::Behind : MetricsTally::Kind::Flat;
+      ++(behind ? t.behind : t.flat);
       continue;
     }
     glm::dvec3 V = glm::dvec3(px.rays[i].view);
@@ -92,7 +100,8 @@ Image error_image(const SceneTrace& t) {
       case MetricsTally::Kind::Hidden: c[0] = 1.0f, c[1] = 0.0f, c[2] = 1.0f; break;
       case MetricsTally::Kind::NoHit: c[0] = 0.0f, c[1] = 1.0f, c[2] = 1.0f; break;
       case MetricsTally::Kind::NonFinite: c[0] = c[1] = c[2] = 1.0f; break;
-      case MetricsTally::Kind::Behind: c[0] = c[1] = c[2] = 0.4f; break;
+      case MetricsTally::Kind::Behind:
+      case MetricsTally::Kind::Flat: c[0] = c[1] = c[2] = 0.4f; break;
       case MetricsTally::Kind::Ok:
       case MetricsTally::Kind::Early: heat_color(t.error_px[i], c); break;
       default: break;

@@ -22,6 +22,7 @@ struct SceneTrace {
   // Covered pixels seen from behind their shading normal (V_ts.z <= 0: the silhouette of a smooth mesh, where the
   // interpolated normal turns away from the eye). A height field is seen from above only: they are not measured.
   long behind = 0;
+  long flat = 0;  // covered pixels whose uv does not move across them (|det J| = 0): not measured either
   // Over the other covered pixels. The errors in pixels: |J^-1 (uv - uv_exact)|, J = [dFdx(uv) dFdy(uv)] the pixel's own.
   // A ray missed its first surface (hidden surface, no hit) or stopped early when it is off by more than a texel and
   // more than a pixel (MetricsTally::add's seen_misses): a texel's miss inside a minified pixel is not seen.
@@ -32,9 +33,14 @@ struct SceneTrace {
   std::vector<MetricsTally::Kind> kind;
   std::vector<float> error_px, error_texels;
   Image hits;                  // w x h x 4: the stage's u, v, d, fetches
+  std::vector<float> fetches;  // per pixel, when a caller keeps them instead of `hits` (the scene fit)
   std::vector<ExactHit> exact; // per pixel (the default where uncovered)
   long worst = -1;             // the covered pixel with the largest error in pixels (-1: none)
 };
+
+// Whether pixel i is traced and measured: covered, seen from above its shading normal (V.z > 0), and with a uv that
+// moves across it (a finite, non-zero uv Jacobian: a mesh with one uv everywhere has no error in pixels).
+bool traced(const ScenePixels& px, size_t i);
 
 // The rays of the covered pixels as Tracer::run_rays takes them: (3 w) x h x 4.
 Image ray_image(const ScenePixels& px);

@@ -75,7 +75,7 @@ camera and timed against a floor pass in the same run: the scene fit and the sin
 the budget at every pixel; with --compare also today's angle-only fit (this command without --scene, over
 0 to the largest angle the cameras see, at PX pixels for a surface at 1 texel per pixel; its options
 --quick, --azimuths, --step, --grid apply), traced on the scene too. --size: the traced and timed image
-(default 320 wide with the camera's aspect). docs/SCENES.md, "The scene fit".
+(default 320 wide with the camera's aspect, at most 1920). docs/SCENES.md, "The scene fit".
 )";
 
 std::vector<double> parse_list(const std::string& s, bool* ok) {
@@ -95,9 +95,9 @@ std::vector<double> parse_list(const std::string& s, bool* ok) {
 int fit_on_scene(const Args& a, const std::string& path, const Graph& g, const bench::MaterialStage& ms, const Image& img,
                  gl::HeadlessContext& ctx, bench::FitOptions angle_options) {
   std::string err;
-  for (const char* o : {"--budget", "--texel-density", "--first-pass"})
+  for (const char* o : {"--budget", "--texel-density", "--first-pass", "--view-angles"})
     if (a.get(o) || a.has(o)) {
-      std::fprintf(stderr, "relief fit: %s: with --scene the budget is --budget-px, each pixel's footprint the scene's own\n", o);
+      std::fprintf(stderr, "relief fit: %s: with --scene the budget is --budget-px, each pixel's footprint and view angle the scene's own\n", o);
       return kUsage;
     }
   if (!a.get("--budget-px")) {
@@ -114,8 +114,11 @@ int fit_on_scene(const Args& a, const std::string& path, const Graph& g, const b
   o.methods = angle_options.methods;
   o.cost_by_time = !angle_options.cost_by_fetches;
   o.software = ctx.is_software();
+  o.warmup = o.software ? 3 : 10;
+  o.frames = o.software ? 9 : 50;
   int w = 320, h = 0;
-  if (!read_size(a, "fit", 4096, &w, &h)) return kUsage;
+  // Each candidate keeps its errors and fetches per pixel of every camera: the size is capped.
+  if (!read_size(a, "fit", 1920, &w, &h)) return kUsage;
   Scene scene;
   if (!load_scene(*a.get("--scene"), &scene, &err)) {
     std::fprintf(stderr, "relief fit: %s\n", err.c_str());
@@ -126,7 +129,6 @@ int fit_on_scene(const Args& a, const std::string& path, const Graph& g, const b
   const glm::vec2 ts = ms.sampler(img).texel_size();
   const bench::UvTransform uv{glm::vec2(ms.uv_scale), glm::vec2(ms.uv_offset)};
   std::vector<bench::SceneView> views;
-  std::vector<std::pair<int, int>> sizes;
   for (const auto& c : cams) {
     int ch = h > 0 ? h : std::max(1, int(std::lround(w / c.aspect.value_or(4.0f / 3.0f))));
     bench::SceneView v;
@@ -136,13 +138,12 @@ int fit_on_scene(const Args& a, const std::string& path, const Graph& g, const b
       return kShaderError;
     }
     views.push_back(std::move(v));
-    sizes.push_back({w, ch});
   }
   o.scene = &scene;
   o.cameras = cams;
   auto loader = [](const fs::path& p, std::string* e) { return load_image(p, e); };
-  std::printf("relief fit %s --scene %s on %s: %zu camera(s) at %dx%d, budget %g px\n", path.c_str(), scene.file.c_str(),
-              ctx.renderer().c_str(), cams.size(), w, sizes[0].second, o.budget_px);
+  std::printf("relief fit %s --scene %s on %s: %zu camera(s), %d pixels wide, budget %g px\n", path.c_str(), scene.file.c_str(),
+              ctx.renderer().c_str(), cams.size(), w, o.budget_px);
   std::fflush(stdout);
   auto t0 = std::chrono::steady_clock::now();
   bench::SceneFitResult r;
@@ -168,8 +169,6 @@ int fit_on_scene(const Args& a, const std::string& path, const Graph& g, const b
     else
       std::fprintf(stderr, "relief fit: the angle-only fit for the comparison: %s\n", err.c_str());
   }
-  o.warmup = ctx.is_software() ? 3 : 10;
-  o.frames = ctx.is_software() ? 9 : 50;
   if (!bench::compare_on_scene(entries, views, o, ms, img, loader, &err)) {
     std::fprintf(stderr, "relief fit: %s\n", err.c_str());
     return kShaderError;
@@ -277,6 +276,11 @@ int cmd_fit(const Args& a, const std::vector<std::string>&) {
   }
   o.timing.software = ctx->is_software();
   if (a.get("--scene")) return fit_on_scene(a, path, g, ms, *img, *ctx, o);
+  for (const char* so : {"--camera", "--size", "--compare"})
+    if (a.get(so) || a.has(so)) {
+      std::fprintf(stderr, "relief fit: %s: needs --scene S.gltf\n", so);
+      return kUsage;
+    }
   if (o.timing.software && !quick) {
     // A CPU rasteriser: a smaller cost frame, more of them for a steadier median.
     o.timing.width = 640;

@@ -62,7 +62,8 @@ view vector and its uv derivatives (what the stage's fetches use, as the render'
 the ground truth. The hit error is reported in screen pixels, |J^-1 (uv - uv_exact)| with J = [dFdx(uv) dFdy(uv)]
 the pixel's own uv Jacobian, and in texels, over the covered pixels: mean, p95, p99 and max, with the hidden-surface,
 no-hit, stopped-early and non-finite counts and the worst pixel. Pixels seen from behind their shading normal
-(V.z <= 0: a smooth mesh's silhouette, where no height field is seen from above) are counted and left out. -o DIR writes DIR/scene_trace.json and an error
+(V.z <= 0: a smooth mesh's silhouette, where no height field is seen from above) are counted and left out, and so
+are pixels whose uv does not move across them (a uv Jacobian of determinant 0). -o DIR writes DIR/scene_trace.json and an error
 image per camera, DIR/trace_<camera>.png (error in pixels on a log scale: 0.01 or less dark blue, 1 yellow-green,
 10 or more red; hidden surface magenta, no hit cyan, non-finite white; seen from behind mid grey, uncovered dark grey).
 For a dispatch it also prints each branch's share of the covered pixels and writes DIR/branches_<camera>.png, a
@@ -308,6 +309,7 @@ int trace_on_scene(const Args& a, const bench::MaterialStage& ms, const HeightSa
                 100 * m.early, t.non_finite, 100 * m.non_finite, m.fetches);
     if (t.behind > 0)
       std::printf("  %ld px seen from behind their shading normal (a smooth mesh's silhouette): not measured\n", t.behind);
+    if (t.flat > 0) std::printf("  %ld px whose uv does not move across them (no uv footprint): not measured\n", t.flat);
     // A dispatch: which branch each pixel takes (the generated test's rule: the first branch whose footprint and view
     // angle conditions hold), as shares and an image.
     std::vector<double> branch_shares;
@@ -355,10 +357,12 @@ int trace_on_scene(const Args& a, const bench::MaterialStage& ms, const HeightSa
         return kShaderError;
       }
       std::printf("  frame time %.3f ms, %.2fx a floor pass (%.3f ms) in the same run\n", ms_frame, ms_frame / floor_ms, floor_ms);
-      cj_extra = {{"frame_ms", ms_frame}, {"floor_ms", floor_ms}, {"cost", ms_frame / floor_ms}};
+      cj_extra["frame_ms"] = ms_frame;
+      cj_extra["floor_ms"] = floor_ms;
+      cj_extra["cost"] = ms_frame / floor_ms;
     }
     nlohmann::json cj = {{"camera", c.name},       {"width", w},           {"height", ch},          {"covered", t.covered},
-                         {"behind", t.behind},     {"hidden_surface_px", t.hidden}, {"no_hit_px", t.no_hit},
+                         {"behind", t.behind},     {"flat", t.flat},   {"hidden_surface_px", t.hidden}, {"no_hit_px", t.no_hit},
                          {"mean_px", m.mean_px},   {"p95_px", m.p95_px},   {"p99_px", m.p99_px},    {"max_px", m.max_px},
                          {"mean", m.mean},         {"p95", m.p95},         {"p99", m.p99},          {"max", m.max},
                          {"hidden_surface", m.wrong_surface}, {"no_hit", m.no_hit}, {"early", m.early},

@@ -129,6 +129,10 @@ bool load_raw_scene(const std::filesystem::path& path, Scene* out, std::string* 
     if (ni) r.take(m.mesh.indices.data(), size_t(ni) * sizeof(uint32_t));
     for (uint32_t i : m.mesh.indices)
       if (i >= nv) r.ok = false;
+    for (const Vertex& v : m.mesh.vertices)
+      for (float x : {v.position.x, v.position.y, v.position.z, v.normal.x, v.normal.y, v.normal.z, v.uv.x, v.uv.y, v.tangent.x,
+                      v.tangent.y, v.tangent.z, v.tangent.w})
+        if (!std::isfinite(x)) r.ok = false;
     s.meshes.push_back(std::move(m));
   }
   uint32_t draws = r.count(4 + 4 + 64);
@@ -138,6 +142,8 @@ bool load_raw_scene(const std::filesystem::path& path, Scene* out, std::string* 
     d.node = r.str();
     r.take(&d.model[0][0], 16 * sizeof(float));
     if (d.mesh < 0 || d.mesh >= int(s.meshes.size())) r.ok = false;
+    for (int k = 0; k < 16; ++k)
+      if (!std::isfinite(d.model[k / 4][k % 4])) r.ok = false;
     s.draws.push_back(d);
   }
   uint32_t cams = r.count(4 + 64 + 18);
@@ -153,6 +159,11 @@ bool load_raw_scene(const std::filesystem::path& path, Scene* out, std::string* 
     bool has_far = r.pod<uint8_t>() != 0;
     float zfar = r.pod<float>();
     if (has_far) c.zfar = zfar;
+    // As the glTF loader accepts a camera: a field of view in (0, pi), near above 0, far beyond near, aspect above 0.
+    bool lens = c.yfov > 0.0f && c.yfov < 3.14159f && std::isfinite(c.znear) && c.znear > 0.0f &&
+                (!has_far || (std::isfinite(zfar) && zfar > c.znear)) && (!has_aspect || (std::isfinite(aspect) && aspect > 0.0f));
+    for (int k = 0; k < 16; ++k) lens &= std::isfinite(c.world[k / 4][k % 4]);
+    if (!lens) r.ok = false;
     s.cameras.push_back(c);
   }
   if (!r.ok || r.at != data.size()) {
