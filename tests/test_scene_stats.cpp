@@ -18,22 +18,8 @@ namespace {
 
 class SceneStatsTest : public test::GLTest {};
 
-// The built-in plane (2 x 2 world units, uv 0..1 over it) seen from (0, 0, dist) straight down.
-Scene plane_scene() {
-  Scene s;
-  s.meshes.push_back({"plane", make_plane(4, 2.0f), false});
-  s.draws.push_back({0, "plane", glm::mat4(1.0f)});
-  return s;
-}
-SceneCamera camera_at(glm::vec3 eye, glm::vec3 target, float yfov) {
-  SceneCamera c;
-  c.name = "test";
-  c.world = glm::inverse(glm::lookAt(eye, target, glm::vec3(0, 1, 0)));
-  c.yfov = yfov;
-  c.znear = 0.01f;
-  c.zfar = 100.0f;
-  return c;
-}
+using test::camera_at;
+using test::plane_scene;  // the built-in plane, 2 x 2 world units, uv 0..1 over it
 
 TEST_F(SceneStatsTest, APlaneSeenHeadOnHasTheFootprintOfItsPixels) {
   Scene s = plane_scene();

@@ -15,6 +15,7 @@
 #include "gl/renderer.hpp"
 #include "core/model/validate.hpp"
 #include "gl_fixture.hpp"
+#include "scene_files.hpp"
 
 namespace relief {
 namespace {
@@ -47,15 +48,8 @@ bench::MaterialStage probe(const Image& map, const std::string& method, std::map
   return ms;
 }
 
-SceneCamera camera_at(glm::vec3 eye, glm::vec3 target, float yfov) {
-  SceneCamera c;
-  c.name = "test";
-  c.world = glm::inverse(glm::lookAt(eye, target, glm::vec3(0, 1, 0)));
-  c.yfov = yfov;
-  c.znear = 0.01f;
-  c.zfar = 100.0f;
-  return c;
-}
+using test::camera_at;
+using test::plane_scene;
 
 TEST_F(SceneTraceTest, GivenRaysTraceAsTheGridDoes) {
   // The grid's own rays (entry uv, one view vector, no derivatives) given one by one: the same hits, bit for bit.
@@ -124,9 +118,7 @@ TEST_F(SceneTraceTest, OnAPlaneSeenHeadOnThePixelErrorIsTheTexelErrorOverTheDens
   // a 4-step POM errs.
   const double want_density = 2.0, yfov = glm::radians(30.0);
   const double dist = want_density * 64.0 / (32.0 * 2.0 * std::tan(yfov / 2.0));
-  Scene s;
-  s.meshes.push_back({"plane", make_plane(4, 2.0f), false});
-  s.draws.push_back({0, "plane", glm::mat4(1.0f)});
+  Scene s = plane_scene();
   Image map = blocks_map();
   bench::MaterialStage ms = probe(map, "pom", {{"min_steps", Value::i(4)}, {"max_steps", Value::i(4)}}, 0.2);
   HeightSampler h = ms.sampler(map);
@@ -302,9 +294,7 @@ TEST(SceneFit, TheChoiceServesEachGroupOfPixelsWithTheCheapestSettingWithinTheBu
 
 TEST_F(SceneTraceTest, FitsARealSceneWithinItsBudgetAtEveryCamera) {
   // The plane seen from two cameras: one far and steep (minified pixels), one close and grazing (magnified ones).
-  Scene s;
-  s.meshes.push_back({"plane", make_plane(4, 2.0f), false});
-  s.draws.push_back({0, "plane", glm::mat4(1.0f)});
+  Scene s = plane_scene();
   Image map = blocks_map();
   bench::Setting start{"pom", {}};
   bench::HeightMap hm{"blocks", map};

@@ -79,6 +79,32 @@ std::string fmt(const char* f, double a) {
   return b;
 }
 
+// Why no band choice covers `samples` (angle groups of one set): the first group where no usable setting is within
+// `budget`, and the one that came closest there (fewest bad rays, then the lowest worst p99).
+std::string unreachable_reason(const std::vector<SceneFitCandidate>& cands, size_t views, const std::vector<GroupStats>& stats,
+                               const std::vector<int>& samples, int bins, double bin, double budget) {
+  auto ok = [&](size_t c, int k) { return usable(cands[c], views) && stats[c].bad[k] == 0 && stats[c].worst_p99[k] <= budget; };
+  for (int k : samples) {
+    bool any = false;
+    for (size_t c = 0; c < cands.size(); ++c) any |= ok(c, k);
+    if (any) continue;
+    int closest = -1;
+    for (size_t c = 0; c < cands.size(); ++c)
+      if (usable(cands[c], views) &&
+          (closest < 0 || std::make_pair(stats[c].bad[k], stats[c].worst_p99[k]) <
+                              std::make_pair(stats[closest].bad[k], stats[closest].worst_p99[k])))
+        closest = int(c);
+    int a = k % bins;
+    std::string why = "no setting keeps the pixels seen " + fmt("%g", a * bin) + "-" + fmt("%g", std::min(90.0, (a + 1) * bin)) +
+                      " deg from the normal within " + fmt("%g", budget) + " px";
+    if (closest >= 0)
+      why += "; the closest, " + cands[closest].setting.label() + ", has p99 " + fmt("%.3g", stats[closest].worst_p99[k]) + " px there" +
+             (stats[closest].bad[k] ? " and " + std::to_string(stats[closest].bad[k]) + " rays on hidden surfaces or not finite" : "");
+    return why;
+  }
+  return "";
+}
+
 }  // namespace
 
 std::optional<SceneChoice> choose_scene(const std::vector<SceneFitCandidate>& cands, const std::vector<SceneView>& views,
@@ -169,27 +195,7 @@ std::optional<SceneChoice> choose_scene(const std::vector<SceneFitCandidate>& ca
       std::optional<BandChoice> bc = choose_bands(fc, angles, 0.0, 90.0, o.max_branches, o.branch_overhead);
       if (single_c && bc) *single_c = bc->single, *single_cost = bc->single_cost;
       if (!bc) {
-        if (F == 0 && why && first_why.empty()) {
-          // Where no setting serves: the group with no candidate within the budget, and the closest one there.
-          for (size_t s = 0; s < samples.size() && first_why.empty(); ++s) {
-            int k = samples[s];
-            bool any = false;
-            for (size_t c = 0; c < cands.size(); ++c) any |= ok(c, k) != 0;
-            if (any) continue;
-            int closest = -1;
-            for (size_t c = 0; c < cands.size(); ++c)
-              if (usable(cands[c], views.size()) &&
-                  (closest < 0 || std::make_pair(stats[c].bad[k], stats[c].worst_p99[k]) <
-                                      std::make_pair(stats[closest].bad[k], stats[closest].worst_p99[k])))
-                closest = int(c);
-            int a = k % bins;
-            first_why = "no setting keeps the pixels seen " + fmt("%g", a * bin) + "-" + fmt("%g", std::min(90.0, (a + 1) * bin)) +
-                        " deg from the normal within " + fmt("%g", o.budget_px) + " px";
-            if (closest >= 0)
-              first_why += "; the closest, " + cands[closest].setting.label() + ", has p99 " + fmt("%.3g", stats[closest].worst_p99[k]) +
-                           " px there" + (stats[closest].bad[k] ? " and " + std::to_string(stats[closest].bad[k]) + " rays on hidden surfaces or not finite" : "");
-          }
-        }
+        if (F == 0 && why && first_why.empty()) first_why = unreachable_reason(cands, views.size(), stats, samples, bins, bin, o.budget_px);
         return std::nullopt;
       }
       // The bands' own figures over their pixels (the band choice averages its samples).

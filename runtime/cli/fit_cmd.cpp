@@ -91,6 +91,21 @@ std::vector<double> parse_list(const std::string& s, bool* ok) {
   return out;
 }
 
+// -o/--output: the fitted material, its texture paths made relative to where it is written; false after the message.
+bool write_fitted(const Args& a, Graph fitted) {
+  auto out = a.get("-o") ? a.get("-o") : a.get("--output");
+  if (!out) return true;
+  std::string err;
+  fs::path target = fs::absolute(*out);
+  rebase_textures(fitted, target.parent_path());
+  if (!save_material(fitted, target, &err)) {
+    std::fprintf(stderr, "relief fit: %s\n", err.c_str());
+    return false;
+  }
+  std::printf("wrote %s\n", out->c_str());
+  return true;
+}
+
 // --scene: the scene fit, its check, and the timed comparison.
 int fit_on_scene(const Args& a, const std::string& path, const Graph& g, const bench::MaterialStage& ms, const Image& img,
                  gl::HeadlessContext& ctx, bench::FitOptions angle_options) {
@@ -176,17 +191,7 @@ int fit_on_scene(const Args& a, const std::string& path, const Graph& g, const b
   std::printf("\nComparison: each material's render of the scene through every camera, frame time / a floor pass timed in the same\n"
               "run, and its p99 error in pixels on the same pixels:\n\n%s", bench::comparison_report(entries, views).c_str());
   std::printf("Device: %s / %s.\n", ctx.renderer().c_str(), ctx.version().c_str());
-  auto out = a.get("-o") ? a.get("-o") : a.get("--output");
-  if (out) {
-    Graph fitted = entries[0].graph;
-    fs::path target = fs::absolute(*out);
-    rebase_textures(fitted, target.parent_path());
-    if (!save_material(fitted, target, &err)) {
-      std::fprintf(stderr, "relief fit: %s\n", err.c_str());
-      return kIoError;
-    }
-    std::printf("wrote %s\n", out->c_str());
-  }
+  if (!write_fitted(a, entries[0].graph)) return kIoError;
   return r.check_passed ? kOk : kUnreachable;
 }
 
@@ -318,17 +323,7 @@ int cmd_fit(const Args& a, const std::vector<std::string>&) {
   }
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("\n%s\nDevice: %s / %s; %.0f s.\n", fit.report().c_str(), ctx->renderer().c_str(), ctx->version().c_str(), s);
-  auto out = a.get("-o") ? a.get("-o") : a.get("--output");
-  if (out) {
-    Graph fitted = fit.fitted();
-    fs::path target = fs::absolute(*out);
-    rebase_textures(fitted, target.parent_path());
-    if (!save_material(fitted, target, &err)) {
-      std::fprintf(stderr, "relief fit: %s\n", err.c_str());
-      return kIoError;
-    }
-    std::printf("wrote %s\n", out->c_str());
-  }
+  if (!write_fitted(a, fit.fitted())) return kIoError;
   return kOk;
 }
 

@@ -98,6 +98,45 @@ struct TraceBranch {
   std::string suffix;                 // appended to the per-node function names ("" or "_b1")
 };
 
+// The stage's call, or a dispatch's branches: the first whose footprint (min_texels) and view angle (max_angle)
+// conditions hold runs. p: the node's prefix; its setup declared p + "dx" and p + "dy".
+void emit_branch_calls(EmitContext& e, const std::vector<TraceBranch>& branches, const std::vector<std::string>& calls,
+                       const std::vector<std::pair<std::string, int>>& call_origins, const std::string& p, const std::string& field,
+                       const std::string& view) {
+  if (calls.size() == 1) {
+    e.line_from(ShaderStage::Fragment, "vec2 " + e.out("uv") + " = " + calls[0] + ";", call_origins[0].first, call_origins[0].second);
+  } else {
+    e.line(ShaderStage::Fragment, "vec2 " + e.out("uv") + ";");
+    // A footprint condition (a branch's min_texels) reads the pixel's texels of the height map: sqrt |det J| of the
+    // texel coordinates' screen Jacobian J = [dx dy] / texel, from the gradients the setup took. Only when a branch asks.
+    bool footprint = false;
+    for (const auto& b : branches) footprint |= !std::isnan(b.branch->min_texels);
+    if (footprint) {
+      e.line(ShaderStage::Fragment, "vec2 " + p + "texel = " + field + "_texel();");
+      e.line(ShaderStage::Fragment, "float " + p + "texels = sqrt(abs(" + p + "dx.x * " + p + "dy.y - " + p + "dx.y * " + p + "dy.x) / (" + p +
+             "texel.x * " + p + "texel.y));  // height-map texels per pixel");
+    }
+    for (size_t i = 0; i < calls.size(); ++i) {
+      const Branch& br = *branches[i].branch;
+      std::string head = i == 0 ? "if" : "else if";
+      bool by_angle = std::isfinite(br.max_angle), by_texels = !std::isnan(br.min_texels);
+      std::string what = "// " + br.method;
+      if (by_texels) what += ", pixels of " + glsl_float(br.min_texels) + " texels or more";
+      if (by_angle) what += std::string(by_texels ? " and" : ",") + " views within " + glsl_float(br.max_angle) + " deg of the normal";
+      if (!by_angle && !by_texels) what += ", the remaining views";
+      std::vector<std::string> conds;
+      if (by_texels) conds.push_back(p + "texels >= " + glsl_float(br.min_texels));
+      if (by_angle) conds.push_back(view + ".z >= " + glsl_float(std::cos(br.max_angle * M_PI / 180.0)));
+      if (i + 1 < calls.size() && !conds.empty())
+        e.line(ShaderStage::Fragment, head + " (" + (conds.size() == 2 ? conds[0] + " && " + conds[1] : conds[0]) + ") {  " + what);
+      else
+        e.line(ShaderStage::Fragment, "else {  " + what);
+      e.line_from(ShaderStage::Fragment, "    " + e.out("uv") + " = " + calls[i] + ";", call_origins[i].first, call_origins[i].second);
+      e.line(ShaderStage::Fragment, "}");
+    }
+  }
+}
+
 // The trace of a parallax node: the frame (setup, options) once, then each branch's stage, chosen per pixel by
 // V.z when there are several. Only the branches listed generate code; only their bakes are asked for.
 void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const std::vector<std::string>& frame_functions,
@@ -204,38 +243,7 @@ void emit_trace(EmitContext& e, const std::vector<TraceBranch>& branches, const 
   e.line(ShaderStage::Fragment, e.local("relief_trace_setup") + "(" + uv + ", " + view + ", " + depth_expr + ", " + ref + ", " + p + "start, " +
          p + "delta, " + p + "dx, " + p + "dy);");
   e.line(ShaderStage::Fragment, "float " + e.out("depth") + ";");
-  if (calls.size() == 1) {
-    e.line_from(ShaderStage::Fragment, "vec2 " + e.out("uv") + " = " + calls[0] + ";", call_origins[0].first, call_origins[0].second);
-  } else {
-    e.line(ShaderStage::Fragment, "vec2 " + e.out("uv") + ";");
-    // A footprint condition (a branch's min_texels) reads the pixel's texels of the height map: sqrt |det J| of the
-    // texel coordinates' screen Jacobian J = [dx dy] / texel, from the gradients the setup took. Only when a branch asks.
-    bool footprint = false;
-    for (const auto& b : branches) footprint |= !std::isnan(b.branch->min_texels);
-    if (footprint) {
-      e.line(ShaderStage::Fragment, "vec2 " + p + "texel = " + field + "_texel();");
-      e.line(ShaderStage::Fragment, "float " + p + "texels = sqrt(abs(" + p + "dx.x * " + p + "dy.y - " + p + "dx.y * " + p + "dy.x) / (" + p +
-             "texel.x * " + p + "texel.y));  // height-map texels per pixel");
-    }
-    for (size_t i = 0; i < calls.size(); ++i) {
-      const Branch& br = *branches[i].branch;
-      std::string head = i == 0 ? "if" : "else if";
-      bool by_angle = std::isfinite(br.max_angle), by_texels = !std::isnan(br.min_texels);
-      std::string what = "// " + br.method;
-      if (by_texels) what += ", pixels of " + glsl_float(br.min_texels) + " texels or more";
-      if (by_angle) what += std::string(by_texels ? " and" : ",") + " views within " + glsl_float(br.max_angle) + " deg of the normal";
-      if (!by_angle && !by_texels) what += ", the remaining views";
-      std::vector<std::string> conds;
-      if (by_texels) conds.push_back(p + "texels >= " + glsl_float(br.min_texels));
-      if (by_angle) conds.push_back(view + ".z >= " + glsl_float(std::cos(br.max_angle * M_PI / 180.0)));
-      if (i + 1 < calls.size() && !conds.empty())
-        e.line(ShaderStage::Fragment, head + " (" + (conds.size() == 2 ? conds[0] + " && " + conds[1] : conds[0]) + ") {  " + what);
-      else
-        e.line(ShaderStage::Fragment, "else {  " + what);
-      e.line_from(ShaderStage::Fragment, "    " + e.out("uv") + " = " + calls[i] + ";", call_origins[i].first, call_origins[i].second);
-      e.line(ShaderStage::Fragment, "}");
-    }
-  }
+  emit_branch_calls(e, branches, calls, call_origins, p, field, view);
   if (depth_offset) {
     e.require(kNeedPosition | kNeedViewWS);
     // Taken before any discard: derivatives after a discard are undefined.
