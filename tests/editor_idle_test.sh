@@ -23,13 +23,16 @@ wait_for() {  # wait_for PATTERN COUNT SECONDS
 reload_frame() { grep "reload latency" "$work/editor.log" | sed -n "${1}p" | sed 's/^\[frame \([0-9]*\)\].*/\1/'; }
 
 # run MODE: starts the editor, saves the shader, leaves it alone for 3 s, saves again. Sets quiet_ticks (CPU
-# while alone) and quiet_frames (frames drawn from the first reload to the second).
+# while alone) and quiet_frames (frames drawn while alone: from the frame after which the editor first went to
+# sleep after the first reload, or from the first reload where it never slept, to the second reload). The
+# half-second settle after the first reload is not counted: how many frames it holds depends on the machine's
+# speed (40 to 45 on a 2-core CI machine), while a sleeping editor draws none whatever the speed.
 run() {
   cp "$src/shaders/stages/shade.glsl" "$work/shaders/stages/shade.glsl"
   if [ "$1" = continuous ]; then
-    RELIEF_EDITOR_CONTINUOUS=1 "$editor" --shaders "$work/shaders" --restore no >"$work/editor.log" 2>&1 &
+    RELIEF_EDITOR_CONTINUOUS=1 RELIEF_EDITOR_TRACE_IDLE=1 "$editor" --shaders "$work/shaders" --restore no >"$work/editor.log" 2>&1 &
   else
-    "$editor" --shaders "$work/shaders" --restore no >"$work/editor.log" 2>&1 &
+    RELIEF_EDITOR_TRACE_IDLE=1 "$editor" --shaders "$work/shaders" --restore no >"$work/editor.log" 2>&1 &
   fi
   editor_pid=$!
   wait_for "build ok" 1 120
@@ -42,10 +45,16 @@ run() {
   quiet_ticks=$(( c1 - c0 ))
   echo "// saved twice" >>"$work/shaders/stages/shade.glsl"
   wait_for "reload latency" 2 30
-  quiet_frames=$(( $(reload_frame 2) - $(reload_frame 1) ))
+  # The frame after which it first went to sleep after the first reload: every frame from there to the second
+  # reload was drawn while alone (a loop that keeps waking to draw counts them all).
+  local slept
+  slept=$(awk '/reload latency/ { n++ } n == 1 && f == "" && /idle after frame/ { sub(/.*idle after frame /, ""); sub(/;.*/, ""); f = $0 }
+               END { print f }' "$work/editor.log")
+  [ -n "$slept" ] || slept=$(reload_frame 1)
+  quiet_frames=$(( $(reload_frame 2) - slept ))
   grep "reload latency" "$work/editor.log" | sed 's/^/    /'
   kill "$editor_pid"; wait "$editor_pid" 2>/dev/null; editor_pid=""
-  echo "  $1: $quiet_ticks CPU ticks (of $tck a second) in 3 s alone; $quiet_frames frames from one reload to the next"
+  echo "  $1: $quiet_ticks CPU ticks (of $tck a second) in 3 s alone; $quiet_frames frames drawn while alone, up to the second reload (frames $(reload_frame 1) to $(reload_frame 2))"
 }
 
 echo "== the editor left alone"
@@ -55,10 +64,11 @@ echo "== the same with a frame every loop (RELIEF_EDITOR_CONTINUOUS=1)"
 run continuous
 cont_ticks=$quiet_ticks; cont_frames=$quiet_frames
 
-# Alone for 3 s: under a third of one core, and only the frames of the reloads and their half-second settle.
+# Alone for 3 s: under a third of one core, and asleep: no frame until the second save wakes it (which draws
+# the reload's frame, and the one whose latency is logged).
 limit=$tck  # one CPU second in 3 s: a third of one core
 [ "$idle_ticks" -lt "$limit" ] || fail "the idle editor used $idle_ticks ticks in 3 s (limit $limit)"
-[ "$idle_frames" -lt 45 ] || fail "the idle editor drew $idle_frames frames between two reloads 3 s apart"
+[ "$idle_frames" -le 3 ] || fail "the idle editor drew $idle_frames frames while alone for 3 s"
 [ "$cont_ticks" -ge "$limit" ] || fail "the continuous editor used only $cont_ticks ticks: the CPU check cannot tell them apart"
 [ "$cont_frames" -gt "$idle_frames" ] || fail "the continuous editor drew no more frames ($cont_frames) than the idle one"
 echo "editor idle test passed"

@@ -50,22 +50,30 @@ TEST(Bake, MaxPyramidBoundsEveryBilinearCell) {
       }
       EXPECT_EQ(lw.back(), 1);
       EXPECT_EQ(lh.back(), 1);
-      // Level 0: the max of each cell's four (wrapped) corners; texel rows hold the heights themselves.
+      ASSERT_EQ(p.channels, 2);
+      // Level 0: the max (R) and min (G) of each cell's four (wrapped) corners; texel rows hold the heights themselves.
       for (int j = 0; j < h; ++j)
         for (int i = 0; i < w; ++i) {
           EXPECT_EQ(p.at(i, 1 + j, 0), img.at(i, j, 0));
+          EXPECT_EQ(p.at(i, 1 + j, 1), img.at(i, j, 0));
           float m = std::max({s.texel(i, j), s.texel(i + 1, j), s.texel(i, j + 1), s.texel(i + 1, j + 1)});
+          float lo = std::min({s.texel(i, j), s.texel(i + 1, j), s.texel(i, j + 1), s.texel(i + 1, j + 1)});
           ASSERT_EQ(p.at(i, row[0] + j, 0), m) << w << "x" << h << " " << wrap;
+          ASSERT_EQ(p.at(i, row[0] + j, 1), lo) << w << "x" << h << " " << wrap;
         }
-      // Every node is the max of its children; the top holds the global max.
+      // Every node is the max of its children's maxima and the min of their minima; the top holds the global extremes.
       for (int l = 1; l < levels; ++l)
         for (int j = 0; j < lh[l]; ++j)
           for (int i = 0; i < lw[l]; ++i) {
-            float m = 0;
+            float m = 0, lo = 1;
             for (int dj = 0; dj < 2; ++dj)
               for (int di = 0; di < 2; ++di)
-                if (2 * i + di < lw[l - 1] && 2 * j + dj < lh[l - 1]) m = std::max(m, p.at(2 * i + di, row[l - 1] + 2 * j + dj, 0));
+                if (2 * i + di < lw[l - 1] && 2 * j + dj < lh[l - 1]) {
+                  m = std::max(m, p.at(2 * i + di, row[l - 1] + 2 * j + dj, 0));
+                  lo = std::min(lo, p.at(2 * i + di, row[l - 1] + 2 * j + dj, 1));
+                }
             ASSERT_EQ(p.at(i, row[l] + j, 0), m);
+            ASSERT_EQ(p.at(i, row[l] + j, 1), lo);
           }
     }
   }

@@ -591,8 +591,11 @@ TEST(Dispatch, BranchesRoundTripThroughTheMaterialFile) {
   EXPECT_NE(ftext.find("\"min_texels\": 2.5"), std::string::npos);
   LoadResult rf = parse_material(ftext, "m.json", f.base_dir);
   ASSERT_TRUE(rf.graph);
-  for (const auto& n : f.nodes)
-    if (n.type == "dispatch") EXPECT_EQ(rf.graph->find(n.id)->branches, n.branches);
+  for (const auto& n : f.nodes) {
+    if (n.type == "dispatch") {
+      EXPECT_EQ(rf.graph->find(n.id)->branches, n.branches);
+    }
+  }
   std::string fbad = ftext;
   fbad.replace(fbad.find("\"min_texels\": 2.5"), 17, "\"min_texels\": true");
   LoadResult rfb = parse_material(fbad, "m.json", f.base_dir);

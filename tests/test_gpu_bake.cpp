@@ -94,7 +94,8 @@ TEST_F(GpuBake, MaxPyramidIsTheCpuPyramidBitForBit) {
     Image cpu = bake_max_pyramid(s, 2), g = gpu("maxpyramid", s);
     ASSERT_EQ(g.width, cpu.width);
     ASSERT_EQ(g.height, cpu.height);
-    ASSERT_EQ(g.channels, 1);
+    ASSERT_EQ(g.channels, 2);  // the maxima and the minima
+    ASSERT_EQ(cpu.channels, 2);
     EXPECT_EQ(differing_pixels(g, cpu), 0u) << c.w << "x" << c.h << " " << c.wrap;
   }
 }

@@ -15,6 +15,8 @@
 #include "gl/renderer.hpp"
 #include "core/model/validate.hpp"
 #include "gl_fixture.hpp"
+#include "helpers.hpp"
+#include "io/image_io.hpp"
 #include "scene_files.hpp"
 
 namespace relief {
@@ -51,6 +53,16 @@ bench::MaterialStage probe(const Image& map, const std::string& method, std::map
 using test::camera_at;
 using test::plane_scene;
 
+// n x n pixels, every one covered, for rays a test sets itself.
+bench::ScenePixels square_pixels(int n) {
+  bench::ScenePixels px;
+  px.width = px.height = n;
+  px.rays.resize(size_t(n) * n);
+  px.covered_mask.assign(size_t(n) * n, 1);
+  px.covered = long(n) * n;
+  return px;
+}
+
 TEST_F(SceneTraceTest, GivenRaysTraceAsTheGridDoes) {
   // The grid's own rays (entry uv, one view vector, no derivatives) given one by one: the same hits, bit for bit.
   Image map = blocks_map();
@@ -63,11 +75,7 @@ TEST_F(SceneTraceTest, GivenRaysTraceAsTheGridDoes) {
   const glm::vec3 V(view_vector(70.0, 30.0));
   Image a, b;
   ASSERT_TRUE(grid.run(n, V, &a, &err)) << err;
-  bench::ScenePixels px;
-  px.width = px.height = n;
-  px.rays.resize(size_t(n) * n);
-  px.covered_mask.assign(size_t(n) * n, 1);
-  px.covered = long(n) * n;
+  bench::ScenePixels px = square_pixels(n);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) px.rays[size_t(j) * n + i] = {glm::vec2((i + 0.5f) / n, (j + 0.5f) / n), V, glm::vec2(0.0f), glm::vec2(0.0f)};
   ASSERT_TRUE(given.run_rays(bench::ray_image(px), &b, &err)) << err;
@@ -88,11 +96,7 @@ TEST_F(SceneTraceTest, APixelsDerivativesReachTheStagesFetches) {
   gl::Tracer given(loader_of(map));
   ASSERT_TRUE(given.set_stage(ms.graph, ms.stage, "given", &err, false, true)) << err;
   const int n = 16;
-  bench::ScenePixels px;
-  px.width = px.height = n;
-  px.rays.resize(size_t(n) * n);
-  px.covered_mask.assign(size_t(n) * n, 1);
-  px.covered = long(n) * n;
+  bench::ScenePixels px = square_pixels(n);
   const glm::vec3 V(view_vector(60.0, 0.0));
   auto run = [&](float texels_per_pixel) {
     const float d = texels_per_pixel / 64.0f;
@@ -144,6 +148,64 @@ TEST_F(SceneTraceTest, OnAPlaneSeenHeadOnThePixelErrorIsTheTexelErrorOverTheDens
   EXPECT_GT(t.metrics.p99, 0.05);
   EXPECT_NEAR(t.metrics.p99_px * want_density, t.metrics.p99, 0.01 * t.metrics.p99);
   EXPECT_NEAR(t.metrics.max_px * want_density, t.metrics.max, 0.01 * t.metrics.max);
+}
+
+// A plane's pixel at `texels_per_pixel` seen from V (plane_footprint's frame): the uv per pixel across the view and,
+// foreshortened by 1 / V.z, along it, on a map of `size` texels.
+void plane_pixel(bench::PixelRay* r, glm::vec3 V, double texels_per_pixel, glm::vec2 size) {
+  glm::vec2 along = glm::length(glm::vec2(V)) > 1e-6f ? glm::normalize(glm::vec2(V)) : glm::vec2(1, 0), across(-along.y, along.x);
+  const float t = float(texels_per_pixel);
+  r->view = V;
+  r->dx = t * across / size;
+  r->dy = t / std::max(V.z, 1e-4f) * along / size;
+}
+
+TEST_F(SceneTraceTest, PyramidalsToleranceInPixelsBoundsEveryHitOnEveryBenchMap) {
+  // docs/CONVENTIONS.md, "The footprint bound": with tolerance_px = P the walk may end at the midpoint of a stretch of
+  // ray it has shown to hold the first crossing and that spans at most 2 P pixels, so every hit is within P pixels of
+  // the exact one, measured through each pixel's own uv Jacobian against the ground truth; P = 0 traces exactly. On
+  // every bench map, from straight down to 89 degrees, magnified (0.5 texels per pixel) and minified (4).
+  std::vector<const char*> maps = {"smooth", "spikes", "steps", "noise", "npot", "texels", "walls"};
+  if (test::light_run()) maps = {"spikes", "noise", "walls"};
+  const int n = 16;
+  const double P = 0.5;
+  double worst = 0, fetches_exact = 0, fetches_bounded = 0;
+  for (const char* name : maps) {
+    std::string err;
+    auto map = load_image(test::texture(std::string(name) + "_height.png"), &err);
+    ASSERT_TRUE(map) << err;
+    const glm::vec2 size(map->width, map->height);
+    bench::MaterialStage exact = probe(*map, "pyramidal", {}, 0.05);
+    bench::MaterialStage bounded = probe(*map, "pyramidal", {{"tolerance_px", Value::f(P)}}, 0.05);
+    HeightSampler h = exact.sampler(*map);
+    gl::Tracer te(loader_of(*map)), tb(loader_of(*map));
+    ASSERT_TRUE(te.set_stage(exact.graph, exact.stage, "exact", &err, false, true)) << err;
+    ASSERT_TRUE(tb.set_stage(bounded.graph, bounded.stage, "bounded", &err, false, true)) << err;
+    for (double angle : {0.0, 45.0, 70.0, 80.0, 89.0})
+      for (double density : {0.5, 4.0}) {
+        bench::ScenePixels px = square_pixels(n);
+        for (int j = 0; j < n; ++j)
+          for (int i = 0; i < n; ++i) {
+            bench::PixelRay& r = px.rays[size_t(j) * n + i];
+            r.uv = glm::vec2((i + 0.37f) / n, (j + 0.61f) / n);
+            plane_pixel(&r, glm::vec3(view_vector(angle, 30.0 + 97.0 * ((i * 7 + j) % 4))), density, size);
+          }
+        bench::SceneTrace t0, tp;
+        ASSERT_TRUE(bench::trace_scene(te, exact, h, px, &t0, &err)) << err;
+        ASSERT_TRUE(bench::trace_scene(tb, bounded, h, px, &tp, &err, &t0.exact)) << err;
+        const std::string where = std::string(name) + " at " + std::to_string(int(angle)) + " deg, " + std::to_string(density) + " texels/px";
+        EXPECT_LT(t0.metrics.max_px, 0.01) << where;  // tolerance 0: exact
+        EXPECT_EQ(t0.hidden + t0.no_hit + t0.non_finite, 0) << where;
+        EXPECT_LE(tp.metrics.max_px, P + 0.005) << where;  // every ray, not a percentile
+        EXPECT_EQ(tp.hidden + tp.no_hit + tp.non_finite, 0) << where;
+        worst = std::max(worst, tp.metrics.max_px);
+        if (density > 1) fetches_exact += t0.metrics.fetches, fetches_bounded += tp.metrics.fetches;
+      }
+  }
+  std::printf("tolerance %.1f px: worst hit %.4f px; minified, fetches per ray summed over the cases %.2f against %.2f exact\n", P, worst,
+              fetches_bounded, fetches_exact);
+  EXPECT_GT(worst, 0.2);                            // the walk did end early (the bound is not vacuous)
+  EXPECT_LT(fetches_bounded, fetches_exact);        // and saved fetches where pixels are minified
 }
 
 TEST_F(SceneTraceTest, PixelsSeenFromBehindTheirNormalAreCountedAndLeftOut) {
@@ -292,48 +354,66 @@ TEST(SceneFit, TheChoiceServesEachGroupOfPixelsWithTheCheapestSettingWithinTheBu
   EXPECT_EQ(single, -1);
 }
 
-TEST_F(SceneTraceTest, FitsARealSceneWithinItsBudgetAtEveryCamera) {
-  // The plane seen from two cameras: one far and steep (minified pixels), one close and grazing (magnified ones).
-  Scene s = plane_scene();
+// The plane seen from two cameras: one far and steep (minified pixels), one close and grazing (magnified ones), with
+// the blocks under POM: what the scene fits below start from.
+struct PlaneViews {
   Image map = blocks_map();
-  bench::Setting start{"pom", {}};
-  bench::HeightMap hm{"blocks", map};
-  Graph material = bench::bench_graph(start, hm, 0.05);
+  Graph material;
   bench::MaterialStage ms;
+  std::vector<bench::SceneView> views;
+};
+void plane_views(PlaneViews* p) {
+  Scene s = plane_scene();
+  bench::Setting start{"pom", {}};
+  bench::HeightMap hm{"blocks", p->map};
+  p->material = bench::bench_graph(start, hm, 0.05);
   std::string err;
-  ASSERT_TRUE(bench::find_material_stage(material, -1, &ms, &err)) << err;
+  ASSERT_TRUE(bench::find_material_stage(p->material, -1, &p->ms, &err)) << err;
   std::vector<SceneCamera> cams = {camera_at({0.0f, -1.0f, 6.0f}, {0, 0, 0}, glm::radians(30.0f)),
                                    camera_at({0.0f, -1.6f, 0.35f}, {0.0f, 0.3f, 0.0f}, glm::radians(50.0f))};
-  std::vector<bench::SceneView> views;
   for (size_t c = 0; c < cams.size(); ++c) {
     bench::SceneView v;
     v.camera = "cam" + std::to_string(c);
     ASSERT_TRUE(bench::scene_pixels(s, cams[c], 64, 48, glm::vec2(64.0f), &v.px, &err)) << err;
     ASSERT_GT(v.px.covered, 500);
-    views.push_back(std::move(v));
+    p->views.push_back(std::move(v));
   }
-  bench::SceneFitOptions o;
-  o.budget_px = 0.5;
-  o.methods = {"parallax", "pom", "pyramidal"};
-  bench::SceneFitResult r;
-  bool unreachable = false;
-  ASSERT_TRUE(bench::fit_scene(material, ms, map, loader_of(map), views, o, &r, &err, &unreachable)) << err;
-  EXPECT_TRUE(r.check_passed) << bench::scene_fit_report(r, views, o);
-  // The fitted material traced again, on its own, at every camera: within the budget, nothing on a hidden surface.
-  Graph fitted = bench::scene_fitted(material, ms, r);
+}
+
+// The fitted material traced again, on its own, at every camera: within the budget, nothing on a hidden surface.
+void check_fitted(const PlaneViews& p, const bench::SceneFitResult& r, double budget_px, gl::Tracer* tracer) {
+  Graph fitted = bench::scene_fitted(p.material, p.ms, r);
   ValidateOptions vo;
   vo.check_textures = false;  // the map is in memory
   for (const auto& d : validate(fitted, "fitted", vo)) EXPECT_NE(d.severity, Diagnostic::Severity::Error) << format(d);
   bench::MaterialStage fs;
-  ASSERT_TRUE(bench::find_material_stage(fitted, ms.stage, &fs, &err)) << err;
-  gl::Tracer tracer(loader_of(map));
-  ASSERT_TRUE(tracer.set_stage(fs.graph, fs.stage, "fitted", &err, false, true)) << err;
-  for (auto& v : views) {
+  std::string err;
+  ASSERT_TRUE(bench::find_material_stage(fitted, p.ms.stage, &fs, &err)) << err;
+  ASSERT_TRUE(tracer->set_stage(fs.graph, fs.stage, "fitted", &err, false, true)) << err;
+  for (auto& v : p.views) {
     bench::SceneTrace t;
-    ASSERT_TRUE(bench::trace_scene(tracer, fs, fs.sampler(map), v.px, &t, &err)) << err;
-    EXPECT_LE(t.metrics.p99_px, o.budget_px) << v.camera;
+    ASSERT_TRUE(bench::trace_scene(*tracer, fs, fs.sampler(p.map), v.px, &t, &err)) << err;
+    EXPECT_LE(t.metrics.p99_px, budget_px) << v.camera;
     EXPECT_EQ(t.hidden + t.no_hit + t.non_finite, 0) << v.camera;
   }
+}
+
+TEST_F(SceneTraceTest, FitsARealSceneWithinItsBudgetAtEveryCamera) {
+  PlaneViews p;
+  ASSERT_NO_FATAL_FAILURE(plane_views(&p));
+  bench::SceneFitOptions o;
+  o.budget_px = 0.5;
+  // The exact stage traced exactly: with a tolerance in pixels it serves the minified pixels too, and no footprint
+  // branch is needed (the next test fits with it).
+  for (const auto& st : bench::fit_settings({"parallax", "pom", "pyramidal"}))
+    if (!st.params.count("tolerance_px")) o.settings.push_back(st);
+  bench::SceneFitResult r;
+  bool unreachable = false;
+  std::string err;
+  ASSERT_TRUE(bench::fit_scene(p.material, p.ms, p.map, loader_of(p.map), p.views, o, &r, &err, &unreachable)) << err;
+  EXPECT_TRUE(r.check_passed) << bench::scene_fit_report(r, p.views, o);
+  gl::Tracer tracer(loader_of(p.map));
+  check_fitted(p, r, o.budget_px, &tracer);
   // The far camera's minified pixels take a footprint branch: its test is in the generated code.
   EXPECT_GT(r.choice.min_texels, 0.0);
   EXPECT_FALSE(r.choice.minified_bands.empty());
@@ -341,6 +421,31 @@ TEST_F(SceneTraceTest, FitsARealSceneWithinItsBudgetAtEveryCamera) {
   // Cheaper than the single setting that meets the budget alone, by the fit's own measure.
   ASSERT_GE(r.single, 0);
   EXPECT_LE(r.choice.cost, r.single_cost);
+}
+
+TEST_F(SceneTraceTest, TheSceneFitChoosesTheExactStagesToleranceInPixels) {
+  // With pyramidal's tolerances among the candidates (its @fit lines: 0, 0.25 and 0.5 px), the same scene at the same
+  // budget: the grazing pixels take the exact stage with a tolerance, and the fit costs less than without them.
+  PlaneViews p;
+  ASSERT_NO_FATAL_FAILURE(plane_views(&p));
+  bench::SceneFitOptions o;
+  o.budget_px = 0.5;
+  o.methods = {"parallax", "pom", "pyramidal"};
+  std::string err;
+  bool unreachable = false;
+  bench::SceneFitResult with, without;
+  ASSERT_TRUE(bench::fit_scene(p.material, p.ms, p.map, loader_of(p.map), p.views, o, &with, &err, &unreachable)) << err;
+  EXPECT_TRUE(with.check_passed) << bench::scene_fit_report(with, p.views, o);
+  gl::Tracer tracer(loader_of(p.map));
+  check_fitted(p, with, o.budget_px, &tracer);
+  bool tolerant = false;
+  for (const auto& b : with.choice.bands) tolerant |= with.candidates[b.candidate].setting.params.count("tolerance_px") > 0;
+  for (const auto& b : with.choice.minified_bands) tolerant |= with.candidates[b.candidate].setting.params.count("tolerance_px") > 0;
+  EXPECT_TRUE(tolerant) << bench::scene_fit_report(with, p.views, o);
+  for (const auto& st : bench::fit_settings(o.methods))
+    if (!st.params.count("tolerance_px")) o.settings.push_back(st);
+  ASSERT_TRUE(bench::fit_scene(p.material, p.ms, p.map, loader_of(p.map), p.views, o, &without, &err, &unreachable)) << err;
+  EXPECT_LT(with.choice.cost, without.choice.cost);
 }
 
 }  // namespace

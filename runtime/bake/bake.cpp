@@ -23,7 +23,7 @@ fs::path bake_cache_dir() {
 
 namespace {
 
-constexpr const char* kBakeVersion = "bakes-5";  // bump when a baker's output changes
+constexpr const char* kBakeVersion = "bakes-6";  // bump when a baker's output changes
 
 struct Hash {
   uint64_t h = 1469598103934665603ull;  // FNV-1a 64
@@ -66,6 +66,14 @@ struct Mapped {
     }
     return std::max({at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1)});
   }
+  // The minimum likewise, which bounds it from below.
+  float cell_min(int i, int j) const {
+    if (i + 1 < W && j + 1 < H) {
+      const float* r = &v[size_t(j) * W + i];
+      return std::min(std::min(r[0], r[1]), std::min(r[W], r[W + 1]));
+    }
+    return std::min({at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1)});
+  }
 };
 
 Mapped mapped_grid(const HeightSampler& s, int threads) {
@@ -99,44 +107,70 @@ PyramidLayout pyramid_layout(int W, int H) {
   return p;
 }
 
-Image bake_max_pyramid(const HeightSampler& s, int threads) {
+namespace {
+
+// The pyramid with `C` channels: R the maxima; with C = 2, G the minima (the texel rows hold the height in both).
+template <int C>
+Image pyramid(const HeightSampler& s, int threads) {
   const int W = s.image->width, H = s.image->height;
   const PyramidLayout layout = pyramid_layout(W, H);
   const std::vector<int>&lw = layout.w, &lh = layout.h;
   int levels = layout.levels();
   const Mapped m = mapped_grid(s, threads);
-  Image out(std::max(W, 4), layout.rows(), 1);
-  const int OW = out.width;
+  Image out(std::max(W, 4), layout.rows(), C);
+  const size_t row_floats = size_t(out.width) * C;
   out.at(0, 0, 0) = float(W);
   out.at(1, 0, 0) = float(H);
   out.at(2, 0, 0) = float(levels);
   // Rows 1..H: the texel heights; level 0: cell (i, j) between texel centres i..i+1, j..j+1 (wrapped), the
-  // max of its four corners, which bounds the bilinear patch (a bilinear function takes its extremes there).
+  // max (and min) of its four corners, which bound the bilinear patch (a bilinear function takes its extremes there).
   parallel_rows(H, threads, [&](int j) {
-    std::copy_n(&m.v[size_t(j) * W], W, &out.pixels[size_t(1 + j) * OW]);
-    float* row0 = &out.pixels[size_t(layout.row[0] + j) * OW];
-    for (int i = 0; i < W; ++i) row0[i] = m.cell_max(i, j);
+    float* texels = &out.pixels[size_t(1 + j) * row_floats];
+    float* row0 = &out.pixels[size_t(layout.row[0] + j) * row_floats];
+    const float* v = &m.v[size_t(j) * W];
+    for (int i = 0; i < W; ++i) {
+      texels[size_t(i) * C] = v[i];
+      row0[size_t(i) * C] = m.cell_max(i, j);
+      if constexpr (C == 2) {
+        texels[size_t(i) * C + 1] = v[i];
+        row0[size_t(i) * C + 1] = m.cell_min(i, j);
+      }
+    }
   });
   for (int l = 1; l < levels; ++l) {
     const int prev = layout.row[l - 1], off = layout.row[l], pw = lw[l - 1], ph = lh[l - 1];
     parallel_rows(lh[l], lh[l] >= 64 ? threads : 1, [&](int j) {
-      const float* a = &out.pixels[size_t(prev + 2 * j) * OW];
-      const float* b = 2 * j + 1 < ph ? a + OW : nullptr;
-      float* o = &out.pixels[size_t(off + j) * OW];
+      const float* a = &out.pixels[size_t(prev + 2 * j) * row_floats];
+      const float* b = 2 * j + 1 < ph ? a + row_floats : nullptr;
+      float* o = &out.pixels[size_t(off + j) * row_floats];
       for (int i = 0; i < lw[l]; ++i) {
-        int x = 2 * i;
-        float v = a[x];
-        if (x + 1 < pw) v = std::max(v, a[x + 1]);
+        const size_t x = size_t(2 * i) * C;
+        const bool right = 2 * i + 1 < pw;
+        float hi = a[x];
+        if (right) hi = std::max(hi, a[x + C]);
         if (b) {
-          v = std::max(v, b[x]);
-          if (x + 1 < pw) v = std::max(v, b[x + 1]);
+          hi = std::max(hi, b[x]);
+          if (right) hi = std::max(hi, b[x + C]);
         }
-        o[i] = std::max(v, 0.0f);
+        o[size_t(i) * C] = std::max(hi, 0.0f);
+        if constexpr (C == 2) {
+          float lo = a[x + 1];
+          if (right) lo = std::min(lo, a[x + C + 1]);
+          if (b) {
+            lo = std::min(lo, b[x + 1]);
+            if (right) lo = std::min(lo, b[x + C + 1]);
+          }
+          o[size_t(i) * C + 1] = std::max(lo, 0.0f);
+        }
       }
     });
   }
   return out;
 }
+
+}  // namespace
+
+Image bake_max_pyramid(const HeightSampler& s, int threads) { return pyramid<2>(s, threads); }
 
 Image bake_distance_volume(const HeightSampler& s, int slices, int threads) {
   const int W = s.image->width, H = s.image->height, S = BakeKind::clamp_slices(slices);
@@ -224,7 +258,7 @@ Image unpack_distance_volume(const std::vector<uint8_t>& p, int W, int H, int sl
 
 Image bake_cone_map(const HeightSampler& s, int threads) {
   const int W = s.image->width, H = s.image->height;
-  Image pyr = bake_max_pyramid(s, threads);
+  Image pyr = pyramid<1>(s, threads);  // the maxima only
   const PyramidLayout layout = pyramid_layout(W, H);
   const std::vector<int>&lw = layout.w, &lh = layout.h, &row = layout.row;
   int levels = layout.levels();

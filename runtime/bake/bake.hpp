@@ -25,9 +25,10 @@ struct BakeResult {
 // Where bakes are cached: $RELIEF_CACHE_DIR, else $XDG_CACHE_HOME/relief, else ~/.cache/relief.
 std::filesystem::path bake_cache_dir();
 
-// The max pyramid (see shaders/stages/pyramidal.glsl for the layout): row 0 a header (width, height,
-// levels), rows 1..H the mapped texel heights, then level L of ceil(W / 2^L) x ceil(H / 2^L) nodes, each
-// the maximum of the bilinear cells (between texel centres, wrapped as `wrap`) it covers. O(W H).
+// The max pyramid (see shaders/stages/pyramidal.glsl for the layout), two channels: row 0 a header (width,
+// height, levels in R), rows 1..H the mapped texel heights (in R and G), then level L of ceil(W / 2^L) x
+// ceil(H / 2^L) nodes, each the maximum (R) and the minimum (G) of the bilinear cells (between texel centres,
+// wrapped as `wrap`) it covers. O(W H).
 Image bake_max_pyramid(const HeightSampler& h, int threads = 0);
 // The pyramid's levels for a W x H map: level l is w[l] x h[l] nodes (ceil-halving down to 1 x 1), stored from
 // image row row[l] (after the header row and the H rows of texel heights).

@@ -282,7 +282,7 @@ void heat_color(double error, float* rgb) {
 }
 
 Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const HeightSampler& h, glm::dvec3 V, double depth,
-                double reference, const glm::dmat2* footprint, std::vector<double>* per_ray) {
+                double reference, const glm::dmat2* footprint, std::vector<double>* per_ray, bool seen_misses) {
   int n = gpu.width;
   MetricsTally tally;
   glm::dvec2 shift = entry_shift(V, depth, reference);
@@ -290,7 +290,7 @@ Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const Heig
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       double e = tally.add({gpu.at(i, j, 0), gpu.at(i, j, 1)}, gpu.at(i, j, 2), gpu.at(i, j, 3), exact[size_t(j) * n + i], h,
-                           glm::dvec2((i + 0.5) / n, (j + 0.5) / n) + shift, V, depth, footprint).texels;
+                           glm::dvec2((i + 0.5) / n, (j + 0.5) / n) + shift, V, depth, footprint, seen_misses).texels;
       if (per_ray) (*per_ray)[size_t(j) * n + i] = e;
     }
   return tally.finish();
@@ -303,9 +303,12 @@ std::vector<ExactHit> exact_for(const MaterialStage& s, const HeightSampler& h, 
 bool measure(gl::Tracer& tracer, const MaterialStage& s, const HeightSampler& h, int n, glm::dvec3 V, Measurement* m,
              std::string* error, const std::vector<ExactHit>* exact) {
   const glm::dmat2 footprint = plane_footprint(h, V, s.texel_density);
+  // The rays stand for that plane's pixels: a footprint condition or a tolerance in pixels reads the same footprint
+  // the errors in pixels are measured through (the fetches keep level 0).
+  tracer.set_footprint(glm::vec2(footprint[0]), glm::vec2(footprint[1]));
   if (!tracer.run(n, glm::vec3(V), &m->hits, error)) return false;
   m->exact = exact ? *exact : exact_for(s, h, n, V);
-  m->metrics = compare(m->hits, m->exact, h, V, s.depth, s.reference, &footprint, &m->error);
+  m->metrics = compare(m->hits, m->exact, h, V, s.depth, s.reference, &footprint, &m->error, s.misses_in_pixels);
   return true;
 }
 

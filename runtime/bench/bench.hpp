@@ -74,9 +74,10 @@ class MetricsTally {
 // gpu: N x N x 4 (u, v, d, fetches) from the Tracer; exact: exact_grid for the same rays (shifted by entry_shift
 // for a polygon at `reference`). Errors in texels of the height texture as the field samples it (its tiling).
 // footprint: the uv per screen pixel along x and y (columns) the rays stand for, for the errors in pixels. per_ray:
-// each ray's error in texels (row-major, +inf where the result is not finite).
+// each ray's error in texels (row-major, +inf where the result is not finite). seen_misses: MetricsTally::add's.
 Metrics compare(const Image& gpu, const std::vector<ExactHit>& exact, const HeightSampler& h, glm::dvec3 V, double depth,
-                double reference = 1.0, const glm::dmat2* footprint = nullptr, std::vector<double>* per_ray = nullptr);
+                double reference = 1.0, const glm::dmat2* footprint = nullptr, std::vector<double>* per_ray = nullptr,
+                bool seen_misses = false);
 
 // The footprint of a pixel on a plane at `density` texels per pixel (1: the bench's frame), seen along V: across the
 // view, `density` texels of h per pixel; along it, density / V.z (the plane foreshortened). Columns: the uv per
@@ -96,6 +97,9 @@ struct MaterialStage {
   // The texels of the height map per screen pixel, on a plane seen face on, that a traced ray stands for
   // (`relief trace --texel-density`): the errors in pixels are measured through that pixel's footprint.
   double texel_density = 1.0;
+  // Whether a miss (or an early stop) must also be over a pixel through that footprint to count (MetricsTally::add's
+  // seen_misses): a budget in pixels (relief fit --budget-px, relief trace --texel-density) judges in pixels.
+  bool misses_in_pixels = false;
   // How the mesh's uv reaches the stage's uv input (a scene's pixels enter there): directly, or through a texcoord
   // node's tiling and offset (uv * uv_scale + uv_offset). uv_problem: why it cannot be followed (another node feeds it).
   glm::dvec2 uv_scale{1.0}, uv_offset{0.0};

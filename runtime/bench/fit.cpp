@@ -102,6 +102,12 @@ bool FitCandidate::usable(size_t k) const { return ok[k] && !off[k] && ruled_out
 Fitter::Fitter(const Graph& material, const MaterialStage& stage, const Image& height, gl::ImageLoader loader, FitOptions o)
     : material_(material), stage_(stage), height_(height), loader_(std::move(loader)), opt_(std::move(o)) {
   sampler_ = stage_.sampler(height_);
+  if (opt_.budget_px > 0 && opt_.texel_density > 0) {
+    // A budget in pixels: the rays stand for pixels at that density (a stage's tolerance in pixels reads that
+    // footprint), and a miss is one the pixel shows (over a texel and over a pixel).
+    stage_.texel_density = opt_.texel_density;
+    stage_.misses_in_pixels = true;
+  }
   for (double a = opt_.min_angle; a < opt_.max_angle - 1e-9; a += std::max(opt_.step, 0.01)) result_.angles.push_back(a);
   result_.angles.push_back(opt_.max_angle);
   for (const Setting& s : candidate_settings()) {

@@ -307,7 +307,7 @@ bool fit_scene(const Graph& material, const MaterialStage& stage, const Image& h
   }
   std::unique_ptr<gl::Renderer> renderer;
   std::vector<double> floor_ms;
-  std::vector<Setting> settings = fit_settings(o.methods);
+  std::vector<Setting> settings = o.settings.empty() ? fit_settings(o.methods) : o.settings;
   for (size_t c = 0; c < settings.size(); ++c) {
     SceneFitCandidate cand;
     cand.setting = settings[c];

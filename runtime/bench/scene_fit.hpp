@@ -23,6 +23,7 @@ struct SceneFitOptions {
   double angle_bin = 2;                 // degrees: the view-angle groups the bands are made of
   std::vector<double> footprints = {0.5, 1, 2, 4, 8};  // texels per pixel tried as the footprint branch's threshold
   std::vector<std::string> methods;     // only these stages (empty: every single-method parallax stage)
+  std::vector<Setting> settings;        // the candidates themselves (empty: fit_settings(methods), the stages' @fit lines)
   // What "cheapest" means. Fetches (default): the height fetches per pixel the trace counts (deterministic). Time: each
   // candidate's render of the scene (the whole material with that setting) through each camera, timed against a floor
   // pass in the same run, its time above the floor shared among the pixels in proportion to their fetches: the cost of

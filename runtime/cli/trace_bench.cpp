@@ -43,7 +43,9 @@ V = (sin t cos p, sin t sin p, cos t) (t = view angle from the normal, p = azimu
 prints its error against the ground truth (the first intersection with the bilinear height field): mean,
 p95, p99 and max hit error in texels of the height texture as the field samples it, and in screen pixels
 for a plane at --texel-density T texels per pixel seen head-on (default 1, the bench's frame: the uv error
-through the inverse of the pixel's uv footprint, foreshortened by the view angle); the rays that missed
+through the inverse of the pixel's uv footprint, foreshortened by the view angle; every ray stands for such a
+pixel, whose footprint a dispatch's footprint branches and pyramidal's tolerance_px read, while the fetches stay at
+level 0; with --texel-density given, a miss counts only where it is over a texel and over a pixel, as on a scene); the rays that missed
 their first surface (more than a texel beyond it, past a rise of the field), as "hidden surface" or, ending
 within 2^-12 of the floor, "no hit"; those that stopped more than a texel short of it ("stopped early": for an exact
 stage, a near miss within float's resolution taken as a contact, docs/CONVENTIONS.md section 8); non-finite
@@ -484,6 +486,7 @@ int cmd_trace(const Args& a, const std::vector<std::string>&) {
   }
   depth = ms.depth;
   ms.texel_density = density;
+  ms.misses_in_pixels = a.get("--texel-density").has_value();  // judged in pixels when the pixels are named
   std::string stage_type = exact ? "exact" : ms.graph.find(ms.stage)->type;
   if (!exact && print_errors(validate(ms.graph, label))) return material ? kInvalidMaterial : kUsage;
   auto img = load_image(ms.graph.resolve(ms.texture), &err);

@@ -43,43 +43,49 @@ float mapped(ivec2 t) {
 }
 float at(int i, int j) { return mapped(ivec2(wrap_index(i, u_size.x, u_mode), wrap_index(j, u_size.y, u_mode))); }
 float cell_max(int i, int j) { return max(max(at(i, j), at(i + 1, j)), max(at(i, j + 1), at(i + 1, j + 1))); }
+float cell_min(int i, int j) { return min(min(at(i, j), at(i + 1, j)), min(at(i, j + 1), at(i + 1, j + 1))); }
 )";
 
-// The pyramid: the header, the texel rows and level 0 (the cells' maxima).
+// The pyramid (R the maxima, G the minima): the header, the texel rows and level 0 (the cells' extremes).
 const char* kPyramidBase = R"(
-layout(r32f, binding = 0) uniform writeonly image2D u_out;
+layout(rg32f, binding = 0) uniform writeonly image2D u_out;
 uniform int u_row0;
 uniform int u_levels;
 void main() {
     ivec2 t = ivec2(gl_GlobalInvocationID.xy);
     if (t.x >= u_size.x || t.y >= u_size.y) return;
     imageStore(u_out, ivec2(t.x, 1 + t.y), vec4(at(t.x, t.y)));
-    imageStore(u_out, ivec2(t.x, u_row0 + t.y), vec4(cell_max(t.x, t.y)));
+    imageStore(u_out, ivec2(t.x, u_row0 + t.y), vec4(cell_max(t.x, t.y), cell_min(t.x, t.y), 0.0, 0.0));
     if (t == ivec2(0)) {
-        imageStore(u_out, ivec2(0, 0), vec4(float(u_size.x)));
-        imageStore(u_out, ivec2(1, 0), vec4(float(u_size.y)));
-        imageStore(u_out, ivec2(2, 0), vec4(float(u_levels)));
+        imageStore(u_out, ivec2(0, 0), vec4(float(u_size.x), 0.0, 0.0, 0.0));
+        imageStore(u_out, ivec2(1, 0), vec4(float(u_size.y), 0.0, 0.0, 0.0));
+        imageStore(u_out, ivec2(2, 0), vec4(float(u_levels), 0.0, 0.0, 0.0));
     }
 }
 )";
 
 // One pyramid level from the level below it (same image, other rows).
 const char* kPyramidLevel = R"(
-layout(r32f, binding = 0) uniform image2D u_out;
+layout(rg32f, binding = 0) uniform image2D u_out;
 uniform ivec2 u_child;  // the level below: nodes across and down
 uniform ivec2 u_level;
 uniform int u_prev, u_off;
+// Child (x, y) of the level below merged into the extremes v.
+vec2 merge(vec2 v, int x, int y) {
+    vec2 c = imageLoad(u_out, ivec2(x, u_prev + y)).rg;
+    return vec2(max(v.x, c.x), min(v.y, c.y));
+}
 void main() {
     ivec2 t = ivec2(gl_GlobalInvocationID.xy);
     if (t.x >= u_level.x || t.y >= u_level.y) return;
     int x = 2 * t.x, y = 2 * t.y;
-    float v = imageLoad(u_out, ivec2(x, u_prev + y)).r;
-    if (x + 1 < u_child.x) v = max(v, imageLoad(u_out, ivec2(x + 1, u_prev + y)).r);
+    vec2 v = imageLoad(u_out, ivec2(x, u_prev + y)).rg;
+    if (x + 1 < u_child.x) v = merge(v, x + 1, y);
     if (y + 1 < u_child.y) {
-        v = max(v, imageLoad(u_out, ivec2(x, u_prev + y + 1)).r);
-        if (x + 1 < u_child.x) v = max(v, imageLoad(u_out, ivec2(x + 1, u_prev + y + 1)).r);
+        v = merge(v, x, y + 1);
+        if (x + 1 < u_child.x) v = merge(v, x + 1, y + 1);
     }
-    imageStore(u_out, ivec2(t.x, u_off + t.y), vec4(max(v, 0.0)));
+    imageStore(u_out, ivec2(t.x, u_off + t.y), vec4(max(v, 0.0), 0.0, 0.0));
 }
 )";
 
@@ -375,10 +381,10 @@ void bake_pyramid(const Programs& prog, const PyramidLayout& lay, const Source& 
   const std::optional<Program>&base = prog.base, &level = prog.level;
   const int levels = lay.levels(), OW = std::max(W, 4), rows = lay.rows();
   *out = make_texture(GL_TEXTURE_2D);
-  glTextureStorage2D(out->id(), 1, GL_R32F, OW, rows);
-  float zero = 0.0f;
-  glClearTexImage(out->id(), 0, GL_RED, GL_FLOAT, &zero);
-  glBindImageTexture(0, out->id(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_R32F);
+  glTextureStorage2D(out->id(), 1, GL_RG32F, OW, rows);
+  float zero[2] = {0.0f, 0.0f};
+  glClearTexImage(out->id(), 0, GL_RG, GL_FLOAT, zero);
+  glBindImageTexture(0, out->id(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RG32F);
   common_uniforms(*base, src);
   glUniform1i(loc(*base, "u_row0"), lay.row[0]);
   glUniform1i(loc(*base, "u_levels"), levels);
@@ -586,6 +592,7 @@ bool gpu_bake(const BakeInfo& info, const HeightSampler& h, GLuint height_textur
       r.texture = std::move(pyr);
       r.width = std::max(W, 4);
       r.height = lay.rows();
+      r.channels = 2;
     } else {
       bake_cone_maps(prog, lay, kind, src, pyr, r);
     }

@@ -762,6 +762,7 @@ bool Tracer::run(int n, const glm::vec3& view, Image* out, std::string* error, g
   glProgramUniform2f(prog, built_.locations["u_trace_size"], float(n), float(n));
   glProgramUniform2f(prog, built_.locations["u_trace_uv_offset"], uv_offset.x, uv_offset.y);
   glProgramUniform3f(prog, built_.locations["u_trace_view"], view.x, view.y, view.z);
+  glProgramUniform4f(prog, built_.locations["u_trace_footprint"], footprint_.x, footprint_.y, footprint_.z, footprint_.w);
   return draw_pass(n, n, out, error);
 }
 

@@ -210,6 +210,10 @@ class Tracer {
   void set_param(int node, const std::string& param, const Value& v) { built_.set_param(node, param, v); }
   // out: N x N x 4 floats (u, v, d, fetches).
   bool run(int n, const glm::vec3& view, Image* out, std::string* error, glm::vec2 uv_offset = glm::vec2(0.0f));
+  // The footprint run's rays stand for (uv per pixel along the screen's x and y; math.glsl's RELIEF_FOOTPRINT_DX):
+  // what a dispatch's footprint condition and a stage's tolerance in pixels read. The fetches keep level 0. Default 0:
+  // no footprint (no footprint branch taken, tolerances off).
+  void set_footprint(glm::vec2 dx, glm::vec2 dy) { footprint_ = glm::vec4(dx, dy); }
   // rays: (3 w) x h x 4 floats, ray (x, y) in texels 3x + 0 (entry uv), 3x + 1 (tangent-space view vector) and 3x + 2
   // (the entry uv's dFdx in .xy, dFdy in .zw); out: w x h x 4 floats (u, v, d, fetches).
   bool run_rays(const Image& rays, Image* out, std::string* error);
@@ -221,6 +225,7 @@ class Tracer {
   TextureCache cache_;
   BuiltMaterial built_;
   bool ready_ = false, given_rays_ = false;
+  glm::vec4 footprint_{0.0f};
   // Draws the fullscreen triangle into a w x h RGBA32F target with the program's uniforms set, and reads it back.
   bool draw_pass(int w, int h, Image* out, std::string* error);
 };

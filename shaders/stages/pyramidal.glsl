@@ -5,18 +5,22 @@
 // @doc passes over, and intersect the bilinear patch exactly at the finest level.
 // @cost O(log N) node fetches in open space, + 4 per finest cell visited; bake: max pyramid, O(N^2)
 // @failure rays skimming the surface at grazing angles visit many cells (slow); stops short at max_iterations
-// @functions relief_pyr_texel relief_pyr_patch relief_pyramidal
+// @functions relief_pyr_texel relief_pyr_patch relief_pyr_stretch relief_pyramidal
 // @param max_iterations int 2048 16 8192 -- bound on node visits per pixel
+// @param tolerance_px float 0 0 4 -- screen pixels the hit may be off by (0: exact): a node the ray is shown to cross within twice this many pixels ends the walk
 // @bake maxpyramid RELIEF_PYRAMID RELIEF_PYR_WRAP
-// @call relief_pyramidal($start, $delta, $tiling, $offset, $max_iterations, $hit_d)
+// @call relief_pyramidal($start, $delta, $tiling, $offset, $max_iterations, $tolerance_px, $dx, $dy, $hit_d)
 // @bench sweep
+// @fit
+// @fit tolerance_px=0.25
+// @fit tolerance_px=0.5
 // Pyramidal displacement tracing over a maximum pyramid (Oh et al. 2006; Tevs et al. 2008 "maximum
 // mipmaps"; Drobot 2009 quadtree displacement mapping), exact against the bilinear surface the sampler
 // returns: at the finest level the ray is intersected with the bilinear patch of the cell in closed form.
 //
-// RELIEF_PYRAMID (R32F, read with texelFetch; baked by runtime/bake): row 0 = (W, H, levels); rows 1..H
-// the mapped texel heights; then level L: ceil(W / 2^L) x ceil(H / 2^L) nodes, each the maximum of the
-// bilinear cells it covers (cell (i, j) spans the texel centres i..i+1, j..j+1). Levels halve with ceil,
+// RELIEF_PYRAMID (RG32F, read with texelFetch; baked by runtime/bake): row 0 = (W, H, levels); rows 1..H
+// the mapped texel heights; then level L: ceil(W / 2^L) x ceil(H / 2^L) nodes, each the maximum (R) and the
+// minimum (G) of the bilinear cells it covers (cell (i, j) spans the texel centres i..i+1, j..j+1). Levels halve with ceil,
 // so a node never straddles the map's edge: non-power-of-two sizes need no padding.
 // Coordinates: p = st * size - 0.5 (texel centres at integers), st = uv * tiling + offset.
 // The walk carries integer cell coordinates and steps them (never re-derives the cell of a position on a
@@ -24,6 +28,12 @@
 // the map. Cost: O(log N) node visits in open space, more for rays skimming the surface; the loop stops at
 // max_iterations (constant bound RELIEF_PYR_ITER_CAP) and then returns the depth reached, which is never
 // past the first intersection.
+// Footprint bound (tolerance_px > 0; docs/CONVENTIONS.md, "The footprint bound"): where the ray meets a coarse
+// node whose stretch of ray spans at most 2 tolerance_px screen pixels (through the entry uv's derivatives, the
+// pixel's uv Jacobian J) and the ray goes below the node's minimum before it leaves it, the first crossing lies in
+// that stretch: the walk returns its midpoint, within tolerance_px pixels of the exact hit, and saves the
+// descent. Otherwise it descends as the exact trace does; tolerance_px = 0, or a pixel without derivatives
+// (a vertex stage, det J = 0), traces exactly. Trace mode's grid gives its rays a plane's footprint (math.glsl).
 // Macros: RELIEF_PYRAMID, RELIEF_PYR_WRAP (0 repeat, 1 clamp, 2 mirror), the renamed functions. Needs
 // common/patch.glsl.
 #define RELIEF_PYR_MAX_LEVELS 16
@@ -54,7 +64,17 @@ vec4 relief_pyr_patch(ivec2 c, ivec2 size) {
                 relief_pyr_texel(c + ivec2(0, 1), size), relief_pyr_texel(c + ivec2(1, 1), size));
 }
 
-vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_iterations, out float hit_d) {
+// The ray's stretch in depth fraction d that spans 2 tolerance_px screen pixels: |J^-1 delta| pixels per unit of d,
+// with J = [dx dy] the entry uv's derivatives; 0 (no early end) for tolerance 0 or a singular J.
+float relief_pyr_stretch(vec2 delta, float tolerance_px, vec2 dx, vec2 dy) {
+    float det = dx.x * dy.y - dx.y * dy.x;
+    if (!(tolerance_px > 0.0) || !(abs(det) > 0.0)) return 0.0;
+    float w = length(vec2(dy.y * delta.x - dy.x * delta.y, dx.x * delta.y - dx.y * delta.x));  // |adj(J) delta|
+    return w > 0.0 ? 2.0 * tolerance_px * abs(det) / w : 1e30;  // a ray seen end-on spans no pixels
+}
+
+vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_iterations, float tolerance_px, vec2 dx, vec2 dy,
+                      out float hit_d) {
     ivec2 size = max(ivec2(int(texelFetch(RELIEF_PYRAMID, ivec2(0, 0), 0).r), int(texelFetch(RELIEF_PYRAMID, ivec2(1, 0), 0).r)), ivec2(1));
     int levels = clamp(int(texelFetch(RELIEF_PYRAMID, ivec2(2, 0), 0).r), 1, RELIEF_PYR_MAX_LEVELS);
     vec2 fsize = vec2(size);
@@ -82,6 +102,7 @@ vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_
     // the largest coordinate on the ray's path at a slope of one per texel. One value per ray.
     float node_margin = RELIEF_PATCH_EPS + RELIEF_RAY_EPS * (1.0 + max(abs(p0.x) + abs(dp.x), abs(p0.y) + abs(dp.y)));
     int cap = clamp(max_iterations, 1, RELIEF_PYR_ITER_CAP);
+    float stretch = relief_pyr_stretch(delta, tolerance_px, RELIEF_FOOTPRINT_DX(dx), RELIEF_FOOTPRINT_DY(dy));
     for (int it = 0; it < RELIEF_PYR_ITER_CAP; ++it) {
         if (it >= cap) { hit_d = d; break; }  // the bound: stop short, never past the first hit
         bool inside = all(greaterThanEqual(cell, ivec2(0))) && all(lessThan(cell, size));
@@ -95,11 +116,22 @@ vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_
         float d_exit = clamp(min(tx, ty), d, 1.0);
         if (inside && L > 0) {
             RELIEF_COUNT_FETCH();
-            float bound = texelFetch(RELIEF_PYRAMID, ivec2(node.x, rowL + node.y), 0).r;
+            vec2 extremes = texelFetch(RELIEF_PYRAMID, ivec2(node.x, rowL + node.y), 0).rg;
+            float bound = extremes.x;
             // The ray is at the node's maximum height here; the node is passed over only where the ray stays
             // above it by node_margin (watertight in float: a rounded exit never skips a node it touches).
             float d_b = 1.0 - bound;
             if (!(d_b >= d_exit + node_margin && d_exit < 1.0)) {
+                // The footprint bound: the ray has not crossed the surface where it meets the node (d_in), and from
+                // d_lo on it is below the node's minimum (G), so below the surface while still over the node: if
+                // that is before it leaves (d_exit), the first crossing is in [d_in, d_lo]. Free: the same fetch
+                // holds both extremes.
+                float d_in = max(d, min(d_b, d_exit));
+                float d_lo = max(d_in, 1.0 - extremes.y + node_margin);
+                if (d_lo <= d_exit && d_lo - d_in <= stretch) {
+                    hit_d = 0.5 * (d_in + d_lo);
+                    break;
+                }
                 // Descend to the child holding p(d). If the ray is already below the bound where it entered,
                 // the carried cell is the right one (re-deriving it from a boundary point could pick the cell
                 // just left and stall); otherwise move down to where the ray meets the bound, at most to the

@@ -60,6 +60,16 @@ vec2 relief_uv_dy(vec2 uv) { return relief_include_dy; }
 vec2 relief_uv_dx(vec2 uv) { return dFdx(uv); }
 vec2 relief_uv_dy(vec2 uv) { return dFdy(uv); }
 #endif
+// The pixel's footprint (uv per pixel) for screen-space rules (footprint branches, a tolerance in pixels): the setup's
+// gradients `d`; in trace mode the ray's own, or for a grid a plane's at the trace's texel density (fetches at level 0).
+#ifdef RELIEF_TRACE_MODE
+vec2 relief_trace_footprint_dx = vec2(0.0), relief_trace_footprint_dy = vec2(0.0);
+#define RELIEF_FOOTPRINT_DX(d) relief_trace_footprint_dx
+#define RELIEF_FOOTPRINT_DY(d) relief_trace_footprint_dy
+#else
+#define RELIEF_FOOTPRINT_DX(d) (d)
+#define RELIEF_FOOTPRINT_DY(d) (d)
+#endif
 #ifdef RELIEF_TRACE_MODE
 int relief_fetch_count = 0;
 #define RELIEF_COUNT_FETCH() (relief_fetch_count++)

@@ -543,6 +543,7 @@ class Generator {
       add("u_trace_size", "vec2");
       add("u_trace_uv_offset", "vec2");
       add("u_trace_view", "vec3");
+      add("u_trace_footprint", "vec4");
       return u;
     }
     add("u_model", "mat4");
@@ -719,11 +720,16 @@ class Generator {
       f.line("    vec4 relief_ray_duv = texelFetch(u_trace_rays, relief_ray + ivec2(2, 0), 0);");
       f.line("    relief_include_dx = relief_ray_duv.xy;");
       f.line("    relief_include_dy = relief_ray_duv.zw;");
+      f.line("    relief_trace_footprint_dx = relief_ray_duv.xy;");
+      f.line("    relief_trace_footprint_dy = relief_ray_duv.zw;");
       if (needs_ & kNeedViewTS) f.line("    vec3 relief_V_ts = texelFetch(u_trace_rays, relief_ray + ivec2(1, 0), 0).xyz;");
     } else {
       // The plane's frame: tangent space is world space; the view vector is the same for every pixel.
       f.line("    vec2 relief_uv = (floor(gl_FragCoord.xy) + 0.5) / u_trace_size + u_trace_uv_offset;");
       if (needs_ & kNeedViewTS) f.line("    vec3 relief_V_ts = u_trace_view;");
+      // Fetches at level 0 (gradients 0), the footprint a plane's pixel at the trace's texel density (Tracer::set_footprint).
+      f.line("    relief_trace_footprint_dx = u_trace_footprint.xy;");
+      f.line("    relief_trace_footprint_dy = u_trace_footprint.zw;");
     }
     if (needs_ & kNeedNormal) f.line("    vec3 relief_N = vec3(0.0, 0.0, 1.0);");
     if (needs_ & kNeedTangent) f.line("    mat3 relief_TBN = mat3(1.0);");

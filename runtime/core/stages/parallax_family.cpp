@@ -113,7 +113,8 @@ void emit_branch_calls(EmitContext& e, const std::vector<TraceBranch>& branches,
     for (const auto& b : branches) footprint |= !std::isnan(b.branch->min_texels);
     if (footprint) {
       e.line(ShaderStage::Fragment, "vec2 " + p + "texel = " + field + "_texel();");
-      e.line(ShaderStage::Fragment, "float " + p + "texels = sqrt(abs(" + p + "dx.x * " + p + "dy.y - " + p + "dx.y * " + p + "dy.x) / (" + p +
+      e.line(ShaderStage::Fragment, "vec2 " + p + "fdx = RELIEF_FOOTPRINT_DX(" + p + "dx), " + p + "fdy = RELIEF_FOOTPRINT_DY(" + p + "dy);");
+      e.line(ShaderStage::Fragment, "float " + p + "texels = sqrt(abs(" + p + "fdx.x * " + p + "fdy.y - " + p + "fdx.y * " + p + "fdy.x) / (" + p +
              "texel.x * " + p + "texel.y));  // height-map texels per pixel");
     }
     for (size_t i = 0; i < calls.size(); ++i) {
