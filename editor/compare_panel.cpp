@@ -68,7 +68,27 @@ bool ComparePanel::measure(Measure& m, const Graph& graph, int stage, bool with_
   m.rays = n;
   m.view_angle = view_.camera.view_angle_deg;
   m.azimuth = view_.camera.azimuth_deg;
+  // The probe: the height field, depth and reference plane the ground truth reads, as `relief trace` finds them.
+  bench::MaterialStage probe;
+  const bool probed = bench::find_material_stage(graph, stage, &probe, &err);
+  const Image* height = nullptr;
+  if (probed) {
+    fs::path path = probe.graph.resolve(probe.texture);
+    auto it = height_images_.find(path.string());
+    if (it == height_images_.end()) {
+      std::string load_err;
+      if (auto img = load_image(path, &load_err)) it = height_images_.emplace(path.string(), std::move(*img)).first;
+      else err = load_err;
+    }
+    if (it != height_images_.end()) height = &it->second;
+  }
   if (!with_error) {
+    // The fetches of rays that stand for the bench frame's pixels, as the measured pane's do (a tolerance in pixels
+    // and footprint branches read that footprint); without a height map to size it, no footprint.
+    if (height) {
+      glm::dmat2 fp = bench::plane_footprint(probe.sampler(*height), glm::dvec3(V), probe.texel_density);
+      tracer.set_footprint(glm::vec2(fp[0]), glm::vec2(fp[1]));
+    }
     Image hits;
     if (!tracer.run(n, V, &hits, &err)) {
       m.error = err;
@@ -81,24 +101,16 @@ bool ComparePanel::measure(Measure& m, const Graph& graph, int stage, bool with_
     m.ok = true;
     return true;
   }
-  // The probe: the height field, depth and reference plane the ground truth reads, as `relief trace` finds them.
-  bench::MaterialStage probe;
-  if (!bench::find_material_stage(graph, stage, &probe, &err)) {
+  if (!probed) {
     m.error = bench::height_of_stage(g, stage, &probe.height_node, &probe.texture)
                   ? err : "the stage's height field has no texture to compare against";
     return false;
   }
-  fs::path path = probe.graph.resolve(probe.texture);
-  auto it = height_images_.find(path.string());
-  if (it == height_images_.end()) {
-    auto img = load_image(path, &err);
-    if (!img) {
-      m.error = err;
-      return false;
-    }
-    it = height_images_.emplace(path.string(), std::move(*img)).first;
+  if (!height) {
+    m.error = err;
+    return false;
   }
-  HeightSampler hs = probe.sampler(it->second);
+  HeightSampler hs = probe.sampler(*height);
   bench::Measurement mm;
   if (!bench::measure(tracer, probe, hs, n, glm::dvec3(V), &mm, &err)) {
     m.error = err;

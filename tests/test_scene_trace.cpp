@@ -169,7 +169,7 @@ TEST_F(SceneTraceTest, PyramidalsToleranceInPixelsBoundsEveryHitOnEveryBenchMap)
   if (test::light_run()) maps = {"spikes", "noise", "walls"};
   const int n = 16;
   const double P = 0.5;
-  double worst = 0, fetches_exact = 0, fetches_bounded = 0;
+  double worst = 0, fetches_exact = 0, fetches_bounded = 0, grid_exact = 0, grid_bounded = 0;
   for (const char* name : maps) {
     std::string err;
     auto map = load_image(test::texture(std::string(name) + "_height.png"), &err);
@@ -201,7 +201,22 @@ TEST_F(SceneTraceTest, PyramidalsToleranceInPixelsBoundsEveryHitOnEveryBenchMap)
         worst = std::max(worst, tp.metrics.max_px);
         if (density > 1) fetches_exact += t0.metrics.fetches, fetches_bounded += tp.metrics.fetches;
       }
+    // A grid trace (relief trace, the bench, the fit) gives its rays a plane's footprint at the texel density: the
+    // bound holds there too, and the early end happens (fewer fetches than the exact trace at 4 texels per pixel).
+    gl::Tracer ge(loader_of(*map)), gb(loader_of(*map));
+    ASSERT_TRUE(ge.set_stage(exact.graph, exact.stage, "grid exact", &err, false)) << err;
+    ASSERT_TRUE(gb.set_stage(bounded.graph, bounded.stage, "grid bounded", &err, false)) << err;
+    bounded.texel_density = exact.texel_density = 4;
+    bounded.misses_in_pixels = true;
+    bench::Measurement me, mb;
+    const glm::dvec3 V = view_vector(60.0, 30.0);
+    ASSERT_TRUE(bench::measure(ge, exact, h, 24, V, &me, &err)) << err;
+    ASSERT_TRUE(bench::measure(gb, bounded, h, 24, V, &mb, &err, &me.exact)) << err;
+    EXPECT_LE(mb.metrics.max_px, P + 0.005) << name << ", a grid at 4 texels per pixel";
+    EXPECT_EQ(mb.metrics.missed() + mb.metrics.non_finite, 0.0) << name;
+    grid_exact += me.metrics.fetches, grid_bounded += mb.metrics.fetches;
   }
+  EXPECT_LT(grid_bounded, grid_exact);
   std::printf("tolerance %.1f px: worst hit %.4f px; minified, fetches per ray summed over the cases %.2f against %.2f exact\n", P, worst,
               fetches_bounded, fetches_exact);
   EXPECT_GT(worst, 0.2);                            // the walk did end early (the bound is not vacuous)
@@ -406,7 +421,7 @@ TEST_F(SceneTraceTest, FitsARealSceneWithinItsBudgetAtEveryCamera) {
   // The exact stage traced exactly: with a tolerance in pixels it serves the minified pixels too, and no footprint
   // branch is needed (the next test fits with it).
   for (const auto& st : bench::fit_settings({"parallax", "pom", "pyramidal"}))
-    if (!st.params.count("tolerance_px")) o.settings.push_back(st);
+    if (!bench::in_screen_pixels(st)) o.settings.push_back(st);
   bench::SceneFitResult r;
   bool unreachable = false;
   std::string err;
@@ -443,7 +458,7 @@ TEST_F(SceneTraceTest, TheSceneFitChoosesTheExactStagesToleranceInPixels) {
   for (const auto& b : with.choice.minified_bands) tolerant |= with.candidates[b.candidate].setting.params.count("tolerance_px") > 0;
   EXPECT_TRUE(tolerant) << bench::scene_fit_report(with, p.views, o);
   for (const auto& st : bench::fit_settings(o.methods))
-    if (!st.params.count("tolerance_px")) o.settings.push_back(st);
+    if (!bench::in_screen_pixels(st)) o.settings.push_back(st);
   ASSERT_TRUE(bench::fit_scene(p.material, p.ms, p.map, loader_of(p.map), p.views, o, &without, &err, &unreachable)) << err;
   EXPECT_LT(with.choice.cost, without.choice.cost);
 }

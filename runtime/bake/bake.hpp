@@ -14,7 +14,7 @@
 namespace relief {
 
 struct BakeResult {
-  Image image;                    // the texture to upload (R32F); 3D ones stack `depth` layers of height/depth rows
+  Image image;                    // the texture to upload (float, the kind's channels); 3D ones stack `depth` layers of height/depth rows
   int depth = 1;
   double milliseconds = 0;        // time spent: baking, or reading the cache
   bool from_cache = false;

@@ -39,6 +39,12 @@ Graph with_branches(const Graph& g, int stage, std::vector<Branch> branches) {
   return out;
 }
 
+bool in_screen_pixels(const Setting& s) {
+  for (const auto& [name, v] : s.params)
+    if (name.size() > 3 && name.compare(name.size() - 3, 3, "_px") == 0 && v.num[0] > 0) return true;
+  return false;
+}
+
 std::vector<Setting> fit_settings(const std::vector<std::string>& methods) {
   std::vector<Setting> out;
   std::set<std::string> seen;
@@ -132,7 +138,16 @@ Fitter::Fitter(const Graph& material, const MaterialStage& stage, const Image& h
 
 Fitter::~Fitter() = default;
 
-std::vector<Setting> Fitter::candidate_settings() const { return fit_settings(opt_.methods); }
+std::vector<Setting> Fitter::candidate_settings() const {
+  std::vector<Setting> all = fit_settings(opt_.methods);
+  if (opt_.budget_px > 0 && opt_.texel_density > 0) return all;
+  // A budget in texels: a setting in screen pixels (a parameter named *_px, such as pyramidal's tolerance_px, above 0)
+  // errs by more texels wherever a pixel spans more than the bench's frame, so only a budget in pixels can judge it.
+  std::vector<Setting> out;
+  for (auto& s : all)
+    if (!in_screen_pixels(s)) out.push_back(std::move(s));
+  return out;
+}
 
 // The time model. Every step is timed (step()); what is left is predicted from those times:
 // - compiles: the mean compile so far;

@@ -31,8 +31,8 @@
 // Footprint bound (tolerance_px > 0; docs/CONVENTIONS.md, "The footprint bound"): where the ray meets a coarse
 // node whose stretch of ray spans at most 2 tolerance_px screen pixels (through the entry uv's derivatives, the
 // pixel's uv Jacobian J) and the ray goes below the node's minimum before it leaves it, the first crossing lies in
-// that stretch: the walk returns its midpoint, within tolerance_px pixels of the exact hit, and saves the
-// descent. Otherwise it descends as the exact trace does; tolerance_px = 0, or a pixel without derivatives
+// that stretch: the walk returns its midpoint's uv, within tolerance_px pixels of the exact hit, with hit_d the
+// surface's depth there (on the surface, for a shadow ray or a depth offset), and saves the descent. Otherwise it descends as the exact trace does; tolerance_px = 0, or a pixel without derivatives
 // (a vertex stage, det J = 0), traces exactly. Trace mode's grid gives its rays a plane's footprint (math.glsl).
 // Macros: RELIEF_PYRAMID, RELIEF_PYR_WRAP (0 repeat, 1 clamp, 2 mirror), the renamed functions. Needs
 // common/patch.glsl.
@@ -102,6 +102,7 @@ vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_
     // the largest coordinate on the ray's path at a slope of one per texel. One value per ray.
     float node_margin = RELIEF_PATCH_EPS + RELIEF_RAY_EPS * (1.0 + max(abs(p0.x) + abs(dp.x), abs(p0.y) + abs(dp.y)));
     int cap = clamp(max_iterations, 1, RELIEF_PYR_ITER_CAP);
+    float d_uv = -1.0;  // where an early end took the hit's uv (hit_d is then the surface's depth there)
     float stretch = relief_pyr_stretch(delta, tolerance_px, RELIEF_FOOTPRINT_DX(dx), RELIEF_FOOTPRINT_DY(dy));
     for (int it = 0; it < RELIEF_PYR_ITER_CAP; ++it) {
         if (it >= cap) { hit_d = d; break; }  // the bound: stop short, never past the first hit
@@ -128,8 +129,15 @@ vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_
                 // holds both extremes.
                 float d_in = max(d, min(d_b, d_exit));
                 float d_lo = max(d_in, 1.0 - extremes.y + node_margin);
-                if (d_lo <= d_exit && d_lo - d_in <= stretch) {
-                    hit_d = 0.5 * (d_in + d_lo);
+                if (stretch > 0.0 && d_lo <= d_exit && d_lo - d_in <= stretch) {
+                    // The hit: the stretch's middle, and the surface's depth under it (one patch read), so that
+                    // what follows the trace (a shadow ray from the hit, a depth offset) starts on the surface.
+                    d_uv = 0.5 * (d_in + d_lo);
+                    vec2 pm = p0 + d_uv * dp;
+                    ivec2 cm = clamp(ivec2(floor(pm)), lo, hi - 1);
+                    vec4 hm = relief_pyr_patch(cm, size);
+                    vec2 fm = clamp(pm - vec2(cm), 0.0, 1.0);
+                    hit_d = clamp(1.0 - mix(mix(hm.x, hm.y, fm.x), mix(hm.z, hm.w, fm.x), fm.y), 0.0, 1.0);
                     break;
                 }
                 // Descend to the child holding p(d). If the ray is already below the bound where it entered,
@@ -170,5 +178,5 @@ vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_
             L += 1;
         }
     }
-    return start - hit_d * delta;
+    return start - (d_uv >= 0.0 ? d_uv : hit_d) * delta;
 }
