@@ -150,16 +150,6 @@ TEST_F(SceneTraceTest, OnAPlaneSeenHeadOnThePixelErrorIsTheTexelErrorOverTheDens
   EXPECT_NEAR(t.metrics.max_px * want_density, t.metrics.max, 0.01 * t.metrics.max);
 }
 
-// A plane's pixel at `texels_per_pixel` seen from V (plane_footprint's frame): the uv per pixel across the view and,
-// foreshortened by 1 / V.z, along it, on a map of `size` texels.
-void plane_pixel(bench::PixelRay* r, glm::vec3 V, double texels_per_pixel, glm::vec2 size) {
-  glm::vec2 along = glm::length(glm::vec2(V)) > 1e-6f ? glm::normalize(glm::vec2(V)) : glm::vec2(1, 0), across(-along.y, along.x);
-  const float t = float(texels_per_pixel);
-  r->view = V;
-  r->dx = t * across / size;
-  r->dy = t / std::max(V.z, 1e-4f) * along / size;
-}
-
 TEST_F(SceneTraceTest, PyramidalsToleranceInPixelsBoundsEveryHitOnEveryBenchMap) {
   // docs/CONVENTIONS.md, "The footprint bound": with tolerance_px = P the walk may end at the midpoint of a stretch of
   // ray it has shown to hold the first crossing and that spans at most 2 P pixels, so every hit is within P pixels of
@@ -174,7 +164,6 @@ TEST_F(SceneTraceTest, PyramidalsToleranceInPixelsBoundsEveryHitOnEveryBenchMap)
     std::string err;
     auto map = load_image(test::texture(std::string(name) + "_height.png"), &err);
     ASSERT_TRUE(map) << err;
-    const glm::vec2 size(map->width, map->height);
     bench::MaterialStage exact = probe(*map, "pyramidal", {}, 0.05);
     bench::MaterialStage bounded = probe(*map, "pyramidal", {{"tolerance_px", Value::f(P)}}, 0.05);
     HeightSampler h = exact.sampler(*map);
@@ -188,7 +177,12 @@ TEST_F(SceneTraceTest, PyramidalsToleranceInPixelsBoundsEveryHitOnEveryBenchMap)
           for (int i = 0; i < n; ++i) {
             bench::PixelRay& r = px.rays[size_t(j) * n + i];
             r.uv = glm::vec2((i + 0.37f) / n, (j + 0.61f) / n);
-            plane_pixel(&r, glm::vec3(view_vector(angle, 30.0 + 97.0 * ((i * 7 + j) % 4))), density, size);
+            // A plane's pixel at `density` texels per pixel seen from the ray's view (the grid traces' footprint).
+            const glm::dvec3 V = view_vector(angle, 30.0 + 97.0 * ((i * 7 + j) % 4));
+            const glm::dmat2 fp = bench::plane_footprint(h, V, density);
+            r.view = glm::vec3(V);
+            r.dx = glm::vec2(fp[0]);
+            r.dy = glm::vec2(fp[1]);
           }
         bench::SceneTrace t0, tp;
         ASSERT_TRUE(bench::trace_scene(te, exact, h, px, &t0, &err)) << err;

@@ -93,8 +93,10 @@ FitOptions first_pass_fit_options() {
   return o;
 }
 
+bool budget_in_pixels(const FitOptions& o) { return o.budget_px > 0 && o.texel_density > 0; }
+
 double budget_at(const FitOptions& o, double angle) {
-  if (o.budget_px > 0 && o.texel_density > 0)
+  if (budget_in_pixels(o))
     return o.budget_px * o.texel_density / std::max(std::cos(angle * M_PI / 180.0), std::cos(89.0 * M_PI / 180.0));
   return o.budget;
 }
@@ -108,7 +110,7 @@ bool FitCandidate::usable(size_t k) const { return ok[k] && !off[k] && ruled_out
 Fitter::Fitter(const Graph& material, const MaterialStage& stage, const Image& height, gl::ImageLoader loader, FitOptions o)
     : material_(material), stage_(stage), height_(height), loader_(std::move(loader)), opt_(std::move(o)) {
   sampler_ = stage_.sampler(height_);
-  if (opt_.budget_px > 0 && opt_.texel_density > 0) {
+  if (budget_in_pixels(opt_)) {
     // A budget in pixels: the rays stand for pixels at that density (a stage's tolerance in pixels reads that
     // footprint), and a miss is one the pixel shows (over a texel and over a pixel).
     stage_.texel_density = opt_.texel_density;
@@ -140,7 +142,7 @@ Fitter::~Fitter() = default;
 
 std::vector<Setting> Fitter::candidate_settings() const {
   std::vector<Setting> all = fit_settings(opt_.methods);
-  if (opt_.budget_px > 0 && opt_.texel_density > 0) return all;
+  if (budget_in_pixels(opt_)) return all;
   // A budget in texels: a setting in screen pixels (a parameter named *_px, such as pyramidal's tolerance_px, above 0)
   // errs by more texels wherever a pixel spans more than the bench's frame, so only a budget in pixels can judge it.
   std::vector<Setting> out;
@@ -1005,7 +1007,7 @@ std::string Fitter::report() const {
   std::string r;
   char line[512];
   const char* unit = opt_.cost_by_fetches ? " fetches" : "x floor";
-  bool screen = opt_.budget_px > 0 && opt_.texel_density > 0;
+  bool screen = budget_in_pixels(opt_);
   std::snprintf(line, sizeof line, "Budget: p99 hit error <= %s, no hidden surface, all finite; view angles %g-%g deg every %g deg, %zu azimuths, %dx%d rays each.\n",
                 screen ? (fmt("%g", opt_.budget_px) + " px at " + fmt("%g", opt_.texel_density) + " texels/px (" +
                           fmt("%.3g", budget_at(opt_, opt_.min_angle)) + "-" + fmt("%.3g", budget_at(opt_, opt_.max_angle)) + " texels)").c_str()

@@ -48,6 +48,8 @@ FitOptions quick_fit_options();  // a 32x32 grid, 4 azimuths, a 320x180 cost fra
 // quick check; the full check is a second step (Fitter::check_fully). About 3x faster than --quick.
 FitOptions first_pass_fit_options();
 
+// Whether the budget is in screen pixels (budget_px and texel_density both set).
+bool budget_in_pixels(const FitOptions& o);
 // The texel budget at a view angle (the screen-space budget converted, else the texel budget).
 double budget_at(const FitOptions& o, double angle);
 
