@@ -61,9 +61,10 @@ App::App(GLFWwindow* window, Options opt)
       preview_(state_.doc, state_.build, state_.renderers, state_.view, state_.requests, compare_, state_.scene, state_.log),
       files_(state_.doc, state_.log, state_.requests, opt_.restore, opt_.autosave_ms,
              {[this] { opened(); }, [this] { saved(); }, [this](const fs::path& p) { open_scene(p); }}),
-      fit_(state_.doc, state_.log),
+      fit_(state_.doc, state_.log, state_.scene),
       script_(state_, {files_, canvas_, preview_, compare_, fit_, reload_events_}) {
   state_.log.quiet = opt_.quiet;
+  fit_.preview_camera = [this] { return preview_.preview_camera(); };
   state_.requests.screenshot = opt_.screenshot;
   continuous_ = opt_.frames >= 0 || opt_.script || std::getenv("RELIEF_EDITOR_CONTINUOUS");
   trace_idle_ = std::getenv("RELIEF_EDITOR_TRACE_IDLE") != nullptr;

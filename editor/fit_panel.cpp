@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "editor/ui.hpp"
 #include "gl/gl.hpp"
 #include "io/image_io.hpp"
 
@@ -34,6 +35,7 @@ struct Point {
 bool FitPanel::start(double min_angle, double max_angle, double budget, bool quick, bool by_fetches,
                      const std::vector<std::string>& methods) {
   cancel();
+  scene_mode_ = false;
   min_angle_ = float(min_angle);
   max_angle_ = float(max_angle);
   budget_ = float(budget);
@@ -76,28 +78,104 @@ bool FitPanel::start(double min_angle, double max_angle, double budget, bool qui
 
 void FitPanel::cancel() {
   fit_.reset();
+  scene_fit_.reset();  // before the scene it measures
+  fit_scene_.reset();
   error_.clear();
+}
+
+bool FitPanel::start_scene(double budget_px, bool all_cameras, int width, bool by_fetches) {
+  cancel();
+  scene_mode_ = true;
+  budget_px_ = float(budget_px);
+  all_cameras_ = all_cameras;
+  scene_width_ = width;
+  by_fetches_ = by_fetches;
+  auto refuse = [&](const std::string& why) {
+    error_ = why;
+    log_.status("Fit: " + why, true);
+    return false;
+  };
+  if (!scene_.scene) return refuse("no scene is loaded (File > Open scene...)");
+  const Graph& g = doc_.graph();
+  bench::MaterialStage ms;
+  std::string err;
+  if (!bench::find_material_stage(g, -1, &ms, &err)) return refuse(err);
+  if (!ms.uv_problem.empty()) return refuse(ms.uv_problem);
+  auto img = load_image(g.resolve(ms.texture), &err);
+  if (!img) return refuse(err);
+  // The scene as it is now: a reload while the fit runs does not change what it measures.
+  fit_scene_ = std::make_unique<Scene>(*scene_.scene);
+  std::vector<SceneCamera> cams;
+  if (!all_cameras && preview_camera) cams.push_back(preview_camera());
+  else cams = fit_scene_->cameras.empty() ? std::vector<SceneCamera>{fit_scene_->framing_camera()} : fit_scene_->cameras;
+  std::vector<bench::SceneView> views;
+  for (const auto& c : cams) {
+    bench::SceneView v;
+    if (!bench::scene_view(*fit_scene_, c, width, 0, ms, *img, &v, &err)) return refuse("camera \"" + c.name + "\": " + err);
+    if (v.px.covered == 0) return refuse("camera \"" + c.name + "\" sees none of the scene");
+    views.push_back(std::move(v));
+  }
+  bench::SceneFitOptions o;
+  o.budget_px = budget_px;
+  o.cost_by_time = !by_fetches;
+  o.software = software_device();
+  o.warmup = 3;
+  o.frames = o.software ? 5 : 15;
+  o.scene = fit_scene_.get();
+  o.cameras = cams;
+  stage_ = ms.stage;
+  scene_fit_ = std::make_unique<bench::SceneFitter>(g, ms, *img, [](const fs::path& p, std::string* e) { return load_image(p, e); },
+                                                    std::move(views), o);
+  started_ = now_s();
+  last_update_end_ = 0;
+  open = true;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "fit: started for the scene on node %d (%zu camera(s), %d pixels wide, budget %g px, cost by %s)", stage_,
+                cams.size(), width, budget_px, by_fetches ? "fetches" : "time");
+  log_.print(buf);
+  return true;
+}
+
+// The fit's steps share the time with the editor's frames: each frame gives them twice what the frame itself took
+// (between 30 and 250 ms), so the fit runs at about two thirds of its own speed and the editor still answers. A step
+// of the scene fit traces a candidate at every camera: it may take longer than the frame's share.
+void FitPanel::run_steps(const std::function<bool(std::string*)>& step) {
+  double t0 = now_s();
+  double frame = last_update_end_ > 0 ? t0 - last_update_end_ : 0.03;
+  double until = t0 + std::clamp(2 * frame, 0.03, 0.25);
+  {
+    KeepFramebuffer keep;
+    while (running() && now_s() < until)
+      if (!step(&error_)) {
+        log_.status("Fit: " + error_.substr(0, error_.find('\n')), true);
+        log_.print("fit: failed: " + error_);
+        break;
+      }
+  }
+  last_update_end_ = now_s();
+}
+
+void FitPanel::update_scene() {
+  run_steps([this](std::string* e) { return scene_fit_->step(e); });
+  if (finished()) {
+    const auto& r = scene_fit_->result();
+    char buf[200];
+    char footprint[96] = "no footprint branch";
+    if (!r.choice.minified_bands.empty())
+      std::snprintf(footprint, sizeof footprint, "%zu footprint branch(es) from %g texels/px", r.choice.minified_bands.size(), r.choice.min_texels);
+    std::snprintf(buf, sizeof buf, "fit: scene fit done in %.1f s: %s, %zu view-angle band(s), check %s", now_s() - started_,
+                  footprint, r.choice.bands.size(), r.check_passed ? "passed" : "failed");
+    log_.print(buf);
+    log_.print(bench::scene_fit_report(r, scene_fit_->views(), scene_fit_->options()));
+    log_.status(r.check_passed ? "Fit done: Apply puts the scene's choice in the material"
+                               : "Fit done, but its check missed the budget at a camera (see the report)", !r.check_passed);
+  }
 }
 
 void FitPanel::update() {
   if (!running()) return;
-  // The fit's steps share the time with the editor's frames: each frame gives them twice what the frame itself
-  // took (between 30 and 250 ms), so the fit runs at about two thirds of its own speed and the editor still answers.
-  double t0 = now_s();
-  double frame = last_update_end_ > 0 ? t0 - last_update_end_ : 0.03;
-  double until = t0 + std::clamp(2 * frame, 0.03, 0.25);
-  GLint fbo = 0, viewport[4];
-  glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &fbo);
-  glGetIntegerv(GL_VIEWPORT, viewport);
-  while (running() && now_s() < until)
-    if (!fit_->step(&error_)) {
-      log_.status("Fit: " + error_, true);
-      log_.print("fit: failed: " + error_);
-      break;
-    }
-  glBindFramebuffer(GL_FRAMEBUFFER, GLuint(fbo));
-  glViewport(viewport[0], viewport[1], viewport[2], viewport[3]);
-  last_update_end_ = now_s();
+  if (scene_fit_) return update_scene();
+  run_steps([this](std::string* e) { return fit_->step(e); });
   // How the editor's wall time compares with the fit's own (its frames take the rest).
   double wall = now_s() - started_, busy = fit_->elapsed_s() - busy_at_start_;
   if (busy > 0.5) wall_per_busy_ = std::max(1.0, wall / busy);
@@ -138,7 +216,11 @@ bool FitPanel::check_fully() {
 
 bool FitPanel::apply() {
   if (!finished()) return false;
-  Graph fitted = fit_->fitted();
+  if (scene_fit_) return apply_graph(bench::scene_fitted(doc_.graph(), scene_fit_->stage(), scene_fit_->result()));
+  return apply_graph(fit_->fitted());
+}
+
+bool FitPanel::apply_graph(const Graph& fitted) {
   const Node* from = fitted.find(stage_);
   Graph g = doc_.graph();
   Node* to = g.find(stage_);
@@ -167,6 +249,20 @@ void FitPanel::draw() {
     ImGui::End();
     return;
   }
+  if (scene_.scene) {
+    ImGui::TextUnformatted("Fit for:");
+    ImGui::SameLine();
+    if (ImGui::RadioButton("a range of view angles", !scene_mode_)) scene_mode_ = false;
+    ImGui::SameLine();
+    if (ImGui::RadioButton("the scene's pixels", scene_mode_)) scene_mode_ = true;
+  } else {
+    scene_mode_ = false;
+  }
+  if (scene_mode_) {
+    draw_scene_mode();
+    ImGui::End();
+    return;
+  }
   ImGui::TextWrapped("The cheapest stage, or per-pixel dispatch by view angle, whose p99 hit error stays within the "
                      "budget at every view angle of the range, measured on this material's height field on this device.");
   ImGui::SetNextItemWidth(200);
@@ -190,21 +286,17 @@ void FitPanel::draw() {
     ImGui::SameLine();
     if (ImGui::Button("Cancel")) cancel();
   }
-  if (fit_) {
+  if (fit_ && !scene_fit_) {
     char overlay[200];
     double left = wall_left();
     if (running() && fit_->estimate_ready())
       std::snprintf(overlay, sizeof overlay, "%.0f%%  %s  (about %.0f s left)", 100 * fit_->progress(), fit_->status().c_str(), left);
     else
       std::snprintf(overlay, sizeof overlay, "%.0f%%  %s", 100 * fit_->progress(), fit_->status().c_str());
-    // A dark fill under white text (ImGui's default fill is yellow, on which white cannot be read).
-    ImGui::PushStyleColor(ImGuiCol_PlotHistogram, ImVec4(0.18f, 0.42f, 0.70f, 1.0f));
-    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 1, 1, 1));
-    ImGui::ProgressBar(float(fit_->progress()), ImVec2(-1, 0), overlay);
-    ImGui::PopStyleColor(2);
+    progress_bar(fit_->progress(), overlay);
   }
   if (!error_.empty()) ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%s", error_.c_str());
-  if (finished()) {
+  if (finished() && fit_) {
     const auto& r = fit_->result();
     for (const auto& b : r.bands)
       ImGui::Text("%5.1f-%5.1f deg: %s  (%.2f%s, p99 %.3f)", b.lo, b.hi, r.candidates[b.candidate].setting.label().c_str(),
@@ -228,15 +320,76 @@ void FitPanel::draw() {
     }
   }
   if (fit_ && (finished() || fit_->result().bands.empty())) draw_plot(ImGui::GetContentRegionAvail().x, 260);
-  if (finished() && ImGui::CollapsingHeader("Report")) {
+  if (finished() && fit_ && ImGui::CollapsingHeader("Report")) {
     std::string rep = fit_->report();
     ImGui::InputTextMultiline("##report", rep.data(), rep.size() + 1, ImVec2(-1, 220), ImGuiInputTextFlags_ReadOnly);
   }
   ImGui::End();
 }
 
+void FitPanel::draw_scene_mode() {
+  ImGui::TextWrapped("The cheapest dispatch for the pixels the scene's cameras see: branches by texel footprint (minified "
+                     "pixels) and by view angle, each pixel's hit error in screen pixels within the budget (p99) at every "
+                     "camera, every covered pixel traced against the exact intersection.");
+  ImGui::SetNextItemWidth(120);
+  ImGui::InputFloat("budget (screen pixels, p99)", &budget_px_, 0.05f, 0.5f, "%.3f");
+  budget_px_ = std::clamp(budget_px_, 1e-3f, 100.0f);
+  size_t n = scene_.scene ? std::max<size_t>(1, scene_.scene->cameras.size()) : 0;
+  std::string all = "the scene's cameras (" + std::to_string(n) + ")";
+  if (ImGui::RadioButton(all.c_str(), all_cameras_)) all_cameras_ = true;
+  ImGui::SameLine();
+  if (ImGui::RadioButton("the preview's view", !all_cameras_)) all_cameras_ = false;
+  ImGui::SetNextItemWidth(120);
+  ImGui::SliderInt("pixels across", &scene_width_, 64, 960, "%d", ImGuiSliderFlags_AlwaysClamp);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("each camera is traced this many pixels wide (its height from its aspect)");
+  ImGui::SameLine();
+  ImGui::Checkbox("cost = fetches", &by_fetches_);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("cheapest by height fetches per pixel instead of timed renders of the scene");
+  bool busy = running();
+  ImGui::BeginDisabled(busy);
+  if (ImGui::Button("Measure")) start_scene(budget_px_, all_cameras_, scene_width_, by_fetches_);
+  ImGui::EndDisabled();
+  if (busy) {
+    ImGui::SameLine();
+    if (ImGui::Button("Cancel")) cancel();
+  }
+  if (scene_fit_) {
+    char overlay[200];
+    std::snprintf(overlay, sizeof overlay, "%.0f%%  %s", 100 * scene_fit_->progress(), scene_fit_->status().c_str());
+    progress_bar(scene_fit_->progress(), overlay);
+  }
+  if (!error_.empty()) ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "%s", error_.c_str());
+  if (!finished() || !scene_fit_) return;
+  const auto& r = scene_fit_->result();
+  const char* unit = scene_fit_->options().cost_by_time ? "x floor" : " fetches";
+  auto band = [&](const bench::FitBand& b, const char* where) {
+    ImGui::Text("%s %5.1f-%5.1f deg: %s  (p99 %.3f px, %.2f fetches)", where, b.lo, b.hi,
+                r.candidates[b.candidate].setting.label().c_str(), b.worst_p99, b.fetches);
+  };
+  if (!r.choice.minified_bands.empty()) {
+    ImGui::Text("pixels of %g texels or more (%ld px):", r.choice.min_texels, r.choice.minified_pixels);
+    for (const auto& b : r.choice.minified_bands) band(b, "  ");
+    ImGui::Text("the other pixels (%ld px):", r.choice.banded_pixels);
+  }
+  for (const auto& b : r.choice.bands) band(b, "  ");
+  ImGui::Text("cost %.2f%s per pixel%s", r.choice.cost, unit, r.tried.empty() ? "" : " (the fastest of the timed choices)");
+  if (r.single >= 0)
+    ImGui::TextDisabled("one setting for every pixel: %s, %.2f%s", r.candidates[r.single].setting.label().c_str(), r.single_cost, unit);
+  for (size_t v = 0; v < r.check.size() && v < scene_fit_->views().size(); ++v)
+    ImGui::Text("check at \"%s\": p99 %.3f px, max %.3f px, %ld hidden, %ld no hit", scene_fit_->views()[v].camera.c_str(),
+                r.check[v].metrics.p99_px, r.check[v].metrics.max_px, r.check[v].hidden, r.check[v].no_hit);
+  if (r.check_passed) ImGui::TextColored(ImVec4(0.5f, 0.9f, 0.5f, 1), "the check passed at every camera");
+  else ImGui::TextColored(ImVec4(1, 0.45f, 0.4f, 1), "the check missed the budget");
+  if (ImGui::Button("Apply")) apply();
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("replace the material's stage with the choice (one undo step);\nthe preview's overlay shows its branches");
+  if (ImGui::CollapsingHeader("Report")) {
+    std::string rep = bench::scene_fit_report(r, scene_fit_->views(), scene_fit_->options());
+    ImGui::InputTextMultiline("##report", rep.data(), rep.size() + 1, ImVec2(-1, 260), ImGuiInputTextFlags_ReadOnly);
+  }
+}
+
 void FitPanel::draw_plot(float width, float height) {
-  if (!finished()) return;
+  if (!finished() || !fit_) return;
   const auto& r = fit_->result();
   std::vector<Point> pts;
   for (size_t c = 0; c < r.candidates.size(); ++c) {

@@ -10,6 +10,7 @@
 
 #include "core/model/registry.hpp"
 #include "editor/ui.hpp"
+#include "io/image_io.hpp"
 
 namespace fs = std::filesystem;
 
@@ -40,7 +41,7 @@ bool PreviewTarget::resize(int width, int height) {
 PreviewPanel::PreviewPanel(const Document& doc, const BuildState& build, Renderers& renderers, gl::RenderOptions& view,
                            Requests& requests, ComparePanel& compare, SceneView& scene, Log& log)
     : doc_(doc), build_(build), renderers_(renderers), view_(view), requests_(requests), compare_(compare), scene_(scene),
-      log_(log) {
+      log_(log), overlay_([](const fs::path& path, std::string* e) { return load_image(path, e); }) {
   std::string renderer;
   if (const GLubyte* r = glGetString(GL_RENDERER)) renderer = reinterpret_cast<const char*>(r);
   software_ = renderer.find("llvmpipe") != std::string::npos || renderer.find("softpipe") != std::string::npos;
@@ -66,21 +67,7 @@ void PreviewPanel::render(int w, int h) {
   view_.scene = nullptr;
   if (scene_.on && scene_.scene) {
     view_.scene = &*scene_.scene;
-    const auto& cams = scene_.scene->cameras;
-    if (scene_.camera >= 0)
-      gl::use_scene_camera(view_, scene_.camera < static_cast<int>(cams.size()) ? cams[scene_.camera] : scene_.framing);
-    else {
-      // The orbit camera with near and far planes from the scene's size (the built-in meshes' fixed ones clip a
-      // room away).
-      const glm::vec3 &lo = scene_.lo, &hi = scene_.hi;
-      float radius = std::max(glm::length(hi - lo) * 0.5f, 1e-3f);
-      float to_centre = glm::length(view_.camera.eye() - (lo + hi) * 0.5f);
-      float znear = std::max(0.005f * radius, to_centre - 1.5f * radius), zfar = to_centre + 1.5f * radius;
-      znear = std::min(znear, zfar * 0.5f);
-      float aspect = float(std::max(1, target_.w)) / float(std::max(1, target_.h));
-      view_.view_proj = glm::perspective(glm::radians(view_.camera.fov_deg), aspect, znear, zfar) * view_.camera.view();
-      view_.eye = view_.camera.eye();
-    }
+    gl::use_scene_camera(view_, preview_camera());
   }
   int stage = compare_.measured_stage();
   if (compare_.on && stage >= 0) compare_.prepare_b(stage);
@@ -136,14 +123,58 @@ void PreviewPanel::draw(const Rect& r) {
   float heat_h = compare_.on ? std::max(text_h, std::min(150.0f, avail.y * 0.4f)) : 0.0f;
   ImVec2 img_size(std::max(16.0f, avail.x), std::max(16.0f, avail.y - heat_h));
   render(int(img_size.x), int(img_size.y));
+  bool overlay = scene_.on && scene_.scene && overlay_.mode != SceneOverlay::Mode::Off;
+  // The overlay follows the view once it has been still for a moment (a drag does not trace every frame).
+  if (overlay) {
+    int before = overlay_.traces();
+    overlay_.update(doc_, build_.builds, *scene_.scene, preview_camera(), target_.w, target_.h, orbiting_ || panning_ ? 1e9 : 0.35);
+    if (overlay_.traces() != before) {
+      const bench::SceneTrace& t = overlay_.trace();
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "preview overlay: traced %s (%dx%d, %ld covered) in %.0f ms: p99 %.3f px, max %.3f px, %ld hidden; branches:",
+                    preview_camera().name.c_str(), t.width, t.height, t.covered, overlay_.last_ms(), t.metrics.p99_px, t.metrics.max_px, t.hidden);
+      std::string line = buf;
+      for (size_t b = 0; b < overlay_.branch_labels().size(); ++b)
+        line += (b ? ", " : " ") + overlay_.branch_labels()[b] + " " + std::to_string(int(std::lround(100 * overlay_.branch_shares()[b]))) + "%";
+      log_.print(line);
+    } else if (!overlay_.error().empty() && overlay_.error() != overlay_error_) {
+      log_.print("preview overlay: " + overlay_.error());
+    }
+    overlay_error_ = overlay_.error();
+  }
   ImVec2 p = ImGui::GetCursorScreenPos();
   ImGui::Image((ImTextureID)(intptr_t)target_.color.id(), img_size, ImVec2(0, 1), ImVec2(1, 0));
   handle_camera(ImGui::IsItemHovered());
+  if (overlay) overlay_.draw(ImGui::GetWindowDrawList(), p, img_size);
   // Overlay: frame time, fetches per pixel, compare labels.
   compare_.update();
   draw_overlay(p, img_size);
   if (compare_.on) compare_.draw_heatmaps();
   ImGui::End();
+}
+
+SceneCamera PreviewPanel::preview_camera() const {
+  if (!scene_.scene) return {};
+  const auto& cams = scene_.scene->cameras;
+  const float aspect = float(std::max(1, target_.w)) / float(std::max(1, target_.h));  // the preview's (a fit of this view)
+  if (scene_.camera >= 0) {
+    SceneCamera c = scene_.camera < static_cast<int>(cams.size()) ? cams[scene_.camera] : scene_.framing;
+    c.aspect = aspect;
+    return c;
+  }
+  // The orbit camera with near and far planes from the scene's size (the built-in meshes' fixed ones clip a room away).
+  const glm::vec3 &lo = scene_.lo, &hi = scene_.hi;
+  float radius = std::max(glm::length(hi - lo) * 0.5f, 1e-3f);
+  float to_centre = glm::length(view_.camera.eye() - (lo + hi) * 0.5f);
+  float znear = std::max(0.005f * radius, to_centre - 1.5f * radius), zfar = to_centre + 1.5f * radius;
+  SceneCamera c;
+  c.name = "orbit";
+  c.world = glm::inverse(view_.camera.view());
+  c.yfov = glm::radians(view_.camera.fov_deg);
+  c.znear = std::min(znear, zfar * 0.5f);
+  c.zfar = zfar;
+  c.aspect = aspect;
+  return c;
 }
 
 void PreviewPanel::frame_scene() {
@@ -182,6 +213,19 @@ void PreviewPanel::draw_toolbar() {
         log_.print("preview camera: " + std::string(scene_.camera < 0 ? "orbit" : cams.empty() ? "framing" : cams[scene_.camera].name));
       ImGui::EndCombo();
     }
+    // Which branch each pixel takes, or its hit error in pixels (traced for the view shown).
+    const char* modes[] = {"overlay: off", "overlay: branch", "overlay: error px"};
+    int mode = int(overlay_.mode);
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(140);
+    if (ImGui::Combo("##overlay", &mode, modes, 3)) {
+      overlay_.mode = SceneOverlay::Mode(mode);
+      log_.print(std::string("preview ") + modes[mode]);
+    }
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("branch: which of the dispatch's branches each pixel takes (a single stage: one)\n"
+                        "error px: each pixel's hit error in screen pixels against the exact intersection\n"
+                        "traced for the view shown once it stops moving");
   }
   ImGui::SameLine();
   ImGui::Checkbox("wire", &view_.wireframe);

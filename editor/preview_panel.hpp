@@ -6,6 +6,7 @@
 
 #include "editor/compare_panel.hpp"
 #include "editor/layout.hpp"
+#include "editor/scene_overlay.hpp"
 #include "editor/state.hpp"
 
 namespace relief::editor {
@@ -25,6 +26,10 @@ class PreviewPanel {
                Requests& requests, ComparePanel& compare, SceneView& scene, Log& log);
   void draw(const Rect& r);
   void frame_scene();  // the orbit camera around the loaded scene's bounds
+  // The camera the preview shows the scene through: the chosen scene camera (the framing one when the file has none)
+  // or the orbit camera, its near and far planes from the scene's size; its aspect the preview's.
+  SceneCamera preview_camera() const;
+  SceneOverlay& overlay() { return overlay_; }
   std::vector<unsigned char> pixels() const;  // the last preview drawn, RGBA8 (scripted comparisons)
 
  private:
@@ -41,6 +46,8 @@ class PreviewPanel {
   ComparePanel& compare_;
   SceneView& scene_;
   Log& log_;
+  SceneOverlay overlay_;
+  std::string overlay_error_;  // the overlay's last error, logged once
 
   PreviewTarget target_;
   float light_azimuth_ = -140.0f, light_elevation_ = 45.0f;

@@ -1,5 +1,6 @@
 #include "editor/script.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -72,6 +73,11 @@ const std::map<std::string, Script::Command, std::less<>>& Script::commands() {
       {"compare", {1, &Script::compare, "compare METHOD|off: compare mode against METHOD, or off"}},
       {"fit", {3, &Script::fit,
                "fit MIN MAX BUDGET [quick|full] [time|fetches] [ID,ID...]: start the Fit panel's fit (quick, time, every stage)"}},
+      {"fit_scene", {1, &Script::fit_scene,
+                     "fit_scene BUDGET_PX [all|view] [WIDTH] [time|fetches]: the Fit panel's fit for the loaded scene (all its "
+                     "cameras, 240 wide, by time)"}},
+      {"overlay", {1, &Script::overlay, "overlay off|branch|error: the preview's overlay on the scene"}},
+      {"wait_overlay", {0, &Script::wait_overlay, "wait_overlay: until the overlay is traced for the view shown; fails on its error"}},
       {"wait_fit", {0, &Script::wait_fit, "wait_fit: until the fit is done; fails when it fails"}},
       {"apply_fit", {0, &Script::apply_fit, "apply_fit: the Fit panel's Apply"}},
       {"full_check", {0, &Script::full_check, "full_check: the Fit panel's Full check after a quick first pass (wait_fit waits for it)"}},
@@ -368,6 +374,35 @@ Script::Next Script::fit(const Args& a) {
     return fail("fit did not start: " + t_.fit.error());
   fit_frames_ = 0;
   return Next::Frame;
+}
+
+Script::Next Script::fit_scene(const Args& a) {
+  bool all = a.words.size() < 3 || a.words[2] != "view";
+  int width = a.words.size() >= 4 ? std::stoi(a.words[3]) : 240;
+  bool fetches = a.words.size() >= 5 && a.words[4] == "fetches";
+  if (!t_.fit.start_scene(std::stod(a.words[1]), all, std::clamp(width, 16, 1920), fetches))
+    return fail("the scene fit did not start: " + t_.fit.error());
+  fit_frames_ = 0;
+  return Next::Frame;
+}
+
+Script::Next Script::overlay(const Args& a) {
+  const std::string& m = a.words[1];
+  if (m != "off" && m != "branch" && m != "error") return fail("overlay: expected off, branch or error, not " + m);
+  t_.preview.overlay().mode = m == "off" ? SceneOverlay::Mode::Off : m == "branch" ? SceneOverlay::Mode::Branch : SceneOverlay::Mode::Error;
+  fit_frames_ = 0;
+  return Next::Frame;
+}
+
+Script::Next Script::wait_overlay(const Args&) {
+  const SceneOverlay& o = t_.preview.overlay();
+  if (o.settled() && !o.error().empty()) return fail("the overlay failed: " + o.error());
+  if (!o.ready()) {
+    --pc_;
+    if (++fit_frames_ > 20000) return fail("the overlay was not traced (is a scene shown?)");
+    return Next::Frame;
+  }
+  return Next::Line;
 }
 
 Script::Next Script::wait_fit(const Args&) {

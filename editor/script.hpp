@@ -76,6 +76,9 @@ class Script {
   Next save(const Args& a);
   Next compare(const Args& a);
   Next fit(const Args& a);
+  Next fit_scene(const Args& a);
+  Next overlay(const Args& a);
+  Next wait_overlay(const Args& a);
   Next wait_fit(const Args& a);
   Next apply_fit(const Args& a);
   Next full_check(const Args& a);

@@ -54,6 +54,10 @@ if(TARGET relief-editor)
   add_test(NAME editor_scene COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editor_scene_test.sh $<TARGET_FILE:relief-editor>
            ${PROJECT_SOURCE_DIR})
   set_tests_properties(editor_scene PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+  # The Fit panel on the loaded scene and the preview's overlay (branch, error in pixels), with real X input.
+  add_test(NAME editor_scene_fit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editor_scene_fit_test.sh $<TARGET_FILE:relief-editor>
+           ${PROJECT_SOURCE_DIR})
+  set_tests_properties(editor_scene_fit PROPERTIES RUN_SERIAL TRUE TIMEOUT 400)
   # Left alone it sleeps (no frames, next to no CPU) and a saved shader still wakes it.
   add_test(NAME editor_idle COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/editor_idle_test.sh $<TARGET_FILE:relief-editor> ${PROJECT_SOURCE_DIR})
   set_tests_properties(editor_idle PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)

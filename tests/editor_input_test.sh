@@ -21,14 +21,10 @@ RELIEF_EDITOR_TRACE_IDLE=1 "$editor" "$lib/materials/m.json" --autosave-ms 300 >
 editor_pid=$!
 xdotool search --sync --onlyvisible --name '^Relief' >/dev/null 2>&1 || fail "no editor window"
 sleep 2
-step() { sleep "${2:-0.8}"; kill -0 "$editor_pid" 2>/dev/null || fail "the editor ended after: $1"; echo "  ok: $1"; }
 # Keys are held across a few frames: a build can take half a second on llvmpipe, and ImGui sees a key only if
 # it is down when a frame starts.
-key() { for k in "$@"; do xdotool keydown "$k"; sleep 0.3; xdotool keyup "$k"; sleep 0.1; done; }
-click() { xdotool mousemove "$1" "$2"; sleep 0.2; xdotool mousedown 1; sleep 0.2; xdotool mouseup 1; }
 # A dialog opens on the frame after its key: under load (CI runs two tests at once) that frame can be late, and
-# keys sent before it is drawn can be lost, so the typing waits a second and the Return half a second.
-type_path() { sleep 1.0; key ctrl+a; xdotool type --delay 5 "$1"; sleep 0.5; key Return; }
+# keys sent before it is drawn can be lost, so type_path (tests/xvfb.sh) waits a second and the Return half a second.
 menu() {  # menu X_OF_MENU Y_OF_ITEM
   click "$1" 10; sleep 0.5; click "$(( $1 + 12 ))" "$2"
 }

@@ -18,16 +18,6 @@ cd "$work"
 editor_pid=$!
 timeout 60 xdotool search --sync --onlyvisible --name '^Relief' >/dev/null 2>&1 || fail "no editor window"
 sleep 3
-step() { sleep "${2:-0.8}"; kill -0 "$editor_pid" 2>/dev/null || fail "the editor ended after: $1"; echo "  ok: $1"; }
-key() { for k in "$@"; do xdotool keydown "$k"; sleep 0.3; xdotool keyup "$k"; sleep 0.1; done; }
-click() { xdotool mousemove "$1" "$2"; sleep 0.2; xdotool mousedown 1; sleep 0.2; xdotool mouseup 1; }
-type_path() { sleep 0.6; key ctrl+a; xdotool type --delay 5 "$1"; sleep 0.3; key Return; }
-shot() {  # the preview's screenshot button (docs/EDITOR.md geometry at 1600x900)
-  click 1311 85; type_path "$work/$1.png"
-  for _ in $(seq 50); do [ -s "$work/$1.png" ] && grep -q "screenshot $work/$1.png" "$work/editor.log" && break; sleep 0.2; done
-  grep -q "screenshot $work/$1.png" "$work/editor.log" || fail "screenshot $1 was not written"
-}
-differs() { cmp -s "$work/$1.png" "$work/$2.png" && fail "$2 looks the same as $1"; echo "  ok: $2 differs from $1"; }
 # Geometry at 1600x900: the camera list beside the mesh list; its items (orbit, eye, overview, grazing) 19 px apart.
 CAMERAS_X=1077; CAMERAS_Y=60; OVERVIEW_Y=118
 

@@ -457,5 +457,54 @@ TEST_F(SceneTraceTest, TheSceneFitChoosesTheExactStagesToleranceInPixels) {
   EXPECT_LT(with.choice.cost, without.choice.cost);
 }
 
+TEST_F(SceneTraceTest, TheSceneFitRunsAStepAtATimeAsTheEditorRunsIt) {
+  // bench::SceneFitter, which the editor's Fit panel steps between frames: one candidate per step (at every camera),
+  // then the choice, then the check; the same result as fit_scene, which runs it to the end; an unreachable budget
+  // ends it with the reason and the candidates kept.
+  PlaneViews p;
+  ASSERT_NO_FATAL_FAILURE(plane_views(&p));
+  bench::SceneFitOptions o;
+  o.budget_px = 0.5;
+  for (const auto& st : bench::fit_settings({"parallax", "pyramidal"}))
+    if (!bench::in_screen_pixels(st)) o.settings.push_back(st);
+  std::string err;
+  bench::SceneFitter f(p.material, p.ms, p.map, loader_of(p.map), p.views, o);
+  int steps = 0;
+  double last = -1;
+  while (!f.done()) {
+    EXPECT_FALSE(f.status().empty());
+    ASSERT_TRUE(f.step(&err)) << err;
+    EXPECT_GE(f.progress(), last);
+    last = f.progress();
+    ASSERT_LT(++steps, 100);
+  }
+  EXPECT_EQ(steps, int(o.settings.size()) + 2);  // the candidates, the choice, the check
+  EXPECT_DOUBLE_EQ(f.progress(), 1.0);
+  const bench::SceneFitResult& r = f.result();
+  EXPECT_EQ(r.candidates.size(), o.settings.size());
+  for (const auto& v : f.views()) EXPECT_FALSE(v.exact.empty()) << v.camera;  // the ground truth, traced once
+  // The stepped fit's own check: the fitted material's generated code within the budget at every camera.
+  EXPECT_TRUE(r.check_passed) << bench::scene_fit_report(r, f.views(), o);
+  ASSERT_EQ(r.check.size(), p.views.size());
+  for (const auto& t : r.check) {
+    EXPECT_LE(t.metrics.p99_px, o.budget_px);
+    EXPECT_EQ(t.hidden + t.no_hit + t.non_finite, 0);
+  }
+  ASSERT_FALSE(r.choice.bands.empty());
+  ASSERT_GE(r.single, 0);
+  EXPECT_LE(r.choice.cost, r.single_cost);
+  bench::SceneFitOptions tight = o;
+  tight.settings = {bench::Setting{"parallax", {}}};
+  tight.budget_px = 1e-4;
+  bench::SceneFitter g(p.material, p.ms, p.map, loader_of(p.map), p.views, tight);
+  bool ok = true;
+  while (ok && !g.done()) ok = g.step(&err);
+  EXPECT_FALSE(ok);
+  EXPECT_TRUE(g.unreachable());
+  EXPECT_TRUE(g.done() && g.failed());
+  EXPECT_FALSE(err.empty());
+  EXPECT_EQ(g.result().candidates.size(), 1u);
+}
+
 }  // namespace
 }  // namespace relief

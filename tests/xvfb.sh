@@ -29,3 +29,18 @@ editor_test_cleanup() {
   [ -n "$xvfb_pid" ] && kill "$xvfb_pid" 2>/dev/null
   if [ -n "${RELIEF_KEEP_EDITOR_TEST:-}" ]; then echo "kept $work"; else rm -rf "$work"; fi
 }
+
+# Real input for the editor tests (xdotool): step NAME [SECONDS] waits and checks the editor still runs; key K...
+# presses and releases each key; click X Y; type_path PATH into a path box (after the box has opened: the 1 s and
+# 0.5 s waits are what a loaded CI machine needs); shot NAME takes the preview's screenshot (its button, docs/EDITOR.md
+# geometry at 1600x900) into $work/NAME.png; differs A B fails when two shots are the same.
+step() { sleep "${2:-0.8}"; kill -0 "$editor_pid" 2>/dev/null || fail "the editor ended after: $1"; echo "  ok: $1"; }
+key() { for k in "$@"; do xdotool keydown "$k"; sleep 0.3; xdotool keyup "$k"; sleep 0.1; done; }
+click() { xdotool mousemove "$1" "$2"; sleep 0.2; xdotool mousedown 1; sleep 0.2; xdotool mouseup 1; }
+type_path() { sleep 1.0; key ctrl+a; xdotool type --delay 5 "$1"; sleep 0.5; key Return; }
+shot() {
+  click 1311 85; type_path "$work/$1.png"
+  for _ in $(seq 50); do [ -s "$work/$1.png" ] && grep -q "screenshot $work/$1.png" "$work/editor.log" && break; sleep 0.2; done
+  grep -q "screenshot $work/$1.png" "$work/editor.log" || fail "screenshot $1 was not written"
+}
+differs() { cmp -s "$work/$1.png" "$work/$2.png" && fail "$2 looks the same as $1"; echo "  ok: $2 differs from $1"; }

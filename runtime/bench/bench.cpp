@@ -32,6 +32,12 @@ std::string Setting::label() const {
   return s;
 }
 
+bool in_screen_pixels(const Setting& s) {
+  for (const auto& [name, v] : s.params)
+    if (name.size() > 3 && name.compare(name.size() - 3, 3, "_px") == 0 && v.num[0] > 0) return true;
+  return false;
+}
+
 Options quick_options() {
   Options o;
   o.quick = true;
@@ -191,6 +197,15 @@ Mesh screen_plane(int width, int height, const Image& tex) {
     m.vertices.push_back(v);
   }
   m.indices = {0, 1, 2, 0, 2, 3};
+  return m;
+}
+
+Mesh screen_plane(int width, int height, const glm::dmat2& J) {
+  Mesh m = screen_plane(width, height, Image{});
+  for (Vertex& v : m.vertices) {
+    const glm::dvec2 px((v.position.x + 1) * 0.5 * width, (v.position.y + 1) * 0.5 * height);
+    v.uv = glm::vec2(J * px);
+  }
   return m;
 }
 
@@ -489,6 +504,9 @@ bool exact_check(const std::vector<HeightMap>& maps, const std::vector<Setting>&
       Graph g = bench_graph(s, map, depth);
       MaterialStage ms;
       if (!find_material_stage(g, kStageNode, &ms, error)) return false;
+      // A setting in screen pixels (a tolerance) is judged as the fit under a budget in pixels judges it: its rays
+      // stand for a plane's pixels at one texel per pixel, and a miss is one over a texel and over a pixel.
+      if (in_screen_pixels(s)) ms.misses_in_pixels = true;
       std::string why;
       if (!tracer.set_stage(ms.graph, ms.stage, "check:" + s.label(), &why, false)) {
         if (progress) progress("skipped " + s.label() + " on " + map.name + ": " + why);
@@ -527,9 +545,9 @@ bool check_passed(const std::vector<CheckRow>& rows) {
 bool write_check(const fs::path& dir, const std::vector<CheckRow>& rows, const std::string& header, int grid,
                  std::string* error) {
   std::ostringstream csv, md;
-  csv << "method,setting,map,angle,azimuth,p99,max,wrong_surface,no_hit,early,non_finite\n";
+  csv << "method,setting,map,angle,azimuth,p99,max,wrong_surface,no_hit,early,non_finite,max_px\n";
   double rays = double(grid) * grid;
-  std::map<std::string, std::array<double, 5>> sum;  // views, hidden surface, no hit, early, worst p99
+  std::map<std::string, std::array<double, 6>> sum;  // views, hidden surface, no hit, early, worst p99, worst max px
   std::vector<std::string> order, skipped;
   for (const auto& r : rows) {
     if (!r.skipped.empty()) {
@@ -540,25 +558,26 @@ bool write_check(const fs::path& dir, const std::vector<CheckRow>& rows, const s
     }
     const Metrics& m = r.metrics;
     char line[320];
-    std::snprintf(line, sizeof line, "%s,\"%s\",%s,%g,%g,%.6f,%.6f,%.8f,%.8f,%.8f,%.8f\n", r.setting.method.c_str(),
+    std::snprintf(line, sizeof line, "%s,\"%s\",%s,%g,%g,%.6f,%.6f,%.8f,%.8f,%.8f,%.8f,%.6f\n", r.setting.method.c_str(),
                   r.setting.label().c_str(), r.map.c_str(), r.angle, r.azimuth, m.p99, m.max, m.wrong_surface, m.no_hit,
-                  m.early, m.non_finite);
+                  m.early, m.non_finite, m.max_px);
     csv << line;
     std::string key = r.setting.label();
-    if (!sum.count(key)) order.push_back(key), sum[key] = {0, 0, 0, 0, 0};
+    if (!sum.count(key)) order.push_back(key), sum[key] = {0, 0, 0, 0, 0, 0};
     auto& t = sum[key];
     t[0] += 1;
     t[1] += std::round(m.wrong_surface * rays);
     t[2] += std::round(m.no_hit * rays);
     t[3] += std::round(m.early * rays);
     t[4] = std::max(t[4], m.p99);
+    t[5] = std::max(t[5], m.max_px);
   }
-  md << header << "\n\n| setting | views | rays on hidden surfaces | no hit | stopped early | worst p99 (texels) |\n|---|---|---|---|---|---|\n";
+  md << header << "\n\n| setting | views | rays on hidden surfaces | no hit | stopped early | worst p99 (texels) | worst ray (pixels, at one texel per pixel) |\n|---|---|---|---|---|---|---|\n";
   for (const auto& k : order) {
     const auto& t = sum[k];
     char line[320];
-    std::snprintf(line, sizeof line, "| %s | %.0f | %.0f | %.0f | %.0f of %.0f | %.4f |\n", k.c_str(), t[0], t[1], t[2], t[3],
-                  t[0] * rays, t[4]);
+    std::snprintf(line, sizeof line, "| %s | %.0f | %.0f | %.0f | %.0f of %.0f | %.4f | %.4f |\n", k.c_str(), t[0], t[1], t[2], t[3],
+                  t[0] * rays, t[4], t[5]);
     md << line;
   }
   if (!skipped.empty()) {

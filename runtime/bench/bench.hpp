@@ -139,6 +139,10 @@ struct Setting {
   std::map<std::string, Value> params;
   std::string label() const;  // "pom min_steps=8 max_steps=32"
 };
+// Whether s sets a parameter in screen pixels (named *_px, such as pyramidal's tolerance_px) above 0: its error in
+// texels depends on the pixel's footprint, so the angle fit tries it under a budget in pixels only, and the exact
+// check counts its misses in pixels.
+bool in_screen_pixels(const Setting& s);
 
 struct HeightMap {
   std::string name;
@@ -184,6 +188,9 @@ Graph bench_graph(const Setting& s, const HeightMap& map, double depth);
 Graph floor_graph();                                       // shading only: the floor pass
 // A plane that fills the frame with one texel of `tex` per pixel, seen from far along V (every pixel sees V).
 Mesh screen_plane(int width, int height, const Image& tex);
+// The screen-filling plane whose every pixel spans J in uv (J's columns: uv per pixel along x and y), e.g.
+// plane_footprint(h, V, T): a plane at T texels per pixel seen along V, foreshortened by 1 / V.z along the view.
+Mesh screen_plane(int width, int height, const glm::dmat2& J);
 gl::RenderOptions frame_options(const Options& opt, const Mesh& plane, glm::dvec3 V);
 
 // Runs the sweep on the current GL context. `progress` gets one line per case.

@@ -39,12 +39,6 @@ Graph with_branches(const Graph& g, int stage, std::vector<Branch> branches) {
   return out;
 }
 
-bool in_screen_pixels(const Setting& s) {
-  for (const auto& [name, v] : s.params)
-    if (name.size() > 3 && name.compare(name.size() - 3, 3, "_px") == 0 && v.num[0] > 0) return true;
-  return false;
-}
-
 std::vector<Setting> fit_settings(const std::vector<std::string>& methods) {
   std::vector<Setting> out;
   std::set<std::string> seen;

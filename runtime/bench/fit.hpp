@@ -56,9 +56,6 @@ double budget_at(const FitOptions& o, double angle);
 // The settings a fit tries: every single-stage parallax stage's `@fit` settings (else its `@bench` ones, else its
 // defaults), only the stages in `methods` when it is not empty.
 std::vector<Setting> fit_settings(const std::vector<std::string>& methods);
-// Whether s sets a parameter in screen pixels (named *_px, such as pyramidal's tolerance_px) above 0: its error in
-// texels depends on the pixel's footprint, so the angle fit tries it under a budget in pixels only.
-bool in_screen_pixels(const Setting& s);
 // g with node `stage` running setting s: the method and its own parameters change, the rest stays (an extra input
 // of the stage it replaced, a slope stage's normal map, goes).
 Graph with_setting(const Graph& g, int stage, const Setting& s);

@@ -295,31 +295,75 @@ bool time_scene_frame(gl::Renderer& r, const Graph& g, const std::string& name, 
 }
 }  // namespace
 
-bool fit_scene(const Graph& material, const MaterialStage& stage, const Image& height, const gl::ImageLoader& loader,
-               std::vector<SceneView>& views, const SceneFitOptions& o, SceneFitResult* out, std::string* error,
-               bool* unreachable, const std::function<void(const std::string&)>& progress) {
-  if (unreachable) *unreachable = false;
-  SceneFitResult r;
-  HeightSampler h = stage.sampler(height);
-  if (o.cost_by_time && (!o.scene || o.cameras.size() != views.size())) {
-    if (error) *error = "a fit costed by time needs the scene and one camera per view";
-    return false;
+bool scene_view(const Scene& scene, const SceneCamera& camera, int w, int h, const MaterialStage& stage, const Image& height,
+                SceneView* out, std::string* error) {
+  // A file's aspect is only known to be positive: the height is kept to what a trace can hold.
+  if (h <= 0) h = int(std::clamp(std::lround(w / double(camera.aspect.value_or(4.0f / 3.0f))), 1L, 8192L));
+  const glm::vec2 ts = stage.sampler(height).texel_size();
+  out->camera = camera.name;
+  out->exact.clear();
+  return scene_pixels(scene, camera, w, h, glm::vec2(1.0f / ts.x, 1.0f / ts.y), &out->px, error,
+                      {glm::vec2(stage.uv_scale), glm::vec2(stage.uv_offset)});
+}
+
+SceneFitter::SceneFitter(const Graph& material, const MaterialStage& stage, const Image& height, gl::ImageLoader loader,
+                         std::vector<SceneView> views, SceneFitOptions o)
+    : material_(material), stage_(stage), height_(height), loader_(std::move(loader)), views_(std::move(views)),
+      o_(std::move(o)), h_(stage_.sampler(height_)) {
+  h_.image = &height_;
+  settings_ = o_.settings.empty() ? fit_settings(o_.methods) : o_.settings;
+}
+
+SceneFitter::~SceneFitter() = default;
+
+double SceneFitter::progress() const {
+  // A step each: the candidates, the choice, the timed choices (before the choice, as many as it may make: one
+  // per number of branches, with and without the footprint branches) and the check.
+  if (phase_ == Phase::Done) return 1.0;
+  const bool chosen = phase_ != Phase::Candidates;
+  double tries = chosen ? double(tries_.size()) : o_.cost_by_time ? 2.0 * std::max(1, o_.max_branches) : 0.0;
+  double total = double(settings_.size()) + 1.0 + tries + 1.0;
+  double done = double(next_) + (chosen ? 1.0 : 0.0) + double(next_try_);
+  return std::min(1.0, done / total);
+}
+
+std::string SceneFitter::status() const {
+  switch (phase_) {
+    case Phase::Candidates:
+      return next_ < settings_.size() ? "tracing " + settings_[next_].label() + " (" + std::to_string(next_ + 1) + "/" +
+                                            std::to_string(settings_.size()) + ")"
+                                      : "choosing";
+    case Phase::Tries: return "timing choice " + std::to_string(next_try_ + 1) + "/" + std::to_string(tries_.size());
+    case Phase::Check: return "checking the fitted material";
+    case Phase::Done: return failed_ ? "failed" : "done";
   }
-  std::unique_ptr<gl::Renderer> renderer;
-  std::vector<double> floor_ms;
-  std::vector<Setting> settings = o.settings.empty() ? fit_settings(o.methods) : o.settings;
-  for (size_t c = 0; c < settings.size(); ++c) {
+  return "";
+}
+
+bool SceneFitter::fail(const std::string& why, bool unreachable, std::string* error) {
+  failed_ = true;
+  unreachable_ = unreachable;
+  phase_ = Phase::Done;
+  if (error) *error = why;
+  return false;
+}
+
+bool SceneFitter::step(std::string* error, const std::function<void(const std::string&)>& progress) {
+  if (phase_ == Phase::Done) return !failed_;
+  if (o_.cost_by_time && (!o_.scene || o_.cameras.size() != views_.size()))
+    return fail("a fit costed by time needs the scene and one camera per view", false, error);
+  std::string err;
+  if (phase_ == Phase::Candidates && next_ < settings_.size()) {
     SceneFitCandidate cand;
-    cand.setting = settings[c];
-    gl::Tracer tracer(loader);
-    std::string err;
-    Graph g = with_setting(stage.graph, stage.stage, cand.setting);
-    if (!tracer.set_stage(g, stage.stage, "relief fit --scene", &err, false, true)) {
+    cand.setting = settings_[next_];
+    gl::Tracer tracer(loader_);
+    Graph g = with_setting(stage_.graph, stage_.stage, cand.setting);
+    if (!tracer.set_stage(g, stage_.stage, "relief fit --scene", &err, false, true)) {
       cand.failed = err;
     } else {
-      for (auto& v : views) {
+      for (auto& v : views_) {
         SceneTrace t;
-        if (!trace_scene(tracer, stage, h, v.px, &t, &err, v.exact.empty() ? nullptr : &v.exact)) {
+        if (!trace_scene(tracer, stage_, h_, v.px, &t, &err, v.exact.empty() ? nullptr : &v.exact)) {
           cand.failed = err;
           cand.traces.clear();
           break;
@@ -334,111 +378,117 @@ bool fit_scene(const Graph& material, const MaterialStage& stage, const Image& h
         cand.traces.push_back(std::move(t));
       }
     }
-    if (o.cost_by_time && cand.failed.empty()) {
+    if (o_.cost_by_time && cand.failed.empty()) {
       // Its render of the scene through each camera, against the floor pass timed in the same run.
-      if (!renderer) {
-        renderer = std::make_unique<gl::Renderer>(loader);
-        for (size_t v = 0; v < views.size(); ++v) {
+      if (!renderer_) {
+        renderer_ = std::make_unique<gl::Renderer>(loader_);
+        for (size_t v = 0; v < views_.size(); ++v) {
           double ms = 0;
-          if (!time_scene_frame(*renderer, floor_graph(), "floor", o, v, views[v].px, &ms, &err)) {
-            if (error) *error = "timing the floor pass: " + err;
-            return false;
-          }
-          floor_ms.push_back(ms);
+          if (!time_scene_frame(*renderer_, floor_graph(), "floor", o_, v, views_[v].px, &ms, &err))
+            return fail("timing the floor pass: " + err, false, error);
+          floor_ms_.push_back(ms);
         }
       }
-      Graph full = with_setting(material, stage.stage, cand.setting);
-      for (size_t v = 0; v < views.size() && cand.failed.empty(); ++v) {
+      Graph full = with_setting(material_, stage_.stage, cand.setting);
+      for (size_t v = 0; v < views_.size() && cand.failed.empty(); ++v) {
         double ms = 0;
-        if (!time_scene_frame(*renderer, full, cand.setting.label(), o, v, views[v].px, &ms, &err)) cand.failed = err;
-        else cand.above_floor.push_back(floor_ms[v] > 0 ? (ms - floor_ms[v]) / floor_ms[v] : 0.0);
+        if (!time_scene_frame(*renderer_, full, cand.setting.label(), o_, v, views_[v].px, &ms, &err)) cand.failed = err;
+        else cand.above_floor.push_back(floor_ms_[v] > 0 ? (ms - floor_ms_[v]) / floor_ms_[v] : 0.0);
       }
       if (!cand.failed.empty()) cand.traces.clear();
     }
     if (progress) {
-      std::string line = "[" + std::to_string(c + 1) + "/" + std::to_string(settings.size()) + "] " + cand.setting.label();
+      std::string line = "[" + std::to_string(next_ + 1) + "/" + std::to_string(settings_.size()) + "] " + cand.setting.label();
       if (!cand.failed.empty()) line += ": not traced (" + cand.failed.substr(0, cand.failed.find('\n')) + ")";
       for (size_t v = 0; v < cand.traces.size(); ++v)
-        line += "  " + views[v].camera + " p99 " + fmt("%.3g", cand.traces[v].metrics.p99_px) + " px" +
+        line += "  " + views_[v].camera + " p99 " + fmt("%.3g", cand.traces[v].metrics.p99_px) + " px" +
                 (v < cand.above_floor.size() ? " " + fmt("%.2f", 1.0 + cand.above_floor[v]) + "x floor" : "");
       progress(line);
     }
-    r.candidates.push_back(std::move(cand));
+    r_.candidates.push_back(std::move(cand));
+    ++next_;
+    return true;
   }
-  std::string why;
-  std::optional<SceneChoice> ch = choose_scene(r.candidates, views, o, &r.single, &r.single_cost, &why);
-  if (!ch) {
-    if (unreachable) *unreachable = true;
-    if (error) *error = why;
-    *out = std::move(r);
-    return false;
+  if (phase_ == Phase::Candidates) {
+    std::string why;
+    std::optional<SceneChoice> ch = choose_scene(r_.candidates, views_, o_, &r_.single, &r_.single_cost, &why);
+    if (!ch) return fail(why, true, error);
+    r_.choice = *ch;
+    if (o_.cost_by_time) tries_ = timed_choices();
+    phase_ = tries_.empty() ? Phase::Check : Phase::Tries;
+    return true;
   }
-  r.choice = *ch;
-  std::string err;
-  if (o.cost_by_time) {
+  if (phase_ == Phase::Tries) {
     // The model adds up pixels; a device may not (a CPU rasteriser runs every branch its SIMD lanes need, a GPU every
-    // branch a warp's threads take). Measure instead: the choice with at most 1, 2, ... branches per set of pixels,
-    // with and without the footprint branches, each rendered and timed through every camera; the fastest stays.
-    std::vector<SceneChoice> tries;
-    for (int b = 1; b <= std::max(1, o.max_branches); ++b)
-      for (bool footprint : {false, true}) {
-        SceneFitOptions ob = o;
-        ob.max_branches = b;
-        if (!footprint) ob.footprints.clear();
-        auto c = choose_scene(r.candidates, views, ob, nullptr, nullptr, nullptr);
-        if (!c) continue;
-        bool seen = false;
-        for (const auto& t : tries) {
-          seen |= t.min_texels == c->min_texels && t.minified_bands.size() == c->minified_bands.size() &&
-                  t.bands.size() == c->bands.size() &&
-                  std::equal(t.bands.begin(), t.bands.end(), c->bands.begin(), [](const FitBand& p, const FitBand& q) {
-                    return p.candidate == q.candidate && p.hi == q.hi;
-                  }) &&
-                  std::equal(t.minified_bands.begin(), t.minified_bands.end(), c->minified_bands.begin(),
-                             [](const FitBand& p, const FitBand& q) { return p.candidate == q.candidate && p.hi == q.hi; });
-        }
-        if (!seen) tries.push_back(*c);
-      }
-    double best = kInf;
-    for (const SceneChoice& c : tries) {
-      SceneFitResult tmp;
-      tmp.candidates = r.candidates;  // scene_fitted reads the settings
-      tmp.choice = c;
-      Graph g = scene_fitted(material, stage, tmp);
-      double sum = 0;
-      for (size_t v = 0; v < views.size(); ++v) {
-        double ms = 0;
-        if (!time_scene_frame(*renderer, g, "relief fit --scene (a choice)", o, v, views[v].px, &ms, &err)) {
-          if (error) *error = "timing a choice: " + err;
-          return false;
-        }
-        sum += floor_ms[v] > 0 ? ms / floor_ms[v] : 0.0;
-      }
-      double measured = sum / double(views.size());
-      r.tried.push_back({c, measured});
-      if (measured < best) best = measured, r.choice = c;
+    // branch a warp's threads take). So each choice of timed_choices() is rendered and timed through every camera, and
+    // the fastest stays.
+    const SceneChoice& c = tries_[next_try_];
+    SceneFitResult tmp;
+    tmp.candidates = r_.candidates;  // scene_fitted reads the settings
+    tmp.choice = c;
+    Graph g = scene_fitted(material_, stage_, tmp);
+    double sum = 0;
+    for (size_t v = 0; v < views_.size(); ++v) {
+      double ms = 0;
+      if (!time_scene_frame(*renderer_, g, "relief fit --scene (a choice)", o_, v, views_[v].px, &ms, &err))
+        return fail("timing a choice: " + err, false, error);
+      sum += floor_ms_[v] > 0 ? ms / floor_ms_[v] : 0.0;
     }
+    double measured = sum / double(views_.size());
+    r_.tried.push_back({c, measured});
+    if (measured < best_try_) best_try_ = measured, r_.choice = c;
+    if (++next_try_ == tries_.size()) phase_ = Phase::Check;
+    return true;
   }
   // The check: the fitted material's own generated code (its dispatch, footprint condition included) at every camera.
-  gl::Tracer check(loader);
-  Graph fitted = scene_fitted(stage.graph, stage, r);
-  if (!check.set_stage(fitted, stage.stage, "relief fit --scene (fitted)", &err, false, true)) {
-    if (error) *error = "the fitted material did not build: " + err;
-    return false;
-  }
-  r.check_passed = true;
-  for (auto& v : views) {
+  gl::Tracer check(loader_);
+  Graph fitted = scene_fitted(stage_.graph, stage_, r_);
+  if (!check.set_stage(fitted, stage_.stage, "relief fit --scene (fitted)", &err, false, true))
+    return fail("the fitted material did not build: " + err, false, error);
+  r_.check_passed = true;
+  for (auto& v : views_) {
     SceneTrace t;
-    if (!trace_scene(check, stage, h, v.px, &t, &err, &v.exact)) {
-      if (error) *error = err;
-      return false;
-    }
+    if (!trace_scene(check, stage_, h_, v.px, &t, &err, &v.exact)) return fail(err, false, error);
     t.exact = {};
-    r.check_passed &= t.metrics.p99_px <= o.budget_px && t.hidden == 0 && t.no_hit == 0 && t.non_finite == 0;
-    r.check.push_back(std::move(t));
+    r_.check_passed &= t.metrics.p99_px <= o_.budget_px && t.hidden == 0 && t.no_hit == 0 && t.non_finite == 0;
+    r_.check.push_back(std::move(t));
   }
-  *out = std::move(r);
+  phase_ = Phase::Done;
   return true;
+}
+
+// The choices the timed fit renders: at most 1, 2, ... branches per set of pixels, with and without the footprint
+// branches, each once.
+std::vector<SceneChoice> SceneFitter::timed_choices() const {
+  std::vector<SceneChoice> tries;
+  for (int b = 1; b <= std::max(1, o_.max_branches); ++b)
+    for (bool footprint : {false, true}) {
+      SceneFitOptions ob = o_;
+      ob.max_branches = b;
+      if (!footprint) ob.footprints.clear();
+      auto c = choose_scene(r_.candidates, views_, ob, nullptr, nullptr, nullptr);
+      if (!c) continue;
+      auto same = [](const FitBand& p, const FitBand& q) { return p.candidate == q.candidate && p.hi == q.hi; };
+      bool seen = false;
+      for (const auto& t : tries)
+        seen |= t.min_texels == c->min_texels && t.minified_bands.size() == c->minified_bands.size() &&
+                t.bands.size() == c->bands.size() && std::equal(t.bands.begin(), t.bands.end(), c->bands.begin(), same) &&
+                std::equal(t.minified_bands.begin(), t.minified_bands.end(), c->minified_bands.begin(), same);
+      if (!seen) tries.push_back(*c);
+    }
+  return tries;
+}
+
+bool fit_scene(const Graph& material, const MaterialStage& stage, const Image& height, const gl::ImageLoader& loader,
+               std::vector<SceneView>& views, const SceneFitOptions& o, SceneFitResult* out, std::string* error,
+               bool* unreachable, const std::function<void(const std::string&)>& progress) {
+  SceneFitter f(material, stage, height, loader, std::move(views), o);
+  bool ok = true;
+  while (ok && !f.done()) ok = f.step(error, progress);
+  if (unreachable) *unreachable = f.unreachable();
+  views = f.views();
+  if (ok || f.unreachable()) *out = f.result();
+  return ok;
 }
 
 bool compare_on_scene(std::vector<SceneEntry>& entries, const std::vector<SceneView>& views, const SceneFitOptions& o,

@@ -7,6 +7,7 @@
 // traced as generated (its own dispatch code) at every camera, the check of the choice.
 #pragma once
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,11 @@ struct SceneView {
   std::vector<ExactHit> exact;
 };
 
+// One camera's pixels for a stage: scene_pixels at w x h (h 0: from the camera's aspect, 4:3 without one) in the
+// stage's uv (its texcoord node's tiling and offset), with the height map's texels per uv. The ground truth is empty.
+bool scene_view(const Scene& scene, const SceneCamera& camera, int w, int h, const MaterialStage& stage, const Image& height,
+                SceneView* out, std::string* error);
+
 struct SceneFitCandidate {
   Setting setting;
   std::vector<SceneTrace> traces;  // per view
@@ -76,7 +82,53 @@ struct SceneFitResult {
 std::optional<SceneChoice> choose_scene(const std::vector<SceneFitCandidate>& candidates, const std::vector<SceneView>& views,
                                         const SceneFitOptions& o, int* single, double* single_cost, std::string* why);
 
-// The fit on the current GL context. `views`: each camera's pixels (scene_pixels with the stage's uv transform and the
+// The fit on the current GL context, a step at a time (the editor runs it between frames): one candidate traced at
+// every view (and, costed by time, rendered through every camera) per step, then each timed choice, then the check.
+class SceneFitter {
+ public:
+  // `views`: each camera's pixels (scene_view); their ground truth is traced by the first candidate. The material,
+  // stage and height map are copied.
+  SceneFitter(const Graph& material, const MaterialStage& stage, const Image& height, gl::ImageLoader loader,
+              std::vector<SceneView> views, SceneFitOptions o);
+  ~SceneFitter();
+  SceneFitter(const SceneFitter&) = delete;
+  SceneFitter& operator=(const SceneFitter&) = delete;
+  // One step; false with *error on a shader error or when no choice meets the budget (unreachable() then true).
+  bool step(std::string* error, const std::function<void(const std::string&)>& progress = {});
+  bool done() const { return phase_ == Phase::Done; }
+  bool failed() const { return failed_; }
+  bool unreachable() const { return unreachable_; }
+  double progress() const;     // 0..1
+  std::string status() const;  // what the next step does
+  const SceneFitResult& result() const { return r_; }
+  const std::vector<SceneView>& views() const { return views_; }
+  const SceneFitOptions& options() const { return o_; }
+  const MaterialStage& stage() const { return stage_; }
+
+ private:
+  enum class Phase { Candidates, Tries, Check, Done };
+  bool fail(const std::string& why, bool unreachable, std::string* error);
+  std::vector<SceneChoice> timed_choices() const;
+
+  Graph material_;
+  MaterialStage stage_;
+  Image height_;
+  gl::ImageLoader loader_;
+  std::vector<SceneView> views_;
+  SceneFitOptions o_;
+  HeightSampler h_;
+  std::vector<Setting> settings_;
+  size_t next_ = 0, next_try_ = 0;
+  std::vector<SceneChoice> tries_;
+  double best_try_ = 1e300;
+  std::unique_ptr<gl::Renderer> renderer_;
+  std::vector<double> floor_ms_;
+  SceneFitResult r_;
+  Phase phase_ = Phase::Candidates;
+  bool failed_ = false, unreachable_ = false;
+};
+
+// The fit on the current GL context, all at once (a SceneFitter run to the end). `views`: each camera's pixels (scene_pixels with the stage's uv transform and the
 // height map's texels per uv); their ground truth is traced here. False with *error on a shader error or when no choice
 // meets the budget (*unreachable then set).
 bool fit_scene(const Graph& material, const MaterialStage& stage, const Image& height, const gl::ImageLoader& loader,

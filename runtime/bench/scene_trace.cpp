@@ -1,5 +1,6 @@
 #include "bench/scene_trace.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -109,6 +110,36 @@ Image error_image(const SceneTrace& t) {
     for (int k = 0; k < 3; ++k) rgb[k] = c[k];
   }
   return img;
+}
+
+glm::vec3 branch_color(size_t b) {
+  static const float palette[8][3] = {{0.90f, 0.60f, 0.00f}, {0.35f, 0.70f, 0.90f}, {0.00f, 0.60f, 0.50f}, {0.95f, 0.90f, 0.25f},
+                                      {0.00f, 0.45f, 0.70f}, {0.80f, 0.40f, 0.00f}, {0.80f, 0.60f, 0.70f}, {0.60f, 0.60f, 0.60f}};
+  return glm::vec3(palette[b % 8][0], palette[b % 8][1], palette[b % 8][2]);
+}
+
+void branch_map(const std::vector<Branch>& branches, const ScenePixels& px, Image* img, std::vector<double>* shares) {
+  shares->assign(branches.size(), 0.0);
+  *img = Image(px.width, px.height, 3);
+  if (branches.empty()) return;  // nothing to colour: every pixel black
+  long covered = 0;
+  for (size_t i = 0; i < px.rays.size(); ++i) {
+    float* rgb = &img->pixels[3 * i];
+    rgb[0] = rgb[1] = rgb[2] = 0.12f;
+    if (!px.covered_mask[i]) continue;
+    size_t b = 0;
+    for (; b + 1 < branches.size(); ++b) {
+      const Branch& br = branches[b];
+      bool texels_ok = std::isnan(br.min_texels) || px.footprint[i] >= br.min_texels;
+      bool angle_ok = !std::isfinite(br.max_angle) || px.rays[i].view.z >= std::cos(br.max_angle * M_PI / 180.0);
+      if (texels_ok && angle_ok) break;
+    }
+    (*shares)[b] += 1;
+    ++covered;
+    const glm::vec3 c = branch_color(b);
+    for (int k = 0; k < 3; ++k) rgb[k] = c[k];
+  }
+  for (double& x : *shares) x /= double(std::max(1L, covered));
 }
 
 }  // namespace relief::bench

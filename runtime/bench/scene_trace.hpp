@@ -55,4 +55,10 @@ bool trace_scene(gl::Tracer& tracer, const MaterialStage& s, const HeightSampler
 // a hidden surface magenta, with no hit cyan, non-finite white; pixels seen from behind mid grey, uncovered dark grey.
 Image error_image(const SceneTrace& t);
 
+// A dispatch's branch per covered pixel, by the generated test's rule (the first branch whose footprint and view
+// angle conditions hold): branch_color(b) per branch in `img` (w x h x 3, row 0 at the bottom, uncovered dark grey)
+// and each branch's share of the covered pixels (no branches: a black image).
+void branch_map(const std::vector<Branch>& branches, const ScenePixels& px, Image* img, std::vector<double>* shares);
+glm::vec3 branch_color(size_t branch);  // the colour-blind-safe palette's colour of a branch (8, then repeated)
+
 }  // namespace relief::bench

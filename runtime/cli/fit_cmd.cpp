@@ -141,14 +141,10 @@ int fit_on_scene(const Args& a, const std::string& path, const Graph& g, const b
   }
   std::vector<SceneCamera> cams;
   if (!pick_cameras(scene, a.get("--camera").value_or(""), "fit", &cams)) return kUsage;
-  const glm::vec2 ts = ms.sampler(img).texel_size();
-  const bench::UvTransform uv{glm::vec2(ms.uv_scale), glm::vec2(ms.uv_offset)};
   std::vector<bench::SceneView> views;
   for (const auto& c : cams) {
-    int ch = h > 0 ? h : std::max(1, int(std::lround(w / c.aspect.value_or(4.0f / 3.0f))));
     bench::SceneView v;
-    v.camera = c.name;
-    if (!bench::scene_pixels(scene, c, w, ch, glm::vec2(1.0f / ts.x, 1.0f / ts.y), &v.px, &err, uv)) {
+    if (!bench::scene_view(scene, c, w, h, ms, img, &v, &err)) {
       std::fprintf(stderr, "relief fit: camera \"%s\": %s\n", c.name.c_str(), err.c_str());
       return kShaderError;
     }

@@ -5,18 +5,20 @@
 //   relief-gpu-bench --maps RAWDIR --out DIR [--quick]
 //       the sweep of relief bench over the raw height maps
 //   relief-gpu-bench --exact-check --maps RAWDIR --out DIR [--check-angles A,A...] [--azimuths A,A...] [--grid N]
-//                    [--depth D]
+//                    [--depth D] [--tolerance-px P]
 //       the watertight check: every exact stage (the size sweep's settings) traced on each raw map at every angle
 //       and azimuth against the ground truth; writes DIR/check.csv and check.md (rays on hidden surfaces, with no
-//       hit, stopped early); exits 7 if a ray missed its first surface or a stage could not run
+//       hit, stopped early, the worst ray's error in pixels); exits 7 if a ray missed its first surface or a stage
+//       could not run. --tolerance-px P: instead, the exact stages that take a tolerance in pixels, at P, their rays
+//       standing for a plane's pixels at one texel per pixel (a miss is one over a texel and over a pixel)
 //   relief-gpu-bench --bake-timing N,N...
 //       every bake of an N x N generated map (the size sweep's) on the GPU (compute shaders) and on this machine's
 //       CPU cores, with the GPU result checked against the CPU's; prints a table
 //   relief-gpu-bench --sizes N,N... --out DIR [--quick]
 //       relief bench --sizes: the map-size sweep over generated maps (made here: no raw maps needed); writes
 //       DIR/sizes.md beside the results (the plot is made elsewhere: relief bench --plot DIR)
-//   relief-gpu-bench --fit MATERIAL --textures RAWDIR [--view-angles MIN:MAX] [--budget TEXELS] [--quick]
-//                    [-o FITTED.json] [--single-out ONE.json]
+//   relief-gpu-bench --fit MATERIAL --textures RAWDIR [--view-angles MIN:MAX] [--budget TEXELS | --budget-px PX
+//                    --texel-density T] [--quick] [-o FITTED.json] [--single-out ONE.json]
 //       relief fit on this device (the material's textures read from RAWDIR/<stem>.raw); --single-out writes the
 //       material with the cheapest one setting that meets the budget over the whole range
 //   relief-gpu-bench --fit MATERIAL --textures RAWDIR --scene F.rscene --budget-px PX [--width W] [--compare] [--quick]
@@ -24,9 +26,14 @@
 //       relief fit --scene on this device: the scene (`relief scene S.gltf --write-raw F.rscene`) fitted through each
 //       of its cameras at W pixels wide (default 320), costs by timed renders, the check, and the timed comparison with
 //       the single cheapest setting and (--compare) the angle-only fit; writes DIR/scene_fit.md and the materials
-//   relief-gpu-bench --time MATERIAL[,MATERIAL...] --textures RAWDIR [--angles MIN:MAX:STEP] --out DIR
+//   relief-gpu-bench --time MATERIAL[,MATERIAL...] --textures RAWDIR [--angles MIN:MAX:STEP|A,A...] [--quick]
+//                    [--foreshortened] --out DIR
 //       each material's full shader timed on the screen-filling plane at every angle, as a ratio to the floor
-//       pass timed in the same run; writes DIR/time.md and DIR/time.csv
+//       pass timed in the same run (--quick: 15 frames a case instead of 50); writes DIR/time.md and DIR/time.csv.
+//       The plane has one texel per pixel along both screen axes (the bench's frame); --foreshortened: one texel
+//       per pixel across the view and 1 / cos(angle) along it, a plane at one texel per pixel seen at that angle
+// A texture named sizeN (N a number) with no RAWDIR/sizeN.raw is the size sweep's generated N x N map, made here
+// (a 4096^2 map is 64 MiB of floats: more than a call to the GPU machine carries).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -60,10 +67,10 @@ namespace {
 const char* kUsage =
     "Usage: relief-gpu-bench [--stages DIR]... --maps RAWDIR --out DIR [--quick]\n"
     "       relief-gpu-bench --sizes N,N... --out DIR [--quick]\n"
-    "       relief-gpu-bench --exact-check --maps RAWDIR --out DIR [--check-angles A,A...] [--azimuths A,A...] [--grid N] [--depth D]\n"
+    "       relief-gpu-bench --exact-check --maps RAWDIR --out DIR [--check-angles A,A...] [--azimuths A,A...] [--grid N] [--depth D] [--tolerance-px P]\n"
     "       relief-gpu-bench --bake-timing N,N...\n"
-    "       relief-gpu-bench --fit MATERIAL --textures RAWDIR [--view-angles MIN:MAX] [--budget TEXELS] [--quick] [-o FITTED.json] [--single-out ONE.json]\n"
-    "       relief-gpu-bench --time MATERIAL[,MATERIAL...] --textures RAWDIR [--angles MIN:MAX:STEP] --out DIR\n"
+    "       relief-gpu-bench --fit MATERIAL --textures RAWDIR [--view-angles MIN:MAX] [--budget TEXELS | --budget-px PX --texel-density T] [--quick] [-o FITTED.json] [--single-out ONE.json]\n"
+    "       relief-gpu-bench --time MATERIAL[,MATERIAL...] --textures RAWDIR [--angles MIN:MAX:STEP|A,A...] [--quick] [--foreshortened] --out DIR\n"
     "       relief-gpu-bench --fit MATERIAL --textures RAWDIR --scene F.rscene --budget-px PX [--width W] [--compare] [--quick] [--out DIR]\n"
     "--stages DIR (repeatable) and RELIEF_STAGES (':'-separated) add user stage folders, as for relief: their stages\n"
     "are timed with their @bench settings in the sweeps, and can be fitted and timed by material.\n";
@@ -76,9 +83,18 @@ std::string now_utc() {
 }
 
 // Textures by file stem from the raw folder.
+// A stem sizeN with no raw file is the size sweep's generated N x N map.
 relief::gl::ImageLoader raw_loader(const fs::path& dir) {
   return [dir](const fs::path& p, std::string* e) -> std::optional<relief::Image> {
-    return relief::load_raw(dir / (p.stem().string() + ".raw"), e);
+    const std::string stem = p.stem().string();
+    const fs::path file = dir / (stem + ".raw");
+    std::error_code ec;
+    if (stem.size() > 4 && stem.compare(0, 4, "size") == 0 && !fs::exists(file, ec)) {
+      char* end = nullptr;
+      long n = std::strtol(stem.c_str() + 4, &end, 10);
+      if (*end == 0 && n >= 4 && n <= 8192) return relief::bench::sweep_map(int(n));
+    }
+    return relief::load_raw(file, e);
   };
 }
 
@@ -163,8 +179,23 @@ std::vector<double> number_list(const std::string& s) {
   return out;
 }
 
+// The exact check's settings: the size sweep's exact stages; with a tolerance, those of them that take one, at it.
+std::vector<relief::bench::Setting> check_settings(double tolerance_px) {
+  std::vector<relief::bench::Setting> out = relief::bench::sweep_settings();
+  if (tolerance_px <= 0) return out;
+  std::vector<relief::bench::Setting> bounded;
+  for (auto s : out) {
+    const relief::NodeType* t = relief::Registry::instance().find(s.method);
+    if (!t || t->bake.empty() || !t->param("tolerance_px")) continue;
+    s.params["tolerance_px"] = relief::Value::f(tolerance_px);
+    bounded.push_back(s);
+  }
+  return bounded;
+}
+
 int run_exact_check(const std::string& maps_dir, const std::string& out_dir, const std::vector<double>& angles,
-                    const std::vector<double>& azimuths, int grid, double depth, const std::string& command) {
+                    const std::vector<double>& azimuths, int grid, double depth, double tolerance_px,
+                    const std::string& command) {
   std::vector<relief::bench::HeightMap> maps;
   if (!read_raw_maps(maps_dir, &maps)) return 3;
   std::string err;
@@ -175,7 +206,7 @@ int run_exact_check(const std::string& maps_dir, const std::string& out_dir, con
   }
   std::vector<relief::bench::CheckRow> rows;
   auto t0 = std::chrono::steady_clock::now();
-  if (!relief::bench::exact_check(maps, relief::bench::sweep_settings(), angles, azimuths, grid, depth, &rows, &err,
+  if (!relief::bench::exact_check(maps, check_settings(tolerance_px), angles, azimuths, grid, depth, &rows, &err,
                                   [](const std::string& l) { std::printf("%s\n", l.c_str()); std::fflush(stdout); })) {
     std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
     return 5;
@@ -365,14 +396,10 @@ int run_scene_fit(const std::string& material, const std::string& textures, cons
   o.frames = o.software ? 9 : 50;
   o.scene = &scene;
   o.cameras = scene.cameras.empty() ? std::vector<relief::SceneCamera>{scene.framing_camera()} : scene.cameras;
-  const glm::vec2 ts = ms.sampler(*in.height).texel_size();
   std::vector<bench::SceneView> views;
   for (const auto& c : o.cameras) {
     bench::SceneView v;
-    v.camera = c.name;
-    int h = std::max(1, int(std::lround(w / c.aspect.value_or(4.0f / 3.0f))));
-    if (!bench::scene_pixels(scene, c, w, h, glm::vec2(1.0f / ts.x, 1.0f / ts.y), &v.px, &err,
-                             {glm::vec2(ms.uv_scale), glm::vec2(ms.uv_offset)})) {
+    if (!bench::scene_view(scene, c, w, 0, ms, *in.height, &v, &err)) {
       std::fprintf(stderr, "relief-gpu-bench: %s\n", err.c_str());
       return 5;
     }
@@ -458,8 +485,8 @@ int run_fit(const std::string& material, const std::string& textures, relief::be
   return 0;
 }
 
-int run_time(const std::vector<std::string>& materials, const std::string& textures, double lo, double hi, double step,
-             const std::string& out_dir, const std::string& command) {
+int run_time(const std::vector<std::string>& materials, const std::string& textures, const std::vector<double>& angles,
+             bool quick, bool foreshortened, const std::string& out_dir, const std::string& command) {
   std::string err;
   auto ctx = relief::gl::HeadlessContext::create(&err);
   if (!ctx) {
@@ -469,12 +496,11 @@ int run_time(const std::vector<std::string>& materials, const std::string& textu
   relief::bench::Options opt;
   opt.software = ctx->is_software();
   if (opt.software) opt.width = 640, opt.height = 360, opt.warmup = 3, opt.frames = 9;
+  else if (quick) opt.warmup = 5, opt.frames = 15;
   auto loader = raw_loader(textures);
   relief::gl::Renderer renderer(loader);
   relief::CodegenOptions no_check;
   no_check.check_textures = false;
-  std::vector<double> angles;
-  for (double a = lo; a <= hi + 1e-9; a += step) angles.push_back(a);
   std::vector<relief::Graph> graphs;
   std::optional<relief::Image> first;
   for (const auto& m : materials) {
@@ -492,7 +518,17 @@ int run_time(const std::vector<std::string>& materials, const std::string& textu
     }
     graphs.push_back(*g);
   }
-  relief::Mesh plane = relief::bench::screen_plane(opt.width, opt.height, *first);
+  // One plane per angle: the bench's frame (one texel per pixel along both screen axes), or with --foreshortened a
+  // plane at one texel per pixel seen at that angle (1 / cos texels per pixel along the view; bench::plane_footprint,
+  // the footprint the grid traces give their rays).
+  const double az = relief::bench::kDefaultAzimuth;
+  relief::HeightSampler hs;
+  hs.image = &*first;
+  std::vector<relief::Mesh> planes;
+  for (double a : angles)
+    planes.push_back(foreshortened ? relief::bench::screen_plane(opt.width, opt.height,
+                                                                 relief::bench::plane_footprint(hs, relief::view_vector(a, az), 1.0))
+                                   : relief::bench::screen_plane(opt.width, opt.height, *first));
   // Rounds alternate the materials so that drift in the device's clocks falls on all of them alike.
   const int rounds = 3;
   std::vector<std::vector<double>> ms(materials.size(), std::vector<double>(angles.size(), 1e300));
@@ -501,7 +537,7 @@ int run_time(const std::vector<std::string>& materials, const std::string& textu
     if (!renderer.set_material(relief::bench::floor_graph(), "floor", &err, no_check)) return 5;
     for (size_t i = 0; i < angles.size(); ++i) {
       double t;
-      if (!renderer.time_frames(relief::bench::frame_options(opt, plane, relief::view_vector(angles[i], relief::bench::kDefaultAzimuth)), opt.warmup,
+      if (!renderer.time_frames(relief::bench::frame_options(opt, planes[i], relief::view_vector(angles[i], az)), opt.warmup,
                                 opt.frames, opt.software, &t, &err))
         return 5;
       floor_ms[i] = std::min(floor_ms[i], t);
@@ -513,7 +549,7 @@ int run_time(const std::vector<std::string>& materials, const std::string& textu
       }
       for (size_t i = 0; i < angles.size(); ++i) {
         double t;
-        if (!renderer.time_frames(relief::bench::frame_options(opt, plane, relief::view_vector(angles[i], 30)),
+        if (!renderer.time_frames(relief::bench::frame_options(opt, planes[i], relief::view_vector(angles[i], az)),
                                   opt.warmup, opt.frames, opt.software, &t, &err))
           return 5;
         ms[m][i] = std::min(ms[m][i], t);
@@ -523,8 +559,11 @@ int run_time(const std::vector<std::string>& materials, const std::string& textu
   std::ostringstream md, csv;
   md << "Command: `" << command << "`  \nDevice: " << ctx->renderer() << " / " << ctx->version() << "  \nDate: " << now_utc()
      << "\n\nCost: frame time of the material's full shader on a plane filling a " << opt.width << "x" << opt.height
-     << " frame seen at one view angle (azimuth 30 deg), divided by the floor pass timed in the same run (best of "
-     << rounds << " rounds, each the median of " << opt.frames << " frames).\n\n| angle |";
+     << " frame seen at one view angle (azimuth 30 deg), "
+     << (foreshortened ? "at one texel per pixel across the view and 1/cos(angle) along it (--foreshortened)"
+                       : "at one texel per pixel along both screen axes")
+     << ", divided by the floor pass timed in the same run (best of " << rounds << " rounds, each the median of "
+     << opt.frames << " frames).\n\n| angle |";
   csv << "material,angle,ms,floor_ms,cost\n";
   for (const auto& m : materials) md << " " << fs::path(m).stem().string() << " |";
   md << "\n|---|";
@@ -564,11 +603,11 @@ int main(int argc, char** argv) {
   relief::set_trust_texture_paths(true);
   std::string bake_timing, sizes_arg, maps_dir, out_dir, fit, time, textures, out_file, single_out, view_angles = "0:80", angles = "0:80:5";
   std::string scene_file;
-  double budget_px = 0, scene_width = 320;
+  double budget_px = 0, texel_density = 0, scene_width = 320, tolerance_px = 0;
   bool compare = false;
   std::string check_angles = "0,30,45,60,70,75,79.5,80,85,89", azimuths = "0,30,45,60,75";
   double budget = 0.5, depth = 0.05, grid = 128;
-  bool quick = false, exact_check = false;
+  bool quick = false, exact_check = false, foreshortened = false;
   std::string command = "relief-gpu-bench";
   std::vector<fs::path> stage_dirs = relief::Registry::stage_dirs_from_environment();
   for (int i = 1; i < argc; ++i) {
@@ -596,8 +635,11 @@ int main(int argc, char** argv) {
     else if (a == "--angles") ok = value(&angles);
     else if (a == "--budget") ok = value(&b) && (budget = std::atof(b.c_str())) > 0;
     else if (a == "--quick") quick = true;
+    else if (a == "--foreshortened") foreshortened = true;
     else if (a == "--scene") ok = value(&scene_file);
     else if (a == "--budget-px") ok = value(&b) && (budget_px = std::atof(b.c_str())) > 0;
+    else if (a == "--texel-density") ok = value(&b) && (texel_density = std::atof(b.c_str())) > 0;
+    else if (a == "--tolerance-px") ok = value(&b) && (tolerance_px = std::atof(b.c_str())) > 0 && tolerance_px <= 4;
     else if (a == "--width") ok = value(&b) && (scene_width = std::atof(b.c_str())) >= 16 && scene_width <= 4096;
     else if (a == "--compare") compare = true;
     else if (a == "--exact-check") exact_check = true;
@@ -626,7 +668,7 @@ int main(int argc, char** argv) {
       std::fputs(kUsage, stderr);
       return 2;
     }
-    return run_exact_check(maps_dir, out_dir, an, az, int(grid), depth, command);
+    return run_exact_check(maps_dir, out_dir, an, az, int(grid), depth, tolerance_px, command);
   }
   if (!fit.empty() && !textures.empty() && !scene_file.empty()) {
     if (budget_px <= 0) {
@@ -639,6 +681,11 @@ int main(int argc, char** argv) {
   if (!fit.empty() && !textures.empty()) {
     relief::bench::FitOptions o = quick ? relief::bench::quick_fit_options() : relief::bench::FitOptions{};
     o.budget = budget;
+    if ((budget_px > 0) != (texel_density > 0)) {
+      std::fprintf(stderr, "relief-gpu-bench: --budget-px and --texel-density go together\n");
+      return 2;
+    }
+    o.budget_px = budget_px, o.texel_density = texel_density;
     if (std::sscanf(view_angles.c_str(), "%lf:%lf", &o.min_angle, &o.max_angle) != 2 || o.min_angle >= o.max_angle) {
       std::fputs(kUsage, stderr);
       return 2;
@@ -649,12 +696,17 @@ int main(int argc, char** argv) {
     std::vector<std::string> list;
     std::stringstream ss(time);
     for (std::string m; std::getline(ss, m, ',');) list.push_back(m);
+    std::vector<double> at;
     double lo, hi, step;
-    if (std::sscanf(angles.c_str(), "%lf:%lf:%lf", &lo, &hi, &step) != 3 || step <= 0 || lo > hi) {
+    if (angles.find(':') == std::string::npos) at = number_list(angles);
+    else if (std::sscanf(angles.c_str(), "%lf:%lf:%lf", &lo, &hi, &step) == 3 && step > 0 && lo <= hi)
+      for (double v = lo; v <= hi + 1e-9; v += step) at.push_back(v);
+    if (std::any_of(at.begin(), at.end(), [](double v) { return !(v >= 0 && v <= 89.9); })) at.clear();
+    if (at.empty()) {
       std::fputs(kUsage, stderr);
       return 2;
     }
-    return run_time(list, textures, lo, hi, step, out_dir, command);
+    return run_time(list, textures, at, quick, foreshortened, out_dir, command);
   }
   std::vector<int> sizes;
   std::stringstream ss(!bake_timing.empty() ? bake_timing : sizes_arg);

@@ -248,33 +248,6 @@ int trace_stage(const bench::MaterialStage& ms, const HeightSampler& hs, int n, 
   return kOk;
 }
 
-// A dispatch's branch per covered pixel, by the generated test's rule (the first branch whose footprint and view
-// angle conditions hold): a colour per branch in `img` (w x h x 3, uncovered dark grey) and each branch's share of
-// the covered pixels.
-void branch_map(const std::vector<Branch>& branches, const bench::ScenePixels& px, Image* img, std::vector<double>* shares) {
-  static const float palette[8][3] = {{0.90f, 0.60f, 0.00f}, {0.35f, 0.70f, 0.90f}, {0.00f, 0.60f, 0.50f}, {0.95f, 0.90f, 0.25f},
-                                      {0.00f, 0.45f, 0.70f}, {0.80f, 0.40f, 0.00f}, {0.80f, 0.60f, 0.70f}, {0.60f, 0.60f, 0.60f}};
-  shares->assign(branches.size(), 0.0);
-  *img = Image(px.width, px.height, 3);
-  long covered = 0;
-  for (size_t i = 0; i < px.rays.size(); ++i) {
-    float* rgb = &img->pixels[3 * i];
-    rgb[0] = rgb[1] = rgb[2] = 0.12f;
-    if (!px.covered_mask[i]) continue;
-    size_t b = 0;
-    for (; b + 1 < branches.size(); ++b) {
-      const Branch& br = branches[b];
-      bool texels_ok = std::isnan(br.min_texels) || px.footprint[i] >= br.min_texels;
-      bool angle_ok = !std::isfinite(br.max_angle) || px.rays[i].view.z >= std::cos(br.max_angle * M_PI / 180.0);
-      if (texels_ok && angle_ok) break;
-    }
-    (*shares)[b] += 1;
-    ++covered;
-    for (int k = 0; k < 3; ++k) rgb[k] = palette[b % 8][k];
-  }
-  for (double& x : *shares) x /= double(std::max(1L, covered));
-}
-
 // --scene: the stage traced for every covered pixel of each camera, its error in screen pixels.
 int trace_on_scene(const Args& a, const bench::MaterialStage& ms, const HeightSampler& hs, const std::string& label,
                    const std::string& stage_type, const Graph& full_material) {
@@ -344,7 +317,7 @@ int trace_on_scene(const Args& a, const bench::MaterialStage& ms, const HeightSa
     std::vector<double> branch_shares;
     Image branch_img;
     if (const Node* sn = ms.graph.find(ms.stage); sn && !sn->branches.empty()) {
-      branch_map(sn->branches, px, &branch_img, &branch_shares);
+      bench::branch_map(sn->branches, px, &branch_img, &branch_shares);
       nlohmann::json shares = nlohmann::json::array();
       std::printf("  branches:");
       for (size_t b = 0; b < branch_shares.size(); ++b) {
