@@ -458,7 +458,7 @@ TEST_F(SceneTraceTest, TheSceneFitChoosesTheExactStagesToleranceInPixels) {
 }
 
 TEST_F(SceneTraceTest, TheSceneFitRunsAStepAtATimeAsTheEditorRunsIt) {
-  // bench::SceneFitter, which the editor's Fit panel steps between frames: one candidate per step (at every camera),
+  // bench::SceneFitter, which the editor's Fit panel steps between frames: one candidate at one camera per step,
   // then the choice, then the check; the same result as fit_scene, which runs it to the end; an unreachable budget
   // ends it with the reason and the candidates kept.
   PlaneViews p;
@@ -478,7 +478,7 @@ TEST_F(SceneTraceTest, TheSceneFitRunsAStepAtATimeAsTheEditorRunsIt) {
     last = f.progress();
     ASSERT_LT(++steps, 100);
   }
-  EXPECT_EQ(steps, int(o.settings.size()) + 2);  // the candidates, the choice, the check
+  EXPECT_EQ(steps, int(o.settings.size() * p.views.size()) + 2);  // each candidate at each camera, the choice, the check
   EXPECT_DOUBLE_EQ(f.progress(), 1.0);
   const bench::SceneFitResult& r = f.result();
   EXPECT_EQ(r.candidates.size(), o.settings.size());

@@ -323,16 +323,17 @@ double SceneFitter::progress() const {
   const bool chosen = phase_ != Phase::Candidates;
   double tries = chosen ? double(tries_.size()) : o_.cost_by_time ? 2.0 * std::max(1, o_.max_branches) : 0.0;
   double total = double(settings_.size()) + 1.0 + tries + 1.0;
-  double done = double(next_) + (chosen ? 1.0 : 0.0) + double(next_try_);
+  double done = double(next_) + double(next_view_) / double(std::max<size_t>(1, views_.size())) + (chosen ? 1.0 : 0.0) +
+                double(next_try_);
   return std::min(1.0, done / total);
 }
 
 std::string SceneFitter::status() const {
   switch (phase_) {
     case Phase::Candidates:
-      return next_ < settings_.size() ? "tracing " + settings_[next_].label() + " (" + std::to_string(next_ + 1) + "/" +
-                                            std::to_string(settings_.size()) + ")"
-                                      : "choosing";
+      if (next_ >= settings_.size()) return "choosing";
+      return "tracing " + settings_[next_].label() + " (" + std::to_string(next_ + 1) + "/" + std::to_string(settings_.size()) +
+             (views_.size() > 1 ? ", camera " + std::to_string(next_view_ + 1) + "/" + std::to_string(views_.size()) : std::string()) + ")";
     case Phase::Tries: return "timing choice " + std::to_string(next_try_ + 1) + "/" + std::to_string(tries_.size());
     case Phase::Check: return "checking the fitted material";
     case Phase::Done: return failed_ ? "failed" : "done";
@@ -348,67 +349,76 @@ bool SceneFitter::fail(const std::string& why, bool unreachable, std::string* er
   return false;
 }
 
+// One view of the current candidate (its shader built at the first), then, after the last view, its timed renders
+// and its place among the candidates.
+bool SceneFitter::step_candidate(std::string* error, const std::function<void(const std::string&)>& progress) {
+  std::string err;
+  if (next_view_ == 0) {
+    cand_ = SceneFitCandidate{};
+    cand_.setting = settings_[next_];
+    tracer_ = std::make_unique<gl::Tracer>(loader_);
+    Graph g = with_setting(stage_.graph, stage_.stage, cand_.setting);
+    if (!tracer_->set_stage(g, stage_.stage, "relief fit --scene", &err, false, true)) cand_.failed = err;
+  }
+  if (cand_.failed.empty() && next_view_ < views_.size()) {
+    SceneView& v = views_[next_view_];
+    SceneTrace t;
+    if (!trace_scene(*tracer_, stage_, h_, v.px, &t, &err, v.exact.empty() ? nullptr : &v.exact)) {
+      cand_.failed = err;
+      cand_.traces.clear();
+    } else {
+      if (v.exact.empty()) v.exact = std::move(t.exact);
+      // What the choice reads per pixel: the error in pixels, the kind and the fetches.
+      t.exact = {};
+      t.error_texels = {};
+      t.fetches.resize(t.kind.size());
+      for (size_t i = 0; i < t.fetches.size(); ++i) t.fetches[i] = t.hits.pixels[4 * i + 3];
+      t.hits = {};
+      cand_.traces.push_back(std::move(t));
+      if (++next_view_ < views_.size()) return true;
+    }
+  }
+  tracer_.reset();
+  if (o_.cost_by_time && cand_.failed.empty()) {
+    // Its render of the scene through each camera, against the floor pass timed in the same run.
+    if (!renderer_) {
+      renderer_ = std::make_unique<gl::Renderer>(loader_);
+      for (size_t v = 0; v < views_.size(); ++v) {
+        double ms = 0;
+        if (!time_scene_frame(*renderer_, floor_graph(), "floor", o_, v, views_[v].px, &ms, &err))
+          return fail("timing the floor pass: " + err, false, error);
+        floor_ms_.push_back(ms);
+      }
+    }
+    Graph full = with_setting(material_, stage_.stage, cand_.setting);
+    for (size_t v = 0; v < views_.size() && cand_.failed.empty(); ++v) {
+      double ms = 0;
+      if (!time_scene_frame(*renderer_, full, cand_.setting.label(), o_, v, views_[v].px, &ms, &err)) cand_.failed = err;
+      else cand_.above_floor.push_back(floor_ms_[v] > 0 ? (ms - floor_ms_[v]) / floor_ms_[v] : 0.0);
+    }
+    if (!cand_.failed.empty()) cand_.traces.clear();
+  }
+  if (progress) {
+    std::string line = "[" + std::to_string(next_ + 1) + "/" + std::to_string(settings_.size()) + "] " + cand_.setting.label();
+    if (!cand_.failed.empty()) line += ": not traced (" + cand_.failed.substr(0, cand_.failed.find('\n')) + ")";
+    for (size_t v = 0; v < cand_.traces.size(); ++v)
+      line += "  " + views_[v].camera + " p99 " + fmt("%.3g", cand_.traces[v].metrics.p99_px) + " px" +
+              (v < cand_.above_floor.size() ? " " + fmt("%.2f", 1.0 + cand_.above_floor[v]) + "x floor" : "");
+    progress(line);
+  }
+  r_.candidates.push_back(std::move(cand_));
+  cand_ = SceneFitCandidate{};
+  next_view_ = 0;
+  ++next_;
+  return true;
+}
+
 bool SceneFitter::step(std::string* error, const std::function<void(const std::string&)>& progress) {
   if (phase_ == Phase::Done) return !failed_;
   if (o_.cost_by_time && (!o_.scene || o_.cameras.size() != views_.size()))
     return fail("a fit costed by time needs the scene and one camera per view", false, error);
   std::string err;
-  if (phase_ == Phase::Candidates && next_ < settings_.size()) {
-    SceneFitCandidate cand;
-    cand.setting = settings_[next_];
-    gl::Tracer tracer(loader_);
-    Graph g = with_setting(stage_.graph, stage_.stage, cand.setting);
-    if (!tracer.set_stage(g, stage_.stage, "relief fit --scene", &err, false, true)) {
-      cand.failed = err;
-    } else {
-      for (auto& v : views_) {
-        SceneTrace t;
-        if (!trace_scene(tracer, stage_, h_, v.px, &t, &err, v.exact.empty() ? nullptr : &v.exact)) {
-          cand.failed = err;
-          cand.traces.clear();
-          break;
-        }
-        if (v.exact.empty()) v.exact = std::move(t.exact);
-        // What the choice reads per pixel: the error in pixels, the kind and the fetches.
-        t.exact = {};
-        t.error_texels = {};
-        t.fetches.resize(t.kind.size());
-        for (size_t i = 0; i < t.fetches.size(); ++i) t.fetches[i] = t.hits.pixels[4 * i + 3];
-        t.hits = {};
-        cand.traces.push_back(std::move(t));
-      }
-    }
-    if (o_.cost_by_time && cand.failed.empty()) {
-      // Its render of the scene through each camera, against the floor pass timed in the same run.
-      if (!renderer_) {
-        renderer_ = std::make_unique<gl::Renderer>(loader_);
-        for (size_t v = 0; v < views_.size(); ++v) {
-          double ms = 0;
-          if (!time_scene_frame(*renderer_, floor_graph(), "floor", o_, v, views_[v].px, &ms, &err))
-            return fail("timing the floor pass: " + err, false, error);
-          floor_ms_.push_back(ms);
-        }
-      }
-      Graph full = with_setting(material_, stage_.stage, cand.setting);
-      for (size_t v = 0; v < views_.size() && cand.failed.empty(); ++v) {
-        double ms = 0;
-        if (!time_scene_frame(*renderer_, full, cand.setting.label(), o_, v, views_[v].px, &ms, &err)) cand.failed = err;
-        else cand.above_floor.push_back(floor_ms_[v] > 0 ? (ms - floor_ms_[v]) / floor_ms_[v] : 0.0);
-      }
-      if (!cand.failed.empty()) cand.traces.clear();
-    }
-    if (progress) {
-      std::string line = "[" + std::to_string(next_ + 1) + "/" + std::to_string(settings_.size()) + "] " + cand.setting.label();
-      if (!cand.failed.empty()) line += ": not traced (" + cand.failed.substr(0, cand.failed.find('\n')) + ")";
-      for (size_t v = 0; v < cand.traces.size(); ++v)
-        line += "  " + views_[v].camera + " p99 " + fmt("%.3g", cand.traces[v].metrics.p99_px) + " px" +
-                (v < cand.above_floor.size() ? " " + fmt("%.2f", 1.0 + cand.above_floor[v]) + "x floor" : "");
-      progress(line);
-    }
-    r_.candidates.push_back(std::move(cand));
-    ++next_;
-    return true;
-  }
+  if (phase_ == Phase::Candidates && next_ < settings_.size()) return step_candidate(error, progress);
   if (phase_ == Phase::Candidates) {
     std::string why;
     std::optional<SceneChoice> ch = choose_scene(r_.candidates, views_, o_, &r_.single, &r_.single_cost, &why);

@@ -82,8 +82,9 @@ struct SceneFitResult {
 std::optional<SceneChoice> choose_scene(const std::vector<SceneFitCandidate>& candidates, const std::vector<SceneView>& views,
                                         const SceneFitOptions& o, int* single, double* single_cost, std::string* why);
 
-// The fit on the current GL context, a step at a time (the editor runs it between frames): one candidate traced at
-// every view (and, costed by time, rendered through every camera) per step, then each timed choice, then the check.
+// The fit on the current GL context, a step at a time (the editor runs it between frames): a candidate traced at one
+// view per step (after its last view, costed by time, its renders through every camera), then the choice, each timed
+// choice and the check.
 class SceneFitter {
  public:
   // `views`: each camera's pixels (scene_view); their ground truth is traced by the first candidate. The material,
@@ -108,6 +109,7 @@ class SceneFitter {
  private:
   enum class Phase { Candidates, Tries, Check, Done };
   bool fail(const std::string& why, bool unreachable, std::string* error);
+  bool step_candidate(std::string* error, const std::function<void(const std::string&)>& progress);
   std::vector<SceneChoice> timed_choices() const;
 
   Graph material_;
@@ -118,7 +120,9 @@ class SceneFitter {
   SceneFitOptions o_;
   HeightSampler h_;
   std::vector<Setting> settings_;
-  size_t next_ = 0, next_try_ = 0;
+  size_t next_ = 0, next_view_ = 0, next_try_ = 0;
+  SceneFitCandidate cand_;              // the candidate being traced, view by view
+  std::unique_ptr<gl::Tracer> tracer_;  // its shader
   std::vector<SceneChoice> tries_;
   double best_try_ = 1e300;
   std::unique_ptr<gl::Renderer> renderer_;
