@@ -189,6 +189,23 @@ check gpu-bench-env 0 "^\| 60 \| [0-9.]+" -- env RELIEF_STAGES="$stages" "$gpube
   --angles 60:60:10 --out "$work/gb/out2"
 check gpu-bench-without 1 "unknown node type .interval.*--stages DIR" -- "$gpubench" --time "$work/gb/m.json" --textures "$work/gb/raw" --angles 60:60:10 --out "$work/gb/out3"
 check gpu-bench-not-a-folder 2 "--stages .*: not a folder" -- "$gpubench" --stages "$work/nope" --bake-timing 8
+# Its measurements for issue 28's goals: --time at listed angles, on the foreshortened plane (a plane at one texel per
+# pixel seen at the angle), on a generated sizeN map; angles off the range refused; the exact check of a tolerance in
+# pixels, with its worst ray in pixels; the angle fit's budget in pixels needs its texel density.
+check gpu-bench-time-list 0 "^\| 80 \| [0-9.]+" -- "$gpubench" --stages "$stages" --time "$work/gb/m.json" --textures "$work/gb/raw" \
+  --angles 30,80 --quick --foreshortened --out "$work/gb/fore"
+grep -q "1/cos(angle) along it (--foreshortened)" "$work/gb/fore/time.md" && passes=$((passes+1)) ||
+  { echo "FAIL gpu-bench-foreshortened: time.md does not say the plane is foreshortened"; fails=$((fails+1)); }
+check gpu-bench-angles-range 2 "Usage" -- "$gpubench" --time "$work/gb/m.json" --textures "$work/gb/raw" --angles 30,95 --out "$work/gb/bad"
+sed 's#"file": "[^"]*height[^"]*"#"file": "size64.png"#' "$work/gb/m.json" >"$work/gb/gen.json"
+check gpu-bench-generated-map 0 "^\| 60 \| [0-9.]+" -- "$gpubench" --stages "$stages" --time "$work/gb/gen.json" --textures "$work/gb/raw" \
+  --angles 60 --quick --out "$work/gb/gen"
+check gpu-bench-tolerance-check 0 "pyramidal tolerance_px=0.5 .*0 rays missed their first surface" -- "$gpubench" --exact-check \
+  --maps "$work/gb/raw" --out "$work/gb/check" --tolerance-px 0.5 --grid 8 --check-angles 60 --azimuths 30
+grep -Eq "^\| pyramidal tolerance_px=0.5 \| 1 \| 0 \| 0 \| .* \| 0\.[0-4][0-9]* \|$" "$work/gb/check/check.md" && passes=$((passes+1)) ||
+  { echo "FAIL gpu-bench-tolerance-px: check.md lacks the worst ray under 0.5 px"; cat "$work/gb/check/check.md"; fails=$((fails+1)); }
+check gpu-bench-budget-px-alone 2 "--budget-px and --texel-density go together" -- "$gpubench" --fit "$work/gb/m.json" \
+  --textures "$work/gb/raw" --budget-px 0.5
 mkdir -p "$work/bad-stages"
 printf '// @stage broken_one\n// @title t\n// @cost 1\n// @failure none\n// @call relief_x($start)\n// @colour red\n' >"$work/bad-stages/b.glsl"
 check user-stage-broken 0 "b.glsl:6: unknown directive @colour" -- "$relief" --stages "$work/bad-stages" methods
