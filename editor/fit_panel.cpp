@@ -138,7 +138,8 @@ bool FitPanel::start_scene(double budget_px, bool all_cameras, int width, bool b
 
 // The fit's steps share the time with the editor's frames: each frame gives them twice what the frame itself took
 // (between 30 and 250 ms), so the fit runs at about two thirds of its own speed and the editor still answers. A step
-// of the scene fit traces a candidate at every camera: it may take longer than the frame's share.
+// of the scene fit traces a candidate at one camera (costed by time, its last step also times its renders through
+// every camera): it may take longer than the frame's share.
 void FitPanel::run_steps(const std::function<bool(std::string*)>& step) {
   double t0 = now_s();
   double frame = last_update_end_ > 0 ? t0 - last_update_end_ : 0.03;

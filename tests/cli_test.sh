@@ -198,12 +198,15 @@ grep -q "1/cos(angle) along it (--foreshortened)" "$work/gb/fore/time.md" && pas
   { echo "FAIL gpu-bench-foreshortened: time.md does not say the plane is foreshortened"; fails=$((fails+1)); }
 check gpu-bench-angles-range 2 "Usage" -- "$gpubench" --time "$work/gb/m.json" --textures "$work/gb/raw" --angles 30,95 --out "$work/gb/bad"
 sed 's#"file": "[^"]*height[^"]*"#"file": "size64.png"#' "$work/gb/m.json" >"$work/gb/gen.json"
+grep -q '"size64.png"' "$work/gb/gen.json" || { echo "FAIL gpu-bench-generated-map: the material still reads its own map"; fails=$((fails+1)); }
 check gpu-bench-generated-map 0 "^\| 60 \| [0-9.]+" -- "$gpubench" --stages "$stages" --time "$work/gb/gen.json" --textures "$work/gb/raw" \
   --angles 60 --quick --out "$work/gb/gen"
-check gpu-bench-tolerance-check 0 "pyramidal tolerance_px=0.5 .*0 rays missed their first surface" -- "$gpubench" --exact-check \
+check gpu-bench-tolerance-check 0 "pyramidal tolerance_px=0.5 .*views: 0 rays missed their first surface" -- "$gpubench" --exact-check \
   --maps "$work/gb/raw" --out "$work/gb/check" --tolerance-px 0.5 --grid 8 --check-angles 60 --azimuths 30
-grep -Eq "^\| pyramidal tolerance_px=0.5 \| 1 \| 0 \| 0 \| .* \| 0\.[0-4][0-9]* \|$" "$work/gb/check/check.md" && passes=$((passes+1)) ||
-  { echo "FAIL gpu-bench-tolerance-px: check.md lacks the worst ray under 0.5 px"; cat "$work/gb/check/check.md"; fails=$((fails+1)); }
+# The worst ray in pixels: above 0 (the early end is taken) and within the tolerance (the test's 0.005 px of float).
+awk -F'|' '$2 ~ /pyramidal tolerance_px=0.5/ && $3 + 0 == 1 && $4 + 0 == 0 { w = $8 + 0; ok = (w > 0.02 && w <= 0.505) } END { exit !ok }' \
+  "$work/gb/check/check.md" && passes=$((passes+1)) ||
+  { echo "FAIL gpu-bench-tolerance-px: check.md's worst ray is not within (0.02, 0.505] px"; cat "$work/gb/check/check.md"; fails=$((fails+1)); }
 check gpu-bench-budget-px-alone 2 "--budget-px and --texel-density go together" -- "$gpubench" --fit "$work/gb/m.json" \
   --textures "$work/gb/raw" --budget-px 0.5
 mkdir -p "$work/bad-stages"
