@@ -1,8 +1,12 @@
+#!/usr/bin/env python3
+"""The tables of docs/BENCHMARKS.md, "The tolerance on the bench's frames": summarize.py DIR fore|plain."""
 import csv, sys, os, glob
 root, mode = sys.argv[1], sys.argv[2]
 def load(m):
-    f = os.path.join(root, f'time_{mode}_{m}' if os.path.isdir(os.path.join(root, f'time_{mode}_{m}')) else f'{mode}_{m}', 'time.csv')
-    if not os.path.exists(f): return None
+    # As run28.sh writes them (time_MODE_MAP/time.csv), or as kept in docs/bench/tolerance/*/ (MODE_MAP.csv).
+    f = next((c for c in [os.path.join(root, f'time_{mode}_{m}', 'time.csv'), os.path.join(root, f'{mode}_{m}', 'time.csv'),
+                          os.path.join(root, f'{mode}_{m}.csv')] if os.path.exists(c)), None)
+    if not f: return None
     d = {}
     for r in csv.DictReader(open(f)):
         k = r['material'].split('_')[-1]
