@@ -46,7 +46,7 @@ click $OVERLAY_X $OVERLAY_Y; sleep 0.8; click $OVERLAY_X $BRANCH_Y; step "overla
 grep -q 'preview overlay: branch' "$work/editor.log" || fail "the overlay list did not pick the branches"
 shot branch_one; differs error branch_one
 
-click $VIEW 10; sleep 0.8; click $VIEW $FIT_ITEM_Y; sleep 1.5
+click $VIEW 10; sleep 1; click $VIEW $FIT_ITEM_Y; sleep 1.5
 xdotool mousemove 1100 50; sleep 0.2; xdotool mousedown 1
 for i in $(seq 1 10); do xdotool mousemove $((1100 - i * 80)) 52; sleep 0.1; done
 xdotool mouseup 1; step "View > Fit to my scene..., the panel dragged aside" 1

@@ -51,10 +51,10 @@ grep -q 'scene not loaded: .*room.gltf: not a readable glTF 2.0 file.*keeps the 
   fail "a broken scene file was not reported"
 shot broken
 
-click 22 10; sleep 0.5; click 34 177; type_path "$work/sc/blobs.glb"; step "File > Open scene... blobs.glb" 2
+click 22 10; sleep 1; click 34 177; type_path "$work/sc/blobs.glb"; step "File > Open scene... blobs.glb" 2
 grep -q 'scene blobs.glb: 2 draws, 4608 triangles, 0 cameras' "$work/editor.log" || fail "File > Open scene did not load blobs.glb"
 shot blobs; differs reloaded blobs
-click 22 10; sleep 0.5; click 34 200; sleep 2
+click 22 10; sleep 1; click 34 200; sleep 2
 if kill -0 "$editor_pid" 2>/dev/null; then fail "File > Quit did not quit"; fi
 wait "$editor_pid"; rc=$?; editor_pid=""
 [ "$rc" -eq 0 ] || fail "File > Quit ended with $rc"
