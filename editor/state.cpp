@@ -2,6 +2,7 @@
 
 #include "io/scene_io.hpp"
 
+#include <cstdint>
 #include <algorithm>
 
 #include <chrono>
@@ -48,18 +49,19 @@ bool file_stamp(const std::filesystem::path& p, uintmax_t* size, long long* mtim
 }
 }  // namespace
 
-// The scene file and its external buffers, as one stamp (sizes and times summed).
+// The scene file and its external buffers, as one stamp: their sizes summed and their times mixed in unsigned
+// arithmetic (a file clock's times can be large negative counts: two of them summed as signed overflow).
 std::pair<uintmax_t, long long> SceneView::stamp(const std::filesystem::path& p, const std::vector<std::string>& files) {
   uintmax_t size = 0;
-  long long mtime = 0;
+  uint64_t mix = 1469598103934665603ull;
   std::vector<std::filesystem::path> all{p};
   for (const auto& f : files) all.push_back(f);
   for (const auto& f : all) {
     uintmax_t s = 0;
     long long t = 0;
-    if (file_stamp(f, &s, &t)) size += s, mtime += t;
+    if (file_stamp(f, &s, &t)) size += s, mix = (mix ^ static_cast<uint64_t>(t)) * 1099511628211ull;
   }
-  return {size, mtime};
+  return {size, static_cast<long long>(mix)};
 }
 
 bool SceneView::load(const std::filesystem::path& p, Log& log) {
