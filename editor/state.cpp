@@ -2,10 +2,9 @@
 
 #include "io/scene_io.hpp"
 
-#include <cstdint>
 #include <algorithm>
-
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 
 namespace relief::editor {
