@@ -23,7 +23,7 @@ constexpr int kMaxWidth = 320;  // the overlay's pixels across: a trace of the v
 // The view's identity: the camera's matrices, its field of view and planes, the size.
 std::string view_key(const SceneCamera& c, int w, int h) {
   std::string k(reinterpret_cast<const char*>(&c.world), sizeof c.world);
-  float more[4] = {c.yfov, c.znear, c.zfar.value_or(-1.0f), float(w) + float(h) * 1e-4f};
+  float more[3] = {c.yfov, c.znear, c.zfar.value_or(-1.0f)};
   k.append(reinterpret_cast<const char*>(more), sizeof more);
   return k + std::to_string(w) + "x" + std::to_string(h);
 }
@@ -73,7 +73,8 @@ void SceneOverlay::update(const Document& doc, int build, const Scene& scene, co
   if (mode == Mode::Off || preview_w < 1 || preview_h < 1) return;
   int w = std::min(kMaxWidth, preview_w);
   int h = std::max(1, int(std::lround(double(w) * preview_h / preview_w)));
-  current_key_ = std::to_string(doc.revision()) + "/" + std::to_string(build) + "|" + std::to_string(scene.id) + "|" + view_key(camera, w, h);
+  const std::string stage_key = std::to_string(doc.revision()) + "/" + std::to_string(build);
+  current_key_ = stage_key + "|" + std::to_string(scene.id) + "|" + view_key(camera, w, h);
   if (current_key_ == key_) return;
   if (current_key_ != pending_key_) {
     pending_key_ = current_key_;
@@ -83,7 +84,7 @@ void SceneOverlay::update(const Document& doc, int build, const Scene& scene, co
   key_ = current_key_;  // also when it fails: not again every frame
   KeepFramebuffer keep;  // the tracer's framebuffer and viewport are not the frame's
   double t0 = now_s();
-  if (!compute(doc, current_key_.substr(0, current_key_.find('|')), scene, camera, w, h)) trace_ = {};
+  if (!compute(doc, stage_key, scene, camera, w, h)) trace_ = {};
   last_ms_ = (now_s() - t0) * 1e3;
 }
 
