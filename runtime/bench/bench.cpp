@@ -129,13 +129,6 @@ std::string angle_band(double angle) {
 
 namespace {
 
-double percentile(std::vector<double>& v, double p) {
-  if (v.empty()) return 0;
-  size_t k = std::min(v.size() - 1, size_t(std::ceil(p * v.size())) - (p > 0 ? 1 : 0));
-  std::nth_element(v.begin(), v.begin() + k, v.end());
-  return v[k];
-}
-
 // texture -> height -> stage -> normal from height -> shade -> output; ids are fixed so traces can name them.
 constexpr int kHeightNode = 2, kStageNode = 3;
 }  // namespace

@@ -2,6 +2,8 @@
 // per (method, parameters, height map, view angle). Links the core and GL only (no image files), so the
 // same code runs here and on the GPU machine.
 #pragma once
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -143,6 +145,16 @@ struct Setting {
 // texels depends on the pixel's footprint, so the angle fit tries it under a budget in pixels only, and the exact
 // check counts its misses in pixels.
 bool in_screen_pixels(const Setting& s);
+
+// The p-quantile of v by the metrics' rule: the value below which a fraction p of them lie, the largest of few (v is
+// reordered; 0 when empty).
+template <class T>
+double percentile(std::vector<T>& v, double p) {
+  if (v.empty()) return 0.0;
+  size_t k = std::min(v.size() - 1, size_t(std::ceil(p * double(v.size()))) - (p > 0 ? 1 : 0));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return double(v[k]);
+}
 
 struct HeightMap {
   std::string name;

@@ -14,14 +14,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// p99 by the metrics' own rule (the value below which 99% of the errors lie, the largest of few).
-double p99_of(std::vector<float>& e) {
-  if (e.empty()) return 0.0;
-  size_t k = std::min(e.size() - 1, size_t(std::ceil(0.99 * double(e.size()))) - 1);
-  std::nth_element(e.begin(), e.begin() + k, e.end());
-  return e[k];
-}
-
 bool measured(const ScenePixels& px, size_t i) { return traced(px, i); }
 
 bool bad(MetricsTally::Kind k) {
@@ -66,7 +58,7 @@ GroupStats group_stats(const SceneFitCandidate& c, const std::vector<SceneView>&
       ++s.pixels[g];
     }
     for (int g = 0; g < groups; ++g)
-      if (!errors[g].empty()) s.worst_p99[g] = std::max(s.worst_p99[g], p99_of(errors[g]));
+      if (!errors[g].empty()) s.worst_p99[g] = std::max(s.worst_p99[g], percentile(errors[g], 0.99));
   }
   return s;
 }
@@ -510,18 +502,31 @@ bool compare_on_scene(std::vector<SceneEntry>& entries, const std::vector<SceneV
   gl::Renderer renderer(loader);
   std::string err;
   for (size_t v = 0; v < views.size(); ++v) {
+    // Timed in rounds, each the floor pass then every entry, the entries' order rotated from round to round; each
+    // keeps its best round, and so does the floor. One pass in a fixed order on a fresh renderer let the first camera's
+    // floor and first entry pay for the device settling (on an H100 the same material timed 1.75x slower first than
+    // second, and the floor was slow too).
     double floor_ms = 0;
-    if (!time_scene_frame(renderer, floor_graph(), "floor", o, v, views[v].px, &floor_ms, &err)) {
-      if (error) *error = "timing the floor pass: " + err;
-      return false;
-    }
-    for (auto& e : entries) {
+    std::vector<double> best(entries.size(), 0.0);
+    for (int round = 0; round < kCompareRounds; ++round) {
       double ms = 0;
-      if (!time_scene_frame(renderer, e.graph, e.name, o, v, views[v].px, &ms, &err)) {
-        if (error) *error = "timing " + e.name + ": " + err;
+      if (!time_scene_frame(renderer, floor_graph(), "floor", o, v, views[v].px, &ms, &err)) {
+        if (error) *error = "timing the floor pass: " + err;
         return false;
       }
-      e.cost.push_back(floor_ms > 0 ? ms / floor_ms : 0.0);
+      if (round == 0 || ms < floor_ms) floor_ms = ms;
+      for (size_t i = 0; i < entries.size(); ++i) {
+        size_t k = (i + size_t(round)) % entries.size();
+        if (!time_scene_frame(renderer, entries[k].graph, entries[k].name, o, v, views[v].px, &ms, &err)) {
+          if (error) *error = "timing " + entries[k].name + ": " + err;
+          return false;
+        }
+        if (round == 0 || ms < best[k]) best[k] = ms;
+      }
+    }
+    for (size_t k = 0; k < entries.size(); ++k) {
+      SceneEntry& e = entries[k];
+      e.cost.push_back(floor_ms > 0 ? best[k] / floor_ms : 0.0);
       MaterialStage probe;
       gl::Tracer tracer(loader);
       SceneTrace t;

@@ -152,8 +152,10 @@ struct SceneEntry {
   std::vector<double> cost, p99_px;
   std::vector<long> missed;  // rays on hidden surfaces, with no hit or not finite (-1: it could not be traced)
 };
-// Renders each entry through every view's camera (o.scene, o.cameras, o.software, o.warmup, o.frames) after a floor
-// pass, and traces it on the view's pixels (their ground truth reused).
+// Renders each entry through every view's camera (o.scene, o.cameras, o.software, o.warmup, o.frames) in
+// kCompareRounds rounds, each a floor pass then every entry in an order rotated from round to round; an entry's cost is
+// its best round over the floor's best. Then traces it on the view's pixels (their ground truth reused).
+constexpr int kCompareRounds = 3;
 bool compare_on_scene(std::vector<SceneEntry>& entries, const std::vector<SceneView>& views, const SceneFitOptions& o,
                       const MaterialStage& stage, const Image& height, const gl::ImageLoader& loader, std::string* error);
 std::string comparison_report(const std::vector<SceneEntry>& entries, const std::vector<SceneView>& views);

@@ -77,7 +77,8 @@ bool read_helper(const char* rel, std::string* out, std::string* error) {
   return true;
 }
 
-double percentile(std::vector<float> v, double q) {
+// The q-quantile by rounded rank (q (n - 1) rounded), for the statistics' medians and p95s.
+double rounded_rank(std::vector<float> v, double q) {
   if (v.empty()) return 0.0;
   size_t k = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
   std::nth_element(v.begin(), v.begin() + k, v.end());
@@ -220,10 +221,10 @@ SceneStats summarize(const ScenePixels& px, const std::string& camera) {
   double n = std::max<double>(1.0, double(angles.size()));
   for (long c : s.angle.counts) s.angle.fractions.push_back(c / n);
   for (long c : s.footprint.counts) s.footprint.fractions.push_back(c / n);
-  s.angle_p50 = percentile(angles, 0.5);
-  s.angle_p95 = percentile(angles, 0.95);
-  s.footprint_p50 = percentile(feet, 0.5);
-  s.footprint_p95 = percentile(feet, 0.95);
+  s.angle_p50 = rounded_rank(angles, 0.5);
+  s.angle_p95 = rounded_rank(angles, 0.95);
+  s.footprint_p50 = rounded_rank(feet, 0.5);
+  s.footprint_p95 = rounded_rank(feet, 0.95);
   s.minified = angles.empty() ? 0.0 : minified / n;
   s.grazing_magnified = angles.empty() ? 0.0 : grazing_magnified / n;
   return s;

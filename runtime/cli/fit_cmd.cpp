@@ -185,7 +185,7 @@ int fit_on_scene(const Args& a, const std::string& path, const Graph& g, const b
     return kShaderError;
   }
   std::printf("\nComparison: each material's render of the scene through every camera, frame time / a floor pass timed in the same\n"
-              "run, and its p99 error in pixels on the same pixels:\n\n%s", bench::comparison_report(entries, views).c_str());
+              "run (best of %d rounds, the order rotated), and its p99 error in pixels on the same pixels:\n\n%s", bench::kCompareRounds, bench::comparison_report(entries, views).c_str());
   std::printf("Device: %s / %s.\n", ctx.renderer().c_str(), ctx.version().c_str());
   if (!write_fitted(a, entries[0].graph)) return kIoError;
   return r.check_passed ? kOk : kUnreachable;
