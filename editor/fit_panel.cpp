@@ -241,8 +241,33 @@ bool FitPanel::apply_graph(const Graph& fitted) {
   return true;
 }
 
+// Called with the panel's window current (before its End), and at the top of draw() for a closed panel.
+void FitPanel::log_changes() {
+  if (!open) {
+    if (logged_open_) log_.print("fit panel: closed");
+    logged_open_ = false;
+    logged_x_ = logged_y_ = logged_mode_ = logged_fetches_ = -1;
+    return;
+  }
+  if (!logged_open_) log_.print("fit panel: opened");
+  logged_open_ = true;
+  // The position once the mouse has let go of it (a drag logs where it ended, not every step).
+  ImVec2 pos = ImGui::GetWindowPos();
+  int x = static_cast<int>(std::lround(pos.x)), y = static_cast<int>(std::lround(pos.y));
+  if ((x != logged_x_ || y != logged_y_) && !ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "fit panel: at (%d, %d)", x, y);
+    log_.print(buf);
+    logged_x_ = x, logged_y_ = y;
+  }
+  int mode = scene_mode_ ? 1 : 0, fetches = by_fetches_ ? 1 : 0;
+  if (mode != logged_mode_) log_.print(mode ? "fit panel: for the scene's pixels" : "fit panel: for a range of view angles");
+  if (fetches != logged_fetches_) log_.print(fetches ? "fit panel: cost by fetches" : "fit panel: cost by time");
+  logged_mode_ = mode, logged_fetches_ = fetches;
+}
+
 void FitPanel::draw() {
-  if (!open) return;
+  if (!open) return log_changes();
   ImGui::SetNextWindowSize(ImVec2(620, 600), ImGuiCond_Appearing);
   ImVec2 display = ImGui::GetIO().DisplaySize;
   ImGui::SetNextWindowPos(ImVec2(display.x - 640, 40), ImGuiCond_Appearing);
@@ -261,6 +286,7 @@ void FitPanel::draw() {
   }
   if (scene_mode_) {
     draw_scene_mode();
+    log_changes();
     ImGui::End();
     return;
   }
@@ -325,6 +351,7 @@ void FitPanel::draw() {
     std::string rep = fit_->report();
     ImGui::InputTextMultiline("##report", rep.data(), rep.size() + 1, ImVec2(-1, 220), ImGuiInputTextFlags_ReadOnly);
   }
+  log_changes();
   ImGui::End();
 }
 

@@ -75,6 +75,12 @@ class FitPanel {
   double busy_at_start_ = 0;     // the fitter's own seconds when this step (fit or full check) began
   double wall_per_busy_ = 1.5;   // the editor's wall seconds per second of the fit's own work (measured)
   double wall_left() const;     // the fit's time left, in the editor's wall time (its steps share it with frames)
+  // What the panel last told the log (opened, where it stands, its mode and cost): each change is one line, so a test
+  // driving the panel with real input can wait for what its clicks did instead of sleeping.
+  void log_changes();
+  bool logged_open_ = false;
+  int logged_x_ = -1, logged_y_ = -1;
+  int logged_mode_ = -1, logged_fetches_ = -1;
 };
 
 }  // namespace relief::editor

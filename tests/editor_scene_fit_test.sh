@@ -29,10 +29,9 @@ wait_log() {
 }
 lines() { wc -l <"$work/editor.log"; }
 # Geometry at 1600x900: the overlay list right of the camera list, its items (off, branch, error px) 19 px apart;
-# the Fit panel, dragged by its title bar 800 px to the left, over the graph.
+# the Fit panel, dragged by its title bar to the left, over the graph.
 OVERLAY_X=1205; OVERLAY_Y=60; BRANCH_Y=99; ERROR_Y=118
 VIEW=107; FIT_ITEM_Y=74
-SCENE_RADIO="489 79"; FETCHES="474 203"; MEASURE="278 228"; APPLY="269 430"
 
 grep -q 'scene room.gltf: 6 draws, 1276 triangles, 3 cameras' "$work/editor.log" || fail "--scene did not load the room"
 shot plain; step "--scene: the first camera"
@@ -46,19 +45,62 @@ click $OVERLAY_X $OVERLAY_Y; sleep 0.8; click $OVERLAY_X $BRANCH_Y; step "overla
 grep -q 'preview overlay: branch' "$work/editor.log" || fail "the overlay list did not pick the branches"
 shot branch_one; differs error branch_one
 
-click $VIEW 10; sleep 1; click $VIEW $FIT_ITEM_Y; sleep 1.5
-xdotool mousemove 1100 50; sleep 0.2; xdotool mousedown 1
-for i in $(seq 1 10); do xdotool mousemove $((1100 - i * 80)) 52; sleep 0.1; done
-xdotool mouseup 1; step "View > Fit to my scene..., the panel dragged aside" 1
-click $SCENE_RADIO; sleep 0.6; click $FETCHES; sleep 0.6
-n=$(lines); click $MEASURE
-wait_log 'fit: started for the scene on node 3 \(3 camera\(s\), 240 pixels wide, budget 0.5 px, cost by fetches\)' 10 "$n" ||
-  fail "Measure did not start a fit for the scene's three cameras"
+# Each click on the panel is checked by the line the panel logs for it (opened, where it ended after the drag, its
+# mode, its cost), and clicked again if that line did not come: a click lost on a loaded machine is retried, not slept
+# over. The panel's controls are found from where it ended.
+n=$(lines)
+for try in 1 2 3; do
+  click $VIEW 10; sleep 1; click $VIEW $FIT_ITEM_Y
+  wait_log 'fit panel: opened' 5 "$n" && break
+  [ "$try" = 3 ] && fail "View > Fit to my scene... did not open the Fit panel"
+  key Escape
+done
+panel_at() {  # the panel's last logged position past line $1, as "X Y"
+  tail -n +$(( $1 + 1 )) "$work/editor.log" | sed -nE 's/^.*fit panel: at \(([0-9-]+), ([0-9-]+)\)$/\1 \2/p' | tail -1
+}
+wait_log 'fit panel: at ' 5 "$n" || fail "the Fit panel did not log where it opened"
+read -r px py <<<"$(panel_at "$n")"
+for try in 1 2 3; do
+  [ "$px" -le 400 ] && break
+  [ "$try" = 3 ] && fail "the Fit panel was not dragged aside (it stays at $px, $py)"
+  n=$(lines)
+  xdotool mousemove $((px + 140)) $((py + 10)); sleep 0.2; xdotool mousedown 1
+  for i in $(seq 1 10); do xdotool mousemove $((px + 140 - i * 80)) $((py + 12)); sleep 0.1; done
+  xdotool mouseup 1
+  wait_log 'fit panel: at ' 5 "$n" && read -r px py <<<"$(panel_at "$n")"
+done
+step "View > Fit to my scene..., the panel dragged aside to ($px, $py)" 0.5
+# Offsets in the panel (its title bar's left end at px, py): the scene radio, the cost checkbox, Measure and Apply.
+SCENE_RADIO="$((px + 249)) $((py + 39))"; FETCHES="$((px + 234)) $((py + 163))"
+MEASURE="$((px + 38)) $((py + 188))"; APPLY="$((px + 29)) $((py + 390))"
+for try in 1 2 3; do
+  n=$(lines); click $SCENE_RADIO
+  wait_log "fit panel: for the scene's pixels" 5 "$n" && break
+  [ "$try" = 3 ] && fail "the radio did not put the Fit panel in the scene's mode"
+done
+n=$(lines)
+for try in 1 2 3; do  # a checkbox toggles: clicked again only while the log still has no line for it
+  tail -n +$((n + 1)) "$work/editor.log" | grep -q 'fit panel: cost by fetches' && break
+  click $FETCHES
+  wait_log 'fit panel: cost by fetches' 5 "$n" && break
+  [ "$try" = 3 ] && fail "the checkbox did not make the scene fit cost by fetches"
+done
+sleep 0.3
+n=$(lines)
+for try in 1 2 3; do  # Measure is disabled while a fit runs: a second click can not start another
+  click $MEASURE
+  wait_log 'fit: started for the scene on node 3 \(3 camera\(s\), 240 pixels wide, budget 0.5 px, cost by fetches\)' 10 "$n" && break
+  [ "$try" = 3 ] && fail "Measure did not start a fit for the scene's three cameras"
+done
 wait_log 'fit: scene fit done in' 240 "$n" || fail "the scene fit did not finish"
 grep -Eq 'fit: scene fit done in [0-9.]+ s: .*check passed' "$work/editor.log" || fail "the scene fit's check did not pass"
 step "Measure: the scene fit, its check passed at every camera"
-n=$(lines); click $APPLY
-wait_log 'fit: applied to node 3 \(dispatch\)' 10 "$n" || fail "Apply did not put the dispatch in the material"
+n=$(lines)
+for try in 1 2; do
+  click $APPLY
+  wait_log 'fit: applied to node 3 \(dispatch\)' 15 "$n" && break
+  [ "$try" = 2 ] && fail "Apply did not put the dispatch in the material"
+done
 wait_log 'preview overlay: traced eye .*branches: [a-z_]+.*, [a-z_]+' 60 "$n" || fail "the overlay did not show the dispatch's branches"
 step "Apply: the dispatch, its branches in the overlay" 1.5
 shot branch_fit; differs branch_one branch_fit
