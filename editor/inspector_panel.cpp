@@ -103,7 +103,9 @@ void InspectorPanel::draw_param(int id, const Node& n, const ParamDesc& p) {
   const Value* cur = doc_.graph().param(n, p.name);
   Value v = cur ? *cur : p.def;
   bool changed = false;
-  std::string name = p.name + (p.live ? "" : "  (rebuild)");
+  // The label shows whether a change rebuilds; the ID after ### stays the parameter's, also where that changes with the
+  // value (literal_at), so that a drag across it is not lost.
+  std::string name = p.name + (p.uniform_for(v) ? "" : "  (rebuild)") + "###" + p.name;
   float f[4] = {float(v.num[0]), float(v.num[1]), float(v.num[2]), float(v.num[3])};
   ImGui::SetNextItemWidth(std::max(120.0f, ImGui::GetContentRegionAvail().x - 210.0f));
   switch (p.kind) {
@@ -157,10 +159,14 @@ void InspectorPanel::draw_param(int id, const Node& n, const ParamDesc& p) {
     if (!doc_.set_param(id, p.name, v, ImGui::IsItemActive(), &err)) log_.status(err, true);
   }
   if (ImGui::IsItemDeactivated()) doc_.end_merge();
-  if (ImGui::IsItemHovered() && !p.doc.empty())
+  if (ImGui::IsItemHovered() && !p.doc.empty()) {
+    std::string how = !p.live       ? "structural: regenerates the shader"
+                      : p.literal_at ? "live: a uniform, no recompile, except " + glsl_float(*p.literal_at) +
+                                           ", which is compiled in (a change to or from it regenerates)"
+                                     : "live: a uniform, no recompile";
     ImGui::SetTooltip("%s\nrange [%g, %g]%s; %s\nCtrl+click to type a value", p.doc.c_str(), p.min, p.max,
-                      std::isfinite(p.soft_max) ? (", slider to " + glsl_float(p.soft_max)).c_str() : "",
-                      p.live ? "live: a uniform, no recompile" : "structural: regenerates the shader");
+                      std::isfinite(p.soft_max) ? (", slider to " + glsl_float(p.soft_max)).c_str() : "", how.c_str());
+  }
   if (n.params.count(p.name)) {
     ImGui::SameLine();
     if (ImGui::SmallButton("reset")) doc_.reset_param(id, p.name);

@@ -48,8 +48,11 @@ shot branch_one; differs error branch_one
 # Each click on the panel is checked by the line the panel logs for it (opened, where it ended after the drag, its
 # mode, its cost), and clicked again if that line did not come: a click lost on a loaded machine is retried, not slept
 # over. The panel's controls are found from where it ended.
+# A menu item, a checkbox and Apply act again on a second click: clicked again only while the log has no line for them.
+logged_since() { tail -n +$(( $2 + 1 )) "$work/editor.log" | grep -Eq "$1"; }
 n=$(lines)
 for try in 1 2 3; do
+  logged_since 'fit panel: opened' "$n" && break
   click $VIEW 10; sleep 1; click $VIEW $FIT_ITEM_Y
   wait_log 'fit panel: opened' 5 "$n" && break
   [ "$try" = 3 ] && fail "View > Fit to my scene... did not open the Fit panel"
@@ -60,9 +63,10 @@ panel_at() {  # the panel's last logged position past line $1, as "X Y"
 }
 wait_log 'fit panel: at ' 5 "$n" || fail "the Fit panel did not log where it opened"
 read -r px py <<<"$(panel_at "$n")"
-for try in 1 2 3; do
+[ -n "${py:-}" ] || fail "the Fit panel's position line did not parse"
+for try in 1 2 3 4; do
   [ "$px" -le 400 ] && break
-  [ "$try" = 3 ] && fail "the Fit panel was not dragged aside (it stays at $px, $py)"
+  [ "$try" = 4 ] && fail "the Fit panel was not dragged aside in three drags (it stays at $px, $py)"
   n=$(lines)
   xdotool mousemove $((px + 140)) $((py + 10)); sleep 0.2; xdotool mousedown 1
   for i in $(seq 1 10); do xdotool mousemove $((px + 140 - i * 80)) $((py + 12)); sleep 0.1; done
@@ -79,8 +83,8 @@ for try in 1 2 3; do
   [ "$try" = 3 ] && fail "the radio did not put the Fit panel in the scene's mode"
 done
 n=$(lines)
-for try in 1 2 3; do  # a checkbox toggles: clicked again only while the log still has no line for it
-  tail -n +$((n + 1)) "$work/editor.log" | grep -q 'fit panel: cost by fetches' && break
+for try in 1 2 3; do
+  logged_since 'fit panel: cost by fetches' "$n" && break
   click $FETCHES
   wait_log 'fit panel: cost by fetches' 5 "$n" && break
   [ "$try" = 3 ] && fail "the checkbox did not make the scene fit cost by fetches"
@@ -97,6 +101,7 @@ grep -Eq 'fit: scene fit done in [0-9.]+ s: .*check passed' "$work/editor.log" |
 step "Measure: the scene fit, its check passed at every camera"
 n=$(lines)
 for try in 1 2; do
+  logged_since 'fit: applied to node 3' "$n" && break
   click $APPLY
   wait_log 'fit: applied to node 3 \(dispatch\)' 15 "$n" && break
   [ "$try" = 2 ] && fail "Apply did not put the dispatch in the material"

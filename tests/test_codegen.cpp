@@ -280,6 +280,33 @@ TEST(Codegen, OptionsAreCompiledInOnlyWhenOn) {
   EXPECT_FALSE(off.writes_depth);
 }
 
+// pyramidal's tolerance_px is live except at 0 (`literal_at=0`): a material at 0 gets the literal, so the footprint bound's
+// code folds away (3-8% of the exact frame on an NVIDIA H100, docs/BENCHMARKS.md); any other value is a uniform, and a
+// change to or from 0 regenerates.
+TEST(Codegen, ALiveParametersCompiledInValueIsALiteral) {
+  const ParamDesc* p = Registry::instance().find("pyramidal")->param("tolerance_px");
+  ASSERT_TRUE(p && p->live && p->literal_at);
+  EXPECT_EQ(*p->literal_at, 0.0);
+  auto has_uniform = [](const GeneratedShader& s) {
+    for (const auto& u : s.uniforms)
+      if (u.param == "tolerance_px") return true;
+    return false;
+  };
+  auto with = [](double t) { return test::make_material("pyramidal", Normals::NormalMap, "stones_height.png", {{"tolerance_px", Value::f(t)}}); };
+  GeneratedShader exact = gen(with(0.0)), bounded = gen(with(0.5));
+  EXPECT_FALSE(has_uniform(exact));
+  EXPECT_EQ(exact.fragment.text.find("_tolerance_px"), std::string::npos);
+  EXPECT_TRUE(has_uniform(bounded));
+  EXPECT_NE(bounded.fragment.text.find("_tolerance_px;"), std::string::npos) << "a uniform's declaration";
+  EXPECT_EQ(gen(test::make_material("pyramidal", Normals::NormalMap)).fragment.text, exact.fragment.text) << "the default is 0";
+  std::vector<LiveChange> live;
+  EXPECT_EQ(classify_change(with(0.25), with(0.5), &live), ChangeKind::Live);
+  ASSERT_EQ(live.size(), 1u);
+  EXPECT_EQ(live[0].param, "tolerance_px");
+  EXPECT_EQ(classify_change(with(0.0), with(0.25)), ChangeKind::Structural);
+  EXPECT_EQ(classify_change(with(0.5), with(0.0)), ChangeKind::Structural);
+}
+
 TEST(Codegen, EachNodeBlockOpensWithAMarker) {
   for (const auto& [name, graph] : all_stage_graphs()) {
     GeneratedShader s = gen(graph);

@@ -165,6 +165,7 @@ TEST_F(UserStages, BrokenStageFilesNameFileAndLineAndTheRestStillLoad) {
   write(dir / "absolute.glsl", minimal_stage("bad_g") + "// @uses /etc/passwd\n");
   write(dir / "clash_cpp.glsl", minimal_stage("output"));
   write(dir / "bad_param.glsl", minimal_stage("bad_e") + "// @param steps int 300 1 256 -- out of range\n");
+  write(dir / "bad_literal.glsl", minimal_stage("bad_l") + "// @param spread float 0 0 4 literal_at=5 -- compiled in outside\n");
   write(dir / "not_a_stage.glsl", "// just a helper file, no @stage\nfloat x() { return 1.0; }\n");
   // Each directive's own message, with the value it refused quoted.
   std::string bad_id = minimal_stage("bad_h");
@@ -194,6 +195,7 @@ TEST_F(UserStages, BrokenStageFilesNameFileAndLineAndTheRestStillLoad) {
   EXPECT_NE(find("clash.glsl", "stage id pom is taken"), nullptr);
   EXPECT_NE(find("clash_cpp.glsl", "stage id output is taken"), nullptr);  // a C++ node type's id too
   EXPECT_NE(find("bad_param.glsl", "outside [1, 256]"), nullptr);
+  EXPECT_NE(find("bad_literal.glsl", "\"literal_at=5\": the value compiled in must be a number in [0, 4]"), nullptr);
   EXPECT_NE(find("escape.glsl", "without '..'"), nullptr);  // @uses reads only inside its folder or shaders/
   EXPECT_NE(find("absolute.glsl", "without '..'"), nullptr);
   EXPECT_NE(find("bad_id.glsl", "@stage \"Bad-Id\": an id is lower-case letters"), nullptr);

@@ -537,8 +537,10 @@ int cmd_methods(const Args&, const std::vector<std::string>&) {
         std::snprintf(buf, sizeof buf, "[%g, %g]", p.min, p.max);
         range = buf;
       }
+      std::string doc = p.doc;
+      if (p.live && p.literal_at) doc += " [" + glsl_float(*p.literal_at) + " is compiled in: a change to or from it rebuilds]";
       std::printf("  param %-10s %-7s default %-14s %-16s %-10s %s\n", p.name.c_str(), std::string(to_string(p.kind)).c_str(),
-                  value_text(p.def).c_str(), range.c_str(), p.live ? "live" : "structural", p.doc.c_str());
+                  value_text(p.def).c_str(), range.c_str(), p.live ? "live" : "structural", doc.c_str());
     }
     std::printf("  cost: %s\n  fails: %s\n\n", t->cost.c_str(), t->failure_mode.c_str());
   }

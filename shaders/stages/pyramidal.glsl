@@ -7,7 +7,7 @@
 // @failure rays skimming the surface at grazing angles visit many cells (slow); stops short at max_iterations
 // @functions relief_pyr_texel relief_pyr_patch relief_pyr_stretch relief_pyramidal
 // @param max_iterations int 2048 16 8192 -- bound on node visits per pixel
-// @param tolerance_px float 0 0 4 -- screen pixels the hit may be off by (0: exact): a node the ray is shown to cross within twice this many pixels ends the walk
+// @param tolerance_px float 0 0 4 literal_at=0 -- screen pixels the hit may be off by (0: exact, compiled in without the bound's code): a node the ray is shown to cross within twice this many pixels ends the walk
 // @bake maxpyramid RELIEF_PYRAMID RELIEF_PYR_WRAP
 // @call relief_pyramidal($start, $delta, $tiling, $offset, $max_iterations, $tolerance_px, $dx, $dy, $hit_d)
 // @bench sweep

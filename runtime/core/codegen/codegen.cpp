@@ -416,7 +416,7 @@ class Generator {
       const ParamDesc* p = t->param("depth");
       if (!sl || sl->from.node != l->from.node || !p) continue;
       const Value* v = g_.param(*s, "depth");
-      return p->live ? uniform(*s, *p, *v) : glsl_literal(*v);
+      return p->uniform_for(*v) ? uniform(*s, *p, *v) : glsl_literal(*v);
     }
     return "";
   }
@@ -857,7 +857,7 @@ std::string NodeEmitter::param(const std::string& name) {
     return "0.0";
   }
   const Value& v = value(name);
-  if (p->live) return gen_.uniform(node_, *p, v);
+  if (p->uniform_for(v)) return gen_.uniform(node_, *p, v);
   return glsl_literal(v);
 }
 

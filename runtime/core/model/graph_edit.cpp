@@ -60,6 +60,8 @@ ChangeKind classify_change(const Graph& before, const Graph& after, std::vector<
       const ParamDesc* d = t ? t->param(p) : nullptr;
       if (!d || !d->live) return ChangeKind::Structural;
       const Value* v = after.param(n, p);
+      const Value* was = before.param(*m, p);
+      if (!d->uniform_for(v ? *v : d->def) || !d->uniform_for(was ? *was : d->def)) return ChangeKind::Structural;
       changes.push_back({n.id, p, v ? *v : d->def});
     }
   }

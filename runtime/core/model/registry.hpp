@@ -63,6 +63,11 @@ struct ParamDesc {
   // When set, validation warns about a value above soft_max with this text (what goes wrong there).
   std::string above_soft;
   bool live = true;              // true: a uniform, changes need no recompile; false: structural
+  // A live number whose one value literal_at is compiled in as a literal instead (`@param ... literal_at=V`): the code
+  // that value switches off is then dropped from the shader; a change to or from it regenerates.
+  std::optional<double> literal_at;
+  // Whether value v of this parameter is a uniform (else a literal in the generated code).
+  bool uniform_for(const Value& v) const { return live && !(literal_at && v.num[0] == *literal_at); }
   std::vector<std::string> choices;  // Enum kind
   std::string doc;
 };
@@ -85,7 +90,8 @@ class EmitContext {
   virtual std::string out(const std::string& port) = 0;
   // Whether an output port is linked to a node that generates code (emit only what is used).
   virtual bool used(const std::string& port) const = 0;
-  // A parameter's expression: the uniform's name for live parameters, a literal for structural ones.
+  // A parameter's expression: the uniform's name for live parameters (a literal at a value compiled in,
+  // ParamDesc::literal_at), a literal for structural ones.
   virtual std::string param(const std::string& name) = 0;
   // A parameter's value, for structural decisions (which code to emit).
   virtual const Value& value(const std::string& name) const = 0;

@@ -177,12 +177,19 @@ void read_param(StageReader& r, const std::string& v, int line) {
       size_t colon = w[i].find(':');
       if (w[i] == "structural") p.live = false;
       else if (w[i] == "live") p.live = true;
+      else if (w[i].rfind("literal_at=", 0) == 0) {
+        if (parse_num(w[i].substr(11), &a) && lo <= a && a <= hi && (p.kind == ParamKind::Float || a == std::floor(a)))
+          p.literal_at = a;
+        else
+          error(line, "@param " + p.name + ": \"" + w[i] + "\": the value compiled in must be a " +
+                          (p.kind == ParamKind::Int ? "whole number" : "number") + " in [" + w[3] + ", " + w[4] + "]");
+      }
       else if (w[i].rfind("soft=", 0) == 0 && colon != std::string::npos && parse_num(w[i].substr(5, colon - 5), &a) &&
                parse_num(w[i].substr(colon + 1), &b) && lo <= a && a < b && b <= hi) {
         p.soft_min = a;
         p.soft_max = b;
       } else {
-        error(line, "@param " + p.name + ": unknown flag \"" + w[i] + "\" (live, structural, or soft=LO:HI inside the range)");
+        error(line, "@param " + p.name + ": unknown flag \"" + w[i] + "\" (live, structural, literal_at=V or soft=LO:HI inside the range)");
       }
     }
   } else if (kind == "bool") {

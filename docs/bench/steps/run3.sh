@@ -1,0 +1,27 @@
+#!/bin/bash
+# Issue 28, part 3: the maxima of a node and its three siblings in one read, timed against the walk as it is
+# (docs/BENCHMARKS.md, "Fewer reads"). .gpu/ as for docs/bench/tolerance/run28.sh, plus
+# .gpu/shaders-a (a copy of shaders/), .gpu/shaders-g (with sibling_block.diff: a textureGather of the 2x2 block of nodes
+# at the node's level, kept while the walk stays in the block; at tolerance 0 only, a tolerance reads as before) and
+# .gpu/shaders-h (with sibling_block_both.diff: the blocks at any tolerance, the block's minima read by a second gather
+# for its first node not passed over). The exact checks, then two rounds of the timings in rotated order, one warm GPU.
+# Recorded in h200/: time_VN/time.{md,csv} as sibling_VN.{md,csv}, check_exact_g/check.md as check_exact_sibling.md,
+# check_tol_h/check.md as check_tol_sibling_both.md, run.log as run3.log.
+T0=$(date +%s); DEADLINE=$((T0 + 560))
+for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
+R=/tmp/r; mkdir -p $R
+left() { echo $(( DEADLINE - $(date +%s) )); }
+pack() { tar czf $OUT/all.tgz -C $R .; cp $R/run.log $OUT/run.log; }
+trap pack EXIT
+nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv 2>&1 | tee -a $R/run.log
+B=$PWD/.gpu/relief-gpu-bench
+step() { local name=$1 lim=$2; shift 2; local l=$(left); [ $l -lt 10 ] && { echo "$name: skipped (time)" | tee -a $R/run.log; return; }
+  [ $lim -gt $l ] && lim=$l; local s=$(date +%s)
+  timeout $lim "$@" > $R/$name.log 2>&1; echo "$name: rc $? in $(( $(date +%s) - s )) s" | tee -a $R/run.log; }
+RELIEF_SHADERS=$PWD/.gpu/shaders-g step check_exact_g 60 $B --exact-check --maps .gpu/maps --out $R/check_exact_g
+RELIEF_SHADERS=$PWD/.gpu/shaders-h step check_tol_h 60 $B --exact-check --maps .gpu/maps --out $R/check_tol_h --tolerance-px 0.5
+M=""
+for m in spikes_pyr0 noise_pyr0 texels_pyr0 walls_pyr0 spikes_pyr05 noise_pyr05 texels_pyr05 walls_pyr05 spikes_pom32; do M="$M${M:+,}.gpu/t28/$m.json"; done
+run() { RELIEF_SHADERS=$PWD/.gpu/shaders-$1 step time_$1$2 70 $B --time $M --textures .gpu/maps --angles 60,80,89 --quick --out $R/time_$1$2; }
+run a 1; run g 1; run h 1; run h 2; run g 2; run a 2
+date -u | tee -a $R/run.log

@@ -1,0 +1,25 @@
+#!/bin/bash
+# Issue 28, part 3: what the footprint bound's code costs the exact walk when it is not used (docs/BENCHMARKS.md, "Less
+# code"): .gpu/shaders-a (a copy of shaders/) against .gpu/shaders-n, the same with pyramidal's tolerance_px
+# declared structural (`@param tolerance_px float 0 0 4 structural`), so that a material at tolerance 0 passes the literal
+# 0.0 and the compiler drops the bound's code. Two rounds in rotated order on one warm NVIDIA GPU, then the exact check.
+# The tree now declares it `literal_at=0` (docs/STAGES.md), which generates the same code at 0 (a live uniform otherwise).
+# Recorded in h100/: time_VN/time.{md,csv} as literal_VN.{md,csv}, check_exact_n/check.md as check_exact_literal.md,
+# run.log as run4.log.
+T0=$(date +%s); DEADLINE=$((T0 + 330))
+for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
+R=/tmp/r; mkdir -p $R
+left() { echo $(( DEADLINE - $(date +%s) )); }
+pack() { tar czf $OUT/all.tgz -C $R .; cp $R/run.log $OUT/run.log; }
+trap pack EXIT
+nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv 2>&1 | tee -a $R/run.log
+B=$PWD/.gpu/relief-gpu-bench
+step() { local name=$1 lim=$2; shift 2; local l=$(left); [ $l -lt 10 ] && { echo "$name: skipped (time)" | tee -a $R/run.log; return; }
+  [ $lim -gt $l ] && lim=$l; local s=$(date +%s)
+  timeout $lim "$@" > $R/$name.log 2>&1; echo "$name: rc $? in $(( $(date +%s) - s )) s" | tee -a $R/run.log; }
+M=""
+for m in spikes_pyr0 noise_pyr0 texels_pyr0 walls_pyr0 smooth_pyr0 spikes_pom32; do M="$M${M:+,}.gpu/t28/$m.json"; done
+run() { RELIEF_SHADERS=$PWD/.gpu/shaders-$1 step time_$1$2 60 $B --time $M --textures .gpu/maps --angles 60,80,89 --quick --out $R/time_$1$2; }
+run a 1; run n 1; run n 2; run a 2
+RELIEF_SHADERS=$PWD/.gpu/shaders-n step check_exact_n 30 $B --exact-check --maps .gpu/maps --out $R/check_exact_n
+date -u | tee -a $R/run.log
