@@ -22,12 +22,28 @@ cd "$work"
 editor_pid=$!
 timeout 60 xdotool search --sync --onlyvisible --name '^Relief' >/dev/null 2>&1 || fail "no editor window"
 sleep 3
-# Waits up to $2 seconds for the log to hold $1 (an extended regular expression), past line $3 (default 0).
+# Whether the log holds $1 (an extended regular expression) past line $2; wait_log waits up to $2 seconds for $1 past
+# line $3 (default 0).
+logged_since() { tail -n +$(( $2 + 1 )) "$work/editor.log" | grep -Eq "$1"; }
 wait_log() {
-  for _ in $(seq $(( $2 * 5 ))); do tail -n +$(( ${3:-0} + 1 )) "$work/editor.log" | grep -Eq "$1" && return 0; sleep 0.2; done
+  for _ in $(seq $(( $2 * 5 ))); do logged_since "$1" "${3:-0}" && return 0; sleep 0.2; done
   return 1
 }
 lines() { wc -l <"$work/editor.log"; }
+# act_until PATTERN SECONDS TRIES MESSAGE CMD...: runs CMD (a click) until the log holds PATTERN past the line where it
+# began, waiting SECONDS after each try, and fails with MESSAGE after TRIES. A click lost on a loaded machine is made
+# again, never one whose line came late: a menu item, a checkbox and Apply act again on a second click.
+act_until() {
+  local pattern=$1 secs=$2 tries=$3 why=$4 from
+  shift 4
+  from=$(lines)
+  for _ in $(seq "$tries"); do
+    logged_since "$pattern" "$from" && return 0
+    "$@"
+    wait_log "$pattern" "$secs" "$from" && return 0
+  done
+  fail "$why"
+}
 # Geometry at 1600x900: the overlay list right of the camera list, its items (off, branch, error px) 19 px apart;
 # the Fit panel, dragged by its title bar to the left, over the graph.
 OVERLAY_X=1205; OVERLAY_Y=60; BRANCH_Y=99; ERROR_Y=118
@@ -38,7 +54,7 @@ shot plain; step "--scene: the first camera"
 n=$(lines); click $OVERLAY_X $OVERLAY_Y; sleep 0.8; click $OVERLAY_X $ERROR_Y
 wait_log 'preview overlay: traced eye \([0-9]+x[0-9]+, [0-9]+ covered\) in [0-9]+ ms: p99 [0-9.]+ px' 60 "$n" || fail "the error overlay did not trace the view"
 grep -q 'preview overlay: error px' "$work/editor.log" || fail "the overlay list did not pick the error in pixels"
-tail -n +$((n + 1)) "$work/editor.log" | grep -q 'branches: pom 100%' || fail "a single stage is not one branch on every pixel"
+logged_since 'branches: pom 100%' "$n" || fail "a single stage is not one branch on every pixel"
 step "overlay: error px (pom against the exact intersection, every covered pixel)" 1.5
 shot error; differs plain error
 click $OVERLAY_X $OVERLAY_Y; sleep 0.8; click $OVERLAY_X $BRANCH_Y; step "overlay: branch" 1.5
@@ -46,18 +62,15 @@ grep -q 'preview overlay: branch' "$work/editor.log" || fail "the overlay list d
 shot branch_one; differs error branch_one
 
 # Each click on the panel is checked by the line the panel logs for it (opened, where it ended after the drag, its
-# mode, its cost), and clicked again if that line did not come: a click lost on a loaded machine is retried, not slept
-# over. The panel's controls are found from where it ended.
-# A menu item, a checkbox and Apply act again on a second click: clicked again only while the log has no line for them.
-logged_since() { tail -n +$(( $2 + 1 )) "$work/editor.log" | grep -Eq "$1"; }
-n=$(lines)
-for try in 1 2 3; do
-  logged_since 'fit panel: opened' "$n" && break
+# mode, its cost) and made again where that line did not come (act_until). The panel's controls are found from where
+# it ended.
+open_fit_panel() {  # View > Fit to my scene...; a retry first closes the menu a lost click left open
+  [ -n "${fit_menu_tried:-}" ] && key Escape
+  fit_menu_tried=1
   click $VIEW 10; sleep 1; click $VIEW $FIT_ITEM_Y
-  wait_log 'fit panel: opened' 5 "$n" && break
-  [ "$try" = 3 ] && fail "View > Fit to my scene... did not open the Fit panel"
-  key Escape
-done
+}
+n=$(lines)
+act_until 'fit panel: opened' 5 3 "View > Fit to my scene... did not open the Fit panel" open_fit_panel
 panel_at() {  # the panel's last logged position past line $1, as "X Y"
   tail -n +$(( $1 + 1 )) "$work/editor.log" | sed -nE 's/^.*fit panel: at \(([0-9-]+), ([0-9-]+)\)$/\1 \2/p' | tail -1
 }
@@ -77,35 +90,17 @@ step "View > Fit to my scene..., the panel dragged aside to ($px, $py)" 0.5
 # Offsets in the panel (its title bar's left end at px, py): the scene radio, the cost checkbox, Measure and Apply.
 SCENE_RADIO="$((px + 249)) $((py + 39))"; FETCHES="$((px + 234)) $((py + 163))"
 MEASURE="$((px + 38)) $((py + 188))"; APPLY="$((px + 29)) $((py + 390))"
-for try in 1 2 3; do
-  n=$(lines); click $SCENE_RADIO
-  wait_log "fit panel: for the scene's pixels" 5 "$n" && break
-  [ "$try" = 3 ] && fail "the radio did not put the Fit panel in the scene's mode"
-done
-n=$(lines)
-for try in 1 2 3; do
-  logged_since 'fit panel: cost by fetches' "$n" && break
-  click $FETCHES
-  wait_log 'fit panel: cost by fetches' 5 "$n" && break
-  [ "$try" = 3 ] && fail "the checkbox did not make the scene fit cost by fetches"
-done
+act_until "fit panel: for the scene's pixels" 5 3 "the radio did not put the Fit panel in the scene's mode" click $SCENE_RADIO
+act_until 'fit panel: cost by fetches' 5 3 "the checkbox did not make the scene fit cost by fetches" click $FETCHES
 sleep 0.3
 n=$(lines)
-for try in 1 2 3; do  # Measure is disabled while a fit runs: a second click can not start another
-  click $MEASURE
-  wait_log 'fit: started for the scene on node 3 \(3 camera\(s\), 240 pixels wide, budget 0.5 px, cost by fetches\)' 10 "$n" && break
-  [ "$try" = 3 ] && fail "Measure did not start a fit for the scene's three cameras"
-done
+act_until 'fit: started for the scene on node 3 \(3 camera\(s\), 240 pixels wide, budget 0.5 px, cost by fetches\)' 10 3 \
+  "Measure did not start a fit for the scene's three cameras" click $MEASURE
 wait_log 'fit: scene fit done in' 240 "$n" || fail "the scene fit did not finish"
 grep -Eq 'fit: scene fit done in [0-9.]+ s: .*check passed' "$work/editor.log" || fail "the scene fit's check did not pass"
 step "Measure: the scene fit, its check passed at every camera"
 n=$(lines)
-for try in 1 2; do
-  logged_since 'fit: applied to node 3' "$n" && break
-  click $APPLY
-  wait_log 'fit: applied to node 3 \(dispatch\)' 15 "$n" && break
-  [ "$try" = 2 ] && fail "Apply did not put the dispatch in the material"
-done
+act_until 'fit: applied to node 3 \(dispatch\)' 15 2 "Apply did not put the dispatch in the material" click $APPLY
 wait_log 'preview overlay: traced eye .*branches: [a-z_]+.*, [a-z_]+' 60 "$n" || fail "the overlay did not show the dispatch's branches"
 step "Apply: the dispatch, its branches in the overlay" 1.5
 shot branch_fit; differs branch_one branch_fit

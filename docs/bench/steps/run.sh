@@ -7,16 +7,7 @@
 # The exact check (tolerance 0) of b and c, then three rounds of the timings in rotated order; one tarball back.
 # Recorded in h200/: time_VN/time.{md,csv} as both_reads_VN.{md,csv}, check_exact_V/check.md as check_exact_V.md, run.log.
 T0=$(date +%s); DEADLINE=$((T0 + 560))  # the device tool's limit counts the unpacking
-for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
-R=/tmp/r; mkdir -p $R
-left() { echo $(( DEADLINE - $(date +%s) )); }
-pack() { tar czf $OUT/all.tgz -C $R .; cp $R/run.log $OUT/run.log; }
-trap pack EXIT
-nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv 2>&1 | tee -a $R/run.log
-B=$PWD/.gpu/relief-gpu-bench
-step() { local name=$1 lim=$2; shift 2; local l=$(left); [ $l -lt 10 ] && { echo "$name: skipped (time)" | tee -a $R/run.log; return; }
-  [ $lim -gt $l ] && lim=$l; local s=$(date +%s)
-  timeout $lim "$@" > $R/$name.log 2>&1; echo "$name: rc $? in $(( $(date +%s) - s )) s" | tee -a $R/run.log; }
+source "$(dirname "$0")/../gpu_harness.sh"  # .gl, $R, step, $B, the tarball (as run, these lines were inline)
 for v in b c; do
   export RELIEF_SHADERS=$PWD/.gpu/shaders-$v
   step check_exact_$v 60 $B --exact-check --maps .gpu/maps --out $R/check_exact_$v

@@ -6,15 +6,7 @@
 # as R32F; the shader's .g then reads 0, which only the footprint bound uses). Three rounds in rotated order.
 # Recorded in h200/: time_VN/time.{md,csv} as min_read_VN.{md,csv}, check_r/check.md as check_exact_r32f.md, run.log as run2.log.
 T0=$(date +%s); DEADLINE=$((T0 + 560))
-for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
-R=/tmp/r; mkdir -p $R
-left() { echo $(( DEADLINE - $(date +%s) )); }
-pack() { tar czf $OUT/all.tgz -C $R .; cp $R/run.log $OUT/run.log; }
-trap pack EXIT
-nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv 2>&1 | tee -a $R/run.log
-step() { local name=$1 lim=$2; shift 2; local l=$(left); [ $l -lt 10 ] && { echo "$name: skipped (time)" | tee -a $R/run.log; return; }
-  [ $lim -gt $l ] && lim=$l; local s=$(date +%s)
-  timeout $lim "$@" > $R/$name.log 2>&1; echo "$name: rc $? in $(( $(date +%s) - s )) s" | tee -a $R/run.log; }
+source "$(dirname "$0")/../gpu_harness.sh"  # .gl, $R, step, $B, the tarball (as run, these lines were inline)
 export RELIEF_BAKE=cpu
 M=""
 for m in spikes_pyr0 noise_pyr0 texels_pyr0 smooth_pyr0 walls_pyr0 steps_pyr0 spikes_pom32; do M="$M${M:+,}.gpu/t28/$m.json"; done

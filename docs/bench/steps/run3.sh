@@ -8,16 +8,7 @@
 # Recorded in h200/: time_VN/time.{md,csv} as sibling_VN.{md,csv}, check_exact_g/check.md as check_exact_sibling.md,
 # check_tol_h/check.md as check_tol_sibling_both.md, run.log as run3.log.
 T0=$(date +%s); DEADLINE=$((T0 + 560))
-for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
-R=/tmp/r; mkdir -p $R
-left() { echo $(( DEADLINE - $(date +%s) )); }
-pack() { tar czf $OUT/all.tgz -C $R .; cp $R/run.log $OUT/run.log; }
-trap pack EXIT
-nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv 2>&1 | tee -a $R/run.log
-B=$PWD/.gpu/relief-gpu-bench
-step() { local name=$1 lim=$2; shift 2; local l=$(left); [ $l -lt 10 ] && { echo "$name: skipped (time)" | tee -a $R/run.log; return; }
-  [ $lim -gt $l ] && lim=$l; local s=$(date +%s)
-  timeout $lim "$@" > $R/$name.log 2>&1; echo "$name: rc $? in $(( $(date +%s) - s )) s" | tee -a $R/run.log; }
+source "$(dirname "$0")/../gpu_harness.sh"  # .gl, $R, step, $B, the tarball (as run, these lines were inline)
 RELIEF_SHADERS=$PWD/.gpu/shaders-g step check_exact_g 60 $B --exact-check --maps .gpu/maps --out $R/check_exact_g
 RELIEF_SHADERS=$PWD/.gpu/shaders-h step check_tol_h 60 $B --exact-check --maps .gpu/maps --out $R/check_tol_h --tolerance-px 0.5
 M=""

@@ -7,16 +7,7 @@
 # Recorded in h100/: time_VN/time.{md,csv} as literal_VN.{md,csv}, check_exact_n/check.md as check_exact_literal.md,
 # run.log as run4.log.
 T0=$(date +%s); DEADLINE=$((T0 + 330))
-for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
-R=/tmp/r; mkdir -p $R
-left() { echo $(( DEADLINE - $(date +%s) )); }
-pack() { tar czf $OUT/all.tgz -C $R .; cp $R/run.log $OUT/run.log; }
-trap pack EXIT
-nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv 2>&1 | tee -a $R/run.log
-B=$PWD/.gpu/relief-gpu-bench
-step() { local name=$1 lim=$2; shift 2; local l=$(left); [ $l -lt 10 ] && { echo "$name: skipped (time)" | tee -a $R/run.log; return; }
-  [ $lim -gt $l ] && lim=$l; local s=$(date +%s)
-  timeout $lim "$@" > $R/$name.log 2>&1; echo "$name: rc $? in $(( $(date +%s) - s )) s" | tee -a $R/run.log; }
+source "$(dirname "$0")/../gpu_harness.sh"  # .gl, $R, step, $B, the tarball (as run, these lines were inline)
 M=""
 for m in spikes_pyr0 noise_pyr0 texels_pyr0 walls_pyr0 smooth_pyr0 spikes_pom32; do M="$M${M:+,}.gpu/t28/$m.json"; done
 run() { RELIEF_SHADERS=$PWD/.gpu/shaders-$1 step time_$1$2 60 $B --time $M --textures .gpu/maps --angles 60,80,89 --quick --out $R/time_$1$2; }

@@ -3,16 +3,7 @@
 # the bakes, the bricks fit in pixels. Everything lands in $OUT/all.tgz: the device tool brings back at most 8 files
 # (the first run of 2026-12-24 wrote one per step and lost the rest).
 T0=$(date +%s); DEADLINE=$((T0 + 570))  # counted from the start: the device tool's limit includes the unpacking
-for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
-R=/tmp/r; mkdir -p $R
-left() { echo $(( DEADLINE - $(date +%s) )); }
-pack() { tar czf $OUT/all.tgz -C $R .; cp $R/run.log $OUT/run.log; }
-trap pack EXIT
-nvidia-smi --query-gpu=name,driver_version,clocks.sm,clocks.max.sm --format=csv 2>&1 | tee -a $R/run.log
-B=$PWD/.gpu/relief-gpu-bench
-step() { local name=$1 lim=$2; shift 2; local l=$(left); [ $l -lt 10 ] && { echo "$name: skipped (time)" | tee -a $R/run.log; return; }
-  [ $lim -gt $l ] && lim=$l; local s=$(date +%s)
-  timeout $lim "$@" > $R/$name.log 2>&1; echo "$name: rc $? in $(( $(date +%s) - s )) s" | tee -a $R/run.log; }
+source "$(dirname "$0")/../gpu_harness.sh"  # .gl, $R, step, $B, the tarball
 timings() {  # timings MODE [--foreshortened]
   for m in spikes steps noise smooth npot texels walls size256 size4096; do
     ang=60,80,85,89; case $m in size*) ang=30,60,80,89;; esac
