@@ -390,3 +390,40 @@ TEST_F(Stages, ExactStagesTakeAContactAtTheEntryBesideAPlateausEdge) {
   }
   fs::remove(file);
 }
+
+TEST_F(Stages, ExactStagesTraceRaysEnteringOnThePeriodsEdge) {
+  // Under repeat the precomputed stages fold the entry point into the map's period, p0 - floor(p0 / size) * size in
+  // texel-centre coordinates; for a p0 just below 0 float rounds that to size itself, one cell past the map. The height
+  // node's offset of -2^-26 puts the first column and row of a 32^2 grid on a 32^2 map there: p0 = -2^-21, which
+  // folds to exactly 32.0. Every ray must still find the exact first intersection, whichever way it goes.
+  Image img(32, 32, 1);
+  for (int j = 0; j < 32; ++j)
+    for (int i = 0; i < 32; ++i) img.pixels[j * 32 + i] = float((i * 7 + j * 13) % 11) / 11.0f;  // below 1: no contact at an entry
+  fs::path file = temp_exr("period32", img);
+  const double o = -std::ldexp(1.0, -26);
+  for (const auto& stage : test::kParallaxStages) {
+    if (!test::is_baked(stage)) continue;
+    std::string err;
+    StageGraph sg = stage_graph(stage, file, {{"depth", Value::f(0.05)}});
+    sg.g.find(sg.height)->params["offset"] = Value::v2(o, o);
+    gl::Tracer tracer(load);
+    ASSERT_TRUE(tracer.set_stage(sg.g, sg.stage, "test", &err)) << err;
+    HeightSampler H = HeightSampler::from_graph(sg.g, sg.height, &img);
+    for (float azimuth : {0.0f, 180.0f, 225.0f}) {
+      const int n = 32;
+      glm::dvec3 V = view_vector(60.0f, azimuth);
+      Image out;
+      ASSERT_TRUE(tracer.run(n, glm::vec3(V), &out, &err)) << err;
+      auto exact = exact_grid(H, n, V, 0.05);
+      int off = 0, edge_off = 0;
+      for (int k = 0; k < n * n; ++k) {
+        glm::dvec2 uv(out.pixels[k * 4], out.pixels[k * 4 + 1]);
+        if (glm::length((uv - exact[k].uv) * 32.0) <= 0.05) continue;
+        ++off;
+        edge_off += k % n == 0 || k / n == 0;
+      }
+      EXPECT_EQ(off, 0) << stage << " azimuth " << azimuth << ": " << edge_off << " of them entering on the edge";
+    }
+  }
+  fs::remove(file);
+}

@@ -24,8 +24,9 @@
 // so a node never straddles the map's edge: non-power-of-two sizes need no padding.
 // Coordinates: p = st * size - 0.5 (texel centres at integers), st = uv * tiling + offset.
 // The walk carries integer cell coordinates and steps them (never re-derives the cell of a position on a
-// boundary); repeat maps wrap the origin by whole periods, clamp and mirror maps walk cell by cell outside
-// the map. Cost: O(log N) node visits in open space, more for rays skimming the surface; the loop stops at
+// boundary); repeat maps fold every cell into the map's period, the first one included, so their walk never
+// leaves the map and its outside walk is not compiled; clamp and mirror maps walk cell by cell outside the map.
+// Cost: O(log N) node visits in open space, more for rays skimming the surface; the loop stops at
 // max_iterations (constant bound RELIEF_PYR_ITER_CAP) and then returns the depth reached, which is never
 // past the first intersection.
 // Footprint bound (tolerance_px > 0; docs/CONVENTIONS.md, "The footprint bound"): where the ray meets a coarse
@@ -52,7 +53,11 @@ float relief_pyr_texel(ivec2 t, ivec2 size) {
 // The corner heights (h00, h10, h01, h11) of cell c's bilinear patch.
 vec4 relief_pyr_patch(ivec2 c, ivec2 size) {
 #ifdef RELIEF_PYR_GATHER
+#if RELIEF_PYR_WRAP == 0
+    if (all(lessThan(c + 1, size))) {  // the walk keeps c in the period: c >= 0
+#else
     if (all(greaterThanEqual(c, ivec2(0))) && all(lessThan(c + 1, size))) {
+#endif
         // No wrap needed: the four texels are rows 1 + c.y, 2 + c.y, columns c.x, c.x + 1 of the image, and
         // the gather at their shared corner returns them as (01, 11, 10, 00).
         RELIEF_COUNT_FETCH();
@@ -89,6 +94,9 @@ vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_
     float span = max(abs(dp.x), abs(dp.y));
     int top = clamp(span < 1.0 ? 0 : int(ceil(log2(span + 1.0))), 0, levels - 1);
     ivec2 cell = ivec2(floor(p0));
+#if RELIEF_PYR_WRAP == 0
+    relief_fold_period(cell, p0, size);  // float can round the folded p0 onto the period's edge: one cell off
+#endif
     int L = top;
     // Level L's first image row: 1 + H + the rows of levels 0 .. L-1 (ceil-halved heights), kept as L moves.
     int rowL = 1 + size.y;
@@ -106,8 +114,12 @@ vec2 relief_pyramidal(vec2 start, vec2 delta, vec2 tiling, vec2 offset, int max_
     float stretch = relief_pyr_stretch(delta, tolerance_px, RELIEF_FOOTPRINT_DX(dx), RELIEF_FOOTPRINT_DY(dy));
     for (int it = 0; it < RELIEF_PYR_ITER_CAP; ++it) {
         if (it >= cap) { hit_d = d; break; }  // the bound: stop short, never past the first hit
+#if RELIEF_PYR_WRAP == 0
+        const bool inside = true;  // every step folds the cell back into the period: no outside walk compiled
+#else
         bool inside = all(greaterThanEqual(cell, ivec2(0))) && all(lessThan(cell, size));
         if (!inside) { L = 0; rowL = 1 + size.y; }
+#endif
         ivec2 node = cell >> L;
         ivec2 lo = node << L;
         ivec2 hi = inside ? min((node + 1) << L, size) : cell + 1;

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The figures of docs/BENCHMARKS.md, "Three more changes, measured", "Fewer reads" and "Less code": each material's best
 of its rounds per variant, and each variant's ratio to the walk as it was (the rounds: h200/both_reads_{a,b,c}N.csv,
-h200/min_read_{rg,r}N.csv, h200/sibling_{a,g,h}N.csv, h100/literal_{a,n}N.csv). Usage: summarize.py [DIR]."""
+h200/min_read_{rg,r}N.csv, h200/sibling_{a,g,h}N.csv, h100/literal_{a,n}N.csv, h200/repeat_{a,w,x}N.csv, h100/repeat2_{a,w,y}N.csv). Usage: summarize.py [DIR]."""
 import csv, glob, os, sys
 
 d = sys.argv[1] if len(sys.argv) > 1 else os.path.dirname(os.path.abspath(__file__))
@@ -25,7 +25,12 @@ runs = [("both reads (b) and the cell's maximum (c) against the walk as it was (
         ("sibling blocks at tolerance 0 (g) and at every tolerance (h) against the walk as it was (a), H200",
          "h200/sibling_a[0-9].csv", [("g", "h200/sibling_g[0-9].csv"), ("h", "h200/sibling_h[0-9].csv")]),
         ("tolerance 0 compiled in (n) against the walk as it was (a), H100", "h100/literal_a[0-9].csv",
-         [("n", "h100/literal_n[0-9].csv")])]
+         [("n", "h100/literal_n[0-9].csv")]),
+        ("under repeat: no outside walk (w), and the corners wrapped by a subtraction too (x), against the walk as it"
+         " was (a), H200", "h200/repeat_a[0-9].csv", [("w", "h200/repeat_w[0-9].csv"), ("x", "h200/repeat_x[0-9].csv")]),
+        ("under repeat: no outside walk (w), and the gather's test reduced to the far corner too (y, kept), against"
+         " the walk as it was (a), H100", "h100/repeat2_a[0-9].csv",
+         [("w", "h100/repeat2_w[0-9].csv"), ("y", "h100/repeat2_y[0-9].csv")])]
 for title, base, others in runs:
     a, s, n = best(base)
     rest = [(name,) + best(pat) for name, pat in others]
