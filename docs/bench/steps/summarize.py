@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
-"""The figures of docs/BENCHMARKS.md, "Three more changes, measured", "Fewer reads" and "Less code": each material's best
-of its rounds per variant, and each variant's ratio to the walk as it was (the rounds: h200/both_reads_{a,b,c}N.csv,
-h200/min_read_{rg,r}N.csv, h200/sibling_{a,g,h}N.csv, h100/literal_{a,n}N.csv, h200/repeat_{a,w,x}N.csv, h100/repeat2_{a,w,y}N.csv). Usage: summarize.py [DIR]."""
+"""The figures of docs/BENCHMARKS.md, "Three more changes, measured", "Fewer reads", "Less code" and "The repeat walk
+without the outside walk": each material's best of its rounds per variant, and each variant's ratio to the walk as it
+was (the rounds: h200/both_reads_{a,b,c}N.csv, h200/min_read_{rg,r}N.csv, h200/sibling_{a,g,h}N.csv,
+h100/literal_{a,n}N.csv, h200/repeat_{a,w,x}N.csv, h100/repeat2_{a,w,y}N.csv). Usage: summarize.py [DIR]."""
 import csv, glob, os, sys
 
 d = sys.argv[1] if len(sys.argv) > 1 else os.path.dirname(os.path.abspath(__file__))
