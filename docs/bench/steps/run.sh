@@ -7,18 +7,14 @@
 # The exact check (tolerance 0) of b and c, then three rounds of the timings in rotated order; one tarball back.
 # Recorded in h200/: time_VN/time.{md,csv} as both_reads_VN.{md,csv}, check_exact_V/check.md as check_exact_V.md, run.log.
 T0=$(date +%s); DEADLINE=$((T0 + 560))  # the device tool's limit counts the unpacking
-source "$(dirname "$0")/../gpu_harness.sh"  # .gl, $R, step, $B, the tarball (as run, these lines were inline)
+source "$(dirname "$0")/../gpu_harness.sh"  # .gl, $R, step, materials, time_with, $B, the tarball (as run, inline)
 for v in b c; do
   export RELIEF_SHADERS=$PWD/.gpu/shaders-$v
   step check_exact_$v 60 $B --exact-check --maps .gpu/maps --out $R/check_exact_$v
 done
-M=""
-for m in spikes_pyr0 noise_pyr0 texels_pyr0 smooth_pyr0 walls_pyr0 spikes_pyr05 texels_pyr05 spikes_pom32; do M="$M${M:+,}.gpu/t28/$m.json"; done
+M=$(materials spikes_pyr0 noise_pyr0 texels_pyr0 smooth_pyr0 walls_pyr0 spikes_pyr05 texels_pyr05 spikes_pom32)
 for k in 1 2 3; do
   case $k in 1) order="a b c";; 2) order="b c a";; 3) order="c a b";; esac
-  for v in $order; do
-    export RELIEF_SHADERS=$PWD/.gpu/shaders-$v
-    step time_${v}$k 60 $B --time $M --textures .gpu/maps --angles 60,80,89 --quick --out $R/time_${v}$k
-  done
+  for v in $order; do time_with $v $k 60; done
 done
 date -u | tee -a $R/run.log

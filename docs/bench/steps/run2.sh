@@ -6,10 +6,9 @@
 # as R32F; the shader's .g then reads 0, which only the footprint bound uses). Three rounds in rotated order.
 # Recorded in h200/: time_VN/time.{md,csv} as min_read_VN.{md,csv}, check_r/check.md as check_exact_r32f.md, run.log as run2.log.
 T0=$(date +%s); DEADLINE=$((T0 + 560))
-source "$(dirname "$0")/../gpu_harness.sh"  # .gl, $R, step, $B, the tarball (as run, these lines were inline)
+source "$(dirname "$0")/../gpu_harness.sh"  # .gl, $R, step, materials, time_with, $B, the tarball (as run, inline)
 export RELIEF_BAKE=cpu
-M=""
-for m in spikes_pyr0 noise_pyr0 texels_pyr0 smooth_pyr0 walls_pyr0 steps_pyr0 spikes_pom32; do M="$M${M:+,}.gpu/t28/$m.json"; done
+M=$(materials spikes_pyr0 noise_pyr0 texels_pyr0 smooth_pyr0 walls_pyr0 steps_pyr0 spikes_pom32)
 run() {  # run VARIANT ROUND
   case $1 in
     rg) step time_rg$2 70 .gpu/relief-gpu-bench --time $M --textures .gpu/maps --angles 60,80,89 --quick --out $R/time_rg$2;;

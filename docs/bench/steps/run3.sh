@@ -8,11 +8,10 @@
 # Recorded in h200/: time_VN/time.{md,csv} as sibling_VN.{md,csv}, check_exact_g/check.md as check_exact_sibling.md,
 # check_tol_h/check.md as check_tol_sibling_both.md, run.log as run3.log.
 T0=$(date +%s); DEADLINE=$((T0 + 560))
-source "$(dirname "$0")/../gpu_harness.sh"  # .gl, $R, step, $B, the tarball (as run, these lines were inline)
+source "$(dirname "$0")/../gpu_harness.sh"  # .gl, $R, step, materials, time_with, $B, the tarball (as run, inline)
 RELIEF_SHADERS=$PWD/.gpu/shaders-g step check_exact_g 60 $B --exact-check --maps .gpu/maps --out $R/check_exact_g
 RELIEF_SHADERS=$PWD/.gpu/shaders-h step check_tol_h 60 $B --exact-check --maps .gpu/maps --out $R/check_tol_h --tolerance-px 0.5
-M=""
-for m in spikes_pyr0 noise_pyr0 texels_pyr0 walls_pyr0 spikes_pyr05 noise_pyr05 texels_pyr05 walls_pyr05 spikes_pom32; do M="$M${M:+,}.gpu/t28/$m.json"; done
-run() { RELIEF_SHADERS=$PWD/.gpu/shaders-$1 step time_$1$2 70 $B --time $M --textures .gpu/maps --angles 60,80,89 --quick --out $R/time_$1$2; }
+M=$(materials spikes_pyr0 noise_pyr0 texels_pyr0 walls_pyr0 spikes_pyr05 noise_pyr05 texels_pyr05 walls_pyr05 spikes_pom32)
+run() { time_with $1 $2 70; }
 run a 1; run g 1; run h 1; run h 2; run g 2; run a 2
 date -u | tee -a $R/run.log

@@ -7,10 +7,9 @@
 # Recorded in h100/: time_VN/time.{md,csv} as literal_VN.{md,csv}, check_exact_n/check.md as check_exact_literal.md,
 # run.log as run4.log.
 T0=$(date +%s); DEADLINE=$((T0 + 330))
-source "$(dirname "$0")/../gpu_harness.sh"  # .gl, $R, step, $B, the tarball (as run, these lines were inline)
-M=""
-for m in spikes_pyr0 noise_pyr0 texels_pyr0 walls_pyr0 smooth_pyr0 spikes_pom32; do M="$M${M:+,}.gpu/t28/$m.json"; done
-run() { RELIEF_SHADERS=$PWD/.gpu/shaders-$1 step time_$1$2 60 $B --time $M --textures .gpu/maps --angles 60,80,89 --quick --out $R/time_$1$2; }
+source "$(dirname "$0")/../gpu_harness.sh"  # .gl, $R, step, materials, time_with, $B, the tarball (as run, inline)
+M=$(materials spikes_pyr0 noise_pyr0 texels_pyr0 walls_pyr0 smooth_pyr0 spikes_pom32)
+run() { time_with $1 $2 60; }
 run a 1; run n 1; run n 2; run a 2
 RELIEF_SHADERS=$PWD/.gpu/shaders-n step check_exact_n 30 $B --exact-check --maps .gpu/maps --out $R/check_exact_n
 date -u | tee -a $R/run.log

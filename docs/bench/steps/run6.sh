@@ -7,9 +7,8 @@
 # check_exact_repeat_y.md, run.log as run6.log.
 T0=$(date +%s); DEADLINE=$((T0 + 560))
 source "$(dirname "$0")/../gpu_harness.sh"
-M=""
-for m in spikes_pyr0 noise_pyr0 texels_pyr0 walls_pyr0 smooth_pyr0 spikes_pyr05 noise_pyr05 spikes_pom32; do M="$M${M:+,}.gpu/t28/$m.json"; done
-run() { RELIEF_SHADERS=$PWD/.gpu/shaders-$1 step time_$1$2 70 $B --time $M --textures .gpu/maps --angles 60,80,89 --quick --out $R/time_$1$2; }
+M=$(materials spikes_pyr0 noise_pyr0 texels_pyr0 walls_pyr0 smooth_pyr0 spikes_pyr05 noise_pyr05 spikes_pom32)
+run() { time_with $1 $2 70; }
 run a 1; run w 1; run y 1
 run y 2; run a 2; run w 2
 run w 3; run y 3; run a 3
